@@ -1,0 +1,826 @@
+//! The planning grid: one altitude, one valid time, the move graph.
+//!
+//! Row 0 is the southernmost row, column 0 the westernmost; a cell stands for
+//! its centre. Moves go to the 8 neighbours (`moves = 8`) or to those and the
+//! 8 knight moves (`moves = 16`). A move is an edge of the graph when its
+//! length is at least p_min (C1), both cells may be flown through (C4, C5;
+//! endpoints exempt when the mission says so) and its ground speed is
+//! positive. The turn limit C2 is a relation between consecutive moves,
+//! measured on the grid vectors (dcol, drow) as the paper's formula (4) does.
+
+use chrono::{DateTime, Utc};
+
+use crate::meteo::{self, Infeasible, RiskReading, WindModel};
+use crate::mission::Mission;
+use crate::weather::{NoValue, WeatherSource};
+
+/// Mean Earth radius (km) for great-circle distances.
+pub const EARTH_RADIUS_KM: f64 = 6371.0;
+
+/// The 8 neighbour moves as (drow, dcol), counter-clockwise from east.
+pub const MOVES_8: [(i32, i32); 8] = [(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)];
+
+/// The 8 knight moves as (drow, dcol), counter-clockwise from east.
+pub const KNIGHT_MOVES: [(i32, i32); 8] = [(1, 2), (2, 1), (2, -1), (1, -2), (-1, -2), (-2, -1), (-2, 1), (-1, 2)];
+
+/// Weather and risk of one cell at the flight altitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    pub t_c: f64,
+    pub rh_pct: f64,
+    pub u_ms: f64,
+    pub v_ms: f64,
+    /// Pressure at the flight altitude (hPa).
+    pub p_hpa: f64,
+    pub ri: f64,
+    /// Icing index, 0..100.
+    pub ic: f64,
+    pub dor: u8,
+    /// Risk degree D of formula (18).
+    pub risk: f64,
+    /// Why the cell may not be flown through, if it may not.
+    pub blocked: Option<Infeasible>,
+}
+
+impl Cell {
+    /// A cell with no data (below the ground or outside the source's levels).
+    pub fn no_data(reason: Infeasible) -> Cell {
+        Cell {
+            t_c: f64::NAN,
+            rh_pct: f64::NAN,
+            u_ms: f64::NAN,
+            v_ms: f64::NAN,
+            p_hpa: f64::NAN,
+            ri: f64::NAN,
+            ic: f64::NAN,
+            dor: 4,
+            risk: f64::NAN,
+            blocked: Some(reason),
+        }
+    }
+
+    /// A cell from its fields, with Ic, DoR, D and C4/C5 derived.
+    pub fn from_fields(t_c: f64, rh_pct: f64, u_ms: f64, v_ms: f64, p_hpa: f64, ri: f64, reading: RiskReading) -> Cell {
+        let ic = meteo::icing_index(t_c, rh_pct);
+        let dor = meteo::degree_of_richardson(ri);
+        Cell {
+            t_c,
+            rh_pct,
+            u_ms,
+            v_ms,
+            p_hpa,
+            ri,
+            ic,
+            dor,
+            risk: meteo::risk_degree(ic, dor, reading),
+            blocked: meteo::feasibility(ic, dor),
+        }
+    }
+}
+
+/// One directed edge of the move graph.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Edge {
+    pub to: u32,
+    /// Great-circle length (km).
+    pub dist_km: f64,
+    /// Ground speed at the source cell along this move (km/h).
+    pub ground_kmh: f64,
+    /// Flight time d / vg (hours).
+    pub time_h: f64,
+    /// Difficulty h of formula (17) (km).
+    pub h_km: f64,
+}
+
+/// The UAV limits and graph options a grid is built with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridParams {
+    pub altitude_m: f64,
+    pub valid_time: DateTime<Utc>,
+    pub airspeed_kmh: f64,
+    pub p_min_km: f64,
+    pub phi_max_deg: f64,
+    pub l_max_km: f64,
+    pub moves: u8,
+    pub exempt_endpoints: bool,
+    pub wind_model: WindModel,
+    pub risk_reading: RiskReading,
+}
+
+impl GridParams {
+    pub fn from_mission(m: &Mission, valid_time: DateTime<Utc>) -> GridParams {
+        GridParams {
+            altitude_m: m.route.altitude_m,
+            valid_time,
+            airspeed_kmh: m.uav.airspeed_kmh,
+            p_min_km: m.uav.p_min_km,
+            phi_max_deg: m.uav.phi_max_deg,
+            l_max_km: m.uav.l_max_km,
+            moves: m.grid.moves,
+            exempt_endpoints: m.grid.exempt_endpoints,
+            wind_model: m.uav.wind_model,
+            risk_reading: m.uav.risk_reading,
+        }
+    }
+}
+
+/// Why a grid could not be built or a problem posed on it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GridError {
+    #[error("{field}: {message}")]
+    Invalid { field: String, message: String },
+    #[error(
+        "{which} ({lat:.2}N, {lon:.2}E) lies outside the grid {lat_min:.2}..{lat_max:.2}N, {lon_min:.2}..{lon_max:.2}E"
+    )]
+    OffGrid {
+        which: &'static str,
+        lat: f64,
+        lon: f64,
+        lat_min: f64,
+        lat_max: f64,
+        lon_min: f64,
+        lon_max: f64,
+    },
+    #[error(
+        "the {which} cell (row {row}, col {col}) cannot be flown: {reason}; set grid.exempt_endpoints = true to allow it"
+    )]
+    InfeasibleEndpoint {
+        which: &'static str,
+        row: usize,
+        col: usize,
+        reason: &'static str,
+    },
+    #[error("start and destination are the same cell (row {row}, col {col})")]
+    SameCell { row: usize, col: usize },
+}
+
+/// The planning graph at one altitude and valid time.
+#[derive(Debug, Clone)]
+pub struct PlanningGrid {
+    pub rows: usize,
+    pub cols: usize,
+    /// Latitude of each row's centre, south to north.
+    pub lat: Vec<f64>,
+    /// Longitude of each column's centre, west to east.
+    pub lon: Vec<f64>,
+    /// Row-major cells.
+    pub cells: Vec<Cell>,
+    pub params: GridParams,
+    /// The move set as (drow, dcol).
+    pub moves: Vec<(i32, i32)>,
+    pub start: usize,
+    pub dest: usize,
+    /// Direction (dcol, drow) the UAV already flies at the start, if any: the
+    /// first move must then honour the turn limit from it.
+    pub initial_dir: Option<(f64, f64)>,
+    edges: Vec<Option<Edge>>,
+    /// turn_ok[m_in * n + m_out]; row n (m_in = n) is the start's.
+    turn_ok: Vec<bool>,
+}
+
+/// Great-circle distance (km) between two points given in degrees.
+pub fn haversine_km(lat1: f64, lon1: f64, lat2: f64, lon2: f64) -> f64 {
+    let (p1, p2) = (lat1.to_radians(), lat2.to_radians());
+    let dp = p2 - p1;
+    let dl = (lon2 - lon1).to_radians();
+    let a = (dp / 2.0).sin().powi(2) + p1.cos() * p2.cos() * (dl / 2.0).sin().powi(2);
+    2.0 * EARTH_RADIUS_KM * a.sqrt().min(1.0).asin()
+}
+
+/// Heading (radians, counter-clockwise from east) of the move from
+/// (lat1, lon1) to (lat2, lon2) in the local east-north plane at the mid
+/// latitude.
+pub fn heading(lat1: f64, lon1: f64, lat2: f64, lon2: f64) -> f64 {
+    let mid = (0.5 * (lat1 + lat2)).to_radians();
+    let dx = (lon2 - lon1).to_radians() * mid.cos();
+    let dy = (lat2 - lat1).to_radians();
+    dy.atan2(dx)
+}
+
+/// Angle (degrees) between two vectors.
+pub fn angle_deg(a: (f64, f64), b: (f64, f64)) -> f64 {
+    let dot = a.0 * b.0 + a.1 * b.1;
+    let na = (a.0 * a.0 + a.1 * a.1).sqrt();
+    let nb = (b.0 * b.0 + b.1 * b.1).sqrt();
+    if na == 0.0 || nb == 0.0 {
+        return 0.0;
+    }
+    (dot / (na * nb)).clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+/// Tolerance on the turn limit, so that 45 degrees exactly passes 45.
+const TURN_EPS_DEG: f64 = 1e-6;
+
+impl PlanningGrid {
+    /// Builds the grid of a mission from a weather source, at the product in
+    /// force at `valid_time`.
+    pub fn from_source(m: &Mission, source: &dyn WeatherSource, product: usize) -> Result<PlanningGrid, GridError> {
+        let (lat_min, lat_max, lon_min, lon_max) = m.grid_bounds();
+        let res = m.grid.resolution_deg;
+        let lat = axis(lat_min, lat_max, res, "grid.lat_min/lat_max")?;
+        let lon = axis(lon_min, lon_max, res, "grid.lon_min/lon_max")?;
+        let valid_time = source.valid_times().get(product).copied().unwrap_or(m.route.takeoff);
+        let params = GridParams::from_mission(m, valid_time);
+        let mut cells = Vec::with_capacity(lat.len() * lon.len());
+        for &la in &lat {
+            for &lo in &lon {
+                let col = source.column(product, la, lo);
+                let cell = match col.at_altitude(params.altitude_m) {
+                    Ok(a) => Cell::from_fields(a.t_c, a.rh_pct, a.u_ms, a.v_ms, a.p_hpa, a.ri, params.risk_reading),
+                    Err(NoValue::BelowGround) => Cell::no_data(Infeasible::BelowGround),
+                    Err(NoValue::OutOfRange) => Cell::no_data(Infeasible::NoData),
+                };
+                cells.push(cell);
+            }
+        }
+        let start = nearest(&lat, &lon, "start", m.route.start.lat, m.route.start.lon)?;
+        let dest = nearest(&lat, &lon, "destination", m.route.dest.lat, m.route.dest.lon)?;
+        PlanningGrid::new(lat, lon, cells, params, start, dest)
+    }
+
+    /// Builds a grid from cells already at the altitude. `start` and `dest`
+    /// are (row, col).
+    pub fn new(
+        lat: Vec<f64>,
+        lon: Vec<f64>,
+        cells: Vec<Cell>,
+        params: GridParams,
+        start: (usize, usize),
+        dest: (usize, usize),
+    ) -> Result<PlanningGrid, GridError> {
+        let (rows, cols) = (lat.len(), lon.len());
+        if rows < 2 || cols < 2 {
+            return Err(GridError::Invalid {
+                field: "grid".into(),
+                message: format!("expected at least 2 x 2 cells, got {rows} x {cols}"),
+            });
+        }
+        if cells.len() != rows * cols {
+            return Err(GridError::Invalid {
+                field: "cells".into(),
+                message: format!("expected {} cells, got {}", rows * cols, cells.len()),
+            });
+        }
+        let moves: Vec<(i32, i32)> = match params.moves {
+            8 => MOVES_8.to_vec(),
+            16 => MOVES_8.iter().chain(KNIGHT_MOVES.iter()).copied().collect(),
+            n => {
+                return Err(GridError::Invalid {
+                    field: "grid.moves".into(),
+                    message: format!("expected 8 or 16, got {n}"),
+                });
+            }
+        };
+        for (which, (r, c)) in [("start", start), ("destination", dest)] {
+            if r >= rows || c >= cols {
+                return Err(GridError::Invalid {
+                    field: which.into(),
+                    message: format!("cell ({r}, {c}) is outside the {rows} x {cols} grid"),
+                });
+            }
+        }
+        if start == dest {
+            return Err(GridError::SameCell {
+                row: start.0,
+                col: start.1,
+            });
+        }
+        let mut g = PlanningGrid {
+            rows,
+            cols,
+            lat,
+            lon,
+            cells,
+            params,
+            moves,
+            start: start.0 * cols + start.1,
+            dest: dest.0 * cols + dest.1,
+            initial_dir: None,
+            edges: Vec::new(),
+            turn_ok: Vec::new(),
+        };
+        for (which, idx) in [("start", g.start), ("destination", g.dest)] {
+            if let Some(reason) = g.cells[idx].blocked
+                && !g.params.exempt_endpoints
+            {
+                return Err(GridError::InfeasibleEndpoint {
+                    which,
+                    row: idx / cols,
+                    col: idx % cols,
+                    reason: reason.describe(),
+                });
+            }
+        }
+        g.rebuild();
+        Ok(g)
+    }
+
+    /// Recomputes the edge table and the turn table.
+    fn rebuild(&mut self) {
+        let n = self.moves.len();
+        let mut edges = Vec::with_capacity(self.rows * self.cols * n);
+        for idx in 0..self.rows * self.cols {
+            for m in 0..n {
+                edges.push(self.compute_edge(idx, m));
+            }
+        }
+        self.edges = edges;
+        self.rebuild_turns();
+    }
+
+    fn rebuild_turns(&mut self) {
+        let n = self.moves.len();
+        let limit = self.params.phi_max_deg + TURN_EPS_DEG;
+        let mut turn_ok = vec![false; (n + 1) * n];
+        for a in 0..n {
+            for b in 0..n {
+                turn_ok[a * n + b] = angle_deg(self.move_vec(a), self.move_vec(b)) <= limit;
+            }
+        }
+        for b in 0..n {
+            turn_ok[n * n + b] = match self.initial_dir {
+                None => true,
+                Some(d) => angle_deg(d, self.move_vec(b)) <= limit,
+            };
+        }
+        self.turn_ok = turn_ok;
+    }
+
+    /// Sets the direction the UAV already flies at the start.
+    pub fn set_initial_dir(&mut self, dir: Option<(f64, f64)>) {
+        self.initial_dir = dir;
+        self.rebuild_turns();
+    }
+
+    /// Moves start and destination, checking them as `new` does.
+    pub fn set_endpoints(&mut self, start: usize, dest: usize) -> Result<(), GridError> {
+        if start == dest {
+            return Err(GridError::SameCell {
+                row: start / self.cols,
+                col: start % self.cols,
+            });
+        }
+        self.start = start;
+        self.dest = dest;
+        self.rebuild();
+        Ok(())
+    }
+
+    /// Marks a cell as an operator hazard (or clears the mark), and updates
+    /// the edges around it.
+    pub fn set_hazard(&mut self, idx: usize, on: bool) {
+        let cell = &mut self.cells[idx];
+        if on {
+            cell.blocked = Some(Infeasible::Hazard);
+        } else if cell.blocked == Some(Infeasible::Hazard) {
+            cell.blocked = meteo::feasibility(cell.ic, cell.dor);
+        }
+        // Edges out of the cell and into it from every possible source.
+        let n = self.moves.len();
+        let (r, c) = ((idx / self.cols) as i64, (idx % self.cols) as i64);
+        for m in 0..n {
+            self.edges[idx * n + m] = self.compute_edge(idx, m);
+            let (dr, dc) = self.moves[m];
+            let (sr, sc) = (r - i64::from(dr), c - i64::from(dc));
+            if sr >= 0 && sc >= 0 && (sr as usize) < self.rows && (sc as usize) < self.cols {
+                let src = sr as usize * self.cols + sc as usize;
+                self.edges[src * n + m] = self.compute_edge(src, m);
+            }
+        }
+    }
+
+    fn flyable(&self, idx: usize) -> bool {
+        self.cells[idx].blocked.is_none()
+            || (self.params.exempt_endpoints
+                && (idx == self.start || idx == self.dest)
+                && self.cells[idx].blocked != Some(Infeasible::Hazard))
+    }
+
+    fn compute_edge(&self, idx: usize, m: usize) -> Option<Edge> {
+        let to = self.step(idx, m)?;
+        if !self.flyable(idx) || !self.flyable(to) {
+            return None;
+        }
+        let (r1, c1) = (idx / self.cols, idx % self.cols);
+        let (r2, c2) = (to / self.cols, to % self.cols);
+        let (la1, lo1, la2, lo2) = (self.lat[r1], self.lon[c1], self.lat[r2], self.lon[c2]);
+        let dist_km = haversine_km(la1, lo1, la2, lo2);
+        if dist_km < self.params.p_min_km {
+            return None;
+        }
+        let src = &self.cells[idx];
+        let theta = heading(la1, lo1, la2, lo2);
+        let ground_kmh = meteo::ground_speed(
+            self.params.airspeed_kmh,
+            src.u_ms,
+            src.v_ms,
+            theta,
+            self.params.wind_model,
+        );
+        if !(ground_kmh > 0.0) {
+            return None;
+        }
+        let dest_risk = self.cells[to].risk;
+        let h_km = meteo::difficulty(dist_km, if dest_risk.is_finite() { dest_risk } else { 0.0 });
+        Some(Edge {
+            to: to as u32,
+            dist_km,
+            ground_kmh,
+            time_h: dist_km / ground_kmh,
+            h_km,
+        })
+    }
+
+    /// The cell reached from `idx` by move `m`, if it is on the grid.
+    pub fn step(&self, idx: usize, m: usize) -> Option<usize> {
+        let (dr, dc) = self.moves[m];
+        let r = (idx / self.cols) as i64 + i64::from(dr);
+        let c = (idx % self.cols) as i64 + i64::from(dc);
+        if r < 0 || c < 0 || r as usize >= self.rows || c as usize >= self.cols {
+            return None;
+        }
+        Some(r as usize * self.cols + c as usize)
+    }
+
+    /// The move vector (dcol, drow) of move `m`.
+    pub fn move_vec(&self, m: usize) -> (f64, f64) {
+        let (dr, dc) = self.moves[m];
+        (f64::from(dc), f64::from(dr))
+    }
+
+    /// The edge of move `m` out of cell `idx`, if it is one.
+    #[inline]
+    pub fn edge(&self, idx: usize, m: usize) -> Option<&Edge> {
+        self.edges[idx * self.moves.len() + m].as_ref()
+    }
+
+    /// Whether move `m_out` may follow `m_in` (`None`: the first move).
+    #[inline]
+    pub fn turn_ok(&self, m_in: Option<usize>, m_out: usize) -> bool {
+        let n = self.moves.len();
+        self.turn_ok[m_in.unwrap_or(n) * n + m_out]
+    }
+
+    /// Number of moves in the move set.
+    pub fn n_moves(&self) -> usize {
+        self.moves.len()
+    }
+
+    pub fn n_cells(&self) -> usize {
+        self.rows * self.cols
+    }
+
+    pub fn rc(&self, idx: usize) -> (usize, usize) {
+        (idx / self.cols, idx % self.cols)
+    }
+
+    pub fn latlon(&self, idx: usize) -> (f64, f64) {
+        let (r, c) = self.rc(idx);
+        (self.lat[r], self.lon[c])
+    }
+
+    /// Great-circle distance (km) from a cell to the destination.
+    pub fn dist_to_dest(&self, idx: usize) -> f64 {
+        let (la, lo) = self.latlon(idx);
+        let (lb, lob) = self.latlon(self.dest);
+        haversine_km(la, lo, lb, lob)
+    }
+
+    /// The move from `a` to `b`, if `b` is one move from `a`.
+    pub fn move_between(&self, a: usize, b: usize) -> Option<usize> {
+        (0..self.moves.len()).find(|&m| self.step(a, m) == Some(b))
+    }
+
+    /// The cell nearest a point, if it lies within the grid (half a cell
+    /// beyond the outer centres counts as inside).
+    pub fn nearest_cell(&self, lat: f64, lon: f64) -> Option<usize> {
+        let r = nearest_index(&self.lat, lat)?;
+        let c = nearest_index(&self.lon, lon)?;
+        Some(r * self.cols + c)
+    }
+
+    /// Checks a path against C1-C5 and computes its metrics from the cells
+    /// (independently of the edge table the planners use).
+    pub fn evaluate(&self, path: &[usize]) -> Evaluation {
+        let mut distance = 0.0;
+        let mut time = 0.0;
+        let mut risk = 0.0;
+        let mut min_step = true;
+        let mut max_turn = true;
+        let mut icing = true;
+        let mut convection = true;
+        let mut connected = path.len() >= 2 && path.first() == Some(&self.start) && path.last() == Some(&self.dest);
+        let mut seen = vec![false; self.n_cells()];
+        let mut prev_move: Option<usize> = None;
+        for (i, &idx) in path.iter().enumerate() {
+            if idx >= self.n_cells() {
+                connected = false;
+                break;
+            }
+            if seen[idx] {
+                connected = false;
+            }
+            seen[idx] = true;
+            let cell = &self.cells[idx];
+            let exempt = self.params.exempt_endpoints && (i == 0 || i + 1 == path.len());
+            if !exempt {
+                if !(cell.ic / 100.0 <= 0.5) {
+                    icing = false;
+                }
+                if cell.dor > 2 {
+                    convection = false;
+                }
+                if matches!(
+                    cell.blocked,
+                    Some(Infeasible::NoData | Infeasible::BelowGround | Infeasible::Hazard)
+                ) {
+                    connected = false;
+                }
+            }
+            if i > 0 {
+                risk += if cell.risk.is_finite() { cell.risk } else { 0.0 };
+            }
+            if i + 1 < path.len() {
+                let next = path[i + 1];
+                if next >= self.n_cells() {
+                    connected = false;
+                    break;
+                }
+                let Some(m) = self.move_between(idx, next) else {
+                    connected = false;
+                    continue;
+                };
+                let (la1, lo1) = self.latlon(idx);
+                let (la2, lo2) = self.latlon(next);
+                let d = haversine_km(la1, lo1, la2, lo2);
+                if d < self.params.p_min_km {
+                    min_step = false;
+                }
+                let theta = heading(la1, lo1, la2, lo2);
+                let vg = meteo::ground_speed(
+                    self.params.airspeed_kmh,
+                    cell.u_ms,
+                    cell.v_ms,
+                    theta,
+                    self.params.wind_model,
+                );
+                if !(vg > 0.0) {
+                    connected = false;
+                }
+                distance += d;
+                time += d / vg;
+                if !self.turn_ok(prev_move, m) {
+                    max_turn = false;
+                }
+                prev_move = Some(m);
+            }
+        }
+        let max_range = distance <= self.params.l_max_km;
+        let constraints = Constraints {
+            min_step,
+            max_turn,
+            max_range,
+            icing,
+            convection,
+        };
+        Evaluation {
+            metrics: Metrics {
+                distance_km: distance,
+                flight_time_h: time,
+                avg_speed_kmh: if time > 0.0 { distance / time } else { 0.0 },
+                risk_degree: risk,
+            },
+            constraints,
+            connected,
+        }
+    }
+}
+
+/// The four figures of the paper's Table 2.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct Metrics {
+    pub distance_km: f64,
+    pub flight_time_h: f64,
+    pub avg_speed_kmh: f64,
+    pub risk_degree: f64,
+}
+
+/// C1-C5, each true when it holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+pub struct Constraints {
+    pub min_step: bool,
+    pub max_turn: bool,
+    pub max_range: bool,
+    pub icing: bool,
+    pub convection: bool,
+}
+
+impl Constraints {
+    pub fn all(&self) -> bool {
+        self.min_step && self.max_turn && self.max_range && self.icing && self.convection
+    }
+}
+
+/// A path's metrics and constraints.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Evaluation {
+    pub metrics: Metrics,
+    pub constraints: Constraints,
+    /// Start to destination by moves of the move set, no cell twice, every
+    /// ground speed positive, no cell without data.
+    pub connected: bool,
+}
+
+impl Evaluation {
+    pub fn feasible(&self) -> bool {
+        self.connected && self.constraints.all()
+    }
+}
+
+fn axis(lo: f64, hi: f64, res: f64, field: &str) -> Result<Vec<f64>, GridError> {
+    if !(lo.is_finite() && hi.is_finite()) || hi <= lo {
+        return Err(GridError::Invalid {
+            field: field.into(),
+            message: format!("expected min < max, got {lo} and {hi}"),
+        });
+    }
+    let n = ((hi - lo) / res + 1e-9).floor() as usize + 1;
+    if n > 2000 {
+        return Err(GridError::Invalid {
+            field: field.into(),
+            message: format!("{n} cells along one axis is more than the 2000 supported; use a coarser resolution"),
+        });
+    }
+    Ok((0..n).map(|i| lo + i as f64 * res).collect())
+}
+
+fn nearest_index(axis: &[f64], x: f64) -> Option<usize> {
+    let (first, last) = (*axis.first()?, *axis.last()?);
+    let half = if axis.len() > 1 {
+        0.5 * (axis[1] - axis[0]).abs()
+    } else {
+        0.0
+    };
+    if !(x >= first.min(last) - half - 1e-9 && x <= first.max(last) + half + 1e-9) {
+        return None;
+    }
+    let mut best = 0;
+    for (i, &a) in axis.iter().enumerate() {
+        if (a - x).abs() < (axis[best] - x).abs() {
+            best = i;
+        }
+    }
+    Some(best)
+}
+
+fn nearest(lat: &[f64], lon: &[f64], which: &'static str, la: f64, lo: f64) -> Result<(usize, usize), GridError> {
+    match (nearest_index(lat, la), nearest_index(lon, lo)) {
+        (Some(r), Some(c)) => Ok((r, c)),
+        _ => Err(GridError::OffGrid {
+            which,
+            lat: la,
+            lon: lo,
+            lat_min: lat[0],
+            lat_max: lat[lat.len() - 1],
+            lon_min: lon[0],
+            lon_max: lon[lon.len() - 1],
+        }),
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod testgrid {
+    //! Small synthetic grids for tests of the planners.
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    pub fn params(phi_max_deg: f64, l_max_km: f64, moves: u8) -> GridParams {
+        GridParams {
+            altitude_m: 6000.0,
+            valid_time: crate::mission::default_takeoff(),
+            airspeed_kmh: 120.0,
+            p_min_km: 10.0,
+            phi_max_deg,
+            l_max_km,
+            moves,
+            exempt_endpoints: false,
+            wind_model: WindModel::Paper,
+            risk_reading: RiskReading::Fraction,
+        }
+    }
+
+    /// A random grid: random winds, some icing and convective cells.
+    pub fn random(seed: u64, rows: usize, cols: usize, blocked_frac: f64, params: GridParams) -> Option<PlanningGrid> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let lat: Vec<f64> = (0..rows).map(|r| 30.0 + 0.25 * r as f64).collect();
+        let lon: Vec<f64> = (0..cols).map(|c| 110.0 + 0.25 * c as f64).collect();
+        let mut cells = Vec::new();
+        for _ in 0..rows * cols {
+            let u = rng.random_range(-20.0..25.0);
+            let v = rng.random_range(-15.0..15.0);
+            let roll: f64 = rng.random();
+            let (t, rh, ri) = if roll < blocked_frac * 0.6 {
+                (-7.0, 95.0, 5.0)
+            } else if roll < blocked_frac {
+                (-20.0, 30.0, -3.0)
+            } else {
+                let rh = rng.random_range(20.0..80.0);
+                let ri = if rng.random::<f64>() < 0.2 { -0.5 } else { 3.0 };
+                (-10.0, rh, ri)
+            };
+            cells.push(Cell::from_fields(t, rh, u, v, 450.0, ri, params.risk_reading));
+        }
+        let start = (rng.random_range(0..rows), rng.random_range(0..cols));
+        let mut dest = (rng.random_range(0..rows), rng.random_range(0..cols));
+        while dest == start {
+            dest = (rng.random_range(0..rows), rng.random_range(0..cols));
+        }
+        for (r, c) in [start, dest] {
+            let i = r * cols + c;
+            cells[i] = Cell::from_fields(
+                -10.0,
+                40.0,
+                cells[i].u_ms,
+                cells[i].v_ms,
+                450.0,
+                3.0,
+                params.risk_reading,
+            );
+        }
+        PlanningGrid::new(lat, lon, cells, params, start, dest).ok()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn haversine_known_distance() {
+        // One degree of latitude.
+        let d = haversine_km(30.0, 110.0, 31.0, 110.0);
+        assert!((d - 111.19).abs() < 0.01, "{d}");
+        // KMG to DLC, about 2364 km.
+        let d = haversine_km(25.0, 102.5, 38.96, 121.54);
+        assert!((d - 2364.0).abs() < 15.0, "{d}");
+    }
+
+    #[test]
+    fn heading_is_counter_clockwise_from_east() {
+        assert!((heading(30.0, 110.0, 30.0, 111.0)).abs() < 1e-12);
+        assert!((heading(30.0, 110.0, 31.0, 110.0) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        // NE on a 0.25 deg grid at 30N is steeper than 45 degrees.
+        assert!(heading(30.0, 110.0, 30.25, 110.25).to_degrees() > 45.0);
+    }
+
+    #[test]
+    fn turn_limit_on_grid_vectors() {
+        let g = testgrid::random(1, 5, 5, 0.0, testgrid::params(45.0, 4000.0, 8)).expect("grid");
+        // east then north-east: 45 degrees, allowed; east then north: 90, not.
+        assert!(g.turn_ok(Some(0), 1));
+        assert!(!g.turn_ok(Some(0), 2));
+        assert!(g.turn_ok(None, 4));
+        let g16 = testgrid::random(1, 5, 5, 0.0, testgrid::params(45.0, 4000.0, 16)).expect("grid");
+        assert_eq!(g16.n_moves(), 16);
+        // east then the knight move (1, 2): about 26.6 degrees.
+        assert!(g16.turn_ok(Some(0), 8));
+    }
+
+    #[test]
+    fn evaluate_counts_risk_after_the_start_and_checks_constraints() {
+        let mut g = testgrid::random(3, 4, 6, 0.0, testgrid::params(45.0, 4000.0, 8)).expect("grid");
+        g.set_endpoints(0, 3).expect("endpoints");
+        let path = [0, 1, 2, 3];
+        let e = g.evaluate(&path);
+        assert!(e.connected, "{e:?}");
+        assert!(e.constraints.all());
+        let risk: f64 = path[1..].iter().map(|&i| g.cells[i].risk).sum();
+        assert!((e.metrics.risk_degree - risk).abs() < 1e-12);
+        // A 90 degree turn breaks C2.
+        g.set_endpoints(0, g.cols + 1).expect("endpoints");
+        let e = g.evaluate(&[0, 1, g.cols + 1]);
+        assert!(!e.constraints.max_turn);
+        // A revisit breaks connectivity.
+        let e = g.evaluate(&[0, 1, 0, g.cols + 1]);
+        assert!(!e.connected);
+    }
+
+    #[test]
+    fn hazard_removes_the_edges_into_a_cell() {
+        let mut g = testgrid::random(5, 5, 5, 0.0, testgrid::params(45.0, 4000.0, 8)).expect("grid");
+        g.set_endpoints(0, 24).expect("endpoints");
+        let mid = 12;
+        assert!((0..8).any(|m| g.step(mid, m).and_then(|s| g.move_between(s, mid)).is_some()));
+        g.set_hazard(mid, true);
+        for src in 0..25 {
+            for m in 0..8 {
+                if let Some(e) = g.edge(src, m) {
+                    assert_ne!(e.to as usize, mid);
+                }
+            }
+        }
+        g.set_hazard(mid, false);
+        assert!((0..25).any(|s| (0..8).any(|m| g.edge(s, m).map(|e| e.to as usize) == Some(mid))));
+    }
+}

@@ -1,0 +1,16 @@
+//! wxplan: meteorology-aware UAV path planning with the improved intelligent
+//! water drops algorithm (IIWD), an exact optimum as its yardstick.
+//!
+//! The core (`weather`, `meteo`, `grid`, `planner`, `smooth`) has no terminal
+//! or async dependency; data flows one way, from weather to plans:
+//!
+//! ```text
+//! weather source -> Column per point -> meteo indices -> PlanningGrid
+//!                -> planners (iiwd, optimal) -> Outcome -> smoothing
+//! ```
+
+pub mod grid;
+pub mod meteo;
+pub mod mission;
+pub mod planner;
+pub mod weather;

@@ -1,0 +1,615 @@
+//! Missions: what to fly, where, when, with which UAV and planner settings.
+//!
+//! A mission is a TOML file. Every field has a default (documented on the
+//! field and in the README); an unknown or mistyped key is an error naming
+//! the file, the key and its line.
+
+use std::path::{Path, PathBuf};
+
+use chrono::{DateTime, Utc};
+use serde::{Deserialize, Serialize};
+
+use crate::meteo::{RiskReading, WindModel};
+
+/// A mission file's contents.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Mission {
+    /// Short name, shown on the status line. Default: the file stem.
+    pub name: String,
+    /// One line on what the mission is for.
+    pub description: String,
+    pub route: Route,
+    pub grid: GridSpec,
+    pub uav: Uav,
+    pub weather: WeatherSpec,
+    pub iiwd: IiwdParams,
+    pub optimal: OptimalParams,
+    pub smoothing: SmoothingParams,
+    /// Where the file was read from; paths in the mission are relative to it.
+    #[serde(skip)]
+    pub source_path: Option<PathBuf>,
+}
+
+impl Default for Mission {
+    fn default() -> Self {
+        Mission {
+            name: String::new(),
+            description: String::new(),
+            route: Route::default(),
+            grid: GridSpec::default(),
+            uav: Uav::default(),
+            weather: WeatherSpec::default(),
+            iiwd: IiwdParams::default(),
+            optimal: OptimalParams::default(),
+            smoothing: SmoothingParams::default(),
+            source_path: None,
+        }
+    }
+}
+
+/// A named point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Place {
+    #[serde(default)]
+    pub name: String,
+    /// Latitude, degrees north.
+    pub lat: f64,
+    /// Longitude, degrees east.
+    pub lon: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Route {
+    /// Take-off point. Default: KMG (102.50E, 25.00N).
+    pub start: Place,
+    /// Destination. Default: DLC (121.54E, 38.96N).
+    pub dest: Place,
+    /// Flight altitude (m, geopotential). Default 6000.
+    pub altitude_m: f64,
+    /// Take-off time, RFC 3339 (a TOML date-time or a string). Default
+    /// 2020-05-26T00:00:00Z.
+    #[serde(with = "toml_time")]
+    pub takeoff: DateTime<Utc>,
+}
+
+impl Default for Route {
+    fn default() -> Self {
+        Route {
+            start: Place {
+                name: "KMG".into(),
+                lat: 25.00,
+                lon: 102.50,
+            },
+            dest: Place {
+                name: "DLC".into(),
+                lat: 38.96,
+                lon: 121.54,
+            },
+            altitude_m: 6000.0,
+            takeoff: default_takeoff(),
+        }
+    }
+}
+
+pub fn default_takeoff() -> DateTime<Utc> {
+    DateTime::parse_from_rfc3339("2020-05-26T00:00:00Z")
+        .map(|t| t.with_timezone(&Utc))
+        .unwrap_or_default()
+}
+
+/// The planning grid's extent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GridSpec {
+    /// Southern edge (degrees). Default: 3 degrees south of the southernmost
+    /// endpoint, snapped to the resolution.
+    pub lat_min: Option<f64>,
+    /// Northern edge. Default: 3 degrees north of the northernmost endpoint.
+    pub lat_max: Option<f64>,
+    /// Western edge. Default: 3 degrees west of the westernmost endpoint.
+    pub lon_min: Option<f64>,
+    /// Eastern edge. Default: 3 degrees east of the easternmost endpoint.
+    pub lon_max: Option<f64>,
+    /// Margin (degrees) used for the edges that are not given. Default 3.
+    pub margin_deg: f64,
+    /// Cell size (degrees). Default 0.25.
+    pub resolution_deg: f64,
+    /// 8 (neighbours) or 16 (neighbours and knight moves). Default 8.
+    pub moves: u8,
+    /// Whether start and destination may lie in an icing or convective cell.
+    /// Default false: such an endpoint is an error.
+    pub exempt_endpoints: bool,
+}
+
+impl Default for GridSpec {
+    fn default() -> Self {
+        GridSpec {
+            lat_min: None,
+            lat_max: None,
+            lon_min: None,
+            lon_max: None,
+            margin_deg: 3.0,
+            resolution_deg: 0.25,
+            moves: 8,
+            exempt_endpoints: false,
+        }
+    }
+}
+
+/// The UAV's performance limits (constraints C1-C3) and airspeed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Uav {
+    /// Airspeed V of formula (12), km/h. Default 120 (the paper's v_ini).
+    pub airspeed_kmh: f64,
+    /// C1 minimum step, km. Default 10.
+    pub p_min_km: f64,
+    /// C2 maximum turn between consecutive moves, degrees. Default 45.
+    pub phi_max_deg: f64,
+    /// C3 maximum range, km. Default 4000.
+    pub l_max_km: f64,
+    /// `paper` (formula 12, default) or `triangle` (exact wind triangle).
+    pub wind_model: WindModel,
+    /// `fraction` (Ic/100 in formula 18, default) or `literal`.
+    pub risk_reading: RiskReading,
+}
+
+impl Default for Uav {
+    fn default() -> Self {
+        Uav {
+            airspeed_kmh: 120.0,
+            p_min_km: 10.0,
+            phi_max_deg: 45.0,
+            l_max_km: 4000.0,
+            wind_model: WindModel::Paper,
+            risk_reading: RiskReading::Fraction,
+        }
+    }
+}
+
+/// Where the weather comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WeatherSpec {
+    /// `synthetic` (default, embedded) or `grib`.
+    pub source: SourceKind,
+    /// Seed of the synthetic weather. Default 2020.
+    pub seed: u64,
+    /// GRIB2 files, relative to the mission file (for `source = "grib"`).
+    pub files: Vec<PathBuf>,
+}
+
+impl Default for WeatherSpec {
+    fn default() -> Self {
+        WeatherSpec {
+            source: SourceKind::Synthetic,
+            seed: 2020,
+            files: Vec::new(),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SourceKind {
+    Synthetic,
+    Grib,
+}
+
+/// Which global soil update (24) IIWD uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GlobalUpdate {
+    /// Formula (24) as printed: (1-rho) soil + rho 2 soil_IWD / (N (N-1)).
+    Paper,
+    /// Shah-Hosseini (2009): (1+rho) soil - rho soil_IWD / (N_IB - 1).
+    Shah2009,
+}
+
+/// How formula (15) uses the difficulty h.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Selection {
+    /// f(soil) / h times the goal term (default): risky, long moves are less
+    /// likely, as the paper's text says.
+    Inverse,
+    /// f(soil) * h times the goal term, as formula (15) is printed.
+    Literal,
+}
+
+/// IIWD parameters: the paper's section V values are the defaults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IiwdParams {
+    /// N_IWD, drops per iteration. Default 50.
+    pub n_iwd: usize,
+    /// I_max, iterations. Default 500.
+    pub i_max: usize,
+    /// Initial drop velocity v_ini (km/h). Default 120.
+    pub v_ini: f64,
+    /// Initial soil on every edge. Default 1000.
+    pub soil_init: f64,
+    /// Initial soil carried by a drop. Default 0.
+    pub soil_iwd_init: f64,
+    pub a_v: f64,
+    pub b_v: f64,
+    pub c_v: f64,
+    /// Local soil update rho_n of formula (20). Default 0.8.
+    pub rho_n: f64,
+    pub a_s: f64,
+    pub b_s: f64,
+    pub c_s: f64,
+    /// Global soil update rho of formula (24) (not given by the paper).
+    /// Default 0.9, as in the original IWD.
+    pub rho: f64,
+    /// epsilon of f = 1 / (epsilon + g(soil)). Default 1 (see README).
+    pub epsilon: f64,
+    /// `paper` or `shah2009` (default: see README for the measurement).
+    pub global_update: GlobalUpdate,
+    /// `inverse` (default) or `literal`.
+    pub selection: Selection,
+    /// beta of the goal-directed term exp(beta * progress / step). Default 8.
+    pub goal_beta: f64,
+    /// Step_max, the most moves a drop may make; 0 picks 4 (rows + cols).
+    pub step_max: usize,
+    /// Whether soil enters selection at all (false: the goal-directed
+    /// sampling alone, the yardstick for what the soil adds). Default true.
+    pub use_soil: bool,
+}
+
+impl Default for IiwdParams {
+    fn default() -> Self {
+        IiwdParams {
+            n_iwd: 50,
+            i_max: 500,
+            v_ini: 120.0,
+            soil_init: 1000.0,
+            soil_iwd_init: 0.0,
+            a_v: 1.0,
+            b_v: 0.01,
+            c_v: 1.0,
+            rho_n: 0.8,
+            a_s: 1.0,
+            b_s: 0.01,
+            c_s: 1.0,
+            rho: 0.9,
+            epsilon: 1.0,
+            global_update: GlobalUpdate::Paper,
+            selection: Selection::Inverse,
+            goal_beta: 8.0,
+            step_max: 0,
+            use_soil: true,
+        }
+    }
+}
+
+/// Effort limit of the exact optimum's branch and bound.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OptimalParams {
+    /// Most search nodes the branch and bound may expand. Default 20 000 000.
+    pub max_expansions: u64,
+}
+
+impl Default for OptimalParams {
+    fn default() -> Self {
+        OptimalParams {
+            max_expansions: 20_000_000,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SmoothingParams {
+    /// Points of the smoothed curve per path segment. Default 8.
+    pub samples_per_segment: usize,
+}
+
+impl Default for SmoothingParams {
+    fn default() -> Self {
+        SmoothingParams { samples_per_segment: 8 }
+    }
+}
+
+/// A mission that could not be read, with where and why.
+#[derive(Debug, thiserror::Error)]
+pub enum MissionError {
+    #[error("{path}: cannot read the mission file: {source}")]
+    Io { path: String, source: std::io::Error },
+    #[error("{path}:{line}:{col}: {message}")]
+    Parse {
+        path: String,
+        line: usize,
+        col: usize,
+        message: String,
+    },
+    #[error("{path}: {field}: {message}")]
+    Invalid {
+        path: String,
+        field: String,
+        message: String,
+    },
+}
+
+impl Mission {
+    /// Reads and validates a mission file.
+    pub fn load(path: &Path) -> Result<Mission, MissionError> {
+        let text = std::fs::read_to_string(path).map_err(|source| MissionError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let mut m = Mission::parse(&text, &path.display().to_string())?;
+        if m.name.is_empty() {
+            m.name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+        }
+        m.source_path = Some(path.to_path_buf());
+        Ok(m)
+    }
+
+    /// Parses and validates mission text; `origin` names it in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<Mission, MissionError> {
+        let m: Mission = toml::from_str(text).map_err(|e| {
+            let (line, col) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
+            MissionError::Parse {
+                path: origin.to_string(),
+                line,
+                col,
+                message: e.message().trim().replace('\n', " "),
+            }
+        })?;
+        m.validate(origin)?;
+        Ok(m)
+    }
+
+    fn validate(&self, origin: &str) -> Result<(), MissionError> {
+        let bad = |field: &str, message: String| MissionError::Invalid {
+            path: origin.to_string(),
+            field: field.to_string(),
+            message,
+        };
+        let positive = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(field, format!("expected a positive number, got {v}")))
+            }
+        };
+        for (field, p) in [("route.start", &self.route.start), ("route.dest", &self.route.dest)] {
+            if !(p.lat.is_finite() && (-90.0..=90.0).contains(&p.lat)) {
+                return Err(bad(
+                    &format!("{field}.lat"),
+                    format!("expected a latitude in -90..90, got {}", p.lat),
+                ));
+            }
+            if !(p.lon.is_finite() && (-180.0..=360.0).contains(&p.lon)) {
+                return Err(bad(
+                    &format!("{field}.lon"),
+                    format!("expected a longitude in -180..360, got {}", p.lon),
+                ));
+            }
+        }
+        if !self.route.altitude_m.is_finite() || self.route.altitude_m < 0.0 || self.route.altitude_m > 20000.0 {
+            return Err(bad(
+                "route.altitude_m",
+                format!("expected an altitude in 0..20000 m, got {}", self.route.altitude_m),
+            ));
+        }
+        positive("grid.resolution_deg", self.grid.resolution_deg)?;
+        if !(self.grid.margin_deg.is_finite() && self.grid.margin_deg >= 0.0) {
+            return Err(bad(
+                "grid.margin_deg",
+                format!("expected a margin >= 0, got {}", self.grid.margin_deg),
+            ));
+        }
+        if self.grid.moves != 8 && self.grid.moves != 16 {
+            return Err(bad("grid.moves", format!("expected 8 or 16, got {}", self.grid.moves)));
+        }
+        positive("uav.airspeed_kmh", self.uav.airspeed_kmh)?;
+        if !(self.uav.p_min_km.is_finite() && self.uav.p_min_km >= 0.0) {
+            return Err(bad(
+                "uav.p_min_km",
+                format!("expected a distance >= 0, got {}", self.uav.p_min_km),
+            ));
+        }
+        if !(self.uav.phi_max_deg.is_finite() && (0.0..=180.0).contains(&self.uav.phi_max_deg)) {
+            return Err(bad(
+                "uav.phi_max_deg",
+                format!("expected an angle in 0..180, got {}", self.uav.phi_max_deg),
+            ));
+        }
+        positive("uav.l_max_km", self.uav.l_max_km)?;
+        let p = &self.iiwd;
+        if p.n_iwd == 0 {
+            return Err(bad("iiwd.n_iwd", "expected at least 1 drop".into()));
+        }
+        if p.i_max == 0 {
+            return Err(bad("iiwd.i_max", "expected at least 1 iteration".into()));
+        }
+        for (field, v) in [("iiwd.rho_n", p.rho_n), ("iiwd.rho", p.rho)] {
+            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                return Err(bad(field, format!("expected a number in 0..1, got {v}")));
+            }
+        }
+        for (field, v) in [
+            ("iiwd.epsilon", p.epsilon),
+            ("iiwd.a_v", p.a_v),
+            ("iiwd.b_v", p.b_v),
+            ("iiwd.c_v", p.c_v),
+            ("iiwd.a_s", p.a_s),
+            ("iiwd.b_s", p.b_s),
+            ("iiwd.c_s", p.c_s),
+            ("iiwd.goal_beta", p.goal_beta),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(bad(field, format!("expected a non-negative number, got {v}")));
+            }
+        }
+        if p.b_s == 0.0 && p.c_s == 0.0 {
+            return Err(bad(
+                "iiwd.b_s",
+                "b_s and c_s cannot both be 0 (formula 21 divides by them)".into(),
+            ));
+        }
+        if p.b_v == 0.0 && p.c_v == 0.0 {
+            return Err(bad(
+                "iiwd.b_v",
+                "b_v and c_v cannot both be 0 (formula 19 divides by them)".into(),
+            ));
+        }
+        if !(p.soil_init.is_finite() && p.v_ini.is_finite() && p.soil_iwd_init.is_finite()) {
+            return Err(bad("iiwd.soil_init", "expected finite numbers".into()));
+        }
+        if self.weather.source == SourceKind::Grib && self.weather.files.is_empty() {
+            return Err(bad(
+                "weather.files",
+                "expected at least one GRIB2 file for source = \"grib\"".into(),
+            ));
+        }
+        if self.smoothing.samples_per_segment == 0 {
+            return Err(bad("smoothing.samples_per_segment", "expected at least 1".into()));
+        }
+        Ok(())
+    }
+
+    /// The origin to name in errors: the file, or `<mission>`.
+    pub fn origin(&self) -> String {
+        self.source_path
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|| "<mission>".into())
+    }
+
+    /// The grid's edges (lat_min, lat_max, lon_min, lon_max), with the
+    /// margin applied to the edges not given and snapped to the resolution
+    /// so that cell centres fall on multiples of it.
+    pub fn grid_bounds(&self) -> (f64, f64, f64, f64) {
+        let g = &self.grid;
+        let res = g.resolution_deg;
+        let (s, d) = (&self.route.start, &self.route.dest);
+        let snap_down = |x: f64| (x / res).floor() * res;
+        let snap_up = |x: f64| (x / res).ceil() * res;
+        let lat_min = g
+            .lat_min
+            .unwrap_or_else(|| snap_down(s.lat.min(d.lat) - g.margin_deg).max(-89.0));
+        let lat_max = g
+            .lat_max
+            .unwrap_or_else(|| snap_up(s.lat.max(d.lat) + g.margin_deg).min(89.0));
+        let lon_min = g.lon_min.unwrap_or_else(|| snap_down(s.lon.min(d.lon) - g.margin_deg));
+        let lon_max = g.lon_max.unwrap_or_else(|| snap_up(s.lon.max(d.lon) + g.margin_deg));
+        (lat_min, lat_max, lon_min, lon_max)
+    }
+
+    /// A path given in the mission, resolved against the mission file's folder.
+    pub fn resolve(&self, p: &Path) -> PathBuf {
+        match self.source_path.as_ref().and_then(|m| m.parent()) {
+            Some(dir) if p.is_relative() => dir.join(p),
+            _ => p.to_path_buf(),
+        }
+    }
+}
+
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rfind('\n').map(|i| offset - i).unwrap_or(offset + 1);
+    (line, col)
+}
+
+/// Take-off times as TOML date-times or RFC 3339 strings.
+mod toml_time {
+    use chrono::{DateTime, Utc};
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Either {
+        Text(String),
+        Toml(toml::value::Datetime),
+    }
+
+    pub fn serialize<S: Serializer>(t: &DateTime<Utc>, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&t.to_rfc3339())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<DateTime<Utc>, D::Error> {
+        let text = match Either::deserialize(d)? {
+            Either::Text(s) => s,
+            Either::Toml(t) => t.to_string(),
+        };
+        DateTime::parse_from_rfc3339(&text)
+            .map(|t| t.with_timezone(&Utc))
+            .map_err(|e| {
+                serde::de::Error::custom(format!(
+                    "expected an RFC 3339 date-time such as 2020-05-26T00:00:00Z, got `{text}` ({e})"
+                ))
+            })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_text_gives_the_defaults() {
+        let m = Mission::parse("", "t.toml").expect("defaults are valid");
+        assert_eq!(m.route.altitude_m, 6000.0);
+        assert_eq!(m.iiwd.n_iwd, 50);
+        assert_eq!(m.route.takeoff, default_takeoff());
+        assert_eq!(m.grid.moves, 8);
+    }
+
+    #[test]
+    fn unknown_key_names_file_key_and_line() {
+        let text = "name = \"x\"\n[uav]\nairspeed_kmh = 100\nairsped = 3\n";
+        let err = Mission::parse(text, "m.toml").expect_err("unknown key").to_string();
+        assert!(err.starts_with("m.toml:4:"), "{err}");
+        assert!(err.contains("airsped"), "{err}");
+        assert!(!err.contains('\n'), "{err}");
+    }
+
+    #[test]
+    fn wrong_type_names_line() {
+        let text = "[route]\naltitude_m = \"high\"\n";
+        let err = Mission::parse(text, "m.toml").expect_err("wrong type").to_string();
+        assert!(err.starts_with("m.toml:2:"), "{err}");
+    }
+
+    #[test]
+    fn takeoff_as_toml_datetime_or_string() {
+        let a = Mission::parse("[route]\ntakeoff = 2020-05-27T03:00:00Z\n", "a").expect("toml datetime");
+        let b = Mission::parse("[route]\ntakeoff = \"2020-05-27T03:00:00Z\"\n", "b").expect("string");
+        assert_eq!(a.route.takeoff, b.route.takeoff);
+        assert!(Mission::parse("[route]\ntakeoff = \"tomorrow\"\n", "c").is_err());
+    }
+
+    #[test]
+    fn invalid_values_are_refused() {
+        for (text, field) in [
+            ("[uav]\nairspeed_kmh = 0\n", "uav.airspeed_kmh"),
+            ("[uav]\nairspeed_kmh = -5\n", "uav.airspeed_kmh"),
+            ("[grid]\nresolution_deg = 0\n", "grid.resolution_deg"),
+            ("[grid]\nresolution_deg = -0.25\n", "grid.resolution_deg"),
+            ("[grid]\nmoves = 4\n", "grid.moves"),
+            ("[iiwd]\nrho_n = 1.5\n", "iiwd.rho_n"),
+        ] {
+            let err = Mission::parse(text, "m.toml").expect_err(field).to_string();
+            assert!(err.contains(field), "{err}");
+        }
+    }
+
+    #[test]
+    fn default_bounds_have_a_margin() {
+        let m = Mission::default();
+        let (s, n, w, e) = m.grid_bounds();
+        assert_eq!((s, n, w, e), (22.0, 42.0, 99.5, 124.75));
+    }
+}

@@ -1,0 +1,157 @@
+//! Planners: one trait, every algorithm behind it.
+//!
+//! A planner solves the move graph of a [`PlanningGrid`] from its start to
+//! its destination. It is deterministic for a seed, reports progress after
+//! every iteration through [`RunCtl`], and stops within one iteration when
+//! the cancel flag is raised. The console pauses a planner by blocking in the
+//! progress callback, which is why planners run on a worker thread.
+
+pub mod iiwd;
+pub mod optimal;
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use crate::grid::{Evaluation, PlanningGrid};
+use crate::mission::Mission;
+
+/// A path found by a planner, with its evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Found {
+    /// Cell indices from start to destination.
+    pub path: Vec<usize>,
+    pub eval: Evaluation,
+    /// The iteration that found it (1-based; 0 for non-iterative planners).
+    pub iteration: usize,
+}
+
+/// How the members of one iteration ended (drops for IIWD).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+pub struct Fates {
+    /// Reached the destination.
+    pub arrived: usize,
+    /// No move was possible (edges, turn limit, range).
+    pub dead_end: usize,
+    /// Every possible move led to a cell already visited.
+    pub revisit: usize,
+    /// Made Step_max moves without arriving.
+    pub step_max: usize,
+    /// Could not reach the destination within L_max any more.
+    pub range: usize,
+}
+
+impl Fates {
+    pub fn launched(&self) -> usize {
+        self.arrived + self.dead_end + self.revisit + self.step_max + self.range
+    }
+}
+
+/// What a planner reports after each iteration.
+#[derive(Debug, Clone, Copy)]
+pub struct Progress<'a> {
+    /// Iterations done so far (1-based).
+    pub iteration: usize,
+    /// Iterations the run will do at most.
+    pub total: usize,
+    /// The best path so far.
+    pub best: Option<&'a Found>,
+    /// The best path of this iteration alone.
+    pub iteration_best: Option<&'a Found>,
+    /// How this iteration's members ended.
+    pub fates: Fates,
+    /// Distinct paths among this iteration's arrivals.
+    pub distinct: usize,
+    /// Soil (or pheromone) per directed edge, indexed `cell * n_moves + move`.
+    pub soil: Option<&'a [f64]>,
+}
+
+/// Cancellation and progress reporting for a run.
+#[derive(Default)]
+pub struct RunCtl<'a> {
+    pub cancel: Option<&'a AtomicBool>,
+    #[allow(clippy::type_complexity)]
+    pub on_progress: Option<Box<dyn FnMut(&Progress<'_>) + 'a>>,
+}
+
+impl<'a> RunCtl<'a> {
+    pub fn cancelled(&self) -> bool {
+        self.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+    }
+
+    pub fn report(&mut self, p: &Progress<'_>) {
+        if let Some(f) = self.on_progress.as_mut() {
+            f(p);
+        }
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(rename_all = "kebab-case", tag = "kind")]
+pub enum Status {
+    /// Ran to completion.
+    Done,
+    /// Stopped by the cancel flag.
+    Cancelled,
+    /// No path satisfies C1-C5 (proven for `optimal`; for a heuristic it
+    /// means none was found).
+    NoFeasiblePath,
+    /// The exact search hit its effort limit: `best` is the best path found
+    /// and `lower_bound_h` the proven lower bound on the optimum.
+    EffortLimit { lower_bound_h: f64 },
+}
+
+/// The result of a run.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub algorithm: &'static str,
+    /// Variant or settings worth showing (e.g. "global-update paper").
+    pub variant: String,
+    pub best: Option<Found>,
+    pub status: Status,
+    pub iterations: usize,
+    /// Fates of the last iteration's members.
+    pub last_fates: Fates,
+    /// Nodes expanded (exact search) or drops launched (IIWD), for reports.
+    pub work: u64,
+    /// Whether the result is the proven optimum.
+    pub proven_optimal: bool,
+}
+
+/// One planning algorithm.
+pub trait Planner: Send {
+    fn name(&self) -> &'static str;
+    /// Runs on `grid` with `seed`; returns when done or cancelled.
+    fn plan(&mut self, grid: &PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome;
+}
+
+/// The algorithms wxplan knows, by their command-line names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    Iiwd,
+    Optimal,
+}
+
+impl Algorithm {
+    pub const ALL: [Algorithm; 2] = [Algorithm::Iiwd, Algorithm::Optimal];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Iiwd => "iiwd",
+            Algorithm::Optimal => "optimal",
+        }
+    }
+
+    /// A planner of this kind with the mission's parameters.
+    pub fn planner(self, mission: &Mission) -> Box<dyn Planner> {
+        match self {
+            Algorithm::Iiwd => Box::new(iiwd::Iiwd::new(mission.iiwd.clone())),
+            Algorithm::Optimal => Box::new(optimal::Optimal::new(mission.optimal.clone())),
+        }
+    }
+}
+
+/// Runs a planner to the end without progress reports.
+pub fn run(planner: &mut dyn Planner, grid: &PlanningGrid, seed: u64) -> Outcome {
+    planner.plan(grid, seed, &mut RunCtl::default())
+}
