@@ -417,7 +417,7 @@ impl PlanningGrid {
             theta,
             self.params.wind_model,
         );
-        if !(ground_kmh > 0.0) {
+        if ground_kmh.is_nan() || ground_kmh <= 0.0 {
             return None;
         }
         let dest_risk = self.cells[to].risk;
@@ -524,7 +524,7 @@ impl PlanningGrid {
             let cell = &self.cells[idx];
             let exempt = self.params.exempt_endpoints && (i == 0 || i + 1 == path.len());
             if !exempt {
-                if !(cell.ic / 100.0 <= 0.5) {
+                if cell.ic.is_nan() || cell.ic / 100.0 > 0.5 {
                     icing = false;
                 }
                 if cell.dor > 2 {
@@ -564,7 +564,7 @@ impl PlanningGrid {
                     theta,
                     self.params.wind_model,
                 );
-                if !(vg > 0.0) {
+                if vg.is_nan() || vg <= 0.0 {
                     connected = false;
                 }
                 distance += d;

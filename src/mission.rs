@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::meteo::{RiskReading, WindModel};
 
 /// A mission file's contents.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Mission {
     /// Short name, shown on the status line. Default: the file stem.
@@ -29,23 +29,6 @@ pub struct Mission {
     /// Where the file was read from; paths in the mission are relative to it.
     #[serde(skip)]
     pub source_path: Option<PathBuf>,
-}
-
-impl Default for Mission {
-    fn default() -> Self {
-        Mission {
-            name: String::new(),
-            description: String::new(),
-            route: Route::default(),
-            grid: GridSpec::default(),
-            uav: Uav::default(),
-            weather: WeatherSpec::default(),
-            iiwd: IiwdParams::default(),
-            optimal: OptimalParams::default(),
-            smoothing: SmoothingParams::default(),
-            source_path: None,
-        }
-    }
 }
 
 /// A named point.

@@ -55,10 +55,7 @@ pub trait WeatherSource: Send + Sync {
     /// at that time); the first product when `t` is before all of them.
     fn product_at(&self, t: DateTime<Utc>) -> usize {
         let times = self.valid_times();
-        match times.iter().rposition(|vt| *vt <= t) {
-            Some(i) => i,
-            None => 0,
-        }
+        times.iter().rposition(|vt| *vt <= t).unwrap_or_default()
     }
 }
 
