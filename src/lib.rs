@@ -9,6 +9,7 @@
 //!                -> planners (iiwd, optimal) -> Outcome -> smoothing
 //! ```
 
+pub mod cli;
 pub mod grid;
 pub mod meteo;
 pub mod mission;

@@ -7,6 +7,8 @@
 
 pub mod synthetic;
 
+use std::sync::Arc;
+
 use chrono::{DateTime, Utc};
 
 /// The values of one pressure level at one point.
@@ -56,6 +58,19 @@ pub trait WeatherSource: Send + Sync {
     fn product_at(&self, t: DateTime<Utc>) -> usize {
         let times = self.valid_times();
         times.iter().rposition(|vt| *vt <= t).unwrap_or_default()
+    }
+}
+
+/// Opens the weather source a mission names.
+pub fn open(mission: &crate::mission::Mission) -> anyhow::Result<Arc<dyn WeatherSource>> {
+    match mission.weather.source {
+        crate::mission::SourceKind::Synthetic => Ok(Arc::new(synthetic::Synthetic::new(
+            mission.weather.seed,
+            mission.route.takeoff,
+        ))),
+        crate::mission::SourceKind::Grib => {
+            anyhow::bail!("{}: weather.source: GRIB2 sources are not built yet", mission.origin())
+        }
     }
 }
 
