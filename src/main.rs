@@ -23,7 +23,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    let result: anyhow::Result<()> = match cli.command {
         Some(Command::Plan { mission }) => {
             println!("{}", mission.display());
             Ok(())
