@@ -14,4 +14,5 @@ pub mod grid;
 pub mod meteo;
 pub mod mission;
 pub mod planner;
+pub mod smooth;
 pub mod weather;
