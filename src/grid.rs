@@ -150,7 +150,7 @@ pub enum GridError {
         col: usize,
         reason: &'static str,
     },
-    #[error("start and destination are the same cell (row {row}, col {col})")]
+    #[error("route: start and destination are the same cell (row {row}, col {col})")]
     SameCell { row: usize, col: usize },
 }
 
@@ -233,8 +233,8 @@ impl PlanningGrid {
                 cells.push(cell);
             }
         }
-        let start = nearest(&lat, &lon, "start", m.route.start.lat, m.route.start.lon)?;
-        let dest = nearest(&lat, &lon, "destination", m.route.dest.lat, m.route.dest.lon)?;
+        let start = nearest(&lat, &lon, "route.start", m.route.start.lat, m.route.start.lon)?;
+        let dest = nearest(&lat, &lon, "route.dest", m.route.dest.lat, m.route.dest.lon)?;
         PlanningGrid::new(lat, lon, cells, params, start, dest)
     }
 
@@ -299,7 +299,7 @@ impl PlanningGrid {
             edges: Vec::new(),
             turn_ok: Vec::new(),
         };
-        for (which, idx) in [("start", g.start), ("destination", g.dest)] {
+        for (which, idx) in [("route.start", g.start), ("route.dest", g.dest)] {
             if let Some(reason) = g.cells[idx].blocked
                 && !g.params.exempt_endpoints
             {

@@ -14,5 +14,6 @@ pub mod grid;
 pub mod meteo;
 pub mod mission;
 pub mod planner;
+pub mod report;
 pub mod smooth;
 pub mod weather;

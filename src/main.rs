@@ -1,9 +1,10 @@
 //! The `wxplan` binary: the command-line front door.
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+
+use wxplan::cli;
 
 #[derive(Parser)]
 #[command(name = "wxplan", version, about = "Meteorology-aware UAV path planning (IIWD)")]
@@ -14,24 +15,28 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Plan a path for a mission and print its metrics.
-    Plan {
-        /// The mission file (TOML).
-        mission: PathBuf,
-    },
+    /// Plan a path for a mission and print its metrics (or JSON).
+    Plan(cli::plan::PlanArgs),
+    /// Print the planning grid at the mission's altitude and take-off time.
+    Grid(cli::grid::GridArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result: anyhow::Result<()> = match cli.command {
-        Some(Command::Plan { mission }) => {
-            println!("{}", mission.display());
-            Ok(())
-        }
-        None => Ok(()),
+    let result: anyhow::Result<bool> = match cli.command {
+        Some(Command::Plan(args)) => cli::plan::run_plan(&args),
+        Some(Command::Grid(args)) => cli::grid::run_grid(&args).map(|()| true),
+        None => cli::plan::run_plan(&cli::plan::PlanArgs {
+            mission: "missions/kmg-dlc.toml".into(),
+            algo: wxplan::planner::Algorithm::Iiwd,
+            seed: 1,
+            iterations: None,
+            json: false,
+        }),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(2),
         Err(e) => {
             eprintln!("wxplan: {e:#}");
             ExitCode::FAILURE

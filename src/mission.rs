@@ -321,9 +321,9 @@ pub enum MissionError {
 impl Mission {
     /// Reads and validates a mission file.
     pub fn load(path: &Path) -> Result<Mission, MissionError> {
-        let text = std::fs::read_to_string(path).map_err(|source| MissionError::Io {
+        let text = std::fs::read_to_string(path).map_err(|err| MissionError::Io {
             path: path.display().to_string(),
-            source,
+            err,
         })?;
         let mut m = Mission::parse(&text, &path.display().to_string())?;
         if m.name.is_empty() {

@@ -1,1 +1,4 @@
 //! The command line: one module per subcommand, wired in `main.rs`.
+
+pub mod grid;
+pub mod plan;

@@ -1,0 +1,65 @@
+//! `wxplan grid MISSION`: the planning grid at the mission's altitude and
+//! take-off time.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::report::{GridReport, Setup};
+
+#[derive(Debug, Args)]
+pub struct GridArgs {
+    /// The mission file (TOML).
+    pub mission: PathBuf,
+    /// Print the whole grid as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run_grid(args: &GridArgs) -> anyhow::Result<()> {
+    let setup = Setup::load(&args.mission)?;
+    if args.json {
+        println!("{}", serde_json::to_string(&GridReport::new(&setup))?);
+        return Ok(());
+    }
+    let g = &setup.grid;
+    let n = g.n_cells();
+    let count = |f: &dyn Fn(&crate::grid::Cell) -> bool| g.cells.iter().filter(|c| f(c)).count();
+    let pct = |k: usize| 100.0 * k as f64 / n as f64;
+    let icing = count(&|c| c.ic / 100.0 > 0.5);
+    let conv = count(&|c| c.dor > 2);
+    let blocked = count(&|c| c.blocked.is_some());
+    println!(
+        "{}: {} x {} cells, {:.2}..{:.2}N {:.2}..{:.2}E at {} m, valid {} ({})",
+        setup.mission.name,
+        g.rows,
+        g.cols,
+        g.lat[0],
+        g.lat[g.rows - 1],
+        g.lon[0],
+        g.lon[g.cols - 1],
+        g.params.altitude_m,
+        g.params.valid_time.format("%Y-%m-%d %H:%MZ"),
+        setup.source.info().description
+    );
+    println!("blocked cells     {blocked} ({:.1} %)", pct(blocked));
+    println!("  icing (C4)      {icing} ({:.1} %)", pct(icing));
+    println!("  convection (C5) {conv} ({:.1} %)", pct(conv));
+    let finite: Vec<&crate::grid::Cell> = g.cells.iter().filter(|c| c.t_c.is_finite()).collect();
+    if !finite.is_empty() {
+        let mean =
+            |f: &dyn Fn(&crate::grid::Cell) -> f64| finite.iter().map(|c| f(c)).sum::<f64>() / finite.len() as f64;
+        println!("mean temperature  {:.1} C", mean(&|c| c.t_c));
+        println!("mean RH           {:.1} %", mean(&|c| c.rh_pct));
+        println!(
+            "mean wind u, v    {:.1}, {:.1} m/s",
+            mean(&|c| c.u_ms),
+            mean(&|c| c.v_ms)
+        );
+    }
+    let (sr, sc) = g.rc(g.start);
+    let (dr, dc) = g.rc(g.dest);
+    println!("start             row {sr}, col {sc}");
+    println!("destination       row {dr}, col {dc}");
+    Ok(())
+}

@@ -1,0 +1,169 @@
+//! `wxplan plan MISSION`: one plan, as a table or as JSON.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+
+use crate::planner::{Algorithm, Outcome, Status, run};
+use crate::report::{PlanReport, Setup};
+use crate::smooth;
+
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// The mission file (TOML).
+    pub mission: PathBuf,
+    /// The planning algorithm.
+    #[arg(long, value_enum, default_value_t = Algorithm::Iiwd)]
+    pub algo: Algorithm,
+    /// Seed of the planner's random choices.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Iterations (I_max), overriding the mission's.
+    #[arg(long)]
+    pub iterations: Option<usize>,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs the command; `Ok(false)` when no feasible path was found (the
+/// report is still printed, and the caller exits non-zero).
+pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
+    let mut setup = Setup::load(&args.mission)?;
+    if let Some(n) = args.iterations {
+        if n == 0 {
+            anyhow::bail!("--iterations: expected at least 1");
+        }
+        setup.mission.iiwd.i_max = n;
+    }
+    let mut planner = args.algo.planner(&setup.mission);
+    let t0 = Instant::now();
+    let outcome = run(planner.as_mut(), &setup.grid, args.seed);
+    let elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let optimum = if args.algo == Algorithm::Optimal {
+        outcome.clone()
+    } else {
+        run(Algorithm::Optimal.planner(&setup.mission).as_mut(), &setup.grid, 0)
+    };
+    let optimum_h = match (&optimum.best, optimum.proven_optimal) {
+        (Some(f), true) => Some(f.eval.metrics.flight_time_h),
+        _ => None,
+    };
+    let path = outcome.best.as_ref().map(|f| f.path.as_slice()).unwrap_or(&[]);
+    let smoothed = smooth::smooth(&setup.grid, path, setup.mission.smoothing.samples_per_segment);
+    let report = PlanReport::new(&setup, args.seed, &outcome, &smoothed, elapsed_ms, optimum_h);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_table(&setup, &report, &outcome, &optimum);
+    }
+    if !report.feasible {
+        let why = match outcome.status {
+            Status::NoFeasiblePath if args.algo == Algorithm::Optimal => {
+                "no path satisfies C1-C5 (proven by exhaustive search)".to_string()
+            }
+            Status::NoFeasiblePath => format!(
+                "{} found no feasible path in {} iterations{}",
+                outcome.algorithm,
+                outcome.iterations,
+                match optimum.status {
+                    Status::NoFeasiblePath => "; none exists (proven by the exact search)",
+                    _ => "",
+                }
+            ),
+            _ => format!(
+                "{} ended with {:?} and no feasible path",
+                outcome.algorithm, outcome.status
+            ),
+        };
+        eprintln!("wxplan: {}: {why}", args.mission.display());
+    }
+    Ok(report.feasible)
+}
+
+fn yes(b: bool) -> &'static str {
+    if b { "ok" } else { "VIOLATED" }
+}
+
+fn print_table(setup: &Setup, r: &PlanReport, outcome: &Outcome, optimum: &Outcome) {
+    let m = &setup.mission;
+    let g = &setup.grid;
+    println!(
+        "{}: {} -> {} at {} m, valid {}, {} x {} cells",
+        m.name,
+        place(&m.route.start.name, "start"),
+        place(&m.route.dest.name, "destination"),
+        g.params.altitude_m,
+        g.params.valid_time.format("%Y-%m-%d %H:%MZ"),
+        g.rows,
+        g.cols
+    );
+    println!("algorithm         {} ({}), seed {}", r.algorithm, r.variant, r.seed);
+    if r.path.is_empty() {
+        println!("result            no feasible path ({:?})", r.status);
+    } else {
+        println!("distance          {:.2} km", r.metrics.distance_km);
+        println!("flight time       {:.3} h", r.metrics.flight_time_h);
+        println!("average speed     {:.2} km/h", r.metrics.avg_speed_kmh);
+        println!("risk degree       {:.3}", r.metrics.risk_degree);
+        let c = &r.constraints;
+        println!(
+            "constraints       C1 min step {}, C2 max turn {}, C3 max range {}, C4 icing {}, C5 convection {}",
+            yes(c.min_step),
+            yes(c.max_turn),
+            yes(c.max_range),
+            yes(c.icing),
+            yes(c.convection)
+        );
+        println!("path              {} cells", r.path.len());
+        println!(
+            "smoothed curve    {}",
+            if r.smoothed_clear {
+                "clear of C4/C5 cells"
+            } else {
+                "crosses blocked cells"
+            }
+        );
+    }
+    if outcome.algorithm == "iiwd" {
+        let f = &outcome.last_fates;
+        println!(
+            "drops arrived     {} of {} in the last iteration (dead end {}, revisit {}, step max {}, range {})",
+            f.arrived,
+            f.launched(),
+            f.dead_end,
+            f.revisit,
+            f.step_max,
+            f.range
+        );
+    }
+    println!("iterations        {}", r.iterations);
+    println!("elapsed           {:.1} ms", r.elapsed_ms);
+    match (&optimum.best, optimum.status, r.gap_to_optimum) {
+        (_, _, Some(gap)) if outcome.algorithm == "optimal" => {
+            let _ = gap;
+            println!("gap to optimum    0 (this is the proven optimum)");
+        }
+        (_, _, Some(gap)) => println!(
+            "gap to optimum    {:+.2} % (optimum {:.3} h)",
+            gap * 100.0,
+            optimum
+                .best
+                .as_ref()
+                .map(|f| f.eval.metrics.flight_time_h)
+                .unwrap_or(f64::NAN)
+        ),
+        (_, Status::EffortLimit { lower_bound_h }, _) => {
+            println!(
+                "gap to optimum    unknown: exact search stopped at its effort limit (lower bound {lower_bound_h:.3} h)"
+            )
+        }
+        (_, Status::NoFeasiblePath, _) => println!("gap to optimum    none: no feasible path exists"),
+        _ => println!("gap to optimum    unknown"),
+    }
+}
+
+fn place<'a>(name: &'a str, fallback: &'a str) -> &'a str {
+    if name.is_empty() { fallback } else { name }
+}
