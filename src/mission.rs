@@ -302,7 +302,7 @@ impl Default for SmoothingParams {
 #[derive(Debug, thiserror::Error)]
 pub enum MissionError {
     #[error("{path}: cannot read the mission file: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io { path: String, err: std::io::Error },
     #[error("{path}:{line}:{col}: {message}")]
     Parse {
         path: String,
