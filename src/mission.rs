@@ -301,7 +301,7 @@ impl Default for SmoothingParams {
 /// A mission that could not be read, with where and why.
 #[derive(Debug, thiserror::Error)]
 pub enum MissionError {
-    #[error("{path}: cannot read the mission file: {source}")]
+    #[error("{path}: cannot read the mission file: {err}")]
     Io { path: String, err: std::io::Error },
     #[error("{path}:{line}:{col}: {message}")]
     Parse {
