@@ -155,3 +155,56 @@ impl Algorithm {
 pub fn run(planner: &mut dyn Planner, grid: &PlanningGrid, seed: u64) -> Outcome {
     planner.plan(grid, seed, &mut RunCtl::default())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::testgrid;
+    use crate::mission::Mission;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+        /// Every path any planner returns satisfies C1-C5, or the planner
+        /// says plainly that it found none; no heuristic beats the optimum,
+        /// and none finds a path where the optimum proves there is none.
+        #[test]
+        fn every_returned_path_is_feasible(
+            seed in 0u64..10_000,
+            rows in 3usize..9,
+            cols in 3usize..9,
+            blocked in 0.0f64..0.4,
+            phi in prop::sample::select(vec![45.0, 90.0]),
+            moves in prop::sample::select(vec![8u8, 16]),
+            l_max in prop::sample::select(vec![60.0, 150.0, 4000.0]),
+        ) {
+            let Some(grid) = testgrid::random(seed, rows, cols, blocked, testgrid::params(phi, l_max, moves)) else {
+                return Ok(());
+            };
+            let mut mission = Mission::default();
+            mission.iiwd.n_iwd = 10;
+            mission.iiwd.i_max = 10;
+            let opt = run(Algorithm::Optimal.planner(&mission).as_mut(), &grid, seed);
+            for algo in Algorithm::ALL {
+                let out = run(algo.planner(&mission).as_mut(), &grid, seed);
+                match &out.best {
+                    Some(f) => {
+                        prop_assert!(f.eval.feasible(), "{}: {:?} on {:?}", algo.name(), f.eval, f.path);
+                        prop_assert_eq!(f.path.first(), Some(&grid.start));
+                        prop_assert_eq!(f.path.last(), Some(&grid.dest));
+                        prop_assert_ne!(opt.status, Status::NoFeasiblePath);
+                        if opt.proven_optimal {
+                            let o = opt.best.as_ref().map(|b| b.eval.metrics.flight_time_h).unwrap_or(f64::INFINITY);
+                            prop_assert!(o <= f.eval.metrics.flight_time_h + 1e-9);
+                        }
+                    }
+                    None => prop_assert!(
+                        matches!(out.status, Status::NoFeasiblePath | Status::EffortLimit { .. }),
+                        "{}: no path but status {:?}", algo.name(), out.status
+                    ),
+                }
+            }
+        }
+    }
+}
