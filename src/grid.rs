@@ -173,6 +173,9 @@ pub struct PlanningGrid {
     /// Direction (dcol, drow) the UAV already flies at the start, if any: the
     /// first move must then honour the turn limit from it.
     pub initial_dir: Option<(f64, f64)>,
+    /// The UAV is already at the start (a replan in flight): the start cell
+    /// may be left even if it is blocked now.
+    pub in_flight: bool,
     edges: Vec<Option<Edge>>,
     /// turn_ok[m_in * n + m_out]; row n (m_in = n) is the start's.
     turn_ok: Vec<bool>,
@@ -215,6 +218,17 @@ impl PlanningGrid {
     /// Builds the grid of a mission from a weather source, at the product in
     /// force at `valid_time`.
     pub fn from_source(m: &Mission, source: &dyn WeatherSource, product: usize) -> Result<PlanningGrid, GridError> {
+        PlanningGrid::from_source_with(m, source, product, true)
+    }
+
+    /// As `from_source`; `check_endpoints = false` accepts blocked endpoints
+    /// (for replans in flight, which move the start anyway).
+    pub fn from_source_with(
+        m: &Mission,
+        source: &dyn WeatherSource,
+        product: usize,
+        check_endpoints: bool,
+    ) -> Result<PlanningGrid, GridError> {
         let (lat_min, lat_max, lon_min, lon_max) = m.grid_bounds();
         let res = m.grid.resolution_deg;
         let lat = axis(lat_min, lat_max, res, "grid.lat_min/lat_max")?;
@@ -235,7 +249,7 @@ impl PlanningGrid {
         }
         let start = nearest(&lat, &lon, "route.start", m.route.start.lat, m.route.start.lon)?;
         let dest = nearest(&lat, &lon, "route.dest", m.route.dest.lat, m.route.dest.lon)?;
-        PlanningGrid::new(lat, lon, cells, params, start, dest)
+        PlanningGrid::assemble(lat, lon, cells, params, start, dest, check_endpoints)
     }
 
     /// Builds a grid from cells already at the altitude. `start` and `dest`
@@ -247,6 +261,18 @@ impl PlanningGrid {
         params: GridParams,
         start: (usize, usize),
         dest: (usize, usize),
+    ) -> Result<PlanningGrid, GridError> {
+        PlanningGrid::assemble(lat, lon, cells, params, start, dest, true)
+    }
+
+    fn assemble(
+        lat: Vec<f64>,
+        lon: Vec<f64>,
+        cells: Vec<Cell>,
+        params: GridParams,
+        start: (usize, usize),
+        dest: (usize, usize),
+        check_endpoints: bool,
     ) -> Result<PlanningGrid, GridError> {
         let (rows, cols) = (lat.len(), lon.len());
         if rows < 2 || cols < 2 {
@@ -296,12 +322,14 @@ impl PlanningGrid {
             start: start.0 * cols + start.1,
             dest: dest.0 * cols + dest.1,
             initial_dir: None,
+            in_flight: false,
             edges: Vec::new(),
             turn_ok: Vec::new(),
         };
         for (which, idx) in [("route.start", g.start), ("route.dest", g.dest)] {
             if let Some(reason) = g.cells[idx].blocked
                 && !g.params.exempt_endpoints
+                && check_endpoints
             {
                 return Err(GridError::InfeasibleEndpoint {
                     which,
@@ -352,7 +380,13 @@ impl PlanningGrid {
         self.rebuild_turns();
     }
 
-    /// Moves start and destination, checking them as `new` does.
+    /// Marks the start as the UAV's position in flight (see `in_flight`).
+    pub fn set_in_flight(&mut self, on: bool) {
+        self.in_flight = on;
+        self.rebuild();
+    }
+
+    /// Moves start and destination (the start may be blocked only in flight).
     pub fn set_endpoints(&mut self, start: usize, dest: usize) -> Result<(), GridError> {
         if start == dest {
             return Err(GridError::SameCell {
@@ -391,6 +425,7 @@ impl PlanningGrid {
 
     fn flyable(&self, idx: usize) -> bool {
         self.cells[idx].blocked.is_none()
+            || (self.in_flight && idx == self.start)
             || (self.params.exempt_endpoints
                 && (idx == self.start || idx == self.dest)
                 && self.cells[idx].blocked != Some(Infeasible::Hazard))
@@ -522,7 +557,8 @@ impl PlanningGrid {
             }
             seen[idx] = true;
             let cell = &self.cells[idx];
-            let exempt = self.params.exempt_endpoints && (i == 0 || i + 1 == path.len());
+            let exempt =
+                (self.params.exempt_endpoints && (i == 0 || i + 1 == path.len())) || (self.in_flight && i == 0);
             if !exempt {
                 if cell.ic.is_nan() || cell.ic / 100.0 > 0.5 {
                     icing = false;

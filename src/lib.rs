@@ -10,6 +10,7 @@
 //! ```
 
 pub mod cli;
+pub mod flight;
 pub mod grid;
 pub mod meteo;
 pub mod mission;

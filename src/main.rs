@@ -19,6 +19,8 @@ enum Command {
     Plan(cli::plan::PlanArgs),
     /// Print the planning grid at the mission's altitude and take-off time.
     Grid(cli::grid::GridArgs),
+    /// Fly a mission in simulated time: forecast replans, sudden hazards.
+    Fly(cli::fly::FlyArgs),
 }
 
 fn main() -> ExitCode {
@@ -26,6 +28,7 @@ fn main() -> ExitCode {
     let result: anyhow::Result<bool> = match cli.command {
         Some(Command::Plan(args)) => cli::plan::run_plan(&args),
         Some(Command::Grid(args)) => cli::grid::run_grid(&args).map(|()| true),
+        Some(Command::Fly(args)) => cli::fly::run_fly(&args),
         None => cli::plan::run_plan(&cli::plan::PlanArgs {
             mission: "missions/kmg-dlc.toml".into(),
             algo: wxplan::planner::Algorithm::Iiwd,

@@ -26,6 +26,7 @@ pub struct Mission {
     pub iiwd: IiwdParams,
     pub optimal: OptimalParams,
     pub smoothing: SmoothingParams,
+    pub flight: FlightParams,
     /// Where the file was read from; paths in the mission are relative to it.
     #[serde(skip)]
     pub source_path: Option<PathBuf>,
@@ -298,6 +299,45 @@ impl Default for SmoothingParams {
     }
 }
 
+/// The simulated flight: replanning and the virtual potential field.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FlightParams {
+    /// Hours between forecast products. Default 3.
+    pub forecast_every_h: f64,
+    /// I_max of the replans in flight; 0 uses `iiwd.i_max`. Default 0.
+    pub replan_i_max: usize,
+    /// Whether a replan starts from the previous run's soil. Default true.
+    pub warm_start: bool,
+    /// k_att of formula (27), per km. Default 1.
+    pub k_att: f64,
+    /// k_rep of formula (25), km^3. Default 2e7.
+    pub k_rep: f64,
+    /// Extra distance (km) beyond a hazard's core that replans keep clear
+    /// of; 0 uses one cell diagonal. Default 0.
+    pub clearance_km: f64,
+    /// Avoidance steps without getting closer to the destination before the
+    /// UAV counts as stalled and asks for a replan. Default 6.
+    pub stall_steps: usize,
+    /// Most steps a flight may take before it is abandoned. Default 5000.
+    pub max_steps: usize,
+}
+
+impl Default for FlightParams {
+    fn default() -> Self {
+        FlightParams {
+            forecast_every_h: 3.0,
+            replan_i_max: 0,
+            warm_start: true,
+            k_att: 1.0,
+            k_rep: 2.0e7,
+            clearance_km: 0.0,
+            stall_steps: 6,
+            max_steps: 5000,
+        }
+    }
+}
+
 /// A mission that could not be read, with where and why.
 #[derive(Debug, thiserror::Error)]
 pub enum MissionError {
@@ -455,6 +495,22 @@ impl Mission {
                 "expected at least one GRIB2 file for source = \"grib\"".into(),
             ));
         }
+        let f = &self.flight;
+        if !(f.forecast_every_h.is_finite() && f.forecast_every_h > 0.0) {
+            return Err(bad(
+                "flight.forecast_every_h",
+                format!("expected positive hours, got {}", f.forecast_every_h),
+            ));
+        }
+        for (field, v) in [
+            ("flight.k_att", f.k_att),
+            ("flight.k_rep", f.k_rep),
+            ("flight.clearance_km", f.clearance_km),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(bad(field, format!("expected a non-negative number, got {v}")));
+            }
+        }
         if self.smoothing.samples_per_segment == 0 {
             return Err(bad("smoothing.samples_per_segment", "expected at least 1".into()));
         }
@@ -498,7 +554,7 @@ impl Mission {
     }
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(text.len());
     let before = &text[..offset];
     let line = before.matches('\n').count() + 1;

@@ -1,4 +1,5 @@
 //! The command line: one module per subcommand, wired in `main.rs`.
 
+pub mod fly;
 pub mod grid;
 pub mod plan;

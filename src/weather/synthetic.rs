@@ -20,6 +20,13 @@ impl Synthetic {
     }
 }
 
+impl Synthetic {
+    /// The products as forecast at `issue` (placeholder: no forecast error).
+    pub fn issued(seed: u64, first: DateTime<Utc>, _issue: DateTime<Utc>) -> Synthetic {
+        Synthetic::new(seed, first)
+    }
+}
+
 impl WeatherSource for Synthetic {
     fn info(&self) -> SourceInfo {
         SourceInfo {

@@ -1,0 +1,87 @@
+//! `wxplan fly MISSION [--events FILE]`: a simulated flight with forecast
+//! replans and potential-field avoidance of sudden hazards.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::flight::{Events, Flight, SourceForecasts};
+use crate::mission::Mission;
+
+#[derive(Debug, Args)]
+pub struct FlyArgs {
+    /// The mission file (TOML).
+    pub mission: PathBuf,
+    /// An events file of sudden hazards (TOML, `[[hazard]]` tables).
+    #[arg(long)]
+    pub events: Option<PathBuf>,
+    /// Seed of the planner's random choices.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Print one JSON object instead of the summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs the command; `Ok(false)` when the UAV did not reach the destination.
+pub fn run_fly(args: &FlyArgs) -> anyhow::Result<bool> {
+    let mission = Mission::load(&args.mission)?;
+    let events = match &args.events {
+        Some(p) => Events::load(p, mission.grid_bounds())?,
+        None => Events::default(),
+    };
+    let forecasts = SourceForecasts::new(&mission)?;
+    let flight = Flight::new(&mission, &forecasts, &events, args.seed)?;
+    let report = flight.run();
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        let m = &report.metrics;
+        println!(
+            "{}: {} after {:.2} h, {:.1} km, {:.1} km/h, risk degree {:.3}",
+            mission.name,
+            if report.reached {
+                "reached the destination"
+            } else {
+                "did NOT reach the destination"
+            },
+            m.flight_time_h,
+            m.distance_km,
+            m.avg_speed_kmh,
+            m.risk_degree
+        );
+        println!("track             {} points", report.track.len());
+        println!("replans           {}", report.replans.len());
+        for r in &report.replans {
+            println!(
+                "  {:6.2} h  {:6.2}N {:7.2}E  {:<15} {} ({} iterations, {:.0} ms)",
+                r.t_h,
+                r.lat,
+                r.lon,
+                serde_json::to_value(r.reason)?.as_str().unwrap_or("?"),
+                if r.found { "new plan" } else { "no feasible path" },
+                r.iterations,
+                r.elapsed_ms
+            );
+        }
+        for h in &report.hazards {
+            println!(
+                "{:<17} r {:.0} km, core {:.0} km: closest {}, {}",
+                h.name,
+                h.radius_km,
+                h.core_km,
+                h.min_distance_km
+                    .map_or("never met".to_string(), |d| format!("{d:.1} km")),
+                if h.entered_core {
+                    "ENTERED THE CORE"
+                } else {
+                    "core never entered"
+                }
+            );
+        }
+    }
+    if !report.reached {
+        eprintln!("wxplan: {}: the flight ended: {}", args.mission.display(), report.ended);
+    }
+    Ok(report.reached)
+}

@@ -1,0 +1,246 @@
+//! Events files: sudden hazards the forecast did not contain.
+//!
+//! ```toml
+//! [[hazard]]
+//! lat = 30.5          # centre when it appears, degrees north
+//! lon = 110.0         # degrees east
+//! radius_km = 150     # influence radius r: repulsion acts inside it
+//! core_km = 60        # the UAV must never enter the core
+//! appears_h = 4.0     # hours after take-off
+//! lasts_h = 6.0       # optional: gone after this long
+//! drift_kmh = [20, 5] # optional: the centre moves east, north at this velocity
+//! ```
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use crate::grid::EARTH_RADIUS_KM;
+
+/// One sudden hazard.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Hazard {
+    /// Name shown in reports; default "hazard N".
+    #[serde(default)]
+    pub name: String,
+    pub lat: f64,
+    pub lon: f64,
+    pub radius_km: f64,
+    pub core_km: f64,
+    #[serde(default)]
+    pub appears_h: f64,
+    #[serde(default)]
+    pub lasts_h: Option<f64>,
+    /// Velocity of the centre, [east, north] km/h.
+    #[serde(default)]
+    pub drift_kmh: Option<[f64; 2]>,
+}
+
+impl Hazard {
+    /// Whether the hazard exists at `t_h` hours after take-off.
+    pub fn active(&self, t_h: f64) -> bool {
+        t_h >= self.appears_h && self.lasts_h.is_none_or(|l| t_h < self.appears_h + l)
+    }
+
+    /// The centre (lat, lon) at `t_h`: where it appeared, moved by its drift.
+    pub fn centre(&self, t_h: f64) -> (f64, f64) {
+        let Some([east, north]) = self.drift_kmh else {
+            return (self.lat, self.lon);
+        };
+        let dt = (t_h - self.appears_h).max(0.0);
+        let dlat = (north * dt / EARTH_RADIUS_KM).to_degrees();
+        let lat = self.lat + dlat;
+        let coslat = ((self.lat + lat) * 0.5).to_radians().cos().max(1e-6);
+        let dlon = (east * dt / (EARTH_RADIUS_KM * coslat)).to_degrees();
+        (lat, self.lon + dlon)
+    }
+}
+
+/// An events file.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Events {
+    #[serde(default)]
+    pub description: String,
+    /// Forecast products released early, hours after take-off (beside the
+    /// regular 3-hourly ones).
+    #[serde(default)]
+    pub forecast_h: Vec<f64>,
+    #[serde(default)]
+    pub hazard: Vec<Hazard>,
+}
+
+/// An events file that could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum EventsError {
+    #[error("{path}: cannot read the events file: {err}")]
+    Io { path: String, err: std::io::Error },
+    #[error("{path}:{line}:{col}: {message}")]
+    Parse {
+        path: String,
+        line: usize,
+        col: usize,
+        message: String,
+    },
+    #[error("{path}: {which}: {field}: {message}")]
+    Invalid {
+        path: String,
+        which: String,
+        field: &'static str,
+        message: String,
+    },
+}
+
+impl Events {
+    pub fn load(path: &Path, bounds: (f64, f64, f64, f64)) -> Result<Events, EventsError> {
+        let text = std::fs::read_to_string(path).map_err(|err| EventsError::Io {
+            path: path.display().to_string(),
+            err,
+        })?;
+        Events::parse(&text, &path.display().to_string(), bounds)
+    }
+
+    /// Parses and checks an events file; `bounds` is the grid's
+    /// (lat_min, lat_max, lon_min, lon_max), which every hazard must lie in.
+    pub fn parse(text: &str, origin: &str, bounds: (f64, f64, f64, f64)) -> Result<Events, EventsError> {
+        let mut ev: Events = toml::from_str(text).map_err(|e| {
+            let (line, col) = e
+                .span()
+                .map(|s| crate::mission::line_col(text, s.start))
+                .unwrap_or((1, 1));
+            EventsError::Parse {
+                path: origin.to_string(),
+                line,
+                col,
+                message: e.message().trim().replace('\n', " "),
+            }
+        })?;
+        let (lat_min, lat_max, lon_min, lon_max) = bounds;
+        for (i, h) in ev.hazard.iter_mut().enumerate() {
+            if h.name.is_empty() {
+                h.name = format!("hazard {}", i + 1);
+            }
+            let bad = |field: &'static str, message: String| EventsError::Invalid {
+                path: origin.to_string(),
+                which: format!("hazard {} ({})", i + 1, h.name),
+                field,
+                message,
+            };
+            if !(h.radius_km.is_finite() && h.radius_km > 0.0) {
+                return Err(bad(
+                    "radius_km",
+                    format!("expected a positive radius, got {}", h.radius_km),
+                ));
+            }
+            if !(h.core_km.is_finite() && h.core_km >= 0.0) {
+                return Err(bad("core_km", format!("expected a radius >= 0, got {}", h.core_km)));
+            }
+            if h.core_km > h.radius_km {
+                return Err(bad(
+                    "core_km",
+                    format!(
+                        "the core ({} km) is larger than the radius ({} km)",
+                        h.core_km, h.radius_km
+                    ),
+                ));
+            }
+            if !(h.lat.is_finite() && (lat_min..=lat_max).contains(&h.lat)) {
+                return Err(bad("lat", format!("{} is off the grid {lat_min}..{lat_max}N", h.lat)));
+            }
+            if !(h.lon.is_finite() && (lon_min..=lon_max).contains(&h.lon)) {
+                return Err(bad("lon", format!("{} is off the grid {lon_min}..{lon_max}E", h.lon)));
+            }
+            if !(h.appears_h.is_finite() && h.appears_h >= 0.0) {
+                return Err(bad("appears_h", format!("expected hours >= 0, got {}", h.appears_h)));
+            }
+            if let Some(l) = h.lasts_h
+                && !(l.is_finite() && l > 0.0)
+            {
+                return Err(bad("lasts_h", format!("expected a positive duration, got {l}")));
+            }
+            if let Some([e, n]) = h.drift_kmh
+                && !(e.is_finite() && n.is_finite())
+            {
+                return Err(bad("drift_kmh", "expected two finite numbers [east, north]".into()));
+            }
+        }
+        if let Some(t) = ev.forecast_h.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
+            return Err(EventsError::Invalid {
+                path: origin.to_string(),
+                which: "forecast_h".into(),
+                field: "forecast_h",
+                message: format!("expected hours >= 0, got {t}"),
+            });
+        }
+        Ok(ev)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const B: (f64, f64, f64, f64) = (22.0, 42.0, 99.5, 124.75);
+
+    #[test]
+    fn parses_hazards_with_defaults() {
+        let ev = Events::parse(
+            "[[hazard]]\nlat = 30\nlon = 110\nradius_km = 150\ncore_km = 50\nappears_h = 2\n",
+            "e.toml",
+            B,
+        )
+        .expect("valid");
+        assert_eq!(ev.hazard.len(), 1);
+        assert_eq!(ev.hazard[0].name, "hazard 1");
+        assert!(!ev.hazard[0].active(1.0) && ev.hazard[0].active(2.0) && ev.hazard[0].active(100.0));
+    }
+
+    #[test]
+    fn drift_moves_the_centre() {
+        let h = Hazard {
+            name: "d".into(),
+            lat: 30.0,
+            lon: 110.0,
+            radius_km: 100.0,
+            core_km: 10.0,
+            appears_h: 1.0,
+            lasts_h: Some(2.0),
+            drift_kmh: Some([0.0, 111.19]),
+        };
+        let (lat, lon) = h.centre(2.0);
+        assert!((lat - 31.0).abs() < 0.01 && (lon - 110.0).abs() < 1e-9, "{lat} {lon}");
+        assert!(!h.active(3.0));
+    }
+
+    #[test]
+    fn bad_files_name_file_hazard_and_field() {
+        for (text, expect) in [
+            (
+                "[[hazard]]\nlat = 30\nlon = 110\nradius_km = 1\ncore_km = 0\ncolour = 3\n",
+                "e.toml:6:",
+            ),
+            (
+                "[[hazard]]\nlat = 30\nlon = 110\nradius_km = -1\ncore_km = 0\n",
+                "hazard 1 (hazard 1): radius_km",
+            ),
+            (
+                "[[hazard]]\nlat = 30\nlon = 110\nradius_km = 10\ncore_km = 20\n",
+                "core_km: the core",
+            ),
+            (
+                "[[hazard]]\nname = \"cb\"\nlat = 50\nlon = 110\nradius_km = 10\ncore_km = 2\n",
+                "(cb): lat",
+            ),
+            (
+                "[[hazard]]\nlat = 30\nlon = 10\nradius_km = 10\ncore_km = 2\n",
+                ": lon:",
+            ),
+        ] {
+            let err = Events::parse(text, "e.toml", B).expect_err(expect).to_string();
+            assert!(err.starts_with("e.toml:"), "{err}");
+            assert!(err.contains(expect), "{expect:?} not in {err:?}");
+            assert!(!err.contains('\n'));
+        }
+    }
+}
