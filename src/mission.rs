@@ -314,7 +314,7 @@ pub struct FlightParams {
     /// k_rep of formula (25), km^3. Default 2e7.
     pub k_rep: f64,
     /// Extra distance (km) beyond a hazard's core that replans keep clear
-    /// of; 0 uses one cell diagonal. Default 0.
+    /// of; 0 uses half a cell diagonal plus 10 km. Default 0.
     pub clearance_km: f64,
     /// Avoidance steps without getting closer to the destination before the
     /// UAV counts as stalled and asks for a replan. Default 6.

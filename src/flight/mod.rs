@@ -19,8 +19,8 @@
 //!        clear of every hazard it dodged ──────────── hazard-clear ──> plan
 //! ```
 //!
-//! Replans block the cells within a hazard's core plus a clearance (one cell
-//! diagonal by default); the UAV itself never moves into a core: in both modes
+//! Replans block the cells within a hazard's core plus a clearance (half a
+//! cell diagonal and 10 km by default); the UAV itself never moves into a core: in both modes
 //! a move whose segment comes within a core (at the hazard's position while
 //! the UAV flies it) is not taken.
 
@@ -271,7 +271,7 @@ impl<'a> Flight<'a> {
             end: None,
         };
         // The static plan before take-off, with the paper's I_max.
-        let g = f.planning_grid();
+        let g = f.planning_grid(false);
         let out = f.iiwd.plan(&g, seed, &mut RunCtl::default());
         let Some(best) = out.best.filter(|b| b.eval.feasible()) else {
             anyhow::bail!("{}: no feasible path before take-off", mission.origin());
@@ -392,15 +392,22 @@ impl<'a> Flight<'a> {
         let g = &self.grid;
         let (la, lo) = g.latlon(0);
         let (lb, lob) = g.latlon(g.cols + 1);
-        haversine_km(la, lo, lb, lob)
+        0.5 * haversine_km(la, lo, lb, lob) + 10.0
     }
 
     /// A copy of the grid in force for replanning: start at the UAV, its
     /// last move as the incoming direction, cells near the active hazards it
     /// has sensed blocked.
-    fn planning_grid(&self) -> PlanningGrid {
+    /// `tight` keeps only a few km round each core blocked, for when the
+    /// UAV is already inside the clearance and the turn limit leaves it no
+    /// way out of the wider ring.
+    fn planning_grid(&self, tight: bool) -> PlanningGrid {
         let mut g = self.grid.clone();
-        let margin = self.clearance_km();
+        let margin = if tight {
+            2.0 * CORE_MARGIN_KM
+        } else {
+            self.clearance_km()
+        };
         let known = self
             .hazards
             .iter()
@@ -430,16 +437,28 @@ impl<'a> Flight<'a> {
 
     fn replan(&mut self, reason: Reason) -> bool {
         let t0 = Instant::now();
-        let g = self.planning_grid();
         let seed = self.seed.wrapping_add(1 + self.replans.len() as u64);
-        if self.params.warm_start
-            && let Some(s) = self.iiwd.last_soil()
-        {
-            let s = s.to_vec();
-            self.iiwd.warm_start(s);
+        let mut iterations = 0;
+        let mut found = None;
+        let near_hazard = (0..self.hazards.len()).any(|j| self.known[j] && self.hazards[j].active(self.t_h));
+        for tight in [false, true] {
+            if tight && !near_hazard {
+                break;
+            }
+            let g = self.planning_grid(tight);
+            if self.params.warm_start
+                && let Some(s) = self.iiwd.last_soil()
+            {
+                let s = s.to_vec();
+                self.iiwd.warm_start(s);
+            }
+            let out = self.iiwd.plan(&g, seed, &mut RunCtl::default());
+            iterations += out.iterations;
+            found = out.best.filter(|b| b.eval.feasible());
+            if found.is_some() {
+                break;
+            }
         }
-        let out = self.iiwd.plan(&g, seed, &mut RunCtl::default());
-        let found = out.best.filter(|b| b.eval.feasible());
         let ok = found.is_some();
         let (lat, lon) = self.grid.latlon(self.cell);
         self.replans.push(Replan {
@@ -448,7 +467,7 @@ impl<'a> Flight<'a> {
             lon,
             reason,
             found: ok,
-            iterations: out.iterations,
+            iterations,
             elapsed_ms: t0.elapsed().as_secs_f64() * 1e3,
         });
         if let Some(b) = found {
@@ -531,8 +550,8 @@ impl<'a> Flight<'a> {
     }
 
     /// One step of the field: the safe move within the turn limit closest
-    /// to the resultant force.
-    fn field_move(&self, f: &Forces) -> Option<usize> {
+    /// to the resultant force, with the cosine between them.
+    fn field_move(&self, f: &Forces) -> Option<(usize, f64)> {
         let (lat, lon) = self.grid.latlon(self.cell);
         let mut best: Option<(usize, f64)> = None;
         for m in 0..self.grid.n_moves() {
@@ -552,7 +571,7 @@ impl<'a> Flight<'a> {
                 best = Some((m, score));
             }
         }
-        best.map(|(m, _)| m)
+        best
     }
 
     /// Advances the flight by one move (replanning first when due). Returns
@@ -650,7 +669,12 @@ impl<'a> Flight<'a> {
             let rep = forces.repulsion;
             let att = forces.attraction;
             let request = rep.0 * att.0 + rep.1 * att.1 > 0.0;
-            let stalled = self.avoid_since_best >= self.params.stall_steps
+            // A local minimum shows as no progress, a revisited cell, or a
+            // resultant that points back out of the turn cone (at and past
+            // the equilibrium of the symmetric case).
+            let backward = self.field_move(&forces).is_some_and(|(_, cos)| cos <= 0.0);
+            let stalled = backward
+                || self.avoid_since_best >= self.params.stall_steps
                 || self.avoid_cells[..self.avoid_cells.len().saturating_sub(1)].contains(&self.cell);
             if request || stalled {
                 let reason = if request {
@@ -666,7 +690,7 @@ impl<'a> Flight<'a> {
             }
         }
         match self.field_move(&forces) {
-            Some(m) => {
+            Some((m, _)) => {
                 self.take_move(m);
                 let d = self.grid.dist_to_dest(self.cell);
                 if d < self.avoid_best_km - 1e-9 {
