@@ -1,31 +1,426 @@
-//! The embedded synthetic weather (placeholder: a standard atmosphere).
+//! The embedded synthetic weather: a seeded, physically plausible atmosphere.
+//!
+//! A [`Synthetic`] source holds 57 products, valid every 3 hours over 7 days
+//! from its first time, on the pressure levels [`LEVELS_HPA`]. Every random
+//! parameter is drawn once, in [`Synthetic::new`], from a `ChaCha8Rng` seeded
+//! with the seed; the fields are then smooth analytic functions of latitude,
+//! longitude and time, so the same seed gives the same weather bit for bit on
+//! every machine, and a column costs a few microseconds to evaluate anywhere
+//! on the globe.
+//!
+//! What is modelled (tuned to late spring over China, but defined everywhere):
+//!
+//! - **Temperature.** A zonal-mean profile falling with latitude through a
+//!   baroclinic zone (tanh in latitude, centre about 35 deg, moving slowly)
+//!   and towards the poles, with a lapse rate of about 5.6 K/km in the
+//!   subtropics rising to about 6.8 K/km poleward of the zone (so the 0 and
+//!   -14 deg C isotherms lie near 5 and 7.4 km at 25N and near 2.8 and 4.9 km
+//!   at 40N), plus a small travelling lapse-rate perturbation. Travelling
+//!   waves and the subtropical high carry the temperature anomalies that
+//!   thermal wind balance gives them (warm ridges, cold troughs). A smooth
+//!   floor at 216.65 K stands for the tropopause.
+//! - **Wind.** The zonal-mean wind is the thermal wind of the temperature
+//!   field (westerlies strengthening with height into a jet above the
+//!   baroclinic zone; weak easterlies in the deep tropics at low levels).
+//!   Travelling synoptic waves (zonal wavenumbers 5-13, tilting westward with
+//!   height) and a western-Pacific subtropical high are given as a
+//!   streamfunction psi: u = -(1/a) dpsi/dphi, v = 1/(a cos phi) dpsi/dlambda,
+//!   differentiated analytically, so the wind is smooth and non-divergent at
+//!   every level. The surface pressure carries the geostrophic anomaly
+//!   rho f psi, so heights, temperature and wind agree.
+//! - **Humidity.** A background relative humidity falling with height
+//!   (scale height about 9.5 km), drier under the subtropical high; a
+//!   Meiyu-like rain band along the high's north-west flank (about 25-30N
+//!   near 115E, WSW-ENE, drifting north, segmented, moist to about 9 km);
+//!   travelling moist features from a random-phase field, deeper where
+//!   stronger; and saturated deep convective cells. RH reaches 95-100 % in
+//!   their cores; icing appears where such air is at -14..0 deg C.
+//! - **Convection.** Layers with a slightly super-adiabatic lapse rate
+//!   (g/c_p plus 0.25-1.4 K/km), of three kinds:
+//!   - the dry boundary layer, from the ground to a depth that follows
+//!     local solar time: about 0.2 km at night, in the afternoon usually
+//!     1-3 km, deeper where the air is dry, shallower under clouds and rain.
+//!     The sun warms it from below (encroachment, at most about 8 K at the
+//!     ground); what that cannot supply cools its top, under a stable cap;
+//!   - moist convection inside the moist features, from cloud base (0.9 km)
+//!     to about 4 km, night and day;
+//!   - rare deep convective cells (a random-phase field above a threshold
+//!     that is lower in moist air in the afternoon), whose layer rises with
+//!     their strength to about 5.5-8.5 km.
+//!
+//!   Moist and cell layers move heat up rather than add it (their bottoms
+//!   warmer, their tops colder, within about +-8 K), with stable layers
+//!   below (rain-cooled air) and above. A nocturnal inversion cools the
+//!   lowest 500 m at night. A Richardson number from two pressure levels is
+//!   negative where such a layer spans both: for 2000 m (850-700 hPa) that
+//!   is common, for 6000 m (500-400 hPa) it takes a strong cell.
+//! - **No terrain.** The ground is at sea level everywhere (`surface_m` is
+//!   `None`); levels with a pressure above the surface pressure get
+//!   (slightly) negative heights, as reanalyses extrapolate them.
+//!
+//! Heights are geopotential and hydrostatic: integrated level by level from
+//! the surface pressure with the hypsometric equation and the layer-mean
+//! (dry, not virtual) temperature of the two reported levels.
+//!
+//! Forecast error: [`Synthetic::issued`] gives the products as forecast at
+//! an issue time. Each feature of the atmosphere (wave phases and amplitudes,
+//! the position of the jet, the high, the rain band, the moist features and
+//! cells) is displaced by a seeded error that grows with the lead time
+//! (valid time minus issue time) and varies smoothly with the issue time,
+//! and a smooth seeded temperature error field is added; products valid at
+//! or before the issue time are the analysis (no error). Forecasts issued a
+//! few hours apart therefore disagree a little, more at long leads.
 
-use chrono::{DateTime, Duration, Utc};
+use std::f64::consts::{PI, SQRT_2, TAU};
+
+use chrono::{DateTime, Duration, Timelike, Utc};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 use super::{Column, LevelValues, SourceInfo, WeatherSource};
+use crate::meteo::{G, KAPPA, R_DRY};
 
 /// Pressure levels of the synthetic products (hPa), bottom up.
 pub const LEVELS_HPA: [f64; 10] = [1000.0, 925.0, 850.0, 700.0, 600.0, 500.0, 400.0, 300.0, 250.0, 200.0];
 
+const N_LEVELS: usize = LEVELS_HPA.len();
+/// Products: every 3 hours over 7 days, both ends included.
+const N_PRODUCTS: i64 = 57;
+const STEP_HOURS: i64 = 3;
+
+const EARTH_RADIUS_M: f64 = 6.371e6;
+const OMEGA: f64 = 7.292e-5;
+/// Dry adiabatic lapse rate g / c_p (K/m), with c_p = R / kappa.
+const GAMMA_DRY: f64 = G * KAPPA / R_DRY;
+/// R / g (m/K), the hypsometric factor.
+const R_OVER_G: f64 = R_DRY / G;
+/// Reference temperature of the thermal wind and the log-pressure height.
+const T_MEAN: f64 = 260.0;
+/// Scale height of the log-pressure height z* = H ln(1000 / p) (m).
+const H_SCALE: f64 = R_DRY * T_MEAN / G;
+const RHO_SFC: f64 = 1.2;
+const P_SFC_MEAN: f64 = 1012.0;
+const T_TROPOPAUSE: f64 = 216.65;
+/// Cosine of the latitude at which the random-phase fields are isotropic.
+const REF_COS: f64 = 0.819_152_044_288_991_8; // cos 35 deg
+/// Smoothing of |latitude| near the equator (rad).
+const PHI_C: f64 = 5.0 * PI / 180.0;
+
+const N_SYN: usize = 6;
+const N_MOIST: usize = 8;
+const N_BL: usize = 4;
+const N_CELL: usize = 10;
+const N_LAPSE: usize = 3;
+const N_TERR: usize = 4;
+const N_PERR: usize = 4;
+
+/// A seeded source of synthetic forecast products.
 pub struct Synthetic {
     seed: u64,
+    first: DateTime<Utc>,
+    issue: DateTime<Utc>,
     times: Vec<DateTime<Utc>>,
+    p: Params,
+    levels: [LevelConst; N_LEVELS],
+    /// The time-dependent state of every feature, per product.
+    states: Vec<State>,
 }
 
 impl Synthetic {
-    /// Products every 3 h for 7 days from `first` (57 products).
+    /// Products every 3 h for 7 days from `first` (57 products), as forecast
+    /// at `first` (the first product is the analysis).
     pub fn new(seed: u64, first: DateTime<Utc>) -> Synthetic {
-        let times = (0..=56).map(|i| first + Duration::hours(3 * i)).collect();
-        Synthetic { seed, times }
+        Synthetic::issued(seed, first, first)
+    }
+
+    /// The same atmosphere as [`Synthetic::new`] (same seed, same `first`,
+    /// same 57 valid times), as forecast at `issue`: each product valid
+    /// after `issue` carries a forecast error that grows with its lead time;
+    /// products valid at or before `issue` are the analysis. Forecasts
+    /// issued a few hours apart differ a little.
+    pub fn issued(seed: u64, first: DateTime<Utc>, issue: DateTime<Utc>) -> Synthetic {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let p = Params::draw(&mut rng);
+        let levels = level_constants(&p);
+        let mut times = Vec::with_capacity(N_PRODUCTS as usize);
+        for i in 0..N_PRODUCTS {
+            match first.checked_add_signed(Duration::hours(STEP_HOURS * i)) {
+                Some(t) => times.push(t),
+                None => break,
+            }
+        }
+        let issue_h = hours_between(first, issue);
+        let states = times
+            .iter()
+            .map(|&t| {
+                let t_h = hours_between(first, t);
+                let hour_utc = f64::from(t.hour()) + f64::from(t.minute()) / 60.0 + f64::from(t.second()) / 3600.0;
+                p.state(t_h, issue_h, hour_utc)
+            })
+            .collect();
+        Synthetic {
+            seed,
+            first,
+            issue,
+            times,
+            p,
+            levels,
+            states,
+        }
+    }
+
+    /// The time the products were forecast at.
+    pub fn issue_time(&self) -> DateTime<Utc> {
+        self.issue
+    }
+
+    fn column_at(&self, s: &State, lat_deg: f64, lon_deg: f64) -> Column {
+        let p = &self.p;
+        let lat_deg = lat_deg.clamp(-89.5, 89.5);
+        let phi = lat_deg.to_radians();
+        let lam = lon_deg.to_radians();
+        let (sin_phi, cos_phi) = phi.sin_cos();
+        let f = 2.0 * OMEGA * sin_phi;
+
+        // Zonal-mean temperature and its thermal wind.
+        let phi_a = (phi * phi + PHI_C * PHI_C).sqrt();
+        let th = ((phi_a - s.zone_lat) / p.zone_width).tanh();
+        let s_zone = 0.5 * (1.0 + th);
+        let ds_zone = 0.5 * (1.0 - th * th) / p.zone_width;
+        let sin2 = sin_phi * sin_phi;
+        let t_ref = p.t_trop - p.dt_zone * s_zone - p.polar * sin2 * sin2;
+        // (d phi_a / d phi) / f, finite at the equator.
+        let dphia_over_f = if phi.abs() < 1e-9 {
+            1.0 / (2.0 * OMEGA * phi_a)
+        } else {
+            phi / (phi_a * f)
+        };
+        // (dT/dphi) / f of the reference temperature and of the lapse rate.
+        let tq = -p.dt_zone * ds_zone * dphia_over_f - p.polar * 4.0 * sin2 * cos_phi / (2.0 * OMEGA);
+        let gq = p.dlapse * ds_zone * dphia_over_f;
+        let thermal_wind = G / (T_MEAN * EARTH_RADIUS_M);
+        let lat_a_deg = phi_a.to_degrees();
+        let u_sfc = -4.0 + 3.0 * (1.0 + ((lat_a_deg - 18.0) / 5.0).tanh());
+
+        // Local lapse rate.
+        let mut n_lapse = 0.0;
+        for (m, ph) in p.lapse_modes.iter().zip(&s.lapse) {
+            n_lapse += m.value(lam, phi, *ph);
+        }
+        let lapse = p.lapse_trop + p.dlapse * s_zone + p.lapse_noise * n_lapse * norm(N_LAPSE);
+
+        // Synoptic waves: psi = A(z*) sum a E(phi) C(phi) cos(theta + tilt z*).
+        let d1 = phi - s.track_lat;
+        let d2 = phi + s.track_lat;
+        let w2 = p.track_width * p.track_width;
+        let g1 = (-d1 * d1 / w2).exp();
+        let g2 = (-d2 * d2 / w2).exp();
+        let gsum = g1 + g2;
+        let dg = -2.0 * (d1 * g1 + d2 * g2) / w2;
+        let env = cos_phi * gsum;
+        let denv = -sin_phi * gsum + cos_phi * dg;
+        let (mut pc, mut ps, mut pc_l, mut ps_l, mut pc_p, mut ps_p) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for (k, w) in p.syn.iter().enumerate() {
+            let (st, ct) = (w.m * lam + s.syn_phase[k]).sin_cos();
+            let (sc, cc) = (w.n * phi + w.gamma).sin_cos();
+            let a = s.syn_amp[k];
+            let aec = a * env * cc;
+            let dphi = a * (denv * cc - env * w.n * sc);
+            pc += aec * ct;
+            ps += aec * st;
+            pc_l -= aec * w.m * st;
+            ps_l += aec * w.m * ct;
+            pc_p += dphi * ct;
+            ps_p += dphi * st;
+        }
+
+        // Subtropical high.
+        let dl_h = wrap_deg(lon_deg - s.wpsh_lon).to_radians();
+        let xh = dl_h * s.wpsh_coslat / p.wpsh.w_lon;
+        let yh = (phi - s.wpsh_lat) / p.wpsh.w_lat;
+        let hn = (-(xh * xh + yh * yh)).exp();
+        let psi_h = s.wpsh_amp * hn;
+        let psi_h_l = psi_h * (-2.0 * xh * s.wpsh_coslat / p.wpsh.w_lon);
+        let psi_h_p = psi_h * (-2.0 * yh / p.wpsh.w_lat);
+
+        // Surface pressure from the geostrophic streamfunction at z* = 0,
+        // and the thermal-wind temperature anomaly at the surface.
+        let psi_0 = p.wave_a0 * pc + p.wpsh.a0 * psi_h;
+        let p_s = P_SFC_MEAN + RHO_SFC * f * psi_0 / 100.0;
+        let tw_fac = f * T_MEAN / G;
+        let tw_sfc = tw_fac * (p.wave_a1 * pc - p.wave_a0 * p.tilt * ps + p.wpsh.a1 * psi_h);
+
+        // Moisture.
+        let mut n_moist = 0.0;
+        for (m, ph) in p.moist.iter().zip(&s.moist) {
+            n_moist += m.value(lam, phi, *ph);
+        }
+        n_moist *= norm(N_MOIST);
+        let me = &p.meiyu;
+        let dl_m = wrap_deg(lon_deg - me.lon_c);
+        let axis = s.meiyu_lat + me.slope * dl_m + me.meander_amp * (me.meander_m * lam + s.meiyu_meander).sin();
+        let across = (lat_deg - axis) / me.width;
+        let along = 0.7 + 0.3 * (me.along_m * lam + s.meiyu_along).cos();
+        let band_env = (-(dl_m / me.half_width).powi(2)).exp();
+        let m_f = me.intensity * band_env * (-across * across).exp() * along * (1.0 - 0.8 * hn);
+        let m_n = logistic((n_moist - p.moist_threshold) / 0.35) * (1.0 - 0.6 * hn);
+        let m_low0 = 1.0 - (1.0 - m_f) * (1.0 - m_n);
+
+        // Diurnal cycle by local solar time: 1 at 14:30, 0 at 02:30.
+        let lst = s.hour_utc + lon_deg / 15.0;
+        let day = (0.5 * (1.0 + (TAU * (lst - 14.5) / 24.0).cos())).powi(3);
+
+        // Deep convective cells.
+        let mut n_cell = 0.0;
+        for (m, ph) in p.cell.iter().zip(&s.cell) {
+            n_cell += m.value(lam, phi, *ph);
+        }
+        n_cell *= norm(N_CELL);
+        // Cells trigger more easily in moist air in the afternoon, hardly at
+        // night, in dry air or under the subtropical high.
+        let trigger = p.cell_threshold + 0.8 * (1.0 - day) + 0.8 * (1.0 - m_low0) + 1.0 * hn;
+        let s_c = logistic((n_cell - trigger) / 0.45);
+        let m_c = 0.95 * s_c;
+        let m_low = 1.0 - (1.0 - m_low0) * (1.0 - m_c);
+
+        let rh0 = soft_clamp(62.0 + 7.0 * n_moist - 20.0 * hn, 20.0, 92.0);
+
+        // The dry boundary layer: heated from the ground by day (depth in
+        // km), deeper where the air is dry, shallow under clouds and rain.
+        let mut n_bl = 0.0;
+        for (m, ph) in p.bl.iter().zip(&s.bl) {
+            n_bl += m.value(lam, phi, *ph);
+        }
+        n_bl *= norm(N_BL);
+        let h_day = soft_clamp(p.bl_depth + 0.7 * n_bl + 3.0 * (0.6 - rh0 / 100.0), 0.6, 4.8);
+        let h = 1000.0 * (0.2 + (h_day - 0.2) * day * (1.0 - 0.7 * m_low));
+        let excess = 1e-3 * (0.25 + 0.35 * day);
+        let warm_total = ((GAMMA_DRY + excess - lapse) * h).max(0.0);
+        let warm_sfc = soft_min(warm_total, 8.0);
+        let cool_top = warm_total - warm_sfc;
+        let cap = 500.0 + 0.25 * h;
+        let noct = 3.5 * (1.0 - day).powi(3) * (1.0 - 0.6 * m_low);
+        // Moist convection: from cloud base (900 m) to a top that rises with
+        // the moisture and the cells (to about 4 km), night and day.
+        let moist_top = 1000.0 * (m_low0 * m_low0.sqrt() * (4.0 + 0.6 * day)).hypot(4.0 * s_c);
+        let moist_thick = (moist_top - MOIST_BASE).max(0.0);
+        let moist_excess = 1e-3 * (0.3 + 0.3 * m_low0 + 0.4 * s_c);
+        let moist_layer = Layer {
+            bottom: MOIST_BASE,
+            top: MOIST_BASE + moist_thick,
+            warm: ((GAMMA_DRY + moist_excess - lapse) * moist_thick).max(0.0),
+            ramp_below: MOIST_BASE - 100.0,
+            ramp_above: 1000.0,
+        };
+
+        // Forecast wind error: a non-divergent streamfunction cos(phi) sum cos(..).
+        let (mut pe_l, mut pe_p) = (0.0, 0.0);
+        if s.perr_amp > 0.0 {
+            let (mut sum_c, mut sum_ml, mut sum_np) = (0.0, 0.0, 0.0);
+            for (m, ph) in p.perr.iter().zip(&s.perr) {
+                let (sn, cs) = (m.m * lam + m.n * phi + ph).sin_cos();
+                sum_c += cs;
+                sum_ml -= m.m * sn;
+                sum_np -= m.n * sn;
+            }
+            let a = s.perr_amp * norm(N_PERR);
+            pe_l = a * cos_phi * sum_ml;
+            pe_p = a * (-sin_phi * sum_c + cos_phi * sum_np);
+        }
+        let terr = if s.terr_amp > 0.0 {
+            let mut e = 0.0;
+            for (m, ph) in p.terr.iter().zip(&s.terr) {
+                e += m.value(lam, phi, *ph);
+            }
+            s.terr_amp * e * norm(N_TERR)
+        } else {
+            0.0
+        };
+
+        // A deep cell's elevated dry-adiabatic layer, from z_b to z_t.
+        // Stronger cells reach higher: its middle rises from 3.2 km to about
+        // 7 km and its depth grows to 3 km with the cell's strength.
+        let cell_mid = 3200.0 + s_c * (p.cell_mid - 3200.0);
+        let cell_thick = 3000.0 * s_c.sqrt();
+        let cell_layer = Layer {
+            bottom: cell_mid - 0.5 * cell_thick,
+            top: cell_mid + 0.5 * cell_thick,
+            warm: ((GAMMA_DRY + 0.7e-3 - lapse) * cell_thick).max(0.0),
+            ramp_below: CELL_RAMP,
+            ramp_above: CELL_RAMP,
+        };
+        let top_c = cell_layer.top + 1000.0;
+        let prof = Profile {
+            t_ref: t_ref + terr,
+            lapse,
+            h,
+            warm_total,
+            warm_sfc,
+            cool_top,
+            cap,
+            noct,
+            moist: moist_layer,
+            cell: cell_layer,
+        };
+        let top_n = 2500.0 + 6000.0 * m_n;
+
+        // March up the levels with the hypsometric equation.
+        let mut levels = Vec::with_capacity(N_LEVELS);
+        let mut z_prev = 0.0;
+        let mut t_prev = tropopause_floor(prof.t_at(0.0) + tw_sfc);
+        for (k, lc) in self.levels.iter().enumerate() {
+            let ln = if k == 0 { (p_s / lc.p).ln() } else { lc.ln_below };
+            let tw = tw_fac
+                * (lc.da * (lc.cos * pc - lc.sin * ps) - lc.a * p.tilt * (lc.sin * pc + lc.cos * ps) + lc.dah * psi_h);
+            let mut z = z_prev + R_OVER_G * t_prev * ln;
+            let mut t = t_prev;
+            for _ in 0..2 {
+                t = tropopause_floor(prof.t_at(z) + tw);
+                z = z_prev + R_OVER_G * 0.5 * (t_prev + t) * ln;
+            }
+            let rh_b = rh0 * (-z / p.rh_scale).exp();
+            let v_f = step_down((z - me.top) / 1000.0);
+            let v_n = step_down((z - top_n) / 1000.0);
+            let v_c = step_down((z - top_c) / 1000.0);
+            let moist = 1.0 - (1.0 - m_f * v_f) * (1.0 - m_n * v_n) * (1.0 - m_c * v_c);
+            let rh = rh_b + (100.0 - rh_b) * moist;
+            let zs = lc.zs;
+            let u_mean = u_sfc - thermal_wind * (tq * zs - 0.5 * gq * zs * zs);
+            let psi_l = lc.a * (lc.cos * pc_l - lc.sin * ps_l + pe_l) + lc.ah * psi_h_l;
+            let psi_p = lc.a * (lc.cos * pc_p - lc.sin * ps_p + pe_p) + lc.ah * psi_h_p;
+            levels.push(LevelValues {
+                p_hpa: lc.p,
+                gh_m: z,
+                t_k: t,
+                rh_pct: rh,
+                u_ms: u_mean - psi_p / EARTH_RADIUS_M,
+                v_ms: psi_l / (EARTH_RADIUS_M * cos_phi),
+            });
+            z_prev = z;
+            t_prev = t;
+        }
+        Column {
+            levels,
+            surface_m: None,
+        }
     }
 }
 
 impl WeatherSource for Synthetic {
     fn info(&self) -> SourceInfo {
+        let description = if self.issue == self.first {
+            format!("synthetic weather, seed {}", self.seed)
+        } else {
+            format!(
+                "synthetic weather, seed {}, issued {}",
+                self.seed,
+                self.issue.format("%Y-%m-%d %H:%MZ")
+            )
+        };
         SourceInfo {
             kind: "synthetic".into(),
-            description: format!("synthetic weather, seed {}", self.seed),
-            reference_time: self.times.first().copied(),
+            description,
+            reference_time: Some(self.issue),
         }
     }
 
@@ -33,25 +428,1004 @@ impl WeatherSource for Synthetic {
         &self.times
     }
 
-    fn column(&self, _product: usize, lat: f64, _lon: f64) -> Column {
-        let t0 = 300.0 - 0.5 * (lat - 25.0);
-        let levels = LEVELS_HPA
-            .iter()
-            .map(|&p| {
-                let z = t0 / 0.0065 * (1.0 - (p / 1013.25f64).powf(0.190263));
-                LevelValues {
-                    p_hpa: p,
-                    gh_m: z,
-                    t_k: t0 - 0.0065 * z,
-                    rh_pct: 50.0,
-                    u_ms: 5.0 + z / 500.0,
-                    v_ms: 0.0,
+    /// The column at (lat, lon); an empty column (no data) for a product
+    /// index past the last product.
+    fn column(&self, product: usize, lat: f64, lon: f64) -> Column {
+        match self.states.get(product) {
+            Some(s) => self.column_at(s, lat, lon),
+            None => Column::default(),
+        }
+    }
+}
+
+/// The temperature profile of a column as a function of height, before the
+/// thermal-wind anomaly of the waves (which belongs to pressure levels).
+struct Profile {
+    t_ref: f64,
+    /// Background lapse rate (K/m).
+    lapse: f64,
+    /// Convective layer depth (m).
+    h: f64,
+    /// Warming the convective lapse rate needs over the layer (K).
+    warm_total: f64,
+    /// The part of it that warms the ground (K).
+    warm_sfc: f64,
+    /// The rest, which cools the top of the layer (K).
+    cool_top: f64,
+    /// Depth of the stable cap above the layer (m).
+    cap: f64,
+    /// Nocturnal cooling at the ground (K).
+    noct: f64,
+    /// The moist convective layer above cloud base.
+    moist: Layer,
+    /// A deep cell's elevated layer.
+    cell: Layer,
+}
+
+/// An elevated convective layer: between `bottom` and `top` the lapse rate
+/// is slightly super-adiabatic, its bottom `warm / 2` warmer and its top
+/// `warm / 2` colder than the background (heat is moved up, not added);
+/// stable ramps below and above bring the anomaly back to zero.
+struct Layer {
+    bottom: f64,
+    top: f64,
+    warm: f64,
+    ramp_below: f64,
+    ramp_above: f64,
+}
+
+impl Layer {
+    #[inline]
+    fn anomaly(&self, z: f64) -> f64 {
+        if self.warm <= 0.0 {
+            return 0.0;
+        }
+        let half = 0.5 * self.warm;
+        let (zb, zt) = (self.bottom, self.top);
+        if z >= zb - self.ramp_below && z < zb {
+            half * (z - (zb - self.ramp_below)) / self.ramp_below
+        } else if z >= zb && z < zt {
+            half - self.warm * (z - zb) / (zt - zb)
+        } else if z >= zt && z < zt + self.ramp_above {
+            -half * (1.0 - (z - zt) / self.ramp_above)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Depth of the stable ramps below and above a deep cell's layer (m).
+const CELL_RAMP: f64 = 1200.0;
+/// Cloud base of the moist convective layer (m).
+const MOIST_BASE: f64 = 900.0;
+
+impl Profile {
+    fn t_at(&self, z: f64) -> f64 {
+        let mut t = self.t_ref - self.lapse * z;
+        if z < self.h {
+            t += self.warm_sfc - self.warm_total * z / self.h;
+        } else if z < self.h + self.cap {
+            t -= self.cool_top * (1.0 - (z - self.h) / self.cap);
+        }
+        if z < 500.0 {
+            t -= self.noct * (1.0 - z / 500.0);
+        }
+        t + self.moist.anomaly(z) + self.cell.anomaly(z)
+    }
+}
+
+/// Per-level constants of the wave structure in log-pressure height.
+#[derive(Clone, Copy, Default)]
+struct LevelConst {
+    p: f64,
+    /// ln(p_below / p) from the level below (0 for the lowest).
+    ln_below: f64,
+    /// Log-pressure height H ln(1000 / p) (m).
+    zs: f64,
+    /// Wave amplitude factor A(z*) and its derivative (1/m).
+    a: f64,
+    da: f64,
+    /// cos and sin of the westward tilt phase at z*.
+    cos: f64,
+    sin: f64,
+    /// Subtropical high amplitude factor and derivative.
+    ah: f64,
+    dah: f64,
+}
+
+fn level_constants(p: &Params) -> [LevelConst; N_LEVELS] {
+    let mut out = [LevelConst::default(); N_LEVELS];
+    for (k, (lc, &pr)) in out.iter_mut().zip(LEVELS_HPA.iter()).enumerate() {
+        let zs = H_SCALE * (1000.0 / pr).ln();
+        let (sin, cos) = (p.tilt * zs).sin_cos();
+        *lc = LevelConst {
+            p: pr,
+            ln_below: if k == 0 { 0.0 } else { (LEVELS_HPA[k - 1] / pr).ln() },
+            zs,
+            a: p.wave_a0 + p.wave_a1 * zs,
+            da: p.wave_a1,
+            cos,
+            sin,
+            ah: p.wpsh.a0 + p.wpsh.a1 * zs,
+            dah: p.wpsh.a1,
+        };
+    }
+    out
+}
+
+/// A smooth random process of the issue time, of unit variance, that
+/// decides the sign and size of one forecast error.
+#[derive(Clone, Copy, Default)]
+struct ErrProc {
+    rate: f64,
+    chi: f64,
+}
+
+impl ErrProc {
+    fn draw(rng: &mut ChaCha8Rng) -> ErrProc {
+        ErrProc {
+            rate: TAU / rng.random_range(96.0..240.0),
+            chi: rng.random_range(0.0..TAU),
+        }
+    }
+
+    fn at(&self, issue_h: f64) -> f64 {
+        SQRT_2 * (self.rate * issue_h + self.chi).cos()
+    }
+}
+
+/// One travelling plane wave of a random-phase field: cos(m lambda + n phi +
+/// phase), phase = phase0 - omega t.
+#[derive(Clone, Copy, Default)]
+struct Mode {
+    /// Zonal wavenumber (an integer, so the field is periodic in longitude).
+    m: f64,
+    /// Meridional wavenumber (per radian).
+    n: f64,
+    /// rad per hour.
+    omega: f64,
+    phase0: f64,
+    err: ErrProc,
+}
+
+impl Mode {
+    /// A mode of wavelength `l_km` (at 35 deg) with a random direction,
+    /// drifting with velocity (east, north) in m/s.
+    fn draw(rng: &mut ChaCha8Rng, l_km: (f64, f64), east: (f64, f64), north: (f64, f64)) -> Mode {
+        let l = 1e3 * rng.random_range(l_km.0..l_km.1);
+        let dir = rng.random_range(0.0..TAU);
+        let k = TAU / l;
+        let m = (k * dir.cos() * EARTH_RADIUS_M * REF_COS).round();
+        let n = k * dir.sin() * EARTH_RADIUS_M;
+        let ce = rng.random_range(east.0..east.1);
+        let cn = rng.random_range(north.0..north.1);
+        let kx = m / (EARTH_RADIUS_M * REF_COS);
+        let ky = n / EARTH_RADIUS_M;
+        Mode {
+            m,
+            n,
+            omega: (kx * ce + ky * cn) * 3600.0,
+            phase0: rng.random_range(0.0..TAU),
+            err: ErrProc::draw(rng),
+        }
+    }
+
+    #[inline]
+    fn value(&self, lam: f64, phi: f64, phase: f64) -> f64 {
+        (self.m * lam + self.n * phi + phase).cos()
+    }
+
+    fn phase(&self, t_h: f64, issue_h: f64, err: f64) -> f64 {
+        self.phase0 - self.omega * t_h + err * self.err.at(issue_h)
+    }
+}
+
+/// A synoptic wave of the streamfunction.
+#[derive(Clone, Copy, Default)]
+struct SynWave {
+    m: f64,
+    n: f64,
+    gamma: f64,
+    /// Streamfunction amplitude at z* = 6 km (m^2/s).
+    psi: f64,
+    omega: f64,
+    phase0: f64,
+    /// Amplitude evolution: psi (1 + 0.35 sin(nu t + chi)).
+    nu: f64,
+    chi: f64,
+    err_phase: ErrProc,
+    err_amp: ErrProc,
+}
+
+struct Wpsh {
+    lon0: f64,
+    lat0: f64,
+    lon_osc: f64,
+    lon_rate: f64,
+    lon_chi: f64,
+    lat_drift: f64,
+    psi: f64,
+    w_lon: f64,
+    w_lat: f64,
+    /// Vertical structure A_H(z*) = a0 + a1 z*.
+    a0: f64,
+    a1: f64,
+    err_lon: ErrProc,
+    err_lat: ErrProc,
+    err_amp: ErrProc,
+}
+
+struct Meiyu {
+    lon_c: f64,
+    half_width: f64,
+    lat0: f64,
+    slope: f64,
+    /// Northward drift (deg per hour).
+    drift: f64,
+    meander_amp: f64,
+    meander_m: f64,
+    meander_omega: f64,
+    meander_chi: f64,
+    along_m: f64,
+    along_omega: f64,
+    along_chi: f64,
+    width: f64,
+    intensity: f64,
+    top: f64,
+    err_lat: ErrProc,
+    err_meander: ErrProc,
+    err_along: ErrProc,
+}
+
+/// Every random parameter of the atmosphere, drawn once per seed.
+struct Params {
+    t_trop: f64,
+    dt_zone: f64,
+    polar: f64,
+    zone_lat0: f64,
+    zone_width: f64,
+    zone_osc: f64,
+    zone_rate: f64,
+    zone_chi: f64,
+    zone_err: ErrProc,
+    lapse_trop: f64,
+    dlapse: f64,
+    lapse_noise: f64,
+    lapse_modes: [Mode; N_LAPSE],
+    syn: [SynWave; N_SYN],
+    track_offset: f64,
+    track_width: f64,
+    tilt: f64,
+    wave_a0: f64,
+    wave_a1: f64,
+    wpsh: Wpsh,
+    meiyu: Meiyu,
+    moist: [Mode; N_MOIST],
+    moist_threshold: f64,
+    rh_scale: f64,
+    bl: [Mode; N_BL],
+    bl_depth: f64,
+    cell: [Mode; N_CELL],
+    cell_threshold: f64,
+    cell_mid: f64,
+    terr: [Mode; N_TERR],
+    perr: [Mode; N_PERR],
+}
+
+/// The time-dependent state of the features at one valid time.
+struct State {
+    hour_utc: f64,
+    zone_lat: f64,
+    track_lat: f64,
+    syn_phase: [f64; N_SYN],
+    syn_amp: [f64; N_SYN],
+    wpsh_lon: f64,
+    wpsh_lat: f64,
+    wpsh_coslat: f64,
+    wpsh_amp: f64,
+    meiyu_lat: f64,
+    meiyu_meander: f64,
+    meiyu_along: f64,
+    moist: [f64; N_MOIST],
+    bl: [f64; N_BL],
+    cell: [f64; N_CELL],
+    lapse: [f64; N_LAPSE],
+    terr: [f64; N_TERR],
+    terr_amp: f64,
+    perr: [f64; N_PERR],
+    /// Streamfunction amplitude of the wind error (m^2/s).
+    perr_amp: f64,
+}
+
+fn modes<const N: usize>(rng: &mut ChaCha8Rng, l_km: (f64, f64), east: (f64, f64), north: (f64, f64)) -> [Mode; N] {
+    let mut out = [Mode::default(); N];
+    for m in out.iter_mut() {
+        *m = Mode::draw(rng, l_km, east, north);
+    }
+    out
+}
+
+impl Params {
+    fn draw(rng: &mut ChaCha8Rng) -> Params {
+        let deg = PI / 180.0;
+        let t_trop = rng.random_range(301.7..303.3);
+        let dt_zone = rng.random_range(10.5..13.5);
+        let polar = rng.random_range(10.0..14.0);
+        let zone_lat0 = rng.random_range(33.5..36.5) * deg;
+        let zone_width = rng.random_range(9.0..11.0) * deg;
+        let zone_osc = rng.random_range(1.0..2.0) * deg;
+        let zone_rate = TAU / rng.random_range(72.0..144.0);
+        let zone_chi = rng.random_range(0.0..TAU);
+        let zone_err = ErrProc::draw(rng);
+        let lapse_trop = rng.random_range(5.45..5.75) * 1e-3;
+        let dlapse = rng.random_range(1.05..1.35) * 1e-3;
+        let lapse_noise = 0.25e-3;
+        let lapse_modes = modes::<N_LAPSE>(rng, (2000.0, 4000.0), (2.0, 6.0), (-1.0, 1.0));
+
+        let mut syn = [SynWave::default(); N_SYN];
+        for (k, w) in syn.iter_mut().enumerate() {
+            let long = k < 3;
+            let m = if long {
+                rng.random_range(5..=8)
+            } else {
+                rng.random_range(9..=13)
+            };
+            let m = f64::from(m);
+            let vhat = if long {
+                rng.random_range(6.0..10.0)
+            } else {
+                rng.random_range(3.5..6.0)
+            };
+            let c = if long {
+                rng.random_range(4.0..9.0)
+            } else {
+                rng.random_range(8.0..14.0)
+            };
+            *w = SynWave {
+                m,
+                n: rng.random_range(-6.0..6.0),
+                gamma: rng.random_range(0.0..TAU),
+                psi: vhat * EARTH_RADIUS_M * REF_COS / m,
+                omega: c * m / (EARTH_RADIUS_M * (40.0 * deg).cos()) * 3600.0,
+                phase0: rng.random_range(0.0..TAU),
+                nu: TAU / rng.random_range(48.0..120.0),
+                chi: rng.random_range(0.0..TAU),
+                err_phase: ErrProc::draw(rng),
+                err_amp: ErrProc::draw(rng),
+            };
+        }
+        let track_offset = rng.random_range(3.0..7.0) * deg;
+        let track_width = rng.random_range(12.0..16.0) * deg;
+        let tilt = rng.random_range(0.6..1.0) * (PI / 2.0) / 10_000.0;
+
+        let wpsh = Wpsh {
+            lon0: rng.random_range(127.0..137.0),
+            lat0: rng.random_range(19.5..22.5),
+            lon_osc: rng.random_range(2.0..5.0),
+            lon_rate: TAU / rng.random_range(96.0..168.0),
+            lon_chi: rng.random_range(0.0..TAU),
+            lat_drift: rng.random_range(0.0..0.2) / 24.0,
+            psi: rng.random_range(5.0..9.0) * (8.0 * deg * EARTH_RADIUS_M) / 0.858,
+            w_lon: rng.random_range(16.0..24.0) * deg,
+            w_lat: rng.random_range(7.0..9.0) * deg,
+            a0: 0.6,
+            a1: 0.4 / 6000.0,
+            err_lon: ErrProc::draw(rng),
+            err_lat: ErrProc::draw(rng),
+            err_amp: ErrProc::draw(rng),
+        };
+        let meiyu = Meiyu {
+            lon_c: rng.random_range(111.0..119.0),
+            half_width: rng.random_range(28.0..36.0),
+            lat0: rng.random_range(25.5..28.5),
+            slope: rng.random_range(0.1..0.22),
+            drift: rng.random_range(0.05..0.25) / 24.0,
+            meander_amp: rng.random_range(0.7..1.7),
+            meander_m: f64::from(rng.random_range(14..=22)),
+            meander_omega: 0.0,
+            meander_chi: rng.random_range(0.0..TAU),
+            along_m: f64::from(rng.random_range(24..=36)),
+            along_omega: 0.0,
+            along_chi: rng.random_range(0.0..TAU),
+            width: rng.random_range(1.8..2.6),
+            intensity: rng.random_range(0.92..0.98),
+            top: rng.random_range(8000.0..10_000.0),
+            err_lat: ErrProc::draw(rng),
+            err_meander: ErrProc::draw(rng),
+            err_along: ErrProc::draw(rng),
+        };
+        // Meander and rain segments travel east at 6-12 m/s along 28N.
+        let lat_band = 28.0 * deg;
+        let mut meiyu = meiyu;
+        meiyu.meander_omega =
+            rng.random_range(6.0..10.0) * meiyu.meander_m / (EARTH_RADIUS_M * lat_band.cos()) * 3600.0;
+        meiyu.along_omega = rng.random_range(8.0..12.0) * meiyu.along_m / (EARTH_RADIUS_M * lat_band.cos()) * 3600.0;
+
+        let moist = modes::<N_MOIST>(rng, (900.0, 2200.0), (6.0, 10.0), (-2.0, 2.0));
+        let moist_threshold = rng.random_range(1.15..1.35);
+        let rh_scale = rng.random_range(9000.0..10_000.0);
+        let bl = modes::<N_BL>(rng, (600.0, 1500.0), (2.0, 4.0), (-1.0, 1.0));
+        let bl_depth = rng.random_range(2.3..2.6);
+        let cell = modes::<N_CELL>(rng, (300.0, 600.0), (5.0, 12.0), (-3.0, 3.0));
+        let cell_threshold = rng.random_range(1.45..1.65);
+        let cell_mid = rng.random_range(6800.0..7200.0);
+        let terr = modes::<N_TERR>(rng, (1500.0, 3000.0), (4.0, 8.0), (-1.0, 1.0));
+        let perr = modes::<N_PERR>(rng, (1500.0, 3000.0), (4.0, 8.0), (-1.0, 1.0));
+        Params {
+            t_trop,
+            dt_zone,
+            polar,
+            zone_lat0,
+            zone_width,
+            zone_osc,
+            zone_rate,
+            zone_chi,
+            zone_err,
+            lapse_trop,
+            dlapse,
+            lapse_noise,
+            lapse_modes,
+            syn,
+            track_offset,
+            track_width,
+            tilt,
+            wave_a0: 0.35,
+            wave_a1: 0.65 / 6000.0,
+            wpsh,
+            meiyu,
+            moist,
+            moist_threshold,
+            rh_scale,
+            bl,
+            bl_depth,
+            cell,
+            cell_threshold,
+            cell_mid,
+            terr,
+            perr,
+        }
+    }
+
+    /// The features at `t_h` hours after the first product, as forecast
+    /// `t_h - issue_h` hours ahead; `hour_utc` is the time of day.
+    fn state(&self, t_h: f64, issue_h: f64, hour_utc: f64) -> State {
+        let deg = PI / 180.0;
+        let lead = (t_h - issue_h).max(0.0);
+        // Error sizes: saturating growth s_inf (1 - exp(-lead / tau)).
+        let grow = |s_inf: f64, tau_h: f64| s_inf * (1.0 - (-lead / tau_h).exp());
+        let zone_lat = self.zone_lat0
+            + self.zone_osc * (self.zone_rate * t_h + self.zone_chi).sin()
+            + grow(1.5 * deg, 150.0) * self.zone_err.at(issue_h);
+        let track_lat = zone_lat + self.track_offset;
+        let (e_ph, e_amp) = (grow(1.2, 200.0), grow(0.4, 200.0));
+        let mut syn_phase = [0.0; N_SYN];
+        let mut syn_amp = [0.0; N_SYN];
+        for (k, w) in self.syn.iter().enumerate() {
+            syn_phase[k] = w.phase0 - w.omega * t_h + e_ph * w.err_phase.at(issue_h);
+            let amp = 1.0 + 0.35 * (w.nu * t_h + w.chi).sin();
+            syn_amp[k] = w.psi * amp * (1.0 + e_amp * w.err_amp.at(issue_h)).max(0.0);
+        }
+        let h = &self.wpsh;
+        let wpsh_lon =
+            h.lon0 + h.lon_osc * (h.lon_rate * t_h + h.lon_chi).sin() + grow(5.0, 150.0) * h.err_lon.at(issue_h);
+        let wpsh_lat_deg = h.lat0 + h.lat_drift * t_h + grow(1.5, 150.0) * h.err_lat.at(issue_h);
+        let wpsh_lat = wpsh_lat_deg * deg;
+        let wpsh_amp = h.psi * (1.0 + grow(0.25, 150.0) * h.err_amp.at(issue_h)).max(0.0);
+        let me = &self.meiyu;
+        let meiyu_lat = me.lat0 + me.drift * t_h + grow(2.0, 120.0) * me.err_lat.at(issue_h);
+        let meiyu_meander = me.meander_chi - me.meander_omega * t_h + grow(1.5, 96.0) * me.err_meander.at(issue_h);
+        let meiyu_along = me.along_chi - me.along_omega * t_h + grow(2.0, 72.0) * me.err_along.at(issue_h);
+        let phases = |ms: &[Mode], out: &mut [f64], err: f64| {
+            for (o, m) in out.iter_mut().zip(ms) {
+                *o = m.phase(t_h, issue_h, err);
+            }
+        };
+        let mut moist = [0.0; N_MOIST];
+        phases(&self.moist, &mut moist, grow(2.0, 96.0));
+        let mut bl = [0.0; N_BL];
+        phases(&self.bl, &mut bl, grow(1.5, 96.0));
+        let mut cell = [0.0; N_CELL];
+        phases(&self.cell, &mut cell, grow(PI, 24.0));
+        let mut lapse = [0.0; N_LAPSE];
+        phases(&self.lapse_modes, &mut lapse, grow(1.0, 120.0));
+        // The temperature error pattern evolves with the issue time and is
+        // carried along with valid time.
+        let mut terr = [0.0; N_TERR];
+        for (o, m) in terr.iter_mut().zip(&self.terr) {
+            *o = m.phase0 - m.omega * t_h + m.err.rate * issue_h;
+        }
+        let mut perr = [0.0; N_PERR];
+        for (o, m) in perr.iter_mut().zip(&self.perr) {
+            *o = m.phase0 - m.omega * t_h + m.err.rate * issue_h;
+        }
+        State {
+            hour_utc,
+            zone_lat,
+            track_lat,
+            syn_phase,
+            syn_amp,
+            wpsh_lon,
+            wpsh_lat,
+            wpsh_coslat: wpsh_lat.cos(),
+            wpsh_amp,
+            meiyu_lat,
+            meiyu_meander,
+            meiyu_along,
+            moist,
+            bl,
+            cell,
+            lapse,
+            terr,
+            terr_amp: grow(2.5, 200.0),
+            perr,
+            // About 10 m/s of wind error at saturation (wavelength ~2000 km),
+            // 2 m/s after a day.
+            perr_amp: grow(10.0 * 2.0e6 / TAU, 150.0),
+        }
+    }
+}
+
+fn hours_between(a: DateTime<Utc>, b: DateTime<Utc>) -> f64 {
+    (b - a).num_seconds() as f64 / 3600.0
+}
+
+/// Normalisation of a sum of `n` unit cosines to unit variance.
+#[inline]
+fn norm(n: usize) -> f64 {
+    (2.0 / n as f64).sqrt()
+}
+
+#[inline]
+fn logistic(x: f64) -> f64 {
+    1.0 / (1.0 + (-x).exp())
+}
+
+/// Longitude difference wrapped to [-180, 180).
+#[inline]
+fn wrap_deg(d: f64) -> f64 {
+    (d + 180.0).rem_euclid(360.0) - 180.0
+}
+
+/// A smooth min(x, cap) for x >= 0.
+#[inline]
+fn soft_min(x: f64, cap: f64) -> f64 {
+    let r = x / cap;
+    x / (1.0 + r * r * r * r).sqrt().sqrt()
+}
+
+/// A smooth clamp of x to about lo..hi.
+#[inline]
+fn soft_clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    let w = 0.1 * (hi - lo);
+    let smax = |a: f64, b: f64| 0.5 * (a + b + ((a - b) * (a - b) + w * w).sqrt());
+    let smin = |a: f64, b: f64| 0.5 * (a + b - ((a - b) * (a - b) + w * w).sqrt());
+    smin(smax(x, lo), hi)
+}
+
+/// A smooth step from 1 (x << 0) to 0 (x >> 0), 0.5 at 0.
+#[inline]
+fn step_down(x: f64) -> f64 {
+    0.5 * (1.0 - x / (1.0 + x * x).sqrt())
+}
+
+/// A smooth floor at the tropopause temperature.
+#[inline]
+fn tropopause_floor(t: f64) -> f64 {
+    let d = t - T_TROPOPAUSE;
+    T_TROPOPAUSE + 0.5 * (d + (d * d + 4.0).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::meteo;
+
+    fn takeoff() -> DateTime<Utc> {
+        crate::mission::default_takeoff()
+    }
+
+    /// The KMG-DLC planning domain (lat 22-42, lon 99.5-124.75) at `step` deg.
+    fn domain(step: f64) -> Vec<(f64, f64)> {
+        let mut pts = Vec::new();
+        let (nr, nc) = ((20.0 / step).round() as usize, (25.25 / step).round() as usize);
+        for r in 0..=nr {
+            for c in 0..=nc {
+                pts.push((22.0 + r as f64 * step, 99.5 + c as f64 * step));
+            }
+        }
+        pts
+    }
+
+    /// Fractions over the domain and products of cells with Ic > 50 and with
+    /// DoR >= 2 at altitude `z`.
+    fn fractions(src: &Synthetic, products: &[usize], z: f64, step: f64) -> (f64, f64) {
+        let (mut ic, mut conv, mut n) = (0usize, 0usize, 0usize);
+        for &p in products {
+            for &(la, lo) in &domain(step) {
+                let a = src
+                    .column(p, la, lo)
+                    .at_altitude(z)
+                    .expect("the levels bracket 2000-6000 m");
+                if meteo::icing_index(a.t_c, a.rh_pct) > 50.0 {
+                    ic += 1;
                 }
-            })
-            .collect();
-        Column {
-            levels,
-            surface_m: None,
+                if meteo::degree_of_richardson(a.ri) >= 2 {
+                    conv += 1;
+                }
+                n += 1;
+            }
+        }
+        (ic as f64 / n as f64, conv as f64 / n as f64)
+    }
+
+    #[test]
+    fn products_every_three_hours_for_a_week() {
+        let src = Synthetic::new(7, takeoff());
+        let t = src.valid_times();
+        assert_eq!(t.len(), 57);
+        assert_eq!(t[0], takeoff());
+        assert_eq!(t[56] - t[0], Duration::days(7));
+        assert!(t.windows(2).all(|w| w[1] - w[0] == Duration::hours(3)));
+        assert_eq!(src.info().reference_time, Some(takeoff()));
+        assert_eq!(src.column(57, 30.0, 110.0), Column::default());
+        let later = Synthetic::issued(7, takeoff(), takeoff() + Duration::hours(6));
+        assert_eq!(later.valid_times(), t);
+        assert_eq!(later.info().reference_time, Some(takeoff() + Duration::hours(6)));
+    }
+
+    #[test]
+    fn same_seed_same_columns_other_seed_other_columns() {
+        let a = Synthetic::new(2020, takeoff());
+        let b = Synthetic::new(2020, takeoff());
+        let c = Synthetic::new(2021, takeoff());
+        let mut differ = 0;
+        for p in [0, 13, 56] {
+            for &(la, lo) in domain(2.5).iter() {
+                let (ca, cb, cc) = (a.column(p, la, lo), b.column(p, la, lo), c.column(p, la, lo));
+                for (x, y) in ca.levels.iter().zip(&cb.levels) {
+                    for (u, v) in [(x.gh_m, y.gh_m), (x.t_k, y.t_k), (x.rh_pct, y.rh_pct), (x.u_ms, y.u_ms)] {
+                        assert_eq!(u.to_bits(), v.to_bits());
+                    }
+                    assert_eq!(x.v_ms.to_bits(), y.v_ms.to_bits());
+                }
+                if ca != cc {
+                    differ += 1;
+                }
+            }
+        }
+        assert_eq!(
+            differ,
+            3 * domain(2.5).len(),
+            "another seed must give other weather everywhere"
+        );
+    }
+
+    #[test]
+    fn heights_are_hydrostatic_and_near_the_standard_atmosphere() {
+        let src = Synthetic::new(2020, takeoff());
+        let pts = domain(1.0);
+        let mut mean = [0.0; N_LEVELS];
+        let mut n = 0.0;
+        for p in (0..57).step_by(4) {
+            for &(la, lo) in &pts {
+                let col = src.column(p, la, lo);
+                assert_eq!(col.levels.len(), N_LEVELS);
+                assert_eq!(col.surface_m, None);
+                for (k, w) in col.levels.windows(2).enumerate() {
+                    assert!(w[1].gh_m > w[0].gh_m + 100.0, "heights must increase: {k} {w:?}");
+                    let dz = R_OVER_G * 0.5 * (w[0].t_k + w[1].t_k) * (w[0].p_hpa / w[1].p_hpa).ln();
+                    assert!((w[1].gh_m - w[0].gh_m - dz).abs() < 1e-6, "hypsometric equation");
+                }
+                for (m, l) in mean.iter_mut().zip(&col.levels) {
+                    *m += l.gh_m;
+                }
+                n += 1.0;
+            }
+        }
+        // ISA heights of 850, 500 and 300 hPa.
+        for (k, isa) in [(2, 1457.0), (5, 5574.0), (7, 9164.0)] {
+            let z = mean[k] / n;
+            println!("{} hPa: mean height {z:.0} m, ISA {isa} m", LEVELS_HPA[k]);
+            assert!((z - isa).abs() < 0.08 * isa, "{} hPa at {z:.0} m", LEVELS_HPA[k]);
+        }
+    }
+
+    #[test]
+    fn lapse_rate_and_westerlies_over_china() {
+        let src = Synthetic::new(2020, takeoff());
+        let pts = domain(1.0);
+        let (mut lapse, mut u850, mut u500, mut n) = (0.0, 0.0, 0.0, 0.0);
+        for p in (0..57).step_by(4) {
+            for &(la, lo) in &pts {
+                let col = src.column(p, la, lo);
+                let (a, b) = (&col.levels[2], &col.levels[5]);
+                lapse += (a.t_k - b.t_k) / (b.gh_m - a.gh_m) * 1000.0;
+                u850 += a.u_ms;
+                u500 += b.u_ms;
+                n += 1.0;
+            }
+        }
+        let (lapse, u850, u500) = (lapse / n, u850 / n, u500 / n);
+        println!("lapse 850-500 hPa {lapse:.2} K/km, mean u 850 hPa {u850:.1} m/s, 500 hPa {u500:.1} m/s");
+        assert!((5.0..8.0).contains(&lapse), "{lapse}");
+        assert!(u500 > u850 + 3.0, "{u500} vs {u850}");
+    }
+
+    #[test]
+    fn temperature_falls_with_latitude() {
+        let src = Synthetic::new(2020, takeoff());
+        let mean_t = |lat: f64, z: f64| {
+            let mut s = 0.0;
+            for p in (0..57).step_by(4) {
+                for c in 0..=20 {
+                    s += src
+                        .column(p, lat, 100.0 + c as f64)
+                        .at_altitude(z)
+                        .expect("bracketed")
+                        .t_c;
+                }
+            }
+            s / (15.0 * 21.0)
+        };
+        let (s6, n6, s2, n2) = (
+            mean_t(25.0, 6000.0),
+            mean_t(40.0, 6000.0),
+            mean_t(25.0, 2000.0),
+            mean_t(40.0, 2000.0),
+        );
+        println!("T at 6000 m: 25N {s6:.1} C, 40N {n6:.1} C; at 2000 m: 25N {s2:.1} C, 40N {n2:.1} C");
+        assert!(s6 > n6 + 5.0 && s2 > n2 + 5.0);
+        // The -14..0 C layer contains 6000 m in the south, not in the north.
+        assert!((-14.0..0.0).contains(&s6) && n6 < -14.0);
+        assert!(s2 > 0.0 && n2 > 0.0);
+    }
+
+    #[test]
+    fn icing_at_6000_m_on_takeoff_day_and_hardly_any_at_2000_m() {
+        let src = Synthetic::new(2020, takeoff());
+        let day: Vec<usize> = (0..8).collect();
+        let (ic6, _) = fractions(&src, &day, 6000.0, 0.25);
+        let (ic2, _) = fractions(&src, &day, 2000.0, 0.25);
+        println!(
+            "take-off day, KMG-DLC domain: Ic > 50 at 6000 m {:.2} %, at 2000 m {:.3} %",
+            100.0 * ic6,
+            100.0 * ic2
+        );
+        assert!(ic6 > 0.005, "{ic6}");
+        assert!(ic2 < 0.002, "{ic2}");
+    }
+
+    #[test]
+    fn convective_instability_is_common_low_and_rare_high() {
+        let every_other: Vec<usize> = (0..57).step_by(2).collect();
+        for seed in [2020, 1, 2] {
+            let src = Synthetic::new(seed, takeoff());
+            let mut conv = Vec::new();
+            for z in [2000.0, 3000.0, 4000.0, 5000.0, 6000.0] {
+                let (ic, c) = fractions(&src, &every_other, z, 0.5);
+                println!(
+                    "seed {seed}, {z} m, 7 days: Ic > 50 {:.2} %, DoR >= 2 {:.2} %",
+                    100.0 * ic,
+                    100.0 * c
+                );
+                conv.push(c);
+            }
+            let (c2, c6) = (conv[0], conv[4]);
+            assert!(c2 > 0.01, "seed {seed}: DoR >= 2 at 2000 m in {c2}");
+            assert!(c2 > 5.0 * c6, "seed {seed}: {c2} at 2000 m vs {c6} at 6000 m");
+        }
+    }
+
+    fn max_and_mean<F: Fn(&LevelValues, &LevelValues) -> f64>(pairs: &[(Column, Column)], f: F) -> (f64, f64) {
+        let (mut max, mut sum, mut n) = (0.0f64, 0.0, 0.0);
+        for (a, b) in pairs {
+            for (x, y) in a.levels.iter().zip(&b.levels) {
+                let d = f(x, y).abs();
+                max = max.max(d);
+                sum += d;
+                n += 1.0;
+            }
+        }
+        (max, sum / n)
+    }
+
+    type FieldDiff = fn(&LevelValues, &LevelValues) -> f64;
+
+    fn assert_smooth(what: &str, pairs: &[(Column, Column)], bounds: [(f64, f64); 5]) {
+        let fields: [(&str, FieldDiff); 5] = [
+            ("T", |x, y| x.t_k - y.t_k),
+            ("RH", |x, y| x.rh_pct - y.rh_pct),
+            ("u", |x, y| x.u_ms - y.u_ms),
+            ("v", |x, y| x.v_ms - y.v_ms),
+            ("gh", |x, y| x.gh_m - y.gh_m),
+        ];
+        for ((name, f), (max_bound, mean_bound)) in fields.into_iter().zip(bounds) {
+            let (max, mean) = max_and_mean(pairs, f);
+            println!("{what}: {name} differs by at most {max:.2}, on average {mean:.3}");
+            assert!(max <= max_bound && mean <= mean_bound, "{what}: {name} {max} / {mean}");
+        }
+    }
+
+    #[test]
+    fn fields_change_smoothly_between_products_and_cells() {
+        let src = Synthetic::new(2020, takeoff());
+        let pts = domain(0.5);
+        let mut in_time = Vec::new();
+        for p in (0..56).step_by(3) {
+            for &(la, lo) in &pts {
+                in_time.push((src.column(p, la, lo), src.column(p + 1, la, lo)));
+            }
+        }
+        // In 3 h the morning growth of the mixed layer and convection starting
+        // or a cell passing change T most (in the real atmosphere by up to
+        // 10-15 K near the ground); on average fields change little.
+        assert_smooth(
+            "adjacent products",
+            &in_time,
+            [(15.0, 1.0), (60.0, 6.0), (10.0, 1.5), (10.0, 1.5), (120.0, 15.0)],
+        );
+        let mut in_space = Vec::new();
+        for p in (0..57).step_by(8) {
+            for &(la, lo) in &pts {
+                in_space.push((src.column(p, la, lo), src.column(p, la, lo + 0.25)));
+                in_space.push((src.column(p, la, lo), src.column(p, la + 0.25, lo)));
+            }
+        }
+        assert_smooth(
+            "adjacent 0.25 deg cells",
+            &in_space,
+            [(6.0, 0.3), (40.0, 3.0), (3.0, 0.5), (3.0, 0.5), (40.0, 5.0)],
+        );
+    }
+
+    #[test]
+    fn fields_are_continuous_in_time_and_space() {
+        // No jumps: a hundred times smaller a step gives (about) a hundred
+        // times smaller a change; a jump would stay the same size.
+        let src = Synthetic::new(2020, takeoff());
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let diff = |a: &Column, b: &Column, out: &mut [f64; 5]| {
+            for (x, y) in a.levels.iter().zip(&b.levels) {
+                let d = [
+                    x.t_k - y.t_k,
+                    x.rh_pct - y.rh_pct,
+                    x.u_ms - y.u_ms,
+                    x.v_ms - y.v_ms,
+                    x.gh_m - y.gh_m,
+                ];
+                for (o, v) in out.iter_mut().zip(d) {
+                    *o = o.max(v.abs());
+                }
+            }
+        };
+        let hour = |t: f64| (t % 24.0 + 24.0) % 24.0;
+        let mut worst = [[0.0f64; 5]; 4];
+        for _ in 0..3000 {
+            let t_h = rng.random_range(0.0..168.0);
+            let (la, lo) = (rng.random_range(15.0..50.0), rng.random_range(90.0..130.0));
+            let s0 = src.p.state(t_h, 0.0, hour(t_h));
+            let c0 = src.column_at(&s0, la, lo);
+            for (i, step) in [1e-2, 1e-4].into_iter().enumerate() {
+                let s1 = src.p.state(t_h + step, 0.0, hour(t_h + step));
+                diff(&c0, &src.column_at(&s1, la, lo), &mut worst[i]);
+                diff(&c0, &src.column_at(&s0, la + step, lo + step), &mut worst[2 + i]);
+            }
+        }
+        let names = ["T", "RH", "u", "v", "gh"];
+        for (what, coarse, fine) in [("time (h)", worst[0], worst[1]), ("space (deg)", worst[2], worst[3])] {
+            for k in 0..5 {
+                println!(
+                    "{what}: largest {} change over 1e-2 {:.2e}, over 1e-4 {:.2e}",
+                    names[k], coarse[k], fine[k]
+                );
+                assert!(coarse[k] > 0.0 && fine[k] < 0.05 * coarse[k], "{what} {}", names[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn plausible_and_finite_anywhere() {
+        let src = Synthetic::new(99, takeoff());
+        for p in [0, 30, 56] {
+            for i in 0..=72 {
+                let lat = -89.9 + 2.5 * i as f64;
+                for j in 0..=72 {
+                    let lon = -180.0 + 7.5 * j as f64;
+                    let col = src.column(p, lat, lon);
+                    assert!(col.levels.windows(2).all(|w| w[1].gh_m > w[0].gh_m), "{lat} {lon}");
+                    for l in &col.levels {
+                        assert!((180.0..335.0).contains(&l.t_k), "T {l:?} at {lat} {lon}");
+                        assert!((0.0..=100.0).contains(&l.rh_pct), "RH {l:?} at {lat} {lon}");
+                        assert!(
+                            l.u_ms.abs() < 120.0 && l.v_ms.abs() < 120.0,
+                            "wind {l:?} at {lat} {lon}"
+                        );
+                        assert!(l.gh_m > -500.0 && l.gh_m < 14_000.0, "gh {l:?} at {lat} {lon}");
+                    }
+                }
+            }
+        }
+        // Longitude is periodic.
+        assert_eq!(
+            src.column(5, 30.0, -60.0).levels[5].t_k,
+            src.column(5, 30.0, 300.0).levels[5].t_k
+        );
+        let nan = src.column(0, f64::NAN, 110.0);
+        assert!(nan.at_altitude(6000.0).is_err());
+    }
+
+    #[test]
+    fn wind_is_non_divergent() {
+        // Divergence on the sphere by centred differences: (1/(a cos phi))
+        // (du/dlambda + d(v cos phi)/dphi).
+        let src = Synthetic::new(2020, takeoff());
+        let h = 0.01f64;
+        let (mut div, mut vort) = (0.0f64, 0.0f64);
+        for &(la, lo) in domain(2.0).iter() {
+            for k in [2, 5, 7] {
+                let at = |dla: f64, dlo: f64| src.column(10, la + dla, lo + dlo).levels[k];
+                let (e, w, n, s) = (at(0.0, h), at(0.0, -h), at(h, 0.0), at(-h, 0.0));
+                let hr = h.to_radians();
+                let cos = |d: f64| (la + d).to_radians().cos();
+                let dudl = (e.u_ms - w.u_ms) / (2.0 * hr);
+                let dvcos = (n.v_ms * cos(h) - s.v_ms * cos(-h)) / (2.0 * hr);
+                let dvdl = (e.v_ms - w.v_ms) / (2.0 * hr);
+                let ducos = (n.u_ms * cos(h) - s.u_ms * cos(-h)) / (2.0 * hr);
+                let a = EARTH_RADIUS_M * cos(0.0);
+                div = div.max(((dudl + dvcos) / a).abs());
+                vort = vort.max(((dvdl - ducos) / a).abs());
+            }
+        }
+        println!("max |divergence| {div:.2e} 1/s, max |vorticity| {vort:.2e} 1/s");
+        assert!(vort > 1e-5, "the waves must turn the wind");
+        assert!(div < 1e-3 * vort, "{div} vs {vort}");
+    }
+
+    /// Mean absolute differences of T and u at 850, 500 and 300 hPa over the
+    /// domain between two sources at one product.
+    fn disagreement(a: &Synthetic, b: &Synthetic, product: usize) -> (f64, f64) {
+        let (mut dt, mut du, mut n) = (0.0, 0.0, 0.0);
+        for &(la, lo) in domain(1.0).iter() {
+            let (ca, cb) = (a.column(product, la, lo), b.column(product, la, lo));
+            for k in [2, 5, 7] {
+                dt += (ca.levels[k].t_k - cb.levels[k].t_k).abs();
+                du += (ca.levels[k].u_ms - cb.levels[k].u_ms).abs();
+                n += 1.0;
+            }
+        }
+        (dt / n, du / n)
+    }
+
+    #[test]
+    fn forecast_error_grows_with_lead_time() {
+        let t0 = takeoff();
+        let forecast = Synthetic::new(2020, t0);
+        // Issued after the last product: every product is the analysis.
+        let truth = Synthetic::issued(2020, t0, t0 + Duration::days(8));
+        assert_eq!(disagreement(&forecast, &truth, 0), (0.0, 0.0));
+        let mut last = (0.0, 0.0);
+        for (product, lead_h) in [(1, 3), (8, 24), (24, 72), (48, 144)] {
+            let (dt, du) = disagreement(&forecast, &truth, product);
+            println!("lead {lead_h:3} h: mean |dT| {dt:.2} K, mean |du| {du:.2} m/s");
+            assert!(dt > last.0 && du > last.1, "lead {lead_h} h: {dt} {du} after {last:?}");
+            last = (dt, du);
+        }
+        assert!(
+            last.0 > 0.5 && last.1 > 1.0,
+            "a 6-day forecast must be visibly wrong: {last:?}"
+        );
+        // The forecast issued 3 h later is a little different, less than
+        // either is from the truth.
+        let later = Synthetic::issued(2020, t0, t0 + Duration::hours(3));
+        assert_eq!(disagreement(&later, &truth, 1), (0.0, 0.0));
+        for product in [8, 24, 48] {
+            let (dt, du) = disagreement(&forecast, &later, product);
+            let (et, eu) = disagreement(&forecast, &truth, product);
+            println!(
+                "product {product}: issued 3 h apart differ by {dt:.2} K, {du:.2} m/s; error {et:.2} K, {eu:.2} m/s"
+            );
+            assert!(dt > 0.0 && du > 0.0);
+            assert!(dt < 0.5 * et && du < 0.5 * eu);
         }
     }
 }
