@@ -6,7 +6,9 @@
 //! with the seed; the fields are then smooth analytic functions of latitude,
 //! longitude and time, so the same seed gives the same weather bit for bit on
 //! every machine, and a column costs a few microseconds to evaluate anywhere
-//! on the globe.
+//! on the globe. Time is counted from a fixed epoch (2020-05-26 00 UTC, the
+//! paper's take-off): a seed is one atmosphere evolving in time, and `first`
+//! only chooses which week of it the products cover.
 //!
 //! What is modelled (tuned to late spring over China, but defined everywhere):
 //!
@@ -149,11 +151,11 @@ impl Synthetic {
                 None => break,
             }
         }
-        let issue_h = hours_between(first, issue);
+        let issue_h = hours_since_epoch(issue);
         let states = times
             .iter()
             .map(|&t| {
-                let t_h = hours_between(first, t);
+                let t_h = hours_since_epoch(t);
                 let hour_utc = f64::from(t.hour()) + f64::from(t.minute()) / 60.0 + f64::from(t.second()) / 3600.0;
                 p.state(t_h, issue_h, hour_utc)
             })
@@ -886,8 +888,8 @@ impl Params {
         }
     }
 
-    /// The features at `t_h` hours after the first product, as forecast
-    /// `t_h - issue_h` hours ahead; `hour_utc` is the time of day.
+    /// The features at `t_h` hours after the epoch, as forecast at
+    /// `issue_h` (hours after the epoch); `hour_utc` is the time of day.
     fn state(&self, t_h: f64, issue_h: f64, hour_utc: f64) -> State {
         let deg = PI / 180.0;
         let lead = (t_h - issue_h).max(0.0);
@@ -908,11 +910,11 @@ impl Params {
         let h = &self.wpsh;
         let wpsh_lon =
             h.lon0 + h.lon_osc * (h.lon_rate * t_h + h.lon_chi).sin() + grow(5.0, 150.0) * h.err_lon.at(issue_h);
-        let wpsh_lat_deg = h.lat0 + h.lat_drift * t_h + grow(1.5, 150.0) * h.err_lat.at(issue_h);
+        let wpsh_lat_deg = h.lat0 + slow_drift(h.lat_drift, t_h) + grow(1.5, 150.0) * h.err_lat.at(issue_h);
         let wpsh_lat = wpsh_lat_deg * deg;
         let wpsh_amp = h.psi * (1.0 + grow(0.25, 150.0) * h.err_amp.at(issue_h)).max(0.0);
         let me = &self.meiyu;
-        let meiyu_lat = me.lat0 + me.drift * t_h + grow(2.0, 120.0) * me.err_lat.at(issue_h);
+        let meiyu_lat = me.lat0 + slow_drift(me.drift, t_h) + grow(2.0, 120.0) * me.err_lat.at(issue_h);
         let meiyu_meander = me.meander_chi - me.meander_omega * t_h + grow(1.5, 96.0) * me.err_meander.at(issue_h);
         let meiyu_along = me.along_chi - me.along_omega * t_h + grow(2.0, 72.0) * me.err_along.at(issue_h);
         let phases = |ms: &[Mode], out: &mut [f64], err: f64| {
@@ -965,8 +967,20 @@ impl Params {
     }
 }
 
-fn hours_between(a: DateTime<Utc>, b: DateTime<Utc>) -> f64 {
-    (b - a).num_seconds() as f64 / 3600.0
+/// The synthetic atmosphere's time origin: 2020-05-26 00:00 UTC, the
+/// paper's take-off. A seed is one atmosphere evolving in time; `first`
+/// only chooses which week of it the products cover.
+const EPOCH_UNIX_S: i64 = 1_590_451_200;
+
+fn hours_since_epoch(t: DateTime<Utc>) -> f64 {
+    (t.timestamp() - EPOCH_UNIX_S) as f64 / 3600.0
+}
+
+/// A drift at `rate` per hour near the epoch that stays bounded (a
+/// 60-day oscillation), so any date gives a plausible state.
+fn slow_drift(rate: f64, t_h: f64) -> f64 {
+    const PERIOD_H: f64 = 60.0 * 24.0;
+    rate * PERIOD_H / TAU * (TAU * t_h / PERIOD_H).sin()
 }
 
 /// Normalisation of a sum of `n` unit cosines to unit variance.
@@ -1071,6 +1085,23 @@ mod tests {
         let later = Synthetic::issued(7, takeoff(), takeoff() + Duration::hours(6));
         assert_eq!(later.valid_times(), t);
         assert_eq!(later.info().reference_time, Some(takeoff() + Duration::hours(6)));
+    }
+
+    #[test]
+    fn a_seed_is_one_atmosphere_in_time() {
+        // Products starting 3 h later show the same weather at the same valid
+        // time, as forecast at the same issue time.
+        let t0 = takeoff() + Duration::days(2);
+        let issue = t0 + Duration::hours(6);
+        let a = Synthetic::issued(11, t0, issue);
+        let b = Synthetic::issued(11, t0 + Duration::hours(3), issue);
+        assert_eq!(a.valid_times()[5], b.valid_times()[4]);
+        for &(la, lo) in domain(2.5).iter() {
+            assert_eq!(a.column(5, la, lo), b.column(4, la, lo));
+        }
+        // And a week later it is other weather, not the same pattern again.
+        let c = Synthetic::new(11, t0 + Duration::days(7));
+        assert_ne!(Synthetic::new(11, t0).column(0, 30.0, 110.0), c.column(0, 30.0, 110.0));
     }
 
     #[test]
