@@ -2,7 +2,7 @@
 //!
 //! A [`Synthetic`] source holds 57 products, valid every 3 hours over 7 days
 //! from its first time, on the pressure levels [`LEVELS_HPA`]. Every random
-//! parameter is drawn once, in [`Synthetic::new`], from a `ChaCha8Rng` seeded
+//! parameter is drawn once, when the source is made, from a `ChaCha8Rng` seeded
 //! with the seed; the fields are then smooth analytic functions of latitude,
 //! longitude and time, so the same seed gives the same weather bit for bit on
 //! every machine, and a column costs a few microseconds to evaluate anywhere
@@ -16,8 +16,8 @@
 //!   baroclinic zone (tanh in latitude, centre about 35 deg, moving slowly)
 //!   and towards the poles, with a lapse rate of about 5.6 K/km in the
 //!   subtropics rising to about 6.8 K/km poleward of the zone (so the 0 and
-//!   -14 deg C isotherms lie near 5 and 7.4 km at 25N and near 2.8 and 4.9 km
-//!   at 40N), plus a small travelling lapse-rate perturbation. Travelling
+//!   -14 deg C isotherms lie near 4.7 and 7.1 km at 25N and near 2.8 and
+//!   4.9 km at 40N), plus a small travelling lapse-rate perturbation. Travelling
 //!   waves and the subtropical high carry the temperature anomalies that
 //!   thermal wind balance gives them (warm ridges, cold troughs). A smooth
 //!   floor at 216.65 K stands for the tropopause.
@@ -38,7 +38,7 @@
 //!   stronger; and saturated deep convective cells. RH reaches 95-100 % in
 //!   their cores; icing appears where such air is at -14..0 deg C.
 //! - **Convection.** Layers with a slightly super-adiabatic lapse rate
-//!   (g/c_p plus 0.25-1.4 K/km), of three kinds:
+//!   (g/c_p plus 0.25-1 K/km), of three kinds:
 //!   - the dry boundary layer, from the ground to a depth that follows
 //!     local solar time: about 0.2 km at night, in the afternoon usually
 //!     1-3 km, deeper where the air is dry, shallower under clouds and rain.
@@ -51,7 +51,7 @@
 //!     their strength to about 5.5-8.5 km.
 //!
 //!   Moist and cell layers move heat up rather than add it (their bottoms
-//!   warmer, their tops colder, within about +-8 K), with stable layers
+//!   warmer, their tops colder, by up to about 10 K), with stable layers
 //!   below (rain-cooled air) and above. A nocturnal inversion cools the
 //!   lowest 500 m at night. A Richardson number from two pressure levels is
 //!   negative where such a layer spans both: for 2000 m (850-700 hPa) that
@@ -69,7 +69,9 @@
 //! the position of the jet, the high, the rain band, the moist features and
 //! cells) is displaced by a seeded error that grows with the lead time
 //! (valid time minus issue time) and varies smoothly with the issue time,
-//! and a smooth seeded temperature error field is added; products valid at
+//! and smooth seeded error fields are added to the temperature (about 0.3 K
+//! after a day, 2.5 K at most) and to the streamfunction (about 2 m/s of
+//! wind after a day, 10 m/s at most); products valid at
 //! or before the issue time are the analysis (no error). Forecasts issued a
 //! few hours apart therefore disagree a little, more at long leads.
 
@@ -304,7 +306,7 @@ impl Synthetic {
         let noct = 3.5 * (1.0 - day).powi(3) * (1.0 - 0.6 * m_low);
         // Moist convection: from cloud base (900 m) to a top that rises with
         // the moisture and the cells (to about 4 km), night and day.
-        let moist_top = 1000.0 * (m_low0 * m_low0.sqrt() * (4.0 + 0.6 * day)).hypot(4.0 * s_c);
+        let moist_top = 1000.0 * soft_max8(m_low0 * m_low0.sqrt() * (4.0 + 0.6 * day), 3.5 * s_c);
         let moist_thick = (moist_top - MOIST_BASE).max(0.0);
         let moist_excess = 1e-3 * (0.3 + 0.3 * m_low0 + 0.4 * s_c);
         let moist_layer = Layer {
@@ -1005,6 +1007,14 @@ fn wrap_deg(d: f64) -> f64 {
 fn soft_min(x: f64, cap: f64) -> f64 {
     let r = x / cap;
     x / (1.0 + r * r * r * r).sqrt().sqrt()
+}
+
+/// A smooth max(a, b) of non-negative numbers: (a^8 + b^8)^(1/8).
+#[inline]
+fn soft_max8(a: f64, b: f64) -> f64 {
+    let (a2, b2) = (a * a, b * b);
+    let (a4, b4) = (a2 * a2, b2 * b2);
+    (a4 * a4 + b4 * b4).sqrt().sqrt().sqrt()
 }
 
 /// A smooth clamp of x to about lo..hi.
