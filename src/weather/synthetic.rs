@@ -410,13 +410,6 @@ impl Synthetic {
     }
 }
 
-impl Synthetic {
-    /// The products as forecast at `issue` (placeholder: no forecast error).
-    pub fn issued(seed: u64, first: DateTime<Utc>, _issue: DateTime<Utc>) -> Synthetic {
-        Synthetic::new(seed, first)
-    }
-}
-
 impl WeatherSource for Synthetic {
     fn info(&self) -> SourceInfo {
         let description = if self.issue == self.first {
