@@ -19,6 +19,8 @@ enum Command {
         /// The mission file (TOML).
         mission: PathBuf,
     },
+    /// Show what a GRIB2 file holds and what planning would miss.
+    Inspect(wxplan::cli::inspect::InspectArgs),
 }
 
 fn main() -> ExitCode {
@@ -28,6 +30,7 @@ fn main() -> ExitCode {
             println!("{}", mission.display());
             Ok(())
         }
+        Some(Command::Inspect(args)) => wxplan::cli::inspect::run(&args),
         None => Ok(()),
     };
     match result {

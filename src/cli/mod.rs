@@ -1,1 +1,2 @@
 //! The command line: one module per subcommand, wired in `main.rs`.
+pub mod inspect;

@@ -5,6 +5,7 @@
 //! a source for the column of pressure levels at a point and a product, then
 //! interpolates it to the flight altitude by geopotential height.
 
+pub mod grib;
 pub mod synthetic;
 
 use std::sync::Arc;
@@ -68,10 +69,42 @@ pub fn open(mission: &crate::mission::Mission) -> anyhow::Result<Arc<dyn Weather
             mission.weather.seed,
             mission.route.takeoff,
         ))),
-        crate::mission::SourceKind::Grib => {
-            anyhow::bail!("{}: weather.source: GRIB2 sources are not built yet", mission.origin())
-        }
+        crate::mission::SourceKind::Grib => Ok(Arc::new(open_grib(mission)?)),
     }
+}
+
+/// Opens the GRIB2 files of a mission (paths relative to the mission file),
+/// keeping the mission's box, and refuses a product that does not cover the
+/// mission's grid or whose levels do not reach the flight altitude.
+fn open_grib(mission: &crate::mission::Mission) -> anyhow::Result<grib::GribSource> {
+    let paths: Vec<std::path::PathBuf> = mission.weather.files.iter().map(|p| mission.resolve(p)).collect();
+    let (lat_min, lat_max, lon_min, lon_max) = mission.grid_bounds();
+    let src = grib::GribSource::open_region(&paths, Some((lat_min, lat_max, lon_min, lon_max)))?;
+    src.covers(lat_min, lat_max, lon_min, lon_max)?;
+    // The levels must reach the flight altitude somewhere on the route.
+    let z = mission.route.altitude_m;
+    let product = src.product_at(mission.route.takeoff);
+    let (s, d) = (&mission.route.start, &mission.route.dest);
+    let reached = [(s.lat, s.lon), (d.lat, d.lon)].iter().any(|&(la, lo)| {
+        let col = src.column(product, la, lo);
+        col.at_altitude(z) != Err(NoValue::OutOfRange) || col.surface_m.is_some_and(|g| z < g)
+    });
+    if !reached {
+        let col = src.column(product, s.lat, s.lon);
+        let top = col.levels.last().map(|l| l.gh_m).unwrap_or(f64::NAN);
+        let bottom = col.levels.first().map(|l| l.gh_m).unwrap_or(f64::NAN);
+        anyhow::bail!(
+            "{}: route.altitude_m: {z} m lies outside the levels of {} ({bottom:.0}..{top:.0} gpm at the start, levels {} hPa)",
+            mission.origin(),
+            src.files().join(", "),
+            src.levels_hpa(product)
+                .iter()
+                .map(|p| p.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    Ok(src)
 }
 
 /// The fields of a column interpolated to one altitude.

@@ -1,0 +1,487 @@
+//! GRIB2 ingest on the real files of `../shared/data/` (beside the checkout,
+//! as in CI). Every test skips, saying so, when the folder is absent.
+
+use std::path::{Path, PathBuf};
+
+use proptest::prelude::*;
+use wxplan::cli::inspect::{self, InspectArgs};
+use wxplan::grid::PlanningGrid;
+use wxplan::meteo::Infeasible;
+use wxplan::mission::Mission;
+use wxplan::weather::grib::{self, GribError, GribSource};
+use wxplan::weather::{self, WeatherSource};
+
+const GFS: &str = "gfs.t12z.pgrbf120.2p5deg.grib2";
+const ECMWF: &str = "ecmwf-ifs-20240101-0h-extract.grib2";
+const MISSION: &str = "missions/gfs-2011-01-15-china.toml";
+
+/// The shared data folder: `../shared/data` beside the checkout, else
+/// `/work/shared/data`.
+fn data_dir() -> Option<PathBuf> {
+    let beside = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    [beside, PathBuf::from("/work/shared/data")]
+        .into_iter()
+        .find(|d| d.join(GFS).is_file())
+}
+
+macro_rules! data_or_skip {
+    () => {
+        match data_dir() {
+            Some(d) => d,
+            None => {
+                eprintln!(
+                    "SKIPPED: the GRIB test files are not in ../shared/data beside {} (nor /work/shared/data)",
+                    env!("CARGO_MANIFEST_DIR")
+                );
+                return;
+            }
+        }
+    };
+}
+
+/// The GFS mission, pointed at the data folder found (the mission's own
+/// relative path works when the checkout lies beside `shared/`).
+fn gfs_mission(data: &Path) -> Mission {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(MISSION);
+    let mut m = Mission::load(&path).expect("the shipped GFS mission parses");
+    let f = m.resolve(&m.weather.files[0]);
+    if !f.is_file() {
+        m.weather.files = vec![data.join(GFS)];
+    }
+    m
+}
+
+#[test]
+fn inspect_at_reproduces_the_eccodes_reference_values() {
+    let data = data_or_skip!();
+    // README.md of the data: ecCodes at grid points. Each value is compared
+    // to the printed precision (half a unit of its last digit).
+    type Row = (
+        f64,
+        f64,
+        f64,
+        &'static str,
+        &'static str,
+        &'static str,
+        &'static str,
+        &'static str,
+    );
+    let table: [Row; 8] = [
+        (30.0, 110.0, 850.0, "1532.90", "268.9", "41", "-1.8", "2.16"),
+        (30.0, 110.0, 700.0, "3044.17", "264.5", "83", "3.95", "-0.11"),
+        (30.0, 110.0, 500.0, "5616.78", "258.2", "47", "14.72", "0.42"),
+        (30.0, 110.0, 300.0, "9331.59", "242.4", "6", "66.4", "5.8"),
+        (35.0, 115.0, 500.0, "5480.65", "245.8", "6", "24.05", "-10.18"),
+        (40.0, 117.5, 500.0, "5319.06", "237.3", "92", "25.06", "-16.58"),
+        (25.0, 102.5, 700.0, "3070.57", "275.7", "79", "12.78", "9.61"),
+        (25.0, 102.5, 500.0, "5732.34", "264.1", "15", "36.04", "-2.87"),
+    ];
+    for (lat, lon, level, gh, t, r, u, v) in table {
+        let args = InspectArgs {
+            file: data.join(GFS),
+            at: Some((lat, lon)),
+            json: true,
+        };
+        let out = inspect::render(&args).expect("inspect --at");
+        let j: serde_json::Value = serde_json::from_str(&out).expect("JSON");
+        assert_eq!(j["lat"].as_f64(), Some(lat), "{out}");
+        assert_eq!(j["lon"].as_f64(), Some(lon), "{out}");
+        let levels = j["levels"].as_array().expect("levels");
+        assert_eq!(levels.len(), 26, "26 pressure levels 10..1000 hPa");
+        let lv = levels
+            .iter()
+            .find(|l| l["level_hpa"].as_f64() == Some(level))
+            .unwrap_or_else(|| panic!("level {level} in {out}"));
+        for (key, want) in [("gh_m", gh), ("t_k", t), ("rh_pct", r), ("u_ms", u), ("v_ms", v)] {
+            let decimals = want.split('.').nth(1).map_or(0, str::len);
+            let tol = 0.5 * 10f64.powi(-(decimals as i32)) + 1e-9;
+            let want: f64 = want.parse().expect("reference");
+            let got = lv[key]
+                .as_f64()
+                .unwrap_or_else(|| panic!("{key} at {lat},{lon} {level}"));
+            assert!(
+                (got - want).abs() <= tol,
+                "{key} at {lat}N {lon}E {level} hPa: got {got}, ecCodes {want}"
+            );
+        }
+    }
+    // r is absent at 20 hPa: null there, present at 10 hPa.
+    let out = inspect::render(&InspectArgs {
+        file: data.join(GFS),
+        at: Some((30.0, 110.0)),
+        json: true,
+    })
+    .expect("inspect");
+    let j: serde_json::Value = serde_json::from_str(&out).expect("JSON");
+    let l20 = j["levels"]
+        .as_array()
+        .and_then(|l| l.iter().find(|l| l["level_hpa"].as_f64() == Some(20.0)))
+        .expect("20 hPa");
+    assert!(l20["rh_pct"].is_null() && l20["t_k"].is_number(), "{l20}");
+}
+
+#[test]
+fn inspect_lists_fields_and_what_planning_misses() {
+    let data = data_or_skip!();
+    let inv = grib::inventory(&data.join(GFS)).expect("inventory");
+    assert_eq!(inv.edition, 2);
+    assert!(inv.centre.contains("NCEP"), "{}", inv.centre);
+    assert!(inv.fields.len() > 300, "{}", inv.fields.len());
+    // The v fields at fixed heights reuse a bitmap (254) and do not decode;
+    // the planner does not need them, so the file stays usable.
+    let undecoded: Vec<_> = inv
+        .fields
+        .iter()
+        .filter(|f| matches!(f.decoded, Some(Err(_))))
+        .collect();
+    assert!(!undecoded.is_empty());
+    assert!(
+        undecoded.iter().all(|f| f.need.is_none() && f.short_name == "v"),
+        "{undecoded:?}"
+    );
+    assert_eq!(inv.refusal, None);
+    assert_eq!(inv.products.len(), 1);
+    let p = &inv.products[0];
+    assert_eq!(p.usable_hpa.len(), 25);
+    assert_eq!(p.missing, vec![("r".to_string(), vec![20.0])]);
+    assert!(p.surface_pressure && p.surface_height);
+    let text = inspect::inventory_text(&inv);
+    assert!(text.contains("GRIB edition 2"), "{text}");
+    assert!(text.contains("r (relative humidity) at 20 hPa"), "{text}");
+    let json = inspect::inventory_json(&inv);
+    assert_eq!(json["edition"], 2);
+    assert_eq!(json["plannable"], true);
+    assert_eq!(json["fields"][0]["valid_time"], "2011-01-15T12:00:00Z");
+}
+
+#[test]
+fn jpeg_and_png_gfs_files_decode_to_identical_values() {
+    let data = data_or_skip!();
+    let jpeg = grib::read_fields(&data.join("gfs.jpeg.grib2")).expect("jpeg");
+    let png = grib::read_fields(&data.join("gfs.png.grib2")).expect("png");
+    assert_eq!((jpeg.len(), png.len()), (1, 1));
+    let (a, b) = (&jpeg[0], &png[0]);
+    assert_eq!(a.info.packing, "5.40");
+    assert_eq!(b.info.packing, "5.41");
+    assert_eq!(a.grid, b.grid);
+    assert_eq!((a.grid.ni, a.grid.nj), (1440, 721));
+    assert_eq!(a.values.len(), 1440 * 721);
+    let same = a.values.iter().zip(&b.values).all(|(x, y)| x.to_bits() == y.to_bits());
+    assert!(same, "jpeg and png values differ");
+    // And they are a plausible 500 hPa height field.
+    let (lo, hi) = a
+        .values
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    assert!(lo > 4500.0 && hi < 6200.0, "{lo}..{hi}");
+    // The complex-packed file (another date) decodes as well.
+    let c = grib::read_fields(&data.join("gfs.complex.grib2")).expect("complex");
+    assert_eq!(c[0].info.packing, "5.3");
+    assert!(c[0].values.iter().all(|v| (4500.0..6200.0).contains(v)));
+}
+
+#[test]
+fn ccsds_ecmwf_file_decodes_and_is_refused_for_planning() {
+    let data = data_or_skip!();
+    let path = data.join(ECMWF);
+    let inv = grib::inventory(&path).expect("inventory");
+    assert_eq!(inv.fields.len(), 10);
+    assert!(inv.fields.iter().all(|f| f.decoded == Some(Ok(()))), "{:?}", inv.fields);
+    assert!(inv.fields.iter().all(|f| f.packing == "5.42"));
+    let err = GribSource::open(std::slice::from_ref(&path))
+        .expect_err("refused")
+        .to_string();
+    assert!(err.starts_with(&path.display().to_string()), "{err}");
+    assert!(!err.contains('\n'), "{err}");
+    for needle in [
+        "t (temperature) at every level",
+        "u (u wind) at every level",
+        "v (v wind) at every level",
+        "gh (geopotential height) at 850, 500 hPa",
+        "r (relative humidity) at 700, 300, 250, 200 hPa",
+    ] {
+        assert!(err.contains(needle), "`{needle}` not in: {err}");
+    }
+    // Longitudes from -180: the grid point at 180E is the first column, and
+    // 0E / 360E are the same point.
+    let f = grib::read_fields(&path).expect("fields");
+    let g = &f[0].grid;
+    assert_eq!(g.lon_w, -180.0);
+    assert!(g.global);
+    let a = grib::point_values(&path, 45.0, 0.0).expect("0E");
+    let b = grib::point_values(&path, 45.0, 360.0).expect("360E");
+    assert_eq!(a, b);
+    let c = grib::point_values(&path, 45.0, -180.0).expect("180W");
+    let d = grib::point_values(&path, 45.0, 180.0).expect("180E");
+    assert_eq!(c, d);
+    assert_eq!(c.lon, -180.0);
+    // Interpolating across the date line (179.6E .. 180) stays between the
+    // two columns' values.
+    let w = g.weights(45.0, 179.8).expect("inside a global grid");
+    let cols: Vec<usize> = w.iter().map(|(i, _)| i % g.ni).collect();
+    assert!(cols.contains(&0) && cols.contains(&(g.ni - 1)), "{cols:?}");
+}
+
+#[test]
+fn grib1_is_refused_with_how_to_convert() {
+    let data = data_or_skip!();
+    let path = data.join("ecmwf-pl-regular-ll.grib1");
+    let err = GribSource::open(std::slice::from_ref(&path)).expect_err("refused");
+    assert!(matches!(err, GribError::Edition1 { .. }), "{err}");
+    let msg = err.to_string();
+    assert!(msg.starts_with(&path.display().to_string()), "{msg}");
+    assert!(
+        msg.contains("GRIB edition 1") && msg.contains("grib_set -s edition=2"),
+        "{msg}"
+    );
+    assert!(msg.contains("cdo -f grb2 copy"), "{msg}");
+    assert!(!msg.contains('\n'));
+    let e2 = inspect::render(&InspectArgs {
+        file: path,
+        at: None,
+        json: false,
+    })
+    .expect_err("inspect refuses too");
+    assert!(e2.to_string().contains("GRIB edition 1"));
+}
+
+#[test]
+fn lambert_nam_is_refused_as_not_lat_lon() {
+    let data = data_or_skip!();
+    let path = data.join("nam.t00z.awp21100.tm00.grib2");
+    let err = GribSource::open(std::slice::from_ref(&path)).expect_err("refused");
+    assert!(matches!(err, GribError::UnsupportedGrid { template: 30, .. }), "{err}");
+    let msg = err.to_string();
+    assert!(msg.contains("Lambert conformal") && msg.contains("3.30"), "{msg}");
+    assert!(
+        msg.starts_with(&path.display().to_string()) && !msg.contains('\n'),
+        "{msg}"
+    );
+    // inspect still lists its fields and says why planning is refused.
+    let inv = grib::inventory(&path).expect("inventory");
+    assert!(inv.fields.len() > 100);
+    assert!(inv.refusal.as_deref().is_some_and(|r| r.contains("Lambert")));
+}
+
+#[test]
+fn regional_grid_not_covering_the_mission_gives_both_boxes() {
+    let data = data_or_skip!();
+    let mut m = gfs_mission(&data);
+    m.weather.files = vec![data.join("jma-meps-20190605-pall.grib2")];
+    let Err(err) = weather::open(&m) else {
+        panic!("the JMA grid does not cover the mission, yet it opened");
+    };
+    let err = err.to_string();
+    assert!(err.contains("22.40..47.60N, 120.00..150.00E"), "{err}");
+    assert!(err.contains("22.00..42.00N, 99.50..124.75E"), "{err}");
+    assert!(!err.contains('\n'));
+    // The GFS grid is global; a cropped source no longer covers elsewhere.
+    let src = GribSource::open_region(&[data.join(GFS)], Some((20.0, 40.0, 100.0, 120.0))).expect("open");
+    assert!(src.covers(20.0, 40.0, 100.0, 120.0).is_ok());
+    let e = src
+        .covers(-10.0, 10.0, -20.0, 0.0)
+        .expect_err("not covered")
+        .to_string();
+    assert!(e.contains("-10.00..10.00N, -20.00..0.00E"), "{e}");
+}
+
+#[test]
+fn a_mission_needing_absent_levels_is_refused() {
+    let data = data_or_skip!();
+    // gh alone at 500 hPa, valid on another day: that product lacks t, r, u, v.
+    let err = GribSource::open(&[data.join(GFS), data.join("gfs.png.grib2")])
+        .expect_err("refused")
+        .to_string();
+    assert!(err.contains("valid 2022-02-11T00:00:00Z"), "{err}");
+    assert!(err.contains("t (temperature) at every level (500 hPa)"), "{err}");
+}
+
+#[test]
+fn not_grib_and_truncated_bytes_are_refused() {
+    let data = data_or_skip!();
+    let readme = std::fs::read(data.join("README.md")).expect("readme");
+    let e = GribSource::from_bytes("README.md", &readme).expect_err("refused");
+    assert!(matches!(e, GribError::NotGrib { .. }), "{e}");
+    assert!(e.to_string().starts_with("README.md: not a GRIB file"), "{e}");
+    let e = GribSource::from_bytes("empty", &[]).expect_err("refused");
+    assert!(matches!(e, GribError::NotGrib { .. }), "{e}");
+    let gfs = std::fs::read(data.join(GFS)).expect("gfs");
+    for cut in [10, 100, gfs.len() / 2, gfs.len() - 1] {
+        let e = GribSource::from_bytes("cut.grib2", &gfs[..cut]).expect_err("refused");
+        assert!(matches!(e, GribError::Corrupt { .. }), "{e}");
+        assert!(e.to_string().starts_with("cut.grib2: corrupt or truncated"), "{e}");
+        assert!(!e.to_string().contains('\n'), "{e}");
+    }
+    let e = GribSource::open(&[data.join("no-such-file.grib2")]).expect_err("refused");
+    assert!(matches!(e, GribError::Io { .. }), "{e}");
+}
+
+#[test]
+fn gfs_columns_leave_out_levels_below_the_ground() {
+    let data = data_or_skip!();
+    let src = GribSource::open(&[data.join(GFS)]).expect("open");
+    assert_eq!(src.valid_times().len(), 1);
+    assert_eq!(src.valid_times()[0].to_rfc3339(), "2011-01-15T12:00:00+00:00");
+    assert_eq!(
+        src.info().reference_time.map(|t| t.to_rfc3339()),
+        Some("2011-01-10T12:00:00+00:00".into())
+    );
+    // KMG: surface pressure ~792 hPa (README), so 850 hPa and below are out.
+    let col = src.column(0, 25.0, 102.5);
+    let ground = col.surface_m.expect("surface height known");
+    assert!((1500.0..2600.0).contains(&ground), "{ground}");
+    assert!(col.levels.iter().all(|l| l.p_hpa < 800.0), "{:?}", col.levels[0]);
+    assert!(col.levels.iter().all(|l| l.gh_m >= ground));
+    assert_eq!(col.levels[0].p_hpa, 750.0);
+    assert!(col.at_altitude(ground - 100.0).is_err());
+    // At a grid point the column holds the file's values.
+    let col = src.column(0, 30.0, 110.0);
+    let l700 = col.levels.iter().find(|l| l.p_hpa == 700.0).expect("700");
+    assert!((l700.gh_m - 3044.17).abs() < 0.01 && (l700.t_k - 264.5).abs() < 0.05);
+    // Halfway between grid points it is the mean of the neighbours (bilinear).
+    let mid = src.column(0, 31.25, 111.25);
+    let corners: Vec<f64> = [(30.0, 110.0), (30.0, 112.5), (32.5, 110.0), (32.5, 112.5)]
+        .iter()
+        .map(|&(la, lo)| {
+            let c = src.column(0, la, lo);
+            c.levels.iter().find(|l| l.p_hpa == 500.0).expect("500").t_k
+        })
+        .collect();
+    let mean = corners.iter().sum::<f64>() / 4.0;
+    let m500 = mid.levels.iter().find(|l| l.p_hpa == 500.0).expect("500").t_k;
+    assert!((m500 - mean).abs() < 1e-4, "{m500} vs {mean}");
+    // Longitudes either way round give the same column.
+    assert_eq!(src.column(0, 40.0, -80.0), src.column(0, 40.0, 280.0));
+    // Interpolation across the prime meridian (357.5E .. 0E) is continuous.
+    let west = src.column(0, 50.0, 357.5);
+    let east = src.column(0, 50.0, 0.0);
+    let across = src.column(0, 50.0, -1.25);
+    let t = |c: &wxplan::weather::Column| c.levels.iter().find(|l| l.p_hpa == 500.0).expect("500").t_k;
+    assert!((t(&across) - 0.5 * (t(&west) + t(&east))).abs() < 1e-4);
+}
+
+#[test]
+fn gfs_mission_grid_builds_with_below_ground_cells_in_the_west() {
+    let data = data_or_skip!();
+    let m = gfs_mission(&data);
+    assert_eq!(m.route.altitude_m, 4000.0);
+    let src = weather::open(&m).expect("the GFS mission's weather opens");
+    assert_eq!(src.info().kind, "grib2");
+    let product = src.product_at(m.route.takeoff);
+    assert_eq!(src.valid_times()[product], m.route.takeoff);
+    let g = PlanningGrid::from_source(&m, src.as_ref(), product).expect("grid builds");
+    let below: Vec<usize> = (0..g.n_cells())
+        .filter(|&i| g.cells[i].blocked == Some(Infeasible::BelowGround))
+        .collect();
+    assert!(!below.is_empty(), "Tibet at 4000 m is partly below ground");
+    // Below-ground cells lie on the plateau's eastern edge, west of 105E and
+    // north of the start, and none in the east of the grid.
+    for &i in &below {
+        let (lat, lon) = g.latlon(i);
+        assert!(lon < 106.0, "below ground at {lat}N {lon}E");
+    }
+    let east_free = (0..g.n_cells())
+        .filter(|&i| g.latlon(i).1 > 110.0)
+        .all(|i| g.cells[i].blocked != Some(Infeasible::BelowGround));
+    assert!(east_free);
+    // Most of the grid is flown on real values.
+    let with_data = g.cells.iter().filter(|c| c.t_c.is_finite()).count();
+    assert!(with_data > g.n_cells() * 3 / 4, "{with_data} of {}", g.n_cells());
+    assert!(
+        g.cells
+            .iter()
+            .filter(|c| c.t_c.is_finite())
+            .all(|c| (-60.0..30.0).contains(&c.t_c))
+    );
+}
+
+/// A mutation of a shared file's bytes.
+#[derive(Debug, Clone)]
+enum Mutation {
+    Truncate(usize),
+    Flip(Vec<(usize, u8)>),
+    Splice { from: usize, to: usize, len: usize },
+}
+
+fn mutate(bytes: &[u8], m: &Mutation) -> Vec<u8> {
+    let n = bytes.len().max(1);
+    match m {
+        Mutation::Truncate(k) => bytes[..k % n.min(bytes.len() + 1)].to_vec(),
+        Mutation::Flip(flips) => {
+            let mut b = bytes.to_vec();
+            for &(at, x) in flips {
+                if let Some(v) = b.get_mut(at % n) {
+                    *v ^= x.max(1);
+                }
+            }
+            b
+        }
+        Mutation::Splice { from, to, len } => {
+            let mut b = bytes.to_vec();
+            let (from, to) = (from % n, to % n);
+            let len = (*len).min(bytes.len() - from).min(bytes.len() - to);
+            let chunk = bytes[from..from + len].to_vec();
+            b.splice(to..to, chunk);
+            b
+        }
+    }
+}
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    prop_oneof![
+        any::<usize>().prop_map(Mutation::Truncate),
+        prop::collection::vec((any::<usize>(), any::<u8>()), 1..16).prop_map(Mutation::Flip),
+        (any::<usize>(), any::<usize>(), 0usize..5000).prop_map(|(from, to, len)| Mutation::Splice { from, to, len }),
+    ]
+}
+
+fn fuzz_cases() -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(48)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: fuzz_cases(), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// The reader never panics on mutated bytes of the shared files: every
+    /// input is read, or refused with a one-line error.
+    #[test]
+    fn reader_never_panics_on_mutated_files(file in 0usize..8, m in mutation()) {
+        let Some(data) = data_dir() else {
+            eprintln!("SKIPPED: no shared data for the fuzz test");
+            return Ok(());
+        };
+        let names = [
+            GFS,
+            ECMWF,
+            "gfs.jpeg.grib2",
+            "gfs.png.grib2",
+            "gfs.complex.grib2",
+            "jma-meps-20190605-pall.grib2",
+            "nam.t00z.awp21100.tm00.grib2",
+            "ecmwf-pl-regular-ll.grib1",
+        ];
+        let bytes = std::fs::read(data.join(names[file])).expect("shared file");
+        let input = mutate(&bytes, &m);
+        let outcome = std::panic::catch_unwind(|| {
+            let a = GribSource::from_bytes("fuzz", &input).map(|s| {
+                // Columns of whatever was read stay panic-free too.
+                let _ = s.column(0, 30.0, 110.0);
+            });
+            let b = grib::inventory_bytes("fuzz", &input).map(|_| ());
+            let c = grib::point_values_bytes("fuzz", &input, 30.0, 110.0).map(|_| ());
+            [a, b, c].into_iter().filter_map(Result::err).map(|e| e.to_string()).collect::<Vec<_>>()
+        });
+        match outcome {
+            Ok(errors) => {
+                for e in errors {
+                    prop_assert!(!e.contains('\n'), "multi-line error: {}", e);
+                    prop_assert!(e.starts_with("fuzz: "), "error not naming the input: {}", e);
+                }
+            }
+            Err(_) => prop_assert!(false, "the reader panicked on {:?} of {}", m, names[file]),
+        }
+    }
+}
