@@ -17,7 +17,9 @@
 //! bilinearly to any point. Levels below the ground (pressure above the
 //! surface pressure, or height below the surface height) are left out of
 //! columns, and `Column::surface_m` is set, so that an altitude below the
-//! ground is refused by `Column::at_altitude`.
+//! ground is refused by `Column::at_altitude`: from the file's surface height
+//! (orography or surface geopotential) when it has one, else from its
+//! surface pressure, placed on the levels' heights in log-pressure.
 //!
 //! No input panics: the bytes are checked message by message before the
 //! crate sees them, and a panic inside the crate is caught and reported as a
@@ -1144,6 +1146,12 @@ impl GribSource {
     /// product then costs memory for the mission's box alone. Refuses a
     /// product whose grid does not cover the region.
     pub fn open_region(paths: &[PathBuf], region: Option<Bounds>) -> Result<GribSource, GribError> {
+        if paths.is_empty() {
+            return Err(GribError::Missing {
+                path: "weather.files".into(),
+                detail: "no GRIB2 file given".into(),
+            });
+        }
         let mut raws = Vec::new();
         let mut names = Vec::new();
         let mut centre = String::new();
@@ -1609,4 +1617,119 @@ pub fn point_values_bytes(name: &str, bytes: &[u8], lat: f64, lon: f64) -> Resul
         valid_time: first_time.map(|t| t.to_rfc3339_opts(SecondsFormat::Secs, true)),
         levels,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn regional(lon_w: f64, ni: usize) -> LatLonGrid {
+        LatLonGrid {
+            ni,
+            nj: 11,
+            lat_s: 30.0,
+            dlat: 1.0,
+            lon_w,
+            dlon: 1.0,
+            global: false,
+        }
+    }
+
+    #[test]
+    fn a_grid_across_the_date_line_covers_boxes_in_either_convention() {
+        // 170E .. 170W.
+        let g = regional(170.0, 21);
+        assert!(g.covers(35.0, 38.0, 175.0, 185.0));
+        assert!(g.covers(35.0, 38.0, -185.0, -175.0));
+        assert!(g.covers(30.0, 40.0, 170.0, 190.0));
+        assert!(!g.covers(35.0, 38.0, 165.0, 175.0));
+        assert!(!g.covers(35.0, 38.0, 175.0, 195.0));
+        assert!(!g.covers(29.0, 38.0, 175.0, 185.0));
+        // 180.5E = 179.5W lies between columns 10 and 11.
+        for lon in [180.5, -179.5] {
+            let w = g.weights(35.5, lon).expect("inside");
+            let cols: Vec<usize> = w.iter().map(|(i, _)| i % g.ni).collect();
+            assert_eq!(cols, vec![10, 11, 10, 11]);
+            assert!(w.iter().all(|(_, x)| (x - 0.25).abs() < 1e-12));
+        }
+        assert_eq!(g.weights(35.0, 191.0), None);
+        assert_eq!(g.weights(35.0, 169.0), None);
+        assert_eq!(g.weights(41.0, 175.0), None);
+        assert_eq!(g.box_text(), "30.00..40.00N, 170.00..190.00E");
+    }
+
+    #[test]
+    fn a_grid_across_the_prime_meridian() {
+        // 10W .. 10E.
+        let g = regional(-10.0, 21);
+        assert!(g.covers(31.0, 39.0, -5.0, 5.0));
+        assert!(g.covers(31.0, 39.0, 355.0, 365.0));
+        assert!(!g.covers(31.0, 39.0, 5.0, 15.0));
+        let (idx, lat, lon) = g.nearest(33.2, 359.6).expect("inside");
+        assert_eq!((lat, lon), (33.0, 0.0));
+        assert_eq!(idx, 3 * 21 + 10);
+        // An exact grid point has all the weight.
+        let w = g.weights(33.0, 0.0).expect("inside");
+        let full: Vec<_> = w.iter().filter(|(_, x)| *x > 0.0).collect();
+        assert_eq!(full, vec![&(3 * 21 + 10, 1.0)]);
+    }
+
+    #[test]
+    fn a_global_grid_wraps_and_crops_across_the_meridian() {
+        let g = LatLonGrid {
+            ni: 144,
+            nj: 73,
+            lat_s: -90.0,
+            dlat: 2.5,
+            lon_w: 0.0,
+            dlon: 2.5,
+            global: true,
+        };
+        assert!(g.covers(-90.0, 90.0, -180.0, 180.0));
+        let w = g.weights(0.0, 358.75).expect("wraps");
+        let cols: Vec<usize> = w.iter().map(|(i, _)| i % g.ni).collect();
+        assert_eq!(cols, vec![143, 0, 143, 0]);
+        let (c, index) = g.crop(20.0, 40.0, -10.0, 10.0);
+        assert!(!c.global);
+        assert!(c.covers(20.0, 40.0, -10.0, 10.0));
+        assert!(!c.covers(20.0, 40.0, 20.0, 30.0));
+        assert_eq!(index.len(), c.ni * c.nj);
+        // Each cropped point is the original point at the same place.
+        for k in [0, 5, index.len() - 1] {
+            let (j, i) = (k / c.ni, k % c.ni);
+            let (la, lo) = (c.lat_s + j as f64 * c.dlat, c.lon_w + i as f64 * c.dlon);
+            let (oj, oi) = (index[k] / g.ni, index[k] % g.ni);
+            assert!((g.lat_s + oj as f64 * g.dlat - la).abs() < 1e-9);
+            let olo = g.lon_w + oi as f64 * g.dlon;
+            assert!(((olo - lo).rem_euclid(360.0)).min((lo - olo).rem_euclid(360.0)) < 1e-9);
+        }
+    }
+
+    #[test]
+    fn rh_from_specific_humidity() {
+        // Saturation at 20 C and 1000 hPa.
+        let es = 6.112 * (17.67 * 20.0f64 / (20.0 + 243.5)).exp();
+        let qs = 0.622 * es / (1000.0 - 0.378 * es);
+        assert!((rh_from_q(qs, 293.15, 1000.0) - 100.0).abs() < 1e-9);
+        assert!((rh_from_q(qs / 2.0, 293.15, 1000.0) - 50.0).abs() < 0.5);
+        assert_eq!(rh_from_q(0.0, 250.0, 500.0), 0.0);
+        assert_eq!(rh_from_q(0.5, 250.0, 500.0), 100.0);
+    }
+
+    #[test]
+    fn framing_refuses_text_and_broken_messages() {
+        let e = frame_messages("a.txt", b"this mentions GRIB files but is text").unwrap_err();
+        assert!(matches!(e, GribError::NotGrib { .. }), "{e}");
+        let mut m = b"GRIB\xff\xff\x00\x02".to_vec();
+        m.extend_from_slice(&25u64.to_be_bytes());
+        m.extend_from_slice(b"\x00\x00\x00\x05\x01");
+        m.extend_from_slice(b"7777");
+        let e = frame_messages("m", &m).unwrap_err().to_string();
+        assert!(e.contains("ends after section 1"), "{e}");
+        let e = frame_messages("m", &m[..20]).unwrap_err().to_string();
+        assert!(e.contains("declares 25 bytes but only 20 remain"), "{e}");
+        let mut g1 = b"GRIB\x00\x00\x1c\x01".to_vec();
+        g1.extend_from_slice(&[0; 20]);
+        assert!(matches!(frame_messages("x.grib", &g1), Err(GribError::Edition1 { .. })));
+    }
 }
