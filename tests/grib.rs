@@ -373,7 +373,25 @@ fn gfs_mission_grid_builds_with_below_ground_cells_in_the_west() {
     let below: Vec<usize> = (0..g.n_cells())
         .filter(|&i| g.cells[i].blocked == Some(Infeasible::BelowGround))
         .collect();
+    let count = |r: Infeasible| g.cells.iter().filter(|c| c.blocked == Some(r)).count();
+    eprintln!(
+        "GFS mission grid {} x {}: {} below ground, {} icing, {} convection, {} icing and convection, {} no data",
+        g.rows,
+        g.cols,
+        below.len(),
+        count(Infeasible::Icing),
+        count(Infeasible::Convection),
+        count(Infeasible::IcingAndConvection),
+        count(Infeasible::NoData)
+    );
     assert!(!below.is_empty(), "Tibet at 4000 m is partly below ground");
+    let nodata: Vec<(f64, f64)> = (0..g.n_cells())
+        .filter(|&i| g.cells[i].blocked == Some(Infeasible::NoData))
+        .map(|i| g.latlon(i))
+        .collect();
+    // Cells above the ground but below the lowest free-air level (on the
+    // plateau's slopes) have no data: they too lie in the west only.
+    assert!(nodata.iter().all(|&(_, lon)| lon < 106.0), "{nodata:?}");
     // Below-ground cells lie on the plateau's eastern edge, west of 105E and
     // north of the start, and none in the east of the grid.
     for &i in &below {
