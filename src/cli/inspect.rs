@@ -38,9 +38,14 @@ pub fn parse_at(s: &str) -> Result<(f64, f64), String> {
 }
 
 pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
+    use std::io::Write;
     let out = render(args)?;
-    println!("{out}");
-    Ok(())
+    let mut stdout = std::io::stdout().lock();
+    match writeln!(stdout, "{out}").and_then(|()| stdout.flush()) {
+        // A closed pipe (`| head`) is not an error of the file.
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(anyhow::anyhow!("cannot write the output: {e}")),
+        _ => Ok(()),
+    }
 }
 
 /// What `run` prints.

@@ -77,6 +77,13 @@ pub enum GribError {
     },
     #[error("{path}: cannot plan on this product: {detail}")]
     Missing { path: String, detail: String },
+    #[error("{path}: the grid {file_box} does not cover the point {lat:.2}N, {lon:.2}E")]
+    PointOutside {
+        path: String,
+        file_box: String,
+        lat: f64,
+        lon: f64,
+    },
     #[error("{path}: the grid {file_box} does not cover the mission's grid {mission_box}")]
     NotCovered {
         path: String,
@@ -1572,10 +1579,11 @@ pub fn point_values_bytes(name: &str, bytes: &[u8], lat: f64, lon: f64) -> Resul
             continue;
         };
         let Some((idx, la, lo)) = d.grid.nearest(lat, lon) else {
-            return Err(GribError::NotCovered {
+            return Err(GribError::PointOutside {
                 path: name.to_string(),
                 file_box: d.grid.box_text(),
-                mission_box: format!("point {lat:.2}N, {lon:.2}E"),
+                lat,
+                lon,
             });
         };
         point.get_or_insert((la, lo));
