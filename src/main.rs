@@ -21,6 +21,8 @@ enum Command {
     Grid(cli::grid::GridArgs),
     /// Fly a mission in simulated time: forecast replans, sudden hazards.
     Fly(cli::fly::FlyArgs),
+    /// Show what a GRIB2 file holds and what planning would miss.
+    Inspect(cli::inspect::InspectArgs),
 }
 
 fn main() -> ExitCode {
@@ -29,6 +31,7 @@ fn main() -> ExitCode {
         Some(Command::Plan(args)) => cli::plan::run_plan(&args),
         Some(Command::Grid(args)) => cli::grid::run_grid(&args).map(|()| true),
         Some(Command::Fly(args)) => cli::fly::run_fly(&args),
+        Some(Command::Inspect(args)) => cli::inspect::run(&args).map(|()| true),
         None => cli::plan::run_plan(&cli::plan::PlanArgs {
             mission: "missions/kmg-dlc.toml".into(),
             algo: wxplan::planner::Algorithm::Iiwd,

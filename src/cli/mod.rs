@@ -2,4 +2,5 @@
 
 pub mod fly;
 pub mod grid;
+pub mod inspect;
 pub mod plan;
