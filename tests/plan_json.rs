@@ -238,3 +238,13 @@ fn same_seed_same_json() {
     ]));
     assert_eq!(a, b);
 }
+
+#[test]
+fn gfs_plan_agrees_with_grid() {
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gfs.t12z.pgrbf120.2p5deg.grib2");
+    if !data.exists() {
+        println!("skipped: {} is absent (CI has it beside the clone)", data.display());
+        return;
+    }
+    check("missions/gfs-2011-01-15-china.toml");
+}
