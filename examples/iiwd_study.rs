@@ -4,15 +4,17 @@
 //! mission and each variant, the median gap to the optimum over 5 seeds, the
 //! share of the last iteration's drops that arrived, the distinct paths
 //! among them, the iteration that found the best path, and the wall time.
-//! The variants: the default (paper update, epsilon 1, beta 8), the
-//! shah2009 update, epsilon 0.01 (the lock-in), soil off (the goal-directed
-//! sampling alone), formula (15) literally (h instead of 1/h), beta 4 and 16.
+//! The variants: the default (paper update, epsilon 100, beta 8, progress
+//! measured along the least length to go), the shah2009 update, other
+//! epsilons (0.01 shows the lock-in), soil off (the goal-directed sampling
+//! alone), formula (15) literally (h instead of 1/h), the great-circle goal,
+//! beta 4 and 16.
 
 use std::cell::Cell;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use wxplan::mission::{GlobalUpdate, IiwdParams, Selection};
+use wxplan::mission::{GlobalUpdate, GoalMeasure, IiwdParams, Selection};
 use wxplan::planner::iiwd::Iiwd;
 use wxplan::planner::{Algorithm, Planner, Progress, RunCtl, run};
 use wxplan::report::Setup;
@@ -55,7 +57,7 @@ fn main() -> anyhow::Result<()> {
         println!("|---|---|---|---|---|---|---|");
         let base = s.mission.iiwd.clone();
         let variants: Vec<(&str, IiwdParams)> = vec![
-            ("default (paper, eps 1, beta 8)", base.clone()),
+            ("default (paper, eps 100, beta 8, path goal)", base.clone()),
             (
                 "shah2009 update",
                 IiwdParams {
@@ -64,7 +66,7 @@ fn main() -> anyhow::Result<()> {
                 },
             ),
             (
-                "paper, eps 0.01",
+                "eps 0.01 (lock-in)",
                 IiwdParams {
                     epsilon: 0.01,
                     ..base.clone()
@@ -79,9 +81,31 @@ fn main() -> anyhow::Result<()> {
                 },
             ),
             (
+                "eps 1",
+                IiwdParams {
+                    epsilon: 1.0,
+                    ..base.clone()
+                },
+            ),
+            (
+                "shah2009, eps 1",
+                IiwdParams {
+                    epsilon: 1.0,
+                    global_update: GlobalUpdate::Shah2009,
+                    ..base.clone()
+                },
+            ),
+            (
                 "eps 10",
                 IiwdParams {
                     epsilon: 10.0,
+                    ..base.clone()
+                },
+            ),
+            (
+                "eps 1000",
+                IiwdParams {
+                    epsilon: 1000.0,
                     ..base.clone()
                 },
             ),
@@ -96,6 +120,21 @@ fn main() -> anyhow::Result<()> {
                 "literal (15): f * h",
                 IiwdParams {
                     selection: Selection::Literal,
+                    ..base.clone()
+                },
+            ),
+            (
+                "great-circle goal",
+                IiwdParams {
+                    goal: GoalMeasure::GreatCircle,
+                    ..base.clone()
+                },
+            ),
+            (
+                "great-circle goal, eps 1",
+                IiwdParams {
+                    goal: GoalMeasure::GreatCircle,
+                    epsilon: 1.0,
                     ..base.clone()
                 },
             ),

@@ -204,6 +204,16 @@ pub enum Selection {
     Literal,
 }
 
+/// How IIWD's goal-directed term measures progress.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GoalMeasure {
+    /// Decrease of the least length to go over the move graph.
+    Path,
+    /// Decrease of the great-circle distance to the destination.
+    GreatCircle,
+}
+
 /// IIWD parameters: the paper's section V values are the defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -229,14 +239,18 @@ pub struct IiwdParams {
     /// Global soil update rho of formula (24) (not given by the paper).
     /// Default 0.9, as in the original IWD.
     pub rho: f64,
-    /// epsilon of f = 1 / (epsilon + g(soil)). Default 1 (see README).
+    /// epsilon of f = 1 / (epsilon + g(soil)). Default 100 (see README).
     pub epsilon: f64,
     /// `paper` or `shah2009` (default: see README for the measurement).
     pub global_update: GlobalUpdate,
     /// `inverse` (default) or `literal`.
     pub selection: Selection,
-    /// beta of the goal-directed term exp(beta * progress / step). Default 8.
+    /// beta of the goal-directed term exp(beta (progress / step - 1)). Default 8.
     pub goal_beta: f64,
+    /// How progress toward the destination is measured: `path` (the least
+    /// length to go round blocked cells under the turn limit, default) or
+    /// `great-circle` (straight-line distance, blind to obstacles).
+    pub goal: GoalMeasure,
     /// Step_max, the most moves a drop may make; 0 picks 4 (rows + cols).
     pub step_max: usize,
     /// Whether soil enters selection at all (false: the goal-directed
@@ -260,10 +274,11 @@ impl Default for IiwdParams {
             b_s: 0.01,
             c_s: 1.0,
             rho: 0.9,
-            epsilon: 1.0,
+            epsilon: 100.0,
             global_update: GlobalUpdate::Paper,
             selection: Selection::Inverse,
             goal_beta: 8.0,
+            goal: GoalMeasure::Path,
             step_max: 0,
             use_soil: true,
         }

@@ -5,8 +5,10 @@
 //! flowing picks one move, so drops of the same iteration see each other's
 //! local soil updates in a fixed order. A drop picks move `p -> q` among the
 //! candidates delta(p) (edges of the move graph that honour the turn limit
-//! from its last move, lead to a cell it has not visited, and leave the
-//! destination within reach of the range limit) with probability
+//! from its last move, lead to a cell it has not visited, and after which
+//! the destination can still be reached within the range limit, judged by
+//! the least length to go over (cell, incoming move) states, which also
+//! rules out moves into turn-limit traps) with probability
 //!
 //! ```text
 //! P(q) ~ f(soil(p,q)) * desirability(p,q) * goal(p,q)
@@ -35,9 +37,10 @@ use std::hash::{Hash, Hasher};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::optimal::ToGo;
 use super::{Fates, Found, Outcome, Planner, Progress, RunCtl, Status};
 use crate::grid::{Edge, PlanningGrid};
-use crate::mission::{GlobalUpdate, IiwdParams, Selection};
+use crate::mission::{GlobalUpdate, GoalMeasure, IiwdParams, Selection};
 
 /// The IIWD planner.
 pub struct Iiwd {
@@ -129,7 +132,12 @@ impl Planner for Iiwd {
             _ => vec![p.soil_init; n_edges],
         };
         let to_dest: Vec<f64> = (0..grid.n_cells()).map(|i| grid.dist_to_dest(i)).collect();
-        let weight = static_weights(grid, &p, &to_dest);
+        // Least length to go from each state (cell, incoming move): infinite
+        // where no continuation reaches the destination (a turn-limit trap),
+        // and a sharper range bound than the great-circle distance.
+        let go = super::optimal::lower_bounds(grid).dist_km;
+        let weight = static_weights(grid, &p, &to_dest, &go);
+        let dist_to_go = go.per_state;
         let step_max = self.step_max(grid);
         let l_max = grid.params.l_max_km;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -200,7 +208,11 @@ impl Planner for Iiwd {
                             by_visit = true;
                             continue;
                         }
-                        if d.dist_km + e.dist_km + to_dest[to] > l_max {
+                        let go = dist_to_go[to * n_moves + m];
+                        if !go.is_finite() {
+                            continue;
+                        }
+                        if d.dist_km + e.dist_km + go > l_max {
                             by_range = true;
                             continue;
                         }
@@ -351,13 +363,32 @@ impl Planner for Iiwd {
 
 /// The part of (15) that does not change during a run: desirability from h
 /// and the goal-directed term, per directed edge.
-fn static_weights(grid: &PlanningGrid, p: &IiwdParams, to_dest: &[f64]) -> Vec<f64> {
+fn static_weights(grid: &PlanningGrid, p: &IiwdParams, to_dest: &[f64], go: &ToGo) -> Vec<f64> {
     let n = grid.n_moves();
     let mut w = vec![0.0; grid.n_cells() * n];
+    // Least length to go from a cell, whichever way the drop arrived.
+    let cell_go = |cell: usize| {
+        if cell == grid.start {
+            go.at_start
+        } else {
+            (0..n).map(|m| go.per_state[cell * n + m]).fold(f64::INFINITY, f64::min)
+        }
+    };
     for cell in 0..grid.n_cells() {
+        let here = match p.goal {
+            GoalMeasure::Path => cell_go(cell),
+            GoalMeasure::GreatCircle => to_dest[cell],
+        };
         for m in 0..n {
             let Some(e) = grid.edge(cell, m) else { continue };
-            let progress = (to_dest[cell] - to_dest[e.to as usize]) / e.dist_km;
+            let there = match p.goal {
+                GoalMeasure::Path => go.per_state[e.to as usize * n + m],
+                GoalMeasure::GreatCircle => to_dest[e.to as usize],
+            };
+            if !(here.is_finite() && there.is_finite()) {
+                continue;
+            }
+            let progress = ((here - there) / e.dist_km).min(1.0);
             let goal = (p.goal_beta * (progress - 1.0)).exp();
             let desirability = match p.selection {
                 Selection::Inverse => 1.0 / e.h_km,
