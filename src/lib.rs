@@ -9,9 +9,12 @@
 //!                -> planners (iiwd, optimal) -> Outcome -> smoothing
 //! ```
 
+pub mod app;
 pub mod cli;
 pub mod grid;
 pub mod meteo;
 pub mod mission;
 pub mod planner;
+pub mod tui;
+pub mod ui;
 pub mod weather;

@@ -1,0 +1,395 @@
+//! The binding table: one list of (command, keys, group, description) that
+//! feeds the keymap, the `?` help overlay and the status-line hints.
+//!
+//! Every essential command has a plain key that works over SSH; none needs
+//! Ctrl-H, Alt or an F key. `ctrl+c` always quits, whatever the config says.
+
+use std::collections::HashMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::keys::{Key, KeyCode};
+
+/// What a key can ask for. The kebab-case names are the config's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Command {
+    Pause,
+    Step,
+    Slower,
+    Faster,
+    Restart,
+    CycleAlgorithm,
+    CycleLayer,
+    ToggleOptimum,
+    CursorLeft,
+    CursorDown,
+    CursorUp,
+    CursorRight,
+    Inspector,
+    Hazard,
+    NextForecast,
+    PrevForecast,
+    LevelUp,
+    LevelDown,
+    Export,
+    Help,
+    Quit,
+}
+
+/// Groups of the help overlay, in display order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Group {
+    Run,
+    Map,
+    Scenario,
+    Console,
+}
+
+impl Group {
+    pub fn title(self) -> &'static str {
+        match self {
+            Group::Run => "Run",
+            Group::Map => "Map",
+            Group::Scenario => "Scenario (replans)",
+            Group::Console => "Console",
+        }
+    }
+}
+
+/// One row of the table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Binding {
+    pub command: Command,
+    pub keys: Vec<Key>,
+    pub group: Group,
+    /// One line for the help overlay.
+    pub description: &'static str,
+    /// A word or two for the status-line hints; `None` keeps it off the line.
+    pub hint: Option<&'static str>,
+}
+
+impl Command {
+    /// Every command, in table order.
+    pub const ALL: [Command; 21] = [
+        Command::Pause,
+        Command::Step,
+        Command::Slower,
+        Command::Faster,
+        Command::Restart,
+        Command::CycleAlgorithm,
+        Command::CycleLayer,
+        Command::ToggleOptimum,
+        Command::CursorLeft,
+        Command::CursorDown,
+        Command::CursorUp,
+        Command::CursorRight,
+        Command::Inspector,
+        Command::Hazard,
+        Command::NextForecast,
+        Command::PrevForecast,
+        Command::LevelUp,
+        Command::LevelDown,
+        Command::Export,
+        Command::Help,
+        Command::Quit,
+    ];
+
+    /// The config name (kebab-case).
+    pub fn name(self) -> &'static str {
+        match self {
+            Command::Pause => "pause",
+            Command::Step => "step",
+            Command::Slower => "slower",
+            Command::Faster => "faster",
+            Command::Restart => "restart",
+            Command::CycleAlgorithm => "cycle-algorithm",
+            Command::CycleLayer => "cycle-layer",
+            Command::ToggleOptimum => "toggle-optimum",
+            Command::CursorLeft => "cursor-left",
+            Command::CursorDown => "cursor-down",
+            Command::CursorUp => "cursor-up",
+            Command::CursorRight => "cursor-right",
+            Command::Inspector => "inspector",
+            Command::Hazard => "hazard",
+            Command::NextForecast => "next-forecast",
+            Command::PrevForecast => "prev-forecast",
+            Command::LevelUp => "level-up",
+            Command::LevelDown => "level-down",
+            Command::Export => "export",
+            Command::Help => "help",
+            Command::Quit => "quit",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Command> {
+        Command::ALL.into_iter().find(|c| c.name() == name)
+    }
+
+    fn default_row(self) -> (&'static [&'static str], Group, &'static str, Option<&'static str>) {
+        use Command::*;
+        match self {
+            Pause => (&["space"], Group::Run, "pause / resume the planner", Some("pause")),
+            Step => (&["n"], Group::Run, "one iteration while paused", Some("step")),
+            Slower => (&["["], Group::Run, "slower (iterations per second)", None),
+            Faster => (&["]"], Group::Run, "faster (iterations per second)", None),
+            Restart => (&["r"], Group::Run, "restart with a new seed", Some("restart")),
+            CycleAlgorithm => (&["a"], Group::Run, "next algorithm", Some("algo")),
+            CycleLayer => (
+                &["l"],
+                Group::Map,
+                "next layer: risk, icing, DoR, wind, soil",
+                Some("layer"),
+            ),
+            ToggleOptimum => (&["o"], Group::Map, "show / hide the optimum's path", Some("optimum")),
+            CursorLeft => (&["left", "h"], Group::Map, "cursor west", None),
+            CursorDown => (&["down", "j"], Group::Map, "cursor south", None),
+            CursorUp => (&["up", "k"], Group::Map, "cursor north", None),
+            CursorRight => (&["right"], Group::Map, "cursor east", None),
+            Inspector => (
+                &["i", "enter"],
+                Group::Map,
+                "inspect the cell under the cursor",
+                Some("inspect"),
+            ),
+            Hazard => (
+                &["x"],
+                Group::Scenario,
+                "toggle a hazard at the cursor, replan",
+                Some("hazard"),
+            ),
+            NextForecast => (
+                &["f"],
+                Group::Scenario,
+                "next forecast product (+3 h), replan",
+                Some("forecast"),
+            ),
+            PrevForecast => (&["F"], Group::Scenario, "previous forecast product, replan", None),
+            LevelUp => (
+                &["+", "="],
+                Group::Scenario,
+                "next flight level up, replan",
+                Some("level"),
+            ),
+            LevelDown => (&["-"], Group::Scenario, "next flight level down, replan", None),
+            Export => (&["e"], Group::Console, "export the screen as text", Some("export")),
+            Help => (&["?"], Group::Console, "this help", Some("help")),
+            Quit => (&["q", "esc", "ctrl+c"], Group::Console, "quit", Some("quit")),
+        }
+    }
+}
+
+/// The default binding table.
+pub fn default_bindings() -> Vec<Binding> {
+    Command::ALL
+        .into_iter()
+        .map(|command| {
+            let (keys, group, description, hint) = command.default_row();
+            Binding {
+                command,
+                // The defaults are names this module parses; a typo is caught by the tests.
+                keys: keys.iter().filter_map(|k| Key::parse(k).ok()).collect(),
+                group,
+                description,
+                hint,
+            }
+        })
+        .collect()
+}
+
+/// What the keys mean right now.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    Normal,
+    /// The help overlay is open: `?`, `esc` and `q` close it, `ctrl+c` quits.
+    Help,
+}
+
+/// What a key press asks of the app in a mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KeyAction {
+    Command(Command),
+    CloseHelp,
+}
+
+/// Keys to commands, built from a binding table.
+#[derive(Debug, Clone)]
+pub struct Keymap {
+    bindings: Vec<Binding>,
+    map: HashMap<Key, Command>,
+}
+
+impl Default for Keymap {
+    fn default() -> Self {
+        // The default table has no conflicts (tested).
+        Keymap::new(default_bindings()).unwrap_or_else(|_| Keymap {
+            bindings: Vec::new(),
+            map: HashMap::new(),
+        })
+    }
+}
+
+impl Keymap {
+    /// A keymap from a table; a key bound to two commands is an error.
+    pub fn new(mut bindings: Vec<Binding>) -> Result<Keymap, String> {
+        let mut map = HashMap::new();
+        for b in &bindings {
+            for k in &b.keys {
+                if let Some(other) = map.insert(*k, b.command)
+                    && other != b.command
+                {
+                    return Err(format!(
+                        "`{k}` is bound to both {} and {}",
+                        other.name(),
+                        b.command.name()
+                    ));
+                }
+            }
+        }
+        // ctrl+c always quits.
+        let ctrl_c = Key::ctrl('c');
+        match map.get(&ctrl_c) {
+            Some(c) if *c != Command::Quit => {
+                return Err(format!("`ctrl+c` always quits; it cannot be bound to {}", c.name()));
+            }
+            Some(_) => {}
+            None => {
+                map.insert(ctrl_c, Command::Quit);
+                if let Some(q) = bindings.iter_mut().find(|b| b.command == Command::Quit) {
+                    q.keys.push(ctrl_c);
+                }
+            }
+        }
+        Ok(Keymap { bindings, map })
+    }
+
+    pub fn bindings(&self) -> &[Binding] {
+        &self.bindings
+    }
+
+    pub fn command(&self, key: Key) -> Option<Command> {
+        self.map.get(&key.normalized()).copied()
+    }
+
+    /// What a key does in a mode.
+    pub fn lookup(&self, mode: Mode, key: Key) -> Option<KeyAction> {
+        let key = key.normalized();
+        let cmd = self.command(key);
+        match mode {
+            Mode::Normal => cmd.map(KeyAction::Command),
+            Mode::Help => {
+                if key == Key::ctrl('c') {
+                    Some(KeyAction::Command(Command::Quit))
+                } else if matches!(cmd, Some(Command::Help | Command::Quit)) || key.code == KeyCode::Esc {
+                    Some(KeyAction::CloseHelp)
+                } else {
+                    None
+                }
+            }
+        }
+    }
+
+    /// The keys of a command as the help shows them (`left h`).
+    pub fn keys_label(&self, cmd: Command) -> String {
+        self.bindings
+            .iter()
+            .find(|b| b.command == cmd)
+            .map(|b| b.keys.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(" "))
+            .unwrap_or_default()
+    }
+
+    /// The first key of a command, for hints.
+    pub fn first_key(&self, cmd: Command) -> Option<Key> {
+        self.bindings
+            .iter()
+            .find(|b| b.command == cmd)
+            .and_then(|b| b.keys.first().copied())
+    }
+
+    /// Status-line hints, in table order: (key, word).
+    pub fn hints(&self) -> Vec<(String, &'static str)> {
+        self.bindings
+            .iter()
+            .filter_map(|b| Some((b.keys.first()?.to_string(), b.hint?)))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_default_key_parses_and_none_conflicts() {
+        for c in Command::ALL {
+            let (names, ..) = c.default_row();
+            for n in names {
+                assert!(Key::parse(n).is_ok(), "{n}");
+            }
+        }
+        let km = Keymap::new(default_bindings()).expect("no conflicts");
+        assert_eq!(km.bindings().len(), Command::ALL.len());
+        for c in Command::ALL {
+            assert!(km.first_key(c).is_some(), "{} has no key", c.name());
+            assert_eq!(Command::from_name(c.name()), Some(c));
+        }
+    }
+
+    #[test]
+    fn every_command_has_a_plain_key() {
+        let km = Keymap::default();
+        for b in km.bindings() {
+            assert!(
+                b.keys
+                    .iter()
+                    .any(|k| !k.ctrl && !k.alt && !matches!(k.code, KeyCode::F(_))),
+                "{} needs a plain key",
+                b.command.name()
+            );
+        }
+    }
+
+    #[test]
+    fn help_mode_closes_on_help_keys_and_ignores_others() {
+        let km = Keymap::default();
+        assert_eq!(km.lookup(Mode::Help, Key::char('?')), Some(KeyAction::CloseHelp));
+        assert_eq!(km.lookup(Mode::Help, Key::char('q')), Some(KeyAction::CloseHelp));
+        assert_eq!(
+            km.lookup(Mode::Help, Key::plain(KeyCode::Esc)),
+            Some(KeyAction::CloseHelp)
+        );
+        assert_eq!(km.lookup(Mode::Help, Key::char('x')), None);
+        assert_eq!(
+            km.lookup(Mode::Help, Key::ctrl('c')),
+            Some(KeyAction::Command(Command::Quit))
+        );
+        assert_eq!(
+            km.lookup(Mode::Normal, Key::char('x')),
+            Some(KeyAction::Command(Command::Hazard))
+        );
+    }
+
+    #[test]
+    fn conflicts_are_refused() {
+        let mut b = default_bindings();
+        b[0].keys.push(Key::char('x'));
+        let err = Keymap::new(b).expect_err("x twice");
+        assert!(
+            err.contains("`x`") && err.contains("hazard") && err.contains("pause"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn ctrl_c_always_quits() {
+        let mut b = default_bindings();
+        for row in &mut b {
+            if row.command == Command::Quit {
+                row.keys = vec![Key::char('Q')];
+            }
+        }
+        let km = Keymap::new(b).expect("valid");
+        assert_eq!(km.command(Key::ctrl('c')), Some(Command::Quit));
+        assert!(km.keys_label(Command::Quit).contains("ctrl+c"));
+    }
+}

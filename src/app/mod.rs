@@ -1,0 +1,660 @@
+//! The console's state and its reducer.
+//!
+//! One [`App`] state, one [`Action`] enum and one [`update`] that does no I/O:
+//! it changes the state and returns [`Effect`]s (start a run, pause it, export
+//! the screen, quit) for the runtime to carry out. Keys reach it through the
+//! [`Keymap`] built from the binding table; planner results reach it as
+//! actions tagged with the run id that asked for them, so results of a run
+//! that was replaced are dropped.
+
+pub mod bindings;
+pub mod config;
+pub mod keys;
+pub mod soil;
+
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use chrono::{DateTime, Utc};
+
+pub use bindings::{Command, KeyAction, Keymap, Mode};
+
+use crate::grid::PlanningGrid;
+use crate::mission::Mission;
+use crate::planner::{Algorithm, Fates, Found, Outcome, Status};
+
+/// The map's layers, cycled with `l`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layer {
+    Risk,
+    Icing,
+    Dor,
+    Wind,
+    Soil,
+}
+
+impl Layer {
+    pub const ALL: [Layer; 5] = [Layer::Risk, Layer::Icing, Layer::Dor, Layer::Wind, Layer::Soil];
+
+    pub fn next(self) -> Layer {
+        let i = Layer::ALL.iter().position(|l| *l == self).unwrap_or(0);
+        Layer::ALL[(i + 1) % Layer::ALL.len()]
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Layer::Risk => "risk D",
+            Layer::Icing => "icing Ic",
+            Layer::Dor => "DoR",
+            Layer::Wind => "wind",
+            Layer::Soil => "IIWD soil",
+        }
+    }
+}
+
+/// Iterations-per-second caps of `[` / `]`; past the last is no cap.
+pub const RATES: [f64; 8] = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0];
+
+/// Lowest and highest flight altitude `+` / `-` reach (m).
+pub const ALTITUDE_RANGE_M: (f64, f64) = (500.0, 15000.0);
+
+/// What a planning grid was built from: equal keys, equal grids.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct GridKey {
+    pub product: usize,
+    /// Altitude in decimetres, so that the key can be compared exactly.
+    pub altitude_dm: i64,
+    /// Operator hazards, sorted.
+    pub hazards: Vec<usize>,
+}
+
+/// The planner's state after some iteration, as the worker publishes it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    pub run_id: u64,
+    pub iteration: usize,
+    pub total: usize,
+    pub best: Option<Found>,
+    /// Best flight time (h) after each iteration, NaN while none.
+    pub history: Vec<f64>,
+    pub fates: Fates,
+    pub distinct: usize,
+    /// Soil erosion per cell, 0..1 (see [`soil::erosion`]).
+    pub soil: Option<Vec<f32>>,
+    /// Measured iterations per second; `None` when runs are scripted.
+    pub ips: Option<f64>,
+}
+
+/// A run for the runtime to start (replacing the current one).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunRequest {
+    pub run_id: u64,
+    pub product: usize,
+    pub altitude_m: f64,
+    pub hazards: Vec<usize>,
+    pub algorithm: Algorithm,
+    pub seed: u64,
+    pub paused: bool,
+    /// Iterations-per-second cap, `None` for none.
+    pub rate: Option<f64>,
+    /// Initial soil, the baseline of the soil layer.
+    pub soil_init: f64,
+}
+
+impl RunRequest {
+    pub fn grid_key(&self) -> GridKey {
+        GridKey {
+            product: self.product,
+            altitude_dm: (self.altitude_m * 10.0).round() as i64,
+            hazards: self.hazards.clone(),
+        }
+    }
+}
+
+/// What the reducer asks the runtime to do.
+#[derive(Debug, Clone)]
+pub enum Effect {
+    /// Cancel the current run and start this one.
+    StartRun(RunRequest),
+    SetPaused(bool),
+    /// One more iteration while paused.
+    Step,
+    SetRate(Option<f64>),
+    /// Compute the exact optimum of this grid (for the gap and its path).
+    StartOptimum {
+        key: GridKey,
+        grid: Arc<PlanningGrid>,
+    },
+    /// Write the current screen as text to a file.
+    Export,
+    Quit,
+}
+
+/// Everything that can happen to the app.
+#[derive(Debug, Clone)]
+pub enum Action {
+    Command(Command),
+    CloseHelp,
+    /// The grid of a run is built.
+    GridReady {
+        run_id: u64,
+        grid: Arc<PlanningGrid>,
+    },
+    Progress(Box<Snapshot>),
+    Finished {
+        run_id: u64,
+        outcome: Box<Outcome>,
+    },
+    Failed {
+        run_id: u64,
+        message: String,
+    },
+    OptimumDone {
+        key: GridKey,
+        outcome: Box<Outcome>,
+    },
+    OptimumFailed {
+        key: GridKey,
+        message: String,
+    },
+    Exported(Result<PathBuf, String>),
+    /// A signal or the runtime asks to stop.
+    Stop(String),
+}
+
+impl From<KeyAction> for Action {
+    fn from(k: KeyAction) -> Action {
+        match k {
+            KeyAction::Command(c) => Action::Command(c),
+            KeyAction::CloseHelp => Action::CloseHelp,
+        }
+    }
+}
+
+/// Why the current run was started.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunReason {
+    Start,
+    Restart,
+    Algorithm,
+    Hazard { row: usize, col: usize, on: bool },
+    Forecast,
+    Level,
+}
+
+impl RunReason {
+    pub fn is_replan(&self) -> bool {
+        matches!(self, RunReason::Hazard { .. } | RunReason::Forecast | RunReason::Level)
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunState {
+    Running,
+    Done(Status),
+    Failed(String),
+}
+
+/// The current run as the console knows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    pub id: u64,
+    pub reason: RunReason,
+    pub algorithm: Algorithm,
+    pub seed: u64,
+    pub state: RunState,
+    pub iteration: usize,
+    pub total: usize,
+    pub best: Option<Found>,
+    pub history: Vec<f64>,
+    pub fates: Fates,
+    pub distinct: usize,
+    pub soil: Option<Vec<f32>>,
+    pub ips: Option<f64>,
+    /// The planner's own variant text once it has finished.
+    pub variant: Option<String>,
+    pub proven_optimal: bool,
+    /// The key of the grid this run plans on, once the grid is built.
+    pub grid_key: Option<GridKey>,
+}
+
+impl Run {
+    fn new(id: u64, reason: RunReason, algorithm: Algorithm, seed: u64) -> Run {
+        Run {
+            id,
+            reason,
+            algorithm,
+            seed,
+            state: RunState::Running,
+            iteration: 0,
+            total: 0,
+            best: None,
+            history: Vec::new(),
+            fates: Fates::default(),
+            distinct: 0,
+            soil: None,
+            ips: None,
+            variant: None,
+            proven_optimal: false,
+            grid_key: None,
+        }
+    }
+}
+
+/// The exact optimum of the current grid, the yardstick.
+#[derive(Debug, Clone, PartialEq)]
+pub enum OptimumState {
+    None,
+    Computing,
+    Done {
+        best: Option<Found>,
+        proven: bool,
+        lower_bound_h: Option<f64>,
+    },
+    Failed(String),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Optimum {
+    pub key: Option<GridKey>,
+    pub state: OptimumState,
+}
+
+/// The console's whole state.
+#[derive(Debug, Clone)]
+pub struct App {
+    pub mission: Mission,
+    pub valid_times: Vec<DateTime<Utc>>,
+    pub product: usize,
+    pub altitude_m: f64,
+    pub level_step_m: f64,
+    pub hazards: BTreeSet<usize>,
+    pub algorithm: Algorithm,
+    pub seed: u64,
+    /// The grid of the current run (or of the last one that built).
+    pub grid: Option<Arc<PlanningGrid>>,
+    pub run: Run,
+    pub optimum: Optimum,
+    /// (row, col); row 0 is the southernmost.
+    pub cursor: Option<(usize, usize)>,
+    pub layer: Layer,
+    pub show_optimum: bool,
+    pub mode: Mode,
+    pub inspector: bool,
+    pub paused: bool,
+    /// Index into [`RATES`]; `None` is no cap.
+    pub rate: Option<usize>,
+    /// One line for the status bar, cleared by the next key.
+    pub message: Option<String>,
+    pub quit: bool,
+    next_run_id: u64,
+}
+
+impl App {
+    /// The app for a mission, and the effect that starts its first run.
+    pub fn new(mission: Mission, valid_times: Vec<DateTime<Utc>>, seed: u64, level_step_m: f64) -> (App, Vec<Effect>) {
+        let takeoff = mission.route.takeoff;
+        let product = valid_times.iter().rposition(|t| *t <= takeoff).unwrap_or(0);
+        let altitude_m = mission.route.altitude_m;
+        let mut app = App {
+            mission,
+            valid_times,
+            product,
+            altitude_m,
+            level_step_m,
+            hazards: BTreeSet::new(),
+            algorithm: Algorithm::Iiwd,
+            seed,
+            grid: None,
+            run: Run::new(0, RunReason::Start, Algorithm::Iiwd, seed),
+            optimum: Optimum {
+                key: None,
+                state: OptimumState::None,
+            },
+            cursor: None,
+            layer: Layer::Risk,
+            show_optimum: true,
+            mode: Mode::Normal,
+            inspector: false,
+            paused: false,
+            rate: None,
+            message: None,
+            quit: false,
+            next_run_id: 1,
+        };
+        let effects = app.start_run(RunReason::Start);
+        (app, effects)
+    }
+
+    pub fn valid_time(&self) -> Option<DateTime<Utc>> {
+        self.valid_times.get(self.product).copied()
+    }
+
+    /// Hours from the first product to the current one.
+    pub fn lead_hours(&self) -> Option<i64> {
+        Some((self.valid_time()? - *self.valid_times.first()?).num_hours())
+    }
+
+    pub fn rate_cap(&self) -> Option<f64> {
+        self.rate.map(|i| RATES[i])
+    }
+
+    /// The optimum's result, when it is known for the current grid.
+    pub fn optimum_found(&self) -> Option<&Found> {
+        match (&self.optimum.state, &self.optimum.key, &self.run.grid_key) {
+            (OptimumState::Done { best, .. }, Some(k), Some(rk)) if k == rk => best.as_ref(),
+            _ => None,
+        }
+    }
+
+    /// Gap of the best path so far to the optimum (%).
+    pub fn gap_pct(&self) -> Option<f64> {
+        let best = self.run.best.as_ref()?.eval.metrics.flight_time_h;
+        let opt = self.optimum_found()?.eval.metrics.flight_time_h;
+        (opt > 0.0).then(|| (best - opt) / opt * 100.0)
+    }
+
+    /// What the status line says about the run.
+    pub fn run_label(&self) -> String {
+        match &self.run.state {
+            RunState::Failed(m) => format!("failed: {m}"),
+            RunState::Done(s) => match s {
+                Status::Done | Status::Cancelled if self.run.best.is_some() => "done".into(),
+                Status::EffortLimit { .. } => "done (effort limit)".into(),
+                _ => "done: no feasible path".into(),
+            },
+            RunState::Running if self.paused => "paused".into(),
+            RunState::Running if self.run.reason.is_replan() => "replanning".into(),
+            RunState::Running => "running".into(),
+        }
+    }
+
+    /// Whether the current run may still do iterations.
+    pub fn running(&self) -> bool {
+        self.run.state == RunState::Running
+    }
+
+    fn grid_dims(&self) -> Option<(usize, usize)> {
+        self.grid.as_ref().map(|g| (g.rows, g.cols))
+    }
+
+    fn start_run(&mut self, reason: RunReason) -> Vec<Effect> {
+        let id = self.next_run_id;
+        self.next_run_id += 1;
+        self.run = Run::new(id, reason, self.algorithm, self.seed);
+        self.paused = false;
+        vec![Effect::StartRun(RunRequest {
+            run_id: id,
+            product: self.product,
+            altitude_m: self.altitude_m,
+            hazards: self.hazards.iter().copied().collect(),
+            algorithm: self.algorithm,
+            seed: self.seed,
+            paused: false,
+            rate: self.rate_cap(),
+            soil_init: self.mission.iiwd.soil_init,
+        })]
+    }
+
+    fn move_cursor(&mut self, drow: i64, dcol: i64) {
+        let (Some((rows, cols)), Some((r, c))) = (self.grid_dims(), self.cursor) else {
+            return;
+        };
+        let r = (r as i64 + drow).clamp(0, rows as i64 - 1) as usize;
+        let c = (c as i64 + dcol).clamp(0, cols as i64 - 1) as usize;
+        self.cursor = Some((r, c));
+    }
+
+    fn command(&mut self, cmd: Command) -> Vec<Effect> {
+        match cmd {
+            Command::Quit => {
+                self.quit = true;
+                vec![Effect::Quit]
+            }
+            Command::Help => {
+                self.mode = Mode::Help;
+                vec![]
+            }
+            Command::Pause => {
+                if !self.running() {
+                    self.message = Some("the run has ended; r restarts it".into());
+                    return vec![];
+                }
+                self.paused = !self.paused;
+                vec![Effect::SetPaused(self.paused)]
+            }
+            Command::Step => {
+                if !self.running() {
+                    self.message = Some("the run has ended; r restarts it".into());
+                    vec![]
+                } else if !self.paused {
+                    self.message = Some("n steps while paused; space pauses".into());
+                    vec![]
+                } else {
+                    vec![Effect::Step]
+                }
+            }
+            Command::Slower => {
+                self.rate = match self.rate {
+                    None => Some(RATES.len() - 1),
+                    Some(i) => Some(i.saturating_sub(1)),
+                };
+                vec![Effect::SetRate(self.rate_cap())]
+            }
+            Command::Faster => {
+                self.rate = match self.rate {
+                    Some(i) if i + 1 < RATES.len() => Some(i + 1),
+                    _ => None,
+                };
+                vec![Effect::SetRate(self.rate_cap())]
+            }
+            Command::Restart => {
+                self.seed = self.seed.wrapping_add(1);
+                self.start_run(RunReason::Restart)
+            }
+            Command::CycleAlgorithm => {
+                let all = Algorithm::ALL;
+                let i = all.iter().position(|a| *a == self.algorithm).unwrap_or(0);
+                self.algorithm = all[(i + 1) % all.len()];
+                self.start_run(RunReason::Algorithm)
+            }
+            Command::CycleLayer => {
+                self.layer = self.layer.next();
+                vec![]
+            }
+            Command::ToggleOptimum => {
+                self.show_optimum = !self.show_optimum;
+                vec![]
+            }
+            Command::CursorLeft => {
+                self.move_cursor(0, -1);
+                vec![]
+            }
+            Command::CursorRight => {
+                self.move_cursor(0, 1);
+                vec![]
+            }
+            Command::CursorUp => {
+                self.move_cursor(1, 0);
+                vec![]
+            }
+            Command::CursorDown => {
+                self.move_cursor(-1, 0);
+                vec![]
+            }
+            Command::Inspector => {
+                self.inspector = !self.inspector;
+                vec![]
+            }
+            Command::Hazard => self.toggle_hazard(),
+            Command::NextForecast | Command::PrevForecast => {
+                let next = cmd == Command::NextForecast;
+                let last = self.valid_times.len().saturating_sub(1);
+                if (next && self.product >= last) || (!next && self.product == 0) {
+                    self.message = Some(if next {
+                        "this is the last forecast product".into()
+                    } else {
+                        "this is the first forecast product".into()
+                    });
+                    return vec![];
+                }
+                self.product = if next { self.product + 1 } else { self.product - 1 };
+                self.start_run(RunReason::Forecast)
+            }
+            Command::LevelUp | Command::LevelDown => {
+                let sign = if cmd == Command::LevelUp { 1.0 } else { -1.0 };
+                let alt = self.altitude_m + sign * self.level_step_m;
+                let (lo, hi) = ALTITUDE_RANGE_M;
+                if !(lo..=hi).contains(&alt) {
+                    self.message = Some(format!("flight levels go from {lo:.0} to {hi:.0} m"));
+                    return vec![];
+                }
+                self.altitude_m = alt;
+                self.start_run(RunReason::Level)
+            }
+            Command::Export => vec![Effect::Export],
+        }
+    }
+
+    fn toggle_hazard(&mut self) -> Vec<Effect> {
+        let (Some(grid), Some((row, col))) = (self.grid.as_ref(), self.cursor) else {
+            self.message = Some("no grid yet".into());
+            return vec![];
+        };
+        let idx = row * grid.cols + col;
+        if idx == grid.start || idx == grid.dest {
+            self.message = Some("the start and the destination cannot be hazards".into());
+            return vec![];
+        }
+        let on = !self.hazards.remove(&idx);
+        if on {
+            self.hazards.insert(idx);
+        }
+        self.start_run(RunReason::Hazard { row, col, on })
+    }
+
+    fn accept_snapshot(&mut self, s: Snapshot) {
+        if s.run_id != self.run.id || !self.running() {
+            return;
+        }
+        let r = &mut self.run;
+        r.iteration = s.iteration;
+        r.total = s.total;
+        r.best = s.best;
+        r.history = s.history;
+        r.fates = s.fates;
+        r.distinct = s.distinct;
+        if s.soil.is_some() {
+            r.soil = s.soil;
+        }
+        r.ips = s.ips;
+    }
+}
+
+/// Applies one action to the state; returns what the runtime must do.
+pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
+    match action {
+        Action::Command(cmd) => {
+            app.message = None;
+            app.command(cmd)
+        }
+        Action::CloseHelp => {
+            app.mode = Mode::Normal;
+            vec![]
+        }
+        Action::GridReady { run_id, grid } => {
+            if run_id != app.run.id {
+                return vec![];
+            }
+            let (rows, cols) = (grid.rows, grid.cols);
+            app.cursor = Some(match app.cursor {
+                Some((r, c)) => (r.min(rows - 1), c.min(cols - 1)),
+                None => grid.rc(grid.start),
+            });
+            let key = GridKey {
+                product: app.product,
+                altitude_dm: (app.altitude_m * 10.0).round() as i64,
+                hazards: app.hazards.iter().copied().collect(),
+            };
+            app.run.grid_key = Some(key.clone());
+            app.grid = Some(grid.clone());
+            if app.optimum.key.as_ref() == Some(&key) {
+                return vec![];
+            }
+            app.optimum.key = Some(key.clone());
+            if app.run.algorithm == Algorithm::Optimal {
+                // This run is the optimum; it lands in `optimum` when it ends.
+                app.optimum.state = OptimumState::Computing;
+                vec![]
+            } else {
+                app.optimum.state = OptimumState::Computing;
+                vec![Effect::StartOptimum { key, grid }]
+            }
+        }
+        Action::Progress(s) => {
+            app.accept_snapshot(*s);
+            vec![]
+        }
+        Action::Finished { run_id, outcome } => {
+            if run_id != app.run.id || !app.running() {
+                return vec![];
+            }
+            let o = *outcome;
+            let r = &mut app.run;
+            r.state = RunState::Done(o.status);
+            r.best = o.best.clone();
+            r.iteration = r.iteration.max(o.iterations);
+            r.fates = o.last_fates;
+            r.variant = (!o.variant.is_empty()).then(|| o.variant.clone());
+            r.proven_optimal = o.proven_optimal;
+            app.paused = false;
+            if r.algorithm == Algorithm::Optimal && app.optimum.key == r.grid_key {
+                app.optimum.state = optimum_state(&o);
+            }
+            vec![]
+        }
+        Action::Failed { run_id, message } => {
+            if run_id == app.run.id {
+                app.run.state = RunState::Failed(message);
+                app.paused = false;
+            }
+            vec![]
+        }
+        Action::OptimumDone { key, outcome } => {
+            if app.optimum.key.as_ref() == Some(&key) {
+                app.optimum.state = optimum_state(&outcome);
+            }
+            vec![]
+        }
+        Action::OptimumFailed { key, message } => {
+            if app.optimum.key.as_ref() == Some(&key) {
+                app.optimum.state = OptimumState::Failed(message);
+            }
+            vec![]
+        }
+        Action::Exported(r) => {
+            app.message = Some(match r {
+                Ok(p) => format!("screen written to {}", p.display()),
+                Err(e) => format!("export failed: {e}"),
+            });
+            vec![]
+        }
+        Action::Stop(why) => {
+            app.message = Some(why);
+            app.quit = true;
+            vec![Effect::Quit]
+        }
+    }
+}
+
+fn optimum_state(o: &Outcome) -> OptimumState {
+    OptimumState::Done {
+        best: o.best.clone(),
+        proven: o.proven_optimal,
+        lower_bound_h: match o.status {
+            Status::EffortLimit { lower_bound_h } => Some(lower_bound_h),
+            _ => None,
+        },
+    }
+}

@@ -1,0 +1,414 @@
+//! The map pane: the planning grid as text cells, one layer at a time, with
+//! the best path, the optimum's path, start, destination, hazards and the
+//! cursor drawn over it.
+//!
+//! North is up: grid row 0 (the southernmost) is the bottom line. When the
+//! grid is larger than the pane, each terminal cell stands for a k x k block
+//! of grid cells and shows the block's worst value; when there is room, each
+//! block takes two terminal columns, which keeps cells about square.
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::style::Style;
+
+use super::theme::{Role, Theme};
+use crate::app::{App, Layer};
+use crate::grid::{Cell, PlanningGrid};
+use crate::meteo;
+
+/// How the grid is laid on the pane.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MapGeom {
+    pub rows: usize,
+    pub cols: usize,
+    /// Grid cells per terminal cell along each axis.
+    pub k: usize,
+    /// Two terminal columns per block.
+    pub wide: bool,
+    /// Blocks across and down.
+    pub disp_cols: usize,
+    pub disp_rows: usize,
+    /// Top-left terminal cell of the drawing.
+    pub x0: u16,
+    pub y0: u16,
+}
+
+impl MapGeom {
+    /// The finest scale at which a rows x cols grid fits `area`, centred.
+    pub fn fit(rows: usize, cols: usize, area: Rect) -> Option<MapGeom> {
+        let (w, h) = (usize::from(area.width), usize::from(area.height));
+        if w == 0 || h == 0 || rows == 0 || cols == 0 {
+            return None;
+        }
+        let mut k = 1;
+        loop {
+            let (dc, dr) = (cols.div_ceil(k), rows.div_ceil(k));
+            let wide = 2 * dc <= w && dr <= h;
+            if wide || (dc <= w && dr <= h) {
+                let width = if wide { 2 * dc } else { dc };
+                return Some(MapGeom {
+                    rows,
+                    cols,
+                    k,
+                    wide,
+                    disp_cols: dc,
+                    disp_rows: dr,
+                    x0: area.x + ((w - width) / 2) as u16,
+                    y0: area.y + ((h - dr) / 2) as u16,
+                });
+            }
+            k += 1;
+        }
+    }
+
+    /// Terminal columns the drawing takes.
+    pub fn width(&self) -> u16 {
+        (if self.wide { 2 * self.disp_cols } else { self.disp_cols }) as u16
+    }
+
+    /// The block (across, down) holding grid cell (row, col).
+    pub fn block_of(&self, row: usize, col: usize) -> (usize, usize) {
+        (col / self.k, (self.rows - 1 - row) / self.k)
+    }
+
+    /// The terminal cell where grid cell (row, col) is drawn (the first of
+    /// the two columns in wide mode).
+    pub fn screen_pos(&self, row: usize, col: usize) -> (u16, u16) {
+        let (bx, by) = self.block_of(row, col);
+        let step = if self.wide { 2 } else { 1 };
+        (self.x0 + (bx * step) as u16, self.y0 + by as u16)
+    }
+
+    /// The grid cells of a block.
+    pub fn cells_of(&self, bx: usize, by: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let c0 = bx * self.k;
+        let c1 = (c0 + self.k).min(self.cols);
+        // Display row `by` covers rows counted from the north edge.
+        let n0 = by * self.k;
+        let n1 = (n0 + self.k).min(self.rows);
+        (n0..n1).flat_map(move |n| (c0..c1).map(move |c| (self.rows - 1 - n, c)))
+    }
+}
+
+/// Shade classes of the risk-like layers (index into `Glyphs::shades`).
+fn risk_class(cell: &Cell) -> Option<usize> {
+    if cell.ic.is_nan() || cell.risk.is_nan() {
+        return None;
+    }
+    if meteo::feasibility(cell.ic, cell.dor).is_some() {
+        return Some(4);
+    }
+    Some(match cell.risk {
+        d if d <= 0.0 => 0,
+        d if d <= 0.5 => 1,
+        d if d <= 2.0 => 2,
+        _ => 3,
+    })
+}
+
+fn icing_class(cell: &Cell) -> Option<usize> {
+    if cell.ic.is_nan() {
+        return None;
+    }
+    Some(match cell.ic {
+        i if i <= 0.0 => 0,
+        i if i <= 25.0 => 1,
+        i if i <= 50.0 => 2,
+        _ => 4,
+    })
+}
+
+fn soil_class(e: f32) -> usize {
+    match e {
+        e if e <= 0.0 => 0,
+        e if e <= 0.25 => 1,
+        e if e <= 0.5 => 2,
+        e if e <= 0.75 => 3,
+        _ => 4,
+    }
+}
+
+fn shade_role(class: usize) -> Role {
+    [Role::Clear, Role::Low, Role::Mid, Role::High, Role::Blocked][class.min(4)]
+}
+
+/// Wind strength bands (m/s).
+pub const CALM_MS: f64 = 2.0;
+pub const STRONG_MS: f64 = 20.0;
+
+/// The 45-degree sector the wind blows toward, counter-clockwise from east.
+pub fn wind_sector(u: f64, v: f64) -> usize {
+    let a = v.atan2(u).to_degrees().rem_euclid(360.0);
+    ((a / 45.0).round() as usize) % 8
+}
+
+/// What one block shows on the current layer: glyph, second glyph (wide
+/// mode), role.
+fn layer_glyph(
+    app: &App,
+    grid: &PlanningGrid,
+    theme: &Theme,
+    cells: &[(usize, usize)],
+) -> (&'static str, &'static str, Role) {
+    let g = theme.glyphs();
+    let cell_at = |&(r, c): &(usize, usize)| &grid.cells[r * grid.cols + c];
+    let shade = |class: Option<usize>| match class {
+        Some(k) => (g.shades[k], g.shades[k], shade_role(k)),
+        None => (g.no_data, g.no_data, Role::NoData),
+    };
+    match app.layer {
+        Layer::Risk => shade(cells.iter().filter_map(|rc| risk_class(cell_at(rc))).max()),
+        Layer::Icing => shade(cells.iter().filter_map(|rc| icing_class(cell_at(rc))).max()),
+        Layer::Dor => {
+            let worst = cells
+                .iter()
+                .map(cell_at)
+                .filter(|c| !c.ri.is_nan())
+                .map(|c| c.dor)
+                .max();
+            match worst {
+                None => (g.no_data, g.no_data, Role::NoData),
+                Some(0) => (g.shades[0], " ", Role::Clear),
+                Some(d) => (
+                    ["0", "1", "2", "3", "4"][usize::from(d.min(4))],
+                    " ",
+                    [Role::Clear, Role::Low, Role::Mid, Role::Blocked, Role::Blocked][usize::from(d.min(4))],
+                ),
+            }
+        }
+        Layer::Wind => {
+            let (mut su, mut sv, mut n) = (0.0, 0.0, 0usize);
+            for c in cells.iter().map(cell_at) {
+                if c.u_ms.is_finite() && c.v_ms.is_finite() {
+                    su += c.u_ms;
+                    sv += c.v_ms;
+                    n += 1;
+                }
+            }
+            if n == 0 {
+                return (g.no_data, g.no_data, Role::NoData);
+            }
+            let (u, v) = (su / n as f64, sv / n as f64);
+            let speed = u.hypot(v);
+            if speed < CALM_MS {
+                (g.calm, " ", Role::Clear)
+            } else {
+                let strong = speed >= STRONG_MS;
+                let a = theme.arrow(wind_sector(u, v), strong);
+                if strong {
+                    (a, if theme.ascii { a } else { " " }, Role::Strong)
+                } else {
+                    (a, " ", Role::Label)
+                }
+            }
+        }
+        Layer::Soil => match &app.run.soil {
+            Some(e) if e.len() == grid.n_cells() => {
+                let worst = cells
+                    .iter()
+                    .map(|&(r, c)| soil_class(e[r * grid.cols + c]))
+                    .max()
+                    .unwrap_or(0);
+                let role = [Role::Clear, Role::Label, Role::Good, Role::Good, Role::Strong][worst];
+                (g.shades[worst], g.shades[worst], role)
+            }
+            _ => (g.shades[0], g.shades[0], Role::Dim),
+        },
+    }
+}
+
+/// Per-cell marks of the overlays.
+struct Marks {
+    path: Vec<bool>,
+    optimum: Vec<bool>,
+    hazard: Vec<bool>,
+}
+
+fn marks(app: &App, grid: &PlanningGrid) -> Marks {
+    let n = grid.n_cells();
+    let mut m = Marks {
+        path: vec![false; n],
+        optimum: vec![false; n],
+        hazard: vec![false; n],
+    };
+    if let Some(b) = &app.run.best {
+        for &i in b.path.iter().filter(|&&i| i < n) {
+            m.path[i] = true;
+        }
+    }
+    if app.show_optimum
+        && let Some(o) = app.optimum_found()
+    {
+        for &i in o.path.iter().filter(|&&i| i < n) {
+            m.optimum[i] = true;
+        }
+    }
+    for &i in app.hazards.iter().filter(|&&i| i < n) {
+        m.hazard[i] = true;
+    }
+    m
+}
+
+/// Draws the map of `app.grid` into `area`; returns the geometry it chose.
+pub fn render_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) -> Option<MapGeom> {
+    let grid = app.grid.as_deref()?;
+    let geom = MapGeom::fit(grid.rows, grid.cols, area)?;
+    let g = theme.glyphs();
+    let m = marks(app, grid);
+    let mut cells = Vec::with_capacity(geom.k * geom.k);
+    for by in 0..geom.disp_rows {
+        for bx in 0..geom.disp_cols {
+            cells.clear();
+            cells.extend(geom.cells_of(bx, by));
+            if cells.is_empty() {
+                continue;
+            }
+            let (base, base2, layer_role) = layer_glyph(app, grid, theme, &cells);
+            let idx = |&(r, c): &(usize, usize)| r * grid.cols + c;
+            let any = |v: &Vec<bool>| cells.iter().any(|rc| v[idx(rc)]);
+            let has = |target: usize| cells.iter().any(|rc| idx(rc) == target);
+            let overlay = if has(grid.start) {
+                Some((g.start, Role::Endpoint))
+            } else if has(grid.dest) {
+                Some((g.dest, Role::Endpoint))
+            } else {
+                match (any(&m.path), any(&m.optimum)) {
+                    (true, true) => Some((g.both, Role::Path)),
+                    (true, false) => Some((g.path, Role::Path)),
+                    (false, true) => Some((g.optimum, Role::Optimum)),
+                    (false, false) if any(&m.hazard) => Some((g.hazard, Role::Hazard)),
+                    _ => None,
+                }
+            };
+            let (glyph, role) = overlay.unwrap_or((base, layer_role));
+            let cursor = app.cursor.is_some_and(|rc| cells.contains(&rc));
+            let with_cursor = |s: Style| if cursor { s.patch(theme.style(Role::Cursor)) } else { s };
+            let step = if geom.wide { 2 } else { 1 };
+            let (x, y) = (geom.x0 + (bx * step) as u16, geom.y0 + by as u16);
+            put(buf, x, y, glyph, with_cursor(theme.style(role)));
+            if geom.wide {
+                put(buf, x + 1, y, base2, with_cursor(theme.style(layer_role)));
+            }
+        }
+    }
+    Some(geom)
+}
+
+fn put(buf: &mut Buffer, x: u16, y: u16, sym: &str, style: Style) {
+    if let Some(c) = buf.cell_mut((x, y)) {
+        c.set_symbol(sym).set_style(style);
+    }
+}
+
+/// The legend of the current layer, in the theme's glyphs.
+pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
+    let g = theme.glyphs();
+    let s = &g.shades;
+    let item = |glyph: &str, text: &str, role: Role| (format!("{glyph}{text}"), role);
+    let mut v = match app.layer {
+        Layer::Risk => vec![
+            ("D".to_string(), Role::Label),
+            item(s[0], "0", Role::Clear),
+            item(s[1], "<=.5", Role::Low),
+            item(s[2], "<=2", Role::Mid),
+            item(s[3], ">2", Role::High),
+            item(s[4], "no-fly", Role::Blocked),
+        ],
+        Layer::Icing => vec![
+            ("Ic".to_string(), Role::Label),
+            item(s[0], "0", Role::Clear),
+            item(s[1], "<=25", Role::Low),
+            item(s[2], "<=50", Role::Mid),
+            item(s[4], ">50 no-fly", Role::Blocked),
+        ],
+        Layer::Dor => vec![
+            ("DoR".to_string(), Role::Label),
+            item(s[0], "0", Role::Clear),
+            ("1 2".to_string(), Role::Mid),
+            ("3 4 no-fly".to_string(), Role::Blocked),
+        ],
+        Layer::Wind => vec![
+            ("wind".to_string(), Role::Label),
+            item(theme.arrow(0, false), &format!("<{STRONG_MS:.0}m/s"), Role::Label),
+            (
+                format!(
+                    "{}{}",
+                    theme.arrow(0, true),
+                    if theme.ascii {
+                        format!("{} bold>={STRONG_MS:.0}", theme.arrow(0, true))
+                    } else {
+                        format!(">={STRONG_MS:.0}")
+                    }
+                ),
+                Role::Strong,
+            ),
+            item(g.calm, "calm", Role::Clear),
+        ],
+        Layer::Soil => {
+            if app.run.soil.is_some() {
+                vec![
+                    ("soil eroded".to_string(), Role::Label),
+                    item(s[0], "none", Role::Clear),
+                    (format!("{}{}{}", s[1], s[2], s[3]), Role::Good),
+                    item(s[4], "most", Role::Strong),
+                ]
+            } else {
+                vec![(format!("no soil from {}", app.run.algorithm.name()), Role::Dim)]
+            }
+        }
+    };
+    v.extend([
+        item(g.path, "best", Role::Path),
+        item(g.optimum, "opt", Role::Optimum),
+        item(g.hazard, "hazard", Role::Hazard),
+    ]);
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fit_prefers_full_resolution_then_square_cells() {
+        let a = Rect::new(0, 0, 44, 20);
+        let g = MapGeom::fit(20, 30, a).expect("fits");
+        assert_eq!((g.k, g.wide, g.disp_cols, g.disp_rows), (1, false, 30, 20));
+        let g = MapGeom::fit(20, 30, Rect::new(0, 0, 100, 40)).expect("fits");
+        assert_eq!((g.k, g.wide), (1, true));
+        assert_eq!(g.width(), 60);
+        assert_eq!((g.x0, g.y0), (20, 10));
+        let g = MapGeom::fit(81, 102, a).expect("fits");
+        assert_eq!((g.k, g.wide, g.disp_cols, g.disp_rows), (5, true, 21, 17));
+        assert_eq!(MapGeom::fit(10, 10, Rect::new(0, 0, 0, 5)), None);
+    }
+
+    #[test]
+    fn north_is_up_and_blocks_cover_every_cell_once() {
+        let g = MapGeom::fit(7, 9, Rect::new(3, 2, 4, 3)).expect("fits");
+        assert_eq!(g.k, 3);
+        // Row 0 (south) is on the last display line.
+        assert_eq!(g.block_of(0, 0).1, g.disp_rows - 1);
+        assert_eq!(g.block_of(6, 0).1, 0);
+        let mut seen = vec![0; 63];
+        for by in 0..g.disp_rows {
+            for bx in 0..g.disp_cols {
+                for (r, c) in g.cells_of(bx, by) {
+                    assert_eq!(g.block_of(r, c), (bx, by));
+                    seen[r * 9 + c] += 1;
+                }
+            }
+        }
+        assert!(seen.iter().all(|&n| n == 1));
+    }
+
+    #[test]
+    fn wind_sectors() {
+        assert_eq!(wind_sector(10.0, 0.0), 0);
+        assert_eq!(wind_sector(10.0, 10.0), 1);
+        assert_eq!(wind_sector(0.0, 10.0), 2);
+        assert_eq!(wind_sector(-10.0, 0.0), 4);
+        assert_eq!(wind_sector(0.0, -10.0), 6);
+        assert_eq!(wind_sector(10.0, -10.0), 7);
+    }
+}

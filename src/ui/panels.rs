@@ -1,0 +1,261 @@
+//! The inspector, the status line, the help overlay and the too-small screen.
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::{Alignment, Rect};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Clear, Paragraph, Widget, Wrap};
+
+use super::theme::{Role, Theme};
+use crate::app::bindings::Group;
+use crate::app::{App, Keymap, RunState};
+use crate::meteo;
+
+/// Lines the inspector needs inside its border.
+pub const INSPECTOR_LINES: u16 = 7;
+
+fn label(theme: &Theme, text: &str) -> Span<'static> {
+    Span::styled(format!("{text:<9}"), theme.style(Role::Label))
+}
+
+fn val(theme: &Theme, text: String) -> Span<'static> {
+    Span::styled(text, theme.style(Role::Strong))
+}
+
+fn num(v: f64, prec: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.prec$}")
+    } else if v.is_nan() {
+        "n/a".into()
+    } else if v > 0.0 {
+        "+inf".into()
+    } else {
+        "-inf".into()
+    }
+}
+
+/// The inspector's lines for the cell under the cursor.
+pub fn inspector_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
+    let (Some(grid), Some((row, col))) = (app.grid.as_deref(), app.cursor) else {
+        return vec![Line::from(Span::styled("no grid yet", theme.style(Role::Dim)))];
+    };
+    let idx = row * grid.cols + col;
+    let Some(cell) = grid.cells.get(idx) else {
+        return vec![];
+    };
+    let deg = if theme.ascii { " C" } else { " °C" };
+    let (lat, lon) = grid.latlon(idx);
+    let ns = if lat >= 0.0 { 'N' } else { 'S' };
+    let ew = if lon >= 0.0 { 'E' } else { 'W' };
+    let mut lines = vec![
+        Line::from(vec![
+            label(theme, "cell"),
+            val(theme, format!("r{row} c{col}")),
+            Span::styled(
+                format!("  {:.2}{ns} {:.2}{ew}", lat.abs(), lon.abs()),
+                theme.style(Role::Dim),
+            ),
+        ]),
+        Line::from(vec![
+            label(theme, "T"),
+            val(theme, format!("{}{deg}", num(cell.t_c, 1))),
+            Span::styled("  RH ", theme.style(Role::Label)),
+            val(theme, format!("{} %", num(cell.rh_pct, 0))),
+        ]),
+        Line::from(vec![
+            label(theme, "wind"),
+            val(theme, format!("u {} v {} m/s", num(cell.u_ms, 1), num(cell.v_ms, 1))),
+            Span::styled(
+                format!("  {} m/s", num(cell.u_ms.hypot(cell.v_ms), 1)),
+                theme.style(Role::Dim),
+            ),
+        ]),
+        Line::from(vec![
+            label(theme, "Ic"),
+            val(theme, num(cell.ic, 1)),
+            Span::styled("  Ri ", theme.style(Role::Label)),
+            val(theme, num(cell.ri, 2)),
+            Span::styled("  DoR ", theme.style(Role::Label)),
+            val(theme, cell.dor.to_string()),
+            Span::styled("  D ", theme.style(Role::Label)),
+            val(theme, num(cell.risk, 2)),
+        ]),
+    ];
+    let hazard = app.hazards.contains(&idx);
+    let why = if hazard {
+        Some(meteo::Infeasible::Hazard.describe())
+    } else {
+        cell.blocked.map(|b| b.describe())
+    };
+    lines.push(Line::from(vec![
+        label(theme, "feasible"),
+        match why {
+            None => Span::styled("yes", theme.style(Role::Good)),
+            Some(w) => Span::styled(format!("no: {w}"), theme.style(Role::Bad)),
+        },
+    ]));
+    let role = if idx == grid.start {
+        " (start)"
+    } else if idx == grid.dest {
+        " (destination)"
+    } else {
+        ""
+    };
+    let on_path = app
+        .run
+        .best
+        .as_ref()
+        .and_then(|b| b.path.iter().position(|&i| i == idx));
+    lines.push(Line::from(vec![
+        label(theme, "path"),
+        match (on_path, &app.run.best) {
+            (Some(i), Some(b)) => val(theme, format!("step {i} of {}{role}", b.path.len() - 1)),
+            _ => Span::styled(format!("not on the best path{role}"), theme.style(Role::Dim)),
+        },
+    ]));
+    let on_opt = app.optimum_found().is_some_and(|o| o.path.contains(&idx));
+    lines.push(Line::from(vec![
+        label(theme, "optimum"),
+        Span::styled(
+            if on_opt { "on its path" } else { "not on its path" },
+            theme.style(Role::Dim),
+        ),
+    ]));
+    lines
+}
+
+pub fn render_inspector(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let block = Block::bordered()
+        .title(Span::styled(" inspector ", theme.style(Role::Title)))
+        .border_style(theme.style(Role::Dim));
+    let inner = block.inner(area);
+    block.render(area, buf);
+    Paragraph::new(inspector_lines(app, theme)).render(inner, buf);
+}
+
+/// The status line: mission, altitude, valid time, run state, message.
+pub fn render_status(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let g = theme.glyphs();
+    let sep = format!(" {} ", g.sep);
+    let valid = match (app.valid_time(), app.lead_hours()) {
+        (Some(t), Some(h)) => format!("valid {} +{h}h", t.format("%Y-%m-%d %H:%MZ")),
+        _ => "valid -".into(),
+    };
+    let state = app.run_label();
+    let state_role = match app.run.state {
+        RunState::Failed(_) => Role::Bad,
+        RunState::Running if app.paused => Role::Warn,
+        _ => Role::Strong,
+    };
+    let left = format!(" {}{sep}{:.0} m{sep}{valid}{sep}", app.mission.name, app.altitude_m);
+    let mut spans = vec![
+        Span::styled(left, theme.style(Role::Status)),
+        Span::styled(format!(" {state} "), theme.style(state_role)),
+    ];
+    if let Some(m) = &app.message {
+        spans.push(Span::styled(format!(" {m}"), theme.style(Role::Warn)));
+    }
+    Paragraph::new(Line::from(spans)).render(area, buf);
+}
+
+/// Key hints from the binding table: help and quit first, then the rest.
+pub fn render_hints(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let mut hints = keymap.hints();
+    hints.sort_by_key(|(_, w)| {
+        if *w == "help" {
+            0
+        } else if *w == "quit" {
+            1
+        } else {
+            2
+        }
+    });
+    let mut spans = Vec::new();
+    let mut used = 0usize;
+    let width = usize::from(area.width);
+    for (key, word) in hints {
+        let n = key.chars().count() + word.len() + 3;
+        if used + n > width {
+            break;
+        }
+        used += n;
+        spans.push(Span::styled(format!(" {key}"), theme.style(Role::Strong)));
+        spans.push(Span::styled(format!(" {word} "), theme.style(Role::Dim)));
+    }
+    Paragraph::new(Line::from(spans)).render(area, buf);
+}
+
+/// The help overlay: every binding, by group, in one or two columns.
+pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let mut rows: Vec<Line<'static>> = Vec::new();
+    let mut group: Option<Group> = None;
+    let key_w = keymap
+        .bindings()
+        .iter()
+        .map(|b| keymap.keys_label(b.command).chars().count())
+        .max()
+        .unwrap_or(8)
+        .min(16);
+    for b in keymap.bindings() {
+        if group != Some(b.group) {
+            group = Some(b.group);
+            rows.push(Line::from(Span::styled(
+                b.group.title().to_string(),
+                theme.style(Role::Title),
+            )));
+        }
+        let keys = keymap.keys_label(b.command);
+        rows.push(Line::from(vec![
+            Span::styled(format!("  {keys:<key_w$} "), theme.style(Role::Strong)),
+            Span::styled(b.description.to_string(), theme.style(Role::Label)),
+        ]));
+    }
+    let one_col_w = rows.iter().map(|l| l.width()).max().unwrap_or(20) as u16;
+    let inner_h = area.height.saturating_sub(2);
+    let two = rows.len() as u16 > inner_h;
+    let want_w = if two { 2 * one_col_w + 3 } else { one_col_w } + 2;
+    let want_h = if two {
+        (rows.len() as u16).div_ceil(2)
+    } else {
+        rows.len() as u16
+    } + 2;
+    let w = want_w.min(area.width);
+    let h = want_h.min(area.height);
+    let popup = Rect::new(area.x + (area.width - w) / 2, area.y + (area.height - h) / 2, w, h);
+    Clear.render(popup, buf);
+    let block = Block::bordered()
+        .title(Span::styled(" keys  (? or esc closes) ", theme.style(Role::Title)))
+        .border_style(theme.style(Role::Strong));
+    let inner = block.inner(popup);
+    block.render(popup, buf);
+    if two {
+        let half = rows.len().div_ceil(2);
+        let right = rows.split_off(half);
+        let lw = inner.width.min(one_col_w + 2);
+        Paragraph::new(rows).render(Rect::new(inner.x, inner.y, lw, inner.height), buf);
+        let rx = inner.x + lw + 1;
+        if rx < inner.x + inner.width {
+            Paragraph::new(right).render(Rect::new(rx, inner.y, inner.x + inner.width - rx, inner.height), buf);
+        }
+    } else {
+        Paragraph::new(rows).render(inner, buf);
+    }
+}
+
+/// The screen below the declared minimum size.
+pub fn render_too_small(theme: &Theme, need: (u16, u16), area: Rect, buf: &mut Buffer) {
+    let text = format!(
+        "terminal too small: need {}x{}, have {}x{}",
+        need.0, need.1, area.width, area.height
+    );
+    let y = area.y + area.height / 2;
+    let rect = Rect::new(
+        area.x,
+        y.min(area.y + area.height.saturating_sub(1)),
+        area.width,
+        area.height - (y - area.y),
+    );
+    Paragraph::new(Line::from(Span::styled(text, theme.style(Role::Warn))))
+        .alignment(Alignment::Center)
+        .wrap(Wrap { trim: true })
+        .render(rect, buf);
+}
