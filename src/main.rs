@@ -19,6 +19,8 @@ enum Command {
         /// The mission file (TOML).
         mission: PathBuf,
     },
+    /// The console: live planning on a text-cell risk map (the default).
+    Tui(wxplan::tui::TuiArgs),
 }
 
 fn main() -> ExitCode {
@@ -28,7 +30,8 @@ fn main() -> ExitCode {
             println!("{}", mission.display());
             Ok(())
         }
-        None => Ok(()),
+        Some(Command::Tui(args)) => wxplan::tui::run(&args),
+        None => wxplan::tui::run(&wxplan::tui::TuiArgs::default()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

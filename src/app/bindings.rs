@@ -51,7 +51,7 @@ impl Group {
         match self {
             Group::Run => "Run",
             Group::Map => "Map",
-            Group::Scenario => "Scenario (replans)",
+            Group::Scenario => "Scenario",
             Group::Console => "Console",
         }
     }
@@ -129,50 +129,25 @@ impl Command {
     fn default_row(self) -> (&'static [&'static str], Group, &'static str, Option<&'static str>) {
         use Command::*;
         match self {
-            Pause => (&["space"], Group::Run, "pause / resume the planner", Some("pause")),
-            Step => (&["n"], Group::Run, "one iteration while paused", Some("step")),
-            Slower => (&["["], Group::Run, "slower (iterations per second)", None),
-            Faster => (&["]"], Group::Run, "faster (iterations per second)", None),
-            Restart => (&["r"], Group::Run, "restart with a new seed", Some("restart")),
+            Pause => (&["space"], Group::Run, "pause / resume", Some("pause")),
+            Step => (&["n"], Group::Run, "one iteration (paused)", Some("step")),
+            Slower => (&["["], Group::Run, "slower (iterations/s)", None),
+            Faster => (&["]"], Group::Run, "faster (iterations/s)", None),
+            Restart => (&["r"], Group::Run, "restart, new seed", Some("restart")),
             CycleAlgorithm => (&["a"], Group::Run, "next algorithm", Some("algo")),
-            CycleLayer => (
-                &["l"],
-                Group::Map,
-                "next layer: risk, icing, DoR, wind, soil",
-                Some("layer"),
-            ),
-            ToggleOptimum => (&["o"], Group::Map, "show / hide the optimum's path", Some("optimum")),
+            CycleLayer => (&["l"], Group::Map, "next map layer", Some("layer")),
+            ToggleOptimum => (&["o"], Group::Map, "optimum's path on/off", Some("optimum")),
             CursorLeft => (&["left", "h"], Group::Map, "cursor west", None),
             CursorDown => (&["down", "j"], Group::Map, "cursor south", None),
             CursorUp => (&["up", "k"], Group::Map, "cursor north", None),
             CursorRight => (&["right"], Group::Map, "cursor east", None),
-            Inspector => (
-                &["i", "enter"],
-                Group::Map,
-                "inspect the cell under the cursor",
-                Some("inspect"),
-            ),
-            Hazard => (
-                &["x"],
-                Group::Scenario,
-                "toggle a hazard at the cursor, replan",
-                Some("hazard"),
-            ),
-            NextForecast => (
-                &["f"],
-                Group::Scenario,
-                "next forecast product (+3 h), replan",
-                Some("forecast"),
-            ),
-            PrevForecast => (&["F"], Group::Scenario, "previous forecast product, replan", None),
-            LevelUp => (
-                &["+", "="],
-                Group::Scenario,
-                "next flight level up, replan",
-                Some("level"),
-            ),
-            LevelDown => (&["-"], Group::Scenario, "next flight level down, replan", None),
-            Export => (&["e"], Group::Console, "export the screen as text", Some("export")),
+            Inspector => (&["i", "enter"], Group::Map, "inspector on/off", Some("inspect")),
+            Hazard => (&["x"], Group::Scenario, "hazard at cursor, replan", Some("hazard")),
+            NextForecast => (&["f"], Group::Scenario, "next forecast, replan", Some("forecast")),
+            PrevForecast => (&["F"], Group::Scenario, "prev. forecast, replan", None),
+            LevelUp => (&["+", "="], Group::Scenario, "level up, replan", Some("level")),
+            LevelDown => (&["-"], Group::Scenario, "level down, replan", None),
+            Export => (&["e"], Group::Console, "export screen as text", Some("export")),
             Help => (&["?"], Group::Console, "this help", Some("help")),
             Quit => (&["q", "esc", "ctrl+c"], Group::Console, "quit", Some("quit")),
         }

@@ -1,1 +1,227 @@
-//! The console runtime.
+//! The console runtime: terminal lifecycle, event loop, worker threads and
+//! key scripts.
+//!
+//! Plain threads, no async runtime: a thread reads terminal events
+//! (crossterm `poll` with a 100 ms timeout, so it can stop), a thread turns
+//! signals into messages, worker threads run the planner and the optimum,
+//! and the UI thread waits on one channel for all of them. It handles every
+//! queued message, then draws at most once per frame period (default 10 fps)
+//! when something changed, inside a synchronized update; with nothing
+//! happening it sleeps in `recv` and draws nothing.
+//!
+//! ```text
+//! input thread --Msg::Key/Resize--+
+//! signal thread --Msg::Signal-----+--> channel --> Runtime::handle --> keymap --> update --> effects
+//! run worker --Msg::Action + Wake-+                                                       |
+//! optimum worker --Msg::Action----+          spawn / pause / step / rate / export <------+
+//! ```
+
+pub mod runtime;
+pub mod script;
+pub mod terminal;
+pub mod worker;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, bail};
+use crossterm::execute;
+use crossterm::terminal::{BeginSynchronizedUpdate, EndSynchronizedUpdate};
+
+pub use runtime::{Msg, Recv, Runtime};
+pub use worker::{Engine, MissionWorld, PlannerFactory, World};
+
+use crate::app::App;
+use crate::app::config::{Config, Settings};
+use crate::mission::Mission;
+use crate::ui::{self, Theme};
+
+/// The mission `wxplan` opens with no arguments.
+pub const DEFAULT_MISSION: &str = "missions/kmg-dlc.toml";
+
+/// The planner seed when none is given.
+pub const DEFAULT_SEED: u64 = 1;
+
+/// The screen size of a scripted run when none is given.
+pub const DEFAULT_SCRIPT_SIZE: (u16, u16) = (80, 24);
+
+/// `wxplan tui`: the console.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct TuiArgs {
+    /// The mission file (TOML) [default: missions/kmg-dlc.toml].
+    pub mission: Option<PathBuf>,
+    /// Replay a key script headlessly and print the final screen as text.
+    #[arg(long, value_name = "FILE")]
+    pub keys: Option<PathBuf>,
+    /// Screen size of a scripted run, WxH [default: 80x24].
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    pub size: Option<(u16, u16)>,
+    /// Planner seed [default: 1].
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+    /// ASCII glyphs only.
+    #[arg(long)]
+    pub ascii: bool,
+    /// Console config (TOML): frame rate, glyphs, colour, key bindings.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+}
+
+/// Parses `WxH`, e.g. `100x30`.
+pub fn parse_size(s: &str) -> Result<(u16, u16), String> {
+    let err = || format!("expected a size WxH such as 100x30, got `{s}`");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(err)?;
+    let w: u16 = w.trim().parse().map_err(|_| err())?;
+    let h: u16 = h.trim().parse().map_err(|_| err())?;
+    if w == 0 || h == 0 || w > 1000 || h > 1000 {
+        return Err(err());
+    }
+    Ok((w, h))
+}
+
+/// Everything read and checked before the terminal is touched.
+pub struct Prepared {
+    pub mission: Mission,
+    pub settings: Settings,
+    pub config: Config,
+    pub theme: Theme,
+    pub seed: u64,
+}
+
+/// Reads the config and the mission (errors print normally, before raw mode).
+pub fn prepare(args: &TuiArgs) -> anyhow::Result<Prepared> {
+    let config = match &args.config {
+        Some(p) => Config::load(p).map_err(anyhow::Error::msg)?,
+        None => Config::default(),
+    };
+    let path = args.mission.clone().unwrap_or_else(|| PathBuf::from(DEFAULT_MISSION));
+    let mission = Mission::load(&path)?;
+    let settings = config.settings.clone();
+    let theme = Theme::new(args.ascii || settings.ascii, settings.color);
+    Ok(Prepared {
+        mission,
+        settings,
+        config,
+        theme,
+        seed: args.seed.unwrap_or(DEFAULT_SEED),
+    })
+}
+
+/// A runtime for a prepared console and an engine.
+pub fn runtime(p: &Prepared, engine: Engine, size: (u16, u16), scripted: bool) -> Runtime {
+    let (app, effects) = App::new(
+        p.mission.clone(),
+        engine.world.valid_times(),
+        p.seed,
+        p.settings.level_step_m,
+    );
+    Runtime::new(
+        app,
+        effects,
+        p.config.keymap.clone(),
+        p.theme,
+        engine,
+        &p.settings.export_dir,
+        size,
+        scripted,
+    )
+}
+
+/// Runs the console: interactive on the terminal, or a key script.
+pub fn run(args: &TuiArgs) -> anyhow::Result<()> {
+    let p = prepare(args)?;
+    let engine = Engine::for_mission(&p.mission)?;
+    match &args.keys {
+        Some(keys) => {
+            let script = read_script(keys)?;
+            let size = args.size.unwrap_or(DEFAULT_SCRIPT_SIZE);
+            let mut rt = runtime(&p, engine, size, true);
+            let origin = keys.display().to_string();
+            let stdout = std::io::stdout();
+            let mut out = stdout.lock();
+            script::run(&mut rt, &script, &origin, &mut out, &mut std::io::stderr())?;
+            Ok(())
+        }
+        None => {
+            if args.size.is_some() {
+                bail!("--size applies to scripted runs (--keys); the console takes the terminal's size");
+            }
+            let mut rt = runtime(&p, engine, (80, 24), false);
+            interactive(&mut rt, &p.settings)
+        }
+    }
+}
+
+fn read_script(path: &Path) -> anyhow::Result<script::Script> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("{}: cannot read the key script", path.display()))?;
+    script::Script::parse(&text, &path.display().to_string()).map_err(anyhow::Error::msg)
+}
+
+/// The terminal loop.
+fn interactive(rt: &mut Runtime, settings: &Settings) -> anyhow::Result<()> {
+    let period = settings.frame_period();
+    let (mut term, guard) = terminal::enter().context("cannot set up the terminal")?;
+    let stop = Arc::new(AtomicBool::new(false));
+    terminal::spawn_input(rt.sender(), stop.clone());
+    terminal::spawn_signals(rt.sender()).context("cannot install the signal handlers")?;
+    let result = (|| -> anyhow::Result<()> {
+        let mut dirty = true;
+        let mut next_frame = Instant::now();
+        loop {
+            let timeout = if dirty {
+                next_frame.saturating_duration_since(Instant::now())
+            } else {
+                Duration::from_secs(3600)
+            };
+            if rt.recv_timeout(timeout) == Recv::Closed {
+                break;
+            }
+            rt.drain();
+            if rt.app.quit {
+                break;
+            }
+            dirty |= rt.take_dirty();
+            if dirty && Instant::now() >= next_frame {
+                execute!(term.backend_mut(), BeginSynchronizedUpdate)?;
+                let drawn = term
+                    .draw(|f| {
+                        ui::draw(&rt.app, &rt.keymap, &rt.theme, f.area(), f.buffer_mut());
+                    })
+                    .map(|frame| (frame.area.width, frame.area.height));
+                execute!(term.backend_mut(), EndSynchronizedUpdate)?;
+                rt.size = drawn?;
+                dirty = false;
+                next_frame = Instant::now() + period;
+            }
+        }
+        Ok(())
+    })();
+    stop.store(true, Ordering::Relaxed);
+    rt.shutdown();
+    drop(term);
+    drop(guard);
+    let _ = std::io::stdout().flush();
+    result?;
+    if let Some(sig) = &rt.stopped_by {
+        bail!("stopped by {sig}");
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse() {
+        assert_eq!(parse_size("100x30"), Ok((100, 30)));
+        assert_eq!(parse_size("80X24"), Ok((80, 24)));
+        for bad in ["", "100", "x30", "0x10", "axb", "100x30x2"] {
+            assert!(parse_size(bad).is_err(), "{bad}");
+        }
+    }
+}

@@ -14,7 +14,7 @@ use crate::planner::Algorithm;
 pub const METRICS_LINES: u16 = 9;
 
 fn label<'a>(theme: &Theme, text: &'a str) -> Span<'a> {
-    Span::styled(format!("{text:<11}"), theme.style(Role::Label))
+    Span::styled(format!("{text:<12}"), theme.style(Role::Label))
 }
 
 fn value(theme: &Theme, text: String) -> Span<'static> {

@@ -150,11 +150,18 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
         title.push(Span::styled("  building the grid", theme.style(Role::Dim)));
     }
     Paragraph::new(Line::from(title)).render(Rect::new(pane.x, pane.y, pane.width, 1), buf);
+    // Whole legend items only, as many as fit.
     let mut spans = Vec::new();
-    for (i, (text, role)) in map::legend(app, theme).into_iter().enumerate() {
-        if i > 0 {
+    let mut used = 0usize;
+    for (text, role) in map::legend(app, theme) {
+        let n = text.chars().count() + usize::from(used > 0);
+        if used + n > usize::from(pane.width) {
+            break;
+        }
+        if used > 0 {
             spans.push(Span::raw(" "));
         }
+        used += n;
         spans.push(Span::styled(text, theme.style(role)));
     }
     Paragraph::new(Line::from(spans)).render(Rect::new(pane.x, pane.y + pane.height - 1, pane.width, 1), buf);

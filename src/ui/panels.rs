@@ -149,7 +149,7 @@ pub fn render_status(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let left = format!(" {}{sep}{:.0} m{sep}{valid}{sep}", app.mission.name, app.altitude_m);
     let mut spans = vec![
         Span::styled(left, theme.style(Role::Status)),
-        Span::styled(format!(" {state} "), theme.style(state_role)),
+        Span::styled(format!("{state} "), theme.style(state_role)),
     ];
     if let Some(m) = &app.message {
         spans.push(Span::styled(format!(" {m}"), theme.style(Role::Warn)));
@@ -184,8 +184,10 @@ pub fn render_hints(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer
     Paragraph::new(Line::from(spans)).render(area, buf);
 }
 
-/// The help overlay: every binding, by group, in one or two columns.
+/// The help overlay: every binding, by group, in one or two columns, and
+/// what the map's glyphs mean.
 pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let g = theme.glyphs();
     let mut rows: Vec<Line<'static>> = Vec::new();
     let mut group: Option<Group> = None;
     let key_w = keymap
@@ -194,7 +196,7 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
         .map(|b| keymap.keys_label(b.command).chars().count())
         .max()
         .unwrap_or(8)
-        .min(16);
+        .min(14);
     for b in keymap.bindings() {
         if group != Some(b.group) {
             group = Some(b.group);
@@ -205,21 +207,36 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
         }
         let keys = keymap.keys_label(b.command);
         rows.push(Line::from(vec![
-            Span::styled(format!("  {keys:<key_w$} "), theme.style(Role::Strong)),
+            Span::styled(format!(" {keys:<key_w$} "), theme.style(Role::Strong)),
             Span::styled(b.description.to_string(), theme.style(Role::Label)),
         ]));
     }
-    let one_col_w = rows.iter().map(|l| l.width()).max().unwrap_or(20) as u16;
+    let footer = vec![
+        Line::from(Span::styled(
+            format!(
+                "{} start  {} destination  {} best path  {} optimum  {} both  {} hazard",
+                g.start, g.dest, g.path, g.optimum, g.both, g.hazard
+            ),
+            theme.style(Role::Label),
+        )),
+        Line::from(Span::styled(
+            "C1 step>=p_min C2 turn<=phi_max C3 range<=L_max C4 icing C5 convection",
+            theme.style(Role::Label),
+        )),
+    ];
+    let col_w = rows.iter().map(|l| l.width()).max().unwrap_or(20) as u16;
+    let foot_w = footer.iter().map(|l| l.width()).max().unwrap_or(0) as u16;
+    let foot_h = footer.len() as u16 + 1;
     let inner_h = area.height.saturating_sub(2);
-    let two = rows.len() as u16 > inner_h;
-    let want_w = if two { 2 * one_col_w + 3 } else { one_col_w } + 2;
-    let want_h = if two {
+    let two = rows.len() as u16 + foot_h > inner_h;
+    let body_h = if two {
         (rows.len() as u16).div_ceil(2)
     } else {
         rows.len() as u16
-    } + 2;
-    let w = want_w.min(area.width);
-    let h = want_h.min(area.height);
+    };
+    let body_w = if two { 2 * col_w + 2 } else { col_w };
+    let w = (body_w.max(foot_w) + 2).min(area.width);
+    let h = (body_h + foot_h + 2).min(area.height);
     let popup = Rect::new(area.x + (area.width - w) / 2, area.y + (area.height - h) / 2, w, h);
     Clear.render(popup, buf);
     let block = Block::bordered()
@@ -227,17 +244,21 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
         .border_style(theme.style(Role::Strong));
     let inner = block.inner(popup);
     block.render(popup, buf);
+    let body = Rect::new(inner.x, inner.y, inner.width, inner.height.min(body_h));
     if two {
         let half = rows.len().div_ceil(2);
         let right = rows.split_off(half);
-        let lw = inner.width.min(one_col_w + 2);
-        Paragraph::new(rows).render(Rect::new(inner.x, inner.y, lw, inner.height), buf);
-        let rx = inner.x + lw + 1;
-        if rx < inner.x + inner.width {
-            Paragraph::new(right).render(Rect::new(rx, inner.y, inner.x + inner.width - rx, inner.height), buf);
+        let lw = body.width.min(col_w + 2);
+        Paragraph::new(rows).render(Rect::new(body.x, body.y, lw, body.height), buf);
+        if lw < body.width {
+            Paragraph::new(right).render(Rect::new(body.x + lw, body.y, body.width - lw, body.height), buf);
         }
     } else {
-        Paragraph::new(rows).render(inner, buf);
+        Paragraph::new(rows).render(body, buf);
+    }
+    let fy = body.y + body.height + 1;
+    if fy < inner.y + inner.height {
+        Paragraph::new(footer).render(Rect::new(inner.x, fy, inner.width, inner.y + inner.height - fy), buf);
     }
 }
 

@@ -1,0 +1,287 @@
+//! The runtime core shared by the terminal loop and key scripts: it feeds
+//! messages (keys, planner results) through the keymap into the reducer and
+//! carries out the effects the reducer returns.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::time::Duration;
+
+use ratatui::buffer::Buffer;
+
+use super::worker::{self, Engine, Handle, Slot};
+use crate::app::keys::Key;
+use crate::app::{Action, App, Effect, Keymap, update};
+use crate::ui::{self, Theme};
+
+/// What reaches the runtime.
+#[derive(Debug)]
+pub enum Msg {
+    Key(Key),
+    /// The terminal changed size.
+    Resize,
+    /// From a worker.
+    Action(Action),
+    /// A snapshot waits in the slot.
+    Wake,
+    /// A signal asks to stop.
+    Signal(String),
+}
+
+/// Whether a message came in.
+#[derive(Debug, PartialEq, Eq)]
+pub enum Recv {
+    Got,
+    Timeout,
+    Closed,
+}
+
+pub struct Runtime {
+    pub app: App,
+    pub keymap: Keymap,
+    pub theme: Theme,
+    engine: Engine,
+    tx: Sender<Msg>,
+    rx: Receiver<Msg>,
+    slot: Arc<Slot>,
+    run: Option<Handle>,
+    optimum: Option<Handle>,
+    scripted: bool,
+    export_dir: PathBuf,
+    /// The screen size exports are rendered at.
+    pub size: (u16, u16),
+    dirty: bool,
+    /// Set when a signal stopped the console.
+    pub stopped_by: Option<String>,
+}
+
+impl Runtime {
+    /// A runtime for an app; carries out the app's first effects.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        app: App,
+        effects: Vec<Effect>,
+        keymap: Keymap,
+        theme: Theme,
+        engine: Engine,
+        export_dir: &Path,
+        size: (u16, u16),
+        scripted: bool,
+    ) -> Runtime {
+        let (tx, rx) = mpsc::channel();
+        let mut rt = Runtime {
+            app,
+            keymap,
+            theme,
+            engine,
+            tx,
+            rx,
+            slot: Arc::new(Slot::default()),
+            run: None,
+            optimum: None,
+            scripted,
+            export_dir: export_dir.to_path_buf(),
+            size,
+            dirty: true,
+            stopped_by: None,
+        };
+        for e in effects {
+            rt.apply(e);
+        }
+        rt
+    }
+
+    pub fn sender(&self) -> Sender<Msg> {
+        self.tx.clone()
+    }
+
+    /// Whether something changed since the last call.
+    pub fn take_dirty(&mut self) -> bool {
+        std::mem::take(&mut self.dirty)
+    }
+
+    pub fn handle(&mut self, msg: Msg) {
+        self.dirty = true;
+        match msg {
+            Msg::Key(k) => self.key(k),
+            Msg::Resize => {}
+            Msg::Action(a) => self.dispatch(a),
+            Msg::Wake => {
+                if let Some(s) = self.slot.take() {
+                    self.dispatch(Action::Progress(Box::new(s)));
+                }
+            }
+            Msg::Signal(name) => {
+                self.stopped_by = Some(name.clone());
+                self.dispatch(Action::Stop(format!("stopped by {name}")));
+            }
+        }
+    }
+
+    /// A key through the keymap into the reducer.
+    pub fn key(&mut self, key: Key) {
+        self.dirty = true;
+        if let Some(a) = self.keymap.lookup(self.app.mode, key) {
+            self.dispatch(a.into());
+        }
+    }
+
+    pub fn dispatch(&mut self, action: Action) {
+        self.dirty = true;
+        for e in update(&mut self.app, action) {
+            self.apply(e);
+        }
+    }
+
+    fn apply(&mut self, e: Effect) {
+        match e {
+            Effect::StartRun(req) => {
+                if let Some(old) = self.run.take() {
+                    old.cancel();
+                }
+                self.run = Some(worker::spawn_run(
+                    req,
+                    &self.engine,
+                    self.tx.clone(),
+                    self.slot.clone(),
+                    self.scripted,
+                ));
+            }
+            Effect::SetPaused(p) => {
+                if let Some(r) = &self.run {
+                    r.gate.with(|g| g.paused = p);
+                }
+            }
+            Effect::Step => {
+                if let Some(r) = &self.run {
+                    r.gate.with(|g| g.steps += 1);
+                }
+            }
+            Effect::SetRate(rate) => {
+                if let Some(r) = &self.run {
+                    r.gate.with(|g| g.rate = rate);
+                }
+            }
+            Effect::StartOptimum { key, grid } => {
+                if let Some(old) = self.optimum.take() {
+                    old.cancel();
+                }
+                self.optimum = Some(worker::spawn_optimum(key, grid, &self.engine, self.tx.clone()));
+            }
+            Effect::Export => {
+                let r = self.export();
+                self.dispatch(Action::Exported(r));
+            }
+            Effect::Quit => {}
+        }
+    }
+
+    /// Waits up to `timeout` for one message and handles it.
+    pub fn recv_timeout(&mut self, timeout: Duration) -> Recv {
+        match self.rx.recv_timeout(timeout) {
+            Ok(m) => {
+                self.handle(m);
+                Recv::Got
+            }
+            Err(RecvTimeoutError::Timeout) => Recv::Timeout,
+            Err(RecvTimeoutError::Disconnected) => Recv::Closed,
+        }
+    }
+
+    /// Handles every message already queued; returns how many.
+    pub fn drain(&mut self) -> usize {
+        let mut n = 0;
+        while let Ok(m) = self.rx.try_recv() {
+            self.handle(m);
+            n += 1;
+        }
+        n
+    }
+
+    /// The screen as it would be drawn now.
+    pub fn render(&self, width: u16, height: u16) -> Buffer {
+        ui::render_to_buffer(&self.app, &self.keymap, &self.theme, width, height)
+    }
+
+    pub fn screen_text(&self) -> String {
+        ui::buffer_text(&self.render(self.size.0, self.size.1))
+    }
+
+    fn export(&self) -> Result<PathBuf, String> {
+        let stem: String = self
+            .app
+            .mission
+            .name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        let text = self.screen_text();
+        for n in 1..10000 {
+            let path = self.export_dir.join(format!("wxplan-{stem}-{n:03}.txt"));
+            match std::fs::OpenOptions::new().write(true).create_new(true).open(&path) {
+                Ok(mut f) => {
+                    use std::io::Write;
+                    return f
+                        .write_all(text.as_bytes())
+                        .map(|_| path.clone())
+                        .map_err(|e| format!("{}: {e}", path.display()));
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+                Err(e) => return Err(format!("{}: {e}", path.display())),
+            }
+        }
+        Err(format!("{}: too many exports already", self.export_dir.display()))
+    }
+
+    /// Scripted runs: lets the current run complete `limit` iterations in
+    /// all (`None`: to the end).
+    pub fn set_limit(&mut self, limit: Option<usize>) {
+        if let Some(r) = &self.run {
+            r.gate.with(|g| {
+                g.limit = match (limit, g.limit) {
+                    (Some(n), Some(old)) => Some(n.max(old)),
+                    (Some(n), None) => Some(n),
+                    (None, _) => None,
+                }
+            });
+        }
+    }
+
+    /// Scripted runs: waits until every worker holds in its gate or has
+    /// ended, and every message they sent is handled.
+    pub fn settle(&mut self) {
+        loop {
+            if let Some(r) = &self.run {
+                r.gate.wait_idle();
+            }
+            if let Some(o) = &self.optimum {
+                o.gate.wait_idle();
+            }
+            if self.drain() == 0 {
+                break;
+            }
+        }
+    }
+
+    /// Stops the workers (they end within one iteration).
+    pub fn shutdown(&mut self) {
+        if let Some(r) = self.run.take() {
+            r.cancel();
+        }
+        if let Some(o) = self.optimum.take() {
+            o.cancel();
+        }
+    }
+}
+
+impl Drop for Runtime {
+    fn drop(&mut self) {
+        self.shutdown();
+    }
+}

@@ -1,0 +1,163 @@
+//! Key scripts: the console driven headlessly, for tests, demos and reports.
+//!
+//! One item a line: a key name (`q`, `x`, `space`, `left`, `ctrl+c`, ...),
+//! `wait-iter N` (let the planner run until it has done N iterations),
+//! `wait-done` (until the run ends), `screen` (print the screen now), and
+//! `#` comments. Planners in a scripted console move only inside `wait-*`
+//! items (and one iteration per `n` while paused), and every item waits until
+//! the workers hold still, so the same script and seed give the same output.
+
+use std::io::Write;
+
+use super::runtime::Runtime;
+use crate::app::keys::Key;
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Item {
+    Key(Key),
+    WaitIter(usize),
+    WaitDone,
+    Screen,
+}
+
+/// A parsed script: (line number, item).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Script {
+    pub items: Vec<(usize, Item)>,
+}
+
+impl Script {
+    /// Parses a script; `origin` names it in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<Script, String> {
+        let mut items = Vec::new();
+        for (i, raw) in text.lines().enumerate() {
+            let line = i + 1;
+            let t = raw.trim();
+            if t.is_empty() || t.starts_with('#') {
+                continue;
+            }
+            let mut words = t.split_whitespace();
+            let first = words.next().unwrap_or_default();
+            let item = match first {
+                "wait-iter" => {
+                    let n = words.next().and_then(|w| w.parse::<usize>().ok()).ok_or_else(|| {
+                        format!("{origin}:{line}: wait-iter: expected a number of iterations, got `{t}`")
+                    })?;
+                    Item::WaitIter(n)
+                }
+                "wait-done" => Item::WaitDone,
+                "screen" => Item::Screen,
+                // A key is one word; anything after it is an error.
+                key => Item::Key(Key::parse(key).map_err(|e| format!("{origin}:{line}: {e}"))?),
+            };
+            if let Some(extra) = words.next() {
+                return Err(format!("{origin}:{line}: unexpected `{extra}` after `{first}`"));
+            }
+            items.push((line, item));
+        }
+        Ok(Script { items })
+    }
+}
+
+/// Runs one item; returns the screen for `screen`, and a warning when a wait
+/// could not be met (a paused planner never gets there).
+pub fn run_item(rt: &mut Runtime, item: &Item) -> (Option<String>, Option<String>) {
+    match item {
+        Item::Key(k) => {
+            rt.key(*k);
+            rt.settle();
+            (None, None)
+        }
+        Item::WaitIter(n) => {
+            rt.set_limit(Some(*n));
+            rt.settle();
+            let r = &rt.app.run;
+            let warn = (rt.app.running() && r.iteration < *n).then(|| {
+                format!(
+                    "wait-iter {n}: the planner holds at iteration {}{}",
+                    r.iteration,
+                    if rt.app.paused { " (paused)" } else { "" }
+                )
+            });
+            (None, warn)
+        }
+        Item::WaitDone => {
+            rt.set_limit(None);
+            rt.settle();
+            let warn = rt.app.running().then(|| {
+                format!(
+                    "wait-done: the planner holds at iteration {}{}",
+                    rt.app.run.iteration,
+                    if rt.app.paused { " (paused)" } else { "" }
+                )
+            });
+            (None, warn)
+        }
+        Item::Screen => (Some(rt.screen_text()), None),
+    }
+}
+
+/// Runs a whole script: screens to `out`, warnings to `err`. Stops at a key
+/// that quits; prints the final screen at the end.
+pub fn run(
+    rt: &mut Runtime,
+    script: &Script,
+    origin: &str,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> std::io::Result<()> {
+    rt.settle();
+    for (line, item) in &script.items {
+        let (screen, warn) = run_item(rt, item);
+        if let Some(w) = warn {
+            writeln!(err, "{origin}:{line}: {w}")?;
+        }
+        if let Some(s) = screen {
+            writeln!(out, "--- screen (line {line}) ---")?;
+            out.write_all(s.as_bytes())?;
+        }
+        if rt.app.quit {
+            break;
+        }
+    }
+    out.write_all(rt.screen_text().as_bytes())?;
+    out.flush()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_keys_waits_and_comments() {
+        let s = Script::parse(
+            "# a demo\nspace\n\nwait-iter 20\n  left \nctrl+c\nwait-done\nscreen\n",
+            "s.keys",
+        )
+        .expect("valid");
+        assert_eq!(
+            s.items,
+            vec![
+                (2, Item::Key(Key::char(' '))),
+                (4, Item::WaitIter(20)),
+                (5, Item::Key(Key::plain(crate::app::keys::KeyCode::Left))),
+                (6, Item::Key(Key::ctrl('c'))),
+                (7, Item::WaitDone),
+                (8, Item::Screen),
+            ]
+        );
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        for (text, want) in [
+            ("q\nwait-iter\n", "s.keys:2: wait-iter: expected a number"),
+            ("wait-iter x\n", "s.keys:1: wait-iter"),
+            ("spcae\n", "s.keys:1: expected a key"),
+            ("q q\n", "s.keys:1: unexpected `q`"),
+        ] {
+            let e = Script::parse(text, "s.keys").expect_err(text);
+            assert!(e.starts_with(want), "{e}");
+        }
+    }
+}
