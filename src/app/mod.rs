@@ -11,6 +11,8 @@ pub mod bindings;
 pub mod config;
 pub mod keys;
 pub mod soil;
+#[cfg(test)]
+mod tests;
 
 use std::collections::BTreeSet;
 use std::path::PathBuf;

@@ -91,6 +91,11 @@ impl Runtime {
         rt
     }
 
+    /// Where `e` writes.
+    pub fn set_export_dir(&mut self, dir: &Path) {
+        self.export_dir = dir.to_path_buf();
+    }
+
     pub fn sender(&self) -> Sender<Msg> {
         self.tx.clone()
     }

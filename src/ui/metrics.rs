@@ -3,7 +3,7 @@
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Paragraph, Widget};
+use ratatui::widgets::{Paragraph, Widget};
 
 use super::theme::{Role, Theme};
 use crate::app::{App, OptimumState};
@@ -175,9 +175,7 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
 }
 
 pub fn render_metrics(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let block = Block::bordered()
-        .title(Span::styled(" metrics ", theme.style(Role::Title)))
-        .border_style(theme.style(Role::Dim));
+    let block = theme.block(" metrics ".to_string(), Role::Dim);
     let inner = block.inner(area);
     block.render(area, buf);
     Paragraph::new(metrics_lines(app, theme)).render(inner, buf);
@@ -187,9 +185,7 @@ pub fn render_metrics(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
 pub fn render_chart(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let g = theme.glyphs();
     let title = format!(" best time (h) per iteration  {} optimum ", g.hline.repeat(2));
-    let block = Block::bordered()
-        .title(Span::styled(title, theme.style(Role::Title)))
-        .border_style(theme.style(Role::Dim));
+    let block = theme.block(title, Role::Dim);
     let inner = block.inner(area);
     block.render(area, buf);
     const LABEL_W: u16 = 7;

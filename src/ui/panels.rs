@@ -3,7 +3,7 @@
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Alignment, Rect};
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Clear, Paragraph, Widget, Wrap};
+use ratatui::widgets::{Clear, Paragraph, Widget, Wrap};
 
 use super::theme::{Role, Theme};
 use crate::app::bindings::Group;
@@ -124,9 +124,7 @@ pub fn inspector_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
 }
 
 pub fn render_inspector(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let block = Block::bordered()
-        .title(Span::styled(" inspector ", theme.style(Role::Title)))
-        .border_style(theme.style(Role::Dim));
+    let block = theme.block(" inspector ".to_string(), Role::Dim);
     let inner = block.inner(area);
     block.render(area, buf);
     Paragraph::new(inspector_lines(app, theme)).render(inner, buf);
@@ -239,9 +237,7 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
     let h = (body_h + foot_h + 2).min(area.height);
     let popup = Rect::new(area.x + (area.width - w) / 2, area.y + (area.height - h) / 2, w, h);
     Clear.render(popup, buf);
-    let block = Block::bordered()
-        .title(Span::styled(" keys  (? or esc closes) ", theme.style(Role::Title)))
-        .border_style(theme.style(Role::Strong));
+    let block = theme.block(" keys  (? or esc closes) ".to_string(), Role::Strong);
     let inner = block.inner(popup);
     block.render(popup, buf);
     let body = Rect::new(inner.x, inner.y, inner.width, inner.height.min(body_h));

@@ -4,6 +4,21 @@
 //! colour at all, only bold and reverse.
 
 use ratatui::style::{Color, Modifier, Style};
+use ratatui::symbols::border;
+use ratatui::text::Span;
+use ratatui::widgets::Block;
+
+/// Box borders in ASCII.
+pub const ASCII_BORDER: border::Set = border::Set {
+    top_left: "+",
+    top_right: "+",
+    bottom_left: "+",
+    bottom_right: "+",
+    vertical_left: "|",
+    vertical_right: "|",
+    horizontal_top: "-",
+    horizontal_bottom: "-",
+};
 
 /// What a styled piece of the screen is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -125,6 +140,14 @@ impl Theme {
             };
         }
         if strong { g.strong_arrows[s] } else { g.arrows[s] }
+    }
+
+    /// A bordered box with a title, in the theme's border glyphs.
+    pub fn block<'a>(&self, title: String, border_role: Role) -> Block<'a> {
+        let b = Block::bordered()
+            .title(Span::styled(title, self.style(Role::Title)))
+            .border_style(self.style(border_role));
+        if self.ascii { b.border_set(ASCII_BORDER) } else { b }
     }
 
     pub fn style(&self, role: Role) -> Style {

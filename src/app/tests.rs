@@ -1,0 +1,414 @@
+//! Reducer tests: keys through the keymap into `update`, asserting on state
+//! and effects. No threads, no terminal.
+
+use std::sync::Arc;
+
+use chrono::{Duration, Utc};
+
+use super::keys::{Key, KeyCode};
+use super::*;
+use crate::grid::{Cell, Evaluation, GridParams, PlanningGrid};
+use crate::meteo::{RiskReading, WindModel};
+use crate::planner::{Fates, Found, Outcome, Status};
+
+fn grid() -> Arc<PlanningGrid> {
+    let (rows, cols) = (6, 8);
+    let lat: Vec<f64> = (0..rows).map(|r| 30.0 + 0.5 * r as f64).collect();
+    let lon: Vec<f64> = (0..cols).map(|c| 100.0 + 0.5 * c as f64).collect();
+    let cells = vec![Cell::from_fields(-20.0, 40.0, 10.0, 0.0, 470.0, 5.0, RiskReading::Fraction); rows * cols];
+    let params = GridParams {
+        altitude_m: 6000.0,
+        valid_time: Utc::now(),
+        airspeed_kmh: 120.0,
+        p_min_km: 10.0,
+        phi_max_deg: 45.0,
+        l_max_km: 4000.0,
+        moves: 8,
+        exempt_endpoints: false,
+        wind_model: WindModel::Paper,
+        risk_reading: RiskReading::Fraction,
+    };
+    match PlanningGrid::new(lat, lon, cells, params, (1, 1), (4, 6)) {
+        Ok(g) => Arc::new(g),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+fn app() -> (App, Vec<Effect>) {
+    let t0 = crate::mission::default_takeoff();
+    let times = (0..4).map(|i| t0 + Duration::hours(3 * i)).collect();
+    App::new(Mission::default(), times, 42, 1000.0)
+}
+
+/// An app whose first run has built its grid.
+fn ready() -> App {
+    let (mut a, _) = app();
+    let id = a.run.id;
+    update(
+        &mut a,
+        Action::GridReady {
+            run_id: id,
+            grid: grid(),
+        },
+    );
+    a
+}
+
+/// Presses keys by name through the default keymap; returns all effects.
+fn press(a: &mut App, keys: &str) -> Vec<Effect> {
+    let km = Keymap::default();
+    let mut out = Vec::new();
+    for k in keys.split_whitespace() {
+        let key = Key::parse(k).unwrap_or_else(|e| panic!("{e}"));
+        if let Some(act) = km.lookup(a.mode, key) {
+            out.extend(update(a, act.into()));
+        }
+    }
+    out
+}
+
+fn snapshot(run_id: u64, iteration: usize, path: Vec<usize>) -> Snapshot {
+    Snapshot {
+        run_id,
+        iteration,
+        total: 500,
+        best: Some(Found {
+            path,
+            eval: Evaluation::default(),
+            iteration,
+        }),
+        history: vec![f64::NAN; iteration],
+        fates: Fates::default(),
+        distinct: 1,
+        soil: None,
+        ips: Some(10.0),
+    }
+}
+
+fn started(effects: &[Effect]) -> Vec<&RunRequest> {
+    effects
+        .iter()
+        .filter_map(|e| match e {
+            Effect::StartRun(r) => Some(r),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn the_first_run_starts_at_take_off_with_the_seed() {
+    let (a, fx) = app();
+    let runs = started(&fx);
+    assert_eq!(runs.len(), 1);
+    assert_eq!(runs[0].run_id, a.run.id);
+    assert_eq!(runs[0].seed, 42);
+    assert_eq!(runs[0].product, 0);
+    assert_eq!(runs[0].altitude_m, 6000.0);
+    assert!(!runs[0].paused);
+    assert_eq!(a.run_label(), "running");
+}
+
+#[test]
+fn grid_ready_puts_the_cursor_on_the_start_and_asks_for_the_optimum() {
+    let (mut a, _) = app();
+    let id = a.run.id;
+    let fx = update(
+        &mut a,
+        Action::GridReady {
+            run_id: id,
+            grid: grid(),
+        },
+    );
+    assert_eq!(a.cursor, Some((1, 1)));
+    assert!(matches!(fx.as_slice(), [Effect::StartOptimum { .. }]));
+    assert_eq!(a.optimum.state, OptimumState::Computing);
+    // A grid of an older run is ignored.
+    let fx = update(
+        &mut a,
+        Action::GridReady {
+            run_id: id + 7,
+            grid: grid(),
+        },
+    );
+    assert!(fx.is_empty());
+}
+
+#[test]
+fn cursor_keys_move_north_up_and_stop_at_the_edges() {
+    let mut a = ready();
+    press(&mut a, "k k right right right");
+    assert_eq!(a.cursor, Some((3, 4)));
+    press(&mut a, "h j");
+    assert_eq!(a.cursor, Some((2, 3)));
+    press(&mut a, "k k k k k k k k left left left left left left left left");
+    assert_eq!(a.cursor, Some((5, 0)));
+    press(&mut a, "down down down down down down down down down");
+    assert_eq!(a.cursor, Some((0, 0)));
+}
+
+#[test]
+fn layer_optimum_inspector_and_help_toggle() {
+    let mut a = ready();
+    let mut seen = vec![a.layer];
+    for _ in 0..5 {
+        press(&mut a, "l");
+        seen.push(a.layer);
+    }
+    assert_eq!(
+        seen,
+        vec![
+            Layer::Risk,
+            Layer::Icing,
+            Layer::Dor,
+            Layer::Wind,
+            Layer::Soil,
+            Layer::Risk
+        ]
+    );
+    assert!(a.show_optimum);
+    press(&mut a, "o");
+    assert!(!a.show_optimum);
+    press(&mut a, "i");
+    assert!(a.inspector);
+    press(&mut a, "?");
+    assert_eq!(a.mode, Mode::Help);
+    // Keys do nothing under the help overlay but close it.
+    let before = a.cursor;
+    assert!(press(&mut a, "x k l").is_empty());
+    assert_eq!((a.cursor, a.layer), (before, Layer::Risk));
+    press(&mut a, "esc");
+    assert_eq!(a.mode, Mode::Normal);
+    assert!(!a.quit);
+}
+
+#[test]
+fn pause_step_and_rate_go_to_the_worker() {
+    let mut a = ready();
+    let fx = press(&mut a, "n");
+    assert!(fx.is_empty());
+    assert!(a.message.as_deref().is_some_and(|m| m.contains("while paused")));
+    let fx = press(&mut a, "space");
+    assert!(matches!(fx.as_slice(), [Effect::SetPaused(true)]));
+    assert_eq!(a.run_label(), "paused");
+    assert!(matches!(press(&mut a, "n").as_slice(), [Effect::Step]));
+    assert_eq!(a.message, None);
+    assert!(matches!(press(&mut a, "space").as_slice(), [Effect::SetPaused(false)]));
+    // Slower from no cap goes to the highest cap, then down to 1/s and stays.
+    assert!(matches!(press(&mut a, "[").as_slice(), [Effect::SetRate(Some(200.0))]));
+    press(&mut a, "[ [ [ [ [ [ [ [ [");
+    assert_eq!(a.rate_cap(), Some(1.0));
+    assert!(matches!(press(&mut a, "]").as_slice(), [Effect::SetRate(Some(2.0))]));
+    // 5, 10, 20, 50, 100, 200, then no cap.
+    press(&mut a, "] ] ] ] ] ]");
+    assert_eq!(a.rate_cap(), Some(200.0));
+    press(&mut a, "]");
+    assert_eq!(a.rate_cap(), None);
+}
+
+#[test]
+fn hazard_toggles_and_replans_with_a_new_run_id() {
+    let mut a = ready();
+    press(&mut a, "space");
+    let old = a.run.id;
+    press(&mut a, "k right");
+    let fx = press(&mut a, "x");
+    let runs = started(&fx);
+    assert_eq!(runs.len(), 1);
+    let idx = 2 * 8 + 2;
+    assert_eq!(runs[0].hazards, vec![idx]);
+    assert!(runs[0].run_id > old);
+    assert_eq!(a.run.id, runs[0].run_id);
+    assert!(!a.paused, "a replan runs");
+    assert_eq!(a.run_label(), "replanning");
+    assert_eq!(
+        a.run.reason,
+        RunReason::Hazard {
+            row: 2,
+            col: 2,
+            on: true
+        }
+    );
+    let fx = press(&mut a, "x");
+    assert_eq!(started(&fx)[0].hazards, Vec::<usize>::new());
+    // Not on the start or the destination.
+    press(&mut a, "left down");
+    assert_eq!(a.cursor, Some((1, 1)));
+    assert!(press(&mut a, "x").is_empty());
+    assert!(a.message.as_deref().is_some_and(|m| m.contains("cannot be hazards")));
+}
+
+#[test]
+fn a_stale_snapshot_after_a_replan_is_ignored() {
+    let mut a = ready();
+    let first = a.run.id;
+    update(&mut a, Action::Progress(Box::new(snapshot(first, 3, vec![9, 10, 11]))));
+    assert_eq!(a.run.iteration, 3);
+    assert_eq!(a.run.best.as_ref().map(|b| b.path.clone()), Some(vec![9, 10, 11]));
+    press(&mut a, "k right x");
+    let second = a.run.id;
+    assert_ne!(first, second);
+    // The new run starts empty.
+    assert_eq!((a.run.iteration, a.run.best.is_none()), (0, true));
+    // The old run's late snapshot, finish and failure change nothing.
+    update(&mut a, Action::Progress(Box::new(snapshot(first, 4, vec![1, 2]))));
+    update(
+        &mut a,
+        Action::Finished {
+            run_id: first,
+            outcome: Box::new(outcome(Some(vec![1, 2]))),
+        },
+    );
+    update(
+        &mut a,
+        Action::Failed {
+            run_id: first,
+            message: "old".into(),
+        },
+    );
+    assert_eq!(a.run.iteration, 0);
+    assert!(a.run.best.is_none());
+    assert_eq!(a.run.state, RunState::Running);
+    // The new run's snapshot lands.
+    update(&mut a, Action::Progress(Box::new(snapshot(second, 2, vec![5, 6]))));
+    assert_eq!(a.run.iteration, 2);
+    assert_eq!(a.run.ips, Some(10.0));
+}
+
+fn outcome(path: Option<Vec<usize>>) -> Outcome {
+    Outcome {
+        algorithm: "optimal",
+        variant: "v".into(),
+        best: path.map(|p| Found {
+            path: p,
+            eval: Evaluation::default(),
+            iteration: 0,
+        }),
+        status: Status::Done,
+        iterations: 9,
+        last_fates: Fates::default(),
+        work: 0,
+        proven_optimal: true,
+    }
+}
+
+#[test]
+fn finish_and_optimum_results_land_only_for_their_run_and_grid() {
+    let mut a = ready();
+    let id = a.run.id;
+    let key = a.run.grid_key.clone().expect("key");
+    let mut other = key.clone();
+    other.product = 3;
+    update(
+        &mut a,
+        Action::OptimumDone {
+            key: other,
+            outcome: Box::new(outcome(Some(vec![1]))),
+        },
+    );
+    assert_eq!(a.optimum.state, OptimumState::Computing);
+    update(
+        &mut a,
+        Action::OptimumDone {
+            key,
+            outcome: Box::new(outcome(Some(vec![9, 17, 25]))),
+        },
+    );
+    assert_eq!(a.optimum_found().map(|f| f.path.clone()), Some(vec![9, 17, 25]));
+    update(
+        &mut a,
+        Action::Finished {
+            run_id: id,
+            outcome: Box::new(outcome(Some(vec![9, 18, 25]))),
+        },
+    );
+    assert_eq!(a.run.state, RunState::Done(Status::Done));
+    assert_eq!(a.run.iteration, 9);
+    assert_eq!(a.run.variant.as_deref(), Some("v"));
+    assert_eq!(a.run_label(), "done");
+    // Space on a finished run explains itself.
+    assert!(press(&mut a, "space").is_empty());
+    assert!(a.message.is_some());
+    // A late snapshot of a finished run does not undo it.
+    update(&mut a, Action::Progress(Box::new(snapshot(id, 3, vec![1]))));
+    assert_eq!(a.run.iteration, 9);
+}
+
+#[test]
+fn forecast_level_restart_and_algorithm_keys() {
+    let mut a = ready();
+    let fx = press(&mut a, "f f");
+    assert_eq!(a.product, 2);
+    assert_eq!(started(&fx).len(), 2);
+    assert_eq!(a.lead_hours(), Some(6));
+    press(&mut a, "f f");
+    assert_eq!(a.product, 3);
+    assert_eq!(a.message.as_deref(), Some("this is the last forecast product"));
+    press(&mut a, "F F F F F");
+    assert_eq!(a.product, 0);
+    let fx = press(&mut a, "+");
+    assert_eq!(started(&fx)[0].altitude_m, 7000.0);
+    press(&mut a, "- - -");
+    assert_eq!(a.altitude_m, 4000.0);
+    assert_eq!(a.run.reason, RunReason::Level);
+    let fx = press(&mut a, "r");
+    assert_eq!(started(&fx)[0].seed, 43);
+    assert_eq!(a.run.seed, 43);
+    let fx = press(&mut a, "a");
+    assert_eq!(started(&fx)[0].algorithm, Algorithm::Optimal);
+    press(&mut a, "a");
+    assert_eq!(a.algorithm, Algorithm::Iiwd);
+    let fx = press(&mut a, "e");
+    assert!(matches!(fx.as_slice(), [Effect::Export]));
+    update(&mut a, Action::Exported(Ok("x.txt".into())));
+    assert_eq!(a.message.as_deref(), Some("screen written to x.txt"));
+}
+
+#[test]
+fn quit_keys() {
+    for k in ["q", "esc", "ctrl+c"] {
+        let mut a = ready();
+        let fx = press(&mut a, k);
+        assert!(a.quit, "{k}");
+        assert!(matches!(fx.as_slice(), [Effect::Quit]));
+    }
+    let mut a = ready();
+    press(&mut a, "?");
+    let km = Keymap::default();
+    let act = km.lookup(a.mode, Key::ctrl('c')).map(Action::from);
+    assert!(matches!(act, Some(Action::Command(Command::Quit))));
+    assert_eq!(km.lookup(a.mode, Key::plain(KeyCode::Left)), None);
+}
+
+#[test]
+fn the_optimal_algorithm_fills_the_optimum_itself() {
+    let mut a = ready();
+    press(&mut a, "a");
+    let id = a.run.id;
+    let fx = update(
+        &mut a,
+        Action::GridReady {
+            run_id: id,
+            grid: grid(),
+        },
+    );
+    // Same grid as before: the optimum already asked for is kept.
+    assert!(fx.is_empty());
+    press(&mut a, "f");
+    let id = a.run.id;
+    let fx = update(
+        &mut a,
+        Action::GridReady {
+            run_id: id,
+            grid: grid(),
+        },
+    );
+    assert!(fx.is_empty(), "the optimal run is its own optimum");
+    update(
+        &mut a,
+        Action::Finished {
+            run_id: id,
+            outcome: Box::new(outcome(Some(vec![9, 17]))),
+        },
+    );
+    assert_eq!(a.optimum_found().map(|f| f.path.len()), Some(2));
+}

@@ -1,0 +1,294 @@
+//! The console on the test fixture: whole-screen snapshots, path glyphs on
+//! the reported path, and key scripts through the runtime. These use only
+//! the Planner trait (tests/common), so they do not change when the real
+//! planners or weather change.
+
+mod common;
+
+use common::{assert_path_glyphs, fixture_runtime, run_script};
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use wxplan::app::keys::{Key, KeyCode};
+use wxplan::app::{Layer, RunReason, RunState};
+use wxplan::tui::Runtime;
+use wxplan::tui::script::{Item, run_item};
+use wxplan::ui;
+
+const SIZES: [(u16, u16); 2] = [(80, 24), (160, 48)];
+
+fn screen(rt: &Runtime) -> String {
+    rt.screen_text()
+}
+
+#[test]
+fn main_screen_snapshots() {
+    for (w, h) in SIZES {
+        let mut rt = fixture_runtime(20, 30, (w, h), false);
+        // Iteration 8: the walk's greedy path, with the optimum beside it.
+        let text = run_script(&mut rt, "wait-iter 8\n");
+        let g = rt.theme.glyphs();
+        assert!(text.contains(g.path) && text.contains(g.optimum), "{text}");
+        insta::assert_snapshot!(format!("fixture_main_{w}x{h}"), text);
+    }
+}
+
+#[test]
+fn help_snapshots() {
+    for (w, h) in SIZES {
+        let mut rt = fixture_runtime(20, 30, (w, h), false);
+        let text = run_script(&mut rt, "wait-iter 12\n?\n");
+        insta::assert_snapshot!(format!("fixture_help_{w}x{h}"), text);
+        // `?` again closes it.
+        run_script(&mut rt, "?\n");
+        assert_eq!(rt.app.mode, wxplan::app::Mode::Normal);
+    }
+}
+
+#[test]
+fn inspector_snapshots() {
+    for (w, h) in SIZES {
+        let mut rt = fixture_runtime(20, 30, (w, h), false);
+        // From the start (2, 2): 8 north, 9 east lands on the icing ring.
+        let text = run_script(
+            &mut rt,
+            "wait-iter 12\ni\nk\nk\nk\nk\nk\nk\nk\nk\nright\nright\nright\nright\nright\nright\nright\nright\nright\n",
+        );
+        assert_eq!(rt.app.cursor, Some((10, 11)));
+        assert!(text.contains("r10 c11"), "{text}");
+        insta::assert_snapshot!(format!("fixture_inspector_{w}x{h}"), text);
+    }
+}
+
+#[test]
+fn layer_snapshots() {
+    for (w, h) in SIZES {
+        let mut rt = fixture_runtime(20, 30, (w, h), false);
+        run_script(&mut rt, "wait-iter 12\n");
+        for layer in [Layer::Icing, Layer::Dor, Layer::Wind, Layer::Soil] {
+            let text = run_script(&mut rt, "l\n");
+            assert_eq!(rt.app.layer, layer);
+            let name = format!("{layer:?}").to_lowercase();
+            insta::assert_snapshot!(format!("fixture_layer_{name}_{w}x{h}"), text);
+        }
+        run_script(&mut rt, "l\n");
+        assert_eq!(rt.app.layer, Layer::Risk);
+    }
+}
+
+#[test]
+fn ascii_snapshots() {
+    for (w, h) in SIZES {
+        let mut rt = fixture_runtime(20, 30, (w, h), true);
+        let text = run_script(&mut rt, "wait-iter 12\n");
+        assert!(text.is_ascii(), "{text}");
+        insta::assert_snapshot!(format!("fixture_ascii_{w}x{h}"), text);
+    }
+}
+
+#[test]
+fn too_small_snapshot_and_recovery() {
+    let mut rt = fixture_runtime(20, 30, (50, 15), false);
+    let text = run_script(&mut rt, "wait-iter 3\n");
+    assert!(text.contains("terminal too small: need 60x20, have 50x15"), "{text}");
+    insta::assert_snapshot!("fixture_too_small_50x15", text);
+    // Growing the screen brings the console back, with the same state.
+    rt.size = (80, 24);
+    let text = screen(&rt);
+    assert!(!text.contains("too small"));
+    assert!(text.contains("iteration   3/20"), "{text}");
+    // Tiny and degenerate sizes draw without panicking.
+    for (w, h) in [(1, 1), (0, 0), (59, 20), (60, 19), (3, 40)] {
+        let buf = rt.render(w, h);
+        assert_eq!(buf.area, Rect::new(0, 0, w, h));
+    }
+}
+
+#[test]
+fn path_glyphs_lie_on_the_reported_path() {
+    for (w, h) in SIZES {
+        for ascii in [false, true] {
+            let mut rt = fixture_runtime(20, 30, (w, h), ascii);
+            // The greedy walk (first half), then the exact path.
+            run_script(&mut rt, "wait-iter 3\n");
+            let n = assert_path_glyphs(&rt, w, h);
+            assert!(n + 2 >= rt.app.run.best.as_ref().map_or(0, |b| b.path.len()), "{n}");
+            run_script(&mut rt, "wait-done\n");
+            assert!(matches!(rt.app.run.state, RunState::Done(_)));
+            let n = assert_path_glyphs(&rt, w, h);
+            assert!(n > 5, "only {n} path cells drawn");
+            // With the optimum hidden the path glyphs stay.
+            run_script(&mut rt, "o\n");
+            assert_path_glyphs(&rt, w, h);
+        }
+    }
+}
+
+#[test]
+fn path_glyphs_on_a_grid_larger_than_the_pane() {
+    // 81 x 102 cells at 80x24 and 160x48: several cells per glyph.
+    for (w, h) in SIZES {
+        let mut rt = fixture_runtime(81, 102, (w, h), false);
+        run_script(&mut rt, "wait-done\n");
+        let geom = ui::draw(
+            &rt.app,
+            &rt.keymap,
+            &rt.theme,
+            Rect::new(0, 0, w, h),
+            &mut Buffer::empty(Rect::new(0, 0, w, h)),
+        )
+        .expect("a map");
+        assert!(geom.k > 1, "{geom:?}");
+        assert!(assert_path_glyphs(&rt, w, h) > 3);
+    }
+}
+
+fn keys_to(rt: &Runtime, target: (usize, usize)) -> String {
+    let (r, c) = rt.app.cursor.expect("cursor");
+    let mut s = String::new();
+    for _ in r..target.0 {
+        s.push_str("up\n");
+    }
+    for _ in target.0..r {
+        s.push_str("down\n");
+    }
+    for _ in c..target.1 {
+        s.push_str("right\n");
+    }
+    for _ in target.1..c {
+        s.push_str("left\n");
+    }
+    s
+}
+
+#[test]
+fn hazard_on_the_path_makes_the_replan_avoid_it() {
+    let mut rt = fixture_runtime(20, 30, (80, 24), false);
+    run_script(&mut rt, "wait-iter 14\nspace\n");
+    assert!(rt.app.paused);
+    assert_eq!(rt.app.run_label(), "paused");
+    let first_id = rt.app.run.id;
+    let path = rt.app.run.best.as_ref().expect("a path").path.clone();
+    let grid = rt.app.grid.clone().expect("grid");
+    let target_idx = path[path.len() / 2];
+    let target = grid.rc(target_idx);
+    let keys = keys_to(&rt, target);
+    run_script(&mut rt, &keys);
+    assert_eq!(rt.app.cursor, Some(target));
+    let text = run_script(&mut rt, "x\n");
+    assert!(rt.app.hazards.contains(&target_idx));
+    assert_eq!(
+        rt.app.run.reason,
+        RunReason::Hazard {
+            row: target.0,
+            col: target.1,
+            on: true
+        }
+    );
+    assert!(rt.app.run.id > first_id);
+    assert!(!rt.app.paused, "a replan runs");
+    assert!(text.contains("replanning"), "{text}");
+    run_script(&mut rt, "wait-done\n");
+    let new = rt.app.run.best.as_ref().expect("a new path");
+    assert!(!new.path.contains(&target_idx), "the new path crosses the hazard");
+    assert!(new.eval.feasible());
+    assert_eq!(rt.app.run.state, RunState::Done(wxplan::planner::Status::Done));
+    // The hazard is drawn where the cursor is.
+    let buf = rt.render(80, 24);
+    let geom = ui::draw(&rt.app, &rt.keymap, &rt.theme, buf.area, &mut buf.clone()).expect("a map");
+    let (x, y) = geom.screen_pos(target.0, target.1);
+    assert_eq!(buf[(x, y)].symbol(), "X");
+    // And the grid of the replan has it blocked.
+    let g = rt.app.grid.as_deref().expect("grid");
+    assert_eq!(g.cells[target_idx].blocked, Some(wxplan::meteo::Infeasible::Hazard));
+    // Toggling it again clears it and replans.
+    run_script(&mut rt, "x\nwait-done\n");
+    assert!(!rt.app.hazards.contains(&target_idx));
+    assert_eq!(rt.app.run.best.as_ref().map(|b| &b.path), Some(&path));
+}
+
+#[test]
+fn same_script_same_output() {
+    let script = "wait-iter 4\nspace\nn\nn\nscreen\nspace\nl\nwait-iter 9\nf\nwait-iter 11\nscreen\nr\nwait-done\n";
+    let a = run_script(&mut fixture_runtime(20, 30, (100, 30), false), script);
+    let b = run_script(&mut fixture_runtime(20, 30, (100, 30), false), script);
+    assert_eq!(a, b);
+    assert!(a.contains("iteration   6/20"), "{a}");
+    assert!(a.contains("+3h"), "{a}");
+    assert!(a.contains("seed        8"), "{a}");
+}
+
+#[test]
+fn step_while_paused_does_one_iteration() {
+    let mut rt = fixture_runtime(20, 30, (80, 24), false);
+    run_script(&mut rt, "wait-iter 5\nspace\n");
+    assert_eq!(rt.app.run.iteration, 5);
+    for want in 6..9 {
+        let (_, warn) = run_item(&mut rt, &Item::Key(Key::char('n')));
+        assert_eq!(warn, None);
+        assert_eq!(rt.app.run.iteration, want);
+    }
+    // A wait while paused cannot be met: it says so instead of hanging.
+    let (_, warn) = run_item(&mut rt, &Item::WaitIter(15));
+    assert!(warn.is_some_and(|w| w.contains("paused")));
+    assert_eq!(rt.app.run.iteration, 8);
+    run_script(&mut rt, "space\nwait-iter 15\n");
+    assert_eq!(rt.app.run.iteration, 15);
+}
+
+#[test]
+fn forecast_level_and_algorithm_keys_replan() {
+    let mut rt = fixture_runtime(20, 30, (80, 24), false);
+    run_script(&mut rt, "wait-done\n");
+    let t = run_script(&mut rt, "f\nwait-done\n");
+    assert_eq!(rt.app.product, 1);
+    assert!(t.contains("+3h"), "{t}");
+    run_script(&mut rt, "F\nF\n");
+    assert_eq!(rt.app.product, 0);
+    assert_eq!(rt.app.message.as_deref(), Some("this is the first forecast product"));
+    let t = run_script(&mut rt, "+\nwait-done\n");
+    assert_eq!(rt.app.altitude_m, 7000.0);
+    assert!(t.contains("7000 m"), "{t}");
+    run_script(&mut rt, "-\n-\nwait-done\n");
+    assert_eq!(rt.app.altitude_m, 5000.0);
+    let t = run_script(&mut rt, "a\nwait-done\n");
+    assert_eq!(rt.app.algorithm, wxplan::planner::Algorithm::Optimal);
+    assert!(t.contains("optimal"), "{t}");
+    assert!(rt.app.run.best.is_some());
+    run_script(&mut rt, "a\n");
+    assert_eq!(rt.app.algorithm, wxplan::planner::Algorithm::Iiwd);
+}
+
+#[test]
+fn export_writes_the_screen() {
+    let dir = std::env::temp_dir().join(format!("wxplan-export-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let mut rt = fixture_runtime(20, 30, (80, 24), false);
+    rt.set_export_dir(&dir);
+    run_script(&mut rt, "wait-iter 12\n");
+    let shown = rt.screen_text();
+    run_script(&mut rt, "e\n");
+    let msg = rt.app.message.clone().expect("a message");
+    assert!(msg.starts_with("screen written to "), "{msg}");
+    let path = dir.join("wxplan-fixture-001.txt");
+    let text = std::fs::read_to_string(&path).expect("export file");
+    assert_eq!(text, shown);
+    run_script(&mut rt, "e\n");
+    assert!(dir.join("wxplan-fixture-002.txt").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn quit_keys_end_the_script() {
+    for key in ["q", "esc", "ctrl+c"] {
+        let mut rt = fixture_runtime(20, 30, (80, 24), false);
+        run_script(&mut rt, &format!("wait-iter 2\n{key}\nwait-iter 10\n"));
+        assert!(rt.app.quit);
+        assert_eq!(rt.app.run.iteration, 2, "{key}: the script stopped at the quit key");
+    }
+    // In the help overlay, q closes the help; ctrl+c still quits.
+    let mut rt = fixture_runtime(20, 30, (80, 24), false);
+    run_script(&mut rt, "?\nq\n");
+    assert!(!rt.app.quit);
+    rt.key(Key::plain(KeyCode::Esc));
+    assert!(rt.app.quit);
+}

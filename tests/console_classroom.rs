@@ -1,0 +1,89 @@
+//! The console on the real stack: `missions/classroom.toml`, its weather
+//! source and the real planners, at a fixed seed and iteration count.
+//!
+//! These snapshots follow the planners and the weather: when either
+//! changes, review and accept them in one step
+//! (`INSTA_UPDATE=always cargo test --test console_classroom`, or
+//! `cargo insta accept`). Until `missions/classroom.toml` exists on this
+//! branch a stand-in of the same shape (30 x 20 cells) is used, and says so.
+
+mod common;
+
+use std::path::Path;
+
+use common::{assert_path_glyphs, run_script};
+use wxplan::app::config::Config;
+use wxplan::mission::Mission;
+use wxplan::tui::{self, Engine, Prepared, Runtime};
+use wxplan::ui::Theme;
+
+const STAND_IN: &str = r#"
+name = "classroom"
+description = "stand-in for missions/classroom.toml: 30 x 20 cells"
+[route]
+start = { name = "A", lat = 26.0, lon = 101.0 }
+dest = { name = "B", lat = 33.5, lon = 113.5 }
+[grid]
+lat_min = 25.0
+lat_max = 34.5
+lon_min = 100.0
+lon_max = 114.5
+resolution_deg = 0.5
+[iiwd]
+i_max = 40
+"#;
+
+fn classroom() -> Mission {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/classroom.toml");
+    let m = if path.exists() {
+        Mission::load(&path)
+    } else {
+        eprintln!("missions/classroom.toml is missing: using the stand-in mission");
+        Mission::parse(STAND_IN, "classroom (stand-in)")
+    };
+    m.unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn classroom_runtime(size: (u16, u16), ascii: bool) -> Runtime {
+    let mission = classroom();
+    let engine = Engine::for_mission(&mission).unwrap_or_else(|e| panic!("{e}"));
+    let config = Config::default();
+    let p = Prepared {
+        mission,
+        settings: config.settings.clone(),
+        config,
+        theme: Theme { ascii, color: true },
+        seed: 1,
+    };
+    tui::runtime(&p, engine, size, true)
+}
+
+#[test]
+fn classroom_main_screen() {
+    for (w, h) in [(80, 24), (160, 48)] {
+        let mut rt = classroom_runtime((w, h), false);
+        let text = run_script(&mut rt, "wait-iter 20\n");
+        assert!(text.contains("classroom"), "{text}");
+        assert_path_glyphs(&rt, w, h);
+        insta::assert_snapshot!(format!("classroom_main_{w}x{h}"), text);
+    }
+}
+
+#[test]
+fn classroom_ascii() {
+    for (w, h) in [(80, 24), (160, 48)] {
+        let mut rt = classroom_runtime((w, h), true);
+        let text = run_script(&mut rt, "wait-iter 20\n");
+        assert!(text.is_ascii(), "{text}");
+        assert_path_glyphs(&rt, w, h);
+        insta::assert_snapshot!(format!("classroom_ascii_{w}x{h}"), text);
+    }
+}
+
+#[test]
+fn classroom_is_the_same_for_the_same_seed() {
+    let script = "wait-iter 10\nl\nwait-iter 20\n";
+    let a = run_script(&mut classroom_runtime((100, 30), false), script);
+    let b = run_script(&mut classroom_runtime((100, 30), false), script);
+    assert_eq!(a, b);
+}
