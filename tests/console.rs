@@ -5,11 +5,16 @@
 
 mod common;
 
-use common::{assert_path_glyphs, fixture_runtime, run_script};
+use std::sync::Arc;
+
+use common::{assert_path_glyphs, fixture_runtime, fixture_runtime_with, run_script};
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
+use ratatui::style::{Color, Modifier};
 use wxplan::app::keys::{Key, KeyCode};
 use wxplan::app::{Layer, RunReason, RunState};
+use wxplan::grid::PlanningGrid;
+use wxplan::planner::{Algorithm, Outcome, Planner, RunCtl};
 use wxplan::tui::Runtime;
 use wxplan::tui::script::{Item, run_item};
 use wxplan::ui;
@@ -291,4 +296,85 @@ fn quit_keys_end_the_script() {
     assert!(!rt.app.quit);
     rt.key(Key::plain(KeyCode::Esc));
     assert!(rt.app.quit);
+}
+
+struct Boom;
+
+impl Planner for Boom {
+    fn name(&self) -> &'static str {
+        "iiwd"
+    }
+
+    fn plan(&mut self, _grid: &PlanningGrid, _seed: u64, _ctl: &mut RunCtl<'_>) -> Outcome {
+        panic!("boom")
+    }
+}
+
+#[test]
+fn a_planner_panic_is_an_error_on_screen_and_the_console_goes_on() {
+    let planners: wxplan::tui::PlannerFactory = Arc::new(|a: Algorithm| -> Box<dyn Planner> {
+        match a {
+            Algorithm::Optimal => Box::new(common::Exact),
+            _ => Box::new(Boom),
+        }
+    });
+    let mut rt = fixture_runtime_with(20, 30, (80, 24), false, planners);
+    let text = run_script(&mut rt, "wait-done\n");
+    assert!(matches!(rt.app.run.state, RunState::Failed(_)));
+    assert!(
+        text.contains("│ failed") && text.contains("error: the planner panicked: boom"),
+        "{text}"
+    );
+    // The optimum still arrived, and keys still work.
+    assert!(rt.app.optimum_found().is_some());
+    let text = run_script(&mut rt, "a\nwait-done\n");
+    assert!(text.contains("optimal") && text.contains("done"), "{text}");
+}
+
+#[test]
+fn the_mono_theme_draws_no_colour_and_marks_with_bold_and_reverse() {
+    let mut rt = fixture_runtime(20, 30, (80, 24), false);
+    rt.theme = wxplan::ui::Theme {
+        ascii: false,
+        color: false,
+    };
+    run_script(&mut rt, "wait-iter 8\n");
+    let buf = rt.render(80, 24);
+    for c in buf.content() {
+        assert_eq!((c.fg, c.bg), (Color::Reset, Color::Reset), "{c:?}");
+    }
+    let grid = rt.app.grid.clone().expect("grid");
+    let area = buf.area;
+    let geom = ui::draw(&rt.app, &rt.keymap, &rt.theme, area, &mut buf.clone()).expect("map");
+    let path = rt.app.run.best.clone().expect("path").path;
+    let (x, y) = geom.screen_pos(grid.rc(path[3]).0, grid.rc(path[3]).1);
+    assert!(buf[(x, y)].modifier.contains(Modifier::BOLD));
+    let (cr, cc) = rt.app.cursor.expect("cursor");
+    let (x, y) = geom.screen_pos(cr, cc);
+    assert!(buf[(x, y)].modifier.contains(Modifier::REVERSED));
+    // With colour, the same path cell has one.
+    rt.theme = wxplan::ui::Theme {
+        ascii: false,
+        color: true,
+    };
+    let buf = rt.render(80, 24);
+    let (x, y) = geom.screen_pos(grid.rc(path[3]).0, grid.rc(path[3]).1);
+    assert_ne!(buf[(x, y)].fg, Color::Reset);
+}
+
+#[test]
+fn a_config_remaps_keys_and_the_help_and_hints_follow() {
+    let mut rt = fixture_runtime(20, 30, (80, 24), false);
+    let cfg = wxplan::app::config::Config::parse(
+        "[keys]\ncycle-layer = \"v\"\ncursor-right = [\"right\", \"l\"]\n",
+        "c.toml",
+    )
+    .expect("valid");
+    rt.keymap = cfg.keymap;
+    let text = run_script(&mut rt, "v\nl\n");
+    assert_eq!(rt.app.layer, Layer::Icing);
+    assert_eq!(rt.app.cursor, Some((2, 3)));
+    assert!(text.contains(" v layer"), "{text}");
+    let help = run_script(&mut rt, "?\n");
+    assert!(help.contains("right l"), "{help}");
 }

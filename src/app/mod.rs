@@ -360,7 +360,7 @@ impl App {
     /// What the status line says about the run.
     pub fn run_label(&self) -> String {
         match &self.run.state {
-            RunState::Failed(m) => format!("failed: {m}"),
+            RunState::Failed(_) => "failed".into(),
             RunState::Done(s) => match s {
                 Status::Done | Status::Cancelled if self.run.best.is_some() => "done".into(),
                 Status::EffortLimit { .. } => "done (effort limit)".into(),

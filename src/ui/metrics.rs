@@ -11,7 +11,7 @@ use crate::mission::{GlobalUpdate, Selection};
 use crate::planner::Algorithm;
 
 /// Lines the metrics pane needs inside its border.
-pub const METRICS_LINES: u16 = 9;
+pub const METRICS_LINES: u16 = 11;
 
 fn label<'a>(theme: &Theme, text: &'a str) -> Span<'a> {
     Span::styled(format!("{text:<12}"), theme.style(Role::Label))
@@ -43,7 +43,7 @@ pub fn variant(app: &App) -> String {
                 Selection::Literal => "literal",
             };
             let soil = if p.use_soil { "" } else { ", no soil" };
-            format!("update {update}, {sel}, eps {}{soil}", p.epsilon)
+            format!("{update}, {sel}, eps {}{soil}", p.epsilon)
         }
         Algorithm::Optimal => "exact".into(),
     }
@@ -57,8 +57,8 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
     lines.push(Line::from(vec![
         label(theme, "algorithm"),
         value(theme, r.algorithm.name().to_string()),
-        dim(theme, format!("  {}", variant(app))),
     ]));
+    lines.push(Line::from(vec![label(theme, "variant"), dim(theme, variant(app))]));
     let total = if r.total > 0 {
         r.total.to_string()
     } else if r.algorithm == Algorithm::Iiwd {
@@ -70,14 +70,10 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         Some(x) => format!("{x:.1} it/s"),
         None => "- it/s".into(),
     };
-    let cap = match app.rate_cap() {
-        Some(c) => format!("cap {c}/s"),
-        None => "no cap".into(),
-    };
     lines.push(Line::from(vec![
         label(theme, "iteration"),
         value(theme, format!("{}/{total}", r.iteration)),
-        dim(theme, format!("  {ips}  {cap}")),
+        dim(theme, format!("  {ips}")),
     ]));
     lines.push(Line::from(vec![label(theme, "seed"), value(theme, r.seed.to_string())]));
     let best = r.best.as_ref().map(|b| b.eval);
@@ -95,7 +91,10 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
             lines.push(Line::from(vec![
                 label(theme, "distance"),
                 value(theme, format!("{:.1} km", m.distance_km)),
-                dim(theme, format!("  avg {:.1} km/h", m.avg_speed_kmh)),
+            ]));
+            lines.push(Line::from(vec![
+                label(theme, "avg speed"),
+                value(theme, format!("{:.1} km/h", m.avg_speed_kmh)),
             ]));
             lines.push(Line::from(vec![
                 label(theme, "risk degree"),
@@ -123,6 +122,7 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
                 dim(theme, "no path yet".into()),
             ]));
             lines.push(Line::from(vec![label(theme, "distance"), dim(theme, "-".into())]));
+            lines.push(Line::from(vec![label(theme, "avg speed"), dim(theme, "-".into())]));
             lines.push(Line::from(vec![label(theme, "risk degree"), dim(theme, "-".into())]));
             lines.push(Line::from(vec![
                 label(theme, "constraints"),

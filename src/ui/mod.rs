@@ -14,8 +14,8 @@
 //! |                              | | best time per iteration     |
 //! | legend of the layer          | |  ─── optimum                |
 //! +------------------------------+ +-----------------------------+
-//!  mission │ altitude │ valid time │ run state   message
-//!  key hints from the binding table
+//!  mission │ altitude │ valid time │ run state (rate cap)
+//!  the last message, a failed run's error, or key hints from the binding table
 //! ```
 //!
 //! Narrower than 72 columns the right column goes under the map; below
@@ -186,7 +186,7 @@ pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buf
         metrics::render_chart(app, theme, p.chart, buf);
     }
     panels::render_status(app, theme, p.status, buf);
-    panels::render_hints(keymap, theme, p.hints, buf);
+    panels::render_message_or_hints(app, keymap, theme, p.hints, buf);
     if app.mode == Mode::Help {
         let main = Rect::new(area.x, area.y, area.width, area.height - 2);
         panels::render_help(keymap, theme, main, buf);

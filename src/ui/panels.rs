@@ -130,7 +130,7 @@ pub fn render_inspector(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) 
     Paragraph::new(inspector_lines(app, theme)).render(inner, buf);
 }
 
-/// The status line: mission, altitude, valid time, run state, message.
+/// The status line: mission, altitude, valid time, run state, rate cap.
 pub fn render_status(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let g = theme.glyphs();
     let sep = format!(" {} ", g.sep);
@@ -149,10 +149,21 @@ pub fn render_status(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
         Span::styled(left, theme.style(Role::Status)),
         Span::styled(format!("{state} "), theme.style(state_role)),
     ];
-    if let Some(m) = &app.message {
-        spans.push(Span::styled(format!(" {m}"), theme.style(Role::Warn)));
+    if let Some(c) = app.rate_cap() {
+        spans.push(Span::styled(format!("(cap {c}/s) "), theme.style(Role::Label)));
     }
     Paragraph::new(Line::from(spans)).render(area, buf);
+}
+
+/// The line under the status line: the last message, else a failed run's
+/// error, else key hints.
+pub fn render_message_or_hints(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let line = match (&app.message, &app.run.state) {
+        (Some(m), _) => Line::from(Span::styled(format!(" {m}"), theme.style(Role::Warn))),
+        (None, RunState::Failed(m)) => Line::from(Span::styled(format!(" error: {m}"), theme.style(Role::Bad))),
+        _ => return render_hints(keymap, theme, area, buf),
+    };
+    Paragraph::new(line).render(area, buf);
 }
 
 /// Key hints from the binding table: help and quit first, then the rest.

@@ -321,6 +321,17 @@ pub const FIXTURE_MISSION: &str = "name = \"fixture\"\n[iiwd]\ni_max = 20\n";
 
 /// A scripted runtime on the fixture.
 pub fn fixture_runtime(rows: usize, cols: usize, size: (u16, u16), ascii: bool) -> Runtime {
+    fixture_runtime_with(rows, cols, size, ascii, test_planners(20))
+}
+
+/// A scripted runtime on the fixture with other planners.
+pub fn fixture_runtime_with(
+    rows: usize,
+    cols: usize,
+    size: (u16, u16),
+    ascii: bool,
+    planners: PlannerFactory,
+) -> Runtime {
     let mission = match Mission::parse(FIXTURE_MISSION, "fixture.toml") {
         Ok(m) => m,
         Err(e) => panic!("{e}"),
@@ -335,7 +346,7 @@ pub fn fixture_runtime(rows: usize, cols: usize, size: (u16, u16), ascii: bool) 
     };
     let engine = Engine {
         world: Arc::new(FixtureWorld::new(rows, cols)),
-        planners: test_planners(20),
+        planners,
     };
     tui::runtime(&p, engine, size, true)
 }
