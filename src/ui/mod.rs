@@ -142,7 +142,7 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
     }
     if let Some(g) = geom.filter(|g| g.k > 1) {
         title.push(Span::styled(
-            format!("  {0}x{0} cells per glyph", g.k),
+            format!("  {0}x{0} cells/glyph", g.k),
             theme.style(Role::Dim),
         ));
     }

@@ -70,7 +70,7 @@ pub fn inspector_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
             ),
         ]),
         Line::from(vec![
-            label(theme, "Ic"),
+            Span::styled("Ic ", theme.style(Role::Label)),
             val(theme, num(cell.ic, 1)),
             Span::styled("  Ri ", theme.style(Role::Label)),
             val(theme, num(cell.ri, 2)),
