@@ -196,10 +196,10 @@ pub fn render_chart(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let opt = app.optimum_found().map(|f| f.eval.metrics.flight_time_h);
     let finite: Vec<f64> = hist.iter().copied().filter(|v| v.is_finite()).collect();
     if finite.is_empty() {
-        let msg = if app.run.iteration == 0 {
-            "waiting for the first iteration"
-        } else {
-            "no path yet"
+        let msg = match (app.running(), app.run.iteration) {
+            (true, 0) => "waiting for the first iteration",
+            (false, 0) => "no iterations reported",
+            _ => "no path yet",
         };
         buf.set_string(inner.x, inner.y, msg, theme.style(Role::Dim));
         return;
