@@ -9,6 +9,7 @@
 //!                -> planners (iiwd, optimal) -> Outcome -> smoothing
 //! ```
 
+pub mod app;
 pub mod cli;
 pub mod flight;
 pub mod grid;
@@ -17,4 +18,6 @@ pub mod mission;
 pub mod planner;
 pub mod report;
 pub mod smooth;
+pub mod tui;
+pub mod ui;
 pub mod weather;

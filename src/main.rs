@@ -23,6 +23,8 @@ enum Command {
     Fly(cli::fly::FlyArgs),
     /// Show what a GRIB2 file holds and what planning would miss.
     Inspect(cli::inspect::InspectArgs),
+    /// The console: live planning on a text-cell risk map (the default).
+    Tui(wxplan::tui::TuiArgs),
 }
 
 fn main() -> ExitCode {
@@ -32,13 +34,8 @@ fn main() -> ExitCode {
         Some(Command::Grid(args)) => cli::grid::run_grid(&args).map(|()| true),
         Some(Command::Fly(args)) => cli::fly::run_fly(&args),
         Some(Command::Inspect(args)) => cli::inspect::run(&args).map(|()| true),
-        None => cli::plan::run_plan(&cli::plan::PlanArgs {
-            mission: "missions/kmg-dlc.toml".into(),
-            algo: wxplan::planner::Algorithm::Iiwd,
-            seed: 1,
-            iterations: None,
-            json: false,
-        }),
+        Some(Command::Tui(args)) => wxplan::tui::run(&args).map(|()| true),
+        None => wxplan::tui::run(&wxplan::tui::TuiArgs::default()).map(|()| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
