@@ -61,7 +61,7 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
     if !report.feasible {
         let why = match outcome.status {
             Status::NoFeasiblePath if args.algo == Algorithm::Optimal => {
-                "no path satisfies C1-C5 (proven by exhaustive search)".to_string()
+                "no feasible path: none satisfies C1-C5 (proven by the exact search)".to_string()
             }
             Status::NoFeasiblePath => format!(
                 "{} found no feasible path in {} iterations{}",
