@@ -80,14 +80,23 @@ fn forecast_demo_replans_every_three_hours_and_arrives() {
         .filter(|p| p.reason == Reason::Forecast)
         .map(|p| p.t_h)
         .collect();
-    assert!(forecast.len() >= 4, "{forecast:?}");
-    // One replan per product: at the first step at or after each 3 h mark.
-    for (k, t) in forecast.iter().enumerate() {
-        let mark = 3.0 * (k + 1) as f64;
-        let step_h = r.track.windows(2).map(|w| w[1].t_h - w[0].t_h).fold(0.0, f64::max);
+    // One replan per product, at the first step at or after it: every 3 h
+    // while in the air, and the product released early by the events file.
+    let step_h = r.track.windows(2).map(|w| w[1].t_h - w[0].t_h).fold(0.0, f64::max);
+    let flown = r.track.last().map(|p| p.t_h).unwrap_or(0.0);
+    let mut products: Vec<f64> = (1..).map(|k| 3.0 * k as f64).take_while(|t| *t < flown).collect();
+    products.extend(ev.forecast_h.iter().copied());
+    products.sort_by(f64::total_cmp);
+    assert!(products.len() >= 4, "{products:?}");
+    assert_eq!(
+        forecast.len(),
+        products.len(),
+        "replans {forecast:?} for products {products:?}"
+    );
+    for (t, mark) in forecast.iter().zip(&products) {
         assert!(
             *t >= mark - 1e-9 && *t < mark + step_h + 1e-9,
-            "replan {k} at {t} h, product at {mark} h"
+            "replan at {t} h for the product at {mark} h"
         );
     }
     assert!(r.track.iter().all(|p| p.mode == Mode::Plan));
