@@ -249,7 +249,10 @@ fn forecast_level_and_algorithm_keys_replan() {
     assert!(t.contains("+3h"), "{t}");
     run_script(&mut rt, "F\nF\n");
     assert_eq!(rt.app.product, 0);
-    assert_eq!(rt.app.message.as_deref(), Some("this is the first forecast product"));
+    assert_eq!(
+        rt.app.message.as_deref(),
+        Some("this is the first forecast product (valid 2020-05-26 00:00Z, 1 of 3)")
+    );
     let t = run_script(&mut rt, "+\nwait-done\n");
     assert_eq!(rt.app.altitude_m, 7000.0);
     assert!(t.contains("7000 m"), "{t}");

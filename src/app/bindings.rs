@@ -32,6 +32,13 @@ pub enum Command {
     PrevForecast,
     LevelUp,
     LevelDown,
+    Fly,
+    LeaveFly,
+    TimeSlower,
+    TimeFaster,
+    SuddenHazard,
+    RadiusDown,
+    RadiusUp,
     Export,
     Help,
     Quit,
@@ -43,6 +50,7 @@ pub enum Group {
     Run,
     Map,
     Scenario,
+    Flight,
     Console,
 }
 
@@ -52,6 +60,7 @@ impl Group {
             Group::Run => "Run",
             Group::Map => "Map",
             Group::Scenario => "Scenario",
+            Group::Flight => "Flight",
             Group::Console => "Console",
         }
     }
@@ -71,7 +80,7 @@ pub struct Binding {
 
 impl Command {
     /// Every command, in table order.
-    pub const ALL: [Command; 21] = [
+    pub const ALL: [Command; 28] = [
         Command::Pause,
         Command::Step,
         Command::Slower,
@@ -90,6 +99,13 @@ impl Command {
         Command::PrevForecast,
         Command::LevelUp,
         Command::LevelDown,
+        Command::Fly,
+        Command::LeaveFly,
+        Command::TimeSlower,
+        Command::TimeFaster,
+        Command::SuddenHazard,
+        Command::RadiusDown,
+        Command::RadiusUp,
         Command::Export,
         Command::Help,
         Command::Quit,
@@ -116,6 +132,13 @@ impl Command {
             Command::PrevForecast => "prev-forecast",
             Command::LevelUp => "level-up",
             Command::LevelDown => "level-down",
+            Command::Fly => "fly",
+            Command::LeaveFly => "leave-fly",
+            Command::TimeSlower => "time-slower",
+            Command::TimeFaster => "time-faster",
+            Command::SuddenHazard => "sudden-hazard",
+            Command::RadiusDown => "radius-down",
+            Command::RadiusUp => "radius-up",
             Command::Export => "export",
             Command::Help => "help",
             Command::Quit => "quit",
@@ -143,10 +166,17 @@ impl Command {
             CursorRight => (&["right"], Group::Map, "cursor east", None),
             Inspector => (&["i", "enter"], Group::Map, "inspector on/off", Some("inspect")),
             Hazard => (&["x"], Group::Scenario, "hazard at cursor, replan", Some("hazard")),
-            NextForecast => (&["f"], Group::Scenario, "next forecast, replan", Some("forecast")),
-            PrevForecast => (&["F"], Group::Scenario, "prev. forecast, replan", None),
+            NextForecast => (&["f"], Group::Scenario, "next valid time, replan", Some("forecast")),
+            PrevForecast => (&["F"], Group::Scenario, "prev. valid time, replan", None),
             LevelUp => (&["+", "="], Group::Scenario, "level up, replan", Some("level")),
             LevelDown => (&["-"], Group::Scenario, "level down, replan", None),
+            Fly => (&["p"], Group::Flight, "fly: start / pause", Some("fly")),
+            LeaveFly => (&["P"], Group::Flight, "leave fly mode", None),
+            TimeSlower => (&["<"], Group::Flight, "time slower (h/s)", None),
+            TimeFaster => (&[">"], Group::Flight, "time faster (h/s)", Some("time")),
+            SuddenHazard => (&["H"], Group::Flight, "sudden hazard at cursor", Some("hazard")),
+            RadiusDown => (&["{"], Group::Flight, "smaller sudden hazard", None),
+            RadiusUp => (&["}"], Group::Flight, "larger sudden hazard", None),
             Export => (&["e"], Group::Console, "export screen as text", Some("export")),
             Help => (&["?"], Group::Console, "this help", Some("help")),
             Quit => (&["q", "esc", "ctrl+c"], Group::Console, "quit", Some("quit")),
@@ -286,6 +316,42 @@ impl Keymap {
         self.bindings
             .iter()
             .filter_map(|b| Some((b.keys.first()?.to_string(), b.hint?)))
+            .collect()
+    }
+
+    /// The hints of a view: in fly mode the flight's keys first, then `f`
+    /// (which releases a forecast in flight), the layer, the inspector and
+    /// the console's; otherwise every group but the flight's, whose only
+    /// hint is the key that starts a flight.
+    pub fn hints_for(&self, flying: bool) -> Vec<(String, &'static str)> {
+        let shown = |b: &&Binding| {
+            if flying {
+                matches!(b.group, Group::Flight | Group::Console)
+                    || matches!(
+                        b.command,
+                        Command::NextForecast | Command::CycleLayer | Command::Inspector
+                    )
+            } else {
+                b.group != Group::Flight || b.command == Command::Fly
+            }
+        };
+        let mut rows: Vec<&Binding> = self.bindings.iter().filter(shown).collect();
+        if flying {
+            rows.sort_by_key(|b| match b.group {
+                Group::Flight => 0,
+                _ if b.command == Command::NextForecast => 1,
+                _ => 2,
+            });
+        }
+        rows.into_iter()
+            .filter_map(|b| {
+                let word = match b.command {
+                    Command::NextForecast if flying => "release",
+                    Command::Fly if flying => "pause",
+                    _ => b.hint?,
+                };
+                Some((b.keys.first()?.to_string(), word))
+            })
             .collect()
     }
 }

@@ -9,6 +9,7 @@
 
 pub mod bindings;
 pub mod config;
+pub mod fly;
 pub mod keys;
 pub mod soil;
 #[cfg(test)]
@@ -21,10 +22,12 @@ use std::sync::Arc;
 use chrono::{DateTime, Utc};
 
 pub use bindings::{Command, KeyAction, Keymap, Mode};
+pub use fly::{FlightRequest, FlightSnapshot, Fly, FlyCmd};
 
 use crate::grid::PlanningGrid;
 use crate::mission::Mission;
 use crate::planner::{Algorithm, Fates, Found, Outcome, Status};
+use crate::weather::SourceInfo;
 
 /// The map's layers, cycled with `l`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -130,6 +133,15 @@ pub enum Effect {
     },
     /// Write the current screen as text to a file.
     Export,
+    /// Cancel the current flight (if any) and start this one.
+    StartFlight(FlightRequest),
+    /// Pass a command to the current flight.
+    Flight {
+        run_id: u64,
+        cmd: FlyCmd,
+    },
+    /// Cancel the current flight.
+    StopFlight,
     Quit,
 }
 
@@ -161,6 +173,18 @@ pub enum Action {
         message: String,
     },
     Exported(Result<PathBuf, String>),
+    /// The flight worker's latest state.
+    FlightProgress(Box<FlightSnapshot>),
+    /// The flight could not take off, or its worker panicked.
+    FlightFailed {
+        run_id: u64,
+        message: String,
+    },
+    /// The flight worker refused a command (one line for the status bar).
+    FlightNotice {
+        run_id: u64,
+        message: String,
+    },
     /// A signal or the runtime asks to stop.
     Stop(String),
 }
@@ -291,6 +315,15 @@ pub struct App {
     pub message: Option<String>,
     pub quit: bool,
     next_run_id: u64,
+    /// What the weather source says about itself (the status line).
+    pub source: Option<SourceInfo>,
+    /// The flight of fly mode, `None` while planning.
+    pub fly: Option<Fly>,
+    /// Index into [`fly::SPEEDS_H_PER_S`].
+    pub fly_speed: usize,
+    /// Index into [`fly::HAZARD_RADII_KM`].
+    pub fly_radius: usize,
+    next_flight_id: u64,
 }
 
 impl App {
@@ -324,6 +357,11 @@ impl App {
             message: None,
             quit: false,
             next_run_id: 1,
+            source: None,
+            fly: None,
+            fly_speed: fly::DEFAULT_SPEED,
+            fly_radius: fly::DEFAULT_RADIUS,
+            next_flight_id: 1,
         };
         let effects = app.start_run(RunReason::Start);
         (app, effects)
@@ -333,9 +371,14 @@ impl App {
         self.valid_times.get(self.product).copied()
     }
 
-    /// Hours from the first product to the current one.
+    /// Hours from the source's reference time to the current product's
+    /// valid time (from the first product when the source gives none).
     pub fn lead_hours(&self) -> Option<i64> {
-        Some((self.valid_time()? - *self.valid_times.first()?).num_hours())
+        let base = match self.source.as_ref().and_then(|s| s.reference_time) {
+            Some(t) => t,
+            None => *self.valid_times.first()?,
+        };
+        Some((self.valid_time()? - base).num_hours())
     }
 
     pub fn rate_cap(&self) -> Option<f64> {
@@ -378,7 +421,7 @@ impl App {
     }
 
     fn grid_dims(&self) -> Option<(usize, usize)> {
-        self.grid.as_ref().map(|g| (g.rows, g.cols))
+        self.map_grid().map(|g| (g.rows, g.cols))
     }
 
     fn start_run(&mut self, reason: RunReason) -> Vec<Effect> {
@@ -409,6 +452,9 @@ impl App {
     }
 
     fn command(&mut self, cmd: Command) -> Vec<Effect> {
+        if let Some(fx) = self.fly_command(cmd) {
+            return fx;
+        }
         match cmd {
             Command::Quit => {
                 self.quit = true;
@@ -494,10 +540,18 @@ impl App {
                 let next = cmd == Command::NextForecast;
                 let last = self.valid_times.len().saturating_sub(1);
                 if (next && self.product >= last) || (!next && self.product == 0) {
-                    self.message = Some(if next {
-                        "this is the last forecast product".into()
+                    let when = self
+                        .valid_time()
+                        .map_or_else(String::new, |t| format!("valid {}, ", t.format("%Y-%m-%d %H:%MZ")));
+                    self.message = Some(if self.valid_times.len() == 1 {
+                        format!("the weather source holds one forecast product ({when}1 of 1)")
                     } else {
-                        "this is the first forecast product".into()
+                        format!(
+                            "this is the {} forecast product ({when}{} of {})",
+                            if next { "last" } else { "first" },
+                            self.product + 1,
+                            self.valid_times.len()
+                        )
                     });
                     return vec![];
                 }
@@ -516,6 +570,14 @@ impl App {
                 self.start_run(RunReason::Level)
             }
             Command::Export => vec![Effect::Export],
+            // Handled by `fly_command`.
+            Command::Fly
+            | Command::LeaveFly
+            | Command::TimeSlower
+            | Command::TimeFaster
+            | Command::SuddenHazard
+            | Command::RadiusDown
+            | Command::RadiusUp => vec![],
         }
     }
 
@@ -640,6 +702,18 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
                 Ok(p) => format!("screen written to {}", p.display()),
                 Err(e) => format!("export failed: {e}"),
             });
+            vec![]
+        }
+        Action::FlightProgress(s) => {
+            app.accept_flight(*s);
+            vec![]
+        }
+        Action::FlightFailed { run_id, message } => {
+            app.flight_failed(run_id, message);
+            vec![]
+        }
+        Action::FlightNotice { run_id, message } => {
+            app.flight_notice(run_id, message);
             vec![]
         }
         Action::Stop(why) => {

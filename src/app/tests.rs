@@ -342,7 +342,11 @@ fn forecast_level_restart_and_algorithm_keys() {
     assert_eq!(a.lead_hours(), Some(6));
     press(&mut a, "f f");
     assert_eq!(a.product, 3);
-    assert_eq!(a.message.as_deref(), Some("this is the last forecast product"));
+    let t3 = (crate::mission::default_takeoff() + Duration::hours(9)).format("%Y-%m-%d %H:%MZ");
+    assert_eq!(
+        a.message.as_deref(),
+        Some(format!("this is the last forecast product (valid {t3}, 4 of 4)").as_str())
+    );
     press(&mut a, "F F F F F");
     assert_eq!(a.product, 0);
     let fx = press(&mut a, "+");

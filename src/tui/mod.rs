@@ -16,6 +16,7 @@
 //! optimum worker --Msg::Action----+          spawn / pause / step / rate / export <------+
 //! ```
 
+pub mod flyer;
 pub mod runtime;
 pub mod script;
 pub mod terminal;
@@ -36,6 +37,7 @@ pub use worker::{Engine, MissionWorld, PlannerFactory, World};
 
 use crate::app::App;
 use crate::app::config::{Config, Settings};
+use crate::flight::Events;
 use crate::mission::Mission;
 use crate::ui::{self, Theme};
 
@@ -68,6 +70,9 @@ pub struct TuiArgs {
     /// Console config (TOML): frame rate, glyphs, colour, key bindings.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    /// Sudden hazards and early forecasts for fly mode (`p`), as for `wxplan fly`.
+    #[arg(long, value_name = "FILE")]
+    pub events: Option<PathBuf>,
 }
 
 /// Parses `WxH`, e.g. `100x30`.
@@ -110,14 +115,24 @@ pub fn prepare(args: &TuiArgs) -> anyhow::Result<Prepared> {
     })
 }
 
+/// The events file of `--events`, checked against the mission's grid (no
+/// file: no events).
+pub fn load_events(args: &TuiArgs, mission: &Mission) -> anyhow::Result<Events> {
+    match &args.events {
+        Some(path) => Ok(Events::load(path, mission.grid_bounds())?),
+        None => Ok(Events::default()),
+    }
+}
+
 /// A runtime for a prepared console and an engine.
 pub fn runtime(p: &Prepared, engine: Engine, size: (u16, u16), scripted: bool) -> Runtime {
-    let (app, effects) = App::new(
+    let (mut app, effects) = App::new(
         p.mission.clone(),
         engine.world.valid_times(),
         p.seed,
         p.settings.level_step_m,
     );
+    app.source = engine.world.info();
     Runtime::new(
         app,
         effects,
@@ -133,12 +148,14 @@ pub fn runtime(p: &Prepared, engine: Engine, size: (u16, u16), scripted: bool) -
 /// Runs the console: interactive on the terminal, or a key script.
 pub fn run(args: &TuiArgs) -> anyhow::Result<()> {
     let p = prepare(args)?;
+    let events = load_events(args, &p.mission)?;
     let engine = Engine::for_mission(&p.mission)?;
     match &args.keys {
         Some(keys) => {
             let script = read_script(keys)?;
             let size = args.size.unwrap_or(DEFAULT_SCRIPT_SIZE);
             let mut rt = runtime(&p, engine, size, true);
+            rt.set_events(events);
             let origin = keys.display().to_string();
             let stdout = std::io::stdout();
             let mut out = stdout.lock();
@@ -150,6 +167,7 @@ pub fn run(args: &TuiArgs) -> anyhow::Result<()> {
                 bail!("--size applies to scripted runs (--keys); the console takes the terminal's size");
             }
             let mut rt = runtime(&p, engine, (80, 24), false);
+            rt.set_events(events);
             interactive(&mut rt, &p.settings)
         }
     }

@@ -9,9 +9,11 @@ use std::time::Duration;
 
 use ratatui::buffer::Buffer;
 
+use super::flyer::{self, FlightHandle, FlightSetup, FlightSlot};
 use super::worker::{self, Engine, Handle, Slot};
 use crate::app::keys::Key;
-use crate::app::{Action, App, Effect, Keymap, update};
+use crate::app::{Action, App, Effect, FlightSnapshot, Keymap, update};
+use crate::flight::Events;
 use crate::ui::{self, Theme};
 
 /// What reaches the runtime.
@@ -24,6 +26,8 @@ pub enum Msg {
     Action(Action),
     /// A snapshot waits in the slot.
     Wake,
+    /// A flight snapshot waits in the flight's slot.
+    FlightWake,
     /// A signal asks to stop.
     Signal(String),
 }
@@ -46,6 +50,9 @@ pub struct Runtime {
     slot: Arc<Slot>,
     run: Option<Handle>,
     optimum: Option<Handle>,
+    flight_setup: Arc<FlightSetup>,
+    flight_slot: Arc<FlightSlot>,
+    flight: Option<FlightHandle>,
     scripted: bool,
     export_dir: PathBuf,
     /// The screen size exports are rendered at.
@@ -69,6 +76,10 @@ impl Runtime {
         scripted: bool,
     ) -> Runtime {
         let (tx, rx) = mpsc::channel();
+        let flight_setup = Arc::new(FlightSetup {
+            mission: app.mission.clone(),
+            events: Events::default(),
+        });
         let mut rt = Runtime {
             app,
             keymap,
@@ -79,6 +90,9 @@ impl Runtime {
             slot: Arc::new(Slot::default()),
             run: None,
             optimum: None,
+            flight_setup,
+            flight_slot: Arc::new(FlightSlot::default()),
+            flight: None,
             scripted,
             export_dir: export_dir.to_path_buf(),
             size,
@@ -89,6 +103,14 @@ impl Runtime {
             rt.apply(e);
         }
         rt
+    }
+
+    /// The events file every flight of this console flies with.
+    pub fn set_events(&mut self, events: Events) {
+        self.flight_setup = Arc::new(FlightSetup {
+            mission: self.app.mission.clone(),
+            events,
+        });
     }
 
     /// Where `e` writes.
@@ -114,6 +136,11 @@ impl Runtime {
             Msg::Wake => {
                 if let Some(s) = self.slot.take() {
                     self.dispatch(Action::Progress(Box::new(s)));
+                }
+            }
+            Msg::FlightWake => {
+                if let Some(s) = self.flight_slot.take() {
+                    self.dispatch(Action::FlightProgress(Box::new(s)));
                 }
             }
             Msg::Signal(name) => {
@@ -176,6 +203,28 @@ impl Runtime {
             Effect::Export => {
                 let r = self.export();
                 self.dispatch(Action::Exported(r));
+            }
+            Effect::StartFlight(req) => {
+                if let Some(old) = self.flight.take() {
+                    old.cancel();
+                }
+                self.flight = Some(flyer::spawn_flight(
+                    req,
+                    self.flight_setup.clone(),
+                    self.tx.clone(),
+                    self.flight_slot.clone(),
+                    self.scripted,
+                ));
+            }
+            Effect::Flight { run_id, cmd } => {
+                if let Some(f) = self.flight.as_ref().filter(|f| f.run_id == run_id) {
+                    f.send(cmd);
+                }
+            }
+            Effect::StopFlight => {
+                if let Some(old) = self.flight.take() {
+                    old.cancel();
+                }
             }
             Effect::Quit => {}
         }
@@ -268,6 +317,9 @@ impl Runtime {
             if let Some(o) = &self.optimum {
                 o.gate.wait_idle();
             }
+            if let Some(f) = &self.flight {
+                f.wait_idle();
+            }
             if self.drain() == 0 {
                 break;
             }
@@ -281,6 +333,38 @@ impl Runtime {
         }
         if let Some(o) = self.optimum.take() {
             o.cancel();
+        }
+        if let Some(f) = self.flight.take() {
+            f.cancel();
+        }
+    }
+
+    /// Scripted runs: steps the flight until `done` holds of its latest
+    /// snapshot; a warning when it cannot (no flight, paused, failed, or
+    /// ended first). `what` names the wait in the warning.
+    pub fn fly_until(&mut self, what: &str, done: impl Fn(&FlightSnapshot) -> bool) -> Option<String> {
+        loop {
+            self.settle();
+            let Some(f) = &self.app.fly else {
+                return Some(format!("{what}: no flight (p starts one)"));
+            };
+            if let Some(m) = &f.failed {
+                return Some(format!("{what}: the flight failed: {m}"));
+            }
+            match f.snap.as_deref() {
+                Some(s) if done(s) => return None,
+                Some(s) if s.end.is_some() => {
+                    return Some(format!("{what}: the flight ended first, at {:.2} h", s.t_h));
+                }
+                _ => {}
+            }
+            if f.paused {
+                return Some(format!("{what}: the flight is paused (p resumes it)"));
+            }
+            match &self.flight {
+                Some(h) if !h.finished() => h.grant(1),
+                _ => return Some(format!("{what}: the flight's worker has stopped")),
+            }
         }
     }
 }

@@ -6,22 +6,33 @@
 //! `#` comments. Planners in a scripted console move only inside `wait-*`
 //! items (and one iteration per `n` while paused), and every item waits until
 //! the workers hold still, so the same script and seed give the same output.
+//!
+//! Fly mode (`p`) has its own waits; the flight moves only inside them:
+//! `wait-flight` (until the flight ends), `wait-flight-h H` (until H
+//! simulated hours after take-off), `wait-steps N` (until N steps in all),
+//! `wait-replans N` (until N replans in all) and `wait-avoid` (until the UAV
+//! steers by the potential field).
 
 use std::io::Write;
 
 use super::runtime::Runtime;
 use crate::app::keys::Key;
 
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Item {
     Key(Key),
     WaitIter(usize),
     WaitDone,
     Screen,
+    WaitFlight,
+    WaitFlightHours(f64),
+    WaitSteps(usize),
+    WaitReplans(usize),
+    WaitAvoid,
 }
 
 /// A parsed script: (line number, item).
-#[derive(Debug, Clone, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Script {
     pub items: Vec<(usize, Item)>,
 }
@@ -46,6 +57,29 @@ impl Script {
                     Item::WaitIter(n)
                 }
                 "wait-done" => Item::WaitDone,
+                "wait-flight" => Item::WaitFlight,
+                "wait-avoid" => Item::WaitAvoid,
+                "wait-flight-h" => {
+                    let h = words
+                        .next()
+                        .and_then(|w| w.parse::<f64>().ok())
+                        .filter(|h| h.is_finite() && *h >= 0.0)
+                        .ok_or_else(|| {
+                            format!("{origin}:{line}: wait-flight-h: expected hours after take-off, got `{t}`")
+                        })?;
+                    Item::WaitFlightHours(h)
+                }
+                "wait-steps" | "wait-replans" => {
+                    let n = words
+                        .next()
+                        .and_then(|w| w.parse::<usize>().ok())
+                        .ok_or_else(|| format!("{origin}:{line}: {first}: expected a number, got `{t}`"))?;
+                    if first == "wait-steps" {
+                        Item::WaitSteps(n)
+                    } else {
+                        Item::WaitReplans(n)
+                    }
+                }
                 "screen" => Item::Screen,
                 // A key is one word; anything after it is an error.
                 key => Item::Key(Key::parse(key).map_err(|e| format!("{origin}:{line}: {e}"))?),
@@ -94,6 +128,17 @@ pub fn run_item(rt: &mut Runtime, item: &Item) -> (Option<String>, Option<String
             (None, warn)
         }
         Item::Screen => (Some(rt.screen_text()), None),
+        Item::WaitFlight => (None, rt.fly_until("wait-flight", |s| s.end.is_some())),
+        Item::WaitFlightHours(h) => (None, rt.fly_until(&format!("wait-flight-h {h}"), |s| s.t_h >= *h)),
+        Item::WaitSteps(n) => (None, rt.fly_until(&format!("wait-steps {n}"), |s| s.steps >= *n)),
+        Item::WaitReplans(n) => (
+            None,
+            rt.fly_until(&format!("wait-replans {n}"), |s| s.report.replans.len() >= *n),
+        ),
+        Item::WaitAvoid => (
+            None,
+            rt.fly_until("wait-avoid", |s| s.mode == crate::flight::Mode::Avoid),
+        ),
     }
 }
 
@@ -146,6 +191,37 @@ mod tests {
                 (8, Item::Screen),
             ]
         );
+    }
+
+    #[test]
+    fn parses_the_flight_waits() {
+        let s = Script::parse(
+            "p\nwait-flight-h 2.5\nwait-steps 10\nwait-replans 3\nwait-avoid\nwait-flight\n",
+            "s.keys",
+        )
+        .expect("valid");
+        assert_eq!(
+            s.items,
+            vec![
+                (1, Item::Key(Key::char('p'))),
+                (2, Item::WaitFlightHours(2.5)),
+                (3, Item::WaitSteps(10)),
+                (4, Item::WaitReplans(3)),
+                (5, Item::WaitAvoid),
+                (6, Item::WaitFlight),
+            ]
+        );
+        for (text, want) in [
+            ("wait-flight-h\n", "s.keys:1: wait-flight-h: expected hours"),
+            ("wait-flight-h -1\n", "s.keys:1: wait-flight-h: expected hours"),
+            ("wait-flight-h nan\n", "s.keys:1: wait-flight-h: expected hours"),
+            ("q\nwait-steps x\n", "s.keys:2: wait-steps: expected a number"),
+            ("wait-replans\n", "s.keys:1: wait-replans: expected a number"),
+            ("wait-flight 3\n", "s.keys:1: unexpected `3`"),
+        ] {
+            let e = Script::parse(text, "s.keys").expect_err(text);
+            assert!(e.starts_with(want), "{e}");
+        }
     }
 
     #[test]

@@ -24,7 +24,7 @@ use crate::app::{Action, GridKey, RunRequest, Snapshot, soil};
 use crate::grid::PlanningGrid;
 use crate::mission::Mission;
 use crate::planner::{Algorithm, Planner, Progress, RunCtl};
-use crate::weather::{self, WeatherSource};
+use crate::weather::{self, SourceInfo, WeatherSource};
 
 /// Most often a run publishes a snapshot (20 per second).
 pub const PUBLISH_PERIOD: Duration = Duration::from_millis(50);
@@ -38,6 +38,10 @@ pub trait World: Send + Sync {
     fn valid_times(&self) -> Vec<DateTime<Utc>>;
     /// The grid at a product and altitude, before operator hazards.
     fn grid(&self, product: usize, altitude_m: f64) -> Result<Arc<PlanningGrid>, String>;
+    /// What the weather source says about itself, if there is one.
+    fn info(&self) -> Option<SourceInfo> {
+        None
+    }
 }
 
 /// The grids of a mission under its weather source, cached.
@@ -64,6 +68,10 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 impl World for MissionWorld {
     fn valid_times(&self) -> Vec<DateTime<Utc>> {
         self.source.valid_times().to_vec()
+    }
+
+    fn info(&self) -> Option<SourceInfo> {
+        Some(self.source.info())
     }
 
     fn grid(&self, product: usize, altitude_m: f64) -> Result<Arc<PlanningGrid>, String> {

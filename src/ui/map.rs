@@ -144,7 +144,7 @@ pub fn wind_sector(u: f64, v: f64) -> usize {
 
 /// What one block shows on the current layer: glyph, second glyph (wide
 /// mode), role.
-fn layer_glyph(
+pub(crate) fn layer_glyph(
     app: &App,
     grid: &PlanningGrid,
     theme: &Theme,
@@ -294,7 +294,7 @@ pub fn render_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) -> Opt
     Some(geom)
 }
 
-fn put(buf: &mut Buffer, x: u16, y: u16, sym: &str, style: Style) {
+pub(crate) fn put(buf: &mut Buffer, x: u16, y: u16, sym: &str, style: Style) {
     if let Some(c) = buf.cell_mut((x, y)) {
         c.set_symbol(sym).set_style(style);
     }

@@ -22,6 +22,7 @@
 //! [`MIN_SIZE`] the screen says so and recovers on resize. The help overlay
 //! covers the panes.
 
+pub mod fly;
 pub mod map;
 pub mod metrics;
 pub mod panels;
@@ -90,7 +91,7 @@ pub fn layout(app: &App, area: Rect) -> Panes {
         1.min(area.height.saturating_sub(1)),
     );
     let main = Rect::new(area.x, area.y, area.width, main_h);
-    let (rows, cols) = app.grid.as_deref().map_or((1, 1), |g| (g.rows, g.cols));
+    let (rows, cols) = app.map_grid().map_or((1, 1), |g| (g.rows, g.cols));
     if area.width >= SIDE_BY_SIDE_MIN_W {
         let avail = Rect::new(0, 0, area.width - RIGHT_MIN_W - 1, main_h.saturating_sub(MAP_CHROME_H));
         let map_w = MapGeom::fit(rows, cols, avail)
@@ -132,7 +133,11 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
     if pane.height < 3 || pane.width < 4 {
         return None;
     }
-    let geom = map::render_map(app, theme, map_area(pane), buf);
+    let geom = if app.flying() {
+        fly::render_fly_map(app, theme, map_area(pane), buf)
+    } else {
+        map::render_map(app, theme, map_area(pane), buf)
+    };
     let mut title = vec![Span::styled(
         format!(" {} ", app.layer.name()),
         theme.style(Role::Title),
@@ -146,14 +151,19 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
             theme.style(Role::Dim),
         ));
     }
-    if app.grid.is_none() {
+    if app.map_grid().is_none() {
         title.push(Span::styled("  building the grid", theme.style(Role::Dim)));
     }
     Paragraph::new(Line::from(title)).render(Rect::new(pane.x, pane.y, pane.width, 1), buf);
     // Whole legend items only, as many as fit.
     let mut spans = Vec::new();
     let mut used = 0usize;
-    for (text, role) in map::legend(app, theme) {
+    let items = if app.flying() {
+        fly::legend(app, theme)
+    } else {
+        map::legend(app, theme)
+    };
+    for (text, role) in items {
         let n = text.chars().count() + usize::from(used > 0);
         if used + n > usize::from(pane.width) {
             break;
@@ -177,13 +187,21 @@ pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buf
     let p = layout(app, area);
     let geom = render_map_pane(app, theme, p.map, buf);
     if !p.metrics.is_empty() {
-        metrics::render_metrics(app, theme, p.metrics, buf);
+        if app.flying() {
+            fly::render_fly_metrics(app, theme, p.metrics, buf);
+        } else {
+            metrics::render_metrics(app, theme, p.metrics, buf);
+        }
     }
     if !p.inspector.is_empty() {
         panels::render_inspector(app, theme, p.inspector, buf);
     }
     if !p.chart.is_empty() {
-        metrics::render_chart(app, theme, p.chart, buf);
+        if app.flying() {
+            fly::render_fly_log(app, theme, p.chart, buf);
+        } else {
+            metrics::render_chart(app, theme, p.chart, buf);
+        }
     }
     panels::render_status(app, theme, p.status, buf);
     panels::render_message_or_hints(app, keymap, theme, p.hints, buf);

@@ -7,7 +7,9 @@ use ratatui::widgets::{Clear, Paragraph, Widget, Wrap};
 
 use super::theme::{Role, Theme};
 use crate::app::bindings::Group;
-use crate::app::{App, Keymap, RunState};
+use chrono::{DateTime, Utc};
+
+use crate::app::{App, Command, Keymap, RunState};
 use crate::meteo;
 
 /// Lines the inspector needs inside its border.
@@ -130,26 +132,104 @@ pub fn render_inspector(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) 
     Paragraph::new(inspector_lines(app, theme)).render(inner, buf);
 }
 
-/// The status line: mission, altitude, valid time, run state, rate cap.
-pub fn render_status(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let g = theme.glyphs();
-    let sep = format!(" {} ", g.sep);
-    let valid = match (app.valid_time(), app.lead_hours()) {
-        (Some(t), Some(h)) => format!("valid {} +{h}h", t.format("%Y-%m-%d %H:%MZ")),
-        _ => "valid -".into(),
+/// The status line's left part: mission, altitude, the weather product
+/// (source, reference time, valid time and lead) and what runs, in the
+/// longest form that fits `width`. Without source information it is
+/// mission, altitude and valid time, the lead counted from the first
+/// product.
+pub fn status_segments(app: &App, width: usize) -> Vec<String> {
+    let name = app.mission.name.clone();
+    let alt = format!("{:.0} m", app.altitude_m);
+    let flight = app.flight();
+    let valid = match flight {
+        Some(s) => Some(s.grid.params.valid_time),
+        None => app.valid_time(),
     };
-    let state = app.run_label();
-    let state_role = match app.run.state {
+    let Some(info) = &app.source else {
+        let v = match (valid, app.lead_hours()) {
+            (Some(t), Some(h)) => format!("valid {} +{h}h", t.format("%Y-%m-%d %H:%MZ")),
+            _ => "valid -".into(),
+        };
+        return vec![name, alt, v];
+    };
+    let lead = |t: DateTime<Utc>| {
+        let base = info.reference_time.or_else(|| app.valid_times.first().copied());
+        base.map_or(String::new(), |b| format!(" +{}h", (t - b).num_hours()))
+    };
+    let full = "%Y-%m-%d %H:%MZ";
+    let valid_as = |fmt: &str| match valid {
+        Some(t) => format!("valid {}{}", t.format(fmt), lead(t)),
+        None => "valid -".into(),
+    };
+    // In flight the product in force changes: its valid time matters most.
+    let reference = info.reference_time.filter(|_| flight.is_none());
+    let short_name = if name.chars().count() > 12 {
+        format!("{}~", name.chars().take(11).collect::<String>())
+    } else {
+        name.clone()
+    };
+    let mut candidates: Vec<Vec<String>> = Vec::new();
+    // (name, source, reference apart, reference format, valid format)
+    for (n, source, apart, ref_fmt, valid_fmt) in [
+        (&name, &info.description, true, Some(full), full),
+        (&name, &info.kind, true, Some(full), full),
+        (&name, &info.kind, false, Some("%m-%d %HZ"), "%m-%d %H:%MZ"),
+        (&name, &info.kind, false, Some("%m-%d %HZ"), "%m-%d %HZ"),
+        (&short_name, &info.kind, false, Some("%m-%d %HZ"), "%m-%d %HZ"),
+        (&short_name, &info.kind, false, None, "%m-%d %HZ"),
+    ] {
+        let mut v = vec![n.clone(), alt.clone()];
+        match (reference, ref_fmt) {
+            (Some(r), Some(f)) if apart => {
+                v.push(source.clone());
+                v.push(format!("ref {}", r.format(f)));
+            }
+            (Some(r), Some(f)) => v.push(format!("{source} ref {}", r.format(f))),
+            _ => v.push(source.clone()),
+        }
+        v.push(valid_as(valid_fmt));
+        candidates.push(v);
+    }
+    let state_w = status_state(app).0.chars().count() + 1;
+    let len = |v: &Vec<String>| 1 + v.iter().map(|s| s.chars().count() + 3).sum::<usize>() + state_w;
+    let last = candidates.len() - 1;
+    let pick = candidates.iter().position(|v| len(v) <= width).unwrap_or(last);
+    candidates.swap_remove(pick)
+}
+
+/// What runs, for the status line, and its role.
+fn status_state(app: &App) -> (String, Role) {
+    if let Some(f) = &app.fly {
+        let t = f.snap.as_ref().map_or(String::new(), |s| format!(" {:.2} h", s.t_h));
+        let role = if f.failed.is_some() {
+            Role::Bad
+        } else if f.paused {
+            Role::Warn
+        } else {
+            Role::Strong
+        };
+        return (format!("{}{t} x{} h/s", f.label(), app.speed_h_per_s()), role);
+    }
+    let role = match app.run.state {
         RunState::Failed(_) => Role::Bad,
         RunState::Running if app.paused => Role::Warn,
         _ => Role::Strong,
     };
-    let left = format!(" {}{sep}{:.0} m{sep}{valid}{sep}", app.mission.name, app.altitude_m);
+    (app.run_label(), role)
+}
+
+/// The status line: mission, altitude, weather product, run state, rate cap.
+pub fn render_status(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let g = theme.glyphs();
+    let sep = format!(" {} ", g.sep);
+    let segments = status_segments(app, usize::from(area.width));
+    let left = format!(" {}{sep}", segments.join(&sep));
+    let (state, state_role) = status_state(app);
     let mut spans = vec![
         Span::styled(left, theme.style(Role::Status)),
         Span::styled(format!("{state} "), theme.style(state_role)),
     ];
-    if let Some(c) = app.rate_cap() {
+    if let (Some(c), false) = (app.rate_cap(), app.flying()) {
         spans.push(Span::styled(format!("(cap {c}/s) "), theme.style(Role::Label)));
     }
     Paragraph::new(Line::from(spans)).render(area, buf);
@@ -161,21 +241,30 @@ pub fn render_message_or_hints(app: &App, keymap: &Keymap, theme: &Theme, area: 
     let line = match (&app.message, &app.run.state) {
         (Some(m), _) => Line::from(Span::styled(format!(" {m}"), theme.style(Role::Warn))),
         (None, RunState::Failed(m)) => Line::from(Span::styled(format!(" error: {m}"), theme.style(Role::Bad))),
-        _ => return render_hints(keymap, theme, area, buf),
+        _ => return render_hints_for(keymap, app.flying(), theme, area, buf),
     };
     Paragraph::new(line).render(area, buf);
 }
 
 /// Key hints from the binding table: help and quit first, then the rest.
 pub fn render_hints(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let mut hints = keymap.hints();
-    hints.sort_by_key(|(_, w)| {
+    render_hints_for(keymap, false, theme, area, buf);
+}
+
+/// The hints of the planning view or of fly mode: help, quit and the
+/// flight's key first, then the rest in table order.
+pub fn render_hints_for(keymap: &Keymap, flying: bool, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let mut hints = keymap.hints_for(flying);
+    let fly_key = keymap.first_key(Command::Fly).map(|k| k.to_string());
+    hints.sort_by_key(|(k, w)| {
         if *w == "help" {
             0
         } else if *w == "quit" {
             1
-        } else {
+        } else if Some(k) == fly_key.as_ref() {
             2
+        } else {
+            3
         }
     });
     let mut spans = Vec::new();

@@ -1,0 +1,543 @@
+//! Fly mode's views: the flight on the map (as the paper's Figs. 5 and 13),
+//! its numbers in the metrics pane, and its replans and hazards where the
+//! convergence chart is while planning.
+//!
+//! The map draws, over the layer of the product in force, from the top:
+//!
+//! ```text
+//! ✈ the UAV (@)          S D endpoints          ◆ replan point (R)
+//! ● flown track (*)      X hazard core
+//! ⇒ resultant (F)        ▸ repulsion (r)        → attraction (a)
+//!     short arrow lines from the UAV, lengths in proportion, while a hazard is sensed
+//! ○ remaining plan (o)   ∘ earlier plans (~)    x within a hazard's radius
+//! ```
+//!
+//! A hazard's core outranks the plans: a plan made before the hazard was
+//! sensed may cross it, the UAV never does.
+//!
+//! (ASCII glyphs in brackets.) Every item has its own glyph, so colour is
+//! never the only thing telling them apart.
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::style::Style;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Paragraph, Widget};
+
+use super::map::{self, MapGeom};
+use super::theme::{Role, Theme};
+use crate::app::{App, FlightSnapshot};
+use crate::flight::{End, Mode as FlightMode, Reason};
+use crate::grid::{PlanningGrid, haversine_km};
+
+/// Fly mode's map glyphs of one set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FlyGlyphs {
+    pub uav: &'static str,
+    pub track: &'static str,
+    pub plan: &'static str,
+    pub old_plan: &'static str,
+    pub replan: &'static str,
+    pub core: &'static str,
+    pub ring: &'static str,
+    /// Toward E, NE, N, NW, W, SW, S, SE.
+    pub attraction: [&'static str; 8],
+    pub repulsion: [&'static str; 8],
+    pub resultant: [&'static str; 8],
+}
+
+pub const UNICODE: FlyGlyphs = FlyGlyphs {
+    uav: "✈",
+    track: "●",
+    plan: "○",
+    old_plan: "∘",
+    replan: "◆",
+    core: "X",
+    ring: "x",
+    attraction: ["→", "↗", "↑", "↖", "←", "↙", "↓", "↘"],
+    repulsion: ["▸", "◥", "▴", "◤", "◂", "◣", "▾", "◢"],
+    resultant: ["⇒", "⇗", "⇑", "⇖", "⇐", "⇙", "⇓", "⇘"],
+};
+
+pub const ASCII: FlyGlyphs = FlyGlyphs {
+    uav: "@",
+    track: "*",
+    plan: "o",
+    old_plan: "~",
+    replan: "R",
+    core: "X",
+    ring: "x",
+    attraction: ["a"; 8],
+    repulsion: ["r"; 8],
+    resultant: ["F"; 8],
+};
+
+pub fn glyphs(theme: &Theme) -> &'static FlyGlyphs {
+    if theme.ascii { &ASCII } else { &UNICODE }
+}
+
+/// Longest arrow line on the map, in glyphs.
+pub const ARROW_MAX: usize = 4;
+
+/// Where a hazard is, per cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Zone {
+    Free,
+    Ring,
+    Core,
+}
+
+/// Per-cell zones of the hazards active at the snapshot's time.
+fn zones(s: &FlightSnapshot, grid: &PlanningGrid) -> Vec<Zone> {
+    let mut z = vec![Zone::Free; grid.n_cells()];
+    for h in s.hazards.iter().filter(|h| h.active(s.t_h)) {
+        let (hl, ho) = h.centre(s.t_h);
+        // Rows farther than the radius in latitude cannot be inside.
+        let dlat = h.radius_km / 111.0 + 1.0;
+        for (r, &lat) in grid.lat.iter().enumerate() {
+            if (lat - hl).abs() > dlat {
+                continue;
+            }
+            for (c, &lon) in grid.lon.iter().enumerate() {
+                let d = haversine_km(lat, lon, hl, ho);
+                let i = r * grid.cols + c;
+                if d <= h.core_km {
+                    z[i] = Zone::Core;
+                } else if d <= h.radius_km && z[i] == Zone::Free {
+                    z[i] = Zone::Ring;
+                }
+            }
+        }
+    }
+    z
+}
+
+/// The 45-degree sector of a direction (dcol, drow), counter-clockwise from east.
+fn sector(dx: f64, dy: f64) -> usize {
+    map::wind_sector(dx, dy)
+}
+
+/// A force in east-north km as a direction on the grid (dcol, drow).
+fn grid_dir(grid: &PlanningGrid, cell: usize, f: (f64, f64)) -> (f64, f64) {
+    let (lat, _) = grid.latlon(cell);
+    let dlat = if grid.rows > 1 {
+        (grid.lat[1] - grid.lat[0]).abs()
+    } else {
+        1.0
+    };
+    let dlon = if grid.cols > 1 {
+        (grid.lon[1] - grid.lon[0]).abs()
+    } else {
+        1.0
+    };
+    let km_n = dlat.to_radians() * crate::grid::EARTH_RADIUS_KM;
+    let km_e = dlon.to_radians() * crate::grid::EARTH_RADIUS_KM * lat.to_radians().cos().max(1e-6);
+    (f.0 / km_e, f.1 / km_n)
+}
+
+/// The blocks of an arrow line from the UAV's block: `len` glyphs along
+/// (dcol, drow), one block per glyph along the steeper axis.
+pub fn arrow_blocks(geom: &MapGeom, from: (usize, usize), dir: (f64, f64), len: usize) -> Vec<(usize, usize)> {
+    let m = dir.0.abs().max(dir.1.abs());
+    if !(m.is_finite() && m > 0.0) {
+        return vec![];
+    }
+    let (ux, uy) = (dir.0 / m, -dir.1 / m);
+    let mut out = Vec::new();
+    for t in 1..=len {
+        let x = from.0 as f64 + (t as f64 * ux).round();
+        let y = from.1 as f64 + (t as f64 * uy).round();
+        if x < 0.0 || y < 0.0 || x >= geom.disp_cols as f64 || y >= geom.disp_rows as f64 {
+            break;
+        }
+        out.push((x as usize, y as usize));
+    }
+    out
+}
+
+/// The arrows to draw: (block, glyph, role), attraction first, resultant
+/// last (on top).
+fn arrows(
+    s: &FlightSnapshot,
+    grid: &PlanningGrid,
+    geom: &MapGeom,
+    theme: &Theme,
+) -> Vec<((usize, usize), &'static str, Role)> {
+    let Some(f) = s.forces else {
+        return vec![];
+    };
+    let g = glyphs(theme);
+    let norm = |v: (f64, f64)| v.0.hypot(v.1);
+    let max = [f.attraction, f.repulsion, f.resultant]
+        .iter()
+        .map(|v| norm(*v))
+        .fold(0.0, f64::max);
+    if !(max.is_finite() && max > 0.0) {
+        return vec![];
+    }
+    let (r, c) = grid.rc(s.cell);
+    let from = geom.block_of(r, c);
+    let mut out = Vec::new();
+    for (v, set, role) in [
+        (f.attraction, &g.attraction, Role::Good),
+        (f.repulsion, &g.repulsion, Role::Hazard),
+        (f.resultant, &g.resultant, Role::Strong),
+    ] {
+        let n = norm(v);
+        if !(n.is_finite() && n > 0.0) {
+            continue;
+        }
+        let len = ((ARROW_MAX as f64 * n / max).round() as usize).clamp(1, ARROW_MAX);
+        let dir = grid_dir(grid, s.cell, v);
+        let glyph = set[sector(dir.0, dir.1)];
+        for b in arrow_blocks(geom, from, dir, len) {
+            out.push((b, glyph, role));
+        }
+    }
+    out
+}
+
+/// Draws fly mode's map into `area`; returns the geometry it chose.
+pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) -> Option<MapGeom> {
+    let grid = app.map_grid()?.as_ref();
+    let geom = MapGeom::fit(grid.rows, grid.cols, area)?;
+    let pg = theme.glyphs();
+    let g = glyphs(theme);
+    let snap = app.flight();
+    let n = grid.n_cells();
+    let mut track = vec![false; n];
+    let mut plan = vec![false; n];
+    let mut old = vec![false; n];
+    let mut replan = vec![false; n];
+    let mut zone = vec![Zone::Free; n];
+    let mut uav = None;
+    let mut arrow_at: Vec<((usize, usize), &'static str, Role)> = Vec::new();
+    if let Some(s) = snap {
+        for &i in s.cells.iter().filter(|&&i| i < n) {
+            track[i] = true;
+        }
+        for &i in s.remaining.iter().filter(|&&i| i < n) {
+            plan[i] = true;
+        }
+        let current = s.plans.len().saturating_sub(1);
+        for (_, p) in &s.plans[..current] {
+            for &i in p.iter().filter(|&&i| i < n) {
+                old[i] = true;
+            }
+        }
+        for r in &s.report.replans {
+            if let Some(i) = grid.nearest_cell(r.lat, r.lon) {
+                replan[i] = true;
+            }
+        }
+        zone = zones(s, grid);
+        uav = (s.cell < n).then_some(s.cell);
+        arrow_at = arrows(s, grid, &geom, theme);
+    }
+    let mut cells = Vec::with_capacity(geom.k * geom.k);
+    for by in 0..geom.disp_rows {
+        for bx in 0..geom.disp_cols {
+            cells.clear();
+            cells.extend(geom.cells_of(bx, by));
+            if cells.is_empty() {
+                continue;
+            }
+            let (base, base2, layer_role) = map::layer_glyph(app, grid, theme, &cells);
+            let idx = |&(r, c): &(usize, usize)| r * grid.cols + c;
+            let any = |v: &[bool]| cells.iter().any(|rc| v[idx(rc)]);
+            let has = |target: usize| cells.iter().any(|rc| idx(rc) == target);
+            let zone_max = cells
+                .iter()
+                .map(|rc| zone[idx(rc)])
+                .fold(Zone::Free, |a, b| match (a, b) {
+                    (Zone::Core, _) | (_, Zone::Core) => Zone::Core,
+                    (Zone::Ring, _) | (_, Zone::Ring) => Zone::Ring,
+                    _ => Zone::Free,
+                });
+            let arrow = arrow_at.iter().rev().find(|(b, ..)| *b == (bx, by));
+            let overlay = if uav.is_some_and(has) {
+                Some((g.uav, Role::Warn))
+            } else if has(grid.start) {
+                Some((pg.start, Role::Endpoint))
+            } else if has(grid.dest) {
+                Some((pg.dest, Role::Endpoint))
+            } else if any(&replan) {
+                Some((g.replan, Role::Strong))
+            } else if any(&track) {
+                Some((g.track, Role::Path))
+            } else if zone_max == Zone::Core {
+                Some((g.core, Role::Hazard))
+            } else if let Some(&(_, glyph, role)) = arrow {
+                Some((glyph, role))
+            } else if any(&plan) {
+                Some((g.plan, Role::Good))
+            } else if any(&old) {
+                Some((g.old_plan, Role::Dim))
+            } else if zone_max == Zone::Ring {
+                Some((g.ring, Role::High))
+            } else {
+                None
+            };
+            let (glyph, role) = overlay.unwrap_or((base, layer_role));
+            let cursor = app.cursor.is_some_and(|rc| cells.contains(&rc));
+            let with_cursor = |st: Style| {
+                if cursor {
+                    st.patch(theme.style(Role::Cursor))
+                } else {
+                    st
+                }
+            };
+            let step = if geom.wide { 2 } else { 1 };
+            let (x, y) = (geom.x0 + (bx * step) as u16, geom.y0 + by as u16);
+            map::put(buf, x, y, glyph, with_cursor(theme.style(role)));
+            if geom.wide {
+                map::put(buf, x + 1, y, base2, with_cursor(theme.style(layer_role)));
+            }
+        }
+    }
+    Some(geom)
+}
+
+/// Fly mode's legend: the flight's glyphs, then the layer's.
+pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
+    let g = glyphs(theme);
+    let mut v = vec![
+        (format!("{}UAV", g.uav), Role::Warn),
+        (format!("{}flown", g.track), Role::Path),
+        (format!("{}plan", g.plan), Role::Good),
+        (format!("{}old", g.old_plan), Role::Dim),
+        (format!("{}replan", g.replan), Role::Strong),
+        (format!("{}core", g.core), Role::Hazard),
+        (format!("{}<r", g.ring), Role::High),
+        (format!("{}att", g.attraction[0]), Role::Good),
+        (format!("{}rep", g.repulsion[0]), Role::Hazard),
+        (format!("{}F", g.resultant[0]), Role::Strong),
+    ];
+    // The layer's own items, without the planning overlays.
+    let planning = map::legend(app, theme);
+    let keep = planning.len().saturating_sub(3);
+    v.extend(planning.into_iter().take(keep));
+    v
+}
+
+const LABEL_W: usize = 12;
+
+fn label(theme: &Theme, text: &str) -> Span<'static> {
+    Span::styled(format!("{text:<LABEL_W$}"), theme.style(Role::Label))
+}
+
+fn value(theme: &Theme, text: String) -> Span<'static> {
+    Span::styled(text, theme.style(Role::Strong))
+}
+
+fn dim(theme: &Theme, text: String) -> Span<'static> {
+    Span::styled(text, theme.style(Role::Dim))
+}
+
+/// A reason as `fly --json` spells it.
+pub fn reason_name(r: Reason) -> &'static str {
+    match r {
+        Reason::Forecast => "forecast",
+        Reason::HazardClear => "hazard-clear",
+        Reason::ReplanRequest => "replan-request",
+        Reason::Stalled => "stalled",
+    }
+}
+
+fn latlon_text(lat: f64, lon: f64) -> String {
+    let ns = if lat >= 0.0 { 'N' } else { 'S' };
+    let ew = if lon >= 0.0 { 'E' } else { 'W' };
+    format!("{:.2}{ns} {:.2}{ew}", lat.abs(), lon.abs())
+}
+
+/// Hazards active now, and how many of them the UAV senses.
+pub fn hazard_counts(s: &FlightSnapshot) -> (usize, usize) {
+    let (lat, lon) = s.grid.latlon(s.cell.min(s.grid.n_cells().saturating_sub(1)));
+    let active: Vec<_> = s.hazards.iter().filter(|h| h.active(s.t_h)).collect();
+    let sensed = active
+        .iter()
+        .filter(|h| {
+            let (hl, ho) = h.centre(s.t_h);
+            haversine_km(lat, lon, hl, ho) < h.radius_km
+        })
+        .count();
+    (active.len(), sensed)
+}
+
+/// The metrics pane's lines in fly mode.
+pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
+    let Some(fly) = &app.fly else {
+        return vec![];
+    };
+    let mut lines = vec![Line::from(vec![
+        label(theme, "flight"),
+        value(theme, fly.label()),
+        dim(theme, format!("  x{} h/s", app.speed_h_per_s())),
+    ])];
+    if let Some(m) = &fly.failed {
+        lines.push(Line::from(Span::styled(m.clone(), theme.style(Role::Bad))));
+        return lines;
+    }
+    let Some(s) = fly.snap.as_deref() else {
+        lines.push(Line::from(dim(theme, "planning the first leg".into())));
+        return lines;
+    };
+    lines.push(Line::from(vec![
+        label(theme, "time"),
+        value(theme, format!("{:.2} h", s.t_h)),
+        dim(theme, format!("  step {}", s.steps)),
+    ]));
+    let mode = match (&s.end, s.mode) {
+        (Some(End::Reached), _) => "at the destination".to_string(),
+        (Some(End::Abandoned(_)), _) => "ended".to_string(),
+        (None, FlightMode::Plan) => "plan: following it".to_string(),
+        (None, FlightMode::Avoid) => "avoid: potential field".to_string(),
+    };
+    lines.push(Line::from(vec![label(theme, "mode"), value(theme, mode)]));
+    let (lat, lon) = s.grid.latlon(s.cell.min(s.grid.n_cells().saturating_sub(1)));
+    let (r, c) = s.grid.rc(s.cell);
+    lines.push(Line::from(vec![
+        label(theme, "UAV"),
+        value(theme, latlon_text(lat, lon)),
+        dim(theme, format!("  r{r} c{c}")),
+    ]));
+    let m = &s.report.metrics;
+    let avg = if m.flight_time_h > 0.0 {
+        m.distance_km / m.flight_time_h
+    } else {
+        0.0
+    };
+    lines.push(Line::from(vec![
+        label(theme, "flown"),
+        value(theme, format!("{:.1} km", m.distance_km)),
+        dim(theme, format!("  {avg:.1} km/h")),
+    ]));
+    lines.push(Line::from(vec![
+        label(theme, "risk degree"),
+        value(theme, format!("{:.3}", m.risk_degree)),
+    ]));
+    let last = s
+        .report
+        .replans
+        .last()
+        .map_or(String::new(), |r| format!("  last {}", reason_name(r.reason)));
+    lines.push(Line::from(vec![
+        label(theme, "replans"),
+        value(theme, s.report.replans.len().to_string()),
+        dim(theme, last),
+    ]));
+    let (active, sensed) = hazard_counts(s);
+    lines.push(Line::from(vec![
+        label(theme, "hazards"),
+        value(theme, format!("{active} ({sensed} sensed)")),
+        dim(theme, format!("  H {:.0} km", app.hazard_radius_km())),
+    ]));
+    let deg = if theme.ascii { "deg" } else { "°" };
+    let g = glyphs(theme);
+    match s.forces {
+        Some(f) => {
+            for (name, v, set) in [
+                ("attraction", f.attraction, &g.attraction),
+                ("repulsion", f.repulsion, &g.repulsion),
+                ("resultant", f.resultant, &g.resultant),
+            ] {
+                let dir = grid_dir(&s.grid, s.cell, v);
+                let angle = v.1.atan2(v.0).to_degrees().rem_euclid(360.0);
+                lines.push(Line::from(vec![
+                    label(theme, name),
+                    value(theme, format!("{:.0}", v.0.hypot(v.1))),
+                    Span::styled(format!(" {}", set[sector(dir.0, dir.1)]), theme.style(Role::Strong)),
+                    dim(theme, format!(" {angle:.0}{deg}")),
+                ]));
+            }
+        }
+        None => lines.push(Line::from(vec![
+            label(theme, "forces"),
+            dim(theme, "no hazard sensed".into()),
+        ])),
+    }
+    lines
+}
+
+pub fn render_fly_metrics(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let block = theme.block(" flight ".to_string(), Role::Dim);
+    let inner = block.inner(area);
+    block.render(area, buf);
+    Paragraph::new(metrics_lines(app, theme)).render(inner, buf);
+}
+
+/// The replans (latest last) and the hazards' closest approaches, in
+/// lines of at most `width` columns (a replan's position only when it fits).
+pub fn log_lines(app: &App, theme: &Theme, width: usize, height: usize) -> Vec<Line<'static>> {
+    let Some(s) = app.flight() else {
+        return vec![Line::from(dim(theme, "no replans yet".into()))];
+    };
+    let g = glyphs(theme);
+    let hazards: Vec<Line<'static>> = s
+        .report
+        .hazards
+        .iter()
+        .zip(&s.hazards)
+        .filter(|(_, h)| h.appears_h <= s.t_h)
+        .map(|(r, _)| {
+            let (text, role) = match (r.entered_core, r.min_distance_km) {
+                (true, _) => ("ENTERED THE CORE".to_string(), Role::Bad),
+                (false, Some(d)) => (format!("closest {d:.0} km, core {:.0}", r.core_km), Role::Good),
+                (false, None) => ("not met".to_string(), Role::Dim),
+            };
+            Line::from(vec![
+                Span::styled(format!(" {} {:<8}", g.core, r.name), theme.style(Role::Hazard)),
+                Span::styled(text, theme.style(role)),
+            ])
+        })
+        .collect();
+    let mut replans: Vec<Line<'static>> = s
+        .report
+        .replans
+        .iter()
+        .map(|r| {
+            let head = format!(" {} {:5.2} h ", g.replan, r.t_h);
+            let reason = format!("{:<15}", reason_name(r.reason));
+            let tail = if r.found {
+                latlon_text(r.lat, r.lon)
+            } else {
+                "no path".into()
+            };
+            let used = head.chars().count() + reason.chars().count();
+            let mut spans = vec![
+                Span::styled(head, theme.style(Role::Strong)),
+                Span::styled(reason, theme.style(Role::Label)),
+            ];
+            if used + tail.chars().count() <= width {
+                spans.push(Span::styled(
+                    tail,
+                    theme.style(if r.found { Role::Dim } else { Role::Warn }),
+                ));
+            }
+            Line::from(spans)
+        })
+        .collect();
+    if replans.is_empty() {
+        replans.push(Line::from(dim(theme, " no replans yet".into())));
+    }
+    // Hazards keep their lines; the replans show the latest that fit.
+    let room = height.saturating_sub(hazards.len()).max(1);
+    let skip = replans.len().saturating_sub(room);
+    let mut out: Vec<Line<'static>> = replans.into_iter().skip(skip).collect();
+    out.extend(hazards);
+    out.truncate(height);
+    out
+}
+
+pub fn render_fly_log(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let block = theme.block(" replans and hazards ".to_string(), Role::Dim);
+    let inner = block.inner(area);
+    block.render(area, buf);
+    Paragraph::new(log_lines(
+        app,
+        theme,
+        usize::from(inner.width),
+        usize::from(inner.height),
+    ))
+    .render(inner, buf);
+}
