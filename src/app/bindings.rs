@@ -411,6 +411,26 @@ mod tests {
     }
 
     #[test]
+    fn hints_follow_the_view() {
+        let km = Keymap::default();
+        let words = |flying| {
+            km.hints_for(flying)
+                .into_iter()
+                .map(|(k, w)| format!("{k} {w}"))
+                .collect::<Vec<_>>()
+        };
+        let planning = words(false);
+        assert!(planning.contains(&"p fly".to_string()), "{planning:?}");
+        assert!(planning.contains(&"f forecast".to_string()));
+        assert!(!planning.iter().any(|h| h.starts_with("H ") || h.starts_with("> ")));
+        let flying = words(true);
+        // The flight's keys come first, and f releases a forecast.
+        assert_eq!(&flying[..4], ["p pause", "> time", "H hazard", "f release"]);
+        assert!(!flying.iter().any(|h| h.starts_with("x ") || h.starts_with("space ")));
+        assert!(flying.contains(&"? help".to_string()) && flying.contains(&"q quit".to_string()));
+    }
+
+    #[test]
     fn conflicts_are_refused() {
         let mut b = default_bindings();
         b[0].keys.push(Key::char('x'));

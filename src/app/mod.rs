@@ -10,6 +10,8 @@
 pub mod bindings;
 pub mod config;
 pub mod fly;
+#[cfg(test)]
+mod fly_tests;
 pub mod keys;
 pub mod soil;
 #[cfg(test)]

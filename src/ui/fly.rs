@@ -5,15 +5,18 @@
 //! The map draws, over the layer of the product in force, from the top:
 //!
 //! ```text
-//! ✈ the UAV (@)          S D endpoints          ◆ replan point (R)
-//! ● flown track (*)      X hazard core
+//! ✈ the UAV (@)          S D endpoints
 //! ⇒ resultant (F)        ▸ repulsion (r)        → attraction (a)
 //!     short arrow lines from the UAV, lengths in proportion, while a hazard is sensed
+//! ◆ replan point (R)     ● flown track (*)      X hazard core
 //! ○ remaining plan (o)   ∘ earlier plans (~)    x within a hazard's radius
 //! ```
 //!
-//! A hazard's core outranks the plans: a plan made before the hazard was
-//! sensed may cross it, the UAV never does.
+//! The arrows exist only while the UAV senses a hazard, and would be hidden
+//! if the track or a core outranked them (the repulsion often points back
+//! along the track, the resultant across a core's block). A hazard's core
+//! outranks the plans: a plan made before the hazard was sensed may cross
+//! it, the UAV never does.
 //!
 //! (ASCII glyphs in brackets.) Every item has its own glyph, so colour is
 //! never the only thing telling them apart.
@@ -113,12 +116,12 @@ fn zones(s: &FlightSnapshot, grid: &PlanningGrid) -> Vec<Zone> {
 }
 
 /// The 45-degree sector of a direction (dcol, drow), counter-clockwise from east.
-fn sector(dx: f64, dy: f64) -> usize {
+pub fn sector(dx: f64, dy: f64) -> usize {
     map::wind_sector(dx, dy)
 }
 
 /// A force in east-north km as a direction on the grid (dcol, drow).
-fn grid_dir(grid: &PlanningGrid, cell: usize, f: (f64, f64)) -> (f64, f64) {
+pub fn grid_dir(grid: &PlanningGrid, cell: usize, f: (f64, f64)) -> (f64, f64) {
     let (lat, _) = grid.latlon(cell);
     let dlat = if grid.rows > 1 {
         (grid.lat[1] - grid.lat[0]).abs()
@@ -156,8 +159,8 @@ pub fn arrow_blocks(geom: &MapGeom, from: (usize, usize), dir: (f64, f64), len: 
 }
 
 /// The arrows to draw: (block, glyph, role), attraction first, resultant
-/// last (on top).
-fn arrows(
+/// last (on top where they share a block).
+pub fn arrows(
     s: &FlightSnapshot,
     grid: &PlanningGrid,
     geom: &MapGeom,
@@ -261,14 +264,14 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
                 Some((pg.start, Role::Endpoint))
             } else if has(grid.dest) {
                 Some((pg.dest, Role::Endpoint))
+            } else if let Some(&(_, glyph, role)) = arrow {
+                Some((glyph, role))
             } else if any(&replan) {
                 Some((g.replan, Role::Strong))
             } else if any(&track) {
                 Some((g.track, Role::Path))
             } else if zone_max == Zone::Core {
                 Some((g.core, Role::Hazard))
-            } else if let Some(&(_, glyph, role)) = arrow {
-                Some((glyph, role))
             } else if any(&plan) {
                 Some((g.plan, Role::Good))
             } else if any(&old) {
