@@ -356,6 +356,24 @@ impl Keymap {
     }
 }
 
+/// The key list of the README's "Console" section, from a keymap: one
+/// Markdown table, a bold row per group, then a row per command with its
+/// keys and description. The README carries the default table's output
+/// verbatim (a test checks it).
+pub fn markdown_keys(keymap: &Keymap) -> String {
+    let mut out = String::from("| keys | what they do |\n|---|---|\n");
+    let mut group = None;
+    for b in keymap.bindings() {
+        if group != Some(b.group) {
+            group = Some(b.group);
+            out.push_str(&format!("| **{}** | |\n", b.group.title()));
+        }
+        let keys: Vec<String> = b.keys.iter().map(|k| format!("`{k}`")).collect();
+        out.push_str(&format!("| {} | {} |\n", keys.join(" "), b.description));
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
