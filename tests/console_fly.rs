@@ -68,13 +68,13 @@ fn flight(rt: &Runtime) -> &FlightSnapshot {
 }
 
 /// Checks the fly-mode map glyph by glyph against the snapshot it draws:
-/// the UAV at its cell; track glyphs exactly on blocks holding a flown cell
-/// (where nothing drawn above the track — the UAV, an endpoint, an arrow, a
-/// replan mark — takes the block); core glyphs exactly on blocks holding a
-/// cell within an active hazard's core (where nothing above the core takes
-/// it); and, while a hazard is sensed, each force's arrow on the block next
-/// to the UAV's in the force's direction, in its glyph for that direction.
-/// Returns how many flown blocks show the track.
+/// the UAV at its cell; core glyphs exactly on blocks holding a cell within
+/// an active hazard's core (but the UAV's and the endpoints'); track glyphs
+/// exactly on blocks holding a flown cell (where nothing drawn above the
+/// track — a core, an arrow, a replan mark — takes the block); and, while a
+/// hazard is sensed, each force's arrow on the first block off the UAV's in
+/// the force's direction that is not a core's, in its glyph for that
+/// direction. Returns how many flown blocks show the track.
 fn assert_flight_glyphs(rt: &Runtime, w: u16, h: u16) -> usize {
     let app = &rt.app;
     let s = flight(rt);
@@ -106,48 +106,52 @@ fn assert_flight_glyphs(rt: &Runtime, w: u16, h: u16) -> usize {
             *c |= haversine_km(la, lo, hl, ho) <= hz.core_km;
         }
     }
-    let arrows = fly::arrows(s, grid, &geom, &rt.theme);
+    let cells_of =
+        |(bx, by): (usize, usize)| -> Vec<usize> { geom.cells_of(bx, by).map(|(r, c)| r * grid.cols + c).collect() };
+    let core_block = |b: (usize, usize)| cells_of(b).iter().any(|&i| core[i]);
+    let sym_at = |b: (usize, usize)| {
+        let (r0, c0) = grid.rc(cells_of(b)[0]);
+        buf[geom.screen_pos(r0, c0)].symbol().to_string()
+    };
+    let arrows = fly::arrows(s, grid, &geom, &rt.theme, &core_block);
     let mut shown = 0;
     for by in 0..geom.disp_rows {
         for bx in 0..geom.disp_cols {
-            let cells: Vec<usize> = geom.cells_of(bx, by).map(|(r, c)| r * grid.cols + c).collect();
-            let (r0, c0) = grid.rc(cells[0]);
-            let (x, y) = geom.screen_pos(r0, c0);
-            let sym = buf[(x, y)].symbol();
-            let uav = cells.contains(&s.cell);
-            let endpoint = cells.contains(&grid.start) || cells.contains(&grid.dest);
-            let marked = cells.iter().any(|&i| replan[i]);
-            let on_track = cells.iter().any(|&i| flown[i]);
-            let in_core = cells.iter().any(|&i| core[i]);
-            if uav {
+            let cells = cells_of((bx, by));
+            let sym = sym_at((bx, by));
+            let sym = sym.as_str();
+            let in_core = core_block((bx, by));
+            if cells.contains(&s.cell) {
                 assert_eq!(sym, g.uav, "the UAV's block ({bx},{by})");
                 continue;
             }
-            if endpoint {
+            if cells.contains(&grid.start) || cells.contains(&grid.dest) {
                 assert!(sym == pg.start || sym == pg.dest, "({bx},{by}) shows {sym:?}");
+                continue;
+            }
+            assert_eq!(
+                sym == g.core,
+                in_core,
+                "block ({bx},{by}) shows {sym:?}; in a core: {in_core}"
+            );
+            if in_core {
                 continue;
             }
             if let Some((_, glyph, _)) = arrows.iter().rev().find(|(b, ..)| *b == (bx, by)) {
                 assert_eq!(sym, *glyph, "arrow at ({bx},{by})");
                 continue;
             }
-            if marked {
+            if cells.iter().any(|&i| replan[i]) {
                 assert_eq!(sym, g.replan, "replan mark at ({bx},{by})");
                 continue;
             }
+            let on_track = cells.iter().any(|&i| flown[i]);
             assert_eq!(
                 sym == g.track,
                 on_track,
                 "block ({bx},{by}) shows {sym:?}; flown: {on_track}"
             );
             shown += usize::from(on_track);
-            if !on_track {
-                assert_eq!(
-                    sym == g.core,
-                    in_core,
-                    "block ({bx},{by}) shows {sym:?}; in a core: {in_core}"
-                );
-            }
         }
     }
     if let Some(f) = s.forces {
@@ -163,17 +167,16 @@ fn assert_flight_glyphs(rt: &Runtime, w: u16, h: u16) -> usize {
         ] {
             let dir = fly::grid_dir(grid, s.cell, v);
             let glyph = set[fly::sector(dir.0, dir.1)];
-            let Some(&(bx, by)) = fly::arrow_blocks(&geom, from, dir, 1).first() else {
+            let line = fly::arrow_blocks(&geom, from, dir, 2 * fly::ARROW_MAX);
+            let Some(&b) = line.iter().find(|b| !core_block(**b)) else {
                 continue;
             };
-            let cells: Vec<usize> = geom.cells_of(bx, by).map(|(r, c)| r * grid.cols + c).collect();
-            let (r0, c0) = grid.rc(cells[0]);
-            let sym = buf[geom.screen_pos(r0, c0)].symbol();
+            let cells = cells_of(b);
             let endpoint = cells.contains(&grid.start) || cells.contains(&grid.dest);
-            if !endpoint && !taken.contains(&(bx, by)) {
-                assert_eq!(sym, glyph, "first arrow block ({bx},{by}) of {v:?}");
+            if !endpoint && !taken.contains(&b) {
+                assert_eq!(sym_at(b), glyph, "first arrow block {b:?} of {v:?}");
             }
-            taken.push((bx, by));
+            taken.push(b);
         }
     }
     shown

@@ -5,18 +5,17 @@
 //! The map draws, over the layer of the product in force, from the top:
 //!
 //! ```text
-//! ✈ the UAV (@)          S D endpoints
+//! ✈ the UAV (@)          S D endpoints          X hazard core
 //! ⇒ resultant (F)        ▸ repulsion (r)        → attraction (a)
 //!     short arrow lines from the UAV, lengths in proportion, while a hazard is sensed
-//! ◆ replan point (R)     ● flown track (*)      X hazard core
+//! ◆ replan point (R)     ● flown track (*)
 //! ○ remaining plan (o)   ∘ earlier plans (~)    x within a hazard's radius
 //! ```
 //!
-//! The arrows exist only while the UAV senses a hazard, and would be hidden
-//! if the track or a core outranked them (the repulsion often points back
-//! along the track, the resultant across a core's block). A hazard's core
-//! outranks the plans: a plan made before the hazard was sensed may cross
-//! it, the UAV never does.
+//! Nothing hides a core, however small: a plan made before its hazard was
+//! sensed may cross it, and an arrow that meets one goes on past it. The
+//! arrows exist only while the UAV senses a hazard and outrank the track
+//! (the repulsion often points back along it).
 //!
 //! (ASCII glyphs in brackets.) Every item has its own glyph, so colour is
 //! never the only thing telling them apart.
@@ -159,12 +158,14 @@ pub fn arrow_blocks(geom: &MapGeom, from: (usize, usize), dir: (f64, f64), len: 
 }
 
 /// The arrows to draw: (block, glyph, role), attraction first, resultant
-/// last (on top where they share a block).
+/// last (on top where they share a block). An arrow's line skips blocks
+/// for which `core` is true (it is drawn past a hazard's core).
 pub fn arrows(
     s: &FlightSnapshot,
     grid: &PlanningGrid,
     geom: &MapGeom,
     theme: &Theme,
+    core: &dyn Fn((usize, usize)) -> bool,
 ) -> Vec<((usize, usize), &'static str, Role)> {
     let Some(f) = s.forces else {
         return vec![];
@@ -193,7 +194,8 @@ pub fn arrows(
         let len = ((ARROW_MAX as f64 * n / max).round() as usize).clamp(1, ARROW_MAX);
         let dir = grid_dir(grid, s.cell, v);
         let glyph = set[sector(dir.0, dir.1)];
-        for b in arrow_blocks(geom, from, dir, len) {
+        let line = arrow_blocks(geom, from, dir, len + ARROW_MAX);
+        for b in line.into_iter().filter(|b| !core(*b)).take(len) {
             out.push((b, glyph, role));
         }
     }
@@ -235,7 +237,11 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
         }
         zone = zones(s, grid);
         uav = (s.cell < n).then_some(s.cell);
-        arrow_at = arrows(s, grid, &geom, theme);
+        let core = |(bx, by): (usize, usize)| {
+            geom.cells_of(bx, by)
+                .any(|(r, c)| zone[r * grid.cols + c] == Zone::Core)
+        };
+        arrow_at = arrows(s, grid, &geom, theme, &core);
     }
     let mut cells = Vec::with_capacity(geom.k * geom.k);
     for by in 0..geom.disp_rows {
@@ -264,14 +270,14 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
                 Some((pg.start, Role::Endpoint))
             } else if has(grid.dest) {
                 Some((pg.dest, Role::Endpoint))
+            } else if zone_max == Zone::Core {
+                Some((g.core, Role::Hazard))
             } else if let Some(&(_, glyph, role)) = arrow {
                 Some((glyph, role))
             } else if any(&replan) {
                 Some((g.replan, Role::Strong))
             } else if any(&track) {
                 Some((g.track, Role::Path))
-            } else if zone_max == Zone::Core {
-                Some((g.core, Role::Hazard))
             } else if any(&plan) {
                 Some((g.plan, Role::Good))
             } else if any(&old) {
