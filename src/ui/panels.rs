@@ -37,7 +37,7 @@ fn num(v: f64, prec: usize) -> String {
 
 /// The inspector's lines for the cell under the cursor.
 pub fn inspector_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
-    let (Some(grid), Some((row, col))) = (app.grid.as_deref(), app.cursor) else {
+    let (Some(grid), Some((row, col))) = (app.map_grid().map(|g| g.as_ref()), app.cursor) else {
         return vec![Line::from(Span::styled("no grid yet", theme.style(Role::Dim)))];
     };
     let idx = row * grid.cols + col;
