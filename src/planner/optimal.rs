@@ -12,15 +12,31 @@
 //!    walk; its time is a lower bound on the optimum. If the walk repeats no
 //!    cell and is within L_max, it is the optimum and the run ends there.
 //! 2. **Branch and bound** over simple paths otherwise: a depth-first search
-//!    from the start that tries the moves of each node in order of
-//!    `g + time_to_go`, prunes a branch when that bound reaches the incumbent,
-//!    when it would revisit a cell, or when its length plus the least
-//!    distance to go (a second backward state search, on distance) exceeds
-//!    L_max. When the search ends, the incumbent is the proven optimum (or no
-//!    path exists). When it has expanded `max_expansions` nodes it stops with
-//!    [`Status::EffortLimit`]: the lower bound is the least `g + time_to_go`
-//!    over the children still waiting on the search stack, capped by the
-//!    incumbent.
+//!    from the start that tries the moves of each node in order of the
+//!    bound `g + time_to_go`, prunes a branch when that bound reaches the
+//!    incumbent, when it would revisit a cell, or when its length plus the
+//!    least distance to go (a second backward state search, on length)
+//!    exceeds L_max. When the search ends, the incumbent is the proven
+//!    optimum (or no path exists).
+//!
+//!    Most searches end within a few thousand expansions. One that does not
+//!    restarts (keeping its incumbent) with stronger bounds, in stages:
+//!    - when the least-time walk is longer than L_max, after 50 000
+//!      expansions, a Lagrangian bound on time and length together: with a
+//!      multiplier lambda (h/km) and the least `time + lambda * length` to go
+//!      H, a completion within the remaining range R takes at least
+//!      `H - lambda * R`; lambda is chosen by the Handler-Zang iteration to
+//!      (nearly) maximise the bound at the start;
+//!    - after 1 000 000 expansions, the nodes of depth 1 and 2 get their own
+//!      time to go, searched backwards without the cells of their path: a
+//!      turn limit can make the destination reachable only through a cell
+//!      the path has used (typically next to the start), which the plain
+//!      bound cannot see and depth-first search alone cannot exhaust.
+//!
+//!    At `max_expansions` expansions in all it stops with
+//!    [`Status::EffortLimit`]: the lower bound is the least bound over the
+//!    children still waiting on the search stack (capped by the incumbent),
+//!    or the best bound known before the search if higher.
 //!
 //! Float sums: the time and length of a path are summed in path order from
 //! the edge table, exactly as [`PlanningGrid::evaluate`] sums them, so the
@@ -33,10 +49,13 @@
 //! [`Found::iteration`] = 0 as for a non-iterative planner). Progress is
 //! reported at the end and, during the branch and bound, whenever the
 //! incumbent improves (as iteration 1 of 1, with the incumbent as the best
-//! path). `Outcome::work` counts the states settled by the state searches plus
-//! the nodes expanded by the branch and bound; `max_expansions` limits only
-//! the latter. `proven_optimal` is true exactly when `best` is the proven
-//! optimum; a proven absence of any path is [`Status::NoFeasiblePath`].
+//! path). `Outcome::work` counts the states settled by all the backward
+//! state searches plus the nodes expanded by the branch and bound;
+//! `max_expansions` limits only the latter. `Outcome::variant` says how the
+//! result was reached: `state-search`, or `branch-and-bound (...)` with
+//! `, range bound` and `, refined bounds` when those stages ran.
+//! `proven_optimal` is true exactly when `best` is the proven optimum; a
+//! proven absence of any path is [`Status::NoFeasiblePath`].
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -49,6 +68,10 @@ use crate::mission::OptimalParams;
 const REL_EPS: f64 = 1e-12;
 /// The branch and bound checks the cancel flag every this many expansions.
 const CANCEL_EVERY: u64 = 4096;
+/// What the variant says when the range bound was used.
+const RANGE_BOUND: &str = ", range bound";
+/// What the variant says when the refined bounds were used.
+const REFINED: &str = ", refined bounds";
 /// The state searches check it every this many settled states.
 const CANCEL_EVERY_SETTLED: u64 = 1 << 16;
 
@@ -128,7 +151,12 @@ pub struct StateWalk {
 /// The walk of least time over states from the start to the destination,
 /// or `None` when the destination cannot be reached at all.
 pub fn state_walk(grid: &PlanningGrid, time: &ToGo) -> Option<StateWalk> {
-    if !time.at_start.is_finite() {
+    follow(grid, time, |e| e.time_h)
+}
+
+/// The walk from the start along the least cost to go by weight `w`.
+fn follow(grid: &PlanningGrid, to_go: &ToGo, w: impl Fn(&Edge) -> f64) -> Option<StateWalk> {
+    if !to_go.at_start.is_finite() {
         return None;
     }
     let n = grid.n_moves();
@@ -137,8 +165,8 @@ pub fn state_walk(grid: &PlanningGrid, time: &ToGo) -> Option<StateWalk> {
     seen[grid.start] = true;
     let (mut cell, mut m_in) = (grid.start, None);
     let (mut t, mut d, mut simple) = (0.0, 0.0, true);
-    // Edge times are positive, so the walk's time to go falls at every step;
-    // the cap only guards degenerate zero-length edges.
+    // Edge weights are positive, so the cost to go falls at every step and
+    // no state repeats; the cap only guards degenerate zero-length edges.
     let cap = grid.n_cells() * n + 1;
     while cell != grid.dest {
         let mut best: Option<(f64, usize, &Edge)> = None;
@@ -147,7 +175,7 @@ pub fn state_walk(grid: &PlanningGrid, time: &ToGo) -> Option<StateWalk> {
                 continue;
             }
             let Some(e) = grid.edge(cell, m) else { continue };
-            let v = e.time_h + time.per_state[e.to as usize * n + m];
+            let v = w(e) + to_go.per_state[e.to as usize * n + m];
             if v.is_finite() && best.is_none_or(|(bv, _, _)| v < bv) {
                 best = Some((v, m, e));
             }
@@ -163,7 +191,8 @@ pub fn state_walk(grid: &PlanningGrid, time: &ToGo) -> Option<StateWalk> {
         seen[cell] = true;
         path.push(cell);
         if path.len() > cap {
-            return None;
+            simple = false;
+            break;
         }
     }
     Some(StateWalk {
@@ -172,6 +201,65 @@ pub fn state_walk(grid: &PlanningGrid, time: &ToGo) -> Option<StateWalk> {
         dist_km: d,
         simple,
     })
+}
+
+/// A Lagrangian bound for C3: with `lambda` >= 0 (hours per km) and
+/// `per_state` the least `time + lambda * length` to go, every completion
+/// within the remaining range R takes at least `per_state - lambda * R`.
+struct RangeBound {
+    lambda: f64,
+    per_state: Vec<f64>,
+    /// The bound at the start: least time + lambda length minus lambda L_max.
+    at_start: f64,
+}
+
+/// The multiplier that (nearly) maximises the Lagrangian bound at the start,
+/// by the Handler-Zang iteration: `long` is the least-time walk (longer than
+/// L_max), `short` the least-length walk (within it). `None` when cancelled.
+fn range_bound(
+    grid: &PlanningGrid,
+    long: &StateWalk,
+    short: &StateWalk,
+    ctl: &RunCtl<'_>,
+    work: &mut u64,
+) -> Option<Option<RangeBound>> {
+    let l_max = grid.params.l_max_km;
+    let (mut a, mut b) = ((long.time_h, long.dist_km), (short.time_h, short.dist_km));
+    let mut best: Option<RangeBound> = None;
+    for _ in 0..8 {
+        if !(a.1 > b.1 && b.0 > a.0) {
+            break;
+        }
+        let lambda = (b.0 - a.0) / (a.1 - b.1);
+        let w = |e: &Edge| e.time_h + lambda * e.dist_km;
+        let to_go = to_go(grid, w, ctl)?;
+        *work += to_go.settled;
+        let at_start = to_go.at_start - lambda * l_max;
+        let Some(walk) = follow(grid, &to_go, w) else { break };
+        let line = a.0 + lambda * a.1;
+        if best.as_ref().is_none_or(|r| at_start > r.at_start) {
+            best = Some(RangeBound {
+                lambda,
+                per_state: to_go.per_state,
+                at_start,
+            });
+        }
+        // No walk below the line through a and b: lambda is the best.
+        if to_go.at_start >= line * (1.0 - 1e-12) {
+            break;
+        }
+        if walk.dist_km > l_max {
+            a = (walk.time_h, walk.dist_km);
+        } else {
+            b = (walk.time_h, walk.dist_km);
+        }
+    }
+    Some(best)
+}
+
+/// The backward state search by edge weight `w`; `None` when cancelled.
+fn to_go(grid: &PlanningGrid, w: impl Fn(&Edge) -> f64, ctl: &RunCtl<'_>) -> Option<ToGo> {
+    to_go_avoiding(grid, w, None, ctl)
 }
 
 /// An entry of the search queue: least key first, then least state.
@@ -198,8 +286,14 @@ impl PartialOrd for Queued {
     }
 }
 
-/// The backward state search by edge weight `w`; `None` when cancelled.
-fn to_go(grid: &PlanningGrid, w: impl Fn(&Edge) -> f64, ctl: &RunCtl<'_>) -> Option<ToGo> {
+/// The backward state search by edge weight `w`, passing through no cell
+/// marked in `excluded` (nor the start); `None` when cancelled.
+fn to_go_avoiding(
+    grid: &PlanningGrid,
+    w: impl Fn(&Edge) -> f64,
+    excluded: Option<&[bool]>,
+    ctl: &RunCtl<'_>,
+) -> Option<ToGo> {
     let n = grid.n_moves();
     let n_cells = grid.n_cells();
     // rev[m]: the move opposite m (both move sets are symmetric).
@@ -249,8 +343,9 @@ fn to_go(grid: &PlanningGrid, w: impl Fn(&Edge) -> f64, ctl: &RunCtl<'_>) -> Opt
         }
         let (cell, m) = (s / n, s % n);
         let Some(p) = pred(cell, m) else { continue };
-        if p == grid.start || p == grid.dest {
-            // No simple path passes through the start or the destination.
+        if p == grid.start || p == grid.dest || excluded.is_some_and(|x| x[p]) {
+            // No simple path passes through the start or the destination
+            // (or, for a refined bound, the cells already on the path).
             continue;
         }
         let Some(e) = grid.edge(p, m) else { continue };
@@ -297,7 +392,7 @@ struct Frame {
 /// A child waiting on the stack.
 #[derive(Clone, Copy)]
 struct Child {
-    /// g + time to go: the child's lower bound.
+    /// The child's lower bound on the time of a whole path through it.
     f: f64,
     g: f64,
     d: f64,
@@ -305,17 +400,46 @@ struct Child {
     m: u8,
 }
 
-/// How the branch and bound ended.
+/// How one pass of the branch and bound ended.
 enum BbEnd {
     Exhausted,
     Limit { lower_bound_h: f64 },
     Cancelled,
 }
 
+/// When the branch and bound strengthens its bounds, in expansions from the
+/// start of the search (each step restarts the search, keeping the incumbent).
+#[derive(Debug, Clone, Copy)]
+struct Stages {
+    /// When C3 binds: expansions with the plain bounds before the range bound.
+    range_after: u64,
+    /// Expansions before the bounds of the nodes near the root are refined.
+    refine_after: u64,
+}
+
+/// The stages of a normal run.
+const STAGES: Stages = Stages {
+    range_after: 50_000,
+    refine_after: 1_000_000,
+};
+
+/// Nodes at most this deep (the root is 0) get refined bounds.
+const REFINE_DEPTH: usize = 2;
+
 struct BranchAndBound<'g> {
     grid: &'g PlanningGrid,
     time: &'g ToGo,
     dist: &'g ToGo,
+    range: Option<RangeBound>,
+    /// Whether nodes near the root get bounds that avoid the cells of their
+    /// path (a backward state search each).
+    refine: bool,
+    /// Refined time to go, with the index of the frame that owns it.
+    refined: Vec<(usize, Vec<f64>)>,
+    /// States settled by the refinements.
+    refine_settled: u64,
+    /// A valid lower bound on the optimum known before the search.
+    root_bound: f64,
     l_max_slack: f64,
     max_expansions: u64,
     expansions: u64,
@@ -336,13 +460,14 @@ impl<'g> BranchAndBound<'g> {
     }
 
     /// Pushes the node (cell, m_in, g, d) and its children sorted by bound.
-    /// Arrivals at the destination are taken as incumbents on the spot.
+    /// An arrival at the destination is taken as an incumbent on the spot.
     fn expand(&mut self, cell: usize, m_in: Option<usize>, g: f64, d: f64, ctl: &mut RunCtl<'_>) {
         self.expansions += 1;
         let grid = self.grid;
         let n = grid.n_moves();
         let first = self.children.len();
         let l_max = grid.params.l_max_km;
+        let depth = self.frames.len();
         self.frames.push(Frame {
             cell: cell as u32,
             first: first as u32,
@@ -350,6 +475,16 @@ impl<'g> BranchAndBound<'g> {
             end: first as u32,
         });
         self.visited[cell] = true;
+        if self.refine
+            && (1..=REFINE_DEPTH).contains(&depth)
+            && let Some(t) = to_go_avoiding(grid, |e| e.time_h, Some(&self.visited), ctl)
+        {
+            self.refine_settled += t.settled;
+            self.refined.push((depth, t.per_state));
+        }
+        let time_to_go: &[f64] = self.refined.last().map_or(&self.time.per_state, |r| &r.1);
+        let cutoff = self.cutoff();
+        let mut arrival = None;
         for m in 0..n {
             if !grid.turn_ok(m_in, m) {
                 continue;
@@ -361,14 +496,18 @@ impl<'g> BranchAndBound<'g> {
             }
             let (g2, d2) = (g + e.time_h, d + e.dist_km);
             if to == grid.dest {
-                if d2 <= l_max && g2 < self.cutoff() {
-                    self.improve(g2, ctl);
+                // One move at most leads to the destination.
+                if d2 <= l_max && g2 < cutoff {
+                    arrival = Some(g2);
                 }
                 continue;
             }
             let s = to * n + m;
-            let f = g2 + self.time.per_state[s];
-            if f >= self.cutoff() || d2 + self.dist.per_state[s] > self.l_max_slack {
+            let mut f = g2 + time_to_go[s];
+            if let Some(rb) = &self.range {
+                f = f.max(g2 + rb.per_state[s] - rb.lambda * (l_max - d2));
+            }
+            if f >= cutoff || d2 + self.dist.per_state[s] > self.l_max_slack {
                 continue;
             }
             self.children.push(Child {
@@ -383,6 +522,9 @@ impl<'g> BranchAndBound<'g> {
         kids.sort_unstable_by(|a, b| a.f.total_cmp(&b.f).then(a.m.cmp(&b.m)));
         if let Some(top) = self.frames.last_mut() {
             top.end = self.children.len() as u32;
+        }
+        if let Some(t) = arrival {
+            self.improve(t, ctl);
         }
     }
 
@@ -401,7 +543,8 @@ impl<'g> BranchAndBound<'g> {
         self.best = Some(found);
     }
 
-    /// The least bound over the children still waiting, capped by the incumbent.
+    /// The least bound over the children still waiting, capped by the
+    /// incumbent and raised to the root bound.
     fn frontier_bound(&self) -> f64 {
         let mut lb = self.best_time;
         for fr in &self.frames {
@@ -409,14 +552,28 @@ impl<'g> BranchAndBound<'g> {
                 lb = lb.min(self.children[fr.next as usize].f);
             }
         }
-        lb
+        lb.max(self.root_bound)
     }
 
+    fn pop(&mut self) {
+        if let Some(fr) = self.frames.pop() {
+            self.visited[fr.cell as usize] = false;
+            self.children.truncate(fr.first as usize);
+            if self.refined.last().is_some_and(|r| r.0 == self.frames.len()) {
+                self.refined.pop();
+            }
+        }
+    }
+
+    /// One pass from the root, until `max_expansions` in all.
     fn run(&mut self, ctl: &mut RunCtl<'_>) -> BbEnd {
         let grid = self.grid;
-        if self.max_expansions == 0 {
+        while !self.frames.is_empty() {
+            self.pop();
+        }
+        if self.expansions >= self.max_expansions {
             return BbEnd::Limit {
-                lower_bound_h: self.time.at_start,
+                lower_bound_h: self.root_bound,
             };
         }
         self.expand(grid.start, None, 0.0, 0.0, ctl);
@@ -428,10 +585,7 @@ impl<'g> BranchAndBound<'g> {
             let Some(child) = child else {
                 // Done with this node: the rest of its children are bounded
                 // out (they are sorted by bound).
-                if let Some(fr) = self.frames.pop() {
-                    self.visited[fr.cell as usize] = false;
-                    self.children.truncate(fr.first as usize);
-                }
+                self.pop();
                 continue;
             };
             if self.expansions >= self.max_expansions {
@@ -469,6 +623,12 @@ impl Planner for Optimal {
     }
 
     fn plan(&mut self, grid: &PlanningGrid, _seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
+        self.solve(grid, ctl, STAGES)
+    }
+}
+
+impl Optimal {
+    fn solve(&self, grid: &PlanningGrid, ctl: &mut RunCtl<'_>, stages: Stages) -> Outcome {
         let mut out = Outcome {
             algorithm: "optimal",
             variant: "state-search".into(),
@@ -523,12 +683,18 @@ impl Planner for Optimal {
             // Even the shortest walk is longer than L_max.
             return finish(out, ctl);
         }
+        let total = self.params.max_expansions;
         let mut bb = BranchAndBound {
             grid,
             time: &time,
             dist: &dist,
+            range: None,
+            refine: false,
+            refined: Vec::new(),
+            refine_settled: 0,
+            root_bound: time.at_start,
             l_max_slack,
-            max_expansions: self.params.max_expansions,
+            max_expansions: total,
             expansions: 0,
             frames: Vec::with_capacity(256),
             children: Vec::with_capacity(256 * grid.n_moves()),
@@ -536,8 +702,44 @@ impl Planner for Optimal {
             best_time: f64::INFINITY,
             best: None,
         };
-        let end = bb.run(ctl);
-        out.work += bb.expansions;
+        // Most searches end quickly with the plain bounds. One that does not
+        // restarts, keeping its incumbent, with stronger bounds: when C3
+        // binds, a Lagrangian bound on time and length together; then
+        // bounds that avoid the path's own cells for the nodes near the root.
+        let c3_binds = walk.dist_km > l_max;
+        let mut stage = if c3_binds { 0 } else { 1 };
+        let end = loop {
+            bb.max_expansions = match stage {
+                0 => stages.range_after,
+                1 => stages.refine_after,
+                _ => total,
+            }
+            .min(total);
+            match bb.run(ctl) {
+                BbEnd::Limit { lower_bound_h } if bb.expansions < total => {
+                    bb.root_bound = bb.root_bound.max(lower_bound_h);
+                    stage += 1;
+                    if stage == 1
+                        && let Some(short) = follow(grid, &dist, |e| e.dist_km)
+                    {
+                        let Some(range) = range_bound(grid, &walk, &short, ctl, &mut out.work) else {
+                            break BbEnd::Cancelled;
+                        };
+                        if let Some(r) = &range {
+                            bb.root_bound = bb.root_bound.max(r.at_start);
+                            out.variant.push_str(RANGE_BOUND);
+                        }
+                        bb.range = range;
+                    }
+                    if stage == 2 {
+                        bb.refine = true;
+                        out.variant.push_str(REFINED);
+                    }
+                }
+                other => break other,
+            }
+        };
+        out.work += bb.expansions + bb.refine_settled;
         out.best = bb.best.take();
         match end {
             BbEnd::Exhausted => {
@@ -548,11 +750,7 @@ impl Planner for Optimal {
                     Status::NoFeasiblePath
                 };
             }
-            BbEnd::Limit { lower_bound_h } => {
-                out.status = Status::EffortLimit {
-                    lower_bound_h: lower_bound_h.max(time.at_start),
-                };
-            }
+            BbEnd::Limit { lower_bound_h } => out.status = Status::EffortLimit { lower_bound_h },
             BbEnd::Cancelled => out.status = Status::Cancelled,
         }
         finish(out, ctl)
@@ -635,9 +833,48 @@ mod tests {
 
     /// Checks the planner against brute force on one grid; returns the
     /// brute-force optimum.
-    fn check_exact(grid: &PlanningGrid, what: &str) -> Option<(f64, Vec<usize>)> {
-        let out = plan(grid);
+    /// A run with `max_expansions` and `plain_budget` expansions before the
+    /// range bound.
+    fn plan_with(grid: &PlanningGrid, max_expansions: u64, stages: Stages) -> Outcome {
+        Optimal::new(OptimalParams { max_expansions }).solve(grid, &mut RunCtl::default(), stages)
+    }
+
+    /// Every strengthening from the start.
+    const EAGER: Stages = Stages {
+        range_after: 0,
+        refine_after: 0,
+    };
+    /// Each strengthening after a few expansions.
+    const STAGGERED: Stages = Stages {
+        range_after: 2,
+        refine_after: 4,
+    };
+    /// The range bound from the start, never refined bounds.
+    const RANGE_ONLY: Stages = Stages {
+        range_after: 0,
+        refine_after: u64::MAX,
+    };
+
+    /// Checks the planner against brute force on one grid, as it runs, with
+    /// the range bound from the start, and with every bound from the start; returns the brute-force optimum
+    /// and whether the range bound and the refined bounds were used.
+    fn check_exact(grid: &PlanningGrid, what: &str) -> (Option<(f64, Vec<usize>)>, bool, bool) {
         let b = brute(grid);
+        let (mut range_bound, mut refined) = (false, false);
+        let max = OptimalParams::default().max_expansions;
+        for out in [
+            plan(grid),
+            plan_with(grid, max, RANGE_ONLY),
+            plan_with(grid, max, EAGER),
+        ] {
+            range_bound |= out.variant.contains(RANGE_BOUND);
+            refined |= out.variant.contains(REFINED);
+            check_outcome(grid, &out, &b, what);
+        }
+        (b.best, range_bound, refined)
+    }
+
+    fn check_outcome(grid: &PlanningGrid, out: &Outcome, b: &Brute, what: &str) {
         match (&out.best, &b.best) {
             (Some(f), Some((bt, bp))) => {
                 assert_eq!(out.status, Status::Done, "{what}");
@@ -658,7 +895,6 @@ mod tests {
             (p, q) => panic!("{what}: planner {p:?} ({:?}), brute force {q:?}", out.status),
         }
         assert_eq!(out.iterations, 1);
-        b.best
     }
 
     #[derive(Default, Debug)]
@@ -669,6 +905,10 @@ mod tests {
         revisit: usize,
         revisit_slower: usize,
         c3_binding: usize,
+        /// C3 cases where the Lagrangian range bound was computed.
+        range_bound: usize,
+        /// Grids where refined bounds were used.
+        refined: usize,
         c3_no_path: usize,
     }
 
@@ -744,7 +984,9 @@ mod tests {
             let walk = state_walk(&g, &tg);
             let revisits = walk.as_ref().is_some_and(|w| !w.simple);
             c.revisit += usize::from(revisits);
-            let Some((t_free, p_free)) = check_exact(&g, &what) else {
+            let (best, _, refined) = check_exact(&g, &what);
+            c.refined += usize::from(refined);
+            let Some((t_free, p_free)) = best else {
                 c.no_path += 1;
                 continue;
             };
@@ -754,14 +996,19 @@ mod tests {
                 // and bound had to find another path.
                 c.revisit_slower += 1;
             }
-            // C3 just under the unconstrained optimum's length.
+            // C3 just under the unconstrained optimum's length, and well under.
             let len = g.evaluate(&p_free).metrics.distance_km;
-            g.params.l_max_km = len * (1.0 - 1e-9);
-            c.grids += 1;
-            match check_exact(&g, &format!("{what} l_max {}", g.params.l_max_km)) {
-                Some((t, _)) if t > t_free * (1.0 + 1e-12) => c.c3_binding += 1,
-                Some(_) => {}
-                None => c.c3_no_path += 1,
+            for frac in [1.0 - 1e-9, 0.93] {
+                g.params.l_max_km = len * frac;
+                c.grids += 1;
+                let (best, range_bound, refined) = check_exact(&g, &format!("{what} l_max {}", g.params.l_max_km));
+                c.range_bound += usize::from(range_bound);
+                c.refined += usize::from(refined);
+                match best {
+                    Some((t, _)) if t > t_free * (1.0 + 1e-12) => c.c3_binding += 1,
+                    Some(_) => {}
+                    None => c.c3_no_path += 1,
+                }
             }
         }
         eprintln!("{c:?}");
@@ -769,6 +1016,8 @@ mod tests {
         assert!(c.revisit >= 20, "{c:?}");
         assert!(c.revisit_slower >= 10, "{c:?}");
         assert!(c.c3_binding >= 50, "{c:?}");
+        assert!(c.range_bound >= 50, "{c:?}");
+        assert!(c.refined >= 50, "{c:?}");
         assert!(c.no_path + c.c3_no_path >= 10, "{c:?}");
     }
 
@@ -863,14 +1112,19 @@ mod tests {
     #[test]
     fn effort_limit_brackets_the_optimum() {
         let cases = branch_and_bound_cases();
-        let (mut limited, mut with_best, mut above_walk) = (0, 0, 0);
+        let (mut limited, mut with_best, mut above_walk, mut with_range, mut with_refined) = (0, 0, 0, 0, 0);
+        let runs = [0, 1, 2, 5, 20, 100]
+            .into_iter()
+            .flat_map(|m| [(m, STAGES), (m, EAGER), (m, RANGE_ONLY), (m, STAGGERED)]);
         for (g, opt) in &cases {
             let walk_bound = lower_bounds(g).time_h.at_start;
-            for max_expansions in [0, 1, 2, 5, 20, 100] {
-                let out = super::super::run(&mut Optimal::new(OptimalParams { max_expansions }), g, 0);
+            for (max_expansions, stages) in runs.clone() {
+                let out = plan_with(g, max_expansions, stages);
                 match out.status {
                     Status::EffortLimit { lower_bound_h } => {
                         limited += 1;
+                        with_range += usize::from(out.variant.contains(RANGE_BOUND));
+                        with_refined += usize::from(out.variant.contains(REFINED));
                         assert!(!out.proven_optimal);
                         assert!(lower_bound_h <= opt * (1.0 + 1e-12), "{lower_bound_h} > {opt}");
                         assert!(
@@ -902,11 +1156,12 @@ mod tests {
             }
         }
         eprintln!(
-            "{} branch-and-bound grids, {limited} limited runs, {with_best} with a path, {above_walk} with a bound above the walk",
+            "{} branch-and-bound grids, {limited} limited runs, {with_best} with a path, {above_walk} with a bound above \
+             the walk, {with_range} with the range bound, {with_refined} with refined bounds",
             cases.len()
         );
         assert!(cases.len() >= 200);
-        assert!(limited >= 500 && with_best >= 50 && above_walk >= 100);
+        assert!(limited >= 500 && with_best >= 50 && above_walk >= 100 && with_range >= 100 && with_refined >= 100);
     }
 
     #[test]
