@@ -386,7 +386,8 @@ impl PlanningGrid {
         self.rebuild();
     }
 
-    /// Moves start and destination (the start may be blocked only in flight).
+    /// Moves start and destination. Unlike `new` it checks only that they
+    /// differ: replans in flight start wherever the UAV is.
     pub fn set_endpoints(&mut self, start: usize, dest: usize) -> Result<(), GridError> {
         if start == dest {
             return Err(GridError::SameCell {
