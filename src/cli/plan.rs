@@ -140,27 +140,19 @@ fn print_table(setup: &Setup, r: &PlanReport, outcome: &Outcome, optimum: &Outco
     }
     println!("iterations        {}", r.iterations);
     println!("elapsed           {:.1} ms", r.elapsed_ms);
-    match (&optimum.best, optimum.status, r.gap_to_optimum) {
-        (_, _, Some(gap)) if outcome.algorithm == "optimal" => {
-            let _ = gap;
-            println!("gap to optimum    0 (this is the proven optimum)");
-        }
-        (_, _, Some(gap)) => println!(
+    let optimum_h = optimum.best.as_ref().map(|f| f.eval.metrics.flight_time_h);
+    match (r.gap_to_optimum, optimum.status) {
+        (Some(_), _) if outcome.algorithm == "optimal" => println!("gap to optimum    0 (this is the proven optimum)"),
+        (Some(gap), _) => println!(
             "gap to optimum    {:+.2} % (optimum {:.3} h)",
             gap * 100.0,
-            optimum
-                .best
-                .as_ref()
-                .map(|f| f.eval.metrics.flight_time_h)
-                .unwrap_or(f64::NAN)
+            optimum_h.unwrap_or(f64::NAN)
         ),
-        (_, Status::EffortLimit { lower_bound_h }, _) => {
-            println!(
-                "gap to optimum    unknown: exact search stopped at its effort limit (lower bound {lower_bound_h:.3} h)"
-            )
-        }
-        (_, Status::NoFeasiblePath, _) => println!("gap to optimum    none: no feasible path exists"),
-        _ => println!("gap to optimum    unknown"),
+        (None, Status::EffortLimit { lower_bound_h }) => println!(
+            "gap to optimum    unknown: the exact search stopped at its effort limit (lower bound {lower_bound_h:.3} h)"
+        ),
+        (None, Status::NoFeasiblePath) => println!("gap to optimum    none: no feasible path exists"),
+        (None, _) => println!("gap to optimum    unknown"),
     }
 }
 
