@@ -217,16 +217,19 @@ fn bench_render(c: &mut Criterion) {
 
 /// One run with the console attached: the worker as the console runs it
 /// and this thread as the UI, rendering at most every 100 ms while dirty.
+/// Returns the time from the first iteration the UI saw to the end of the
+/// run, and the iterations in between, so that start-up (building the grid,
+/// spawning threads) is not counted against the planner.
 fn run_with_console(planners: PlannerFactory) -> (Duration, usize) {
     let mut rt = tui::runtime(&prepared(false), kmg_engine(planners), (200, 60), false);
     let mut term = match Terminal::new(TestBackend::new(200, 60)) {
         Ok(t) => t,
         Err(e) => match e {},
     };
-    let start = Instant::now();
     let period = Duration::from_millis(100);
     let mut next = Instant::now();
     let mut dirty = true;
+    let mut first: Option<(Instant, usize)> = None;
     loop {
         let timeout = if dirty {
             next.saturating_duration_since(Instant::now())
@@ -237,6 +240,9 @@ fn run_with_console(planners: PlannerFactory) -> (Duration, usize) {
             break;
         }
         rt.drain();
+        if first.is_none() && rt.app.run.iteration > 0 {
+            first = Some((Instant::now(), rt.app.run.iteration));
+        }
         if !matches!(rt.app.run.state, RunState::Running) {
             break;
         }
@@ -249,14 +255,34 @@ fn run_with_console(planners: PlannerFactory) -> (Duration, usize) {
             next = Instant::now() + period;
         }
     }
-    (start.elapsed(), rt.app.run.iteration)
+    let end = Instant::now();
+    match first {
+        Some((t, it)) => (end.duration_since(t), rt.app.run.iteration.saturating_sub(it)),
+        None => (Duration::ZERO, 0),
+    }
 }
 
+/// One run alone, timed the same way: from the first iteration's report to
+/// the end of the run.
 fn run_alone(planners: &PlannerFactory, grid: &PlanningGrid) -> (Duration, usize) {
     let mut p = planners(Algorithm::Iiwd);
-    let start = Instant::now();
-    let o = p.plan(grid, 1, &mut RunCtl::default());
-    (start.elapsed(), o.iterations)
+    let first: std::cell::Cell<Option<Instant>> = std::cell::Cell::new(None);
+    let o = {
+        let mut ctl = RunCtl {
+            cancel: None,
+            on_progress: Some(Box::new(|_p: &wxplan::planner::Progress<'_>| {
+                if first.get().is_none() {
+                    first.set(Some(Instant::now()));
+                }
+            })),
+        };
+        p.plan(grid, 1, &mut ctl)
+    };
+    let end = Instant::now();
+    match first.get() {
+        Some(t) => (end.duration_since(t), o.iterations.saturating_sub(1)),
+        None => (Duration::ZERO, 0),
+    }
 }
 
 fn bench_planner_rate(c: &mut Criterion) {
