@@ -437,6 +437,16 @@ impl PlanningGrid {
         if !self.flyable(idx) || !self.flyable(to) {
             return None;
         }
+        self.raw_edge(idx, m)
+    }
+
+    /// The move `m` out of `idx` as the UAV would fly it whatever the
+    /// weather in the two cells (C4/C5 and hazards ignored): on the grid, at
+    /// least p_min long, with a positive ground speed where the source cell
+    /// has wind data. For a UAV already in the air that has no feasible move
+    /// left; planners use [`PlanningGrid::edge`].
+    pub fn raw_edge(&self, idx: usize, m: usize) -> Option<Edge> {
+        let to = self.step(idx, m)?;
         let (r1, c1) = (idx / self.cols, idx % self.cols);
         let (r2, c2) = (to / self.cols, to % self.cols);
         let (la1, lo1, la2, lo2) = (self.lat[r1], self.lon[c1], self.lat[r2], self.lon[c2]);

@@ -89,6 +89,7 @@ fn snap(run_id: u64, t_h: f64, cell: usize, end: Option<End>) -> Box<FlightSnaps
             replans: vec![],
             hazards: vec![],
             metrics: FlownMetrics::default(),
+            blocked_steps: 0,
             ended: String::new(),
         },
         end,

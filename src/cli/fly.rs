@@ -51,6 +51,12 @@ pub fn run_fly(args: &FlyArgs) -> anyhow::Result<bool> {
             m.risk_degree
         );
         println!("track             {} points", report.track.len());
+        if report.blocked_steps > 0 {
+            println!(
+                "blocked steps     {} moves through cells a new product closed, with no feasible replan left",
+                report.blocked_steps
+            );
+        }
         println!("replans           {}", report.replans.len());
         for r in &report.replans {
             println!(

@@ -32,7 +32,7 @@ use anyhow::Context;
 use chrono::Duration;
 use serde::Serialize;
 
-use crate::grid::{EARTH_RADIUS_KM, PlanningGrid, haversine_km};
+use crate::grid::{EARTH_RADIUS_KM, Edge, PlanningGrid, haversine_km};
 use crate::mission::{FlightParams, Mission, SourceKind};
 use crate::planner::iiwd::Iiwd;
 use crate::planner::{Planner, RunCtl};
@@ -115,6 +115,10 @@ pub struct FlightReport {
     pub replans: Vec<Replan>,
     pub hazards: Vec<HazardReport>,
     pub metrics: FlownMetrics,
+    /// Beyond the issue: moves flown through cells the weather in force
+    /// blocks (C4/C5), when a new product closed the way and no feasible
+    /// replan was left.
+    pub blocked_steps: usize,
     /// Beyond the issue: why the flight ended, when it did not reach.
     pub ended: String,
 }
@@ -217,6 +221,9 @@ pub struct Flight<'a> {
     min_dist: Vec<Option<f64>>,
     entered: Vec<bool>,
     metrics: FlownMetrics,
+    /// Moves flown into or out of a cell the weather in force blocks, when
+    /// no feasible plan was left.
+    blocked_steps: usize,
     end: Option<End>,
 }
 
@@ -268,6 +275,7 @@ impl<'a> Flight<'a> {
             min_dist: vec![None; n],
             entered: vec![false; n],
             metrics: FlownMetrics::default(),
+            blocked_steps: 0,
             end: None,
         };
         // The static plan before take-off, with the paper's I_max.
@@ -479,9 +487,28 @@ impl<'a> Flight<'a> {
         ok
     }
 
+    /// The move `m` from the UAV's cell: an edge of the grid, or, when the
+    /// weather closed it, the move flown anyway (`raw`).
+    fn flyable_move(&self, m: usize) -> Option<(Edge, bool)> {
+        match self.grid.edge(self.cell, m) {
+            Some(e) => Some((*e, false)),
+            None => self.grid.raw_edge(self.cell, m).map(|e| (e, true)),
+        }
+    }
+
+    /// Whether the weather in force lets the UAV into the cell move `m`
+    /// leads to (whatever the cell it is in now: it is already there).
+    fn target_open(&self, m: usize) -> bool {
+        let Some(to) = self.grid.step(self.cell, m) else {
+            return false;
+        };
+        let exempt = self.grid.params.exempt_endpoints && to == self.dest;
+        exempt || self.grid.cells[to].blocked.is_none()
+    }
+
     /// Whether the move `m` from the UAV's cell keeps out of every core.
     fn move_safe(&self, m: usize) -> Option<f64> {
-        let e = self.grid.edge(self.cell, m)?;
+        let (e, _) = self.flyable_move(m)?;
         let (la, lo) = self.grid.latlon(self.cell);
         let (lb, lob) = self.grid.latlon(e.to as usize);
         let mut closest = f64::INFINITY;
@@ -501,9 +528,12 @@ impl<'a> Flight<'a> {
     }
 
     fn take_move(&mut self, m: usize) -> bool {
-        let Some(e) = self.grid.edge(self.cell, m).copied() else {
+        let Some((e, raw)) = self.flyable_move(m) else {
             return false;
         };
+        if raw {
+            self.blocked_steps += 1;
+        }
         let (la, lo) = self.grid.latlon(self.cell);
         let to = e.to as usize;
         let (lb, lob) = self.grid.latlon(to);
@@ -636,7 +666,11 @@ impl<'a> Flight<'a> {
             let next = self.plan.get(self.plan_pos + 1).copied();
             let m = next.and_then(|n| self.grid.move_between(self.cell, n));
             match m {
-                Some(m) if self.grid.turn_ok(self.prev_move, m) && self.move_safe(m).is_some() => {
+                Some(m)
+                    if self.grid.turn_ok(self.prev_move, m)
+                        && self.move_safe(m).is_some()
+                        && (self.target_open(m) || self.retry_after > 0) =>
+                {
                     self.take_move(m);
                     self.plan_pos += 1;
                     return true;
@@ -648,6 +682,16 @@ impl<'a> Flight<'a> {
                         return true;
                     }
                     self.retry_after = 3;
+                    if let Some(m) = m
+                        && self.grid.turn_ok(self.prev_move, m)
+                        && self.move_safe(m).is_some()
+                    {
+                        // Only the weather closed it and nothing better
+                        // exists: keep to the plan the UAV was given.
+                        self.take_move(m);
+                        self.plan_pos += 1;
+                        return true;
+                    }
                     self.enter_avoid();
                 }
                 _ => self.enter_avoid(),
@@ -746,6 +790,7 @@ impl<'a> Flight<'a> {
                 })
                 .collect(),
             metrics,
+            blocked_steps: self.blocked_steps,
             ended: match &self.end {
                 Some(End::Reached) => "reached".into(),
                 Some(End::Abandoned(why)) => why.clone(),
