@@ -259,3 +259,19 @@ fn bad_events_files_get_one_line_errors() {
         }
     }
 }
+
+#[test]
+fn classroom_flight_reaches_even_when_a_product_closes_the_way() {
+    // The 9 h product closes every way ahead; the UAV keeps to its plan,
+    // counts those moves, and arrives rather than stopping in the air.
+    let m = Mission::load(&missions().join("classroom.toml")).expect("mission");
+    let r = fly(&m, &Events::default(), 1);
+    assert!(r.reached, "{}", r.ended);
+    check_turns(&m, &r);
+    assert!(r.track.len() < 200, "{} steps", r.track.len());
+    let failed = r.replans.iter().filter(|p| !p.found).count();
+    assert!(
+        r.blocked_steps == 0 || failed > 0,
+        "blocked moves without a failed replan"
+    );
+}
