@@ -34,13 +34,14 @@
 use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
 
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::optimal::ToGo;
+use super::walk::{self, Fate, Moves, Step, roulette};
 use super::{Fates, Found, Outcome, Planner, Progress, RunCtl, Status};
-use crate::grid::{Edge, PlanningGrid};
-use crate::mission::{GlobalUpdate, GoalMeasure, IiwdParams, Selection};
+use crate::grid::PlanningGrid;
+use crate::mission::{GlobalUpdate, IiwdParams, Selection};
 
 /// The IIWD planner.
 pub struct Iiwd {
@@ -108,16 +109,6 @@ struct Drop {
     flowing: bool,
 }
 
-/// Why a drop stopped.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Fate {
-    Arrived,
-    DeadEnd,
-    Revisit,
-    StepMax,
-    Range,
-}
-
 impl Planner for Iiwd {
     fn name(&self) -> &'static str {
         "iiwd"
@@ -131,15 +122,12 @@ impl Planner for Iiwd {
             Some(s) if s.len() == n_edges => s,
             _ => vec![p.soil_init; n_edges],
         };
-        let to_dest: Vec<f64> = (0..grid.n_cells()).map(|i| grid.dist_to_dest(i)).collect();
         // Least length to go from each state (cell, incoming move): infinite
         // where no continuation reaches the destination (a turn-limit trap),
         // and a sharper range bound than the great-circle distance.
-        let go = super::optimal::lower_bounds(grid).dist_km;
-        let weight = static_weights(grid, &p, &to_dest, &go);
-        let dist_to_go = go.per_state;
+        let moves = Moves::new(grid);
+        let weight = static_weights(grid, &p, &moves.dist_to_go);
         let step_max = self.step_max(grid);
-        let l_max = grid.params.l_max_km;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut best: Option<Found> = None;
         let mut status = Status::Done;
@@ -147,7 +135,8 @@ impl Planner for Iiwd {
         let mut last_fates = Fates::default();
         // visited[drop * cells + cell] == stamp means visited in this iteration.
         let mut visited = vec![0u32; p.n_iwd * grid.n_cells()];
-        let mut cand: Vec<(usize, f64, Edge)> = Vec::with_capacity(n_moves);
+        let mut cand: Vec<Step> = Vec::with_capacity(n_moves);
+        let mut probs: Vec<f64> = Vec::with_capacity(n_moves);
         let mut drops: Vec<Drop> = (0..p.n_iwd)
             .map(|_| Drop {
                 cur: grid.start,
@@ -195,65 +184,34 @@ impl Planner for Iiwd {
                         continue;
                     }
                     // delta(i): the moves this drop may make.
-                    cand.clear();
-                    let (mut by_visit, mut by_range) = (false, false);
-                    let mut min_soil = f64::INFINITY;
-                    for m in 0..n_moves {
-                        let Some(e) = grid.edge(d.cur, m) else { continue };
-                        if !grid.turn_ok(d.prev_move, m) {
-                            continue;
-                        }
-                        let to = e.to as usize;
-                        if visited[k * cells + to] == stamp {
-                            by_visit = true;
-                            continue;
-                        }
-                        let go = dist_to_go[to * n_moves + m];
-                        if !go.is_finite() {
-                            continue;
-                        }
-                        if d.dist_km + e.dist_km + go > l_max {
-                            by_range = true;
-                            continue;
-                        }
-                        let s = soil[d.cur * n_moves + m];
-                        min_soil = min_soil.min(s);
-                        cand.push((m, s, *e));
-                    }
+                    let seen = &visited[k * cells..(k + 1) * cells];
+                    let ex = moves.candidates(grid, d.cur, d.prev_move, d.dist_km, |c| seen[c] == stamp, &mut cand);
                     if cand.is_empty() {
                         d.flowing = false;
-                        fates[k] = if by_visit {
-                            Fate::Revisit
-                        } else if by_range {
-                            Fate::Range
-                        } else {
-                            Fate::DeadEnd
-                        };
+                        fates[k] = ex.fate();
                         flowing -= 1;
                         continue;
                     }
+                    let min_soil = cand
+                        .iter()
+                        .map(|c| soil[d.cur * n_moves + c.m])
+                        .fold(f64::INFINITY, f64::min);
                     // (15), (16): probabilities, then one draw.
                     let shift = if min_soil < 0.0 { min_soil } else { 0.0 };
                     let mut total = 0.0;
-                    for c in cand.iter_mut() {
-                        let w = weight[d.cur * n_moves + c.0];
+                    probs.clear();
+                    for c in &cand {
+                        let ei = d.cur * n_moves + c.m;
                         let f = if p.use_soil {
-                            1.0 / (p.epsilon + (c.1 - shift))
+                            1.0 / (p.epsilon + (soil[ei] - shift))
                         } else {
                             1.0
                         };
-                        c.1 = f * w;
-                        total += c.1;
+                        let w = f * weight[ei];
+                        total += w;
+                        probs.push(w);
                     }
-                    let mut r = rng.random::<f64>() * total;
-                    let (mut pick, _, mut e) = cand[cand.len() - 1];
-                    for &(m, w, edge) in &cand {
-                        if r < w {
-                            (pick, e) = (m, edge);
-                            break;
-                        }
-                        r -= w;
-                    }
+                    let Step { m: pick, edge: e } = cand[roulette(&mut rng, probs.iter().copied(), total, cand.len())];
                     let ei = d.cur * n_moves + pick;
                     // (19) velocity, (20)-(22) local soil, (23) drop soil.
                     let s = soil[ei];
@@ -362,39 +320,18 @@ impl Planner for Iiwd {
 }
 
 /// The part of (15) that does not change during a run: desirability from h
-/// and the goal-directed term, per directed edge.
-fn static_weights(grid: &PlanningGrid, p: &IiwdParams, to_dest: &[f64], go: &ToGo) -> Vec<f64> {
+/// and the goal-directed term ([`walk::goal_terms`]), per directed edge.
+fn static_weights(grid: &PlanningGrid, p: &IiwdParams, go: &ToGo) -> Vec<f64> {
     let n = grid.n_moves();
-    let mut w = vec![0.0; grid.n_cells() * n];
-    // Least length to go from a cell, whichever way the drop arrived.
-    let cell_go = |cell: usize| {
-        if cell == grid.start {
-            go.at_start
-        } else {
-            (0..n).map(|m| go.per_state[cell * n + m]).fold(f64::INFINITY, f64::min)
-        }
-    };
+    let mut w = walk::goal_terms(grid, p.goal_beta, p.goal, go);
     for cell in 0..grid.n_cells() {
-        let here = match p.goal {
-            GoalMeasure::Path => cell_go(cell),
-            GoalMeasure::GreatCircle => to_dest[cell],
-        };
         for m in 0..n {
             let Some(e) = grid.edge(cell, m) else { continue };
-            let there = match p.goal {
-                GoalMeasure::Path => go.per_state[e.to as usize * n + m],
-                GoalMeasure::GreatCircle => to_dest[e.to as usize],
-            };
-            if !(here.is_finite() && there.is_finite()) {
-                continue;
-            }
-            let progress = ((here - there) / e.dist_km).min(1.0);
-            let goal = (p.goal_beta * (progress - 1.0)).exp();
             let desirability = match p.selection {
                 Selection::Inverse => 1.0 / e.h_km,
                 Selection::Literal => e.h_km,
             };
-            w[cell * n + m] = goal * desirability;
+            w[cell * n + m] *= desirability;
         }
     }
     w

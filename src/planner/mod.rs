@@ -8,6 +8,7 @@
 
 pub mod iiwd;
 pub mod optimal;
+pub mod walk;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
