@@ -11,6 +11,7 @@
 
 pub mod app;
 pub mod cli;
+pub mod compare;
 pub mod flight;
 pub mod grid;
 pub mod meteo;
@@ -18,6 +19,7 @@ pub mod mission;
 pub mod planner;
 pub mod report;
 pub mod smooth;
+pub mod sweep;
 pub mod tui;
 pub mod ui;
 pub mod weather;

@@ -19,6 +19,10 @@ enum Command {
     Plan(cli::plan::PlanArgs),
     /// Print the planning grid at the mission's altitude and take-off time.
     Grid(cli::grid::GridArgs),
+    /// Every algorithm on the mission over N seeds, against the optimum (Table 2).
+    Compare(cli::compare::CompareArgs),
+    /// One plan per altitude and take-off day: CSV, SVG figures, trends.
+    Sweep(cli::sweep::SweepArgs),
     /// Fly a mission in simulated time: forecast replans, sudden hazards.
     Fly(cli::fly::FlyArgs),
     /// Show what a GRIB2 file holds and what planning would miss.
@@ -32,6 +36,8 @@ fn main() -> ExitCode {
     let result: anyhow::Result<bool> = match cli.command {
         Some(Command::Plan(args)) => cli::plan::run_plan(&args),
         Some(Command::Grid(args)) => cli::grid::run_grid(&args).map(|()| true),
+        Some(Command::Compare(args)) => cli::compare::run_compare(&args).map(|()| true),
+        Some(Command::Sweep(args)) => cli::sweep::run_sweep(&args).map(|()| true),
         Some(Command::Fly(args)) => cli::fly::run_fly(&args),
         Some(Command::Inspect(args)) => cli::inspect::run(&args).map(|()| true),
         Some(Command::Tui(args)) => wxplan::tui::run(&args).map(|()| true),

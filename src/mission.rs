@@ -25,6 +25,9 @@ pub struct Mission {
     pub weather: WeatherSpec,
     pub iiwd: IiwdParams,
     pub optimal: OptimalParams,
+    pub aco: AcoParams,
+    pub ga: GaParams,
+    pub qlearn: QlearnParams,
     pub smoothing: SmoothingParams,
     pub flight: FlightParams,
     /// Where the file was read from; paths in the mission are relative to it.
@@ -301,6 +304,171 @@ impl Default for OptimalParams {
     }
 }
 
+/// Which ant deposits pheromone after an iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Deposit {
+    /// The iteration's fastest ant (default).
+    IterationBest,
+    /// The fastest path found so far.
+    BestSoFar,
+}
+
+/// Ant colony optimisation (the `aco` baseline). The defaults give it the
+/// same budget as IIWD's (50 walkers x 500 iterations).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AcoParams {
+    /// Ants per iteration. Default 50.
+    pub n_ants: usize,
+    /// Iterations. Default 500.
+    pub iterations: usize,
+    /// Exponent of the pheromone in the move probability. Default 1.
+    pub alpha: f64,
+    /// Exponent of the desirability 1 / (h / ground speed), the flight time
+    /// weighted by risk as formula (17) weights length. Default 2.
+    pub beta: f64,
+    /// beta of the goal-directed term, as IIWD's `goal_beta`. Default 8.
+    pub goal_beta: f64,
+    /// How progress toward the destination is measured, as IIWD's `goal`.
+    /// Default `path`.
+    pub goal: GoalMeasure,
+    /// Evaporation rate per iteration, 0..1. Default 0.1.
+    pub rho: f64,
+    /// Deposit scale: the depositing ant adds q * T_lb / T on each edge of
+    /// its path (T its flight time, T_lb the least time to go at the start).
+    /// Default 1.
+    pub q: f64,
+    /// Initial pheromone on every edge. Default 1.
+    pub tau_init: f64,
+    /// Pheromone bounds (MAX-MIN ant system), so that no edge becomes
+    /// impossible or certain. Default 0.1 and 10.
+    pub tau_min: f64,
+    pub tau_max: f64,
+    /// `iteration-best` (default) or `best-so-far`.
+    pub deposit: Deposit,
+    /// Most moves an ant may make; 0 picks 4 (rows + cols).
+    pub step_max: usize,
+}
+
+impl Default for AcoParams {
+    fn default() -> Self {
+        AcoParams {
+            n_ants: 50,
+            iterations: 500,
+            alpha: 1.0,
+            beta: 2.0,
+            goal_beta: 8.0,
+            goal: GoalMeasure::Path,
+            rho: 0.1,
+            q: 1.0,
+            tau_init: 1.0,
+            tau_min: 0.1,
+            tau_max: 10.0,
+            deposit: Deposit::IterationBest,
+            step_max: 0,
+        }
+    }
+}
+
+/// The genetic algorithm over paths (the `ga` baseline). The defaults give
+/// it the same budget as IIWD's (50 individuals x 500 generations).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GaParams {
+    /// Individuals. Default 50.
+    pub population: usize,
+    /// Generations. Default 500.
+    pub generations: usize,
+    /// Probability that two parents are crossed (else copied). Default 0.9.
+    pub crossover_rate: f64,
+    /// Probability that a child is mutated. Default 0.3.
+    pub mutation_rate: f64,
+    /// Tournament size of parent selection. Default 3.
+    pub tournament: usize,
+    /// The best individuals carried over unchanged. Default 2.
+    pub elite: usize,
+    /// Most moves of the path a mutation re-routes. Default 8.
+    pub segment_max: usize,
+    /// beta of the goal-directed term of the random walks that make the
+    /// first population and of the local re-routing. Default 8.
+    pub init_beta: f64,
+    /// Walks tried per individual of the first population. Default 20.
+    pub init_tries: usize,
+    /// Most moves of a walk of the first population; 0 picks 4 (rows + cols).
+    pub step_max: usize,
+}
+
+impl Default for GaParams {
+    fn default() -> Self {
+        GaParams {
+            population: 50,
+            generations: 500,
+            crossover_rate: 0.9,
+            mutation_rate: 0.3,
+            tournament: 3,
+            elite: 2,
+            segment_max: 8,
+            init_beta: 8.0,
+            init_tries: 20,
+            step_max: 0,
+        }
+    }
+}
+
+/// Tabular Q-learning over (cell, incoming move) (the `qlearn` and
+/// `qlearn-time` baselines).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct QlearnParams {
+    /// Training episodes. Default 200000.
+    pub episodes: usize,
+    /// Episodes per reported iteration; the greedy path is taken after each
+    /// batch. Default 2000.
+    pub batch: usize,
+    /// Learning rate, 0..1. Default 1 (transitions and rewards are
+    /// deterministic, so a full step is an exact Bellman backup).
+    pub alpha: f64,
+    /// Discount of the paper's reward, 0..1 (exclusive of 1). Default 0.99.
+    pub gamma: f64,
+    /// Discount of the minus-flight-time reward, 0..1. Default 1.
+    pub time_gamma: f64,
+    /// Exploration rate of the epsilon-greedy training. Default 0.1.
+    pub epsilon: f64,
+    /// The paper's reward for entering a feasible cell. Default 1.
+    pub reward_feasible: f64,
+    /// The reward for arriving at the destination (paper's reward). Must
+    /// exceed reward_feasible / (1 - gamma), or wandering forever would be
+    /// worth more than arriving. Default 1000.
+    pub reward_goal: f64,
+    /// The reward for a move into an infeasible cell (Ic/100 > 0.5, DoR > 2,
+    /// no data) or a turn-limit trap; it ends the episode. Default -100.
+    pub reward_infeasible: f64,
+    /// Share of episodes that start at a random state rather than at the
+    /// start (exploring starts). Default 0.9.
+    pub random_start_share: f64,
+    /// Most moves of an episode; 0 picks 4 (rows + cols).
+    pub max_steps: usize,
+}
+
+impl Default for QlearnParams {
+    fn default() -> Self {
+        QlearnParams {
+            episodes: 200_000,
+            batch: 2000,
+            alpha: 1.0,
+            gamma: 0.99,
+            time_gamma: 1.0,
+            epsilon: 0.1,
+            reward_feasible: 1.0,
+            reward_goal: 1000.0,
+            reward_infeasible: -100.0,
+            random_start_share: 0.9,
+            max_steps: 0,
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SmoothingParams {
@@ -504,6 +672,7 @@ impl Mission {
         if !(p.soil_init.is_finite() && p.v_ini.is_finite() && p.soil_iwd_init.is_finite()) {
             return Err(bad("iiwd.soil_init", "expected finite numbers".into()));
         }
+        self.validate_baselines(&bad)?;
         if self.weather.source == SourceKind::Grib && self.weather.files.is_empty() {
             return Err(bad(
                 "weather.files",
@@ -528,6 +697,118 @@ impl Mission {
         }
         if self.smoothing.samples_per_segment == 0 {
             return Err(bad("smoothing.samples_per_segment", "expected at least 1".into()));
+        }
+        Ok(())
+    }
+
+    /// The `[aco]`, `[ga]` and `[qlearn]` sections.
+    fn validate_baselines(&self, bad: &dyn Fn(&str, String) -> MissionError) -> Result<(), MissionError> {
+        let at_least = |field: &str, v: usize, min: usize, what: &str| {
+            if v >= min {
+                Ok(())
+            } else {
+                Err(bad(field, format!("expected at least {min} {what}, got {v}")))
+            }
+        };
+        let non_negative = |field: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(bad(field, format!("expected a non-negative number, got {v}")))
+            }
+        };
+        let unit = |field: &str, v: f64| {
+            if v.is_finite() && (0.0..=1.0).contains(&v) {
+                Ok(())
+            } else {
+                Err(bad(field, format!("expected a number in 0..1, got {v}")))
+            }
+        };
+        let a = &self.aco;
+        at_least("aco.n_ants", a.n_ants, 1, "ant")?;
+        at_least("aco.iterations", a.iterations, 1, "iteration")?;
+        for (field, v) in [
+            ("aco.alpha", a.alpha),
+            ("aco.beta", a.beta),
+            ("aco.goal_beta", a.goal_beta),
+            ("aco.q", a.q),
+        ] {
+            non_negative(field, v)?;
+        }
+        unit("aco.rho", a.rho)?;
+        for (field, v) in [
+            ("aco.tau_init", a.tau_init),
+            ("aco.tau_min", a.tau_min),
+            ("aco.tau_max", a.tau_max),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(field, format!("expected a positive number, got {v}")));
+            }
+        }
+        if a.tau_min > a.tau_max {
+            return Err(bad(
+                "aco.tau_min",
+                format!("expected at most tau_max ({}), got {}", a.tau_max, a.tau_min),
+            ));
+        }
+        let g = &self.ga;
+        at_least("ga.population", g.population, 2, "individuals")?;
+        at_least("ga.generations", g.generations, 1, "generation")?;
+        at_least("ga.tournament", g.tournament, 1, "individual")?;
+        at_least("ga.segment_max", g.segment_max, 2, "moves")?;
+        at_least("ga.init_tries", g.init_tries, 1, "walk")?;
+        if g.elite >= g.population {
+            return Err(bad(
+                "ga.elite",
+                format!("expected fewer than the population ({}), got {}", g.population, g.elite),
+            ));
+        }
+        unit("ga.crossover_rate", g.crossover_rate)?;
+        unit("ga.mutation_rate", g.mutation_rate)?;
+        non_negative("ga.init_beta", g.init_beta)?;
+        let q = &self.qlearn;
+        at_least("qlearn.episodes", q.episodes, 1, "episode")?;
+        at_least("qlearn.batch", q.batch, 1, "episode")?;
+        unit("qlearn.alpha", q.alpha)?;
+        if q.alpha == 0.0 {
+            return Err(bad("qlearn.alpha", "expected a learning rate above 0".into()));
+        }
+        unit("qlearn.epsilon", q.epsilon)?;
+        unit("qlearn.time_gamma", q.time_gamma)?;
+        unit("qlearn.random_start_share", q.random_start_share)?;
+        if !(q.gamma.is_finite() && (0.0..1.0).contains(&q.gamma)) {
+            return Err(bad(
+                "qlearn.gamma",
+                format!(
+                    "expected a discount in 0..1 (1 excluded: a positive reward per cell would make wandering worth more than arriving), got {}",
+                    q.gamma
+                ),
+            ));
+        }
+        for (field, v) in [
+            ("qlearn.reward_feasible", q.reward_feasible),
+            ("qlearn.reward_goal", q.reward_goal),
+            ("qlearn.reward_infeasible", q.reward_infeasible),
+        ] {
+            if !v.is_finite() {
+                return Err(bad(field, format!("expected a finite number, got {v}")));
+            }
+        }
+        let wander = q.reward_feasible.max(0.0) / (1.0 - q.gamma);
+        if q.reward_goal <= wander {
+            return Err(bad(
+                "qlearn.reward_goal",
+                format!(
+                    "expected more than reward_feasible / (1 - gamma) = {wander}, or a walk that never arrives is worth more than arriving; got {}",
+                    q.reward_goal
+                ),
+            ));
+        }
+        if q.reward_infeasible >= 0.0 {
+            return Err(bad(
+                "qlearn.reward_infeasible",
+                format!("expected a negative number, got {}", q.reward_infeasible),
+            ));
         }
         Ok(())
     }
@@ -654,9 +935,38 @@ mod tests {
             ("[grid]\nresolution_deg = -0.25\n", "grid.resolution_deg"),
             ("[grid]\nmoves = 4\n", "grid.moves"),
             ("[iiwd]\nrho_n = 1.5\n", "iiwd.rho_n"),
+            ("[aco]\nn_ants = 0\n", "aco.n_ants"),
+            ("[aco]\nrho = 2\n", "aco.rho"),
+            ("[aco]\ntau_min = 20\n", "aco.tau_min"),
+            ("[ga]\npopulation = 1\n", "ga.population"),
+            ("[ga]\nelite = 50\n", "ga.elite"),
+            ("[ga]\nmutation_rate = -0.1\n", "ga.mutation_rate"),
+            ("[qlearn]\ngamma = 1.0\n", "qlearn.gamma"),
+            ("[qlearn]\nreward_goal = 50\n", "qlearn.reward_goal"),
+            ("[qlearn]\nreward_infeasible = 1\n", "qlearn.reward_infeasible"),
+            ("[qlearn]\nalpha = 0\n", "qlearn.alpha"),
         ] {
             let err = Mission::parse(text, "m.toml").expect_err(field).to_string();
             assert!(err.contains(field), "{err}");
+        }
+    }
+
+    #[test]
+    fn baseline_sections_parse_and_refuse_unknown_keys() {
+        let m = Mission::parse(
+            "[aco]\nn_ants = 7\ndeposit = \"best-so-far\"\n[ga]\npopulation = 9\n[qlearn]\nepisodes = 30\n",
+            "m.toml",
+        )
+        .expect("valid");
+        assert_eq!((m.aco.n_ants, m.aco.deposit), (7, Deposit::BestSoFar));
+        assert_eq!((m.ga.population, m.qlearn.episodes), (9, 30));
+        for (text, key) in [
+            ("[aco]\nants = 3\n", "ants"),
+            ("[ga]\npop = 3\n", "pop"),
+            ("[qlearn]\nepisode = 3\n", "episode"),
+        ] {
+            let err = Mission::parse(text, "m.toml").expect_err(key).to_string();
+            assert!(err.starts_with("m.toml:2:") && err.contains(key), "{err}");
         }
     }
 

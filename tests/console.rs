@@ -259,7 +259,10 @@ fn forecast_level_and_algorithm_keys_replan() {
     assert_eq!(rt.app.algorithm, wxplan::planner::Algorithm::Optimal);
     assert!(t.contains("optimal"), "{t}");
     assert!(rt.app.run.best.is_some());
-    run_script(&mut rt, "a\n");
+    // `a` cycles every algorithm and comes back to IIWD.
+    for _ in 1..wxplan::planner::Algorithm::ALL.len() {
+        run_script(&mut rt, "a\n");
+    }
     assert_eq!(rt.app.algorithm, wxplan::planner::Algorithm::Iiwd);
 }
 

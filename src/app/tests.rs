@@ -355,6 +355,11 @@ fn forecast_level_restart_and_algorithm_keys() {
     assert_eq!(a.run.seed, 43);
     let fx = press(&mut a, "a");
     assert_eq!(started(&fx)[0].algorithm, Algorithm::Optimal);
+    // Every algorithm in turn, then IIWD again.
+    for want in &Algorithm::ALL[2..] {
+        let fx = press(&mut a, "a");
+        assert_eq!(started(&fx)[0].algorithm, *want);
+    }
     press(&mut a, "a");
     assert_eq!(a.algorithm, Algorithm::Iiwd);
     let fx = press(&mut a, "e");

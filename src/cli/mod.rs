@@ -1,6 +1,8 @@
 //! The command line: one module per subcommand, wired in `main.rs`.
 
+pub mod compare;
 pub mod fly;
 pub mod grid;
 pub mod inspect;
 pub mod plan;
+pub mod sweep;

@@ -6,8 +6,11 @@
 //! the cancel flag is raised. The console pauses a planner by blocking in the
 //! progress callback, which is why planners run on a worker thread.
 
+pub mod aco;
+pub mod ga;
 pub mod iiwd;
 pub mod optimal;
+pub mod qlearn;
 pub mod walk;
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -131,16 +134,38 @@ pub trait Planner: Send {
 pub enum Algorithm {
     Iiwd,
     Optimal,
+    Aco,
+    Ga,
+    Qlearn,
+    /// Q-learning with minus the step's flight time as reward.
+    QlearnTime,
 }
 
 impl Algorithm {
-    pub const ALL: [Algorithm; 2] = [Algorithm::Iiwd, Algorithm::Optimal];
+    /// Every algorithm, in the order the console's `a` cycles them.
+    pub const ALL: [Algorithm; 6] = [
+        Algorithm::Iiwd,
+        Algorithm::Optimal,
+        Algorithm::Aco,
+        Algorithm::Ga,
+        Algorithm::Qlearn,
+        Algorithm::QlearnTime,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             Algorithm::Iiwd => "iiwd",
             Algorithm::Optimal => "optimal",
+            Algorithm::Aco => "aco",
+            Algorithm::Ga => "ga",
+            Algorithm::Qlearn => "qlearn",
+            Algorithm::QlearnTime => "qlearn-time",
         }
+    }
+
+    /// The algorithm of a command-line name.
+    pub fn from_name(name: &str) -> Option<Algorithm> {
+        Algorithm::ALL.into_iter().find(|a| a.name() == name)
     }
 
     /// A planner of this kind with the mission's parameters.
@@ -148,6 +173,10 @@ impl Algorithm {
         match self {
             Algorithm::Iiwd => Box::new(iiwd::Iiwd::new(mission.iiwd.clone())),
             Algorithm::Optimal => Box::new(optimal::Optimal::new(mission.optimal.clone())),
+            Algorithm::Aco => Box::new(aco::Aco::new(mission.aco.clone())),
+            Algorithm::Ga => Box::new(ga::Ga::new(mission.ga.clone())),
+            Algorithm::Qlearn => Box::new(qlearn::Qlearn::new(mission.qlearn.clone(), qlearn::Reward::Paper)),
+            Algorithm::QlearnTime => Box::new(qlearn::Qlearn::new(mission.qlearn.clone(), qlearn::Reward::Time)),
         }
     }
 }
@@ -186,12 +215,19 @@ mod tests {
             let mut mission = Mission::default();
             mission.iiwd.n_iwd = 10;
             mission.iiwd.i_max = 10;
+            mission.aco.n_ants = 10;
+            mission.aco.iterations = 10;
+            mission.ga.population = 10;
+            mission.ga.generations = 10;
+            mission.qlearn.episodes = 1000;
+            mission.qlearn.batch = 250;
             let opt = run(Algorithm::Optimal.planner(&mission).as_mut(), &grid, seed);
             for algo in Algorithm::ALL {
                 let out = run(algo.planner(&mission).as_mut(), &grid, seed);
                 match &out.best {
                     Some(f) => {
                         prop_assert!(f.eval.feasible(), "{}: {:?} on {:?}", algo.name(), f.eval, f.path);
+                        prop_assert_eq!(&f.eval, &grid.evaluate(&f.path));
                         prop_assert_eq!(f.path.first(), Some(&grid.start));
                         prop_assert_eq!(f.path.last(), Some(&grid.dest));
                         prop_assert_ne!(opt.status, Status::NoFeasiblePath);

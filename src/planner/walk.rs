@@ -221,7 +221,7 @@ impl Visited {
     pub fn new(n_cells: usize) -> Visited {
         Visited {
             marks: vec![0; n_cells],
-            stamp: 0,
+            stamp: 1,
         }
     }
 

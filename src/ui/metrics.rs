@@ -46,6 +46,16 @@ pub fn variant(app: &App) -> String {
             format!("{update}, {sel}, eps {}{soil}", p.epsilon)
         }
         Algorithm::Optimal => "exact".into(),
+        Algorithm::Aco => crate::planner::aco::Aco::new(app.mission.aco.clone()).variant(),
+        Algorithm::Ga => crate::planner::ga::Ga::new(app.mission.ga.clone()).variant(),
+        Algorithm::Qlearn | Algorithm::QlearnTime => {
+            let reward = if app.run.algorithm == Algorithm::Qlearn {
+                crate::planner::qlearn::Reward::Paper
+            } else {
+                crate::planner::qlearn::Reward::Time
+            };
+            crate::planner::qlearn::Qlearn::new(app.mission.qlearn.clone(), reward).variant()
+        }
     }
 }
 

@@ -1,0 +1,72 @@
+//! `wxplan compare MISSION`: the paper's Table 2 on the mission, every
+//! algorithm over the same seeds, against the exact optimum.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::compare::{self, CompareOptions, DEFAULT_ALGORITHMS};
+use crate::planner::Algorithm;
+use crate::report::Setup;
+
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The mission file (TOML).
+    pub mission: PathBuf,
+    /// Runs per algorithm (seeds 1..=N).
+    #[arg(long, default_value_t = 5)]
+    pub runs: usize,
+    /// Algorithms to compare, separated by commas
+    /// [default: iiwd,aco,ga,qlearn,qlearn-time,optimal].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub algos: Vec<Algorithm>,
+    /// Worker threads (0: one per core). The numbers do not depend on it;
+    /// only the wall times do.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run_compare(args: &CompareArgs) -> anyhow::Result<()> {
+    if args.runs == 0 {
+        anyhow::bail!("--runs: expected at least 1 run");
+    }
+    let setup = Setup::load(&args.mission)?;
+    let opts = CompareOptions {
+        runs: args.runs,
+        algorithms: if args.algos.is_empty() {
+            DEFAULT_ALGORITHMS.to_vec()
+        } else {
+            args.algos.clone()
+        },
+        threads: args.threads,
+        first_seed: 1,
+    };
+    let m = &setup.mission;
+    let factory = |a: Algorithm| a.planner(m);
+    let report = compare::compare(&m.name, &setup.grid, &factory, &opts, None, None)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    let g = &setup.grid;
+    println!(
+        "{}: {} -> {} at {} m, valid {}, {} x {} cells; {} runs per algorithm (seeds 1-{}), mean ± sd",
+        m.name,
+        m.route.start.name,
+        m.route.dest.name,
+        g.params.altitude_m,
+        g.params.valid_time.format("%Y-%m-%d %H:%MZ"),
+        g.rows,
+        g.cols,
+        args.runs,
+        args.runs
+    );
+    for l in compare::table_lines(&report, true, false) {
+        println!("{l}");
+    }
+    println!("{}", compare::optimum_line(&report));
+    Ok(())
+}

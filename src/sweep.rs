@@ -1,0 +1,576 @@
+//! The paper's altitude study (Figs. 9-12), measured: one plan per flight
+//! altitude and take-off day, as CSV, four SVG figures and a summary of the
+//! trends.
+//!
+//! Each (altitude, day) is the mission with its altitude and take-off date
+//! replaced (the take-off time of day is the mission's), its weather opened
+//! at that take-off and its grid built at the product in force then. The
+//! planner runs with the given seed; the exact optimum runs too, for the gap.
+//! A take-off whose grid cannot be built (an endpoint in icing, say) is a row
+//! with the reason and no metrics. The rows are computed on a rayon pool and
+//! come back in (altitude, day) order, the same whatever the thread count.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use anyhow::Context;
+use chrono::{NaiveDate, TimeZone, Utc};
+use rayon::prelude::*;
+
+use crate::grid::Metrics;
+use crate::mission::Mission;
+use crate::planner::{Algorithm, Status, run};
+use crate::report::Setup;
+
+/// What to sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepOptions {
+    pub altitudes_m: Vec<f64>,
+    pub days: Vec<NaiveDate>,
+    pub algorithm: Algorithm,
+    pub seed: u64,
+    /// Worker threads; 0 for one per core.
+    pub threads: usize,
+}
+
+/// One plan of the sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepRow {
+    pub altitude_m: f64,
+    pub day: NaiveDate,
+    /// The take-off, RFC 3339.
+    pub takeoff: String,
+    /// The valid time of the product planned on (empty without a grid).
+    pub valid_time: String,
+    pub algorithm: Algorithm,
+    pub seed: u64,
+    /// `done`, `no-feasible-path`, `effort-limit`, or `error`.
+    pub status: String,
+    /// The planner's path, when it is feasible.
+    pub metrics: Option<Metrics>,
+    /// The optimum's flight time, when proven.
+    pub optimum_h: Option<f64>,
+    /// Share of the grid's cells that may not be flown (C4, C5, no data).
+    pub blocked_frac: Option<f64>,
+    /// Why there is no grid, for `error` rows.
+    pub note: String,
+}
+
+/// Parses `A..B` (inclusive, YYYY-MM-DD) or a single date.
+pub fn parse_days(s: &str) -> Result<Vec<NaiveDate>, String> {
+    let err = || format!("expected days as YYYY-MM-DD..YYYY-MM-DD, got `{s}`");
+    let parse = |t: &str| NaiveDate::parse_from_str(t.trim(), "%Y-%m-%d").map_err(|_| err());
+    let (a, b) = match s.split_once("..") {
+        Some((a, b)) => (parse(a)?, parse(b)?),
+        None => (parse(s)?, parse(s)?),
+    };
+    if b < a {
+        return Err(format!("the last day {b} is before the first {a}"));
+    }
+    let n = (b - a).num_days() + 1;
+    if n > 366 {
+        return Err(format!("{n} days is more than a year; expected a shorter range"));
+    }
+    Ok(a.iter_days().take(n as usize).collect())
+}
+
+/// Parses `2000,3000,...` (metres).
+pub fn parse_altitudes(s: &str) -> Result<Vec<f64>, String> {
+    let mut out = Vec::new();
+    for part in s.split(',') {
+        let v: f64 = part
+            .trim()
+            .parse()
+            .map_err(|_| format!("expected altitudes in metres separated by commas, got `{part}`"))?;
+        if !(v.is_finite() && (0.0..=20000.0).contains(&v)) {
+            return Err(format!("expected an altitude in 0..20000 m, got {v}"));
+        }
+        if !out.contains(&v) {
+            out.push(v);
+        }
+    }
+    if out.is_empty() {
+        return Err("expected at least one altitude".into());
+    }
+    Ok(out)
+}
+
+fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) -> SweepRow {
+    let mut m = mission.clone();
+    let takeoff = Utc.from_utc_datetime(&day.and_time(mission.route.takeoff.time()));
+    m.route.altitude_m = alt;
+    m.route.takeoff = takeoff;
+    let mut row = SweepRow {
+        altitude_m: alt,
+        day,
+        takeoff: takeoff.to_rfc3339(),
+        valid_time: String::new(),
+        algorithm: opts.algorithm,
+        seed: opts.seed,
+        status: "error".into(),
+        metrics: None,
+        optimum_h: None,
+        blocked_frac: None,
+        note: String::new(),
+    };
+    let setup = match Setup::from_mission(m) {
+        Ok(s) => s,
+        Err(e) => {
+            row.note = format!("{e:#}");
+            return row;
+        }
+    };
+    let g = &setup.grid;
+    row.valid_time = g.params.valid_time.to_rfc3339();
+    row.blocked_frac = Some(g.cells.iter().filter(|c| c.blocked.is_some()).count() as f64 / g.n_cells() as f64);
+    let out = run(opts.algorithm.planner(&setup.mission).as_mut(), g, opts.seed);
+    let opt = if opts.algorithm == Algorithm::Optimal {
+        out.clone()
+    } else {
+        run(Algorithm::Optimal.planner(&setup.mission).as_mut(), g, 0)
+    };
+    row.optimum_h = opt
+        .best
+        .as_ref()
+        .filter(|_| opt.proven_optimal)
+        .map(|f| f.eval.metrics.flight_time_h);
+    row.metrics = out.best.as_ref().filter(|f| f.eval.feasible()).map(|f| f.eval.metrics);
+    row.status = match out.status {
+        Status::Done if row.metrics.is_some() => "done",
+        Status::Done | Status::NoFeasiblePath => "no-feasible-path",
+        Status::EffortLimit { .. } => "effort-limit",
+        Status::Cancelled => "cancelled",
+    }
+    .into();
+    row
+}
+
+/// Plans every (altitude, day); `on_row(done, total)` after each.
+pub fn sweep(
+    mission: &Mission,
+    opts: &SweepOptions,
+    on_row: Option<&(dyn Fn(usize, usize) + Sync)>,
+) -> anyhow::Result<Vec<SweepRow>> {
+    let jobs: Vec<(f64, NaiveDate)> = opts
+        .altitudes_m
+        .iter()
+        .flat_map(|&a| opts.days.iter().map(move |&d| (a, d)))
+        .collect();
+    let total = jobs.len();
+    let done = AtomicUsize::new(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads)
+        .build()
+        .with_context(|| format!("cannot start {} worker threads", opts.threads))?;
+    Ok(pool.install(|| {
+        jobs.par_iter()
+            .map(|&(a, d)| {
+                let row = plan_one(mission, a, d, opts);
+                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                if let Some(f) = on_row {
+                    f(n, total);
+                }
+                row
+            })
+            .collect()
+    }))
+}
+
+fn opt_num(v: Option<f64>, prec: usize) -> String {
+    v.map(|x| format!("{x:.prec$}")).unwrap_or_default()
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\"").replace('\n', " "))
+    } else {
+        s.to_string()
+    }
+}
+
+/// The rows as CSV, one header line.
+pub fn to_csv(rows: &[SweepRow]) -> String {
+    let mut out = String::from(
+        "altitude_m,day,takeoff,valid_time,algorithm,seed,status,feasible,distance_km,flight_time_h,avg_speed_kmh,risk_degree,optimum_h,gap_to_optimum,blocked_frac,note\n",
+    );
+    for r in rows {
+        let m = r.metrics.as_ref();
+        let gap = match (m, r.optimum_h) {
+            (Some(m), Some(o)) if o > 0.0 => Some(m.flight_time_h / o - 1.0),
+            _ => None,
+        };
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            r.altitude_m,
+            r.day,
+            r.takeoff,
+            r.valid_time,
+            r.algorithm.name(),
+            r.seed,
+            r.status,
+            m.is_some(),
+            opt_num(m.map(|m| m.distance_km), 3),
+            opt_num(m.map(|m| m.flight_time_h), 5),
+            opt_num(m.map(|m| m.avg_speed_kmh), 3),
+            opt_num(m.map(|m| m.risk_degree), 4),
+            opt_num(r.optimum_h, 5),
+            opt_num(gap, 6),
+            opt_num(r.blocked_frac, 4),
+            csv_field(&r.note),
+        );
+    }
+    out
+}
+
+/// One of the four figures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Figure {
+    Distance,
+    FlightTime,
+    AvgSpeed,
+    RiskDegree,
+}
+
+impl Figure {
+    pub const ALL: [Figure; 4] = [
+        Figure::Distance,
+        Figure::FlightTime,
+        Figure::AvgSpeed,
+        Figure::RiskDegree,
+    ];
+
+    pub fn file_name(self) -> &'static str {
+        match self {
+            Figure::Distance => "distance.svg",
+            Figure::FlightTime => "flight_time.svg",
+            Figure::AvgSpeed => "avg_speed.svg",
+            Figure::RiskDegree => "risk_degree.svg",
+        }
+    }
+
+    fn title(self) -> &'static str {
+        match self {
+            Figure::Distance => "Flight distance by take-off day (Fig. 9)",
+            Figure::FlightTime => "Flight time by take-off day (Fig. 10)",
+            Figure::AvgSpeed => "Average flight speed by take-off day (Fig. 11)",
+            Figure::RiskDegree => "Total risk degree by take-off day (Fig. 12)",
+        }
+    }
+
+    fn unit(self) -> &'static str {
+        match self {
+            Figure::Distance => "distance (km)",
+            Figure::FlightTime => "flight time (h)",
+            Figure::AvgSpeed => "average speed (km/h)",
+            Figure::RiskDegree => "risk degree",
+        }
+    }
+
+    fn value(self, m: &Metrics) -> f64 {
+        match self {
+            Figure::Distance => m.distance_km,
+            Figure::FlightTime => m.flight_time_h,
+            Figure::AvgSpeed => m.avg_speed_kmh,
+            Figure::RiskDegree => m.risk_degree,
+        }
+    }
+}
+
+/// Writes one figure as SVG: the metric against the day, one line per
+/// altitude (a day without a feasible plan breaks the line).
+pub fn write_figure(rows: &[SweepRow], opts: &SweepOptions, fig: Figure, path: &Path) -> anyhow::Result<()> {
+    use plotters::prelude::*;
+    let days = &opts.days;
+    let vals: Vec<f64> = rows
+        .iter()
+        .filter_map(|r| r.metrics.as_ref().map(|m| fig.value(m)))
+        .collect();
+    let (lo, hi) = vals
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let (lo, hi) = if lo.is_finite() {
+        let pad = ((hi - lo) * 0.08).max(hi.abs() * 0.01).max(1e-3);
+        (lo - pad, hi + pad)
+    } else {
+        (0.0, 1.0)
+    };
+    let draw = || -> Result<(), Box<dyn std::error::Error>> {
+        let root = SVGBackend::new(path, (900, 520)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let n = days.len();
+        let mut chart = ChartBuilder::on(&root)
+            .caption(fig.title(), ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(70)
+            .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), lo..hi)?;
+        let label = |x: &f64| {
+            let k = x.round();
+            if (x - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < n {
+                days[k as usize].format("%m-%d").to_string()
+            } else {
+                String::new()
+            }
+        };
+        chart
+            .configure_mesh()
+            .x_labels(n.max(2))
+            .x_label_formatter(&label)
+            .x_desc("take-off day (UTC)")
+            .y_desc(fig.unit())
+            .draw()?;
+        for (k, &alt) in opts.altitudes_m.iter().enumerate() {
+            let color = Palette99::pick(k).to_rgba();
+            let pts: Vec<Option<(f64, f64)>> = days
+                .iter()
+                .enumerate()
+                .map(|(i, d)| {
+                    rows.iter()
+                        .find(|r| r.altitude_m == alt && r.day == *d)
+                        .and_then(|r| r.metrics.as_ref())
+                        .map(|m| (i as f64, fig.value(m)))
+                })
+                .collect();
+            let mut first = true;
+            for run in pts.split(|p| p.is_none()) {
+                let seg: Vec<(f64, f64)> = run.iter().flatten().copied().collect();
+                if seg.is_empty() {
+                    continue;
+                }
+                let series = chart.draw_series(LineSeries::new(seg.clone(), color.stroke_width(2)))?;
+                if first {
+                    series
+                        .label(format!("{alt:.0} m"))
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                    first = false;
+                }
+                chart.draw_series(seg.iter().map(|&p| Circle::new(p, 3, color.filled())))?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+        root.present()?;
+        Ok(())
+    };
+    draw().map_err(|e| anyhow::anyhow!("{}: cannot write the figure: {e}", path.display()))
+}
+
+/// Writes `sweep.csv` and the four figures into `dir`; returns the paths.
+pub fn write_outputs(rows: &[SweepRow], opts: &SweepOptions, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the folder", dir.display()))?;
+    let csv = dir.join("sweep.csv");
+    std::fs::write(&csv, to_csv(rows)).with_context(|| format!("{}: cannot write", csv.display()))?;
+    let mut out = vec![csv];
+    for fig in Figure::ALL {
+        let p = dir.join(fig.file_name());
+        write_figure(rows, opts, fig, &p)?;
+        out.push(p);
+    }
+    Ok(out)
+}
+
+/// Per altitude: means over the days with a feasible plan.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AltitudeMeans {
+    pub altitude_m: f64,
+    pub feasible: usize,
+    pub days: usize,
+    pub metrics: Option<Metrics>,
+}
+
+/// The means of each altitude, in the order of the options.
+pub fn altitude_means(rows: &[SweepRow], opts: &SweepOptions) -> Vec<AltitudeMeans> {
+    opts.altitudes_m
+        .iter()
+        .map(|&alt| {
+            let ms: Vec<Metrics> = rows
+                .iter()
+                .filter(|r| r.altitude_m == alt)
+                .filter_map(|r| r.metrics)
+                .collect();
+            let n = ms.len() as f64;
+            let mean = |f: fn(&Metrics) -> f64| ms.iter().map(f).sum::<f64>() / n;
+            AltitudeMeans {
+                altitude_m: alt,
+                feasible: ms.len(),
+                days: opts.days.len(),
+                metrics: (!ms.is_empty()).then(|| Metrics {
+                    distance_km: mean(|m| m.distance_km),
+                    flight_time_h: mean(|m| m.flight_time_h),
+                    avg_speed_kmh: mean(|m| m.avg_speed_kmh),
+                    risk_degree: mean(|m| m.risk_degree),
+                }),
+            }
+        })
+        .collect()
+}
+
+/// Of the pairs (lower altitude, higher altitude) flown on the same day,
+/// how many have the higher one's value above the lower one's, and how many
+/// were compared.
+fn pairs_rising(rows: &[SweepRow], opts: &SweepOptions, f: fn(&Metrics) -> f64) -> (usize, usize) {
+    let mut alts = opts.altitudes_m.clone();
+    alts.sort_by(f64::total_cmp);
+    let (mut up, mut n) = (0, 0);
+    for d in &opts.days {
+        let at = |a: f64| {
+            rows.iter()
+                .find(|r| r.altitude_m == a && r.day == *d)
+                .and_then(|r| r.metrics)
+        };
+        for (i, &a) in alts.iter().enumerate() {
+            for &b in &alts[i + 1..] {
+                if let (Some(ma), Some(mb)) = (at(a), at(b)) {
+                    n += 1;
+                    up += usize::from(f(&mb) > f(&ma));
+                }
+            }
+        }
+    }
+    (up, n)
+}
+
+/// A short text summary of the trends the sweep measured.
+pub fn summary(rows: &[SweepRow], opts: &SweepOptions) -> Vec<String> {
+    let mut out = Vec::new();
+    let means = altitude_means(rows, opts);
+    out.push(format!(
+        "{} by altitude (means over the days with a feasible plan):",
+        opts.algorithm.name()
+    ));
+    out.push(format!(
+        "{:>10} {:>9} {:>12} {:>14} {:>12} {:>8}",
+        "altitude", "feasible", "distance km", "flight time h", "speed km/h", "risk"
+    ));
+    for a in &means {
+        match a.metrics {
+            Some(m) => out.push(format!(
+                "{:>8.0} m {:>9} {:>12.1} {:>14.3} {:>12.2} {:>8.3}",
+                a.altitude_m,
+                format!("{}/{}", a.feasible, a.days),
+                m.distance_km,
+                m.flight_time_h,
+                m.avg_speed_kmh,
+                m.risk_degree
+            )),
+            None => out.push(format!("{:>8.0} m {:>9}", a.altitude_m, format!("0/{}", a.days))),
+        }
+    }
+    let trend = |name: &str, f: fn(&Metrics) -> f64| {
+        let (up, n) = pairs_rising(rows, opts, f);
+        if n == 0 {
+            return format!("{name}: no day with two feasible altitudes to compare");
+        }
+        let share = up as f64 / n as f64;
+        let word = if share >= 0.75 {
+            "rises with altitude"
+        } else if share <= 0.25 {
+            "falls with altitude"
+        } else {
+            "shows no consistent trend with altitude"
+        };
+        format!(
+            "{name} {word}: the higher of two altitudes on the same day has the larger value in {up} of {n} pairs ({:.0} %)",
+            100.0 * share
+        )
+    };
+    out.push(trend("average speed", |m| m.avg_speed_kmh));
+    out.push(trend("flight time", |m| m.flight_time_h));
+    out.push(trend("risk degree", |m| m.risk_degree));
+    out.push(trend("distance", |m| m.distance_km));
+    // Days: the fastest and slowest by mean flight time over the altitudes
+    // that were feasible on every day.
+    let everywhere: Vec<f64> = means
+        .iter()
+        .filter(|a| a.feasible == a.days && a.days > 0)
+        .map(|a| a.altitude_m)
+        .collect();
+    if !everywhere.is_empty() && opts.days.len() > 1 {
+        let day_mean = |d: &NaiveDate| {
+            let v: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.day == *d && everywhere.contains(&r.altitude_m))
+                .filter_map(|r| r.metrics.map(|m| m.flight_time_h))
+                .collect();
+            v.iter().sum::<f64>() / v.len() as f64
+        };
+        let by_day: Vec<(NaiveDate, f64)> = opts.days.iter().map(|d| (*d, day_mean(d))).collect();
+        let fastest = by_day.iter().min_by(|a, b| a.1.total_cmp(&b.1));
+        let slowest = by_day.iter().max_by(|a, b| a.1.total_cmp(&b.1));
+        if let (Some(f), Some(s)) = (fastest, slowest) {
+            out.push(format!(
+                "take-off day matters: mean flight time over {} altitudes ranges from {:.2} h ({}) to {:.2} h ({})",
+                everywhere.len(),
+                f.1,
+                f.0,
+                s.1,
+                s.0
+            ));
+        }
+    }
+    let errors: Vec<&SweepRow> = rows.iter().filter(|r| r.status == "error").collect();
+    if !errors.is_empty() {
+        out.push(format!(
+            "{} take-offs had no grid (see the note column), e.g. {} m on {}: {}",
+            errors.len(),
+            errors[0].altitude_m,
+            errors[0].day,
+            errors[0].note
+        ));
+    }
+    let infeasible = rows.iter().filter(|r| r.status == "no-feasible-path").count();
+    if infeasible > 0 {
+        out.push(format!("{infeasible} take-offs had no feasible path"));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn days_and_altitudes_parse_and_errors_say_what_was_expected() {
+        let d = parse_days("2020-05-30..2020-06-02").expect("days");
+        assert_eq!(d.len(), 4);
+        assert_eq!(d[3].to_string(), "2020-06-02");
+        assert_eq!(parse_days("2020-05-26").map(|d| d.len()), Ok(1));
+        assert!(parse_days("2020-06-02..2020-05-30").is_err());
+        assert!(parse_days("yesterday").unwrap_err().contains("YYYY-MM-DD"));
+        assert_eq!(parse_altitudes("2000, 3000,2000"), Ok(vec![2000.0, 3000.0]));
+        assert!(parse_altitudes("2000,high").unwrap_err().contains("high"));
+        assert!(parse_altitudes("-5").is_err());
+    }
+
+    #[test]
+    fn csv_quotes_notes_and_leaves_missing_numbers_empty() {
+        let row = SweepRow {
+            altitude_m: 2000.0,
+            day: NaiveDate::from_ymd_opt(2020, 5, 26).expect("date"),
+            takeoff: "2020-05-26T00:00:00+00:00".into(),
+            valid_time: String::new(),
+            algorithm: Algorithm::Iiwd,
+            seed: 1,
+            status: "error".into(),
+            metrics: None,
+            optimum_h: None,
+            blocked_frac: None,
+            note: "route.dest: icing, \"blocked\"".into(),
+        };
+        let csv = to_csv(&[row]);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 2);
+        assert_eq!(lines[0].split(',').count(), 16);
+        assert!(
+            lines[1].ends_with(",,,,,,,\"route.dest: icing, \"\"blocked\"\"\""),
+            "{}",
+            lines[1]
+        );
+    }
+}
