@@ -297,10 +297,12 @@ pub fn write_figure(rows: &[SweepRow], opts: &SweepOptions, fig: Figure, path: &
         (0.0, 1.0)
     };
     let draw = || -> Result<(), Box<dyn std::error::Error>> {
-        let root = SVGBackend::new(path, (900, 520)).into_drawing_area();
+        let root = SVGBackend::new(path, (960, 520)).into_drawing_area();
         root.fill(&WHITE)?;
+        // The legend gets its own strip on the right, clear of the lines.
+        let (plot, legend) = root.split_horizontally(850);
         let n = days.len();
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(&plot)
             .caption(fig.title(), ("sans-serif", 22))
             .margin(12)
             .x_label_area_size(44)
@@ -333,28 +335,16 @@ pub fn write_figure(rows: &[SweepRow], opts: &SweepOptions, fig: Figure, path: &
                         .map(|m| (i as f64, fig.value(m)))
                 })
                 .collect();
-            let mut first = true;
             for run in pts.split(|p| p.is_none()) {
                 let seg: Vec<(f64, f64)> = run.iter().flatten().copied().collect();
-                if seg.is_empty() {
-                    continue;
-                }
-                let series = chart.draw_series(LineSeries::new(seg.clone(), color.stroke_width(2)))?;
-                if first {
-                    series
-                        .label(format!("{alt:.0} m"))
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-                    first = false;
-                }
+                chart.draw_series(LineSeries::new(seg.clone(), color.stroke_width(2)))?;
                 chart.draw_series(seg.iter().map(|&p| Circle::new(p, 3, color.filled())))?;
             }
+            let y = 60 + 22 * k as i32;
+            legend.draw(&PathElement::new(vec![(4, y), (28, y)], color.stroke_width(2)))?;
+            legend.draw(&Circle::new((16, y), 3, color.filled()))?;
+            legend.draw(&Text::new(format!("{alt:.0} m"), (34, y - 7), ("sans-serif", 14)))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
         root.present()?;
         Ok(())
     };
@@ -484,35 +474,36 @@ pub fn summary(rows: &[SweepRow], opts: &SweepOptions) -> Vec<String> {
     out.push(trend("flight time", |m| m.flight_time_h));
     out.push(trend("risk degree", |m| m.risk_degree));
     out.push(trend("distance", |m| m.distance_km));
-    // Days: the fastest and slowest by mean flight time over the altitudes
-    // that were feasible on every day.
-    let everywhere: Vec<f64> = means
+    // Days: the fastest and slowest by mean flight time over the altitudes,
+    // among the days on which every altitude has a feasible plan.
+    let common: Vec<(NaiveDate, f64)> = opts
+        .days
         .iter()
-        .filter(|a| a.feasible == a.days && a.days > 0)
-        .map(|a| a.altitude_m)
-        .collect();
-    if !everywhere.is_empty() && opts.days.len() > 1 {
-        let day_mean = |d: &NaiveDate| {
-            let v: Vec<f64> = rows
+        .filter_map(|d| {
+            let v: Vec<f64> = opts
+                .altitudes_m
                 .iter()
-                .filter(|r| r.day == *d && everywhere.contains(&r.altitude_m))
-                .filter_map(|r| r.metrics.map(|m| m.flight_time_h))
-                .collect();
-            v.iter().sum::<f64>() / v.len() as f64
-        };
-        let by_day: Vec<(NaiveDate, f64)> = opts.days.iter().map(|d| (*d, day_mean(d))).collect();
-        let fastest = by_day.iter().min_by(|a, b| a.1.total_cmp(&b.1));
-        let slowest = by_day.iter().max_by(|a, b| a.1.total_cmp(&b.1));
-        if let (Some(f), Some(s)) = (fastest, slowest) {
-            out.push(format!(
-                "take-off day matters: mean flight time over {} altitudes ranges from {:.2} h ({}) to {:.2} h ({})",
-                everywhere.len(),
-                f.1,
-                f.0,
-                s.1,
-                s.0
-            ));
-        }
+                .map(|&a| {
+                    rows.iter()
+                        .find(|r| r.altitude_m == a && r.day == *d)
+                        .and_then(|r| r.metrics.map(|m| m.flight_time_h))
+                })
+                .collect::<Option<Vec<f64>>>()?;
+            Some((*d, v.iter().sum::<f64>() / v.len() as f64))
+        })
+        .collect();
+    let fastest = common.iter().min_by(|a, b| a.1.total_cmp(&b.1));
+    let slowest = common.iter().max_by(|a, b| a.1.total_cmp(&b.1));
+    match (fastest, slowest) {
+        (Some(f), Some(s)) if common.len() > 1 => out.push(format!(
+            "take-off day matters: on the {} days with a feasible plan at every altitude, the mean flight time over the altitudes ranges from {:.2} h ({}) to {:.2} h ({})",
+            common.len(),
+            f.1,
+            f.0,
+            s.1,
+            s.0
+        )),
+        _ => out.push("fewer than two days have a feasible plan at every altitude".into()),
     }
     let errors: Vec<&SweepRow> = rows.iter().filter(|r| r.status == "error").collect();
     if !errors.is_empty() {

@@ -20,6 +20,7 @@ pub enum Command {
     Faster,
     Restart,
     CycleAlgorithm,
+    Compare,
     CycleLayer,
     ToggleOptimum,
     CursorLeft,
@@ -71,13 +72,14 @@ pub struct Binding {
 
 impl Command {
     /// Every command, in table order.
-    pub const ALL: [Command; 21] = [
+    pub const ALL: [Command; 22] = [
         Command::Pause,
         Command::Step,
         Command::Slower,
         Command::Faster,
         Command::Restart,
         Command::CycleAlgorithm,
+        Command::Compare,
         Command::CycleLayer,
         Command::ToggleOptimum,
         Command::CursorLeft,
@@ -104,6 +106,7 @@ impl Command {
             Command::Faster => "faster",
             Command::Restart => "restart",
             Command::CycleAlgorithm => "cycle-algorithm",
+            Command::Compare => "compare",
             Command::CycleLayer => "cycle-layer",
             Command::ToggleOptimum => "toggle-optimum",
             Command::CursorLeft => "cursor-left",
@@ -135,6 +138,7 @@ impl Command {
             Faster => (&["]"], Group::Run, "faster (iterations/s)", None),
             Restart => (&["r"], Group::Run, "restart, new seed", Some("restart")),
             CycleAlgorithm => (&["a"], Group::Run, "next algorithm", Some("algo")),
+            Compare => (&["c"], Group::Run, "compare all algorithms here", Some("compare")),
             CycleLayer => (&["l"], Group::Map, "next map layer", Some("layer")),
             ToggleOptimum => (&["o"], Group::Map, "optimum's path on/off", Some("optimum")),
             CursorLeft => (&["left", "h"], Group::Map, "cursor west", None),
@@ -178,12 +182,15 @@ pub enum Mode {
     Normal,
     /// The help overlay is open: `?`, `esc` and `q` close it, `ctrl+c` quits.
     Help,
+    /// The comparison table is open: `c`, `esc` and `q` close it, `ctrl+c` quits.
+    Compare,
 }
 
 /// What a key press asks of the app in a mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum KeyAction {
     Command(Command),
+    /// Closes the open overlay (help or comparison).
     CloseHelp,
 }
 
@@ -252,10 +259,15 @@ impl Keymap {
         let cmd = self.command(key);
         match mode {
             Mode::Normal => cmd.map(KeyAction::Command),
-            Mode::Help => {
+            Mode::Help | Mode::Compare => {
+                let own = if mode == Mode::Help {
+                    Command::Help
+                } else {
+                    Command::Compare
+                };
                 if key == Key::ctrl('c') {
                     Some(KeyAction::Command(Command::Quit))
-                } else if matches!(cmd, Some(Command::Help | Command::Quit)) || key.code == KeyCode::Esc {
+                } else if cmd == Some(own) || cmd == Some(Command::Quit) || key.code == KeyCode::Esc {
                     Some(KeyAction::CloseHelp)
                 } else {
                     None
@@ -341,6 +353,24 @@ mod tests {
         assert_eq!(
             km.lookup(Mode::Normal, Key::char('x')),
             Some(KeyAction::Command(Command::Hazard))
+        );
+    }
+
+    #[test]
+    fn compare_mode_closes_on_its_keys_and_ignores_others() {
+        let km = Keymap::default();
+        assert_eq!(
+            km.lookup(Mode::Normal, Key::char('c')),
+            Some(KeyAction::Command(Command::Compare))
+        );
+        for k in [Key::char('c'), Key::char('q'), Key::plain(KeyCode::Esc)] {
+            assert_eq!(km.lookup(Mode::Compare, k), Some(KeyAction::CloseHelp));
+        }
+        assert_eq!(km.lookup(Mode::Compare, Key::char('?')), None);
+        assert_eq!(km.lookup(Mode::Compare, Key::char('a')), None);
+        assert_eq!(
+            km.lookup(Mode::Compare, Key::ctrl('c')),
+            Some(KeyAction::Command(Command::Quit))
         );
     }
 

@@ -8,6 +8,7 @@
 //! that was replaced are dropped.
 
 pub mod bindings;
+pub mod compare;
 pub mod config;
 pub mod keys;
 pub mod soil;
@@ -128,6 +129,12 @@ pub enum Effect {
         key: GridKey,
         grid: Arc<PlanningGrid>,
     },
+    /// Compare every algorithm on this grid (the `c` table).
+    StartCompare {
+        key: GridKey,
+        grid: Arc<PlanningGrid>,
+        runs: usize,
+    },
     /// Write the current screen as text to a file.
     Export,
     Quit,
@@ -157,6 +164,20 @@ pub enum Action {
         outcome: Box<Outcome>,
     },
     OptimumFailed {
+        key: GridKey,
+        message: String,
+    },
+    /// The comparison of a grid: runs done, the table, or why it failed.
+    CompareProgress {
+        key: GridKey,
+        done: usize,
+        total: usize,
+    },
+    CompareDone {
+        key: GridKey,
+        report: Box<crate::compare::CompareReport>,
+    },
+    CompareFailed {
         key: GridKey,
         message: String,
     },
@@ -278,6 +299,8 @@ pub struct App {
     pub grid: Option<Arc<PlanningGrid>>,
     pub run: Run,
     pub optimum: Optimum,
+    /// The comparison table of `c`.
+    pub compare: compare::CompareTable,
     /// (row, col); row 0 is the southernmost.
     pub cursor: Option<(usize, usize)>,
     pub layer: Layer,
@@ -314,6 +337,7 @@ impl App {
                 key: None,
                 state: OptimumState::None,
             },
+            compare: compare::CompareTable::default(),
             cursor: None,
             layer: Layer::Risk,
             show_optimum: true,
@@ -515,6 +539,7 @@ impl App {
                 self.altitude_m = alt;
                 self.start_run(RunReason::Level)
             }
+            Command::Compare => compare::open(self),
             Command::Export => vec![Effect::Export],
         }
     }
@@ -633,6 +658,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             if app.optimum.key.as_ref() == Some(&key) {
                 app.optimum.state = OptimumState::Failed(message);
             }
+            vec![]
+        }
+        a @ (Action::CompareProgress { .. } | Action::CompareDone { .. } | Action::CompareFailed { .. }) => {
+            compare::on_action(app, a);
             vec![]
         }
         Action::Exported(r) => {

@@ -31,6 +31,10 @@ pub struct SweepArgs {
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Let start and destination lie in a blocked cell (grid.exempt_endpoints),
+    /// so that a day whose airport lies in icing or convection is still planned.
+    #[arg(long)]
+    pub exempt_endpoints: bool,
     /// Where the CSV and the figures go.
     #[arg(long, default_value = "sweep")]
     pub out: PathBuf,
@@ -39,7 +43,10 @@ pub struct SweepArgs {
 pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let altitudes_m = sweep::parse_altitudes(&args.altitudes).map_err(|e| anyhow::anyhow!("--altitudes: {e}"))?;
     let days = sweep::parse_days(&args.days).map_err(|e| anyhow::anyhow!("--days: {e}"))?;
-    let mission = Mission::load(&args.mission)?;
+    let mut mission = Mission::load(&args.mission)?;
+    if args.exempt_endpoints {
+        mission.grid.exempt_endpoints = true;
+    }
     let opts = SweepOptions {
         altitudes_m,
         days,

@@ -16,6 +16,7 @@
 //! optimum worker --Msg::Action----+          spawn / pause / step / rate / export <------+
 //! ```
 
+pub mod compare;
 pub mod runtime;
 pub mod script;
 pub mod terminal;

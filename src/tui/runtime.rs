@@ -46,6 +46,7 @@ pub struct Runtime {
     slot: Arc<Slot>,
     run: Option<Handle>,
     optimum: Option<Handle>,
+    compare: Option<Handle>,
     scripted: bool,
     export_dir: PathBuf,
     /// The screen size exports are rendered at.
@@ -79,6 +80,7 @@ impl Runtime {
             slot: Arc::new(Slot::default()),
             run: None,
             optimum: None,
+            compare: None,
             scripted,
             export_dir: export_dir.to_path_buf(),
             size,
@@ -172,6 +174,20 @@ impl Runtime {
                     old.cancel();
                 }
                 self.optimum = Some(worker::spawn_optimum(key, grid, &self.engine, self.tx.clone()));
+            }
+            Effect::StartCompare { key, grid, runs } => {
+                if let Some(old) = self.compare.take() {
+                    old.cancel();
+                }
+                let name = self.app.mission.name.clone();
+                self.compare = Some(super::compare::spawn_compare(
+                    key,
+                    grid,
+                    runs,
+                    name,
+                    &self.engine,
+                    self.tx.clone(),
+                ));
             }
             Effect::Export => {
                 let r = self.export();
@@ -268,6 +284,9 @@ impl Runtime {
             if let Some(o) = &self.optimum {
                 o.gate.wait_idle();
             }
+            if let Some(c) = &self.compare {
+                c.gate.wait_idle();
+            }
             if self.drain() == 0 {
                 break;
             }
@@ -281,6 +300,9 @@ impl Runtime {
         }
         if let Some(o) = self.optimum.take() {
             o.cancel();
+        }
+        if let Some(c) = self.compare.take() {
+            c.cancel();
         }
     }
 }

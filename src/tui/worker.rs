@@ -248,7 +248,7 @@ impl Drop for Finish {
 /// A running (or finished) worker.
 pub struct Handle {
     pub gate: Arc<Gate>,
-    cancel: Arc<AtomicBool>,
+    pub(super) cancel: Arc<AtomicBool>,
 }
 
 impl Handle {
@@ -274,7 +274,7 @@ pub const WORKER_THREAD_PREFIX: &str = "wxplan-worker";
 
 /// Runs `body` on a named thread; a panic goes to `on_panic`, and so does a
 /// thread that cannot be started.
-fn spawn(
+pub(super) fn spawn(
     name: String,
     gate: Arc<Gate>,
     body: impl FnOnce() + Send + 'static,

@@ -20,8 +20,9 @@
 //!
 //! Narrower than 72 columns the right column goes under the map; below
 //! [`MIN_SIZE`] the screen says so and recovers on resize. The help overlay
-//! covers the panes.
+//! and the comparison table (`c`) cover the panes.
 
+pub mod compare;
 pub mod map;
 pub mod metrics;
 pub mod panels;
@@ -190,6 +191,10 @@ pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buf
     if app.mode == Mode::Help {
         let main = Rect::new(area.x, area.y, area.width, area.height - 2);
         panels::render_help(keymap, theme, main, buf);
+    }
+    if app.mode == Mode::Compare {
+        let main = Rect::new(area.x, area.y, area.width, area.height - 2);
+        compare::render_compare(app, theme, main, buf);
     }
     geom
 }

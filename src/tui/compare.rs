@@ -1,0 +1,74 @@
+//! The comparison worker behind the console's `c` table: every algorithm on
+//! the current grid over a few seeds, on a rayon pool off the UI thread,
+//! cancelled when a newer comparison replaces it.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::Sender;
+
+use super::Msg;
+use super::worker::{Engine, Gate, Handle, WORKER_THREAD_PREFIX, spawn};
+use crate::app::{Action, GridKey};
+use crate::compare::{self, CompareOptions};
+use crate::grid::PlanningGrid;
+
+/// Starts the comparison of `grid`; progress and the table arrive as actions.
+pub fn spawn_compare(
+    key: GridKey,
+    grid: Arc<PlanningGrid>,
+    runs: usize,
+    mission: String,
+    engine: &Engine,
+    tx: Sender<Msg>,
+) -> Handle {
+    let gate = Arc::new(Gate::default());
+    let cancel = Arc::new(AtomicBool::new(false));
+    let handle = Handle {
+        gate: gate.clone(),
+        cancel: cancel.clone(),
+    };
+    let planners = engine.planners.clone();
+    let (k2, tx2) = (key.clone(), tx.clone());
+    spawn(
+        format!("{WORKER_THREAD_PREFIX}-compare"),
+        gate,
+        move || {
+            let opts = CompareOptions {
+                runs,
+                ..CompareOptions::default()
+            };
+            let progress = {
+                let (key, tx) = (key.clone(), tx.clone());
+                move |done: usize, total: usize| {
+                    let _ = tx.send(Msg::Action(Action::CompareProgress {
+                        key: key.clone(),
+                        done,
+                        total,
+                    }));
+                }
+            };
+            let factory = |a| planners(a);
+            let r = compare::compare(&mission, &grid, &factory, &opts, Some(&cancel), Some(&progress));
+            if cancel.load(Ordering::Relaxed) {
+                return;
+            }
+            let _ = tx.send(Msg::Action(match r {
+                Ok(report) => Action::CompareDone {
+                    key,
+                    report: Box::new(report),
+                },
+                Err(e) => Action::CompareFailed {
+                    key,
+                    message: e.to_string(),
+                },
+            }));
+        },
+        move |m| {
+            let _ = tx2.send(Msg::Action(Action::CompareFailed {
+                key: k2.clone(),
+                message: format!("the comparison panicked: {m}"),
+            }));
+        },
+    );
+    handle
+}
