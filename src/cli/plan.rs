@@ -19,7 +19,8 @@ pub struct PlanArgs {
     /// Seed of the planner's random choices.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Iterations (I_max), overriding the mission's.
+    /// Iterations, overriding the mission's: IIWD's I_max, ACO's
+    /// iterations, GA's generations, Q-learning's batches of episodes.
     #[arg(long)]
     pub iterations: Option<usize>,
     /// Print one JSON object instead of the table.
@@ -35,7 +36,13 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
         if n == 0 {
             anyhow::bail!("--iterations: expected at least 1");
         }
-        setup.mission.iiwd.i_max = n;
+        let m = &mut setup.mission;
+        match args.algo {
+            Algorithm::Iiwd | Algorithm::Optimal => m.iiwd.i_max = n,
+            Algorithm::Aco => m.aco.iterations = n,
+            Algorithm::Ga => m.ga.generations = n,
+            Algorithm::Qlearn | Algorithm::QlearnTime => m.qlearn.episodes = n.saturating_mul(m.qlearn.batch),
+        }
     }
     let mut planner = args.algo.planner(&setup.mission);
     let t0 = Instant::now();
