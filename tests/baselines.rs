@@ -195,6 +195,10 @@ fn compare_and_sweep_refuse_bad_arguments_in_one_line() {
             "--altitudes",
         ),
         (vec!["compare", "missions/nope.toml"], "missions/nope.toml"),
+        (
+            vec!["compare", "missions/classroom.toml", "--threads", "100000"],
+            "--threads",
+        ),
     ] {
         let (code, _, err) = wxplan(&args);
         assert_ne!(code, 0, "{args:?}");

@@ -33,6 +33,12 @@ pub fn run_compare(args: &CompareArgs) -> anyhow::Result<()> {
     if args.runs == 0 {
         anyhow::bail!("--runs: expected at least 1 run");
     }
+    if args.threads > 256 {
+        anyhow::bail!(
+            "--threads: expected at most 256 (0 for one per core), got {}",
+            args.threads
+        );
+    }
     let setup = Setup::load(&args.mission)?;
     let opts = CompareOptions {
         runs: args.runs,

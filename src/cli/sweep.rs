@@ -41,6 +41,12 @@ pub struct SweepArgs {
 }
 
 pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
+    if args.threads > 256 {
+        anyhow::bail!(
+            "--threads: expected at most 256 (0 for one per core), got {}",
+            args.threads
+        );
+    }
     let altitudes_m = sweep::parse_altitudes(&args.altitudes).map_err(|e| anyhow::anyhow!("--altitudes: {e}"))?;
     let days = sweep::parse_days(&args.days).map_err(|e| anyhow::anyhow!("--days: {e}"))?;
     let mut mission = Mission::load(&args.mission)?;
