@@ -20,6 +20,7 @@ pub enum Command {
     Faster,
     Restart,
     CycleAlgorithm,
+    Compare,
     CycleLayer,
     ToggleOptimum,
     CursorLeft,
@@ -80,13 +81,14 @@ pub struct Binding {
 
 impl Command {
     /// Every command, in table order.
-    pub const ALL: [Command; 28] = [
+    pub const ALL: [Command; 29] = [
         Command::Pause,
         Command::Step,
         Command::Slower,
         Command::Faster,
         Command::Restart,
         Command::CycleAlgorithm,
+        Command::Compare,
         Command::CycleLayer,
         Command::ToggleOptimum,
         Command::CursorLeft,
@@ -120,6 +122,7 @@ impl Command {
             Command::Faster => "faster",
             Command::Restart => "restart",
             Command::CycleAlgorithm => "cycle-algorithm",
+            Command::Compare => "compare",
             Command::CycleLayer => "cycle-layer",
             Command::ToggleOptimum => "toggle-optimum",
             Command::CursorLeft => "cursor-left",
@@ -158,6 +161,8 @@ impl Command {
             Faster => (&["]"], Group::Run, "faster (iterations/s)", None),
             Restart => (&["r"], Group::Run, "restart, new seed", Some("restart")),
             CycleAlgorithm => (&["a"], Group::Run, "next algorithm", Some("algo")),
+            // Off the status line (it is full at 80 columns); `?` lists it.
+            Compare => (&["c"], Group::Run, "compare all algorithms here", None),
             CycleLayer => (&["l"], Group::Map, "next map layer", Some("layer")),
             ToggleOptimum => (&["o"], Group::Map, "optimum's path on/off", Some("optimum")),
             CursorLeft => (&["left", "h"], Group::Map, "cursor west", None),
@@ -208,12 +213,15 @@ pub enum Mode {
     Normal,
     /// The help overlay is open: `?`, `esc` and `q` close it, `ctrl+c` quits.
     Help,
+    /// The comparison table is open: `c`, `esc` and `q` close it, `ctrl+c` quits.
+    Compare,
 }
 
 /// What a key press asks of the app in a mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum KeyAction {
     Command(Command),
+    /// Closes the open overlay (help or comparison).
     CloseHelp,
 }
 
@@ -282,10 +290,15 @@ impl Keymap {
         let cmd = self.command(key);
         match mode {
             Mode::Normal => cmd.map(KeyAction::Command),
-            Mode::Help => {
+            Mode::Help | Mode::Compare => {
+                let own = if mode == Mode::Help {
+                    Command::Help
+                } else {
+                    Command::Compare
+                };
                 if key == Key::ctrl('c') {
                     Some(KeyAction::Command(Command::Quit))
-                } else if matches!(cmd, Some(Command::Help | Command::Quit)) || key.code == KeyCode::Esc {
+                } else if cmd == Some(own) || cmd == Some(Command::Quit) || key.code == KeyCode::Esc {
                     Some(KeyAction::CloseHelp)
                 } else {
                     None
@@ -446,6 +459,24 @@ mod tests {
         assert_eq!(&flying[..4], ["p pause", "> time", "H hazard", "f release"]);
         assert!(!flying.iter().any(|h| h.starts_with("x ") || h.starts_with("space ")));
         assert!(flying.contains(&"? help".to_string()) && flying.contains(&"q quit".to_string()));
+    }
+
+    #[test]
+    fn compare_mode_closes_on_its_keys_and_ignores_others() {
+        let km = Keymap::default();
+        assert_eq!(
+            km.lookup(Mode::Normal, Key::char('c')),
+            Some(KeyAction::Command(Command::Compare))
+        );
+        for k in [Key::char('c'), Key::char('q'), Key::plain(KeyCode::Esc)] {
+            assert_eq!(km.lookup(Mode::Compare, k), Some(KeyAction::CloseHelp));
+        }
+        assert_eq!(km.lookup(Mode::Compare, Key::char('?')), None);
+        assert_eq!(km.lookup(Mode::Compare, Key::char('a')), None);
+        assert_eq!(
+            km.lookup(Mode::Compare, Key::ctrl('c')),
+            Some(KeyAction::Command(Command::Quit))
+        );
     }
 
     #[test]

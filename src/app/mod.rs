@@ -8,6 +8,7 @@
 //! that was replaced are dropped.
 
 pub mod bindings;
+pub mod compare;
 pub mod config;
 pub mod fly;
 #[cfg(test)]
@@ -133,6 +134,12 @@ pub enum Effect {
         key: GridKey,
         grid: Arc<PlanningGrid>,
     },
+    /// Compare every algorithm on this grid (the `c` table).
+    StartCompare {
+        key: GridKey,
+        grid: Arc<PlanningGrid>,
+        runs: usize,
+    },
     /// Write the current screen as text to a file.
     Export,
     /// Cancel the current flight (if any) and start this one.
@@ -171,6 +178,20 @@ pub enum Action {
         outcome: Box<Outcome>,
     },
     OptimumFailed {
+        key: GridKey,
+        message: String,
+    },
+    /// The comparison of a grid: runs done, the table, or why it failed.
+    CompareProgress {
+        key: GridKey,
+        done: usize,
+        total: usize,
+    },
+    CompareDone {
+        key: GridKey,
+        report: Box<crate::compare::CompareReport>,
+    },
+    CompareFailed {
         key: GridKey,
         message: String,
     },
@@ -304,6 +325,8 @@ pub struct App {
     pub grid: Option<Arc<PlanningGrid>>,
     pub run: Run,
     pub optimum: Optimum,
+    /// The comparison table of `c`.
+    pub compare: compare::CompareTable,
     /// (row, col); row 0 is the southernmost.
     pub cursor: Option<(usize, usize)>,
     pub layer: Layer,
@@ -349,6 +372,7 @@ impl App {
                 key: None,
                 state: OptimumState::None,
             },
+            compare: compare::CompareTable::default(),
             cursor: None,
             layer: Layer::Risk,
             show_optimum: true,
@@ -571,6 +595,7 @@ impl App {
                 self.altitude_m = alt;
                 self.start_run(RunReason::Level)
             }
+            Command::Compare => compare::open(self),
             Command::Export => vec![Effect::Export],
             // Handled by `fly_command`.
             Command::Fly
@@ -697,6 +722,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             if app.optimum.key.as_ref() == Some(&key) {
                 app.optimum.state = OptimumState::Failed(message);
             }
+            vec![]
+        }
+        a @ (Action::CompareProgress { .. } | Action::CompareDone { .. } | Action::CompareFailed { .. }) => {
+            compare::on_action(app, a);
             vec![]
         }
         Action::Exported(r) => {

@@ -53,6 +53,7 @@ pub struct Runtime {
     flight_setup: Arc<FlightSetup>,
     flight_slot: Arc<FlightSlot>,
     flight: Option<FlightHandle>,
+    compare: Option<Handle>,
     scripted: bool,
     export_dir: PathBuf,
     /// The screen size exports are rendered at.
@@ -93,6 +94,7 @@ impl Runtime {
             flight_setup,
             flight_slot: Arc::new(FlightSlot::default()),
             flight: None,
+            compare: None,
             scripted,
             export_dir: export_dir.to_path_buf(),
             size,
@@ -199,6 +201,20 @@ impl Runtime {
                     old.cancel();
                 }
                 self.optimum = Some(worker::spawn_optimum(key, grid, &self.engine, self.tx.clone()));
+            }
+            Effect::StartCompare { key, grid, runs } => {
+                if let Some(old) = self.compare.take() {
+                    old.cancel();
+                }
+                let name = self.app.mission.name.clone();
+                self.compare = Some(super::compare::spawn_compare(
+                    key,
+                    grid,
+                    runs,
+                    name,
+                    &self.engine,
+                    self.tx.clone(),
+                ));
             }
             Effect::Export => {
                 let r = self.export();
@@ -320,6 +336,9 @@ impl Runtime {
             if let Some(f) = &self.flight {
                 f.wait_idle();
             }
+            if let Some(c) = &self.compare {
+                c.gate.wait_idle();
+            }
             if self.drain() == 0 {
                 break;
             }
@@ -336,6 +355,9 @@ impl Runtime {
         }
         if let Some(f) = self.flight.take() {
             f.cancel();
+        }
+        if let Some(c) = self.compare.take() {
+            c.cancel();
         }
     }
 
