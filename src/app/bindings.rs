@@ -162,7 +162,7 @@ impl Command {
             Restart => (&["r"], Group::Run, "restart, new seed", Some("restart")),
             CycleAlgorithm => (&["a"], Group::Run, "next algorithm", Some("algo")),
             // Off the status line (it is full at 80 columns); `?` lists it.
-            Compare => (&["c"], Group::Run, "compare all algorithms here", None),
+            Compare => (&["c"], Group::Run, "compare the algorithms", None),
             CycleLayer => (&["l"], Group::Map, "next map layer", Some("layer")),
             ToggleOptimum => (&["o"], Group::Map, "optimum's path on/off", Some("optimum")),
             CursorLeft => (&["left", "h"], Group::Map, "cursor west", None),
