@@ -384,3 +384,34 @@ fn a_config_remaps_keys_and_the_help_and_hints_follow() {
     let help = run_script(&mut rt, "?\n");
     assert!(help.contains("right l"), "{help}");
 }
+
+#[test]
+fn start_rate_in_the_config_caps_the_first_run() {
+    use wxplan::app::config::Config;
+    for (text, cap) in [
+        ("start-rate = 10\n", Some(10.0)),
+        ("start-rate = 7\n", Some(5.0)),
+        ("", None),
+    ] {
+        let config = Config::parse(text, "c.toml").expect("valid");
+        let mission = wxplan::mission::Mission::parse(common::FIXTURE_MISSION, "fixture.toml").expect("mission");
+        let p = wxplan::tui::Prepared {
+            mission,
+            settings: config.settings.clone(),
+            config,
+            theme: wxplan::ui::Theme {
+                ascii: false,
+                color: true,
+            },
+            seed: 7,
+        };
+        let engine = wxplan::tui::worker::Engine {
+            world: std::sync::Arc::new(common::FixtureWorld::new(20, 30)),
+            planners: common::test_planners(20),
+        };
+        let rt = wxplan::tui::runtime(&p, engine, (80, 24), true);
+        assert_eq!(rt.app.rate_cap(), cap, "{text:?}");
+    }
+    let err = Config::parse("start-rate = -1\n", "c.toml").expect_err("negative");
+    assert!(err.contains("c.toml") && err.contains("start-rate"), "{err}");
+}

@@ -32,6 +32,7 @@ struct RawConfig {
     color: bool,
     level_step_m: f64,
     export_dir: PathBuf,
+    start_rate: f64,
     keys: BTreeMap<String, KeyList>,
 }
 
@@ -51,6 +52,7 @@ impl Default for RawConfig {
             color: s.color,
             level_step_m: s.level_step_m,
             export_dir: s.export_dir,
+            start_rate: s.start_rate.unwrap_or(0.0),
             keys: BTreeMap::new(),
         }
     }
@@ -69,6 +71,10 @@ pub struct Settings {
     pub level_step_m: f64,
     /// Where `e` writes screen exports. Default the current folder.
     pub export_dir: PathBuf,
+    /// Iterations per second a run starts capped at, for narrating a
+    /// class through the algorithm (`[` / `]` change it); the cap used is the
+    /// nearest of theirs at or below. Default none: full speed.
+    pub start_rate: Option<f64>,
 }
 
 impl Default for Settings {
@@ -79,6 +85,7 @@ impl Default for Settings {
             color: true,
             level_step_m: 1000.0,
             export_dir: PathBuf::from("."),
+            start_rate: None,
         }
     }
 }
@@ -130,6 +137,12 @@ impl Config {
                 raw.level_step_m
             ));
         }
+        if !(raw.start_rate.is_finite() && raw.start_rate >= 0.0) {
+            return Err(format!(
+                "{origin}: start-rate: expected iterations per second >= 0 (0: no cap), got {}",
+                raw.start_rate
+            ));
+        }
         let mut bindings = default_bindings();
         for (name, list) in &raw.keys {
             let Some(cmd) = Command::from_name(name) else {
@@ -162,6 +175,7 @@ impl Config {
                 color: raw.color,
                 level_step_m: raw.level_step_m,
                 export_dir: raw.export_dir,
+                start_rate: (raw.start_rate > 0.0).then_some(raw.start_rate),
             },
             keymap,
         })

@@ -407,6 +407,14 @@ impl App {
         Some((self.valid_time()? - base).num_hours())
     }
 
+    /// Caps the iteration rate at the nearest of `[` / `]`'s rates at or
+    /// below `per_second` (the slowest when it is below them all).
+    pub fn cap_rate(&mut self, per_second: f64) -> Vec<Effect> {
+        let i = RATES.iter().rposition(|&r| r <= per_second).unwrap_or(0);
+        self.rate = Some(i);
+        vec![Effect::SetRate(self.rate_cap())]
+    }
+
     pub fn rate_cap(&self) -> Option<f64> {
         self.rate.map(|i| RATES[i])
     }

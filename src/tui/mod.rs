@@ -127,12 +127,15 @@ pub fn load_events(args: &TuiArgs, mission: &Mission) -> anyhow::Result<Events> 
 
 /// A runtime for a prepared console and an engine.
 pub fn runtime(p: &Prepared, engine: Engine, size: (u16, u16), scripted: bool) -> Runtime {
-    let (mut app, effects) = App::new(
+    let (mut app, mut effects) = App::new(
         p.mission.clone(),
         engine.world.valid_times(),
         p.seed,
         p.settings.level_step_m,
     );
+    if let Some(r) = p.settings.start_rate {
+        effects.extend(app.cap_rate(r));
+    }
     app.source = engine.world.info();
     Runtime::new(
         app,
