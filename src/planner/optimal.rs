@@ -122,10 +122,18 @@ pub struct LowerBounds {
 /// Both backward state searches of `grid`.
 pub fn lower_bounds(grid: &PlanningGrid) -> LowerBounds {
     let none = RunCtl::default();
-    // Without a cancel flag the searches always finish.
+    // Without a cancel flag the search always finishes.
     let time_h = to_go(grid, |e| e.time_h, &none).unwrap_or_else(|| unreachable_to_go(grid));
-    let dist_km = to_go(grid, |e| e.dist_km, &none).unwrap_or_else(|| unreachable_to_go(grid));
-    LowerBounds { time_h, dist_km }
+    LowerBounds {
+        time_h,
+        dist_km: length_to_go(grid),
+    }
+}
+
+/// The backward state search on step lengths alone: least length to go per
+/// state (for walkers' range and dead-end checks, which need no times).
+pub fn length_to_go(grid: &PlanningGrid) -> ToGo {
+    to_go(grid, |e| e.dist_km, &RunCtl::default()).unwrap_or_else(|| unreachable_to_go(grid))
 }
 
 fn unreachable_to_go(grid: &PlanningGrid) -> ToGo {

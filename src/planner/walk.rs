@@ -95,7 +95,7 @@ pub struct Moves {
 impl Moves {
     /// The feasibility test of `grid` (runs the backward state search on length).
     pub fn new(grid: &PlanningGrid) -> Moves {
-        Moves::with_bounds(grid, super::optimal::lower_bounds(grid).dist_km)
+        Moves::with_bounds(grid, super::optimal::length_to_go(grid))
     }
 
     /// The feasibility test from a least length to go already computed.

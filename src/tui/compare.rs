@@ -3,11 +3,11 @@
 //! cancelled when a newer comparison replaces it.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::sync::mpsc::Sender;
 
 use super::Msg;
-use super::worker::{Engine, Gate, Handle, WORKER_THREAD_PREFIX, spawn};
+use super::worker::{Engine, Handle, WORKER_THREAD_PREFIX, spawn};
 use crate::app::{Action, GridKey};
 use crate::compare::{self, CompareOptions};
 use crate::grid::PlanningGrid;
@@ -21,12 +21,8 @@ pub fn spawn_compare(
     engine: &Engine,
     tx: Sender<Msg>,
 ) -> Handle {
-    let gate = Arc::new(Gate::default());
-    let cancel = Arc::new(AtomicBool::new(false));
-    let handle = Handle {
-        gate: gate.clone(),
-        cancel: cancel.clone(),
-    };
+    let handle = Handle::default();
+    let (gate, cancel) = (handle.gate.clone(), handle.cancel.clone());
     let planners = engine.planners.clone();
     let (k2, tx2) = (key.clone(), tx.clone());
     spawn(

@@ -253,7 +253,9 @@ impl Drop for Finish {
     }
 }
 
-/// A running (or finished) worker.
+/// A running (or finished) worker; by default an open gate and a lowered
+/// cancel flag.
+#[derive(Default)]
 pub struct Handle {
     pub gate: Arc<Gate>,
     pub(super) cancel: Arc<AtomicBool>,
@@ -452,12 +454,8 @@ fn run_body(
 
 /// Starts the exact optimum of a grid.
 pub fn spawn_optimum(key: GridKey, grid: Arc<PlanningGrid>, engine: &Engine, tx: Sender<Msg>) -> Handle {
-    let gate = Arc::new(Gate::default());
-    let cancel = Arc::new(AtomicBool::new(false));
-    let handle = Handle {
-        gate: gate.clone(),
-        cancel: cancel.clone(),
-    };
+    let handle = Handle::default();
+    let (gate, cancel) = (handle.gate.clone(), handle.cancel.clone());
     let planners = engine.planners.clone();
     let (k2, tx2) = (key.clone(), tx.clone());
     spawn(
