@@ -10,12 +10,10 @@
 
 use chrono::{DateTime, Utc};
 
+pub use crate::geo::{EARTH_RADIUS_KM, angle_deg, haversine_km, heading};
 use crate::meteo::{self, Infeasible, RiskReading, WindModel};
 use crate::mission::Mission;
 use crate::weather::{NoValue, WeatherSource};
-
-/// Mean Earth radius (km) for great-circle distances.
-pub const EARTH_RADIUS_KM: f64 = 6371.0;
 
 /// The 8 neighbour moves as (drow, dcol), counter-clockwise from east.
 pub const MOVES_8: [(i32, i32); 8] = [(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)];
@@ -179,36 +177,6 @@ pub struct PlanningGrid {
     edges: Vec<Option<Edge>>,
     /// turn_ok[m_in * n + m_out]; row n (m_in = n) is the start's.
     turn_ok: Vec<bool>,
-}
-
-/// Great-circle distance (km) between two points given in degrees.
-pub fn haversine_km(lat1: f64, lon1: f64, lat2: f64, lon2: f64) -> f64 {
-    let (p1, p2) = (lat1.to_radians(), lat2.to_radians());
-    let dp = p2 - p1;
-    let dl = (lon2 - lon1).to_radians();
-    let a = (dp / 2.0).sin().powi(2) + p1.cos() * p2.cos() * (dl / 2.0).sin().powi(2);
-    2.0 * EARTH_RADIUS_KM * a.sqrt().min(1.0).asin()
-}
-
-/// Heading (radians, counter-clockwise from east) of the move from
-/// (lat1, lon1) to (lat2, lon2) in the local east-north plane at the mid
-/// latitude.
-pub fn heading(lat1: f64, lon1: f64, lat2: f64, lon2: f64) -> f64 {
-    let mid = (0.5 * (lat1 + lat2)).to_radians();
-    let dx = (lon2 - lon1).to_radians() * mid.cos();
-    let dy = (lat2 - lat1).to_radians();
-    dy.atan2(dx)
-}
-
-/// Angle (degrees) between two vectors.
-pub fn angle_deg(a: (f64, f64), b: (f64, f64)) -> f64 {
-    let dot = a.0 * b.0 + a.1 * b.1;
-    let na = (a.0 * a.0 + a.1 * a.1).sqrt();
-    let nb = (b.0 * b.0 + b.1 * b.1).sqrt();
-    if na == 0.0 || nb == 0.0 {
-        return 0.0;
-    }
-    (dot / (na * nb)).clamp(-1.0, 1.0).acos().to_degrees()
 }
 
 /// Tolerance on the turn limit, so that 45 degrees exactly passes 45.
@@ -802,24 +770,6 @@ pub(crate) mod testgrid {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn haversine_known_distance() {
-        // One degree of latitude.
-        let d = haversine_km(30.0, 110.0, 31.0, 110.0);
-        assert!((d - 111.19).abs() < 0.01, "{d}");
-        // KMG to DLC, about 2364 km.
-        let d = haversine_km(25.0, 102.5, 38.96, 121.54);
-        assert!((d - 2364.0).abs() < 15.0, "{d}");
-    }
-
-    #[test]
-    fn heading_is_counter_clockwise_from_east() {
-        assert!((heading(30.0, 110.0, 30.0, 111.0)).abs() < 1e-12);
-        assert!((heading(30.0, 110.0, 31.0, 110.0) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
-        // NE on a 0.25 deg grid at 30N is steeper than 45 degrees.
-        assert!(heading(30.0, 110.0, 30.25, 110.25).to_degrees() > 45.0);
-    }
 
     #[test]
     fn turn_limit_on_grid_vectors() {

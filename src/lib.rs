@@ -13,6 +13,7 @@ pub mod app;
 pub mod cli;
 pub mod compare;
 pub mod flight;
+pub mod geo;
 pub mod grid;
 pub mod meteo;
 pub mod mission;
