@@ -1,0 +1,1 @@
+//! Reading input files: regular files only, with a size limit.
