@@ -16,6 +16,7 @@ pub mod files;
 pub mod flight;
 pub mod geo;
 pub mod grid;
+pub mod link;
 pub mod meteo;
 pub mod mission;
 pub mod planner;

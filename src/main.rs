@@ -27,6 +27,8 @@ enum Command {
     Fly(cli::fly::FlyArgs),
     /// Show what a GRIB2 file holds and what planning would miss.
     Inspect(cli::inspect::InspectArgs),
+    /// Plan, then upload the waypoints to a vehicle over MAVLink.
+    Upload(cli::upload::UploadArgs),
     /// The console: live planning on a text-cell risk map (the default).
     Tui(wxplan::tui::TuiArgs),
 }
@@ -40,6 +42,7 @@ fn main() -> ExitCode {
         Some(Command::Sweep(args)) => cli::sweep::run_sweep(&args).map(|()| true),
         Some(Command::Fly(args)) => cli::fly::run_fly(&args),
         Some(Command::Inspect(args)) => cli::inspect::run(&args).map(|()| true),
+        Some(Command::Upload(args)) => cli::upload::run_upload(&args),
         Some(Command::Tui(args)) => wxplan::tui::run(&args).map(|()| true),
         None => wxplan::tui::run(&wxplan::tui::TuiArgs::default()).map(|()| true),
     };

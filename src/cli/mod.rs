@@ -6,3 +6,4 @@ pub mod grid;
 pub mod inspect;
 pub mod plan;
 pub mod sweep;
+pub mod upload;

@@ -1,0 +1,141 @@
+//! `wxplan upload MISSION --link ADDR`: plan, then send the waypoints to a
+//! vehicle through the MAVLink mission protocol. Exits 0 when the vehicle
+//! answers MAV_MISSION_ACCEPTED, otherwise with one line saying why.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::bail;
+use clap::Args;
+
+use crate::grid::PlanningGrid;
+use crate::link::{AltFrame, Autopilot, Link, LinkAddr, LinkConfig, UploadItem};
+use crate::planner::{Algorithm, run};
+use crate::report::Setup;
+
+#[derive(Debug, Args)]
+pub struct UploadArgs {
+    /// The mission file (TOML).
+    pub mission: PathBuf,
+    /// Where the vehicle is: udpin:HOST:PORT (listen), udpout:HOST:PORT
+    /// (send to) or tcp:HOST:PORT (connect), as MAVProxy writes them.
+    #[arg(long, value_name = "ADDR")]
+    pub link: String,
+    /// The planning algorithm.
+    #[arg(long, value_enum, default_value_t = Algorithm::Iiwd)]
+    pub algo: Algorithm,
+    /// Seed of the planner's random choices.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Seconds to wait for a vehicle and for the whole upload.
+    #[arg(long, default_value_t = 30.0, value_name = "S")]
+    pub timeout: f64,
+    /// Upload to this system id only (default: the first vehicle heard).
+    #[arg(long, value_name = "N")]
+    pub target_system: Option<u8>,
+}
+
+/// The mission items for a planned grid path: one waypoint per turn of the
+/// path (straight runs of the same move are one leg), at the mission's
+/// altitude above mean sea level.
+///
+/// This builds from the grid path because the flown route and its
+/// waypoints (the exports work) have not landed yet; once they have, the
+/// upload takes those waypoints instead.
+pub fn grid_path_items(grid: &PlanningGrid, path: &[usize], altitude_m: f64) -> Vec<UploadItem> {
+    let mut keep: Vec<usize> = Vec::with_capacity(path.len());
+    for (k, &cell) in path.iter().enumerate() {
+        let turn = k == 0
+            || k + 1 == path.len()
+            || grid.move_between(path[k - 1], cell) != grid.move_between(cell, path[k + 1]);
+        if turn {
+            keep.push(cell);
+        }
+    }
+    keep.into_iter()
+        .map(|cell| {
+            let (lat, lon) = grid.latlon(cell);
+            UploadItem::new(lat, lon, altitude_m, AltFrame::Amsl)
+        })
+        .collect()
+}
+
+/// ArduPilot keeps item 0 for home (and replaces it with its own); the
+/// first waypoint stands in for it, as QGroundControl's WPL files put home
+/// on line 0. PX4 and others take the waypoints as they are.
+pub fn for_autopilot(items: Vec<UploadItem>, autopilot: Autopilot) -> Vec<UploadItem> {
+    match (autopilot, items.first()) {
+        (Autopilot::ArduPilot, Some(&home)) => std::iter::once(home).chain(items).collect(),
+        _ => items,
+    }
+}
+
+/// Runs the command; `Ok(false)` when there is no plan to upload.
+pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
+    let addr: LinkAddr = args.link.parse()?;
+    if !(args.timeout.is_finite() && args.timeout > 0.0 && args.timeout <= 86_400.0) {
+        bail!(
+            "--timeout {}: expected seconds, more than 0 and at most 86400",
+            args.timeout
+        );
+    }
+    let deadline = Instant::now() + Duration::from_secs_f64(args.timeout);
+    let setup = Setup::load(&args.mission)?;
+    let mut planner = args.algo.planner(&setup.mission);
+    let outcome = run(planner.as_mut(), &setup.grid, args.seed);
+    let Some(best) = outcome.best.as_ref().filter(|f| f.eval.feasible()) else {
+        eprintln!(
+            "wxplan: {}: {} found no feasible path (seed {}): nothing to upload",
+            args.mission.display(),
+            outcome.algorithm,
+            args.seed
+        );
+        return Ok(false);
+    };
+    let items = grid_path_items(&setup.grid, &best.path, setup.mission.route.altitude_m);
+
+    let m = &setup.mission;
+    let config = LinkConfig::new(addr.clone())
+        .target_system(args.target_system)
+        .jump_limit(m.uav.airspeed_kmh, 0.0);
+    let link = Link::start(config)?;
+    let who = match args.target_system {
+        Some(n) => format!("system {n}"),
+        None => "a vehicle".to_string(),
+    };
+    let state = match link.wait_until(deadline.saturating_duration_since(Instant::now()), |s| s.connected()) {
+        Ok(s) => s,
+        Err(s) => {
+            let why = s.transport_error.map(|e| format!(" ({e})")).unwrap_or_default();
+            bail!(
+                "no vehicle: no heartbeat from {who} on {addr} within {} s{why}",
+                args.timeout
+            );
+        }
+    };
+    let Some(vehicle) = state.vehicle else {
+        bail!("no vehicle on {addr}");
+    };
+    let items = for_autopilot(items, vehicle.autopilot);
+    let n = items.len();
+    let left = deadline.saturating_duration_since(Instant::now());
+    match link.upload_blocking(items, left) {
+        Ok(report) => {
+            println!(
+                "{}: {} mission items uploaded to system {} ({} {}) on {addr}: accepted{}",
+                m.name,
+                n,
+                vehicle.system_id,
+                vehicle.autopilot.name(),
+                vehicle.kind,
+                if report.resent > 0 {
+                    format!(", {} resent", report.resent)
+                } else {
+                    String::new()
+                }
+            );
+            Ok(true)
+        }
+        Err(e) => bail!("{addr}: upload of {n} items to system {}: {e}", vehicle.system_id),
+    }
+}

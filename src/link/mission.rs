@@ -1,0 +1,577 @@
+//! The MAVLink mission protocol, upload side, as a state machine without I/O.
+//!
+//! ```text
+//! GCS                                   vehicle
+//!  |-- MISSION_COUNT(n) --------------->|   timeout: resend the count
+//!  |<-------- MISSION_REQUEST_INT(0) ---|   (a legacy MISSION_REQUEST is
+//!  |-- MISSION_ITEM_INT(0) ------------>|    answered the same way)
+//!  |            ...                     |   timeout: resend the last item
+//!  |<-------- MISSION_REQUEST_INT(n-1) -|
+//!  |-- MISSION_ITEM_INT(n-1) ---------->|
+//!  |<-------- MISSION_ACK(result) ------|   accepted, or the vehicle's error
+//! ```
+//!
+//! The timeouts and retries are the protocol's recommendation (1.5 s, 5
+//! retries: mavlink.io, mission protocol, "Timeouts and Retries"). The vehicle
+//! may re-request any item; it gets it again. A request for an item that does
+//! not exist, or for another mission type, is ignored (and counted).
+
+use std::fmt;
+use std::time::{Duration, Instant};
+
+use mavlink::dialects::common::{
+    MISSION_ACK_DATA, MISSION_COUNT_DATA, MISSION_ITEM_INT_DATA, MavCmd, MavFrame, MavMessage, MavMissionResult,
+    MavMissionType,
+};
+
+/// Altitude reference of a waypoint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AltFrame {
+    /// Metres above mean sea level (MAV_FRAME_GLOBAL).
+    #[default]
+    Amsl,
+    /// Metres above the home position (MAV_FRAME_GLOBAL_RELATIVE_ALT).
+    RelativeHome,
+}
+
+impl AltFrame {
+    /// The frame MISSION_ITEM_INT carries. The `_INT` variants are
+    /// deprecated (MAVLink, 2024): the plain frames are their synonyms in
+    /// the integer messages, and what QGroundControl and WPL files use.
+    pub fn mav_frame(self) -> MavFrame {
+        match self {
+            AltFrame::Amsl => MavFrame::MAV_FRAME_GLOBAL,
+            AltFrame::RelativeHome => MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT,
+        }
+    }
+}
+
+/// One waypoint to upload (MAV_CMD_NAV_WAYPOINT).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UploadItem {
+    /// Degrees north.
+    pub lat: f64,
+    /// Degrees east.
+    pub lon: f64,
+    /// Metres, in `frame`.
+    pub alt_m: f64,
+    pub frame: AltFrame,
+}
+
+impl UploadItem {
+    pub fn new(lat: f64, lon: f64, alt_m: f64, frame: AltFrame) -> UploadItem {
+        UploadItem { lat, lon, alt_m, frame }
+    }
+
+    /// Whether the coordinates can be sent (finite, in range).
+    pub fn valid(&self) -> bool {
+        self.lat.is_finite()
+            && self.lon.is_finite()
+            && self.alt_m.is_finite()
+            && self.lat.abs() <= 90.0
+            && self.lon.abs() <= 180.0
+            && self.alt_m.abs() < 1.0e6
+    }
+
+    /// Degrees times 1e7, as MISSION_ITEM_INT carries them.
+    pub fn lat_e7(&self) -> i32 {
+        (self.lat * 1e7).round() as i32
+    }
+
+    pub fn lon_e7(&self) -> i32 {
+        (self.lon * 1e7).round() as i32
+    }
+
+    /// The MISSION_ITEM_INT for sequence number `seq`.
+    pub fn to_mavlink(&self, seq: u16, target_system: u8, target_component: u8) -> MISSION_ITEM_INT_DATA {
+        MISSION_ITEM_INT_DATA {
+            param1: 0.0,      // hold time (s)
+            param2: 0.0,      // acceptance radius: the autopilot's default
+            param3: 0.0,      // pass through
+            param4: f32::NAN, // yaw: unchanged
+            x: self.lat_e7(),
+            y: self.lon_e7(),
+            z: self.alt_m as f32,
+            seq,
+            command: MavCmd::MAV_CMD_NAV_WAYPOINT,
+            target_system,
+            target_component,
+            frame: self.frame.mav_frame(),
+            current: 0,
+            autocontinue: 1,
+            mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+        }
+    }
+}
+
+/// Timeouts and retries of the protocol.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MissionTiming {
+    /// How long to wait for the vehicle's next request (or ack) before resending.
+    pub timeout: Duration,
+    /// How many times a message is resent before the upload fails.
+    pub retries: u32,
+}
+
+impl Default for MissionTiming {
+    fn default() -> Self {
+        MissionTiming {
+            timeout: Duration::from_millis(1500),
+            retries: 5,
+        }
+    }
+}
+
+/// What an accepted upload did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UploadReport {
+    /// Items in the mission.
+    pub count: usize,
+    /// Messages resent after a timeout.
+    pub resent: u32,
+    /// Items the vehicle asked for again (its own retries).
+    pub rerequested: u32,
+}
+
+/// Why an upload did not end in MAV_MISSION_ACCEPTED. Each displays as one line.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum UploadError {
+    #[error("no vehicle: nothing has sent a heartbeat on this link")]
+    NoVehicle,
+    #[error("nothing to upload: the mission has no waypoints")]
+    Empty,
+    #[error("{0} waypoints: MAVLink missions hold at most 65535")]
+    TooMany(usize),
+    #[error("mission item {0} (from 0) has coordinates out of range")]
+    BadItem(usize),
+    #[error("an upload is already in progress")]
+    Busy,
+    #[error(
+        "timeout: the vehicle did not request any item after {tries} MISSION_COUNT messages {timeout_s:.1} s apart"
+    )]
+    NoRequest { tries: u32, timeout_s: f64 },
+    #[error(
+        "timeout: the vehicle stopped answering after item {last} of {count} ({tries} tries {timeout_s:.1} s apart)"
+    )]
+    Stalled {
+        last: usize,
+        count: usize,
+        tries: u32,
+        timeout_s: f64,
+    },
+    #[error("denied by the vehicle: {}", result_words(*.0))]
+    Denied(MavMissionResult),
+    #[error("timeout: the upload did not finish within {timeout_s:.0} s ({sent} of {count} items sent)")]
+    Deadline { sent: usize, count: usize, timeout_s: f64 },
+    #[error("cancelled")]
+    Cancelled,
+    #[error("the link closed during the upload")]
+    LinkClosed,
+}
+
+/// MAV_MISSION_RESULT as its name and what it means.
+pub fn result_words(r: MavMissionResult) -> String {
+    use MavMissionResult::*;
+    let what = match r {
+        MAV_MISSION_ACCEPTED => "mission accepted",
+        MAV_MISSION_ERROR => "generic error, or not accepting mission commands now",
+        MAV_MISSION_UNSUPPORTED_FRAME => "coordinate frame not supported",
+        MAV_MISSION_UNSUPPORTED => "command not supported",
+        MAV_MISSION_NO_SPACE => "mission items exceed storage space",
+        MAV_MISSION_INVALID => "a parameter has an invalid value",
+        MAV_MISSION_INVALID_PARAM1 => "param1 has an invalid value",
+        MAV_MISSION_INVALID_PARAM2 => "param2 has an invalid value",
+        MAV_MISSION_INVALID_PARAM3 => "param3 has an invalid value",
+        MAV_MISSION_INVALID_PARAM4 => "param4 has an invalid value",
+        MAV_MISSION_INVALID_PARAM5_X => "latitude (x) has an invalid value",
+        MAV_MISSION_INVALID_PARAM6_Y => "longitude (y) has an invalid value",
+        MAV_MISSION_INVALID_PARAM7 => "altitude (z) has an invalid value",
+        MAV_MISSION_INVALID_SEQUENCE => "mission item received out of sequence",
+        MAV_MISSION_DENIED => "not accepting mission commands from this ground station",
+        MAV_MISSION_OPERATION_CANCELLED => "operation cancelled",
+    };
+    format!("{r:?} ({what})")
+}
+
+/// Where an upload stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// MISSION_COUNT sent; waiting for the first request.
+    Count,
+    /// Items being requested; `last` is the item sent last.
+    Items { last: u16 },
+}
+
+/// What the link must do after feeding the machine.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// Nothing (a message that is not for this upload).
+    None,
+    /// Send this message to the vehicle.
+    Send(MavMessage),
+    /// The upload ended.
+    Done(Result<UploadReport, UploadError>),
+}
+
+/// One mission upload to one vehicle component.
+#[derive(Debug, Clone)]
+pub struct Upload {
+    items: Vec<UploadItem>,
+    target_system: u8,
+    target_component: u8,
+    timing: MissionTiming,
+    phase: Phase,
+    /// Resends of the message in force.
+    tries: u32,
+    deadline: Instant,
+    sent: Vec<bool>,
+    resent: u32,
+    rerequested: u32,
+    ignored: u32,
+}
+
+impl Upload {
+    /// Checks the items and returns the machine and the MISSION_COUNT to send.
+    pub fn start(
+        items: Vec<UploadItem>,
+        target_system: u8,
+        target_component: u8,
+        timing: MissionTiming,
+        now: Instant,
+    ) -> Result<(Upload, MavMessage), UploadError> {
+        if items.is_empty() {
+            return Err(UploadError::Empty);
+        }
+        if items.len() > u16::MAX as usize {
+            return Err(UploadError::TooMany(items.len()));
+        }
+        if let Some(i) = items.iter().position(|w| !w.valid()) {
+            return Err(UploadError::BadItem(i));
+        }
+        let n = items.len();
+        let up = Upload {
+            items,
+            target_system,
+            target_component,
+            timing,
+            phase: Phase::Count,
+            tries: 0,
+            deadline: now + timing.timeout,
+            sent: vec![false; n],
+            resent: 0,
+            rerequested: 0,
+            ignored: 0,
+        };
+        let count = up.count_message();
+        Ok((up, count))
+    }
+
+    pub fn count(&self) -> usize {
+        self.items.len()
+    }
+
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// Distinct items sent so far.
+    pub fn items_sent(&self) -> usize {
+        self.sent.iter().filter(|&&s| s).count()
+    }
+
+    /// Messages resent after a timeout so far.
+    pub fn resent(&self) -> u32 {
+        self.resent
+    }
+
+    /// Requests that were not for this upload (another mission type, an
+    /// item that does not exist).
+    pub fn ignored(&self) -> u32 {
+        self.ignored
+    }
+
+    /// When the machine wants [`Upload::on_timeout`].
+    pub fn deadline(&self) -> Instant {
+        self.deadline
+    }
+
+    fn count_message(&self) -> MavMessage {
+        MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+            count: self.items.len() as u16,
+            target_system: self.target_system,
+            target_component: self.target_component,
+            mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+            opaque_id: 0,
+        })
+    }
+
+    fn item_message(&self, seq: u16) -> MavMessage {
+        MavMessage::MISSION_ITEM_INT(self.items[seq as usize].to_mavlink(
+            seq,
+            self.target_system,
+            self.target_component,
+        ))
+    }
+
+    /// The cancellation to send when the operator aborts.
+    pub fn cancel_message(&self) -> MavMessage {
+        MavMessage::MISSION_ACK(MISSION_ACK_DATA {
+            target_system: self.target_system,
+            target_component: self.target_component,
+            mavtype: MavMissionResult::MAV_MISSION_OPERATION_CANCELLED,
+            mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+            opaque_id: 0,
+        })
+    }
+
+    /// Feeds a message from the vehicle (already filtered to the vehicle's
+    /// system and component, and addressed to us or to everyone).
+    pub fn on_message(&mut self, msg: &MavMessage, now: Instant) -> Action {
+        let (seq, mission_type) = match msg {
+            MavMessage::MISSION_REQUEST_INT(r) => (r.seq, r.mission_type),
+            // Legacy, answered as though it were MISSION_REQUEST_INT (mavlink.io).
+            #[allow(deprecated)]
+            MavMessage::MISSION_REQUEST(r) => (r.seq, r.mission_type),
+            MavMessage::MISSION_ACK(a) => {
+                if a.mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION {
+                    self.ignored += 1;
+                    return Action::None;
+                }
+                return Action::Done(match a.mavtype {
+                    MavMissionResult::MAV_MISSION_ACCEPTED => Ok(UploadReport {
+                        count: self.items.len(),
+                        resent: self.resent,
+                        rerequested: self.rerequested,
+                    }),
+                    other => Err(UploadError::Denied(other)),
+                });
+            }
+            _ => return Action::None,
+        };
+        if mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION || seq as usize >= self.items.len() {
+            self.ignored += 1;
+            return Action::None;
+        }
+        if self.sent[seq as usize] {
+            self.rerequested += 1;
+        }
+        self.sent[seq as usize] = true;
+        self.phase = Phase::Items { last: seq };
+        self.tries = 0;
+        self.deadline = now + self.timing.timeout;
+        Action::Send(self.item_message(seq))
+    }
+
+    /// The deadline passed without an answer: resend, or give up.
+    pub fn on_timeout(&mut self, now: Instant) -> Action {
+        if self.tries >= self.timing.retries {
+            let tries = self.tries + 1;
+            let timeout_s = self.timing.timeout.as_secs_f64();
+            return Action::Done(Err(match self.phase {
+                Phase::Count => UploadError::NoRequest { tries, timeout_s },
+                Phase::Items { last } => UploadError::Stalled {
+                    last: last as usize + 1,
+                    count: self.items.len(),
+                    tries,
+                    timeout_s,
+                },
+            }));
+        }
+        self.tries += 1;
+        self.resent += 1;
+        self.deadline = now + self.timing.timeout;
+        Action::Send(match self.phase {
+            Phase::Count => self.count_message(),
+            Phase::Items { last } => self.item_message(last),
+        })
+    }
+}
+
+impl fmt::Display for UploadReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} items accepted", self.count)?;
+        if self.resent > 0 || self.rerequested > 0 {
+            write!(
+                f,
+                " ({} resent after a timeout, {} asked for again)",
+                self.resent, self.rerequested
+            )?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mavlink::dialects::common::{MISSION_REQUEST_DATA, MISSION_REQUEST_INT_DATA};
+
+    fn items(n: usize) -> Vec<UploadItem> {
+        (0..n)
+            .map(|i| UploadItem::new(25.0 + i as f64 * 0.1, 102.5 + i as f64 * 0.2, 6000.0, AltFrame::Amsl))
+            .collect()
+    }
+
+    fn req(seq: u16) -> MavMessage {
+        MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+            seq,
+            target_system: 255,
+            target_component: 190,
+            mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+        })
+    }
+
+    fn ack(r: MavMissionResult) -> MavMessage {
+        MavMessage::MISSION_ACK(MISSION_ACK_DATA {
+            target_system: 255,
+            target_component: 190,
+            mavtype: r,
+            mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+            opaque_id: 0,
+        })
+    }
+
+    fn item_seq(a: &Action) -> Option<(u16, i32, i32, f32)> {
+        match a {
+            Action::Send(MavMessage::MISSION_ITEM_INT(i)) => Some((i.seq, i.x, i.y, i.z)),
+            _ => None,
+        }
+    }
+
+    #[test]
+    fn a_clean_upload() {
+        let t0 = Instant::now();
+        let (mut up, first) = Upload::start(items(3), 1, 1, MissionTiming::default(), t0).unwrap();
+        match first {
+            MavMessage::MISSION_COUNT(c) => {
+                assert_eq!((c.count, c.target_system, c.target_component), (3, 1, 1));
+                assert_eq!(c.mission_type, MavMissionType::MAV_MISSION_TYPE_MISSION);
+            }
+            m => panic!("{m:?}"),
+        }
+        for s in 0..3u16 {
+            let a = up.on_message(&req(s), t0);
+            let (seq, x, y, z) = item_seq(&a).unwrap();
+            assert_eq!(seq, s);
+            assert_eq!(x, ((25.0 + s as f64 * 0.1) * 1e7).round() as i32);
+            assert_eq!(y, ((102.5 + s as f64 * 0.2) * 1e7).round() as i32);
+            assert_eq!(z, 6000.0);
+        }
+        assert_eq!(up.items_sent(), 3);
+        let done = up.on_message(&ack(MavMissionResult::MAV_MISSION_ACCEPTED), t0);
+        assert_eq!(
+            done,
+            Action::Done(Ok(UploadReport {
+                count: 3,
+                resent: 0,
+                rerequested: 0
+            }))
+        );
+    }
+
+    #[test]
+    fn legacy_request_is_answered_with_an_int_item() {
+        let t0 = Instant::now();
+        let (mut up, _) = Upload::start(items(2), 1, 1, MissionTiming::default(), t0).unwrap();
+        #[allow(deprecated)]
+        let legacy = MavMessage::MISSION_REQUEST(MISSION_REQUEST_DATA {
+            seq: 1,
+            target_system: 255,
+            target_component: 190,
+            mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+        });
+        assert_eq!(item_seq(&up.on_message(&legacy, t0)).map(|i| i.0), Some(1));
+    }
+
+    #[test]
+    fn timeouts_resend_the_message_in_force_then_give_up() {
+        let t0 = Instant::now();
+        let timing = MissionTiming::default();
+        let (mut up, _) = Upload::start(items(3), 1, 1, timing, t0).unwrap();
+        assert_eq!(up.deadline(), t0 + Duration::from_millis(1500));
+        let mut t = t0;
+        for _ in 0..5 {
+            t = up.deadline();
+            assert!(matches!(up.on_timeout(t), Action::Send(MavMessage::MISSION_COUNT(_))));
+        }
+        let e = up.on_timeout(up.deadline());
+        assert_eq!(
+            e,
+            Action::Done(Err(UploadError::NoRequest {
+                tries: 6,
+                timeout_s: 1.5
+            }))
+        );
+        assert!(e_line(&e).contains("did not request any item after 6 MISSION_COUNT"));
+
+        // After a request, the item is what gets resent.
+        let (mut up, _) = Upload::start(items(3), 1, 1, timing, t).unwrap();
+        up.on_message(&req(0), t);
+        let a = up.on_timeout(up.deadline());
+        assert_eq!(item_seq(&a).map(|i| i.0), Some(0));
+        // Progress resets the count of tries.
+        up.on_message(&req(1), t);
+        for _ in 0..5 {
+            assert_eq!(item_seq(&up.on_timeout(up.deadline())).map(|i| i.0), Some(1));
+        }
+        let e = up.on_timeout(up.deadline());
+        assert!(
+            e_line(&e).contains("stopped answering after item 2 of 3"),
+            "{}",
+            e_line(&e)
+        );
+        assert_eq!(up.resent(), 6);
+    }
+
+    fn e_line(a: &Action) -> String {
+        match a {
+            Action::Done(Err(e)) => e.to_string(),
+            a => format!("{a:?}"),
+        }
+    }
+
+    #[test]
+    fn rerequests_and_foreign_requests() {
+        let t0 = Instant::now();
+        let (mut up, _) = Upload::start(items(2), 1, 1, MissionTiming::default(), t0).unwrap();
+        up.on_message(&req(0), t0);
+        up.on_message(&req(0), t0);
+        assert_eq!(up.on_message(&req(7), t0), Action::None);
+        let fence = MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+            seq: 1,
+            target_system: 255,
+            target_component: 190,
+            mission_type: MavMissionType::MAV_MISSION_TYPE_FENCE,
+        });
+        assert_eq!(up.on_message(&fence, t0), Action::None);
+        assert_eq!(up.ignored(), 2);
+        up.on_message(&req(1), t0);
+        match up.on_message(&ack(MavMissionResult::MAV_MISSION_ACCEPTED), t0) {
+            Action::Done(Ok(r)) => assert_eq!(r.rerequested, 1),
+            a => panic!("{a:?}"),
+        }
+    }
+
+    #[test]
+    fn a_denial_names_the_reason() {
+        let t0 = Instant::now();
+        let (mut up, _) = Upload::start(items(2), 1, 1, MissionTiming::default(), t0).unwrap();
+        let a = up.on_message(&ack(MavMissionResult::MAV_MISSION_NO_SPACE), t0);
+        assert_eq!(
+            e_line(&a),
+            "denied by the vehicle: MAV_MISSION_NO_SPACE (mission items exceed storage space)"
+        );
+    }
+
+    #[test]
+    fn bad_inputs_are_refused_before_anything_is_sent() {
+        let t0 = Instant::now();
+        let t = MissionTiming::default();
+        assert_eq!(Upload::start(vec![], 1, 1, t, t0).unwrap_err(), UploadError::Empty);
+        let mut v = items(3);
+        v[1].lat = f64::NAN;
+        assert_eq!(Upload::start(v, 1, 1, t, t0).unwrap_err(), UploadError::BadItem(1));
+        let v = vec![items(1)[0]; 70_000];
+        assert_eq!(Upload::start(v, 1, 1, t, t0).unwrap_err(), UploadError::TooMany(70_000));
+    }
+}

@@ -1,0 +1,689 @@
+//! The link task: one tokio task that owns the socket, sends the GCS
+//! heartbeat, decodes what arrives, keeps the state and runs uploads.
+//!
+//! ```text
+//!             commands (upload, cancel, shutdown)
+//!  Link  ───────────────────────────────────────────►  task ◄──► socket
+//!  (std)  ◄── state: Mutex<LinkState> + Condvar/Notify ─┘
+//!         ◄── events: a callback (connected, lost, upload progress/result)
+//! ```
+//!
+//! Nothing in the loop awaits a peer: UDP sends use `try_send`, TCP writes go
+//! through a bounded queue to a writer task, so a stalled or hostile peer
+//! can delay nothing but its own traffic.
+
+use std::future::Future;
+use std::net::SocketAddr;
+use std::pin::Pin;
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::time::Duration;
+
+use mavlink::dialects::common::{HEARTBEAT_DATA, MavAutopilot, MavMessage, MavModeFlag, MavState, MavType};
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::tcp::OwnedReadHalf;
+use tokio::net::{TcpStream, UdpSocket};
+use tokio::sync::{Notify, mpsc};
+use tokio::time::{Instant, MissedTickBehavior, Sleep};
+
+use super::addr::{LinkAddr, Mode};
+use super::codec::{Decoded, Encoder, StreamDecoder, decode_datagram};
+use super::mission::{Action, Upload, UploadError, UploadItem};
+use super::telemetry::{Change, LinkState, Tracker, UploadStatus};
+use super::{LinkConfig, LinkError, LinkEvent};
+
+/// The state shared between the task and its handles.
+pub(crate) struct Shared {
+    state: Mutex<LinkState>,
+    changed: Condvar,
+    notify: Notify,
+}
+
+impl Shared {
+    pub(crate) fn new(state: LinkState) -> Shared {
+        Shared {
+            state: Mutex::new(state),
+            changed: Condvar::new(),
+            notify: Notify::new(),
+        }
+    }
+
+    pub(crate) fn lock(&self) -> MutexGuard<'_, LinkState> {
+        self.state.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    pub(crate) fn update<R>(&self, f: impl FnOnce(&mut LinkState) -> R) -> R {
+        let r = f(&mut self.lock());
+        self.changed.notify_all();
+        self.notify.notify_waiters();
+        r
+    }
+
+    /// Blocks until `pred` holds or `timeout` passes; the state either way.
+    pub(crate) fn wait_until(
+        &self,
+        timeout: Duration,
+        mut pred: impl FnMut(&LinkState) -> bool,
+    ) -> Result<LinkState, LinkState> {
+        let guard = self.lock();
+        let (guard, res) = self
+            .changed
+            .wait_timeout_while(guard, timeout, |s| !pred(s))
+            .unwrap_or_else(|e| e.into_inner());
+        if res.timed_out() && !pred(&guard) {
+            Err(guard.clone())
+        } else {
+            Ok(guard.clone())
+        }
+    }
+
+    /// Waits (asynchronously) until `pred` holds.
+    pub(crate) async fn wait_for(&self, mut pred: impl FnMut(&LinkState) -> bool) -> LinkState {
+        loop {
+            let notified = self.notify.notified();
+            tokio::pin!(notified);
+            notified.as_mut().enable();
+            {
+                let s = self.lock();
+                if pred(&s) {
+                    return s.clone();
+                }
+            }
+            notified.await;
+        }
+    }
+}
+
+pub(crate) enum Command {
+    Upload { id: u64, items: Vec<UploadItem> },
+    CancelUpload,
+    Shutdown,
+}
+
+pub(crate) type Notifier = Arc<dyn Fn(LinkEvent) + Send + Sync>;
+
+/// Where the bytes go: a socket address, or a pair of channels (tests).
+pub struct Transport(pub(crate) Kind);
+
+pub(crate) enum Kind {
+    Addr(LinkAddr),
+    Memory {
+        rx: mpsc::Receiver<Vec<u8>>,
+        tx: mpsc::Sender<Vec<u8>>,
+    },
+}
+
+impl Transport {
+    pub fn addr(addr: LinkAddr) -> Transport {
+        Transport(Kind::Addr(addr))
+    }
+}
+
+/// The far end of a [`memory_transport`]: each `Vec` is one datagram.
+pub struct MemoryPeer {
+    pub to_link: mpsc::Sender<Vec<u8>>,
+    pub from_link: mpsc::Receiver<Vec<u8>>,
+}
+
+/// A transport over channels, for tests on tokio's paused clock. What the
+/// link sends beyond `capacity` unread datagrams is dropped, as UDP would.
+pub fn memory_transport(capacity: usize) -> (Transport, MemoryPeer) {
+    let (to_link, rx) = mpsc::channel(capacity.max(1));
+    let (tx, from_link) = mpsc::channel(capacity.max(1));
+    (Transport(Kind::Memory { rx, tx }), MemoryPeer { to_link, from_link })
+}
+
+type Connecting = Pin<Box<dyn Future<Output = std::io::Result<TcpStream>> + Send>>;
+
+pub(crate) enum Io {
+    Udp {
+        sock: UdpSocket,
+        /// Where to send; fixed (and the socket connected) for udpout.
+        peer: Option<SocketAddr>,
+        connected: bool,
+    },
+    Tcp {
+        target: String,
+        read: Option<OwnedReadHalf>,
+        write: Option<mpsc::Sender<Vec<u8>>>,
+        decoder: StreamDecoder,
+    },
+    Memory {
+        rx: mpsc::Receiver<Vec<u8>>,
+        tx: mpsc::Sender<Vec<u8>>,
+    },
+}
+
+enum Incoming {
+    Datagram(usize, Option<SocketAddr>),
+    Chunk(usize),
+    Closed(String),
+    /// A socket error that does not end the link (an ICMP refusal on UDP).
+    Transient(String),
+}
+
+/// Binds or resolves what `transport` names, so that a bad address fails
+/// before the link reports itself started.
+pub(crate) async fn open(transport: Transport) -> Result<(Io, LinkState), LinkError> {
+    let mut state = LinkState::default();
+    match transport.0 {
+        Kind::Memory { rx, tx } => {
+            state.addr = "memory".into();
+            Ok((Io::Memory { rx, tx }, state))
+        }
+        Kind::Addr(addr) => {
+            state.addr = addr.to_string();
+            let err = |what: &str, e: std::io::Error| LinkError {
+                addr: addr.to_string(),
+                why: format!("{what}: {e}"),
+            };
+            let target = addr.host_port();
+            let resolved: Vec<SocketAddr> = tokio::net::lookup_host(target.as_str())
+                .await
+                .map_err(|e| err("cannot resolve the host", e))?
+                .collect();
+            let first = *resolved.first().ok_or_else(|| LinkError {
+                addr: addr.to_string(),
+                why: "the host has no address".into(),
+            })?;
+            match addr.mode {
+                Mode::UdpIn => {
+                    let sock = UdpSocket::bind(first)
+                        .await
+                        .map_err(|e| err("cannot listen there", e))?;
+                    state.local_addr = sock.local_addr().ok();
+                    Ok((
+                        Io::Udp {
+                            sock,
+                            peer: None,
+                            connected: false,
+                        },
+                        state,
+                    ))
+                }
+                Mode::UdpOut => {
+                    // An ephemeral port on the interface that reaches the
+                    // target, connected to it: replies from anyone else are
+                    // dropped by the kernel.
+                    let local: SocketAddr = if first.ip().is_loopback() {
+                        if first.is_ipv4() {
+                            "127.0.0.1:0".parse().unwrap_or(first)
+                        } else {
+                            "[::1]:0".parse().unwrap_or(first)
+                        }
+                    } else if first.is_ipv4() {
+                        "0.0.0.0:0".parse().unwrap_or(first)
+                    } else {
+                        "[::]:0".parse().unwrap_or(first)
+                    };
+                    let sock = UdpSocket::bind(local)
+                        .await
+                        .map_err(|e| err("cannot open a UDP socket", e))?;
+                    sock.connect(first).await.map_err(|e| err("cannot send there", e))?;
+                    state.local_addr = sock.local_addr().ok();
+                    state.peer = Some(first);
+                    Ok((
+                        Io::Udp {
+                            sock,
+                            peer: Some(first),
+                            connected: true,
+                        },
+                        state,
+                    ))
+                }
+                Mode::Tcp => Ok((
+                    Io::Tcp {
+                        target,
+                        read: None,
+                        write: None,
+                        decoder: StreamDecoder::default(),
+                    },
+                    state,
+                )),
+            }
+        }
+    }
+}
+
+impl Io {
+    /// Sends one encoded message without waiting; false when it was dropped.
+    fn send(&mut self, bytes: Vec<u8>) -> bool {
+        if bytes.is_empty() {
+            return false;
+        }
+        match self {
+            Io::Udp { sock, peer, connected } => match (connected, peer) {
+                (true, _) => sock.try_send(&bytes).is_ok(),
+                (false, Some(p)) => sock.try_send_to(&bytes, *p).is_ok(),
+                (false, None) => false,
+            },
+            Io::Tcp { write, .. } => write.as_ref().is_some_and(|w| w.try_send(bytes).is_ok()),
+            Io::Memory { tx, .. } => tx.try_send(bytes).is_ok(),
+        }
+    }
+
+    fn can_send(&self) -> bool {
+        match self {
+            Io::Udp { peer, .. } => peer.is_some(),
+            Io::Tcp { write, .. } => write.is_some(),
+            Io::Memory { .. } => true,
+        }
+    }
+
+    async fn recv(&mut self, buf: &mut [u8]) -> Incoming {
+        match self {
+            Io::Udp { sock, .. } => match sock.recv_from(buf).await {
+                Ok((n, from)) => Incoming::Datagram(n, Some(from)),
+                Err(e) => Incoming::Transient(e.to_string()),
+            },
+            Io::Tcp { read: Some(r), .. } => match r.read(buf).await {
+                Ok(0) => Incoming::Closed("the vehicle closed the TCP connection".into()),
+                Ok(n) => Incoming::Chunk(n),
+                Err(e) => Incoming::Closed(format!("TCP: {e}")),
+            },
+            Io::Tcp { read: None, .. } => std::future::pending().await,
+            Io::Memory { rx, .. } => match rx.recv().await {
+                Some(d) => {
+                    let n = d.len().min(buf.len());
+                    buf[..n].copy_from_slice(&d[..n]);
+                    Incoming::Datagram(n, None)
+                }
+                None => Incoming::Closed("the memory peer went away".into()),
+            },
+        }
+    }
+}
+
+async fn maybe<F: Future + Unpin>(f: Option<&mut F>) -> F::Output {
+    match f {
+        Some(f) => f.await,
+        None => std::future::pending().await,
+    }
+}
+
+fn gcs_heartbeat() -> MavMessage {
+    MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        custom_mode: 0,
+        mavtype: MavType::MAV_TYPE_GCS,
+        autopilot: MavAutopilot::MAV_AUTOPILOT_INVALID,
+        base_mode: MavModeFlag::empty(),
+        system_status: MavState::MAV_STATE_ACTIVE,
+        mavlink_version: 3,
+    })
+}
+
+struct Running {
+    id: u64,
+    upload: Upload,
+}
+
+struct Core {
+    config: LinkConfig,
+    shared: Arc<Shared>,
+    notify: Notifier,
+    tracker: Tracker,
+    encoder: Encoder,
+    upload: Option<Running>,
+    decoded: Decoded,
+    last_event: Option<Instant>,
+    lost_deadline: Option<Instant>,
+}
+
+impl Core {
+    fn send(&mut self, io: &mut Io, msg: &MavMessage) {
+        let ok = io.send(self.encoder.encode(msg));
+        // Counted without waking anyone: sends are not news.
+        let mut s = self.shared.lock();
+        if ok {
+            s.counters.sent += 1;
+        } else {
+            s.counters.send_dropped += 1;
+        }
+    }
+
+    fn event(&self, e: LinkEvent) {
+        (self.notify)(e);
+    }
+
+    /// Telemetry events at most once per `event_period`.
+    fn telemetry_event(&mut self, now: Instant, e: LinkEvent) {
+        if self
+            .last_event
+            .is_none_or(|t| now.duration_since(t) >= self.config.event_period)
+        {
+            self.last_event = Some(now);
+            self.event(e);
+        }
+    }
+
+    fn on_bytes(&mut self, io: &mut Io, n: usize, from: Option<SocketAddr>, buf: &[u8]) {
+        let now = Instant::now();
+        let now_std = now.into_std();
+        let mut decoded = std::mem::take(&mut self.decoded);
+        decoded.frames.clear();
+        decoded.undecodable = 0;
+        let stream = matches!(io, Io::Tcp { .. });
+        let follow_peer = matches!(io, Io::Udp { connected: false, .. });
+        match io {
+            Io::Tcp { decoder, .. } => decoder.push(&buf[..n], &mut decoded),
+            _ => decode_datagram(&buf[..n], &mut decoded),
+        }
+        let mut sends = Vec::new();
+        let mut finished = None;
+        let mut changes = Vec::new();
+        let mut new_peer = None;
+        let mut heartbeat = false;
+        let tracker = &mut self.tracker;
+        let mut upload = self.upload.as_mut();
+        self.shared.update(|s| {
+            let c = &mut s.counters;
+            c.packets += 1;
+            c.bytes += n as u64;
+            c.frames += decoded.frames.len() as u64;
+            c.undecodable += decoded.undecodable;
+            if !stream && decoded.frames.is_empty() {
+                c.garbage_packets += 1;
+            }
+            for (h, m) in &decoded.frames {
+                if !tracker.accepts(s, h, m) {
+                    s.counters.ignored += 1;
+                    continue;
+                }
+                if let Some(f) = from
+                    && s.peer != Some(f)
+                    && follow_peer
+                {
+                    s.peer = Some(f);
+                    new_peer = Some(f);
+                }
+                heartbeat |= matches!(m, MavMessage::HEARTBEAT(_));
+                let change = tracker.apply(s, h, m, now_std);
+                if change != Change::Nothing {
+                    changes.push(change);
+                }
+                if finished.is_none()
+                    && let Some(run) = upload.as_mut()
+                {
+                    match run.upload.on_message(m, now_std) {
+                        Action::None => {}
+                        Action::Send(msg) => {
+                            sends.push(msg);
+                            if let Some(st) = s.upload.as_mut() {
+                                st.sent = run.upload.items_sent();
+                                st.resent = run.upload.resent();
+                            }
+                        }
+                        Action::Done(r) => finished = Some(r),
+                    }
+                }
+            }
+        });
+        self.decoded = decoded;
+        if let (Some(p), Io::Udp { peer, .. }) = (new_peer, &mut *io) {
+            *peer = Some(p);
+        }
+        if heartbeat {
+            self.lost_deadline = Some(now + self.config.lost_after);
+        }
+        let progress = !sends.is_empty();
+        for msg in sends {
+            self.send(io, &msg);
+        }
+        if progress && let Some(run) = &self.upload {
+            self.event(LinkEvent::UploadProgress {
+                id: run.id,
+                sent: run.upload.items_sent(),
+                total: run.upload.count(),
+            });
+        }
+        if let Some(r) = finished {
+            self.finish(r);
+        }
+        for c in changes {
+            match c {
+                Change::Connected => {
+                    let sys = self.shared.lock().vehicle.as_ref().map_or(0, |v| v.system_id);
+                    self.event(LinkEvent::Connected { system_id: sys });
+                }
+                Change::Regained => self.event(LinkEvent::Regained),
+                Change::Telemetry => self.telemetry_event(now, LinkEvent::Telemetry),
+                Change::Rejected => self.telemetry_event(now, LinkEvent::PositionRejected),
+                Change::Nothing => {}
+            }
+        }
+    }
+
+    fn finish(&mut self, r: Result<super::mission::UploadReport, UploadError>) {
+        if let Some(run) = self.upload.take() {
+            self.shared.update(|s| {
+                if let Some(st) = s.upload.as_mut().filter(|st| st.id == run.id) {
+                    st.sent = run.upload.items_sent();
+                    st.resent = run.upload.resent();
+                    st.result = Some(r.clone().map(|_| ()));
+                }
+            });
+            self.event(LinkEvent::UploadFinished { id: run.id, result: r });
+        }
+    }
+
+    fn start_upload(&mut self, io: &mut Io, id: u64, items: Vec<UploadItem>) {
+        let refuse = |core: &Core, e: UploadError| {
+            core.shared.update(|s| {
+                s.upload = Some(UploadStatus {
+                    id,
+                    total: items.len(),
+                    sent: 0,
+                    resent: 0,
+                    result: Some(Err(e.clone())),
+                })
+            });
+            core.event(LinkEvent::UploadFinished { id, result: Err(e) });
+        };
+        if self.upload.is_some() {
+            // Do not disturb the running upload's status.
+            self.event(LinkEvent::UploadFinished {
+                id,
+                result: Err(UploadError::Busy),
+            });
+            return;
+        }
+        let target = {
+            let s = self.shared.lock();
+            s.vehicle
+                .as_ref()
+                .filter(|_| s.connected())
+                .map(|v| (v.system_id, v.component_id))
+        };
+        let Some((sys, comp)) = target else {
+            return refuse(self, UploadError::NoVehicle);
+        };
+        let total = items.len();
+        match Upload::start(items.clone(), sys, comp, self.config.mission, Instant::now().into_std()) {
+            Err(e) => refuse(self, e),
+            Ok((upload, count)) => {
+                self.shared.update(|s| {
+                    s.upload = Some(UploadStatus {
+                        id,
+                        total,
+                        sent: 0,
+                        resent: 0,
+                        result: None,
+                    })
+                });
+                self.upload = Some(Running { id, upload });
+                self.send(io, &count);
+                self.event(LinkEvent::UploadProgress { id, sent: 0, total });
+            }
+        }
+    }
+
+    fn upload_timeout(&mut self, io: &mut Io) {
+        let now = Instant::now().into_std();
+        let Some(run) = self.upload.as_mut() else { return };
+        match run.upload.on_timeout(now) {
+            Action::Send(msg) => {
+                let resent = run.upload.resent();
+                let id = run.id;
+                self.shared.update(|s| {
+                    if let Some(st) = s.upload.as_mut().filter(|st| st.id == id) {
+                        st.resent = resent;
+                    }
+                });
+                self.send(io, &msg);
+            }
+            Action::Done(r) => self.finish(r),
+            Action::None => {}
+        }
+    }
+
+    fn upload_deadline(&self) -> Option<Instant> {
+        self.upload.as_ref().map(|r| Instant::from_std(r.upload.deadline()))
+    }
+}
+
+fn reset(sleep: &mut Pin<&mut Sleep>, at: Option<Instant>) {
+    // A far deadline stands for "none"; the branch is disabled meanwhile.
+    let at = at.unwrap_or_else(|| Instant::now() + Duration::from_secs(86_400));
+    if sleep.deadline() != at {
+        sleep.as_mut().reset(at);
+    }
+}
+
+/// Runs the link until shutdown or until every handle is gone.
+pub(crate) async fn run(
+    mut io: Io,
+    config: LinkConfig,
+    shared: Arc<Shared>,
+    mut commands: mpsc::UnboundedReceiver<Command>,
+    notify: Notifier,
+) {
+    let mut core = Core {
+        tracker: Tracker::new(config.tracker),
+        encoder: Encoder::new(config.tracker.own_system, config.component_id),
+        config,
+        shared,
+        notify,
+        upload: None,
+        decoded: Decoded::default(),
+        last_event: None,
+        lost_deadline: None,
+    };
+    let mut heartbeat = tokio::time::interval(core.config.heartbeat_period);
+    heartbeat.set_missed_tick_behavior(MissedTickBehavior::Skip);
+    let lost = tokio::time::sleep(Duration::from_secs(86_400));
+    tokio::pin!(lost);
+    let upload_timer = tokio::time::sleep(Duration::from_secs(86_400));
+    tokio::pin!(upload_timer);
+    let retry = tokio::time::sleep(Duration::ZERO);
+    tokio::pin!(retry);
+    let mut buf = vec![0u8; 65_536];
+    let mut connecting: Option<Connecting> = None;
+
+    loop {
+        reset(&mut lost, core.lost_deadline);
+        reset(&mut upload_timer, core.upload_deadline());
+        let tcp_idle = connecting.is_none() && matches!(&io, Io::Tcp { read: None, .. });
+        tokio::select! {
+            biased;
+            cmd = commands.recv() => match cmd {
+                None | Some(Command::Shutdown) => break,
+                Some(Command::Upload { id, items }) => core.start_upload(&mut io, id, items),
+                Some(Command::CancelUpload) => {
+                    if let Some(run) = &core.upload {
+                        let msg = run.upload.cancel_message();
+                        core.send(&mut io, &msg);
+                        core.finish(Err(UploadError::Cancelled));
+                    }
+                }
+            },
+            res = maybe(connecting.as_mut()) => {
+                connecting = None;
+                if let Io::Tcp { read, write, decoder, .. } = &mut io {
+                    match res {
+                        Ok(stream) => {
+                            let _ = stream.set_nodelay(true);
+                            let local = stream.local_addr().ok();
+                            let peer = stream.peer_addr().ok();
+                            let (r, mut w) = stream.into_split();
+                            let (tx, mut rx) = mpsc::channel::<Vec<u8>>(256);
+                            tokio::spawn(async move {
+                                while let Some(b) = rx.recv().await {
+                                    if w.write_all(&b).await.is_err() {
+                                        break;
+                                    }
+                                }
+                            });
+                            *read = Some(r);
+                            *write = Some(tx);
+                            *decoder = StreamDecoder::default();
+                            core.shared.update(|s| {
+                                s.local_addr = local;
+                                s.peer = peer;
+                                s.transport_error = None;
+                            });
+                            // Say who we are at once.
+                            core.send(&mut io, &gcs_heartbeat());
+                        }
+                        Err(e) => {
+                            let why = format!("TCP: {e}");
+                            core.shared.update(|s| s.transport_error = Some(why.clone()));
+                            core.event(LinkEvent::TransportError(why));
+                            retry.as_mut().reset(Instant::now() + core.config.reconnect_period);
+                        }
+                    }
+                }
+            },
+            () = &mut retry, if tcp_idle => {
+                if let Io::Tcp { target, .. } = &io {
+                    let t = target.clone();
+                    let limit = core.config.reconnect_period.max(Duration::from_secs(2));
+                    connecting = Some(Box::pin(async move {
+                        match tokio::time::timeout(limit, TcpStream::connect(t)).await {
+                            Ok(r) => r,
+                            Err(_) => Err(std::io::Error::new(std::io::ErrorKind::TimedOut, "connection timed out")),
+                        }
+                    }));
+                }
+            },
+            () = &mut lost, if core.lost_deadline.is_some() => {
+                core.lost_deadline = None;
+                let now = Instant::now().into_std();
+                let lost_after = core.config.lost_after;
+                let tracker = &core.tracker;
+                if core.shared.update(|s| tracker.check_lost(s, now, lost_after)) {
+                    core.event(LinkEvent::Lost);
+                }
+            },
+            () = &mut upload_timer, if core.upload.is_some() => core.upload_timeout(&mut io),
+            _ = heartbeat.tick() => {
+                if io.can_send() {
+                    core.send(&mut io, &gcs_heartbeat());
+                }
+            },
+            // Last: a flood of input must not starve the timers above.
+            incoming = io.recv(&mut buf) => match incoming {
+                Incoming::Datagram(n, from) => core.on_bytes(&mut io, n, from, &buf),
+                Incoming::Chunk(n) => core.on_bytes(&mut io, n, None, &buf),
+                Incoming::Transient(why) => {
+                    core.shared.update(|s| s.transport_error = Some(why));
+                }
+                Incoming::Closed(why) => {
+                    core.shared.update(|s| s.transport_error = Some(why.clone()));
+                    core.event(LinkEvent::TransportError(why));
+                    match &mut io {
+                        Io::Tcp { read, write, .. } => {
+                            *read = None;
+                            *write = None;
+                            retry.as_mut().reset(Instant::now() + core.config.reconnect_period);
+                        }
+                        _ => break,
+                    }
+                }
+            },
+        }
+    }
+    if core.upload.is_some() {
+        core.finish(Err(UploadError::LinkClosed));
+    }
+    core.shared.update(|s| s.closed = true);
+    core.event(LinkEvent::Closed);
+}

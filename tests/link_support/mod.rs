@@ -1,0 +1,162 @@
+//! A fake vehicle for the link tests: the `mavlink` crate on a UDP socket on
+//! 127.0.0.1 (an ephemeral port). Waits are bounded by generous timeouts that
+//! only limit a failure; nothing sleeps to synchronise.
+
+#![allow(dead_code)]
+
+use std::net::{SocketAddr, UdpSocket};
+use std::time::{Duration, Instant};
+
+use mavlink::MavHeader;
+use mavlink::dialects::common::*;
+use wxplan::link::codec::{Decoded, Encoder, decode_datagram};
+use wxplan::link::{Link, LinkAddr, LinkConfig, LinkState, Mode};
+
+/// Long enough for a loaded 2-core CI machine; only a failure waits this long.
+pub const PATIENCE: Duration = Duration::from_secs(20);
+
+pub struct FakeVehicle {
+    pub sock: UdpSocket,
+    pub enc: Encoder,
+    /// Where the ground station was heard from.
+    pub gcs: Option<SocketAddr>,
+    /// Everything received, in order.
+    pub log: Vec<(MavHeader, MavMessage)>,
+}
+
+impl FakeVehicle {
+    pub fn new(system_id: u8) -> FakeVehicle {
+        let sock = UdpSocket::bind("127.0.0.1:0").expect("bind 127.0.0.1:0");
+        sock.set_read_timeout(Some(Duration::from_millis(20)))
+            .expect("read timeout");
+        FakeVehicle {
+            sock,
+            enc: Encoder::new(system_id, 1),
+            gcs: None,
+            log: Vec::new(),
+        }
+    }
+
+    pub fn addr(&self) -> SocketAddr {
+        self.sock.local_addr().expect("local addr")
+    }
+
+    /// A link that sends to this vehicle (udpout).
+    pub fn link_config(&self) -> LinkConfig {
+        let a = self.addr();
+        LinkConfig::new(LinkAddr::new(Mode::UdpOut, &a.ip().to_string(), a.port()))
+    }
+
+    pub fn send_to(&mut self, to: SocketAddr, msg: &MavMessage) {
+        let bytes = self.enc.encode(msg);
+        self.sock.send_to(&bytes, to).expect("send");
+    }
+
+    /// Sends to the ground station (once heard from).
+    pub fn send(&mut self, msg: &MavMessage) {
+        let to = self.gcs.expect("the GCS has not been heard from");
+        self.send_to(to, msg);
+    }
+
+    pub fn send_raw(&self, bytes: &[u8]) {
+        let to = self.gcs.expect("the GCS has not been heard from");
+        self.sock.send_to(bytes, to).expect("send");
+    }
+
+    /// The next message within `timeout`.
+    pub fn recv(&mut self, timeout: Duration) -> Option<MavMessage> {
+        let end = Instant::now() + timeout;
+        let mut buf = [0u8; 2048];
+        while Instant::now() < end {
+            if let Ok((n, from)) = self.sock.recv_from(&mut buf) {
+                let mut out = Decoded::default();
+                decode_datagram(&buf[..n], &mut out);
+                if let Some((h, m)) = out.frames.into_iter().next() {
+                    self.gcs = Some(from);
+                    self.log.push((h, m.clone()));
+                    return Some(m);
+                }
+            }
+        }
+        None
+    }
+
+    /// Receives until `pick` returns something, or `timeout`.
+    pub fn wait_for<T>(&mut self, timeout: Duration, mut pick: impl FnMut(&MavMessage) -> Option<T>) -> Option<T> {
+        let end = Instant::now() + timeout;
+        while Instant::now() < end {
+            if let Some(m) = self.recv(end.saturating_duration_since(Instant::now()))
+                && let Some(t) = pick(&m)
+            {
+                return Some(t);
+            }
+        }
+        None
+    }
+
+    /// Waits for the ground station's heartbeat (learning its address).
+    pub fn wait_gcs_heartbeat(&mut self) -> HEARTBEAT_DATA {
+        self.wait_for(PATIENCE, |m| match m {
+            MavMessage::HEARTBEAT(h) => Some(h.clone()),
+            _ => None,
+        })
+        .expect("no GCS heartbeat")
+    }
+
+    pub fn heartbeat(&mut self) {
+        self.send(&heartbeat(MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA));
+    }
+}
+
+pub fn heartbeat(autopilot: MavAutopilot) -> MavMessage {
+    MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        custom_mode: 10, // ArduPlane AUTO
+        mavtype: MavType::MAV_TYPE_FIXED_WING,
+        autopilot,
+        base_mode: MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED,
+        system_status: MavState::MAV_STATE_ACTIVE,
+        mavlink_version: 3,
+    })
+}
+
+pub fn position(lat: f64, lon: f64, alt_m: f64, time_boot_ms: u32) -> MavMessage {
+    MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
+        time_boot_ms,
+        lat: (lat * 1e7).round() as i32,
+        lon: (lon * 1e7).round() as i32,
+        alt: (alt_m * 1000.0) as i32,
+        relative_alt: ((alt_m - 1900.0) * 1000.0) as i32,
+        vx: 2500,
+        vy: 1000,
+        vz: -50,
+        hdg: 9000,
+    })
+}
+
+pub fn request(seq: u16) -> MavMessage {
+    MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+        seq,
+        target_system: 255,
+        target_component: 190,
+        mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+    })
+}
+
+pub fn ack(result: MavMissionResult) -> MavMessage {
+    MavMessage::MISSION_ACK(MISSION_ACK_DATA {
+        target_system: 255,
+        target_component: 190,
+        mavtype: result,
+        mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+        opaque_id: 0,
+    })
+}
+
+/// Starts a link to `v`, waits until it has chosen `v` as its vehicle.
+pub fn connect(v: &mut FakeVehicle, config: LinkConfig) -> Link {
+    let link = Link::start(config).expect("link starts");
+    v.wait_gcs_heartbeat();
+    v.heartbeat();
+    link.wait_until(PATIENCE, LinkState::connected).expect("link connects");
+    link
+}
