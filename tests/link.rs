@@ -18,8 +18,8 @@ fn items(n: usize) -> Vec<UploadItem> {
     (0..n)
         .map(|i| {
             UploadItem::new(
-                25.0 + 0.25 * i as f64,
-                102.5 + 0.5 * i as f64,
+                25.0 + 0.05 * i as f64,
+                102.5 + 0.1 * i as f64,
                 6000.0 + i as f64,
                 AltFrame::Amsl,
             )
@@ -241,7 +241,8 @@ fn other_systems_are_ignored_and_a_target_system_is_chosen() {
 #[test]
 fn an_upload_is_accepted_and_the_vehicle_gets_the_waypoints() {
     let mut v = FakeVehicle::new(1);
-    let link = connect(&mut v, quick(v.link_config()));
+    let cfg = quick(v.link_config());
+    let link = connect(&mut v, cfg);
     let sent = items(7);
     let id = link.upload(sent.clone());
     let got = serve_upload(&mut v, false, None, None);
@@ -267,7 +268,8 @@ fn an_upload_is_accepted_and_the_vehicle_gets_the_waypoints() {
 #[test]
 fn lost_messages_are_resent_and_rerequests_answered() {
     let mut v = FakeVehicle::new(1);
-    let link = connect(&mut v, quick(v.link_config()));
+    let cfg = quick(v.link_config());
+    let link = connect(&mut v, cfg);
     let sent = items(5);
     let id = link.upload(sent.clone());
     let got = serve_upload(&mut v, true, Some(2), Some(3));
@@ -289,7 +291,8 @@ fn lost_messages_are_resent_and_rerequests_answered() {
 #[test]
 fn legacy_mission_request_gets_int_items() {
     let mut v = FakeVehicle::new(1);
-    let link = connect(&mut v, quick(v.link_config()));
+    let cfg = quick(v.link_config());
+    let link = connect(&mut v, cfg);
     let sent = items(2);
     let id = link.upload(sent.clone());
     v.wait_for(PATIENCE, |m| matches!(m, MavMessage::MISSION_COUNT(_)).then_some(()))
@@ -320,10 +323,11 @@ fn legacy_mission_request_gets_int_items() {
 #[test]
 fn a_vehicle_that_denies_gives_its_reason() {
     let mut v = FakeVehicle::new(1);
-    let link = connect(&mut v, quick(v.link_config()));
+    let cfg = quick(v.link_config());
+    let link = connect(&mut v, cfg);
     let id = link.upload(items(300));
     v.wait_for(PATIENCE, |m| matches!(m, MavMessage::MISSION_COUNT(_)).then_some(()))
-        .expect("count");
+        .unwrap_or_else(|| panic!("count: {:?}", link.state()));
     v.send(&ack(MavMissionResult::MAV_MISSION_NO_SPACE));
     let e = upload_result(&link, id).expect_err("denied");
     assert_eq!(e, UploadError::Denied(MavMissionResult::MAV_MISSION_NO_SPACE));
@@ -413,11 +417,17 @@ fn tcp_stream_in_pieces_and_reconnect() {
         );
         // A heartbeat and a position, one byte at a time.
         let mut bytes = enc.encode(&heartbeat(MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA));
-        bytes.extend(enc.encode(&position(30.0 + round as f64, 110.0, 3000.0, 5 + round)));
+        // 100 m further, 10 s later: a flight, not a jump.
+        bytes.extend(enc.encode(&position(
+            30.0 + 0.001 * round as f64,
+            110.0,
+            3000.0,
+            1000 + 10_000 * round,
+        )));
         for b in bytes {
             sock.write_all(&[b]).expect("write");
         }
-        let want = 30.0 + round as f64;
+        let want = 30.0 + 0.001 * round as f64;
         let s = link
             .wait_until(PATIENCE, |s| s.position.is_some_and(|p| (p.lat - want).abs() < 1e-6))
             .expect("position over tcp");

@@ -26,7 +26,8 @@ fn rss_kb() -> Option<u64> {
 #[test]
 fn garbage_never_panics_nor_grows_memory_and_the_link_stays_alive() {
     let mut v = FakeVehicle::new(1);
-    let link = connect(&mut v, v.link_config());
+    let cfg = v.link_config();
+    let link = connect(&mut v, cfg);
     let mut rng = ChaCha8Rng::seed_from_u64(10);
     let mut enc = wxplan::link::codec::Encoder::new(1, 1);
     let good = enc.encode(&position(25.0, 102.5, 6000.0, 1));
@@ -77,12 +78,21 @@ fn garbage_never_panics_nor_grows_memory_and_the_link_stays_alive() {
     for i in 0..100_000usize {
         v.send_raw(&pool[i % pool.len()]);
     }
-    // Then a real heartbeat and a position: they must still get through.
-    v.heartbeat();
-    v.send(&position(26.0, 103.0, 6000.0, 1000));
-    let after = link
-        .wait_until(PATIENCE, |s| s.position.is_some_and(|p| (p.lat - 26.0).abs() < 1e-6))
-        .expect("the link still decodes the vehicle after the flood");
+    // Then the vehicle goes on as a vehicle does, a heartbeat and a position
+    // now and then (the kernel drops what arrives while the socket's buffer
+    // is full of the flood, as it would on a real link): they get through.
+    let end = std::time::Instant::now() + PATIENCE;
+    let mut after = None;
+    while after.is_none() && std::time::Instant::now() < end {
+        v.heartbeat();
+        v.send(&position(26.0, 103.0, 6000.0, 1000));
+        after = link
+            .wait_until(std::time::Duration::from_millis(250), |s| {
+                s.position.is_some_and(|p| (p.lat - 26.0).abs() < 1e-6)
+            })
+            .ok();
+    }
+    let after = after.expect("the link still decodes the vehicle after the flood");
     let rss1 = rss_kb();
     assert!(after.connected());
     assert!(after.counters.heartbeats > before.counters.heartbeats);
@@ -92,6 +102,7 @@ fn garbage_never_panics_nor_grows_memory_and_the_link_stays_alive() {
     assert!(c.undecodable >= 1, "{c:?}");
     assert_eq!(c.rejected_positions, 0, "{c:?}");
     // Memory: the flood is about 50 MB; the link keeps none of it.
+    eprintln!("after the flood: {c:?}; RSS {rss0:?} -> {rss1:?} kB");
     if let (Some(a), Some(b)) = (rss0, rss1) {
         let grew_kb = b.saturating_sub(a);
         assert!(grew_kb < 8 * 1024, "RSS grew by {grew_kb} kB over the flood");

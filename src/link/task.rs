@@ -454,29 +454,37 @@ impl Core {
 
     fn finish(&mut self, r: Result<super::mission::UploadReport, UploadError>) {
         if let Some(run) = self.upload.take() {
+            // The event first: whoever sees the result in the state can
+            // count on the event being queued already.
+            self.event(LinkEvent::UploadFinished {
+                id: run.id,
+                result: r.clone(),
+            });
             self.shared.update(|s| {
                 if let Some(st) = s.upload.as_mut().filter(|st| st.id == run.id) {
                     st.sent = run.upload.items_sent();
                     st.resent = run.upload.resent();
-                    st.result = Some(r.clone().map(|_| ()));
+                    st.result = Some(r.map(|_| ()));
                 }
             });
-            self.event(LinkEvent::UploadFinished { id: run.id, result: r });
         }
     }
 
     fn start_upload(&mut self, io: &mut Io, id: u64, items: Vec<UploadItem>) {
         let refuse = |core: &Core, e: UploadError| {
+            core.event(LinkEvent::UploadFinished {
+                id,
+                result: Err(e.clone()),
+            });
             core.shared.update(|s| {
                 s.upload = Some(UploadStatus {
                     id,
                     total: items.len(),
                     sent: 0,
                     resent: 0,
-                    result: Some(Err(e.clone())),
+                    result: Some(Err(e)),
                 })
             });
-            core.event(LinkEvent::UploadFinished { id, result: Err(e) });
         };
         if self.upload.is_some() {
             // Do not disturb the running upload's status.

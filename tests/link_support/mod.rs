@@ -160,3 +160,62 @@ pub fn connect(v: &mut FakeVehicle, config: LinkConfig) -> Link {
     link.wait_until(PATIENCE, LinkState::connected).expect("link connects");
     link
 }
+
+/// How a served vehicle answers an upload.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Answer {
+    /// Requests every item, then accepts.
+    Accept,
+    /// Answers the count with this result.
+    Deny(MavMissionResult),
+    /// Heartbeats, and ignores the mission protocol.
+    Silent,
+}
+
+/// A vehicle on its own thread: heartbeats once a second (as ArduPilot,
+/// a fixed wing) once it has heard the GCS, and serves one upload as
+/// `answer` says. Returns the items it received (in order) when the
+/// upload ends or after `PATIENCE`.
+pub fn serve(answer: Answer) -> (SocketAddr, std::thread::JoinHandle<Vec<MISSION_ITEM_INT_DATA>>) {
+    let mut v = FakeVehicle::new(1);
+    let addr = v.addr();
+    let h = std::thread::spawn(move || {
+        let end = Instant::now() + PATIENCE * 3;
+        let mut last_hb: Option<Instant> = None;
+        let mut items: Vec<MISSION_ITEM_INT_DATA> = Vec::new();
+        let mut count: Option<u16> = None;
+        while Instant::now() < end {
+            if v.gcs.is_some() && last_hb.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
+                v.heartbeat();
+                last_hb = Some(Instant::now());
+            }
+            let Some(m) = v.recv(Duration::from_millis(100)) else {
+                continue;
+            };
+            match (&m, answer) {
+                (MavMessage::MISSION_COUNT(c), Answer::Accept) => {
+                    count = Some(c.count);
+                    items.clear();
+                    v.send(&request(0));
+                }
+                (MavMessage::MISSION_COUNT(_), Answer::Deny(r)) => {
+                    v.send(&ack(r));
+                    return items;
+                }
+                (MavMessage::MISSION_ITEM_INT(i), Answer::Accept) if Some(i.seq as usize) == Some(items.len()) => {
+                    items.push(i.clone());
+                    match count {
+                        Some(n) if items.len() == n as usize => {
+                            v.send(&ack(MavMissionResult::MAV_MISSION_ACCEPTED));
+                            return items;
+                        }
+                        _ => v.send(&request(items.len() as u16)),
+                    }
+                }
+                _ => {}
+            }
+        }
+        items
+    });
+    (addr, h)
+}
