@@ -101,7 +101,7 @@ pub fn render_compare(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let body_w = lines.iter().map(|l| l.width()).max().unwrap_or(0) as u16;
     let w = (body_w.max(title.chars().count() as u16) + 2).min(area.width);
     let h = (lines.len() as u16 + 2).min(area.height);
-    let popup = Rect::new(area.x + (area.width - w) / 2, area.y + (area.height - h) / 2, w, h);
+    let popup = super::centered(area, w, h);
     Clear.render(popup, buf);
     let block = theme.block(title, Role::Strong);
     let inner = block.inner(popup);

@@ -2,8 +2,9 @@
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
+use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Paragraph, Widget};
+use ratatui::widgets::{Axis, Chart, Dataset, GraphType, Paragraph, Widget};
 
 use super::theme::{Role, Theme};
 use crate::app::{App, OptimumState};
@@ -191,7 +192,9 @@ pub fn render_metrics(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     Paragraph::new(metrics_lines(app, theme)).render(inner, buf);
 }
 
-/// The best flight time per iteration, with the optimum as a line.
+/// The best flight time per iteration, with the optimum as a line: a
+/// ratatui [`Chart`] of the history (one mark per iteration) over the
+/// optimum's level, the time axis from 1 to the run's iterations.
 pub fn render_chart(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let g = theme.glyphs();
     let title = format!(" best time (h) per iteration  {} optimum ", g.hline.repeat(2));
@@ -204,8 +207,13 @@ pub fn render_chart(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     }
     let hist = &app.run.history;
     let opt = app.optimum_found().map(|f| f.eval.metrics.flight_time_h);
-    let finite: Vec<f64> = hist.iter().copied().filter(|v| v.is_finite()).collect();
-    if finite.is_empty() {
+    let points: Vec<(f64, f64)> = hist
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.is_finite())
+        .map(|(i, &v)| ((i + 1) as f64, v))
+        .collect();
+    if points.is_empty() {
         let msg = match (app.running(), app.run.iteration) {
             (true, 0) => "waiting for the first iteration",
             (false, 0) => "no iterations reported",
@@ -214,8 +222,8 @@ pub fn render_chart(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
         buf.set_string(inner.x, inner.y, msg, theme.style(Role::Dim));
         return;
     }
-    let mut lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut hi = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mut lo = points.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let mut hi = points.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
     if let Some(o) = opt {
         lo = lo.min(o);
         hi = hi.max(o);
@@ -225,44 +233,44 @@ pub fn render_chart(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
         lo -= pad;
         hi += pad;
     }
-    let plot = Rect::new(inner.x + LABEL_W, inner.y, inner.width - LABEL_W, inner.height - 1);
-    let (pw, ph) = (usize::from(plot.width), usize::from(plot.height));
-    let row_of = |v: f64| -> u16 {
-        let t = ((hi - v) / (hi - lo)).clamp(0.0, 1.0);
-        plot.y + (t * (ph - 1) as f64).round() as u16
-    };
-    buf.set_string(inner.x, plot.y, format!("{hi:>6.2}"), theme.style(Role::Label));
-    buf.set_string(
-        inner.x,
-        plot.y + plot.height - 1,
-        format!("{lo:>6.2}"),
-        theme.style(Role::Label),
-    );
-    if let Some(o) = opt {
-        let y = row_of(o);
-        for x in plot.x..plot.x + plot.width {
-            buf.set_string(x, y, g.hline, theme.style(Role::Optimum));
-        }
-    }
     let total = app.run.total.max(hist.len()).max(1);
-    for col in 0..pw {
-        // The iteration this column stands for (1-based).
-        let it = if pw > 1 {
-            col * (total - 1) / (pw - 1) + 1
-        } else {
-            total
-        };
-        if it > hist.len() {
-            break;
-        }
-        let v = hist[it - 1];
-        if v.is_finite() {
-            buf.set_string(plot.x + col as u16, row_of(v), g.point, theme.style(Role::Path));
-        }
+    let x_max = (total as f64).max(2.0);
+    let mark = |s: &str| Marker::Custom(s.chars().next().unwrap_or('*'));
+    let optimum = opt.map(|o| [(1.0, o), (x_max, o)]);
+    let mut datasets = Vec::new();
+    if let Some(line) = &optimum {
+        datasets.push(
+            Dataset::default()
+                .marker(mark(g.hline))
+                .graph_type(GraphType::Line)
+                .style(theme.style(Role::Optimum))
+                .data(line),
+        );
     }
-    let axis_y = inner.y + inner.height - 1;
-    buf.set_string(plot.x, axis_y, "1", theme.style(Role::Label));
-    let end = format!("{total}");
-    let ex = plot.x + plot.width.saturating_sub(end.len() as u16);
-    buf.set_string(ex, axis_y, end, theme.style(Role::Label));
+    datasets.push(
+        Dataset::default()
+            .marker(mark(g.point))
+            .graph_type(GraphType::Line)
+            .style(theme.style(Role::Path))
+            .data(&points),
+    );
+    let label = |t: String| Span::styled(t, theme.style(Role::Label));
+    Chart::new(datasets)
+        .legend_position(None)
+        .x_axis(
+            Axis::default()
+                .bounds([1.0, x_max])
+                .labels([label("1".into()), label(total.to_string())])
+                .style(theme.style(Role::Dim)),
+        )
+        .y_axis(
+            Axis::default()
+                .bounds([lo, hi])
+                .labels([label(format!("{lo:>6.2}")), label(format!("{hi:>6.2}"))])
+                .style(theme.style(Role::Dim)),
+        )
+        .render(inner, buf);
+    if theme.ascii {
+        super::theme::asciify(inner, buf);
+    }
 }

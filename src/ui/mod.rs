@@ -30,7 +30,8 @@ pub mod panels;
 pub mod theme;
 
 use ratatui::buffer::Buffer;
-use ratatui::layout::Rect;
+use ratatui::layout::Constraint::{Fill, Length};
+use ratatui::layout::{Layout, Rect};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget};
 
@@ -52,6 +53,8 @@ const RIGHT_MAX_W: u16 = 72;
 /// Where the panes went.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Panes {
+    /// Everything above the status line (the overlays cover it).
+    pub main: Rect,
     pub map: Rect,
     pub metrics: Rect,
     pub inspector: Rect,
@@ -64,80 +67,79 @@ pub struct Panes {
 const MAP_CHROME_H: u16 = 2;
 
 fn split_right(app: &App, right: Rect, p: &mut Panes) {
-    let metrics_h = (metrics::METRICS_LINES + 2).min(right.height);
-    p.metrics = Rect::new(right.x, right.y, right.width, metrics_h);
-    let rest = Rect::new(right.x, right.y + metrics_h, right.width, right.height - metrics_h);
+    let metrics_h = metrics::METRICS_LINES + 2;
     let insp_h = panels::INSPECTOR_LINES + 2;
-    if app.inspector {
-        if rest.height >= insp_h + 5 {
-            p.inspector = Rect::new(rest.x, rest.y, rest.width, insp_h);
-            p.chart = Rect::new(rest.x, rest.y + insp_h, rest.width, rest.height - insp_h);
-        } else {
-            p.inspector = rest;
-        }
-    } else if rest.height >= 4 {
-        p.chart = rest;
+    let rest_h = right.height.saturating_sub(metrics_h);
+    if app.inspector && rest_h >= insp_h + 5 {
+        [p.metrics, p.inspector, p.chart] =
+            right.layout(&Layout::vertical([Length(metrics_h), Length(insp_h), Fill(1)]));
+    } else if app.inspector {
+        [p.metrics, p.inspector] = right.layout(&Layout::vertical([Length(metrics_h), Fill(1)]));
+    } else if rest_h >= 4 {
+        [p.metrics, p.chart] = right.layout(&Layout::vertical([Length(metrics_h), Fill(1)]));
+    } else {
+        [p.metrics, _] = right.layout(&Layout::vertical([Length(metrics_h), Fill(1)]));
     }
 }
 
 /// The layout for a screen (pure, for views and tests alike).
 pub fn layout(app: &App, area: Rect) -> Panes {
     let mut p = Panes::default();
-    let main_h = area.height.saturating_sub(2);
-    p.status = Rect::new(area.x, area.y + main_h, area.width, 1.min(area.height));
-    p.hints = Rect::new(
-        area.x,
-        area.y + main_h + 1,
-        area.width,
-        1.min(area.height.saturating_sub(1)),
-    );
-    let main = Rect::new(area.x, area.y, area.width, main_h);
+    [p.main, p.status, p.hints] = area.layout(&Layout::vertical([Fill(1), Length(1), Length(1)]));
+    let main = p.main;
     let (rows, cols) = app.map_grid().map_or((1, 1), |g| (g.rows, g.cols));
     if area.width >= SIDE_BY_SIDE_MIN_W {
-        let avail = Rect::new(0, 0, area.width - RIGHT_MIN_W - 1, main_h.saturating_sub(MAP_CHROME_H));
+        // The map takes what its grid needs (30 columns at least), the
+        // right column the rest, within its bounds.
+        let avail = Rect::new(
+            0,
+            0,
+            area.width - RIGHT_MIN_W - 1,
+            main.height.saturating_sub(MAP_CHROME_H),
+        );
         let map_w = MapGeom::fit(rows, cols, avail)
             .map_or(avail.width, |g| g.width())
             .max(30);
         let right_w = (area.width.saturating_sub(map_w + 1)).clamp(RIGHT_MIN_W, RIGHT_MAX_W);
-        let map_pane_w = area.width - right_w - 1;
-        p.map = Rect::new(main.x, main.y, map_pane_w, main.height);
-        split_right(
-            app,
-            Rect::new(main.x + map_pane_w + 1, main.y, right_w, main.height),
-            &mut p,
-        );
+        let right;
+        [p.map, _, right] = main.layout(&Layout::horizontal([Fill(1), Length(1), Length(right_w)]));
+        split_right(app, right, &mut p);
     } else {
         let box_h = if app.inspector {
             panels::INSPECTOR_LINES + 2
         } else {
             metrics::METRICS_LINES + 2
         };
-        let below = box_h.min(main.height / 2);
-        let map_h = main.height - below;
-        p.map = Rect::new(main.x, main.y, main.width, map_h);
-        let r = Rect::new(main.x, main.y + map_h, main.width, below);
+        let below;
+        [p.map, below] = main.layout(&Layout::vertical([Fill(1), Length(box_h.min(main.height / 2))]));
         if app.inspector {
-            p.inspector = r;
+            p.inspector = below;
         } else {
-            p.metrics = r;
+            p.metrics = below;
         }
     }
     p
 }
 
+/// The map pane's rows: title, drawing, legend.
+fn map_rows(pane: Rect) -> [Rect; 3] {
+    pane.layout(&Layout::vertical([Length(1), Fill(1), Length(1)]))
+}
+
 /// The drawing area of the map inside its pane.
 pub fn map_area(pane: Rect) -> Rect {
-    Rect::new(pane.x, pane.y + 1, pane.width, pane.height.saturating_sub(MAP_CHROME_H))
+    map_rows(pane)[1]
 }
 
 fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Option<MapGeom> {
     if pane.height < 3 || pane.width < 4 {
         return None;
     }
+    let [title_row, drawing, legend_row] = map_rows(pane);
     let geom = if app.flying() {
-        fly::render_fly_map(app, theme, map_area(pane), buf)
+        fly::render_fly_map(app, theme, drawing, buf)
     } else {
-        map::render_map(app, theme, map_area(pane), buf)
+        map::render_map(app, theme, drawing, buf)
     };
     let mut title = vec![Span::styled(
         format!(" {} ", app.layer.name()),
@@ -155,7 +157,7 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
     if app.map_grid().is_none() {
         title.push(Span::styled("  building the grid", theme.style(Role::Dim)));
     }
-    Paragraph::new(Line::from(title)).render(Rect::new(pane.x, pane.y, pane.width, 1), buf);
+    Paragraph::new(Line::from(title)).render(title_row, buf);
     // Whole legend items only, as many as fit.
     let mut spans = Vec::new();
     let mut used = 0usize;
@@ -175,7 +177,7 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
         used += n;
         spans.push(Span::styled(text, theme.style(role)));
     }
-    Paragraph::new(Line::from(spans)).render(Rect::new(pane.x, pane.y + pane.height - 1, pane.width, 1), buf);
+    Paragraph::new(Line::from(spans)).render(legend_row, buf);
     geom
 }
 
@@ -206,15 +208,21 @@ pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buf
     }
     panels::render_status(app, theme, p.status, buf);
     panels::render_message_or_hints(app, keymap, theme, p.hints, buf);
-    if app.mode == Mode::Help {
-        let main = Rect::new(area.x, area.y, area.width, area.height - 2);
-        panels::render_help(keymap, theme, main, buf);
-    }
-    if app.mode == Mode::Compare {
-        let main = Rect::new(area.x, area.y, area.width, area.height - 2);
-        compare::render_compare(app, theme, main, buf);
+    match app.mode {
+        Mode::Help => panels::render_help(keymap, theme, p.main, buf),
+        Mode::Compare => compare::render_compare(app, theme, p.main, buf),
+        Mode::Normal => {}
     }
     geom
+}
+
+/// A `w` x `h` box centred in `area` (clipped to it); an odd cell left
+/// over goes to the right and below.
+pub fn centered(area: Rect, w: u16, h: u16) -> Rect {
+    let (w, h) = (w.min(area.width), h.min(area.height));
+    let [_, col, _] = area.layout(&Layout::horizontal([Length((area.width - w) / 2), Length(w), Fill(1)]));
+    let [_, cell, _] = col.layout(&Layout::vertical([Length((area.height - h) / 2), Length(h), Fill(1)]));
+    cell
 }
 
 /// The text of a buffer, one line per row, trailing spaces trimmed.

@@ -1,7 +1,8 @@
 //! The inspector, the status line, the help overlay and the too-small screen.
 
 use ratatui::buffer::Buffer;
-use ratatui::layout::{Alignment, Rect};
+use ratatui::layout::Constraint::{Fill, Length};
+use ratatui::layout::{Alignment, Layout, Rect};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph, Widget, Wrap};
 
@@ -335,27 +336,22 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
     let body_w = if two { 2 * col_w + 2 } else { col_w };
     let w = (body_w.max(foot_w) + 2).min(area.width);
     let h = (body_h + foot_h + 2).min(area.height);
-    let popup = Rect::new(area.x + (area.width - w) / 2, area.y + (area.height - h) / 2, w, h);
+    let popup = super::centered(area, w, h);
     Clear.render(popup, buf);
     let block = theme.block(" keys  (? or esc closes) ".to_string(), Role::Strong);
     let inner = block.inner(popup);
     block.render(popup, buf);
-    let body = Rect::new(inner.x, inner.y, inner.width, inner.height.min(body_h));
+    let [body, _, foot] = inner.layout(&Layout::vertical([Length(body_h), Length(1), Fill(1)]));
     if two {
         let half = rows.len().div_ceil(2);
         let right = rows.split_off(half);
-        let lw = body.width.min(col_w + 2);
-        Paragraph::new(rows).render(Rect::new(body.x, body.y, lw, body.height), buf);
-        if lw < body.width {
-            Paragraph::new(right).render(Rect::new(body.x + lw, body.y, body.width - lw, body.height), buf);
-        }
+        let [left_col, right_col] = body.layout(&Layout::horizontal([Length(col_w + 2), Fill(1)]));
+        Paragraph::new(rows).render(left_col, buf);
+        Paragraph::new(right).render(right_col, buf);
     } else {
         Paragraph::new(rows).render(body, buf);
     }
-    let fy = body.y + body.height + 1;
-    if fy < inner.y + inner.height {
-        Paragraph::new(footer).render(Rect::new(inner.x, fy, inner.width, inner.y + inner.height - fy), buf);
-    }
+    Paragraph::new(footer).render(foot, buf);
 }
 
 /// The screen below the declared minimum size.
@@ -364,13 +360,7 @@ pub fn render_too_small(theme: &Theme, need: (u16, u16), area: Rect, buf: &mut B
         "terminal too small: need {}x{}, have {}x{}",
         need.0, need.1, area.width, area.height
     );
-    let y = area.y + area.height / 2;
-    let rect = Rect::new(
-        area.x,
-        y.min(area.y + area.height.saturating_sub(1)),
-        area.width,
-        area.height - (y - area.y),
-    );
+    let [_, rect] = area.layout(&Layout::vertical([Length(area.height / 2), Fill(1)]));
     Paragraph::new(Line::from(Span::styled(text, theme.style(Role::Warn))))
         .alignment(Alignment::Center)
         .wrap(Wrap { trim: true })

@@ -185,6 +185,22 @@ impl Theme {
     }
 }
 
+/// Replaces the box-drawing lines ratatui's widgets draw (a chart's axes)
+/// by ASCII ones inside `area`.
+pub fn asciify(area: ratatui::layout::Rect, buf: &mut ratatui::buffer::Buffer) {
+    for pos in area.positions() {
+        if let Some(cell) = buf.cell_mut(pos) {
+            let ascii = match cell.symbol() {
+                "│" => "|",
+                "─" => "-",
+                "└" | "┌" | "┐" | "┘" | "┼" | "├" | "┤" | "┬" | "┴" => "+",
+                _ => continue,
+            };
+            cell.set_symbol(ascii);
+        }
+    }
+}
+
 impl Default for Theme {
     fn default() -> Self {
         Theme {
