@@ -412,6 +412,8 @@ fn start_rate_in_the_config_caps_the_first_run() {
         let rt = wxplan::tui::runtime(&p, engine, (80, 24), true);
         assert_eq!(rt.app.rate_cap(), cap, "{text:?}");
     }
-    let err = Config::parse("start-rate = -1\n", "c.toml").expect_err("negative");
+    let err = Config::parse("start-rate = -1\n", "c.toml")
+        .expect_err("negative")
+        .to_string();
     assert!(err.contains("c.toml") && err.contains("start-rate"), "{err}");
 }

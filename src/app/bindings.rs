@@ -6,43 +6,84 @@
 
 use std::collections::HashMap;
 
-use serde::{Deserialize, Serialize};
-
 use super::keys::{Key, KeyCode};
 
-/// What a key can ask for. The kebab-case names are the config's.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Command {
-    Pause,
-    Step,
-    Slower,
-    Faster,
-    Restart,
-    CycleAlgorithm,
-    Compare,
-    CycleLayer,
-    ToggleOptimum,
-    CursorLeft,
-    CursorDown,
-    CursorUp,
-    CursorRight,
-    Inspector,
-    Hazard,
-    NextForecast,
-    PrevForecast,
-    LevelUp,
-    LevelDown,
-    Fly,
-    LeaveFly,
-    TimeSlower,
-    TimeFaster,
-    SuddenHazard,
-    RadiusDown,
-    RadiusUp,
-    Export,
-    Help,
-    Quit,
+/// Declares the commands once: each line gives the variant, the config
+/// name, the default keys, the help group, the help text and the
+/// status-line hint (`None` keeps it off the line). The enum, [`Command::ALL`],
+/// [`Command::name`] and the default table all come from this one list.
+macro_rules! commands {
+    ($( $variant:ident = $name:literal, [$($key:literal),+], $group:ident, $desc:literal, $hint:expr; )+) => {
+        /// What a key can ask for.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum Command {
+            $($variant,)+
+        }
+
+        impl Command {
+            /// Every command, in table order.
+            pub const ALL: &'static [Command] = &[$(Command::$variant,)+];
+
+            /// The config name.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(Command::$variant => $name,)+
+                }
+            }
+
+            fn default_row(self) -> Row {
+                match self {
+                    $(Command::$variant => Row {
+                        keys: &[$($key),+],
+                        group: Group::$group,
+                        description: $desc,
+                        hint: $hint,
+                    },)+
+                }
+            }
+        }
+    };
+}
+
+commands! {
+    Pause = "pause", ["space"], Run, "pause / resume", Some("pause");
+    Step = "step", ["n"], Run, "one iteration (paused)", Some("step");
+    Slower = "slower", ["["], Run, "slower (iterations/s)", None;
+    Faster = "faster", ["]"], Run, "faster (iterations/s)", None;
+    Restart = "restart", ["r"], Run, "restart, new seed", Some("restart");
+    CycleAlgorithm = "cycle-algorithm", ["a"], Run, "next algorithm", Some("algo");
+    // Off the status line (it is full at 80 columns); `?` lists it.
+    Compare = "compare", ["c"], Run, "compare the algorithms", None;
+    CycleLayer = "cycle-layer", ["l"], Map, "next map layer", Some("layer");
+    ToggleOptimum = "toggle-optimum", ["o"], Map, "optimum's path on/off", Some("optimum");
+    CursorLeft = "cursor-left", ["left", "h"], Map, "cursor west", None;
+    CursorDown = "cursor-down", ["down", "j"], Map, "cursor south", None;
+    CursorUp = "cursor-up", ["up", "k"], Map, "cursor north", None;
+    CursorRight = "cursor-right", ["right"], Map, "cursor east", None;
+    Inspector = "inspector", ["i", "enter"], Map, "inspector on/off", Some("inspect");
+    Hazard = "hazard", ["x"], Scenario, "hazard at cursor, replan", Some("hazard");
+    NextForecast = "next-forecast", ["f"], Scenario, "next valid time, replan", Some("forecast");
+    PrevForecast = "prev-forecast", ["F"], Scenario, "prev. valid time, replan", None;
+    LevelUp = "level-up", ["+", "="], Scenario, "level up, replan", Some("level");
+    LevelDown = "level-down", ["-"], Scenario, "level down, replan", None;
+    Fly = "fly", ["p"], Flight, "fly: start / pause", Some("fly");
+    LeaveFly = "leave-fly", ["P"], Flight, "leave fly mode", None;
+    TimeSlower = "time-slower", ["<"], Flight, "time slower (h/s)", None;
+    TimeFaster = "time-faster", [">"], Flight, "time faster (h/s)", Some("time");
+    SuddenHazard = "sudden-hazard", ["H"], Flight, "sudden hazard at cursor", Some("hazard");
+    RadiusDown = "radius-down", ["{"], Flight, "smaller sudden hazard", None;
+    RadiusUp = "radius-up", ["}"], Flight, "larger sudden hazard", None;
+    Export = "export", ["e"], Console, "export screen as text", Some("export");
+    Help = "help", ["?"], Console, "this help", Some("help");
+    Quit = "quit", ["q", "esc", "ctrl+c"], Console, "quit", Some("quit");
+}
+
+/// A command's row of the default table, as declared.
+struct Row {
+    keys: &'static [&'static str],
+    group: Group,
+    description: &'static str,
+    hint: Option<&'static str>,
 }
 
 /// Groups of the help overlay, in display order.
@@ -80,131 +121,40 @@ pub struct Binding {
 }
 
 impl Command {
-    /// Every command, in table order.
-    pub const ALL: [Command; 29] = [
-        Command::Pause,
-        Command::Step,
-        Command::Slower,
-        Command::Faster,
-        Command::Restart,
-        Command::CycleAlgorithm,
-        Command::Compare,
-        Command::CycleLayer,
-        Command::ToggleOptimum,
-        Command::CursorLeft,
-        Command::CursorDown,
-        Command::CursorUp,
-        Command::CursorRight,
-        Command::Inspector,
-        Command::Hazard,
-        Command::NextForecast,
-        Command::PrevForecast,
-        Command::LevelUp,
-        Command::LevelDown,
-        Command::Fly,
-        Command::LeaveFly,
-        Command::TimeSlower,
-        Command::TimeFaster,
-        Command::SuddenHazard,
-        Command::RadiusDown,
-        Command::RadiusUp,
-        Command::Export,
-        Command::Help,
-        Command::Quit,
-    ];
-
-    /// The config name (kebab-case).
-    pub fn name(self) -> &'static str {
-        match self {
-            Command::Pause => "pause",
-            Command::Step => "step",
-            Command::Slower => "slower",
-            Command::Faster => "faster",
-            Command::Restart => "restart",
-            Command::CycleAlgorithm => "cycle-algorithm",
-            Command::Compare => "compare",
-            Command::CycleLayer => "cycle-layer",
-            Command::ToggleOptimum => "toggle-optimum",
-            Command::CursorLeft => "cursor-left",
-            Command::CursorDown => "cursor-down",
-            Command::CursorUp => "cursor-up",
-            Command::CursorRight => "cursor-right",
-            Command::Inspector => "inspector",
-            Command::Hazard => "hazard",
-            Command::NextForecast => "next-forecast",
-            Command::PrevForecast => "prev-forecast",
-            Command::LevelUp => "level-up",
-            Command::LevelDown => "level-down",
-            Command::Fly => "fly",
-            Command::LeaveFly => "leave-fly",
-            Command::TimeSlower => "time-slower",
-            Command::TimeFaster => "time-faster",
-            Command::SuddenHazard => "sudden-hazard",
-            Command::RadiusDown => "radius-down",
-            Command::RadiusUp => "radius-up",
-            Command::Export => "export",
-            Command::Help => "help",
-            Command::Quit => "quit",
-        }
-    }
-
     pub fn from_name(name: &str) -> Option<Command> {
-        Command::ALL.into_iter().find(|c| c.name() == name)
-    }
-
-    fn default_row(self) -> (&'static [&'static str], Group, &'static str, Option<&'static str>) {
-        use Command::*;
-        match self {
-            Pause => (&["space"], Group::Run, "pause / resume", Some("pause")),
-            Step => (&["n"], Group::Run, "one iteration (paused)", Some("step")),
-            Slower => (&["["], Group::Run, "slower (iterations/s)", None),
-            Faster => (&["]"], Group::Run, "faster (iterations/s)", None),
-            Restart => (&["r"], Group::Run, "restart, new seed", Some("restart")),
-            CycleAlgorithm => (&["a"], Group::Run, "next algorithm", Some("algo")),
-            // Off the status line (it is full at 80 columns); `?` lists it.
-            Compare => (&["c"], Group::Run, "compare the algorithms", None),
-            CycleLayer => (&["l"], Group::Map, "next map layer", Some("layer")),
-            ToggleOptimum => (&["o"], Group::Map, "optimum's path on/off", Some("optimum")),
-            CursorLeft => (&["left", "h"], Group::Map, "cursor west", None),
-            CursorDown => (&["down", "j"], Group::Map, "cursor south", None),
-            CursorUp => (&["up", "k"], Group::Map, "cursor north", None),
-            CursorRight => (&["right"], Group::Map, "cursor east", None),
-            Inspector => (&["i", "enter"], Group::Map, "inspector on/off", Some("inspect")),
-            Hazard => (&["x"], Group::Scenario, "hazard at cursor, replan", Some("hazard")),
-            NextForecast => (&["f"], Group::Scenario, "next valid time, replan", Some("forecast")),
-            PrevForecast => (&["F"], Group::Scenario, "prev. valid time, replan", None),
-            LevelUp => (&["+", "="], Group::Scenario, "level up, replan", Some("level")),
-            LevelDown => (&["-"], Group::Scenario, "level down, replan", None),
-            Fly => (&["p"], Group::Flight, "fly: start / pause", Some("fly")),
-            LeaveFly => (&["P"], Group::Flight, "leave fly mode", None),
-            TimeSlower => (&["<"], Group::Flight, "time slower (h/s)", None),
-            TimeFaster => (&[">"], Group::Flight, "time faster (h/s)", Some("time")),
-            SuddenHazard => (&["H"], Group::Flight, "sudden hazard at cursor", Some("hazard")),
-            RadiusDown => (&["{"], Group::Flight, "smaller sudden hazard", None),
-            RadiusUp => (&["}"], Group::Flight, "larger sudden hazard", None),
-            Export => (&["e"], Group::Console, "export screen as text", Some("export")),
-            Help => (&["?"], Group::Console, "this help", Some("help")),
-            Quit => (&["q", "esc", "ctrl+c"], Group::Console, "quit", Some("quit")),
-        }
+        Command::ALL.iter().copied().find(|c| c.name() == name)
     }
 }
 
 /// The default binding table.
 pub fn default_bindings() -> Vec<Binding> {
     Command::ALL
-        .into_iter()
-        .map(|command| {
-            let (keys, group, description, hint) = command.default_row();
+        .iter()
+        .map(|&command| {
+            let row = command.default_row();
             Binding {
                 command,
                 // The defaults are names this module parses; a typo is caught by the tests.
-                keys: keys.iter().filter_map(|k| Key::parse(k).ok()).collect(),
-                group,
-                description,
-                hint,
+                keys: row.keys.iter().filter_map(|k| Key::parse(k).ok()).collect(),
+                group: row.group,
+                description: row.description,
+                hint: row.hint,
             }
         })
         .collect()
+}
+
+/// A binding table that cannot be a keymap.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum BindingError {
+    #[error("`{key}` is bound to both {first} and {second}")]
+    Conflict {
+        key: Key,
+        first: &'static str,
+        second: &'static str,
+    },
+    #[error("`ctrl+c` always quits; it cannot be bound to {0}")]
+    CtrlC(&'static str),
 }
 
 /// What the keys mean right now.
@@ -244,18 +194,18 @@ impl Default for Keymap {
 
 impl Keymap {
     /// A keymap from a table; a key bound to two commands is an error.
-    pub fn new(mut bindings: Vec<Binding>) -> Result<Keymap, String> {
+    pub fn new(mut bindings: Vec<Binding>) -> Result<Keymap, BindingError> {
         let mut map = HashMap::new();
         for b in &bindings {
             for k in &b.keys {
                 if let Some(other) = map.insert(*k, b.command)
                     && other != b.command
                 {
-                    return Err(format!(
-                        "`{k}` is bound to both {} and {}",
-                        other.name(),
-                        b.command.name()
-                    ));
+                    return Err(BindingError::Conflict {
+                        key: *k,
+                        first: other.name(),
+                        second: b.command.name(),
+                    });
                 }
             }
         }
@@ -263,7 +213,7 @@ impl Keymap {
         let ctrl_c = Key::ctrl('c');
         match map.get(&ctrl_c) {
             Some(c) if *c != Command::Quit => {
-                return Err(format!("`ctrl+c` always quits; it cannot be bound to {}", c.name()));
+                return Err(BindingError::CtrlC(c.name()));
             }
             Some(_) => {}
             None => {
@@ -393,15 +343,14 @@ mod tests {
 
     #[test]
     fn every_default_key_parses_and_none_conflicts() {
-        for c in Command::ALL {
-            let (names, ..) = c.default_row();
-            for n in names {
+        for &c in Command::ALL {
+            for n in c.default_row().keys {
                 assert!(Key::parse(n).is_ok(), "{n}");
             }
         }
         let km = Keymap::new(default_bindings()).expect("no conflicts");
         assert_eq!(km.bindings().len(), Command::ALL.len());
-        for c in Command::ALL {
+        for &c in Command::ALL {
             assert!(km.first_key(c).is_some(), "{} has no key", c.name());
             assert_eq!(Command::from_name(c.name()), Some(c));
         }
@@ -483,7 +432,7 @@ mod tests {
     fn conflicts_are_refused() {
         let mut b = default_bindings();
         b[0].keys.push(Key::char('x'));
-        let err = Keymap::new(b).expect_err("x twice");
+        let err = Keymap::new(b).expect_err("x twice").to_string();
         assert!(
             err.contains("`x`") && err.contains("hazard") && err.contains("pause"),
             "{err}"

@@ -21,8 +21,46 @@ use std::time::Duration;
 
 use serde::Deserialize;
 
-use super::bindings::{Command, Keymap, default_bindings};
-use super::keys::Key;
+use super::bindings::{BindingError, Command, Keymap, default_bindings};
+use super::keys::{Key, KeyError};
+
+/// Why a config cannot be used: one line naming the file and the field.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    #[error("{origin}: cannot read the config file: {source}")]
+    Read {
+        origin: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Not TOML, or a value of the wrong type (the line it is on).
+    #[error("{origin}:{line}: {message}")]
+    Syntax {
+        origin: String,
+        line: usize,
+        message: String,
+    },
+    /// A field out of its range, or an unknown command.
+    #[error("{origin}: {field}: {message}")]
+    Field {
+        origin: String,
+        field: String,
+        message: String,
+    },
+    #[error("{origin}: keys.{command}: {source}")]
+    Key {
+        origin: String,
+        command: String,
+        #[source]
+        source: KeyError,
+    },
+    #[error("{origin}: keys: {source}")]
+    Bindings {
+        origin: String,
+        #[source]
+        source: BindingError,
+    },
+}
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
@@ -110,46 +148,61 @@ pub struct Config {
 }
 
 impl Config {
-    pub fn load(path: &Path) -> Result<Config, String> {
+    pub fn load(path: &Path) -> Result<Config, ConfigError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{origin}: cannot read the config file: {e}"))?;
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            origin: origin.clone(),
+            source,
+        })?;
         Config::parse(&text, &origin)
     }
 
     /// Parses config text; `origin` names it in errors.
-    pub fn parse(text: &str, origin: &str) -> Result<Config, String> {
+    pub fn parse(text: &str, origin: &str) -> Result<Config, ConfigError> {
         let raw: RawConfig = toml::from_str(text).map_err(|e| {
             let line = e
                 .span()
                 .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
                 .unwrap_or(1);
-            format!("{origin}:{line}: {}", e.message().trim().replace('\n', " "))
+            ConfigError::Syntax {
+                origin: origin.to_string(),
+                line,
+                message: e.message().trim().replace('\n', " "),
+            }
         })?;
+        let field = |field: &str, message: String| ConfigError::Field {
+            origin: origin.to_string(),
+            field: field.to_string(),
+            message,
+        };
         if !(raw.max_fps.is_finite() && (1.0..=120.0).contains(&raw.max_fps)) {
-            return Err(format!(
-                "{origin}: max-fps: expected a number of frames per second in 1..120, got {}",
-                raw.max_fps
+            return Err(field(
+                "max-fps",
+                format!("expected a number of frames per second in 1..120, got {}", raw.max_fps),
             ));
         }
         if !(raw.level_step_m.is_finite() && raw.level_step_m >= 50.0 && raw.level_step_m <= 5000.0) {
-            return Err(format!(
-                "{origin}: level-step-m: expected a step in 50..5000 m, got {}",
-                raw.level_step_m
+            return Err(field(
+                "level-step-m",
+                format!("expected a step in 50..5000 m, got {}", raw.level_step_m),
             ));
         }
         if !(raw.start_rate.is_finite() && raw.start_rate >= 0.0) {
-            return Err(format!(
-                "{origin}: start-rate: expected iterations per second >= 0 (0: no cap), got {}",
-                raw.start_rate
+            return Err(field(
+                "start-rate",
+                format!(
+                    "expected iterations per second >= 0 (0: no cap), got {}",
+                    raw.start_rate
+                ),
             ));
         }
         let mut bindings = default_bindings();
         for (name, list) in &raw.keys {
             let Some(cmd) = Command::from_name(name) else {
                 let names: Vec<&str> = Command::ALL.iter().map(|c| c.name()).collect();
-                return Err(format!(
-                    "{origin}: keys.{name}: unknown command; expected one of {}",
-                    names.join(", ")
+                return Err(field(
+                    &format!("keys.{name}"),
+                    format!("unknown command; expected one of {}", names.join(", ")),
                 ));
             };
             let names = match list {
@@ -157,17 +210,26 @@ impl Config {
                 KeyList::Many(v) => v.clone(),
             };
             if names.is_empty() {
-                return Err(format!("{origin}: keys.{name}: expected at least one key"));
+                return Err(field(&format!("keys.{name}"), "expected at least one key".into()));
             }
             let keys = names
                 .iter()
-                .map(|n| Key::parse(n).map_err(|e| format!("{origin}: keys.{name}: {e}")))
+                .map(|n| {
+                    Key::parse(n).map_err(|source| ConfigError::Key {
+                        origin: origin.to_string(),
+                        command: name.clone(),
+                        source,
+                    })
+                })
                 .collect::<Result<Vec<_>, _>>()?;
             if let Some(row) = bindings.iter_mut().find(|b| b.command == cmd) {
                 row.keys = keys;
             }
         }
-        let keymap = Keymap::new(bindings).map_err(|e| format!("{origin}: keys: {e}"))?;
+        let keymap = Keymap::new(bindings).map_err(|source| ConfigError::Bindings {
+            origin: origin.to_string(),
+            source,
+        })?;
         Ok(Config {
             settings: Settings {
                 max_fps: raw.max_fps,
@@ -222,7 +284,7 @@ mod tests {
             ("[keys]\npause = []\n", "c.toml: keys.pause: expected at least one key"),
             ("level-step-m = -3\n", "c.toml: level-step-m"),
         ] {
-            let err = Config::parse(text, "c.toml").expect_err(text);
+            let err = Config::parse(text, "c.toml").expect_err(text).to_string();
             assert!(err.starts_with(want), "{text}: {err}");
             assert!(!err.contains('\n'), "{err}");
         }

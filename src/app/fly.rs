@@ -121,20 +121,35 @@ impl Fly {
     }
 }
 
+/// Why `H` places no hazard.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Refusal {
+    #[error("H places a sudden hazard in flight: p starts one")]
+    NotFlying,
+    #[error("the flight is still planning its take-off")]
+    TakingOff,
+    #[error("no cursor on the map")]
+    NoCursor,
+    #[error("the UAV is {distance_km:.0} km from there, inside a {core_km:.0} km core: move the cursor away")]
+    UavInCore { distance_km: f64, core_km: f64 },
+    #[error("the destination would lie in the core: move the cursor away")]
+    DestInCore,
+}
+
 /// Why a hazard cannot be placed there, if it cannot: the UAV must be able
 /// to get out of it and the destination must stay outside its core.
-pub fn placement_refusal(grid: &PlanningGrid, uav: usize, h: &Hazard) -> Option<String> {
+pub fn placement_refusal(grid: &PlanningGrid, uav: usize, h: &Hazard) -> Option<Refusal> {
     let (ul, uo) = grid.latlon(uav);
     let d = haversine_km(ul, uo, h.lat, h.lon);
     if d <= h.core_km + PLACE_MARGIN_KM {
-        return Some(format!(
-            "the UAV is {d:.0} km from there, inside a {:.0} km core: move the cursor away",
-            h.core_km
-        ));
+        return Some(Refusal::UavInCore {
+            distance_km: d,
+            core_km: h.core_km,
+        });
     }
     let (dl, dd) = grid.latlon(grid.dest);
     if haversine_km(dl, dd, h.lat, h.lon) <= h.core_km {
-        return Some("the destination would lie in the core: move the cursor away".into());
+        return Some(Refusal::DestInCore);
     }
     None
 }
@@ -192,19 +207,16 @@ impl App {
     }
 
     /// The hazard `H` would place now, or why it cannot.
-    fn hazard_at_cursor(&self) -> Result<(u64, Hazard), String> {
+    fn hazard_at_cursor(&self) -> Result<(u64, Hazard), Refusal> {
         let radius = self.hazard_radius_km();
-        let fly = self
-            .fly
-            .as_ref()
-            .ok_or("H places a sudden hazard in flight: p starts one")?;
-        let s = fly.snap.as_deref().ok_or("the flight is still planning its take-off")?;
+        let fly = self.fly.as_ref().ok_or(Refusal::NotFlying)?;
+        let s = fly.snap.as_deref().ok_or(Refusal::TakingOff)?;
         let grid = &s.grid;
         let idx = self
             .cursor
             .filter(|&(r, c)| r < grid.rows && c < grid.cols)
             .map(|(r, c)| r * grid.cols + c)
-            .ok_or("no cursor on the map")?;
+            .ok_or(Refusal::NoCursor)?;
         let (lat, lon) = grid.latlon(idx);
         let h = Hazard {
             name: format!("H{}", fly.placed + 1),
@@ -226,7 +238,7 @@ impl App {
         let (run_id, h) = match self.hazard_at_cursor() {
             Ok(x) => x,
             Err(why) => {
-                self.message = Some(why);
+                self.message = Some(why.to_string());
                 return vec![];
             }
         };
@@ -307,7 +319,7 @@ impl App {
             }
             Command::SuddenHazard => match &self.fly {
                 None => {
-                    self.message = Some("H places a sudden hazard in flight: p starts one".into());
+                    self.message = Some(Refusal::NotFlying.to_string());
                     vec![]
                 }
                 Some(f) if f.ended() => {

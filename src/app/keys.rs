@@ -7,6 +7,11 @@
 
 use std::fmt;
 
+/// A key name that is not one.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected a key such as `q`, `space`, `left`, `ctrl+c`, got `{}`", super::text::excerpt(.0))]
+pub struct KeyError(pub String);
+
 /// The key itself, without modifiers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum KeyCode {
@@ -73,8 +78,8 @@ impl Key {
     }
 
     /// Parses a key name such as `q`, `space`, `ctrl+c` or `shift+left`.
-    pub fn parse(text: &str) -> Result<Key, String> {
-        let expected = || format!("expected a key such as `q`, `space`, `left`, `ctrl+c`, got `{text}`");
+    pub fn parse(text: &str) -> Result<Key, KeyError> {
+        let expected = || KeyError(text.to_string());
         if text.is_empty() {
             return Err(expected());
         }
@@ -199,7 +204,7 @@ mod tests {
     #[test]
     fn bad_names_say_what_was_expected() {
         for bad in ["", "spcae", "ctrl+", "f13", "f0", "leftt"] {
-            let err = Key::parse(bad).expect_err(bad);
+            let err = Key::parse(bad).expect_err(bad).to_string();
             assert!(err.contains("expected a key"), "{err}");
         }
     }

@@ -17,6 +17,7 @@ pub mod keys;
 pub mod soil;
 #[cfg(test)]
 mod tests;
+pub mod text;
 
 use std::collections::BTreeSet;
 use std::path::PathBuf;
@@ -154,6 +155,15 @@ pub enum Effect {
     Quit,
 }
 
+/// Why `e` wrote no file.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ExportError {
+    #[error("{}: {message}", path.display())]
+    Write { path: PathBuf, message: String },
+    #[error("{}: too many exports already", dir.display())]
+    Full { dir: PathBuf },
+}
+
 /// Everything that can happen to the app.
 #[derive(Debug, Clone)]
 pub enum Action {
@@ -195,7 +205,7 @@ pub enum Action {
         key: GridKey,
         message: String,
     },
-    Exported(Result<PathBuf, String>),
+    Exported(Result<PathBuf, ExportError>),
     /// The flight worker's latest state.
     FlightProgress(Box<FlightSnapshot>),
     /// The flight could not take off, or its worker panicked.

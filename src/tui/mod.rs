@@ -76,9 +76,14 @@ pub struct TuiArgs {
     pub events: Option<PathBuf>,
 }
 
+/// A `--size` that is not `WxH`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected a size WxH such as 100x30, got `{0}`")]
+pub struct SizeError(String);
+
 /// Parses `WxH`, e.g. `100x30`.
-pub fn parse_size(s: &str) -> Result<(u16, u16), String> {
-    let err = || format!("expected a size WxH such as 100x30, got `{s}`");
+pub fn parse_size(s: &str) -> Result<(u16, u16), SizeError> {
+    let err = || SizeError(s.to_string());
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(err)?;
     let w: u16 = w.trim().parse().map_err(|_| err())?;
     let h: u16 = h.trim().parse().map_err(|_| err())?;
@@ -100,7 +105,7 @@ pub struct Prepared {
 /// Reads the config and the mission (errors print normally, before raw mode).
 pub fn prepare(args: &TuiArgs) -> anyhow::Result<Prepared> {
     let config = match &args.config {
-        Some(p) => Config::load(p).map_err(anyhow::Error::msg)?,
+        Some(p) => Config::load(p)?,
         None => Config::default(),
     };
     let path = args.mission.clone().unwrap_or_else(|| PathBuf::from(DEFAULT_MISSION));
@@ -180,7 +185,7 @@ pub fn run(args: &TuiArgs) -> anyhow::Result<()> {
 fn read_script(path: &Path) -> anyhow::Result<script::Script> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("{}: cannot read the key script", path.display()))?;
-    script::Script::parse(&text, &path.display().to_string()).map_err(anyhow::Error::msg)
+    Ok(script::Script::parse(&text, &path.display().to_string())?)
 }
 
 /// The terminal loop.

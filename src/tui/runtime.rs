@@ -12,7 +12,7 @@ use ratatui::buffer::Buffer;
 use super::flyer::{self, FlightHandle, FlightSetup, FlightSlot};
 use super::worker::{self, Engine, Handle, Slot};
 use crate::app::keys::Key;
-use crate::app::{Action, App, Effect, FlightSnapshot, Keymap, update};
+use crate::app::{Action, App, Effect, ExportError, FlightSnapshot, Keymap, update};
 use crate::flight::Events;
 use crate::ui::{self, Theme};
 
@@ -277,7 +277,7 @@ impl Runtime {
         ui::buffer_text(&self.render(self.size.0, self.size.1))
     }
 
-    fn export(&self) -> Result<PathBuf, String> {
+    fn export(&self) -> Result<PathBuf, ExportError> {
         let stem: String = self
             .app
             .mission
@@ -300,13 +300,23 @@ impl Runtime {
                     return f
                         .write_all(text.as_bytes())
                         .map(|_| path.clone())
-                        .map_err(|e| format!("{}: {e}", path.display()));
+                        .map_err(|e| ExportError::Write {
+                            path: path.clone(),
+                            message: e.to_string(),
+                        });
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
-                Err(e) => return Err(format!("{}: {e}", path.display())),
+                Err(e) => {
+                    return Err(ExportError::Write {
+                        path,
+                        message: e.to_string(),
+                    });
+                }
             }
         }
-        Err(format!("{}: too many exports already", self.export_dir.display()))
+        Err(ExportError::Full {
+            dir: self.export_dir.clone(),
+        })
     }
 
     /// Scripted runs: lets the current run complete `limit` iterations in

@@ -18,6 +18,15 @@ use std::io::Write;
 use super::runtime::Runtime;
 use crate::app::keys::Key;
 
+/// A script line that is not an item: `origin:line: what was expected`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{origin}:{line}: {message}")]
+pub struct ScriptError {
+    pub origin: String,
+    pub line: usize,
+    pub message: String,
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub enum Item {
     Key(Key),
@@ -39,10 +48,15 @@ pub struct Script {
 
 impl Script {
     /// Parses a script; `origin` names it in errors.
-    pub fn parse(text: &str, origin: &str) -> Result<Script, String> {
+    pub fn parse(text: &str, origin: &str) -> Result<Script, ScriptError> {
         let mut items = Vec::new();
         for (i, raw) in text.lines().enumerate() {
             let line = i + 1;
+            let err = |message: String| ScriptError {
+                origin: origin.to_string(),
+                line,
+                message,
+            };
             let t = raw.trim();
             if t.is_empty() || t.starts_with('#') {
                 continue;
@@ -51,9 +65,10 @@ impl Script {
             let first = words.next().unwrap_or_default();
             let item = match first {
                 "wait-iter" => {
-                    let n = words.next().and_then(|w| w.parse::<usize>().ok()).ok_or_else(|| {
-                        format!("{origin}:{line}: wait-iter: expected a number of iterations, got `{t}`")
-                    })?;
+                    let n = words
+                        .next()
+                        .and_then(|w| w.parse::<usize>().ok())
+                        .ok_or_else(|| err(format!("wait-iter: expected a number of iterations, got `{t}`")))?;
                     Item::WaitIter(n)
                 }
                 "wait-done" => Item::WaitDone,
@@ -64,16 +79,14 @@ impl Script {
                         .next()
                         .and_then(|w| w.parse::<f64>().ok())
                         .filter(|h| h.is_finite() && *h >= 0.0)
-                        .ok_or_else(|| {
-                            format!("{origin}:{line}: wait-flight-h: expected hours after take-off, got `{t}`")
-                        })?;
+                        .ok_or_else(|| err(format!("wait-flight-h: expected hours after take-off, got `{t}`")))?;
                     Item::WaitFlightHours(h)
                 }
                 "wait-steps" | "wait-replans" => {
                     let n = words
                         .next()
                         .and_then(|w| w.parse::<usize>().ok())
-                        .ok_or_else(|| format!("{origin}:{line}: {first}: expected a number, got `{t}`"))?;
+                        .ok_or_else(|| err(format!("{first}: expected a number, got `{t}`")))?;
                     if first == "wait-steps" {
                         Item::WaitSteps(n)
                     } else {
@@ -82,10 +95,10 @@ impl Script {
                 }
                 "screen" => Item::Screen,
                 // A key is one word; anything after it is an error.
-                key => Item::Key(Key::parse(key).map_err(|e| format!("{origin}:{line}: {e}"))?),
+                key => Item::Key(Key::parse(key).map_err(|e| err(e.to_string()))?),
             };
             if let Some(extra) = words.next() {
-                return Err(format!("{origin}:{line}: unexpected `{extra}` after `{first}`"));
+                return Err(err(format!("unexpected `{extra}` after `{first}`")));
             }
             items.push((line, item));
         }
@@ -219,7 +232,7 @@ mod tests {
             ("wait-replans\n", "s.keys:1: wait-replans: expected a number"),
             ("wait-flight 3\n", "s.keys:1: unexpected `3`"),
         ] {
-            let e = Script::parse(text, "s.keys").expect_err(text);
+            let e = Script::parse(text, "s.keys").expect_err(text).to_string();
             assert!(e.starts_with(want), "{e}");
         }
     }
@@ -232,7 +245,7 @@ mod tests {
             ("spcae\n", "s.keys:1: expected a key"),
             ("q q\n", "s.keys:1: unexpected `q`"),
         ] {
-            let e = Script::parse(text, "s.keys").expect_err(text);
+            let e = Script::parse(text, "s.keys").expect_err(text).to_string();
             assert!(e.starts_with(want), "{e}");
         }
     }
