@@ -372,7 +372,7 @@ fn the_mono_theme_draws_no_colour_and_marks_with_bold_and_reverse() {
 fn a_config_remaps_keys_and_the_help_and_hints_follow() {
     let mut rt = fixture_runtime(20, 30, (80, 24), false);
     let cfg = wxplan::app::config::Config::parse(
-        "[keys]\ncycle-layer = \"v\"\ncursor-right = [\"right\", \"l\"]\n",
+        "[keys]\ncycle_layer = \"v\"\ncursor_right = [\"right\", \"l\"]\n",
         "c.toml",
     )
     .expect("valid");
@@ -389,7 +389,7 @@ fn a_config_remaps_keys_and_the_help_and_hints_follow() {
 fn start_rate_in_the_config_caps_the_first_run() {
     use wxplan::app::config::Config;
     for (text, cap) in [
-        ("start-rate = 10\n", Some(10.0)),
+        ("start_rate = 10\n", Some(10.0)),
         ("start-rate = 7\n", Some(5.0)),
         ("", None),
     ] {
@@ -412,8 +412,8 @@ fn start_rate_in_the_config_caps_the_first_run() {
         let rt = wxplan::tui::runtime(&p, engine, (80, 24), true);
         assert_eq!(rt.app.rate_cap(), cap, "{text:?}");
     }
-    let err = Config::parse("start-rate = -1\n", "c.toml")
+    let err = Config::parse("start_rate = -1\n", "c.toml")
         .expect_err("negative")
         .to_string();
-    assert!(err.contains("c.toml") && err.contains("start-rate"), "{err}");
+    assert!(err.contains("c.toml") && err.contains("start_rate"), "{err}");
 }

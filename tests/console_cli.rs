@@ -110,3 +110,30 @@ fn bad_inputs_are_one_line_errors() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn a_kebab_case_config_still_works_with_one_warning_line() {
+    let d = temp_dir("kebab");
+    let (m, k, c) = (d.join("tiny.toml"), d.join("demo.keys"), d.join("old.toml"));
+    std::fs::write(&m, MISSION).expect("write");
+    std::fs::write(&k, "v\n").expect("write");
+    std::fs::write(&c, "max-fps = 20\n[keys]\ncycle-layer = \"v\"\n").expect("write");
+    let out = wxplan(&[
+        "tui",
+        m.to_str().expect("utf-8"),
+        "--keys",
+        k.to_str().expect("utf-8"),
+        "--config",
+        c.to_str().expect("utf-8"),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("deprecated") && err.contains("keys.cycle_layer") && err.contains("max_fps"),
+        "{err}"
+    );
+    // The rebinding took effect: `v` cycled to the icing layer.
+    assert!(String::from_utf8_lossy(&out.stdout).contains("icing Ic"));
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -24,7 +24,7 @@ macro_rules! commands {
             /// Every command, in table order.
             pub const ALL: &'static [Command] = &[$(Command::$variant,)+];
 
-            /// The config name.
+            /// The config name (snake_case).
             pub fn name(self) -> &'static str {
                 match self {
                     $(Command::$variant => $name,)+
@@ -51,28 +51,28 @@ commands! {
     Slower = "slower", ["["], Run, "slower (iterations/s)", None;
     Faster = "faster", ["]"], Run, "faster (iterations/s)", None;
     Restart = "restart", ["r"], Run, "restart, new seed", Some("restart");
-    CycleAlgorithm = "cycle-algorithm", ["a"], Run, "next algorithm", Some("algo");
+    CycleAlgorithm = "cycle_algorithm", ["a"], Run, "next algorithm", Some("algo");
     // Off the status line (it is full at 80 columns); `?` lists it.
     Compare = "compare", ["c"], Run, "compare the algorithms", None;
-    CycleLayer = "cycle-layer", ["l"], Map, "next map layer", Some("layer");
-    ToggleOptimum = "toggle-optimum", ["o"], Map, "optimum's path on/off", Some("optimum");
-    CursorLeft = "cursor-left", ["left", "h"], Map, "cursor west", None;
-    CursorDown = "cursor-down", ["down", "j"], Map, "cursor south", None;
-    CursorUp = "cursor-up", ["up", "k"], Map, "cursor north", None;
-    CursorRight = "cursor-right", ["right"], Map, "cursor east", None;
+    CycleLayer = "cycle_layer", ["l"], Map, "next map layer", Some("layer");
+    ToggleOptimum = "toggle_optimum", ["o"], Map, "optimum's path on/off", Some("optimum");
+    CursorLeft = "cursor_left", ["left", "h"], Map, "cursor west", None;
+    CursorDown = "cursor_down", ["down", "j"], Map, "cursor south", None;
+    CursorUp = "cursor_up", ["up", "k"], Map, "cursor north", None;
+    CursorRight = "cursor_right", ["right"], Map, "cursor east", None;
     Inspector = "inspector", ["i", "enter"], Map, "inspector on/off", Some("inspect");
     Hazard = "hazard", ["x"], Scenario, "hazard at cursor, replan", Some("hazard");
-    NextForecast = "next-forecast", ["f"], Scenario, "next valid time, replan", Some("forecast");
-    PrevForecast = "prev-forecast", ["F"], Scenario, "prev. valid time, replan", None;
-    LevelUp = "level-up", ["+", "="], Scenario, "level up, replan", Some("level");
-    LevelDown = "level-down", ["-"], Scenario, "level down, replan", None;
+    NextForecast = "next_forecast", ["f"], Scenario, "next valid time, replan", Some("forecast");
+    PrevForecast = "prev_forecast", ["F"], Scenario, "prev. valid time, replan", None;
+    LevelUp = "level_up", ["+", "="], Scenario, "level up, replan", Some("level");
+    LevelDown = "level_down", ["-"], Scenario, "level down, replan", None;
     Fly = "fly", ["p"], Flight, "fly: start / pause", Some("fly");
-    LeaveFly = "leave-fly", ["P"], Flight, "leave fly mode", None;
-    TimeSlower = "time-slower", ["<"], Flight, "time slower (h/s)", None;
-    TimeFaster = "time-faster", [">"], Flight, "time faster (h/s)", Some("time");
-    SuddenHazard = "sudden-hazard", ["H"], Flight, "sudden hazard at cursor", Some("hazard");
-    RadiusDown = "radius-down", ["{"], Flight, "smaller sudden hazard", None;
-    RadiusUp = "radius-up", ["}"], Flight, "larger sudden hazard", None;
+    LeaveFly = "leave_fly", ["P"], Flight, "leave fly mode", None;
+    TimeSlower = "time_slower", ["<"], Flight, "time slower (h/s)", None;
+    TimeFaster = "time_faster", [">"], Flight, "time faster (h/s)", Some("time");
+    SuddenHazard = "sudden_hazard", ["H"], Flight, "sudden hazard at cursor", Some("hazard");
+    RadiusDown = "radius_down", ["{"], Flight, "smaller sudden hazard", None;
+    RadiusUp = "radius_up", ["}"], Flight, "larger sudden hazard", None;
     Export = "export", ["e"], Console, "export screen as text", Some("export");
     Help = "help", ["?"], Console, "this help", Some("help");
     Quit = "quit", ["q", "esc", "ctrl+c"], Console, "quit", Some("quit");

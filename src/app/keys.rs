@@ -103,7 +103,7 @@ impl Key {
         }
         let mut chars = rest.chars();
         let code = match (chars.next(), chars.next()) {
-            (Some(c), None) => KeyCode::Char(c),
+            (Some(c), None) if !c.is_control() => KeyCode::Char(c),
             _ => match rest.to_ascii_lowercase().as_str() {
                 "space" => KeyCode::Char(' '),
                 "left" => KeyCode::Left,
@@ -203,7 +203,7 @@ mod tests {
 
     #[test]
     fn bad_names_say_what_was_expected() {
-        for bad in ["", "spcae", "ctrl+", "f13", "f0", "leftt"] {
+        for bad in ["", "spcae", "ctrl+", "f13", "f0", "leftt", "\u{7}", "ctrl+\u{1b}"] {
             let err = Key::parse(bad).expect_err(bad).to_string();
             assert!(err.contains("expected a key"), "{err}");
         }

@@ -108,6 +108,9 @@ pub fn prepare(args: &TuiArgs) -> anyhow::Result<Prepared> {
         Some(p) => Config::load(p)?,
         None => Config::default(),
     };
+    for w in &config.warnings {
+        eprintln!("{w}");
+    }
     let path = args.mission.clone().unwrap_or_else(|| PathBuf::from(DEFAULT_MISSION));
     let mission = Mission::load(&path)?;
     let settings = config.settings.clone();
