@@ -25,3 +25,4 @@ pub mod sweep;
 pub mod tui;
 pub mod ui;
 pub mod weather;
+pub mod world;

@@ -21,7 +21,8 @@ use rayon::prelude::*;
 use crate::grid::Metrics;
 use crate::mission::Mission;
 use crate::planner::{Algorithm, Status, run};
-use crate::report::Setup;
+use crate::weather;
+use crate::world::{MissionWorld, World};
 
 /// What to sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -97,9 +98,9 @@ pub fn parse_altitudes(s: &str) -> Result<Vec<f64>, String> {
 }
 
 fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) -> SweepRow {
-    let mut m = mission.clone();
     let takeoff = Utc.from_utc_datetime(&day.and_time(mission.route.takeoff.time()));
-    m.route.altitude_m = alt;
+    // The weather is the forecast issued at this day's take-off.
+    let mut m = mission.clone();
     m.route.takeoff = takeoff;
     let mut row = SweepRow {
         altitude_m: alt,
@@ -114,21 +115,31 @@ fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) ->
         blocked_frac: None,
         note: String::new(),
     };
-    let setup = match Setup::from_mission(m) {
+    let source = match weather::open_at(&m, alt) {
         Ok(s) => s,
         Err(e) => {
             row.note = format!("{e:#}");
             return row;
         }
     };
-    let g = &setup.grid;
+    let product = source.product_at(takeoff);
+    let world = MissionWorld::new(m, source);
+    let g = match world.grid(product, alt, &[]) {
+        Ok(g) => g,
+        Err(e) => {
+            row.note = e;
+            return row;
+        }
+    };
+    let g = g.as_ref();
+    let m = world.mission();
     row.valid_time = g.params.valid_time.to_rfc3339();
     row.blocked_frac = Some(g.cells.iter().filter(|c| c.blocked.is_some()).count() as f64 / g.n_cells() as f64);
-    let out = run(opts.algorithm.planner(&setup.mission).as_mut(), g, opts.seed);
+    let out = run(opts.algorithm.planner(m).as_mut(), g, opts.seed);
     let opt = if opts.algorithm == Algorithm::Optimal {
         out.clone()
     } else {
-        run(Algorithm::Optimal.planner(&setup.mission).as_mut(), g, 0)
+        run(Algorithm::Optimal.planner(m).as_mut(), g, 0)
     };
     row.optimum_h = opt
         .best

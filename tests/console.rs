@@ -405,7 +405,7 @@ fn start_rate_in_the_config_caps_the_first_run() {
             },
             seed: 7,
         };
-        let engine = wxplan::tui::worker::Engine {
+        let engine = wxplan::world::Engine {
             world: std::sync::Arc::new(common::FixtureWorld::new(20, 30)),
             planners: common::test_planners(20),
         };

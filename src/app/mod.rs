@@ -67,15 +67,7 @@ pub const RATES: [f64; 8] = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0];
 /// Lowest and highest flight altitude `+` / `-` reach (m).
 pub const ALTITUDE_RANGE_M: (f64, f64) = (500.0, 15000.0);
 
-/// What a planning grid was built from: equal keys, equal grids.
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub struct GridKey {
-    pub product: usize,
-    /// Altitude in decimetres, so that the key can be compared exactly.
-    pub altitude_dm: i64,
-    /// Operator hazards, sorted.
-    pub hazards: Vec<usize>,
-}
+pub use crate::world::GridKey;
 
 /// The planner's state after some iteration, as the worker publishes it.
 #[derive(Debug, Clone, PartialEq)]
@@ -112,11 +104,7 @@ pub struct RunRequest {
 
 impl RunRequest {
     pub fn grid_key(&self) -> GridKey {
-        GridKey {
-            product: self.product,
-            altitude_dm: (self.altitude_m * 10.0).round() as i64,
-            hazards: self.hazards.clone(),
-        }
+        GridKey::new(self.product, self.altitude_m, self.hazards.iter().copied())
     }
 }
 
@@ -671,11 +659,7 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
                 Some((r, c)) => (r.min(rows - 1), c.min(cols - 1)),
                 None => grid.rc(grid.start),
             });
-            let key = GridKey {
-                product: app.product,
-                altitude_dm: (app.altitude_m * 10.0).round() as i64,
-                hazards: app.hazards.iter().copied().collect(),
-            };
+            let key = GridKey::new(app.product, app.altitude_m, app.hazards.iter().copied());
             app.run.grid_key = Some(key.clone());
             app.grid = Some(grid.clone());
             if app.optimum.key.as_ref() == Some(&key) {

@@ -38,6 +38,7 @@ use crate::planner::iiwd::Iiwd;
 use crate::planner::{Planner, RunCtl};
 use crate::weather::synthetic::Synthetic;
 use crate::weather::{self, WeatherSource};
+use crate::world;
 pub use events::{Events, Hazard};
 
 /// How the UAV is steering.
@@ -146,13 +147,21 @@ pub trait Forecasts {
 pub struct SourceForecasts {
     mission: Mission,
     source: std::sync::Arc<dyn WeatherSource>,
+    altitude_m: f64,
 }
 
 impl SourceForecasts {
+    /// Forecasts at the mission's altitude.
     pub fn new(mission: &Mission) -> anyhow::Result<SourceForecasts> {
+        SourceForecasts::at_altitude(mission, mission.route.altitude_m)
+    }
+
+    /// Forecasts at another altitude.
+    pub fn at_altitude(mission: &Mission, altitude_m: f64) -> anyhow::Result<SourceForecasts> {
         Ok(SourceForecasts {
             mission: mission.clone(),
-            source: weather::open(mission)?,
+            source: weather::open_at(mission, altitude_m)?,
+            altitude_m,
         })
     }
 }
@@ -167,11 +176,15 @@ impl Forecasts for SourceForecasts {
                 let issue_h = (t_h / every).floor() * every;
                 let issue = m.route.takeoff + Duration::milliseconds((issue_h * 3.6e6).round() as i64);
                 let src = Synthetic::issued(m.weather.seed, m.route.takeoff, issue);
-                PlanningGrid::from_source_with(m, &src, src.product_at(t), false)
+                world::build_grid(m, &src, src.product_at(t), self.altitude_m, false)
             }
-            SourceKind::Grib => {
-                PlanningGrid::from_source_with(m, self.source.as_ref(), self.source.product_at(t), false)
-            }
+            SourceKind::Grib => world::build_grid(
+                m,
+                self.source.as_ref(),
+                self.source.product_at(t),
+                self.altitude_m,
+                false,
+            ),
         };
         grid.with_context(|| m.origin())
     }

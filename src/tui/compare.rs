@@ -7,10 +7,11 @@ use std::sync::atomic::Ordering;
 use std::sync::mpsc::Sender;
 
 use super::Msg;
-use super::worker::{Engine, Handle, WORKER_THREAD_PREFIX, spawn};
+use super::worker::{Handle, WORKER_THREAD_PREFIX, spawn};
 use crate::app::{Action, GridKey};
 use crate::compare::{self, CompareOptions};
 use crate::grid::PlanningGrid;
+use crate::world::Engine;
 
 /// Starts the comparison of `grid`; progress and the table arrive as actions.
 pub fn spawn_compare(

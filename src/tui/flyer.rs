@@ -292,13 +292,11 @@ fn fly(
     let fail = |message: String| {
         let _ = tx.send(Msg::Action(Action::FlightFailed { run_id, message }));
     };
-    let mut mission = setup.mission.clone();
-    mission.route.altitude_m = req.altitude_m;
-    let forecasts = match SourceForecasts::new(&mission) {
+    let forecasts = match SourceForecasts::at_altitude(&setup.mission, req.altitude_m) {
         Ok(f) => f,
         Err(e) => return fail(format!("{e:#}")),
     };
-    let mut flight = match Flight::new(&mission, &forecasts, &setup.events, req.seed) {
+    let mut flight = match Flight::new(&setup.mission, &forecasts, &setup.events, req.seed) {
         Ok(f) => f,
         Err(e) => return fail(format!("{e:#}")),
     };

@@ -33,8 +33,8 @@ use anyhow::{Context, bail};
 use crossterm::execute;
 use crossterm::terminal::{BeginSynchronizedUpdate, EndSynchronizedUpdate};
 
+pub use crate::world::{Engine, MissionWorld, PlannerFactory, World};
 pub use runtime::{Msg, Recv, Runtime};
-pub use worker::{Engine, MissionWorld, PlannerFactory, World};
 
 use crate::app::App;
 use crate::app::config::{Config, Settings};

@@ -10,11 +10,12 @@ use std::time::Duration;
 use ratatui::buffer::Buffer;
 
 use super::flyer::{self, FlightHandle, FlightSetup, FlightSlot};
-use super::worker::{self, Engine, Handle, Slot};
+use super::worker::{self, Handle, Slot};
 use crate::app::keys::Key;
 use crate::app::{Action, App, Effect, FlightSnapshot, Keymap, update};
 use crate::flight::Events;
 use crate::ui::{self, Theme};
+use crate::world::Engine;
 
 /// What reaches the runtime.
 #[derive(Debug)]

@@ -9,7 +9,7 @@
 //! run stops within one iteration. A panic in a worker becomes an action
 //! that puts the error on screen.
 
-use std::collections::{HashMap, VecDeque};
+use std::collections::VecDeque;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Sender;
@@ -17,96 +17,17 @@ use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread;
 use std::time::{Duration, Instant};
 
-use chrono::{DateTime, Utc};
-
 use super::Msg;
-use crate::app::{Action, GridKey, RunRequest, Snapshot, soil};
+use crate::app::{Action, RunRequest, Snapshot, soil};
 use crate::grid::PlanningGrid;
-use crate::mission::Mission;
-use crate::planner::{Algorithm, Planner, Progress, RunCtl};
-use crate::weather::{self, SourceInfo, WeatherSource};
+use crate::planner::{Algorithm, Progress, RunCtl};
+use crate::world::{Engine, GridKey};
 
 /// Most often a run publishes a snapshot (20 per second).
 pub const PUBLISH_PERIOD: Duration = Duration::from_millis(50);
 
-/// Makes a planner of a kind.
-pub type PlannerFactory = Arc<dyn Fn(Algorithm) -> Box<dyn Planner> + Send + Sync>;
-
-/// Where grids come from: the mission's weather, or a test's fixture.
-pub trait World: Send + Sync {
-    /// Valid times of the forecast products.
-    fn valid_times(&self) -> Vec<DateTime<Utc>>;
-    /// The grid at a product and altitude, before operator hazards.
-    fn grid(&self, product: usize, altitude_m: f64) -> Result<Arc<PlanningGrid>, String>;
-    /// What the weather source says about itself, if there is one.
-    fn info(&self) -> Option<SourceInfo> {
-        None
-    }
-}
-
-/// The grids of a mission under its weather source, cached.
-pub struct MissionWorld {
-    mission: Mission,
-    source: Arc<dyn WeatherSource>,
-    cache: Mutex<HashMap<(usize, i64), Arc<PlanningGrid>>>,
-}
-
-impl MissionWorld {
-    pub fn new(mission: Mission, source: Arc<dyn WeatherSource>) -> MissionWorld {
-        MissionWorld {
-            mission,
-            source,
-            cache: Mutex::new(HashMap::new()),
-        }
-    }
-}
-
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-impl World for MissionWorld {
-    fn valid_times(&self) -> Vec<DateTime<Utc>> {
-        self.source.valid_times().to_vec()
-    }
-
-    fn info(&self) -> Option<SourceInfo> {
-        Some(self.source.info())
-    }
-
-    fn grid(&self, product: usize, altitude_m: f64) -> Result<Arc<PlanningGrid>, String> {
-        let key = (product, (altitude_m * 10.0).round() as i64);
-        if let Some(g) = lock(&self.cache).get(&key) {
-            return Ok(g.clone());
-        }
-        let mut m = self.mission.clone();
-        m.route.altitude_m = altitude_m;
-        let g =
-            PlanningGrid::from_source(&m, self.source.as_ref(), product).map_err(|e| format!("{}: {e}", m.origin()))?;
-        let g = Arc::new(g);
-        lock(&self.cache).insert(key, g.clone());
-        Ok(g)
-    }
-}
-
-/// What the console plans with.
-#[derive(Clone)]
-pub struct Engine {
-    pub world: Arc<dyn World>,
-    pub planners: PlannerFactory,
-}
-
-impl Engine {
-    /// The mission's weather and the real planners.
-    pub fn for_mission(mission: &Mission) -> anyhow::Result<Engine> {
-        let source = weather::open(mission)?;
-        let m = mission.clone();
-        let planners: PlannerFactory = Arc::new(move |a: Algorithm| a.planner(&m));
-        Ok(Engine {
-            world: Arc::new(MissionWorld::new(mission.clone(), source)),
-            planners,
-        })
-    }
 }
 
 /// The latest snapshot, waiting for the UI. A newer run's snapshot is never
@@ -370,22 +291,12 @@ fn run_body(
     scripted: bool,
 ) {
     let run_id = req.run_id;
-    let base = match engine.world.grid(req.product, req.altitude_m) {
+    let grid = match engine.world.grid(req.product, req.altitude_m, &req.hazards) {
         Ok(g) => g,
         Err(message) => {
             let _ = tx.send(Msg::Action(Action::Failed { run_id, message }));
             return;
         }
-    };
-    let grid = if req.hazards.is_empty() {
-        base
-    } else {
-        let mut g = (*base).clone();
-        let n = g.n_cells();
-        for &h in req.hazards.iter().filter(|&&h| h < n) {
-            g.set_hazard(h, true);
-        }
-        Arc::new(g)
     };
     let _ = tx.send(Msg::Action(Action::GridReady {
         run_id,

@@ -62,27 +62,34 @@ pub trait WeatherSource: Send + Sync {
     }
 }
 
-/// Opens the weather source a mission names.
+/// Opens the weather source a mission names, for flights at the mission's
+/// altitude.
 pub fn open(mission: &crate::mission::Mission) -> anyhow::Result<Arc<dyn WeatherSource>> {
+    open_at(mission, mission.route.altitude_m)
+}
+
+/// Opens the weather source a mission names, for flights at `altitude_m`
+/// (a GRIB source must reach it).
+pub fn open_at(mission: &crate::mission::Mission, altitude_m: f64) -> anyhow::Result<Arc<dyn WeatherSource>> {
     match mission.weather.source {
         crate::mission::SourceKind::Synthetic => Ok(Arc::new(synthetic::Synthetic::new(
             mission.weather.seed,
             mission.route.takeoff,
         ))),
-        crate::mission::SourceKind::Grib => Ok(Arc::new(open_grib(mission)?)),
+        crate::mission::SourceKind::Grib => Ok(Arc::new(open_grib(mission, altitude_m)?)),
     }
 }
 
 /// Opens the GRIB2 files of a mission (paths relative to the mission file),
 /// keeping the mission's box, and refuses a product that does not cover the
 /// mission's grid or whose levels do not reach the flight altitude.
-fn open_grib(mission: &crate::mission::Mission) -> anyhow::Result<grib::GribSource> {
+fn open_grib(mission: &crate::mission::Mission, altitude_m: f64) -> anyhow::Result<grib::GribSource> {
     let paths: Vec<std::path::PathBuf> = mission.weather.files.iter().map(|p| mission.resolve(p)).collect();
     let (lat_min, lat_max, lon_min, lon_max) = mission.grid_bounds();
     let src = grib::GribSource::open_region(&paths, Some((lat_min, lat_max, lon_min, lon_max)))?;
     src.covers(lat_min, lat_max, lon_min, lon_max)?;
     // The levels must reach the flight altitude somewhere on the route.
-    let z = mission.route.altitude_m;
+    let z = altitude_m;
     let product = src.product_at(mission.route.takeoff);
     let (s, d) = (&mission.route.start, &mission.route.dest);
     let reached = [(s.lat, s.lon), (d.lat, d.lon)].iter().any(|&(la, lo)| {

@@ -111,7 +111,7 @@ impl World for FixtureWorld {
             .collect()
     }
 
-    fn grid(&self, product: usize, _altitude_m: f64) -> Result<Arc<PlanningGrid>, String> {
+    fn weather_grid(&self, product: usize, _altitude_m: f64) -> Result<Arc<PlanningGrid>, String> {
         self.grids
             .get(product)
             .cloned()

@@ -1,0 +1,202 @@
+//! The world a front end plans in: a mission's weather turned into planning
+//! grids at any forecast product and altitude, and the planners to run on
+//! them.
+//!
+//! The console, the flight and the altitude sweep all ask the same question
+//! ("the grid at this product, this altitude, with these cells closed"), so
+//! it is answered here once: [`World::grid`], keyed by [`GridKey`]. A
+//! [`MissionWorld`] builds grids from a mission and its weather source and
+//! caches them; tests serve fixtures through the same trait. An [`Engine`]
+//! is a world and a [`PlannerFactory`], what the console plans with.
+//!
+//! ```text
+//! Mission + WeatherSource --> MissionWorld::grid(product, altitude, hazards) --> Arc<PlanningGrid>
+//!                             Engine { world, planners } --> console workers
+//! ```
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use chrono::{DateTime, Utc};
+
+use crate::grid::{GridError, PlanningGrid};
+use crate::mission::Mission;
+use crate::planner::{Algorithm, Planner};
+use crate::weather::{self, SourceInfo, WeatherSource};
+
+/// Makes a planner of a kind.
+pub type PlannerFactory = Arc<dyn Fn(Algorithm) -> Box<dyn Planner> + Send + Sync>;
+
+/// What a planning grid was built from: equal keys, equal grids.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct GridKey {
+    pub product: usize,
+    /// Altitude in decimetres, so that the key can be compared exactly.
+    pub altitude_dm: i64,
+    /// Operator hazards, sorted.
+    pub hazards: Vec<usize>,
+}
+
+impl GridKey {
+    /// The key of the grid at a product and altitude with the operator's
+    /// hazards (cell indices, in any order) closed.
+    pub fn new(product: usize, altitude_m: f64, hazards: impl IntoIterator<Item = usize>) -> GridKey {
+        let mut hazards: Vec<usize> = hazards.into_iter().collect();
+        hazards.sort_unstable();
+        hazards.dedup();
+        GridKey {
+            product,
+            altitude_dm: (altitude_m * 10.0).round() as i64,
+            hazards,
+        }
+    }
+}
+
+/// Where grids come from: the mission's weather, or a test's fixture.
+pub trait World: Send + Sync {
+    /// Valid times of the forecast products.
+    fn valid_times(&self) -> Vec<DateTime<Utc>>;
+
+    /// The grid of the weather alone at a product and altitude, before
+    /// operator hazards.
+    fn weather_grid(&self, product: usize, altitude_m: f64) -> Result<Arc<PlanningGrid>, String>;
+
+    /// What the weather source says about itself, if there is one.
+    fn info(&self) -> Option<SourceInfo> {
+        None
+    }
+
+    /// The grid a run plans on: the weather's at a product and altitude,
+    /// with the operator's hazards (cell indices; those off the grid are
+    /// ignored) closed.
+    fn grid(&self, product: usize, altitude_m: f64, hazards: &[usize]) -> Result<Arc<PlanningGrid>, String> {
+        let base = self.weather_grid(product, altitude_m)?;
+        if hazards.is_empty() {
+            return Ok(base);
+        }
+        let mut g = (*base).clone();
+        let n = g.n_cells();
+        for &h in hazards.iter().filter(|&&h| h < n) {
+            g.set_hazard(h, true);
+        }
+        Ok(Arc::new(g))
+    }
+}
+
+/// Builds the grid of a mission at a product and altitude (the mission's
+/// own altitude is ignored). `check_endpoints = false` accepts blocked
+/// endpoints, for replans in flight.
+pub fn build_grid(
+    mission: &Mission,
+    source: &dyn WeatherSource,
+    product: usize,
+    altitude_m: f64,
+    check_endpoints: bool,
+) -> Result<PlanningGrid, GridError> {
+    let mut m = mission.clone();
+    m.route.altitude_m = altitude_m;
+    PlanningGrid::from_source_with(&m, source, product, check_endpoints)
+}
+
+/// The grids of a mission under its weather source, cached.
+pub struct MissionWorld {
+    mission: Mission,
+    source: Arc<dyn WeatherSource>,
+    cache: Mutex<HashMap<GridKey, Arc<PlanningGrid>>>,
+}
+
+impl MissionWorld {
+    pub fn new(mission: Mission, source: Arc<dyn WeatherSource>) -> MissionWorld {
+        MissionWorld {
+            mission,
+            source,
+            cache: Mutex::new(HashMap::new()),
+        }
+    }
+
+    pub fn mission(&self) -> &Mission {
+        &self.mission
+    }
+
+    pub fn source(&self) -> &Arc<dyn WeatherSource> {
+        &self.source
+    }
+}
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl World for MissionWorld {
+    fn valid_times(&self) -> Vec<DateTime<Utc>> {
+        self.source.valid_times().to_vec()
+    }
+
+    fn info(&self) -> Option<SourceInfo> {
+        Some(self.source.info())
+    }
+
+    fn weather_grid(&self, product: usize, altitude_m: f64) -> Result<Arc<PlanningGrid>, String> {
+        let key = GridKey::new(product, altitude_m, []);
+        if let Some(g) = lock(&self.cache).get(&key) {
+            return Ok(g.clone());
+        }
+        let g = build_grid(&self.mission, self.source.as_ref(), product, altitude_m, true)
+            .map_err(|e| format!("{}: {e}", self.mission.origin()))?;
+        let g = Arc::new(g);
+        lock(&self.cache).insert(key, g.clone());
+        Ok(g)
+    }
+}
+
+/// What the console plans with.
+#[derive(Clone)]
+pub struct Engine {
+    pub world: Arc<dyn World>,
+    pub planners: PlannerFactory,
+}
+
+impl Engine {
+    /// The mission's weather and the real planners.
+    pub fn for_mission(mission: &Mission) -> anyhow::Result<Engine> {
+        let source = weather::open(mission)?;
+        let m = mission.clone();
+        let planners: PlannerFactory = Arc::new(move |a: Algorithm| a.planner(&m));
+        Ok(Engine {
+            world: Arc::new(MissionWorld::new(mission.clone(), source)),
+            planners,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_ignore_the_order_of_hazards_and_round_to_decimetres() {
+        assert_eq!(
+            GridKey::new(2, 6000.04, [5, 1, 3]),
+            GridKey::new(2, 6000.0, [1, 3, 5, 3])
+        );
+        assert_ne!(GridKey::new(2, 6000.0, []), GridKey::new(2, 6000.1, []));
+        assert_ne!(GridKey::new(1, 6000.0, []), GridKey::new(2, 6000.0, []));
+    }
+
+    #[test]
+    fn mission_world_caches_and_closes_hazards() {
+        let mut m = Mission::default();
+        m.grid.resolution_deg = 1.0;
+        let source = weather::open(&m).expect("synthetic");
+        let w = MissionWorld::new(m, source);
+        let a = w.grid(0, 6000.0, &[]).expect("grid");
+        let b = w.grid(0, 6000.0, &[]).expect("grid");
+        assert!(Arc::ptr_eq(&a, &b));
+        let c = w.grid(0, 3000.0, &[]).expect("grid");
+        assert_eq!(c.params.altitude_m, 3000.0);
+        let h = w.grid(0, 6000.0, &[7, a.n_cells() + 5]).expect("grid");
+        assert_eq!(h.cells[7].blocked, Some(crate::meteo::Infeasible::Hazard));
+        assert_eq!(a.cells[7].blocked, b.cells[7].blocked);
+        assert_ne!(a.cells[7].blocked, Some(crate::meteo::Infeasible::Hazard));
+    }
+}
