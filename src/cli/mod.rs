@@ -1,5 +1,6 @@
 //! The command line: one module per subcommand, wired in `main.rs`.
 
+pub mod algo;
 pub mod compare;
 pub mod fly;
 pub mod grid;

@@ -21,9 +21,6 @@
 //! beyond the random draws. The defaults give ACO IIWD's budget: 50 walkers
 //! and 500 iterations.
 
-use std::collections::hash_map::DefaultHasher;
-use std::hash::{Hash, Hasher};
-
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -64,7 +61,7 @@ impl Planner for Aco {
         let p = self.params.clone();
         let n = grid.n_moves();
         let n_edges = grid.n_cells() * n;
-        let lb = super::optimal::lower_bounds(grid);
+        let lb = super::bounds::lower_bounds(grid);
         let t_lb = lb.time_h.at_start;
         let moves = Moves::with_bounds(grid, lb.dist_km);
         // The static part of the probability: eta^beta * goal, per edge.
@@ -106,27 +103,21 @@ impl Planner for Aco {
                 };
                 fates.add(w.fate);
                 if w.fate == Fate::Arrived {
-                    let mut h = DefaultHasher::new();
-                    w.path.hash(&mut h);
-                    hashes.push(h.finish());
+                    hashes.push(walk::path_hash(&w.path));
                     if ib.as_ref().is_none_or(|b| w.time_h < b.time_h) {
                         ib = Some(w);
                     }
                 }
             }
-            hashes.sort_unstable();
-            hashes.dedup();
+            let distinct = walk::count_distinct(hashes);
             let it_best = ib.as_ref().map(|w| Found {
                 path: w.path.clone(),
                 eval: grid.evaluate(&w.path),
                 iteration: it,
             });
             if let (Some(f), Some(w)) = (&it_best, &ib)
-                && best
-                    .as_ref()
-                    .is_none_or(|g| f.eval.metrics.flight_time_h < g.eval.metrics.flight_time_h)
+                && super::keep_if_faster(&mut best, f)
             {
-                best = Some(f.clone());
                 best_walk = Some(w.clone());
             }
             // Evaporation, then the best ant's deposit, then the bounds.
@@ -155,18 +146,15 @@ impl Planner for Aco {
                 best: best.as_ref(),
                 iteration_best: it_best.as_ref(),
                 fates,
-                distinct: hashes.len(),
+                distinct,
                 soil: None,
             });
-        }
-        if best.is_none() && status == Status::Done {
-            status = Status::NoFeasiblePath;
         }
         Outcome {
             algorithm: "aco",
             variant: self.variant(),
+            status: status.or_no_path(&best),
             best,
-            status,
             iterations,
             last_fates,
             work: (iterations * p.n_ants) as u64,

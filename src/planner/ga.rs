@@ -29,9 +29,6 @@
 //! One generation is one iteration; the defaults give GA IIWD's budget (50
 //! individuals, 500 generations).
 
-use std::collections::hash_map::DefaultHasher;
-use std::hash::{Hash, Hasher};
-
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -359,23 +356,9 @@ impl Planner for Ga {
                 .enumerate()
                 .min_by(|a, b| a.1.time_h.total_cmp(&b.1.time_h).then(a.0.cmp(&b.0)))
                 .map(|(_, x)| found(grid, x, it));
-            if let Some(f) = &gen_best
-                && best
-                    .as_ref()
-                    .is_none_or(|g| f.eval.metrics.flight_time_h < g.eval.metrics.flight_time_h)
-            {
-                best = Some(f.clone());
+            if let Some(f) = &gen_best {
+                super::keep_if_faster(&mut best, f);
             }
-            let mut hashes: Vec<u64> = pop
-                .iter()
-                .map(|x| {
-                    let mut h = DefaultHasher::new();
-                    x.path.hash(&mut h);
-                    h.finish()
-                })
-                .collect();
-            hashes.sort_unstable();
-            hashes.dedup();
             iterations = it;
             ctl.report(&Progress {
                 iteration: it,
@@ -383,14 +366,12 @@ impl Planner for Ga {
                 best: best.as_ref(),
                 iteration_best: gen_best.as_ref(),
                 fates,
-                distinct: hashes.len(),
+                distinct: walk::distinct_paths(pop.iter().map(|x| x.path.as_slice())),
                 soil: None,
             });
         }
-        if best.is_none() && status == Status::Done {
-            status = Status::NoFeasiblePath;
-        }
         let work = walks + (iterations * p.population) as u64;
+        let status = status.or_no_path(&best);
         outcome(best, status, iterations, fates, work)
     }
 }

@@ -31,16 +31,13 @@
 //! time) gets the global update (24), in the `paper` or `shah2009` form, and
 //! the global best is kept.
 
-use std::collections::hash_map::DefaultHasher;
-use std::hash::{Hash, Hasher};
-
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::optimal::ToGo;
-use super::walk::{self, Fate, Moves, Step, roulette};
+use super::bounds::ToGo;
+use super::walk::{self, Fate, Moves, Step, Visits, roulette};
 use super::{Fates, Found, Outcome, Planner, Progress, RunCtl, Status};
-use crate::grid::PlanningGrid;
+use crate::grid::{Edge, PlanningGrid};
 use crate::mission::{GlobalUpdate, IiwdParams, Selection};
 
 /// The IIWD planner.
@@ -73,15 +70,6 @@ impl Iiwd {
         self.last_soil.as_deref()
     }
 
-    /// The Step_max a run on `grid` uses.
-    pub fn step_max(&self, grid: &PlanningGrid) -> usize {
-        if self.params.step_max == 0 {
-            4 * (grid.rows + grid.cols)
-        } else {
-            self.params.step_max
-        }
-    }
-
     pub fn variant(&self) -> String {
         let p = &self.params;
         let update = match p.global_update {
@@ -95,18 +83,266 @@ impl Iiwd {
         let soil = if p.use_soil { "" } else { ", soil off" };
         format!("{update} update, eps {}, beta {}{sel}{soil}", p.epsilon, p.goal_beta)
     }
+
+    /// The soil a run on `grid` starts from: the warm start if it fits,
+    /// else `soil_init` on every directed edge.
+    fn initial_soil(&mut self, grid: &PlanningGrid) -> Vec<f64> {
+        let n_edges = grid.n_cells() * grid.n_moves();
+        match self.warm_soil.take() {
+            Some(s) if s.len() == n_edges => s,
+            _ => vec![self.params.soil_init; n_edges],
+        }
+    }
 }
 
-/// One drop's state while it flows.
-struct Drop {
-    cur: usize,
-    prev_move: Option<usize>,
-    path: Vec<usize>,
-    dist_km: f64,
-    time_h: f64,
-    velocity: f64,
-    soil: f64,
-    flowing: bool,
+/// One water drop while it flows: where it is, how it got there, and what
+/// it carries.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct WaterDrop {
+    pub cur: usize,
+    pub prev_move: Option<usize>,
+    /// Cells from the start.
+    pub path: Vec<usize>,
+    pub dist_km: f64,
+    pub time_h: f64,
+    /// v_IWD of formula (19).
+    pub velocity: f64,
+    /// soil_IWD of formula (23).
+    pub soil: f64,
+    /// How it ended; `None` while it flows.
+    pub fate: Option<Fate>,
+}
+
+impl WaterDrop {
+    /// A drop at the start, as released at the beginning of an iteration.
+    pub fn at_start(grid: &PlanningGrid, p: &IiwdParams, capacity: usize) -> WaterDrop {
+        let mut path = Vec::with_capacity(capacity);
+        path.push(grid.start);
+        WaterDrop {
+            cur: grid.start,
+            prev_move: None,
+            path,
+            dist_km: 0.0,
+            time_h: 0.0,
+            velocity: p.v_ini,
+            soil: p.soil_iwd_init,
+            fate: None,
+        }
+    }
+
+    /// Back at the start with v_ini and soil_iwd_init, its path forgotten.
+    fn release(&mut self, grid: &PlanningGrid, p: &IiwdParams) {
+        self.cur = grid.start;
+        self.prev_move = None;
+        self.path.clear();
+        self.path.push(grid.start);
+        self.dist_km = 0.0;
+        self.time_h = 0.0;
+        self.velocity = p.v_ini;
+        self.soil = p.soil_iwd_init;
+        self.fate = None;
+    }
+
+    /// Moves along `e` (move `m`), updating the drop's velocity (19), the
+    /// edge's soil `edge_soil` (20)-(22) and the drop's soil (23).
+    pub fn flow(&mut self, p: &IiwdParams, m: usize, e: &Edge, edge_soil: &mut f64) {
+        let s = *edge_soil;
+        // (19)
+        self.velocity += p.a_v / (p.b_v + p.c_v * s * s);
+        // (22), in hours, then (21)
+        let t = e.h_km / e.ground_kmh;
+        let delta = p.a_s / (p.b_s + p.c_s * t * t);
+        // (20)
+        *edge_soil = (1.0 - p.rho_n) * s - p.rho_n * delta;
+        // (23)
+        self.soil += delta;
+        self.dist_km += e.dist_km;
+        self.time_h += e.time_h;
+        self.prev_move = Some(m);
+        self.cur = e.to as usize;
+        self.path.push(self.cur);
+    }
+}
+
+/// The unnormalised probabilities of formulas (15)-(16) for the candidate
+/// moves `cand` out of `cell`, in candidate order, into `out`; returns their
+/// sum. `weight` is the static part per directed edge ([`static_weights`]).
+pub(crate) fn selection_weights(
+    p: &IiwdParams,
+    soil: &[f64],
+    weight: &[f64],
+    n_moves: usize,
+    cell: usize,
+    cand: &[Step],
+    out: &mut Vec<f64>,
+) -> f64 {
+    let min_soil = cand
+        .iter()
+        .map(|c| soil[cell * n_moves + c.m])
+        .fold(f64::INFINITY, f64::min);
+    // (16): shift by the least soil when it is negative.
+    let shift = if min_soil < 0.0 { min_soil } else { 0.0 };
+    let mut total = 0.0;
+    out.clear();
+    for c in cand {
+        let ei = cell * n_moves + c.m;
+        // (15): f = 1 / (epsilon + g(soil)).
+        let f = if p.use_soil {
+            1.0 / (p.epsilon + (soil[ei] - shift))
+        } else {
+            1.0
+        };
+        let w = f * weight[ei];
+        total += w;
+        out.push(w);
+    }
+    total
+}
+
+/// The global soil update (24) on the edges of `path` (the iteration-best
+/// drop's, which carried `drop_soil`), in the `paper` or `shah2009` form.
+pub(crate) fn global_update(p: &IiwdParams, grid: &PlanningGrid, soil: &mut [f64], path: &[usize], drop_soil: f64) {
+    let n_moves = grid.n_moves();
+    let n_ib = path.len() as f64;
+    for w in path.windows(2) {
+        let Some(m) = grid.move_between(w[0], w[1]) else {
+            continue;
+        };
+        let ei = w[0] * n_moves + m;
+        soil[ei] = match p.global_update {
+            GlobalUpdate::Paper => {
+                let n = p.n_iwd as f64;
+                let scale = if p.n_iwd > 1 { 2.0 / (n * (n - 1.0)) } else { 1.0 };
+                (1.0 - p.rho) * soil[ei] + p.rho * scale * drop_soil
+            }
+            GlobalUpdate::Shah2009 => (1.0 + p.rho) * soil[ei] - p.rho * drop_soil / (n_ib - 1.0).max(1.0),
+        };
+    }
+}
+
+/// The drops of one iteration and the buffers they share.
+struct Colony {
+    drops: Vec<WaterDrop>,
+    /// Cells each drop has visited in this iteration.
+    visits: Visits,
+    cand: Vec<Step>,
+    probs: Vec<f64>,
+}
+
+/// How an iteration ended.
+struct Tally {
+    fates: Fates,
+    /// The drop that arrived fastest (the first of equals).
+    best: Option<usize>,
+    /// Distinct paths among the arrivals.
+    distinct: usize,
+}
+
+impl Colony {
+    fn new(grid: &PlanningGrid, p: &IiwdParams, step_max: usize) -> Colony {
+        Colony {
+            drops: (0..p.n_iwd)
+                .map(|_| WaterDrop::at_start(grid, p, step_max + 1))
+                .collect(),
+            visits: Visits::new(grid.n_cells(), p.n_iwd),
+            cand: Vec::with_capacity(grid.n_moves()),
+            probs: Vec::with_capacity(grid.n_moves()),
+        }
+    }
+
+    /// Releases every drop at the start and lets them flow in lockstep, one
+    /// move each per step in drop order, until every drop has ended.
+    #[allow(clippy::too_many_arguments)]
+    fn flow(
+        &mut self,
+        grid: &PlanningGrid,
+        p: &IiwdParams,
+        moves: &Moves,
+        weight: &[f64],
+        soil: &mut [f64],
+        step_max: usize,
+        rng: &mut ChaCha8Rng,
+    ) {
+        for (k, d) in self.drops.iter_mut().enumerate() {
+            self.visits.forget(k, &d.path);
+            d.release(grid, p);
+            self.visits.insert(k, grid.start);
+        }
+        let mut flowing = self.drops.len();
+        let mut step = 0;
+        while flowing > 0 {
+            for k in 0..self.drops.len() {
+                if self.drops[k].fate.is_some() {
+                    continue;
+                }
+                let fate = if step >= step_max {
+                    Some(Fate::StepMax)
+                } else {
+                    self.step(k, grid, p, moves, weight, soil, rng)
+                };
+                if fate.is_some() {
+                    self.drops[k].fate = fate;
+                    flowing -= 1;
+                }
+            }
+            step += 1;
+        }
+    }
+
+    /// One move of drop `k`: delta(i), the draw by (15)-(16), the local
+    /// updates (19)-(23). Returns the drop's fate when it ends here.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn step(
+        &mut self,
+        k: usize,
+        grid: &PlanningGrid,
+        p: &IiwdParams,
+        moves: &Moves,
+        weight: &[f64],
+        soil: &mut [f64],
+        rng: &mut ChaCha8Rng,
+    ) -> Option<Fate> {
+        let n_moves = grid.n_moves();
+        let d = &mut self.drops[k];
+        let visits = &self.visits;
+        let ex = moves.candidates(
+            grid,
+            d.cur,
+            d.prev_move,
+            d.dist_km,
+            |c| visits.contains(k, c),
+            &mut self.cand,
+        );
+        if self.cand.is_empty() {
+            return Some(ex.fate());
+        }
+        let total = selection_weights(p, soil, weight, n_moves, d.cur, &self.cand, &mut self.probs);
+        let Step { m, edge } = self.cand[roulette(rng, self.probs.iter().copied(), total, self.cand.len())];
+        let ei = d.cur * n_moves + m;
+        d.flow(p, m, &edge, &mut soil[ei]);
+        self.visits.insert(k, d.cur);
+        (d.cur == grid.dest).then_some(Fate::Arrived)
+    }
+
+    /// The fates, the fastest arrival and the distinct paths of the iteration.
+    fn tally(&self) -> Tally {
+        let mut fates = Fates::default();
+        let mut best: Option<usize> = None;
+        for (k, d) in self.drops.iter().enumerate() {
+            let fate = d.fate.unwrap_or(Fate::StepMax);
+            fates.add(fate);
+            if fate == Fate::Arrived && best.is_none_or(|b| d.time_h < self.drops[b].time_h) {
+                best = Some(k);
+            }
+        }
+        let arrived = self.drops.iter().filter(|d| d.fate == Some(Fate::Arrived));
+        Tally {
+            fates,
+            best,
+            distinct: walk::distinct_paths(arrived.map(|d| d.path.as_slice())),
+        }
+    }
 }
 
 impl Planner for Iiwd {
@@ -116,201 +352,56 @@ impl Planner for Iiwd {
 
     fn plan(&mut self, grid: &PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
         let p = self.params.clone();
-        let n_moves = grid.n_moves();
-        let n_edges = grid.n_cells() * n_moves;
-        let mut soil = match self.warm_soil.take() {
-            Some(s) if s.len() == n_edges => s,
-            _ => vec![p.soil_init; n_edges],
-        };
+        let mut soil = self.initial_soil(grid);
         // Least length to go from each state (cell, incoming move): infinite
         // where no continuation reaches the destination (a turn-limit trap),
         // and a sharper range bound than the great-circle distance.
         let moves = Moves::new(grid);
         let weight = static_weights(grid, &p, &moves.dist_to_go);
-        let step_max = self.step_max(grid);
+        let step_max = walk::step_max(grid, p.step_max);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut colony = Colony::new(grid, &p, step_max);
         let mut best: Option<Found> = None;
         let mut status = Status::Done;
         let mut iterations = 0;
         let mut last_fates = Fates::default();
-        // visited[drop * cells + cell] == stamp means visited in this iteration.
-        let mut visited = vec![0u32; p.n_iwd * grid.n_cells()];
-        let mut cand: Vec<Step> = Vec::with_capacity(n_moves);
-        let mut probs: Vec<f64> = Vec::with_capacity(n_moves);
-        let mut drops: Vec<Drop> = (0..p.n_iwd)
-            .map(|_| Drop {
-                cur: grid.start,
-                prev_move: None,
-                path: Vec::with_capacity(step_max + 1),
-                dist_km: 0.0,
-                time_h: 0.0,
-                velocity: p.v_ini,
-                soil: p.soil_iwd_init,
-                flowing: true,
-            })
-            .collect();
-        let mut fates = vec![Fate::DeadEnd; p.n_iwd];
-        let cells = grid.n_cells();
-
         for it in 1..=p.i_max {
             if ctl.cancelled() {
                 status = Status::Cancelled;
                 break;
             }
-            let stamp = it as u32;
-            for (k, d) in drops.iter_mut().enumerate() {
-                d.cur = grid.start;
-                d.prev_move = None;
-                d.path.clear();
-                d.path.push(grid.start);
-                d.dist_km = 0.0;
-                d.time_h = 0.0;
-                d.velocity = p.v_ini;
-                d.soil = p.soil_iwd_init;
-                d.flowing = true;
-                visited[k * cells + grid.start] = stamp;
-            }
-            let mut flowing = p.n_iwd;
-            let mut step = 0;
-            while flowing > 0 {
-                for (k, d) in drops.iter_mut().enumerate() {
-                    if !d.flowing {
-                        continue;
-                    }
-                    if step >= step_max {
-                        d.flowing = false;
-                        fates[k] = Fate::StepMax;
-                        flowing -= 1;
-                        continue;
-                    }
-                    // delta(i): the moves this drop may make.
-                    let seen = &visited[k * cells..(k + 1) * cells];
-                    let ex = moves.candidates(grid, d.cur, d.prev_move, d.dist_km, |c| seen[c] == stamp, &mut cand);
-                    if cand.is_empty() {
-                        d.flowing = false;
-                        fates[k] = ex.fate();
-                        flowing -= 1;
-                        continue;
-                    }
-                    let min_soil = cand
-                        .iter()
-                        .map(|c| soil[d.cur * n_moves + c.m])
-                        .fold(f64::INFINITY, f64::min);
-                    // (15), (16): probabilities, then one draw.
-                    let shift = if min_soil < 0.0 { min_soil } else { 0.0 };
-                    let mut total = 0.0;
-                    probs.clear();
-                    for c in &cand {
-                        let ei = d.cur * n_moves + c.m;
-                        let f = if p.use_soil {
-                            1.0 / (p.epsilon + (soil[ei] - shift))
-                        } else {
-                            1.0
-                        };
-                        let w = f * weight[ei];
-                        total += w;
-                        probs.push(w);
-                    }
-                    let Step { m: pick, edge: e } = cand[roulette(&mut rng, probs.iter().copied(), total, cand.len())];
-                    let ei = d.cur * n_moves + pick;
-                    // (19) velocity, (20)-(22) local soil, (23) drop soil.
-                    let s = soil[ei];
-                    d.velocity += p.a_v / (p.b_v + p.c_v * s * s);
-                    let t = e.h_km / e.ground_kmh;
-                    let delta = p.a_s / (p.b_s + p.c_s * t * t);
-                    soil[ei] = (1.0 - p.rho_n) * s - p.rho_n * delta;
-                    d.soil += delta;
-                    d.dist_km += e.dist_km;
-                    d.time_h += e.time_h;
-                    d.prev_move = Some(pick);
-                    d.cur = e.to as usize;
-                    d.path.push(d.cur);
-                    visited[k * cells + d.cur] = stamp;
-                    if d.cur == grid.dest {
-                        d.flowing = false;
-                        fates[k] = Fate::Arrived;
-                        flowing -= 1;
-                    }
-                }
-                step += 1;
-            }
-
-            // The iteration's outcome.
-            let mut it_fates = Fates::default();
-            let mut ib: Option<usize> = None;
-            let mut hashes = Vec::new();
-            for (k, f) in fates.iter().enumerate() {
-                match f {
-                    Fate::Arrived => {
-                        it_fates.arrived += 1;
-                        let mut h = DefaultHasher::new();
-                        drops[k].path.hash(&mut h);
-                        hashes.push(h.finish());
-                        if ib.is_none_or(|b| drops[k].time_h < drops[b].time_h) {
-                            ib = Some(k);
-                        }
-                    }
-                    Fate::DeadEnd => it_fates.dead_end += 1,
-                    Fate::Revisit => it_fates.revisit += 1,
-                    Fate::StepMax => it_fates.step_max += 1,
-                    Fate::Range => it_fates.range += 1,
-                }
-            }
-            hashes.sort_unstable();
-            hashes.dedup();
-            let mut it_best = None;
-            if let Some(b) = ib {
-                let d = &drops[b];
-                // (24) on the iteration-best path.
-                let n_ib = d.path.len() as f64;
-                for w in d.path.windows(2) {
-                    let Some(m) = grid.move_between(w[0], w[1]) else {
-                        continue;
-                    };
-                    let ei = w[0] * n_moves + m;
-                    soil[ei] = match p.global_update {
-                        GlobalUpdate::Paper => {
-                            let n = p.n_iwd as f64;
-                            let scale = if p.n_iwd > 1 { 2.0 / (n * (n - 1.0)) } else { 1.0 };
-                            (1.0 - p.rho) * soil[ei] + p.rho * scale * d.soil
-                        }
-                        GlobalUpdate::Shah2009 => (1.0 + p.rho) * soil[ei] - p.rho * d.soil / (n_ib - 1.0).max(1.0),
-                    };
-                }
-                let found = Found {
+            colony.flow(grid, &p, &moves, &weight, &mut soil, step_max, &mut rng);
+            let tally = colony.tally();
+            let it_best = tally.best.map(|k| {
+                let d = &colony.drops[k];
+                global_update(&p, grid, &mut soil, &d.path, d.soil);
+                Found {
                     path: d.path.clone(),
                     eval: grid.evaluate(&d.path),
                     iteration: it,
-                };
-                if best
-                    .as_ref()
-                    .is_none_or(|g| found.eval.metrics.flight_time_h < g.eval.metrics.flight_time_h)
-                {
-                    best = Some(found.clone());
                 }
-                it_best = Some(found);
+            });
+            if let Some(f) = &it_best {
+                super::keep_if_faster(&mut best, f);
             }
             iterations = it;
-            last_fates = it_fates;
+            last_fates = tally.fates;
             ctl.report(&Progress {
                 iteration: it,
                 total: p.i_max,
                 best: best.as_ref(),
                 iteration_best: it_best.as_ref(),
-                fates: it_fates,
-                distinct: hashes.len(),
+                fates: tally.fates,
+                distinct: tally.distinct,
                 soil: Some(&soil),
             });
-        }
-        if best.is_none() && status == Status::Done {
-            status = Status::NoFeasiblePath;
         }
         self.last_soil = Some(soil);
         Outcome {
             algorithm: "iiwd",
             variant: self.variant(),
+            status: status.or_no_path(&best),
             best,
-            status,
             iterations,
             last_fates,
             work: (iterations * p.n_iwd) as u64,

@@ -7,6 +7,7 @@
 //! progress callback, which is why planners run on a worker thread.
 
 pub mod aco;
+pub mod bounds;
 pub mod ga;
 pub mod iiwd;
 pub mod optimal;
@@ -104,6 +105,28 @@ pub enum Status {
     EffortLimit { lower_bound_h: f64 },
 }
 
+impl Status {
+    /// `NoFeasiblePath` for a run that ran to completion without a path.
+    pub fn or_no_path(self, best: &Option<Found>) -> Status {
+        if best.is_none() && self == Status::Done {
+            Status::NoFeasiblePath
+        } else {
+            self
+        }
+    }
+}
+
+/// Keeps `found` as `best` when it is faster (or the first); says whether it was.
+pub fn keep_if_faster(best: &mut Option<Found>, found: &Found) -> bool {
+    let faster = best
+        .as_ref()
+        .is_none_or(|b| found.eval.metrics.flight_time_h < b.eval.metrics.flight_time_h);
+    if faster {
+        *best = Some(found.clone());
+    }
+    faster
+}
+
 /// The result of a run.
 #[derive(Debug, Clone)]
 pub struct Outcome {
@@ -128,8 +151,9 @@ pub trait Planner: Send {
     fn plan(&mut self, grid: &PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome;
 }
 
-/// The algorithms wxplan knows, by their command-line names.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+/// The algorithms wxplan knows, by their command-line names (`cli::algo`
+/// makes them clap values).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Algorithm {
     Iiwd,

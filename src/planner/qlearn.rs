@@ -318,14 +318,11 @@ impl Planner for Qlearn {
                 soil: None,
             });
         }
-        if best.is_none() && status == Status::Done {
-            status = Status::NoFeasiblePath;
-        }
         Outcome {
             algorithm: self.name(),
             variant: self.variant(),
+            status: status.or_no_path(&best),
             best,
-            status,
             iterations,
             last_fates,
             work: done_episodes as u64,

@@ -11,7 +11,7 @@
 //! 3. it leads to a cell the walker has not visited, and
 //! 4. after it the destination can still be reached within L_max (C3),
 //!    judged by the least length to go over (cell, incoming move) states
-//!    ([`super::optimal::lower_bounds`]); an infinite length to go marks a
+//!    ([`super::bounds`]); an infinite length to go marks a
 //!    turn-limit trap, from which no continuation reaches the destination.
 //!
 //! A walker with no candidate stops, and [`Fate`] says why. The goal-directed
@@ -19,11 +19,14 @@
 //! move straight at the destination, exp(-beta) for one at right angles; it
 //! never forbids a move, so walkers can get round obstacles.
 
+use std::collections::hash_map::DefaultHasher;
+use std::hash::{Hash, Hasher};
+
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
 use super::Fates;
-use super::optimal::ToGo;
+use super::bounds::{self, ToGo};
 use crate::grid::{Edge, PlanningGrid};
 use crate::mission::GoalMeasure;
 
@@ -88,14 +91,14 @@ impl Excluded {
 pub struct Moves {
     pub n_moves: usize,
     pub l_max_km: f64,
-    /// Least length to go (km), see [`super::optimal::LowerBounds::dist_km`].
+    /// Least length to go (km), see [`bounds::length_to_go`].
     pub dist_to_go: ToGo,
 }
 
 impl Moves {
     /// The feasibility test of `grid` (runs the backward state search on length).
     pub fn new(grid: &PlanningGrid) -> Moves {
-        Moves::with_bounds(grid, super::optimal::length_to_go(grid))
+        Moves::with_bounds(grid, bounds::length_to_go(grid))
     }
 
     /// The feasibility test from a least length to go already computed.
@@ -243,6 +246,71 @@ impl Visited {
     pub fn contains(&self, cell: usize) -> bool {
         self.marks[cell] == self.stamp
     }
+}
+
+/// Cells visited by each of several walkers that move at the same time
+/// (IIWD's drops): one bit per walker and cell. Forgetting a walker's cells
+/// costs the length of its walk, not the size of the grid.
+#[derive(Debug, Clone)]
+pub struct Visits {
+    /// 64-bit words per cell.
+    words: usize,
+    /// `bits[cell * words + walker / 64]`, bit `walker % 64`.
+    bits: Vec<u64>,
+}
+
+impl Visits {
+    pub fn new(n_cells: usize, walkers: usize) -> Visits {
+        let words = walkers.div_ceil(64).max(1);
+        Visits {
+            words,
+            bits: vec![0; n_cells * words],
+        }
+    }
+
+    #[inline]
+    fn at(&self, walker: usize, cell: usize) -> (usize, u64) {
+        (cell * self.words + walker / 64, 1u64 << (walker % 64))
+    }
+
+    #[inline]
+    pub fn insert(&mut self, walker: usize, cell: usize) {
+        let (i, bit) = self.at(walker, cell);
+        self.bits[i] |= bit;
+    }
+
+    #[inline]
+    pub fn contains(&self, walker: usize, cell: usize) -> bool {
+        let (i, bit) = self.at(walker, cell);
+        self.bits[i] & bit != 0
+    }
+
+    /// Forgets that `walker` visited the cells of `cells`.
+    pub fn forget(&mut self, walker: usize, cells: &[usize]) {
+        for &c in cells {
+            let (i, bit) = self.at(walker, c);
+            self.bits[i] &= !bit;
+        }
+    }
+}
+
+/// A hash of a path (the same on every machine), for counting distinct paths.
+pub fn path_hash(path: &[usize]) -> u64 {
+    let mut h = DefaultHasher::new();
+    path.hash(&mut h);
+    h.finish()
+}
+
+/// The number of distinct values among `hashes`.
+pub fn count_distinct(mut hashes: Vec<u64>) -> usize {
+    hashes.sort_unstable();
+    hashes.dedup();
+    hashes.len()
+}
+
+/// The number of distinct paths among `paths`.
+pub fn distinct_paths<'a>(paths: impl IntoIterator<Item = &'a [usize]>) -> usize {
+    count_distinct(paths.into_iter().map(path_hash).collect())
 }
 
 /// A walk from the start that ended.
@@ -407,5 +475,25 @@ mod tests {
         assert!(v.contains(2) && !v.contains(1));
         v.clear();
         assert!(!v.contains(2));
+    }
+
+    #[test]
+    fn visits_keep_each_walker_apart_and_forget_a_walk() {
+        // 130 walkers: three words per cell.
+        let mut v = Visits::new(5, 130);
+        v.insert(0, 1);
+        v.insert(64, 1);
+        v.insert(129, 4);
+        assert!(v.contains(0, 1) && v.contains(64, 1) && v.contains(129, 4));
+        assert!(!v.contains(1, 1) && !v.contains(63, 1) && !v.contains(129, 1) && !v.contains(0, 4));
+        v.forget(0, &[1, 2]);
+        assert!(!v.contains(0, 1) && v.contains(64, 1));
+    }
+
+    #[test]
+    fn distinct_paths_counts_each_path_once() {
+        let (a, b) = (vec![1, 2, 3], vec![1, 4, 3]);
+        assert_eq!(distinct_paths([&a[..], &b[..], &a[..]]), 2);
+        assert_eq!(distinct_paths(std::iter::empty()), 0);
     }
 }
