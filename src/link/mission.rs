@@ -404,7 +404,9 @@ impl fmt::Display for UploadReport {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mavlink::dialects::common::{MISSION_REQUEST_DATA, MISSION_REQUEST_INT_DATA};
+    #[allow(deprecated)] // the legacy request a vehicle may still send
+    use mavlink::dialects::common::MISSION_REQUEST_DATA;
+    use mavlink::dialects::common::MISSION_REQUEST_INT_DATA;
 
     fn items(n: usize) -> Vec<UploadItem> {
         (0..n)

@@ -21,6 +21,7 @@
 
 pub mod addr;
 pub mod codec;
+pub mod live;
 pub mod mission;
 pub mod modes;
 mod task;
