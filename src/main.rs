@@ -48,7 +48,12 @@ fn main() -> ExitCode {
         Ok(false) => ExitCode::from(2),
         Err(e) => {
             eprintln!("wxplan: {e:#}");
-            ExitCode::FAILURE
+            // A run refused for its memory exits as a plan that found nothing.
+            if e.downcast_ref::<wxplan::planner::limits::OverBudget>().is_some() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }

@@ -28,6 +28,7 @@ pub struct Mission {
     pub aco: AcoParams,
     pub ga: GaParams,
     pub qlearn: QlearnParams,
+    pub limits: Limits,
     pub smoothing: SmoothingParams,
     pub flight: FlightParams,
     /// Where the file was read from; paths in the mission are relative to it.
@@ -215,55 +216,133 @@ pub enum GoalMeasure {
     Path,
     /// Decrease of the great-circle distance to the destination.
     GreatCircle,
+    /// No goal-directed term (the paper gives none).
+    None,
 }
 
-/// IIWD parameters: the paper's section V values are the defaults.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct IiwdParams {
+/// Which IIWD a mission starts from; the mission's own keys override it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preset {
+    /// The algorithm as the paper prints it: no goal-directed term, epsilon
+    /// 0.01, formula (15) with h as printed, candidates by C1-C5, the turn
+    /// limit and the distance flown so far only; no exact search anywhere.
+    Paper,
+    /// wxplan's default: the goal-directed term along the least length to
+    /// go (beta 8), epsilon 100, 1/h, the exact range and trap filter.
+    Wxplan,
+}
+
+/// Which moves IIWD's drops may take, beyond the edges of the graph, the
+/// turn limit and the cells they have not visited: the range test C3.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Prune {
+    /// Distance flown + step + least length to go over the move graph <=
+    /// L_max; a move into a turn-limit trap (no continuation reaches the
+    /// destination) is ruled out too. Runs the exact backward search.
+    Exact,
+    /// Distance flown + step + great-circle distance to the destination <=
+    /// L_max.
+    GreatCircle,
+    /// Distance flown + step <= L_max: the distance flown so far only.
+    None,
+}
+
+impl Preset {
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Paper => "paper",
+            Preset::Wxplan => "wxplan",
+        }
+    }
+}
+
+/// Defines [`IiwdParams`] and the keys of the `[iiwd]` section (each
+/// optional, over the preset's value) from one list of fields.
+macro_rules! iiwd_params {
+    ($( $(#[$doc:meta])* $name:ident : $ty:ty, )*) => {
+        /// IIWD parameters: the paper's section V values are the defaults.
+        /// A mission's `[iiwd]` section starts from `preset` (default
+        /// `wxplan`) and overrides it key by key.
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        #[serde(from = "IiwdKeys")]
+        pub struct IiwdParams {
+            /// The preset the keys were read over (`paper` or `wxplan`).
+            pub preset: Preset,
+            $( $(#[$doc])* pub $name: $ty, )*
+        }
+
+        /// The `[iiwd]` section as written: every key optional.
+        #[derive(Debug, Default, Deserialize)]
+        #[serde(deny_unknown_fields, default)]
+        struct IiwdKeys {
+            preset: Option<Preset>,
+            $( $name: Option<$ty>, )*
+        }
+
+        impl From<IiwdKeys> for IiwdParams {
+            fn from(k: IiwdKeys) -> IiwdParams {
+                let mut p = IiwdParams::preset(k.preset.unwrap_or(Preset::Wxplan));
+                $( if let Some(v) = k.$name { p.$name = v; } )*
+                p
+            }
+        }
+    };
+}
+
+iiwd_params! {
     /// N_IWD, drops per iteration. Default 50.
-    pub n_iwd: usize,
+    n_iwd: usize,
     /// I_max, iterations. Default 500.
-    pub i_max: usize,
+    i_max: usize,
     /// Initial drop velocity v_ini (km/h). Default 120.
-    pub v_ini: f64,
+    v_ini: f64,
     /// Initial soil on every edge. Default 1000.
-    pub soil_init: f64,
+    soil_init: f64,
     /// Initial soil carried by a drop. Default 0.
-    pub soil_iwd_init: f64,
-    pub a_v: f64,
-    pub b_v: f64,
-    pub c_v: f64,
+    soil_iwd_init: f64,
+    a_v: f64,
+    b_v: f64,
+    c_v: f64,
     /// Local soil update rho_n of formula (20). Default 0.8.
-    pub rho_n: f64,
-    pub a_s: f64,
-    pub b_s: f64,
-    pub c_s: f64,
+    rho_n: f64,
+    a_s: f64,
+    b_s: f64,
+    c_s: f64,
     /// Global soil update rho of formula (24) (not given by the paper).
     /// Default 0.9, as in the original IWD.
-    pub rho: f64,
-    /// epsilon of f = 1 / (epsilon + g(soil)). Default 100 (see README).
-    pub epsilon: f64,
+    rho: f64,
+    /// epsilon of f = 1 / (epsilon + g(soil)). wxplan 100 (see README), paper 0.01.
+    epsilon: f64,
     /// `paper` or `shah2009` (default: see README for the measurement).
-    pub global_update: GlobalUpdate,
-    /// `inverse` (default) or `literal`.
-    pub selection: Selection,
-    /// beta of the goal-directed term exp(beta (progress / step - 1)). Default 8.
-    pub goal_beta: f64,
+    global_update: GlobalUpdate,
+    /// `inverse` (wxplan) or `literal` (paper).
+    selection: Selection,
+    /// beta of the goal-directed term exp(beta (progress / step - 1)), when
+    /// there is one. Default 8.
+    goal_beta: f64,
     /// How progress toward the destination is measured: `path` (the least
-    /// length to go round blocked cells under the turn limit, default) or
-    /// `great-circle` (straight-line distance, blind to obstacles).
-    pub goal: GoalMeasure,
+    /// length to go round blocked cells under the turn limit, wxplan),
+    /// `great-circle` (straight-line distance, blind to obstacles) or
+    /// `none` (no goal-directed term, paper).
+    goal: GoalMeasure,
+    /// The range test of the candidate moves: `exact` (wxplan),
+    /// `great-circle` or `none` (the distance flown so far, paper).
+    prune: Prune,
     /// Step_max, the most moves a drop may make; 0 picks 4 (rows + cols).
-    pub step_max: usize,
+    step_max: usize,
     /// Whether soil enters selection at all (false: the goal-directed
     /// sampling alone, the yardstick for what the soil adds). Default true.
-    pub use_soil: bool,
+    use_soil: bool,
 }
 
-impl Default for IiwdParams {
-    fn default() -> Self {
-        IiwdParams {
+impl IiwdParams {
+    /// The parameters of a preset: the paper's section V numbers in both,
+    /// and the preset's ingredients.
+    pub fn preset(preset: Preset) -> IiwdParams {
+        let wxplan = IiwdParams {
+            preset: Preset::Wxplan,
             n_iwd: 50,
             i_max: 500,
             v_ini: 120.0,
@@ -282,9 +361,46 @@ impl Default for IiwdParams {
             selection: Selection::Inverse,
             goal_beta: 8.0,
             goal: GoalMeasure::Path,
+            prune: Prune::Exact,
             step_max: 0,
             use_soil: true,
+        };
+        match preset {
+            Preset::Wxplan => wxplan,
+            Preset::Paper => wxplan.literal(),
         }
+    }
+
+    /// The algorithm as printed with these parameters' budget and constants
+    /// (drops, iterations, Step_max, soils, a_v..c_s, rho_n, rho): the
+    /// `paper` preset's ingredients over them, whatever they were.
+    pub fn literal(&self) -> IiwdParams {
+        IiwdParams {
+            preset: Preset::Paper,
+            epsilon: 0.01,
+            global_update: GlobalUpdate::Paper,
+            selection: Selection::Literal,
+            goal: GoalMeasure::None,
+            prune: Prune::None,
+            use_soil: true,
+            ..self.clone()
+        }
+    }
+
+    /// Whether these settings differ from their preset's in an ingredient
+    /// (goal term, filter, soil, selection, epsilon, global update).
+    pub fn departs_from_preset(&self) -> bool {
+        let base = IiwdParams::preset(self.preset);
+        (self.goal, self.prune, self.use_soil, self.selection, self.global_update)
+            != (base.goal, base.prune, base.use_soil, base.selection, base.global_update)
+            || self.epsilon != base.epsilon
+            || (self.goal != GoalMeasure::None && self.goal_beta != base.goal_beta)
+    }
+}
+
+impl Default for IiwdParams {
+    fn default() -> Self {
+        IiwdParams::preset(Preset::Wxplan)
     }
 }
 
@@ -465,6 +581,24 @@ impl Default for QlearnParams {
             reward_infeasible: -100.0,
             random_start_share: 0.9,
             max_steps: 0,
+        }
+    }
+}
+
+/// Budgets of a run (`[limits]`): see the README's "Limits" section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Limits {
+    /// Working memory a planner run may use on top of the grid (MiB),
+    /// estimated before it starts; a run estimated above it is refused.
+    /// Default 2048, at most 1048576.
+    pub memory_mb: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            memory_mb: crate::planner::limits::DEFAULT_MEMORY_MB,
         }
     }
 }
@@ -673,6 +807,7 @@ impl Mission {
             return Err(bad("iiwd.soil_init", "expected finite numbers".into()));
         }
         self.validate_baselines(&bad)?;
+        self.validate_counts(&bad)?;
         if self.weather.source == SourceKind::Grib && self.weather.files.is_empty() {
             return Err(bad(
                 "weather.files",
@@ -813,6 +948,50 @@ impl Mission {
         Ok(())
     }
 
+    /// Every planner count with its value, by field.
+    pub fn planner_counts(&self) -> [(&'static str, u64); 16] {
+        let (i, a, g, q) = (&self.iiwd, &self.aco, &self.ga, &self.qlearn);
+        let n = |v: usize| v as u64;
+        [
+            ("iiwd.n_iwd", n(i.n_iwd)),
+            ("iiwd.i_max", n(i.i_max)),
+            ("iiwd.step_max", n(i.step_max)),
+            ("optimal.max_expansions", self.optimal.max_expansions),
+            ("aco.n_ants", n(a.n_ants)),
+            ("aco.iterations", n(a.iterations)),
+            ("aco.step_max", n(a.step_max)),
+            ("ga.population", n(g.population)),
+            ("ga.generations", n(g.generations)),
+            ("ga.tournament", n(g.tournament)),
+            ("ga.segment_max", n(g.segment_max)),
+            ("ga.init_tries", n(g.init_tries)),
+            ("ga.step_max", n(g.step_max)),
+            ("qlearn.episodes", n(q.episodes)),
+            ("qlearn.batch", n(q.batch)),
+            ("qlearn.max_steps", n(q.max_steps)),
+        ]
+    }
+
+    /// Each planner count within its documented maximum, and the budget.
+    fn validate_counts(&self, bad: &dyn Fn(&str, String) -> MissionError) -> Result<(), MissionError> {
+        for (field, v) in self.planner_counts() {
+            if let Some(max) = crate::planner::limits::count_max(field)
+                && v > max
+            {
+                return Err(bad(field, format!("expected at most {max}, got {v}")));
+            }
+        }
+        let mb = self.limits.memory_mb;
+        let max = crate::planner::limits::MAX_MEMORY_MB;
+        if !(1..=max).contains(&mb) {
+            return Err(bad(
+                "limits.memory_mb",
+                format!("expected a budget of 1..{max} MiB, got {mb}"),
+            ));
+        }
+        Ok(())
+    }
+
     /// The origin to name in errors: the file, or `<mission>`.
     pub fn origin(&self) -> String {
         self.source_path
@@ -945,6 +1124,9 @@ mod tests {
             ("[qlearn]\nreward_goal = 50\n", "qlearn.reward_goal"),
             ("[qlearn]\nreward_infeasible = 1\n", "qlearn.reward_infeasible"),
             ("[qlearn]\nalpha = 0\n", "qlearn.alpha"),
+            ("[iiwd]\nn_iwd = 1001\n", "iiwd.n_iwd"),
+            ("[qlearn]\nepisodes = 100000001\n", "qlearn.episodes"),
+            ("[limits]\nmemory_mb = 0\n", "limits.memory_mb"),
         ] {
             let err = Mission::parse(text, "m.toml").expect_err(field).to_string();
             assert!(err.contains(field), "{err}");
@@ -967,6 +1149,52 @@ mod tests {
         ] {
             let err = Mission::parse(text, "m.toml").expect_err(key).to_string();
             assert!(err.starts_with("m.toml:2:") && err.contains(key), "{err}");
+        }
+    }
+
+    #[test]
+    fn a_preset_sets_the_iiwd_defaults_and_keys_override_it() {
+        let wx = Mission::parse("", "m.toml").expect("valid").iiwd;
+        assert_eq!(wx, IiwdParams::preset(Preset::Wxplan));
+        assert_eq!(
+            (wx.epsilon, wx.goal, wx.prune),
+            (100.0, GoalMeasure::Path, Prune::Exact)
+        );
+        let paper = Mission::parse("[iiwd]\npreset = \"paper\"\n", "m.toml")
+            .expect("valid")
+            .iiwd;
+        assert_eq!(paper, IiwdParams::preset(Preset::Paper));
+        assert_eq!(
+            (paper.epsilon, paper.goal, paper.prune, paper.selection),
+            (0.01, GoalMeasure::None, Prune::None, Selection::Literal)
+        );
+        assert!(!paper.departs_from_preset());
+        // An explicit key wins over the preset, whichever comes first.
+        for text in [
+            "[iiwd]\npreset = \"paper\"\nprune = \"exact\"\nn_iwd = 7\n",
+            "[iiwd]\nn_iwd = 7\nprune = \"exact\"\npreset = \"paper\"\n",
+        ] {
+            let p = Mission::parse(text, "m.toml").expect("valid").iiwd;
+            assert_eq!(
+                (p.preset, p.prune, p.n_iwd, p.epsilon),
+                (Preset::Paper, Prune::Exact, 7, 0.01)
+            );
+            assert!(p.departs_from_preset());
+        }
+        let p = Mission::parse("[iiwd]\ngoal = \"none\"\n", "m.toml")
+            .expect("valid")
+            .iiwd;
+        assert_eq!(
+            (p.preset, p.goal, p.prune),
+            (Preset::Wxplan, GoalMeasure::None, Prune::Exact)
+        );
+        for (text, word) in [
+            ("[iiwd]\npreset = \"iwd\"\n", "iwd"),
+            ("[iiwd]\nprune = \"some\"\n", "some"),
+            ("[iiwd]\npresets = \"paper\"\n", "presets"),
+        ] {
+            let err = Mission::parse(text, "m.toml").expect_err(word).to_string();
+            assert!(err.starts_with("m.toml:2:") && err.contains(word), "{err}");
         }
     }
 

@@ -27,7 +27,7 @@ use rand_chacha::ChaCha8Rng;
 use super::walk::{self, Fate, Moves, Walked, Walker};
 use super::{Fates, Found, Outcome, Planner, Progress, RunCtl, Status};
 use crate::grid::PlanningGrid;
-use crate::mission::{AcoParams, Deposit};
+use crate::mission::{AcoParams, Deposit, GoalMeasure};
 
 /// The ACO planner.
 pub struct Aco {
@@ -45,9 +45,14 @@ impl Aco {
             Deposit::IterationBest => "iteration-best",
             Deposit::BestSoFar => "best-so-far",
         };
+        let goal = match p.goal {
+            GoalMeasure::Path => format!("goal beta {}", p.goal_beta),
+            GoalMeasure::GreatCircle => format!("great-circle goal beta {}", p.goal_beta),
+            GoalMeasure::None => "no goal term".into(),
+        };
         format!(
-            "{} ants, alpha {}, beta {}, goal beta {}, rho {}, {dep} deposit",
-            p.n_ants, p.alpha, p.beta, p.goal_beta, p.rho
+            "{} ants, alpha {}, beta {}, {goal}, rho {}, {dep} deposit",
+            p.n_ants, p.alpha, p.beta, p.rho
         )
     }
 }
@@ -65,7 +70,7 @@ impl Planner for Aco {
         let t_lb = lb.time_h.at_start;
         let moves = Moves::with_bounds(grid, lb.dist_km);
         // The static part of the probability: eta^beta * goal, per edge.
-        let mut fixed = walk::goal_terms(grid, p.goal_beta, p.goal, &moves.dist_to_go);
+        let mut fixed = walk::goal_terms(grid, p.goal_beta, p.goal, moves.length_to_go());
         for cell in 0..grid.n_cells() {
             for m in 0..n {
                 if let Some(e) = grid.edge(cell, m) {

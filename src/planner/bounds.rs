@@ -138,20 +138,23 @@ pub(super) fn to_go_avoiding(
         let p = grid.step(cell, r)?;
         grid.edge(p, m).map(|_| p)
     };
-    // has_in[cell * n + m]: some edge arrives at cell by move m.
-    let mut has_in = vec![false; n_cells * n];
+    // Bit `cell * n + m`: some edge arrives at cell by move m.
+    let mut has_in = vec![0u64; (n_cells * n).div_ceil(64)];
     for cell in 0..n_cells {
         for m in 0..n {
             if let Some(e) = grid.edge(cell, m) {
-                has_in[e.to as usize * n + m] = true;
+                let s = e.to as usize * n + m;
+                has_in[s / 64] |= 1 << (s % 64);
             }
         }
     }
+    let arrives = |s: usize| has_in[s / 64] & (1 << (s % 64)) != 0;
     let mut val = vec![f64::INFINITY; n_cells * n];
-    let mut heap = BinaryHeap::with_capacity(4 * n_cells);
+    // The queue holds about the search front; it grows when it needs to.
+    let mut heap = BinaryHeap::with_capacity(4 * (grid.rows + grid.cols) * n);
     for m in 0..n {
         let s = grid.dest * n + m;
-        if has_in[s] {
+        if arrives(s) {
             val[s] = 0.0;
             heap.push(Queued {
                 key: 0.0,
@@ -180,7 +183,7 @@ pub(super) fn to_go_avoiding(
         let cand = key + w(e);
         for m_in in 0..n {
             let ps = p * n + m_in;
-            if has_in[ps] && grid.turn_ok(Some(m_in), m) && cand < val[ps] {
+            if arrives(ps) && grid.turn_ok(Some(m_in), m) && cand < val[ps] {
                 val[ps] = cand;
                 heap.push(Queued {
                     key: cand,

@@ -291,7 +291,7 @@ impl Planner for Ga {
             return outcome(None, Status::Cancelled, 0, Fates::default(), 0);
         }
         // The first population.
-        let goal = walk::goal_terms(grid, p.init_beta, GoalMeasure::Path, &moves.dist_to_go);
+        let goal = walk::goal_terms(grid, p.init_beta, GoalMeasure::Path, moves.length_to_go());
         let step_max = walk::step_max(grid, p.step_max);
         let mut walker = Walker::new(grid);
         let mut pop: Vec<Individual> = Vec::with_capacity(p.population);
@@ -398,7 +398,7 @@ mod tests {
             };
             let p = GaParams::default();
             let moves = Moves::new(&g);
-            let goal = walk::goal_terms(&g, 4.0, GoalMeasure::Path, &moves.dist_to_go);
+            let goal = walk::goal_terms(&g, 4.0, GoalMeasure::Path, moves.length_to_go());
             let mut walker = Walker::new(&g);
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let n = g.n_moves();
@@ -435,7 +435,7 @@ mod tests {
         let g = testgrid::random(3, 12, 14, 0.0, testgrid::params(45.0, 4000.0, 8)).expect("grid");
         let p = GaParams::default();
         let moves = Moves::new(&g);
-        let goal = walk::goal_terms(&g, 2.0, GoalMeasure::Path, &moves.dist_to_go);
+        let goal = walk::goal_terms(&g, 2.0, GoalMeasure::Path, moves.length_to_go());
         let mut walker = Walker::new(&g);
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let n = g.n_moves();

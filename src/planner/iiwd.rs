@@ -5,17 +5,16 @@
 //! flowing picks one move, so drops of the same iteration see each other's
 //! local soil updates in a fixed order. A drop picks move `p -> q` among the
 //! candidates delta(p) (edges of the move graph that honour the turn limit
-//! from its last move, lead to a cell it has not visited, and after which
-//! the destination can still be reached within the range limit, judged by
-//! the least length to go over (cell, incoming move) states, which also
-//! rules out moves into turn-limit traps) with probability
+//! from its last move, lead to a cell it has not visited, and pass the
+//! range test of `prune`, see [`walk`]) with probability
 //!
 //! ```text
 //! P(q) ~ f(soil(p,q)) * desirability(p,q) * goal(p,q)
 //! f    = 1 / (epsilon + g(soil))                      (15), (16)
-//! desirability = 1 / h(p,q)   (selection = "inverse", the default)
+//! desirability = 1 / h(p,q)   (selection = "inverse", wxplan)
 //!              =     h(p,q)   (selection = "literal", formula 15 as printed)
 //! goal = exp(beta * (progress toward the destination / step length - 1))
+//!        (goal = "path" or "great-circle"; 1 with goal = "none")
 //! ```
 //!
 //! The goal term is ours (the paper gives none, and without one almost no
@@ -23,22 +22,30 @@
 //! straight at the destination, exp(-beta) for one square to it, and it does
 //! not forbid moving away, so drops can get round obstacles.
 //!
+//! The ingredients are switched one by one (`goal`, `prune`, `use_soil`,
+//! `selection`, `epsilon`); the two presets set them all: `wxplan` (goal
+//! along the least length to go, the exact filter, 1/h, epsilon 100) and
+//! `paper`, the algorithm as printed (no goal term, the distance flown so
+//! far as the only range test, h, epsilon 0.01): a run of the paper preset
+//! does no exact search at all ([`Iiwd::uses_exact_search`]).
+//!
 //! After each move the drop's velocity (19), the edge's soil (20)-(22) and the
-//! drop's soil (23) are updated; times are in hours (in seconds delta soil is
-//! ~1e-5 and the soil would stop mattering). The velocity of (19) is kept and
-//! reported but changes nothing: (22) uses the ground speed, as the paper
-//! writes. At the end of the iteration the iteration-best path (least flight
-//! time) gets the global update (24), in the `paper` or `shah2009` form, and
-//! the global best is kept.
+//! drop's soil (23) are updated ([`WaterDrop::flow`]); times are in hours (in
+//! seconds delta soil is ~1e-5 and the soil would stop mattering). The
+//! velocity of (19) is kept and reported but changes nothing: (22) uses the
+//! ground speed, as the paper writes. At the end of the iteration the
+//! iteration-best path (least flight time) gets the global update (24), in
+//! the `paper` or `shah2009` form ([`global_update`]), and the global best is
+//! kept.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::bounds::ToGo;
+use super::bounds::{self, ToGo};
 use super::walk::{self, Fate, Moves, Step, Visits, roulette};
 use super::{Fates, Found, Outcome, Planner, Progress, RunCtl, Status};
 use crate::grid::{Edge, PlanningGrid};
-use crate::mission::{GlobalUpdate, IiwdParams, Selection};
+use crate::mission::{GlobalUpdate, GoalMeasure, IiwdParams, Prune, Selection};
 
 /// The IIWD planner.
 pub struct Iiwd {
@@ -70,18 +77,41 @@ impl Iiwd {
         self.last_soil.as_deref()
     }
 
+    /// The label of a run: the preset, whether the mission departs from it,
+    /// and each ingredient.
     pub fn variant(&self) -> String {
         let p = &self.params;
+        let goal = match p.goal {
+            GoalMeasure::Path => format!("goal path (beta {})", p.goal_beta),
+            GoalMeasure::GreatCircle => format!("goal great-circle (beta {})", p.goal_beta),
+            GoalMeasure::None => "no goal term".into(),
+        };
+        let prune = match p.prune {
+            Prune::Exact => "exact filter",
+            Prune::GreatCircle => "great-circle filter",
+            Prune::None => "no filter",
+        };
+        let soil = if p.use_soil { "soil" } else { "soil off" };
+        let sel = match p.selection {
+            Selection::Inverse => "1/h",
+            Selection::Literal => "h",
+        };
         let update = match p.global_update {
             GlobalUpdate::Paper => "paper",
             GlobalUpdate::Shah2009 => "shah2009",
         };
-        let sel = match p.selection {
-            Selection::Inverse => "",
-            Selection::Literal => ", literal h",
-        };
-        let soil = if p.use_soil { "" } else { ", soil off" };
-        format!("{update} update, eps {}, beta {}{sel}{soil}", p.epsilon, p.goal_beta)
+        let modified = if p.departs_from_preset() { ", modified" } else { "" };
+        format!(
+            "{} preset{modified}: {goal}, {prune}, {soil}, eps {}, {sel}, {update} update",
+            p.preset.name(),
+            p.epsilon
+        )
+    }
+
+    /// Whether a run does an exact backward search (for the goal term or
+    /// the filter); the paper's algorithm does none.
+    pub fn uses_exact_search(&self) -> bool {
+        uses_exact_search(&self.params)
     }
 
     /// The soil a run on `grid` starts from: the warm start if it fits,
@@ -164,6 +194,12 @@ impl WaterDrop {
     }
 }
 
+/// Whether settings need the exact backward search (for the goal term or
+/// the filter).
+fn uses_exact_search(p: &IiwdParams) -> bool {
+    p.prune == Prune::Exact || p.goal == GoalMeasure::Path
+}
+
 /// The unnormalised probabilities of formulas (15)-(16) for the candidate
 /// moves `cand` out of `cell`, in candidate order, into `out`; returns their
 /// sum. `weight` is the static part per directed edge ([`static_weights`]).
@@ -218,6 +254,26 @@ pub(crate) fn global_update(p: &IiwdParams, grid: &PlanningGrid, soil: &mut [f64
             GlobalUpdate::Shah2009 => (1.0 + p.rho) * soil[ei] - p.rho * drop_soil / (n_ib - 1.0).max(1.0),
         };
     }
+}
+
+/// The probabilities (15)-(16) of the moves a drop may make next, in move
+/// order, from the same pieces a run draws with ([`static_weights`], the
+/// candidate set, [`selection_weights`]); `visited` says where it has been.
+pub(crate) fn step_probabilities(
+    p: &IiwdParams,
+    grid: &PlanningGrid,
+    soil: &[f64],
+    drop: &WaterDrop,
+    visited: impl Fn(usize) -> bool,
+) -> Vec<(usize, f64)> {
+    let exact = uses_exact_search(p).then(|| bounds::length_to_go(grid));
+    let weight = static_weights(grid, p, exact.as_ref());
+    let moves = Moves::with_prune(grid, p.prune, exact);
+    let mut cand = Vec::new();
+    moves.candidates(grid, drop.cur, drop.prev_move, drop.dist_km, visited, &mut cand);
+    let mut w = Vec::new();
+    let total = selection_weights(p, soil, &weight, grid.n_moves(), drop.cur, &cand, &mut w);
+    cand.iter().zip(w).map(|(c, x)| (c.m, x / total)).collect()
 }
 
 /// The drops of one iteration and the buffers they share.
@@ -353,11 +409,13 @@ impl Planner for Iiwd {
     fn plan(&mut self, grid: &PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
         let p = self.params.clone();
         let mut soil = self.initial_soil(grid);
-        // Least length to go from each state (cell, incoming move): infinite
-        // where no continuation reaches the destination (a turn-limit trap),
-        // and a sharper range bound than the great-circle distance.
-        let moves = Moves::new(grid);
-        let weight = static_weights(grid, &p, &moves.dist_to_go);
+        // Least length to go from each state (cell, incoming move), for the
+        // goal term and the exact filter: infinite where no continuation
+        // reaches the destination (a turn-limit trap), and a sharper range
+        // bound than the great-circle distance.
+        let exact = uses_exact_search(&p).then(|| bounds::length_to_go(grid));
+        let weight = static_weights(grid, &p, exact.as_ref());
+        let moves = Moves::with_prune(grid, p.prune, exact);
         let step_max = walk::step_max(grid, p.step_max);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut colony = Colony::new(grid, &p, step_max);
@@ -412,7 +470,7 @@ impl Planner for Iiwd {
 
 /// The part of (15) that does not change during a run: desirability from h
 /// and the goal-directed term ([`walk::goal_terms`]), per directed edge.
-fn static_weights(grid: &PlanningGrid, p: &IiwdParams, go: &ToGo) -> Vec<f64> {
+pub(crate) fn static_weights(grid: &PlanningGrid, p: &IiwdParams, go: Option<&ToGo>) -> Vec<f64> {
     let n = grid.n_moves();
     let mut w = walk::goal_terms(grid, p.goal_beta, p.goal, go);
     for cell in 0..grid.n_cells() {
@@ -465,15 +523,215 @@ mod tests {
         assert!(found > 20, "only {found} of 40 grids solved");
     }
 
+    /// A calm grid on the equator (no wind, so ground speed = airspeed =
+    /// 120 km/h; no risk, so h = d), `rows` x `cols` cells of 0.25 degrees,
+    /// row 0 at latitude -0.25; except the `icy` cells, with Ic = 20 (T -7
+    /// C, RH 60 %), DoR 0, so D = 0.2 and h = (1 + e^-5) d into them.
+    fn calm(rows: usize, cols: usize, start: (usize, usize), dest: (usize, usize), icy: &[usize]) -> PlanningGrid {
+        let lat = (0..rows).map(|r| -0.25 + 0.25 * r as f64).collect();
+        let lon = (0..cols).map(|c| 0.25 * c as f64).collect();
+        let params = testgrid::params(45.0, 4000.0, 8);
+        let cell = |t, rh| crate::grid::Cell::from_fields(t, rh, 0.0, 0.0, 450.0, 3.0, params.risk_reading);
+        let cells = (0..rows * cols)
+            .map(|i| {
+                if icy.contains(&i) {
+                    cell(-7.0, 60.0)
+                } else {
+                    cell(-20.0, 30.0)
+                }
+            })
+            .collect();
+        PlanningGrid::new(lat, lon, cells, params, start, dest).expect("calm grid")
+    }
+
+    /// Moves E, NE and SE of the move set.
+    const E: usize = 0;
+    const NE: usize = 1;
+    const SE: usize = 7;
+
+    /// The probabilities of (15)-(16) for a drop at the centre of a 3 x 3
+    /// grid that arrived by an east move: its candidates under the 45
+    /// degree turn limit are E, NE and SE, with h = d = 27.79873 km (E) and
+    /// 39.31328 km (NE, SE).
+    fn centre_step(p: &IiwdParams, soils: [(usize, f64); 3]) -> Vec<(usize, f64)> {
+        let g = calm(3, 3, (1, 0), (1, 2), &[]);
+        let centre = 4;
+        let mut soil = vec![1000.0; g.n_cells() * g.n_moves()];
+        for (m, x) in soils {
+            soil[centre * g.n_moves() + m] = x;
+        }
+        let mut drop = WaterDrop::at_start(&g, p, 4);
+        let e = *g.edge(g.start, E).expect("edge");
+        drop.flow(p, E, &e, &mut 1000.0);
+        assert_eq!(drop.cur, centre);
+        for m in [E, NE, SE] {
+            let e = g.edge(centre, m).expect("edge");
+            assert_eq!(e.h_km, e.dist_km, "no risk: h = d");
+        }
+        step_probabilities(p, &g, &soil, &drop, |c| c == 3 || c == centre)
+    }
+
+    fn assert_probs(got: &[(usize, f64)], want: [(usize, f64); 3]) {
+        assert_eq!(got.len(), 3, "{got:?}");
+        for (&(m, pg), (mw, pw)) in got.iter().zip(want) {
+            assert_eq!(m, mw, "{got:?}");
+            assert!((pg - pw).abs() <= 1e-6 * pw, "move {m}: {pg} against {pw} ({got:?})");
+        }
+    }
+
     #[test]
-    fn global_update_variants_move_soil_oppositely() {
-        // The worked example of DESIGN section 3: rho 0.9, soil 1000,
-        // soil_IWD 500, N = N_IB = 20.
-        let (rho, soil, soil_iwd, n) = (0.9f64, 1000.0f64, 500.0f64, 20.0f64);
-        let paper = (1.0 - rho) * soil + rho * 2.0 * soil_iwd / (n * (n - 1.0));
-        let shah = (1.0 + rho) * soil - rho * soil_iwd / (n - 1.0);
-        assert!((paper - 102.37).abs() < 0.01, "{paper}");
-        assert!((shah - 1876.3).abs() < 0.1, "{shah}");
+    fn one_drop_step_draws_by_formulas_15_and_16() {
+        // The printed algorithm: f * h, epsilon 0.01, no goal term, no filter.
+        let paper = IiwdParams::preset(crate::mission::Preset::Paper);
+        // Every soil positive: g = soil, f = 1 / (0.01 + soil), P ~ f h.
+        let got = centre_step(&paper, [(E, 300.0), (NE, 600.0), (SE, 200.0)]);
+        assert_probs(&got, [(E, 0.2612058), (NE, 0.1847032), (SE, 0.5540910)]);
+        // A negative soil: g = soil - min (16), so E gets f = 1 / 0.01.
+        let got = centre_step(&paper, [(E, -40.0), (NE, 600.0), (SE, 200.0)]);
+        assert_probs(&got, [(E, 0.9999190), (NE, 2.209492e-5), (SE, 5.891824e-5)]);
+        // wxplan's selection without its goal term and filter (which would
+        // rule out NE and SE here: both lead into a corner the turn limit
+        // cannot leave): f / h, epsilon 100.
+        let inverse = IiwdParams {
+            goal: GoalMeasure::None,
+            prune: Prune::None,
+            ..IiwdParams::default()
+        };
+        let got = centre_step(&inverse, [(E, -40.0), (NE, 600.0), (SE, 200.0)]);
+        assert_probs(&got, [(E, 0.7671488), (NE, 0.07330500), (SE, 0.1595462)]);
+        // Soil off: 1/h alone.
+        let no_soil = IiwdParams {
+            use_soil: false,
+            ..inverse
+        };
+        let got = centre_step(&no_soil, [(E, -40.0), (NE, 600.0), (SE, 200.0)]);
+        // 1/27.79873 : 1/39.31328 : 1/39.31328
+        assert_probs(&got, [(E, 0.4142132), (NE, 0.2928934), (SE, 0.2928934)]);
+    }
+
+    #[test]
+    fn a_move_updates_velocity_and_soils_by_formulas_19_to_23() {
+        // The centre is icy: h = (1 + e^-5) 27.79873 = 27.98604 km into it.
+        let g = calm(3, 3, (1, 0), (1, 2), &[4]);
+        let p = IiwdParams::default();
+        let mut drop = WaterDrop::at_start(&g, &p, 4);
+        let e = *g.edge(g.start, E).expect("edge");
+        assert!((e.h_km - 27.986038).abs() < 1e-6, "{e:?}");
+        let mut edge_soil = 2.0;
+        drop.flow(&p, E, &e, &mut edge_soil);
+        // (19): 120 + 1 / (0.01 + 1 * 2^2).
+        assert!((drop.velocity - 120.2493766).abs() < 1e-7, "{}", drop.velocity);
+        // (22): time = h / vg = 27.98604 km / 120 km/h = 0.2332170 h;
+        // (21): delta = 1 / (0.01 + 1 * time^2) = 15.53032;
+        // (20): soil = (1 - 0.8) 2 - 0.8 delta = -12.02426; (23): 0 + delta.
+        assert!((edge_soil - -12.024258).abs() < 1e-6, "{edge_soil}");
+        assert!((drop.soil - 15.530323).abs() < 1e-6, "{}", drop.soil);
+        assert_eq!(
+            (drop.cur, drop.prev_move, drop.path.as_slice()),
+            (4, Some(E), &[3, 4][..])
+        );
+        // The flight time is d / vg, not h / vg.
+        assert!((drop.dist_km - 27.798732).abs() < 1e-6 && (drop.time_h - 0.2316561).abs() < 1e-7);
+        // A second move, NE from the centre with soil 1000: velocity
+        // + 1 / (0.01 + 1e6), delta = 1 / (0.01 + (39.31328 / 120)^2) = 8.523060.
+        let e = *g.edge(4, NE).expect("edge");
+        let mut edge_soil = 1000.0;
+        drop.flow(&p, NE, &e, &mut edge_soil);
+        assert!((drop.velocity - 120.2493776).abs() < 1e-7, "{}", drop.velocity);
+        assert!((edge_soil - 193.181552).abs() < 1e-6, "{edge_soil}");
+        assert!((drop.soil - 24.053383).abs() < 1e-6, "{}", drop.soil);
+    }
+
+    #[test]
+    fn the_global_update_24_in_both_forms_on_a_known_path() {
+        // DESIGN section 3's worked example: rho 0.9, soil 1000, soil_IWD
+        // 500, N_IWD = N_IB = 20 (a path of 20 cells along row 0).
+        let g = calm(2, 21, (0, 0), (0, 19), &[]);
+        let path: Vec<usize> = (0..20).collect();
+        let n = g.n_moves();
+        for (update, want) in [(GlobalUpdate::Paper, 102.368421), (GlobalUpdate::Shah2009, 1876.315789)] {
+            let p = IiwdParams {
+                n_iwd: 20,
+                rho: 0.9,
+                global_update: update,
+                ..IiwdParams::default()
+            };
+            let mut soil = vec![1000.0; g.n_cells() * n];
+            global_update(&p, &g, &mut soil, &path, 500.0);
+            for c in 0..19 {
+                let x = soil[c * n + E];
+                assert!((x - want).abs() < 1e-6, "{update:?} edge {c}: {x}, want {want}");
+            }
+            // Only the path's edges change.
+            let changed = soil.iter().filter(|&&x| x != 1000.0).count();
+            assert_eq!(changed, 19, "{update:?}");
+        }
+    }
+
+    #[test]
+    fn the_paper_preset_is_the_printed_algorithm_and_does_no_exact_search() {
+        use crate::mission::Preset;
+        let paper = IiwdParams::preset(Preset::Paper);
+        assert_eq!(paper, IiwdParams::default().literal());
+        assert_eq!(
+            (paper.goal, paper.prune, paper.selection, paper.epsilon, paper.use_soil),
+            (GoalMeasure::None, Prune::None, Selection::Literal, 0.01, true)
+        );
+        assert!(!Iiwd::new(paper.clone()).uses_exact_search());
+        assert!(Iiwd::new(IiwdParams::default()).uses_exact_search());
+        let label = Iiwd::new(paper.clone()).variant();
+        assert_eq!(
+            label,
+            "paper preset: no goal term, no filter, soil, eps 0.01, h, paper update"
+        );
+        let label = Iiwd::new(IiwdParams::default()).variant();
+        assert_eq!(
+            label,
+            "wxplan preset: goal path (beta 8), exact filter, soil, eps 100, 1/h, paper update"
+        );
+        let label = Iiwd::new(IiwdParams {
+            prune: Prune::Exact,
+            ..paper
+        })
+        .variant();
+        assert!(
+            label.starts_with("paper preset, modified: no goal term, exact filter"),
+            "{label}"
+        );
+    }
+
+    #[test]
+    fn without_the_exact_filter_drops_walk_into_traps_and_with_it_never() {
+        // The 45 degree turn limit makes traps near the edges of a grid; the
+        // exact filter forbids moves into them, the distance flown does not.
+        let (mut trapped, mut exact_dead) = (0, 0);
+        for seed in 0..20 {
+            let Some(g) = testgrid::random(seed, 8, 10, 0.15, testgrid::params(45.0, 4000.0, 8)) else {
+                continue;
+            };
+            if !bounds::length_to_go(&g).at_start.is_finite() {
+                continue;
+            }
+            for (prune, count) in [(Prune::None, &mut trapped), (Prune::Exact, &mut exact_dead)] {
+                let p = IiwdParams {
+                    prune,
+                    goal: GoalMeasure::None,
+                    n_iwd: 20,
+                    i_max: 5,
+                    ..IiwdParams::default()
+                };
+                let mut dead = 0;
+                let mut ctl = RunCtl {
+                    cancel: None,
+                    on_progress: Some(Box::new(|pr: &Progress<'_>| dead += pr.fates.dead_end)),
+                };
+                Iiwd::new(p).plan(&g, seed, &mut ctl);
+                drop(ctl);
+                *count += dead;
+            }
+        }
+        assert_eq!(exact_dead, 0);
+        assert!(trapped > 0, "{trapped}");
     }
 
     #[test]

@@ -97,22 +97,70 @@ impl Qlearn {
     }
 }
 
-/// The Q table over (cell, incoming move or none) x move.
+/// The Q table over (cell, incoming move or none) x move, holding only the
+/// actions a state can take: the moves within the turn limit of its incoming
+/// move, and for the start's "no move yet" state every move (it is the only
+/// cell with that state). A value sits at the same place for the whole run,
+/// so this layout learns exactly what a full cells x (moves + 1) x moves
+/// table would, in a fraction of the memory (24 of 72 values a cell for 8
+/// moves at 45 degrees).
 struct Table {
     n: usize,
+    /// Values per cell: the turn-limited actions of every incoming move.
+    per_cell: usize,
+    /// `slot[m_in * n + a]`: where action `a` of incoming move `m_in` sits in
+    /// a cell's block (`u32::MAX` where the turn limit forbids it).
+    slot: Vec<u32>,
+    /// Cells' blocks, then the start's "no move yet" row of `n` values.
     q: Vec<f64>,
 }
 
+/// A state: a cell and its incoming move (`n`: no move yet, at the start).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct State {
+    cell: usize,
+    m_in: usize,
+}
+
 impl Table {
-    /// The state "at `cell`, arrived by `m_in`" (`n`: no move yet).
-    #[inline]
-    fn state(&self, cell: usize, m_in: usize) -> usize {
-        cell * (self.n + 1) + m_in
+    fn new(grid: &PlanningGrid) -> Table {
+        let n = grid.n_moves();
+        let mut slot = vec![u32::MAX; n * n];
+        let mut per_cell = 0;
+        for m_in in 0..n {
+            for a in 0..n {
+                if grid.turn_ok(Some(m_in), a) {
+                    slot[m_in * n + a] = per_cell as u32;
+                    per_cell += 1;
+                }
+            }
+        }
+        Table {
+            n,
+            per_cell,
+            slot,
+            q: vec![0.0; grid.n_cells() * per_cell + n],
+        }
     }
 
     #[inline]
-    fn at(&self, s: usize, a: usize) -> f64 {
-        self.q[s * self.n + a]
+    fn state(&self, cell: usize, m_in: usize) -> State {
+        State { cell, m_in }
+    }
+
+    /// Where Q(s, a) sits; `a` must be an action of `s` ([`actions`]).
+    #[inline]
+    fn index(&self, s: State, a: usize) -> usize {
+        if s.m_in == self.n {
+            self.q.len() - self.n + a
+        } else {
+            s.cell * self.per_cell + self.slot[s.m_in * self.n + a] as usize
+        }
+    }
+
+    #[inline]
+    fn at(&self, s: State, a: usize) -> f64 {
+        self.q[self.index(s, a)]
     }
 }
 
@@ -228,13 +276,11 @@ impl Planner for Qlearn {
             Reward::Paper => p.gamma,
             Reward::Time => p.time_gamma,
         };
-        let mut t = Table {
-            n,
-            q: vec![0.0; grid.n_cells() * (n + 1) * n],
-        };
+        let mut t = Table::new(grid);
         // Cells an exploring start may begin at: those with an edge out.
-        let starts: Vec<usize> = (0..grid.n_cells())
+        let starts: Vec<u32> = (0..grid.n_cells())
             .filter(|&c| c != grid.dest && (0..n).any(|m| grid.edge(c, m).is_some()))
+            .map(|c| c as u32)
             .collect();
         let max_steps = walk::step_max(grid, p.max_steps);
         let batches = p.episodes.div_ceil(p.batch);
@@ -255,7 +301,10 @@ impl Planner for Qlearn {
             let in_batch = p.batch.min(p.episodes - done_episodes);
             for _ in 0..in_batch {
                 let (mut cell, mut m_in) = if !starts.is_empty() && rng.random::<f64>() < p.random_start_share {
-                    (starts[rng.random_range(0..starts.len())], rng.random_range(0..n))
+                    (
+                        starts[rng.random_range(0..starts.len())] as usize,
+                        rng.random_range(0..n),
+                    )
                 } else {
                     (grid.start, n)
                 };
@@ -285,7 +334,7 @@ impl Planner for Qlearn {
                             r + gamma * if v.is_finite() { v } else { p.reward_infeasible }
                         }
                     };
-                    let qi = s * n + a;
+                    let qi = t.index(s, a);
                     t.q[qi] += p.alpha * (target - t.q[qi]);
                     let Some(to) = next else { break };
                     if visited.contains(to) {

@@ -28,7 +28,7 @@ use rand_chacha::ChaCha8Rng;
 use super::Fates;
 use super::bounds::{self, ToGo};
 use crate::grid::{Edge, PlanningGrid};
-use crate::mission::GoalMeasure;
+use crate::mission::{GoalMeasure, Prune};
 
 /// One candidate move.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -86,13 +86,23 @@ impl Excluded {
     }
 }
 
-/// The feasibility test of a grid: the least length to go per state.
+/// The range test of a grid's candidate moves (rule 4 above).
+#[derive(Debug, Clone)]
+enum RangeTest {
+    /// The least length to go per state ([`bounds::length_to_go`]).
+    Exact(ToGo),
+    /// The great-circle distance from each cell to the destination.
+    GreatCircle(Vec<f64>),
+    /// The distance flown so far only.
+    Flown,
+}
+
+/// The feasibility test of a grid's candidate moves.
 #[derive(Debug, Clone)]
 pub struct Moves {
     pub n_moves: usize,
     pub l_max_km: f64,
-    /// Least length to go (km), see [`bounds::length_to_go`].
-    pub dist_to_go: ToGo,
+    range: RangeTest,
 }
 
 impl Moves {
@@ -106,14 +116,44 @@ impl Moves {
         Moves {
             n_moves: grid.n_moves(),
             l_max_km: grid.params.l_max_km,
-            dist_to_go,
+            range: RangeTest::Exact(dist_to_go),
         }
     }
 
-    /// The least length to go after arriving at `cell` by move `m`.
+    /// The feasibility test of `prune`: `exact` uses `dist_to_go` when given
+    /// (and runs the backward search otherwise); the others ignore it and
+    /// run no search.
+    pub fn with_prune(grid: &PlanningGrid, prune: Prune, dist_to_go: Option<ToGo>) -> Moves {
+        let range = match prune {
+            Prune::Exact => RangeTest::Exact(dist_to_go.unwrap_or_else(|| bounds::length_to_go(grid))),
+            Prune::GreatCircle => RangeTest::GreatCircle((0..grid.n_cells()).map(|i| grid.dist_to_dest(i)).collect()),
+            Prune::None => RangeTest::Flown,
+        };
+        Moves {
+            n_moves: grid.n_moves(),
+            l_max_km: grid.params.l_max_km,
+            range,
+        }
+    }
+
+    /// The least length to go per state, when the test uses it.
+    pub fn length_to_go(&self) -> Option<&ToGo> {
+        match &self.range {
+            RangeTest::Exact(t) => Some(t),
+            _ => None,
+        }
+    }
+
+    /// The length still to fly after arriving at `cell` by move `m`, as the
+    /// range test counts it: infinite when the destination cannot be reached
+    /// from there (exact test only), 0 for the distance flown alone.
     #[inline]
     pub fn go_km(&self, cell: usize, m: usize) -> f64 {
-        self.dist_to_go.per_state[cell * self.n_moves + m]
+        match &self.range {
+            RangeTest::Exact(t) => t.per_state[cell * self.n_moves + m],
+            RangeTest::GreatCircle(d) => d[cell],
+            RangeTest::Flown => 0.0,
+        }
     }
 
     /// Fills `out` with the candidate moves of a walker at `cur` that
@@ -159,17 +199,37 @@ impl Moves {
 /// The goal-directed term of every directed edge, indexed `cell * n_moves +
 /// m`: `exp(beta (min(progress / step, 1) - 1))`, progress the decrease of the
 /// distance to the destination along the move (`Path`: the least length to
-/// go over states; `GreatCircle`: the great-circle distance). 0 where there
-/// is no edge or the destination cannot be reached.
-pub fn goal_terms(grid: &PlanningGrid, beta: f64, measure: GoalMeasure, go: &ToGo) -> Vec<f64> {
+/// go over states, `go` or, when not given, a backward search run here;
+/// `GreatCircle`: the great-circle distance). 0 where there is no edge or
+/// the destination cannot be reached. `None`: 1 on every edge (no term).
+pub fn goal_terms(grid: &PlanningGrid, beta: f64, measure: GoalMeasure, go: Option<&ToGo>) -> Vec<f64> {
     let n = grid.n_moves();
     let mut w = vec![0.0; grid.n_cells() * n];
+    let owned;
+    let go = match (measure, go) {
+        (GoalMeasure::None, _) => {
+            for cell in 0..grid.n_cells() {
+                for m in 0..n {
+                    if grid.edge(cell, m).is_some() {
+                        w[cell * n + m] = 1.0;
+                    }
+                }
+            }
+            return w;
+        }
+        (GoalMeasure::Path, Some(go)) => Some(go),
+        (GoalMeasure::Path, None) => {
+            owned = bounds::length_to_go(grid);
+            Some(&owned)
+        }
+        (GoalMeasure::GreatCircle, _) => None,
+    };
     let to_dest: Vec<f64> = match measure {
         GoalMeasure::GreatCircle => (0..grid.n_cells()).map(|i| grid.dist_to_dest(i)).collect(),
-        GoalMeasure::Path => Vec::new(),
+        _ => Vec::new(),
     };
     // Least length to go from a cell, whichever way the walker arrived.
-    let cell_go = |cell: usize| {
+    let cell_go = |go: &ToGo, cell: usize| {
         if cell == grid.start {
             go.at_start
         } else {
@@ -177,15 +237,15 @@ pub fn goal_terms(grid: &PlanningGrid, beta: f64, measure: GoalMeasure, go: &ToG
         }
     };
     for cell in 0..grid.n_cells() {
-        let here = match measure {
-            GoalMeasure::Path => cell_go(cell),
-            GoalMeasure::GreatCircle => to_dest[cell],
+        let here = match go {
+            Some(go) => cell_go(go, cell),
+            None => to_dest[cell],
         };
         for m in 0..n {
             let Some(e) = grid.edge(cell, m) else { continue };
-            let there = match measure {
-                GoalMeasure::Path => go.per_state[e.to as usize * n + m],
-                GoalMeasure::GreatCircle => to_dest[e.to as usize],
+            let there = match go {
+                Some(go) => go.per_state[e.to as usize * n + m],
+                None => to_dest[e.to as usize],
             };
             if !(here.is_finite() && there.is_finite()) {
                 continue;
@@ -433,7 +493,7 @@ mod tests {
                 continue;
             };
             let moves = Moves::new(&g);
-            let goal = goal_terms(&g, 8.0, GoalMeasure::Path, &moves.dist_to_go);
+            let goal = goal_terms(&g, 8.0, GoalMeasure::Path, moves.length_to_go());
             let mut walker = Walker::new(&g);
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let n = g.n_moves();

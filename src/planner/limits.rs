@@ -1,0 +1,326 @@
+//! Bounded work: the largest value of every planner count, and each
+//! planner's working memory estimated before it starts.
+//!
+//! The counts are checked when a mission is read (`crate::mission`), each
+//! against its maximum here, with a message naming the field. The memory
+//! estimate is what a run allocates on top of the planning grid (the grid is
+//! built already; its own size is bounded by the 2000 x 2000 cell cap): the
+//! arrays sized by the grid's states (`cells x moves`), the buffers sized by
+//! the planner's counts, and an allowance for the backward search's queue.
+//! [`check`] refuses a run whose estimate exceeds the budget, `[limits]
+//! memory_mb` (default 2048), before anything is allocated.
+//!
+//! The estimate is an upper bound for the normal course of a run: the exact
+//! optimum is counted with every stage of its branch and bound (most runs
+//! use one array of the five); Q-learning's table with the turn limit's
+//! actions only, as it is stored.
+
+use crate::grid::PlanningGrid;
+use crate::mission::{IiwdParams, Mission, Prune};
+
+use super::Algorithm;
+
+/// The default memory budget of a run (MiB).
+pub const DEFAULT_MEMORY_MB: u64 = 2048;
+/// The largest memory budget a mission may set (MiB): 1 TiB.
+pub const MAX_MEMORY_MB: u64 = 1 << 20;
+
+/// The largest value of each count a mission may set, by its field (the
+/// README's "Limits" section lists the same).
+pub const COUNT_MAXIMA: [(&str, u64); 16] = [
+    ("iiwd.n_iwd", 1_000),
+    ("iiwd.i_max", 100_000),
+    ("iiwd.step_max", 1_000_000),
+    ("optimal.max_expansions", 10_000_000_000),
+    ("aco.n_ants", 1_000),
+    ("aco.iterations", 100_000),
+    ("aco.step_max", 1_000_000),
+    ("ga.population", 10_000),
+    ("ga.generations", 100_000),
+    ("ga.tournament", 1_000),
+    ("ga.segment_max", 1_000),
+    ("ga.init_tries", 1_000),
+    ("ga.step_max", 1_000_000),
+    ("qlearn.episodes", 100_000_000),
+    ("qlearn.batch", 10_000_000),
+    ("qlearn.max_steps", 1_000_000),
+];
+
+/// The maximum of a count (`None` for a field without one).
+pub fn count_max(field: &str) -> Option<u64> {
+    COUNT_MAXIMA.iter().find(|(f, _)| *f == field).map(|&(_, m)| m)
+}
+
+/// Bytes of one f64 per state.
+const F64: u64 = 8;
+/// Bytes of a path cell (usize).
+const CELL: u64 = std::mem::size_of::<usize>() as u64;
+/// Bytes of a queued state of the backward search (key and state).
+const QUEUED: u64 = 16;
+
+/// The shape that sizes a run: cells, moves, and the Step_max of 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shape {
+    pub cells: u64,
+    pub moves: u64,
+    pub rows: u64,
+    pub cols: u64,
+    /// The most moves of a simple path within L_max (L_max / p_min + 1,
+    /// at most the number of cells): the depth of the exact search.
+    pub depth_max: u64,
+    /// Pairs (incoming move, move) within the turn limit: the actions per
+    /// cell of Q-learning's table.
+    pub turn_pairs: u64,
+}
+
+impl Shape {
+    pub fn of(grid: &PlanningGrid) -> Shape {
+        let cells = grid.n_cells() as u64;
+        let p = &grid.params;
+        let by_range = if p.p_min_km > 0.0 {
+            (p.l_max_km / p.p_min_km).floor().min(cells as f64) as u64 + 1
+        } else {
+            cells
+        };
+        Shape {
+            cells,
+            moves: grid.n_moves() as u64,
+            rows: grid.rows as u64,
+            cols: grid.cols as u64,
+            depth_max: by_range.min(cells),
+            turn_pairs: (0..grid.n_moves())
+                .map(|a| (0..grid.n_moves()).filter(|&b| grid.turn_ok(Some(a), b)).count() as u64)
+                .sum(),
+        }
+    }
+
+    fn states(&self) -> u64 {
+        self.cells * self.moves
+    }
+
+    /// A Step_max parameter as a run uses it (0: 4 (rows + cols)).
+    fn step_max(&self, param: usize) -> u64 {
+        if param == 0 {
+            4 * (self.rows + self.cols)
+        } else {
+            param as u64
+        }
+    }
+
+    /// One array of an f64 per state.
+    fn per_state(&self) -> u64 {
+        F64 * self.states()
+    }
+
+    /// A backward state search while it runs: the values, the in-edge bits
+    /// and the queue (its peak length is about the search front, a few
+    /// times the grid's perimeter in states; a quarter of the states is
+    /// allowed, which is far above what the shipped missions reach).
+    fn search(&self) -> u64 {
+        self.per_state() + self.states().div_ceil(8) + QUEUED * (self.states() / 4).max(1024)
+    }
+}
+
+/// The estimated working memory (bytes) of one run of `algo` with the
+/// mission's parameters on a grid of `shape`: what the run holds at its
+/// peak, and what its planner keeps after it (IIWD's last soil).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Estimate {
+    pub peak: u64,
+    pub retained: u64,
+}
+
+pub fn estimate(algo: Algorithm, mission: &Mission, shape: Shape) -> Estimate {
+    let s = shape;
+    let cells = s.cells;
+    match algo {
+        Algorithm::Iiwd => iiwd(&mission.iiwd, s),
+        Algorithm::Optimal => {
+            // time, length, the range bound (and its next iterate), two
+            // refined bounds: at most five arrays at once, plus a search.
+            let stack = s.depth_max * (16 + s.moves * 40);
+            Estimate {
+                peak: 4 * s.per_state() + s.search() + stack + 2 * cells,
+                retained: 0,
+            }
+        }
+        Algorithm::Aco => {
+            let p = &mission.aco;
+            let walks = 3 * 2 * CELL * s.step_max(p.step_max);
+            Estimate {
+                // time and length to go, static weights, pheromone, marks.
+                peak: 3 * s.per_state() + s.search() + 4 * cells + walks,
+                retained: 0,
+            }
+        }
+        Algorithm::Ga => {
+            let p = &mission.ga;
+            let pop = 2 * (p.population as u64) * 2 * CELL * s.step_max(p.step_max);
+            Estimate {
+                // length to go, goal terms, operators' marks and positions.
+                peak: s.per_state() + s.search() + 16 * cells + pop,
+                retained: 0,
+            }
+        }
+        Algorithm::Qlearn | Algorithm::QlearnTime => {
+            let table = F64 * (cells * s.turn_pairs + s.moves);
+            Estimate {
+                // the table, the length to go, the exploring starts, marks.
+                peak: table + s.search() + 8 * cells,
+                retained: 0,
+            }
+        }
+    }
+}
+
+fn iiwd(p: &IiwdParams, s: Shape) -> Estimate {
+    let exact = p.prune == Prune::Exact || p.goal == crate::mission::GoalMeasure::Path;
+    let to_go = if exact {
+        s.search()
+    } else if p.prune == Prune::GreatCircle {
+        F64 * s.cells
+    } else {
+        0
+    };
+    let visits = s.cells * (p.n_iwd as u64).div_ceil(64).max(1) * 8;
+    let paths = (p.n_iwd as u64 + 2) * CELL * (s.step_max(p.step_max) + 1);
+    Estimate {
+        // soil and static weights per state, the length to go, the drops.
+        peak: 2 * s.per_state() + to_go + F64 * s.cells + visits + paths,
+        retained: s.per_state(),
+    }
+}
+
+/// A run refused for its memory.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "{what} would need about {} of memory (estimated before it starts), above the limit of {} ([limits] memory_mb = {limit_mb}); raise limits.memory_mb or use a coarser grid",
+    mib(*estimate),
+    mib(*limit_mb * 1024 * 1024)
+)]
+pub struct OverBudget {
+    /// What was refused, e.g. "plan --algo optimal".
+    pub what: String,
+    pub estimate: u64,
+    pub limit_mb: u64,
+}
+
+fn mib(bytes: u64) -> String {
+    let m = bytes as f64 / (1024.0 * 1024.0);
+    if m >= 1024.0 {
+        format!("{:.2} GiB", m / 1024.0)
+    } else {
+        format!("{m:.0} MiB")
+    }
+}
+
+/// The budget of a mission (bytes).
+pub fn budget_bytes(mission: &Mission) -> u64 {
+    mission.limits.memory_mb.saturating_mul(1024 * 1024)
+}
+
+/// Refuses `estimate` bytes for `what` above the mission's budget.
+pub fn check(what: impl Into<String>, estimate: u64, mission: &Mission) -> Result<u64, OverBudget> {
+    if estimate > budget_bytes(mission) {
+        Err(OverBudget {
+            what: what.into(),
+            estimate,
+            limit_mb: mission.limits.memory_mb,
+        })
+    } else {
+        Ok(estimate)
+    }
+}
+
+/// The memory of `plan --algo ALGO`: the run, then the exact optimum for the
+/// gap while the planner keeps what it retains.
+pub fn plan_bytes(algo: Algorithm, mission: &Mission, grid: &PlanningGrid) -> u64 {
+    let shape = Shape::of(grid);
+    let run = estimate(algo, mission, shape);
+    if algo == Algorithm::Optimal {
+        run.peak
+    } else {
+        let opt = estimate(Algorithm::Optimal, mission, shape);
+        run.peak.max(run.retained + opt.peak)
+    }
+}
+
+/// The memory of a comparison of `algos` (the optimum always runs) on
+/// `threads` workers: the largest runs, as many as run at once.
+pub fn compare_bytes(algos: &[Algorithm], threads: usize, mission: &Mission, grid: &PlanningGrid) -> u64 {
+    let shape = Shape::of(grid);
+    let mut runs: Vec<u64> = algos
+        .iter()
+        .chain(std::iter::once(&Algorithm::Optimal))
+        .map(|&a| estimate(a, mission, shape).peak)
+        .collect();
+    runs.sort_unstable_by(|a, b| b.cmp(a));
+    runs.iter().take(threads.max(1)).sum()
+}
+
+/// Refuses `plan --algo ALGO` on `grid` above the mission's budget.
+pub fn check_plan(algo: Algorithm, mission: &Mission, grid: &PlanningGrid) -> Result<u64, OverBudget> {
+    check(
+        format!("plan --algo {}", algo.name()),
+        plan_bytes(algo, mission, grid),
+        mission,
+    )
+}
+
+/// Refuses a comparison of `algos` with `runs` runs each on `threads`
+/// workers (0: one per core) above the mission's budget.
+pub fn check_compare(
+    algos: &[Algorithm],
+    runs: usize,
+    threads: usize,
+    mission: &Mission,
+    grid: &PlanningGrid,
+) -> Result<u64, OverBudget> {
+    let threads = if threads == 0 {
+        std::thread::available_parallelism().map_or(1, usize::from)
+    } else {
+        threads
+    };
+    let jobs = algos.len() * runs + 1;
+    let need = compare_bytes(algos, threads.min(jobs), mission, grid);
+    check(
+        format!("compare on {} worker threads", threads.min(jobs)),
+        need,
+        mission,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::testgrid;
+
+    #[test]
+    fn the_q_table_holds_the_turn_limits_actions() {
+        // 8 moves, 45 degrees: the move itself and its two neighbours.
+        let g = testgrid::random(1, 5, 5, 0.0, testgrid::params(45.0, 4000.0, 8)).expect("grid");
+        assert_eq!(Shape::of(&g).turn_pairs, 24);
+        let g = testgrid::random(1, 5, 5, 0.0, testgrid::params(180.0, 4000.0, 8)).expect("grid");
+        assert_eq!(Shape::of(&g).turn_pairs, 64);
+    }
+
+    #[test]
+    fn a_grid_shapes_the_estimate_and_the_budget_refuses_above_it() {
+        let g = testgrid::random(1, 8, 10, 0.0, testgrid::params(45.0, 4000.0, 8)).expect("grid");
+        let m = Mission::default();
+        let shape = Shape::of(&g);
+        assert_eq!((shape.cells, shape.moves), (80, 8));
+        for a in Algorithm::ALL {
+            let e = estimate(a, &m, shape);
+            assert!(e.peak > 80 * 8 * 8, "{a:?}: {e:?}");
+        }
+        let mut small = m.clone();
+        small.limits.memory_mb = 1;
+        let need = plan_bytes(Algorithm::Iiwd, &small, &g);
+        assert!(check("x", need, &small).is_ok(), "{need}");
+        let err = check("plan --algo iiwd", 3 * 1024 * 1024, &small).expect_err("over");
+        let msg = err.to_string();
+        assert!(msg.starts_with("plan --algo iiwd would need about 3 MiB"), "{msg}");
+        assert!(msg.contains("limit of 1 MiB ([limits] memory_mb = 1)"), "{msg}");
+    }
+}
