@@ -259,6 +259,8 @@ pub(crate) fn global_update(p: &IiwdParams, grid: &PlanningGrid, soil: &mut [f64
 /// The probabilities (15)-(16) of the moves a drop may make next, in move
 /// order, from the same pieces a run draws with ([`static_weights`], the
 /// candidate set, [`selection_weights`]); `visited` says where it has been.
+/// The known-value tests call it; a run draws from the same pieces inline.
+#[cfg(test)]
 pub(crate) fn step_probabilities(
     p: &IiwdParams,
     grid: &PlanningGrid,
