@@ -7,7 +7,7 @@ use std::sync::atomic::Ordering;
 use std::sync::mpsc::Sender;
 
 use super::Msg;
-use super::worker::{Handle, WORKER_THREAD_PREFIX, spawn};
+use super::job::{Job, spawn};
 use crate::app::{Action, GridKey};
 use crate::compare::{self, CompareOptions};
 use crate::grid::PlanningGrid;
@@ -21,14 +21,14 @@ pub fn spawn_compare(
     mission: String,
     engine: &Engine,
     tx: Sender<Msg>,
-) -> Handle {
-    let handle = Handle::default();
-    let (gate, cancel) = (handle.gate.clone(), handle.cancel.clone());
+) -> Job<()> {
+    let job = Job::new(0, ());
+    let cancel = job.cancel.clone();
     let planners = engine.planners.clone();
     let (k2, tx2) = (key.clone(), tx.clone());
     spawn(
-        format!("{WORKER_THREAD_PREFIX}-compare"),
-        gate,
+        "compare",
+        &job.gate,
         move || {
             let opts = CompareOptions {
                 runs,
@@ -67,5 +67,5 @@ pub fn spawn_compare(
             }));
         },
     );
-    handle
+    job
 }

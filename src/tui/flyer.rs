@@ -3,28 +3,27 @@
 //!
 //! The thread opens the mission's forecasts, plans the take-off, then steps
 //! the flight one grid move at a time. Between steps it holds in a
-//! [`FlightControl`]: there pause, the time speed-up (a step of `dt`
-//! simulated hours takes at least `dt / speed` wall seconds, replans
-//! included), cancellation and the console's commands (sudden hazards,
+//! [`Gate`] of [`FlightCtl`] (see [`super::job`]): there pause, the time
+//! speed-up (a step of `dt` simulated hours takes at least `dt / speed` wall
+//! seconds, replans included), cancellation and the console's commands (sudden hazards,
 //! early forecasts) reach it. It publishes a [`FlightSnapshot`] into a
-//! latest-wins [`FlightSlot`] at most every [`PUBLISH_PERIOD`], and always
+//! latest-wins [`Slot`] at most every [`PUBLISH_PERIOD`], and always
 //! before it holds and when the flight ends. Scripted flights take a step
 //! only when a key script grants one, so the same script gives the same
 //! flight. A panic becomes an error on screen.
 //!
 //! ```text
-//! runtime --grant / pause / speed / cmds--> FlightControl <--wait-- worker: step, publish
-//! worker --FlightSnapshot--> FlightSlot --Msg::FlightWake--> runtime --> Action::FlightProgress
+//! runtime --grant / pause / speed / cmds--> Gate<FlightCtl> <--hold-- worker: step, publish
+//! worker --FlightSnapshot--> Slot --Msg::FlightWake--> runtime --> Action::FlightProgress
 //! ```
 
-use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Arc;
 use std::sync::mpsc::Sender;
-use std::sync::{Arc, Condvar, Mutex, MutexGuard};
-use std::thread;
 use std::time::{Duration, Instant};
 
 use super::Msg;
-use super::worker::{PUBLISH_PERIOD, WORKER_THREAD_PREFIX};
+use super::job::{Gate, Hold, Job, Slot, Tagged, spawn};
+use super::worker::PUBLISH_PERIOD;
 use crate::app::fly::placement_refusal;
 use crate::app::{Action, FlightRequest, FlightSnapshot, FlyCmd};
 use crate::flight::{Events, Flight, SourceForecasts};
@@ -38,130 +37,74 @@ pub struct FlightSetup {
     pub events: Events,
 }
 
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// The newest flight snapshot, waiting for the UI; an older flight's never
-/// replaces a newer one's.
-#[derive(Default)]
-pub struct FlightSlot {
-    latest: Mutex<Option<FlightSnapshot>>,
-}
-
-impl FlightSlot {
-    pub fn publish(&self, s: FlightSnapshot, tx: &Sender<Msg>) {
-        let mut g = lock(&self.latest);
-        let notify = g.is_none();
-        if g.as_ref().is_none_or(|old| old.run_id <= s.run_id) {
-            *g = Some(s);
-        }
-        drop(g);
-        if notify {
-            let _ = tx.send(Msg::FlightWake);
-        }
-    }
-
-    pub fn take(&self) -> Option<FlightSnapshot> {
-        lock(&self.latest).take()
-    }
-}
-
-#[derive(Debug, Default)]
-struct Ctl {
-    paused: bool,
+/// What holds a flight between steps (in its [`Gate`]).
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct FlightCtl {
+    pub paused: bool,
     /// Simulated hours per wall second.
-    speed: f64,
-    cancelled: bool,
+    pub speed: f64,
     /// Scripted flights: steps the worker may still take.
-    grant: usize,
+    pub grant: usize,
     /// Sudden hazards and early forecasts, in the order given.
-    cmds: Vec<FlyCmd>,
-    /// The worker waits, having published what it has.
-    blocked: bool,
-    finished: bool,
-    /// Bumped by every change from outside; `seen` is the last the worker
-    /// looked at (see [`super::worker::GateState`]).
-    epoch: u64,
-    seen: u64,
+    pub cmds: Vec<FlyCmd>,
 }
 
-/// Where the flight worker holds between steps.
-#[derive(Default)]
-pub struct FlightControl {
-    st: Mutex<Ctl>,
-    cv: Condvar,
-}
-
+/// What the flight worker does next.
+#[derive(Debug, PartialEq)]
 enum Next {
     Step,
     Cmds(Vec<FlyCmd>),
-    /// Publish what changed (before holding, or when the period is up).
+    /// Publish what changed (the period is up).
     Publish,
-    Stop,
 }
 
-impl FlightControl {
-    fn with<R>(&self, f: impl FnOnce(&mut Ctl) -> R) -> R {
-        let mut g = lock(&self.st);
-        let r = f(&mut g);
-        g.epoch += 1;
-        drop(g);
-        self.cv.notify_all();
-        r
-    }
-
-    /// Blocks until the worker holds, having seen every change, or has ended.
-    pub fn wait_idle(&self) {
-        let mut g = lock(&self.st);
-        while !((g.blocked && g.seen == g.epoch) || g.finished) {
-            g = self.cv.wait(g).unwrap_or_else(|e| e.into_inner());
+impl FlightCtl {
+    /// The gate's answer. `last` is the previous step's start and its
+    /// simulated hours; `publish_at` is when unpublished changes are due on
+    /// screen (`None`: nothing to publish).
+    fn decide(
+        &mut self,
+        scripted: bool,
+        last: Option<(Instant, f64)>,
+        publish_at: Option<Instant>,
+        now: Instant,
+    ) -> Hold<Next> {
+        if !self.cmds.is_empty() {
+            return Hold::Go(Next::Cmds(std::mem::take(&mut self.cmds)));
+        }
+        if self.paused || (scripted && self.grant == 0) {
+            return Hold::Wait;
+        }
+        if scripted {
+            self.grant -= 1;
+            return Hold::Go(Next::Step);
+        }
+        if publish_at.is_some_and(|p| now >= p) {
+            return Hold::Go(Next::Publish);
+        }
+        match last.map(|(t0, dt_h)| t0 + wall_time(dt_h, self.speed)) {
+            Some(due) if now < due => Hold::Until(publish_at.map_or(due, |p| p.min(due))),
+            _ => Hold::Go(Next::Step),
         }
     }
+}
 
-    /// What the worker does next. `last` is the previous step's start and
-    /// its simulated hours; `publish_at` is when unpublished changes are
-    /// due on screen (`None`: nothing to publish).
-    fn next(&self, scripted: bool, last: Option<(Instant, f64)>, publish_at: Option<Instant>) -> Next {
-        let mut g = lock(&self.st);
-        loop {
-            g.seen = g.epoch;
-            if g.cancelled {
-                return Next::Stop;
-            }
-            if !g.cmds.is_empty() {
-                return Next::Cmds(std::mem::take(&mut g.cmds));
-            }
-            if g.paused || (scripted && g.grant == 0) {
-                if publish_at.is_some() {
-                    return Next::Publish;
-                }
-                g.blocked = true;
-                self.cv.notify_all();
-                g = self.cv.wait(g).unwrap_or_else(|e| e.into_inner());
-                g.blocked = false;
-                continue;
-            }
-            if scripted {
-                g.grant -= 1;
-                return Next::Step;
-            }
-            let now = Instant::now();
-            if publish_at.is_some_and(|p| now >= p) {
-                return Next::Publish;
-            }
-            let due = last.map(|(t0, dt_h)| t0 + wall_time(dt_h, g.speed));
-            let Some(due) = due.filter(|d| now < *d) else {
-                return Next::Step;
-            };
-            let until = publish_at.map_or(due, |p| p.min(due));
-            g = self
-                .cv
-                .wait_timeout(g, until.saturating_duration_since(now))
-                .unwrap_or_else(|e| e.into_inner())
-                .0;
-        }
+/// A flight's job.
+pub type FlightJob = Job<FlightCtl>;
+
+impl Tagged for FlightSnapshot {
+    fn job_id(&self) -> u64 {
+        self.run_id
     }
+}
+
+/// Passes a command to a flight.
+pub fn send(job: &FlightJob, cmd: FlyCmd) {
+    job.gate.with(|g| match cmd {
+        FlyCmd::SetPaused(p) => g.paused = p,
+        FlyCmd::SetSpeed(s) => g.speed = s,
+        other => g.cmds.push(other),
+    });
 }
 
 /// Wall time of `dt_h` simulated hours at `speed` hours per second (at most
@@ -172,51 +115,6 @@ pub fn wall_time(dt_h: f64, speed: f64) -> Duration {
         Duration::from_secs_f64(s.min(60.0))
     } else {
         Duration::ZERO
-    }
-}
-
-/// A running (or finished) flight.
-pub struct FlightHandle {
-    pub run_id: u64,
-    ctl: Arc<FlightControl>,
-}
-
-impl FlightHandle {
-    pub fn send(&self, cmd: FlyCmd) {
-        self.ctl.with(|g| match cmd {
-            FlyCmd::SetPaused(p) => g.paused = p,
-            FlyCmd::SetSpeed(s) => g.speed = s,
-            other => g.cmds.push(other),
-        });
-    }
-
-    /// Scripted flights: lets the worker take `n` more steps.
-    pub fn grant(&self, n: usize) {
-        self.ctl.with(|g| g.grant += n);
-    }
-
-    pub fn cancel(&self) {
-        self.ctl.with(|g| g.cancelled = true);
-    }
-
-    pub fn wait_idle(&self) {
-        self.ctl.wait_idle();
-    }
-
-    pub fn finished(&self) -> bool {
-        lock(&self.ctl.st).finished
-    }
-}
-
-/// Marks the control finished when the thread ends, however it ends.
-struct Finish(Arc<FlightControl>);
-
-impl Drop for Finish {
-    fn drop(&mut self) {
-        self.0.with(|g| {
-            g.finished = true;
-            g.blocked = false;
-        });
     }
 }
 
@@ -241,51 +139,39 @@ pub fn spawn_flight(
     req: FlightRequest,
     setup: Arc<FlightSetup>,
     tx: Sender<Msg>,
-    slot: Arc<FlightSlot>,
+    slot: Arc<Slot<FlightSnapshot>>,
     scripted: bool,
-) -> FlightHandle {
-    let ctl = Arc::new(FlightControl::default());
-    ctl.with(|g| g.speed = req.speed_h_per_s);
-    let handle = FlightHandle {
-        run_id: req.run_id,
-        ctl: ctl.clone(),
-    };
+) -> FlightJob {
+    let job = Job::new(
+        req.run_id,
+        FlightCtl {
+            speed: req.speed_h_per_s,
+            ..FlightCtl::default()
+        },
+    );
     let run_id = req.run_id;
     let tx_panic = tx.clone();
-    let on_panic = move |m: String| {
-        let _ = tx_panic.send(Msg::Action(Action::FlightFailed { run_id, message: m }));
-    };
-    let c2 = ctl.clone();
-    let r = thread::Builder::new()
-        .name(format!("{WORKER_THREAD_PREFIX}-flight-{run_id}"))
-        .spawn({
-            let on_panic = on_panic.clone();
-            move || {
-                let _finish = Finish(c2.clone());
-                let body = AssertUnwindSafe(|| fly(req, &setup, &tx, &slot, &c2, scripted));
-                if let Err(p) = catch_unwind(body) {
-                    let text = p
-                        .downcast_ref::<&str>()
-                        .map(|s| s.to_string())
-                        .or_else(|| p.downcast_ref::<String>().cloned())
-                        .unwrap_or_else(|| "unknown panic".into());
-                    on_panic(format!("the flight panicked: {text}"));
-                }
-            }
-        });
-    if let Err(e) = r {
-        ctl.with(|g| g.finished = true);
-        on_panic(format!("cannot start the flight's thread: {e}"));
-    }
-    handle
+    let gate = job.gate.clone();
+    spawn(
+        &format!("flight-{run_id}"),
+        &job.gate,
+        move || fly(req, &setup, &tx, &slot, &gate, scripted),
+        move |m| {
+            let _ = tx_panic.send(Msg::Action(Action::FlightFailed {
+                run_id,
+                message: format!("the flight panicked: {m}"),
+            }));
+        },
+    );
+    job
 }
 
 fn fly(
     req: FlightRequest,
     setup: &FlightSetup,
     tx: &Sender<Msg>,
-    slot: &FlightSlot,
-    ctl: &FlightControl,
+    slot: &Slot<FlightSnapshot>,
+    gate: &Gate<FlightCtl>,
     scripted: bool,
 ) {
     let run_id = req.run_id;
@@ -325,8 +211,21 @@ fn fly(
     let mut last_step: Option<(Instant, f64)> = None;
     loop {
         let publish_at = dirty.then(|| last_pub.map_or_else(Instant::now, |t| t + PUBLISH_PERIOD));
-        match ctl.next(scripted, last_step, publish_at) {
-            Next::Stop => return,
+        // Before it holds, the flight shows what it holds at.
+        let next = gate.hold(
+            |c, now| c.decide(scripted, last_step, publish_at, now),
+            || {
+                if dirty {
+                    slot.publish(snapshot(&flight, &cells, &grid, steps), tx);
+                    dirty = false;
+                    last_pub = Some(Instant::now());
+                }
+            },
+        );
+        let Some(next) = next else {
+            return;
+        };
+        match next {
             Next::Publish => {
                 slot.publish(snapshot(&flight, &cells, &grid, steps), tx);
                 dirty = false;
@@ -392,5 +291,34 @@ mod tests {
         assert_eq!(wall_time(-1.0, 1.0), Duration::ZERO);
         assert_eq!(wall_time(1.0, 0.0), Duration::ZERO);
         assert_eq!(wall_time(1e9, 1.0), Duration::from_secs(60));
+    }
+
+    #[test]
+    fn the_flight_gate_takes_commands_first_and_paces_steps() {
+        let now = Instant::now();
+        let mut c = FlightCtl {
+            speed: 2.0,
+            ..FlightCtl::default()
+        };
+        // Scripted: a step per grant, then a hold.
+        c.grant = 1;
+        assert_eq!(c.decide(true, None, None, now), Hold::Go(Next::Step));
+        assert_eq!(c.decide(true, None, None, now), Hold::Wait);
+        c.cmds.push(FlyCmd::ReleaseForecast);
+        assert_eq!(
+            c.decide(true, None, None, now),
+            Hold::Go(Next::Cmds(vec![FlyCmd::ReleaseForecast]))
+        );
+        // Live: a step of 0.5 h at 2 h/s is due 250 ms after it began, and
+        // unpublished changes go out in between.
+        let last = Some((now, 0.5));
+        let due = now + Duration::from_millis(250);
+        assert_eq!(c.decide(false, last, None, now), Hold::Until(due));
+        let soon = now + Duration::from_millis(50);
+        assert_eq!(c.decide(false, last, Some(soon), now), Hold::Until(soon));
+        assert_eq!(c.decide(false, last, Some(soon), soon), Hold::Go(Next::Publish));
+        assert_eq!(c.decide(false, last, None, due), Hold::Go(Next::Step));
+        c.paused = true;
+        assert_eq!(c.decide(false, last, None, due), Hold::Wait);
     }
 }

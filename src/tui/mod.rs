@@ -18,6 +18,7 @@
 
 pub mod compare;
 pub mod flyer;
+pub mod job;
 pub mod runtime;
 pub mod script;
 pub mod terminal;

@@ -9,8 +9,9 @@ use std::time::Duration;
 
 use ratatui::buffer::Buffer;
 
-use super::flyer::{self, FlightHandle, FlightSetup, FlightSlot};
-use super::worker::{self, Handle, Slot};
+use super::flyer::{self, FlightJob, FlightSetup};
+use super::job::{Job, Slot, replace};
+use super::worker::{self, RunJob};
 use crate::app::keys::Key;
 use crate::app::{Action, App, Effect, ExportError, FlightSnapshot, Keymap, update};
 use crate::flight::Events;
@@ -48,13 +49,13 @@ pub struct Runtime {
     engine: Engine,
     tx: Sender<Msg>,
     rx: Receiver<Msg>,
-    slot: Arc<Slot>,
-    run: Option<Handle>,
-    optimum: Option<Handle>,
+    slot: Arc<Slot<crate::app::Snapshot>>,
+    run: Option<RunJob>,
+    optimum: Option<Job<()>>,
     flight_setup: Arc<FlightSetup>,
-    flight_slot: Arc<FlightSlot>,
-    flight: Option<FlightHandle>,
-    compare: Option<Handle>,
+    flight_slot: Arc<Slot<FlightSnapshot>>,
+    flight: Option<FlightJob>,
+    compare: Option<Job<()>>,
     scripted: bool,
     export_dir: PathBuf,
     /// The screen size exports are rendered at.
@@ -89,11 +90,11 @@ impl Runtime {
             engine,
             tx,
             rx,
-            slot: Arc::new(Slot::default()),
+            slot: Arc::new(Slot::new(|| Msg::Wake)),
             run: None,
             optimum: None,
             flight_setup,
-            flight_slot: Arc::new(FlightSlot::default()),
+            flight_slot: Arc::new(Slot::new(|| Msg::FlightWake)),
             flight: None,
             compare: None,
             scripted,
@@ -171,16 +172,10 @@ impl Runtime {
     fn apply(&mut self, e: Effect) {
         match e {
             Effect::StartRun(req) => {
-                if let Some(old) = self.run.take() {
-                    old.cancel();
-                }
-                self.run = Some(worker::spawn_run(
-                    req,
-                    &self.engine,
-                    self.tx.clone(),
-                    self.slot.clone(),
-                    self.scripted,
-                ));
+                // The old run stops before the new one starts.
+                replace(&mut self.run, None);
+                let job = worker::spawn_run(req, &self.engine, self.tx.clone(), self.slot.clone(), self.scripted);
+                self.run = Some(job);
             }
             Effect::SetPaused(p) => {
                 if let Some(r) = &self.run {
@@ -198,51 +193,37 @@ impl Runtime {
                 }
             }
             Effect::StartOptimum { key, grid } => {
-                if let Some(old) = self.optimum.take() {
-                    old.cancel();
-                }
-                self.optimum = Some(worker::spawn_optimum(key, grid, &self.engine, self.tx.clone()));
+                replace(&mut self.optimum, None);
+                let job = worker::spawn_optimum(key, grid, &self.engine, self.tx.clone());
+                self.optimum = Some(job);
             }
             Effect::StartCompare { key, grid, runs } => {
-                if let Some(old) = self.compare.take() {
-                    old.cancel();
-                }
+                replace(&mut self.compare, None);
                 let name = self.app.mission.name.clone();
-                self.compare = Some(super::compare::spawn_compare(
-                    key,
-                    grid,
-                    runs,
-                    name,
-                    &self.engine,
-                    self.tx.clone(),
-                ));
+                let job = super::compare::spawn_compare(key, grid, runs, name, &self.engine, self.tx.clone());
+                self.compare = Some(job);
             }
             Effect::Export => {
                 let r = self.export();
                 self.dispatch(Action::Exported(r));
             }
             Effect::StartFlight(req) => {
-                if let Some(old) = self.flight.take() {
-                    old.cancel();
-                }
-                self.flight = Some(flyer::spawn_flight(
+                replace(&mut self.flight, None);
+                let job = flyer::spawn_flight(
                     req,
                     self.flight_setup.clone(),
                     self.tx.clone(),
                     self.flight_slot.clone(),
                     self.scripted,
-                ));
+                );
+                self.flight = Some(job);
             }
             Effect::Flight { run_id, cmd } => {
-                if let Some(f) = self.flight.as_ref().filter(|f| f.run_id == run_id) {
-                    f.send(cmd);
+                if let Some(f) = self.flight.as_ref().filter(|f| f.id == run_id) {
+                    flyer::send(f, cmd);
                 }
             }
-            Effect::StopFlight => {
-                if let Some(old) = self.flight.take() {
-                    old.cancel();
-                }
-            }
+            Effect::StopFlight => replace(&mut self.flight, None),
             Effect::Quit => {}
         }
     }
@@ -345,7 +326,7 @@ impl Runtime {
                 o.gate.wait_idle();
             }
             if let Some(f) = &self.flight {
-                f.wait_idle();
+                f.gate.wait_idle();
             }
             if let Some(c) = &self.compare {
                 c.gate.wait_idle();
@@ -358,18 +339,10 @@ impl Runtime {
 
     /// Stops the workers (they end within one iteration).
     pub fn shutdown(&mut self) {
-        if let Some(r) = self.run.take() {
-            r.cancel();
-        }
-        if let Some(o) = self.optimum.take() {
-            o.cancel();
-        }
-        if let Some(f) = self.flight.take() {
-            f.cancel();
-        }
-        if let Some(c) = self.compare.take() {
-            c.cancel();
-        }
+        replace(&mut self.run, None);
+        replace(&mut self.optimum, None);
+        replace(&mut self.flight, None);
+        replace(&mut self.compare, None);
     }
 
     /// Scripted runs: steps the flight until `done` holds of its latest
@@ -395,7 +368,7 @@ impl Runtime {
                 return Some(format!("{what}: the flight is paused (p resumes it)"));
             }
             match &self.flight {
-                Some(h) if !h.finished() => h.grant(1),
+                Some(h) if !h.gate.finished() => h.gate.with(|g| g.grant += 1),
                 _ => return Some(format!("{what}: the flight's worker has stopped")),
             }
         }

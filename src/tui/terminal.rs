@@ -20,8 +20,8 @@ use crossterm::{cursor, execute};
 use ratatui::Terminal;
 use ratatui::backend::CrosstermBackend;
 
+use super::job::WORKER_THREAD_PREFIX;
 use super::runtime::Msg;
-use super::worker::WORKER_THREAD_PREFIX;
 use crate::app::keys::{Key, KeyCode};
 
 static ACTIVE: AtomicBool = AtomicBool::new(false);

@@ -3,21 +3,21 @@
 //! A run thread builds the grid, reports it, then runs the planner. After
 //! every iteration the planner's progress callback records the best time,
 //! publishes a [`Snapshot`] at most every [`PUBLISH_PERIOD`] into a
-//! latest-wins [`Slot`], and passes the [`Gate`], where pause, single steps,
-//! the iteration-rate cap and (for key scripts) an iteration limit hold it.
+//! latest-wins [`Slot`], and passes its [`Gate`] (see [`super::job`]), where
+//! pause, single steps, the iteration-rate cap and (for key scripts) an
+//! iteration limit ([`RunGate`]) hold it.
 //! Cancellation raises the planner's flag and opens the gate, so a replaced
 //! run stops within one iteration. A panic in a worker becomes an action
 //! that puts the error on screen.
 
 use std::collections::VecDeque;
-use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Sender;
-use std::sync::{Arc, Condvar, Mutex, MutexGuard};
-use std::thread;
 use std::time::{Duration, Instant};
 
 use super::Msg;
+use super::job::{Gate, Hold, Job, Slot, Tagged, spawn};
 use crate::app::{Action, RunRequest, Snapshot, soil};
 use crate::grid::PlanningGrid;
 use crate::planner::{Algorithm, Progress, RunCtl};
@@ -26,38 +26,9 @@ use crate::world::{Engine, GridKey};
 /// Most often a run publishes a snapshot (20 per second).
 pub const PUBLISH_PERIOD: Duration = Duration::from_millis(50);
 
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// The latest snapshot, waiting for the UI. A newer run's snapshot is never
-/// replaced by an older run's.
-#[derive(Default)]
-pub struct Slot {
-    latest: Mutex<Option<Snapshot>>,
-}
-
-impl Slot {
-    pub fn publish(&self, s: Snapshot, tx: &Sender<Msg>) {
-        let mut g = lock(&self.latest);
-        let notify = g.is_none();
-        if g.as_ref().is_none_or(|old| old.run_id <= s.run_id) {
-            *g = Some(s);
-        }
-        drop(g);
-        if notify {
-            let _ = tx.send(Msg::Wake);
-        }
-    }
-
-    pub fn take(&self) -> Option<Snapshot> {
-        lock(&self.latest).take()
-    }
-}
-
-/// What holds a run between iterations, and what it tells the runtime.
+/// What holds a run between iterations (in its [`Gate`]).
 #[derive(Debug, Default, Clone, PartialEq)]
-pub struct GateState {
+pub struct RunGate {
     pub paused: bool,
     /// Iterations granted while paused (`n`).
     pub steps: usize,
@@ -65,164 +36,48 @@ pub struct GateState {
     pub limit: Option<usize>,
     /// Iterations-per-second cap.
     pub rate: Option<f64>,
-    pub cancelled: bool,
-    /// The worker waits in the gate.
-    pub blocked: bool,
-    /// The worker thread has ended.
-    pub finished: bool,
     /// Iterations completed.
     pub iteration: usize,
-    /// Bumped by every change from outside; the worker copies it into
-    /// `seen` each time it looks at the state, so a waiter can tell a worker
-    /// that holds after the change from one that has not woken up yet.
-    pub epoch: u64,
-    pub seen: u64,
 }
 
-#[derive(Default)]
-pub struct Gate {
-    st: Mutex<GateState>,
-    cv: Condvar,
-}
-
-impl Gate {
-    pub fn new(state: GateState) -> Gate {
-        Gate {
-            st: Mutex::new(state),
-            cv: Condvar::new(),
+impl RunGate {
+    /// The gate's answer after iteration `k` (0: before the first);
+    /// `last` is when the worker last went on, for the rate cap (`None`
+    /// or `pace` false: no pacing).
+    fn decide(&mut self, k: usize, pace: bool, last: Option<Instant>, now: Instant) -> Hold<()> {
+        self.iteration = k;
+        if self.steps > 0 {
+            self.steps -= 1;
+            return Hold::Go(());
         }
-    }
-
-    /// Changes the state and wakes everyone waiting on it.
-    pub fn with<R>(&self, f: impl FnOnce(&mut GateState) -> R) -> R {
-        let mut g = lock(&self.st);
-        let r = f(&mut g);
-        g.epoch += 1;
-        drop(g);
-        self.cv.notify_all();
-        r
-    }
-
-    pub fn state(&self) -> GateState {
-        lock(&self.st).clone()
-    }
-
-    /// Called by the worker after iteration `k` (0: before the first).
-    /// Returns when the planner may go on or must stop. `on_block` runs once,
-    /// without the lock, before the worker first waits, so the UI sees the
-    /// state it waits in.
-    pub fn pass(&self, k: usize, pace: bool, last: &mut Option<Instant>, mut on_block: impl FnMut()) {
-        let mut published = false;
-        let mut g = lock(&self.st);
-        g.iteration = k;
-        loop {
-            g.seen = g.epoch;
-            if g.cancelled {
-                break;
-            }
-            if g.steps > 0 {
-                g.steps -= 1;
-                break;
-            }
-            let limited = g.limit.is_some_and(|l| k >= l);
-            if !g.paused && !limited {
-                if pace && let (Some(r), Some(t)) = (g.rate, *last) {
-                    let due = t + Duration::from_secs_f64(1.0 / r);
-                    let now = Instant::now();
-                    if now < due {
-                        g = self.cv.wait_timeout(g, due - now).unwrap_or_else(|e| e.into_inner()).0;
-                        continue;
-                    }
-                }
-                break;
-            }
-            if !published {
-                published = true;
-                drop(g);
-                on_block();
-                g = lock(&self.st);
-                continue;
-            }
-            g.blocked = true;
-            self.cv.notify_all();
-            g = self.cv.wait(g).unwrap_or_else(|e| e.into_inner());
-            g.blocked = false;
+        if self.paused || self.limit.is_some_and(|l| k >= l) {
+            return Hold::Wait;
         }
-        g.blocked = false;
-        *last = Some(Instant::now());
-    }
-
-    /// Blocks until the worker waits in the gate, having seen every change,
-    /// or has ended.
-    pub fn wait_idle(&self) {
-        let mut g = lock(&self.st);
-        while !((g.blocked && g.seen == g.epoch) || g.finished) {
-            g = self.cv.wait(g).unwrap_or_else(|e| e.into_inner());
+        if pace && let (Some(r), Some(t)) = (self.rate, last) {
+            let due = t + Duration::from_secs_f64(1.0 / r);
+            if now < due {
+                return Hold::Until(due);
+            }
         }
+        Hold::Go(())
     }
 }
 
-/// Marks the gate finished when the thread ends, however it ends.
-struct Finish(Arc<Gate>);
+/// A run's job.
+pub type RunJob = Job<RunGate>;
 
-impl Drop for Finish {
-    fn drop(&mut self) {
-        self.0.with(|g| {
-            g.finished = true;
-            g.blocked = false;
-        });
+impl Tagged for Snapshot {
+    fn job_id(&self) -> u64 {
+        self.run_id
     }
 }
 
-/// A running (or finished) worker; by default an open gate and a lowered
-/// cancel flag.
-#[derive(Default)]
-pub struct Handle {
-    pub gate: Arc<Gate>,
-    pub(super) cancel: Arc<AtomicBool>,
-}
-
-impl Handle {
-    pub fn cancel(&self) {
-        self.cancel.store(true, Ordering::Relaxed);
-        self.gate.with(|g| g.cancelled = true);
-    }
-}
-
-fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
-    if let Some(s) = p.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = p.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "unknown panic".into()
-    }
-}
-
-/// Thread names start with this; the panic hook leaves the terminal alone
-/// for them (their panics are shown on screen instead).
-pub const WORKER_THREAD_PREFIX: &str = "wxplan-worker";
-
-/// Runs `body` on a named thread; a panic goes to `on_panic`, and so does a
-/// thread that cannot be started.
-pub(super) fn spawn(
-    name: String,
-    gate: Arc<Gate>,
-    body: impl FnOnce() + Send + 'static,
-    on_panic: impl Fn(String) + Send + Sync + 'static,
-) {
-    let on_panic = Arc::new(on_panic);
-    let (g2, p2) = (gate.clone(), on_panic.clone());
-    let r = thread::Builder::new().name(name).spawn(move || {
-        let _finish = Finish(g2);
-        if let Err(p) = catch_unwind(AssertUnwindSafe(body)) {
-            p2(panic_text(p.as_ref()));
-        }
-    });
-    if let Err(e) = r {
-        gate.with(|g| g.finished = true);
-        on_panic(format!("cannot start a worker thread: {e}"));
-    }
+/// Passes the run's gate after iteration `k`; false when cancelled.
+fn pass(gate: &Gate<RunGate>, k: usize, pace: bool, last: &mut Option<Instant>, before_block: impl FnMut()) -> bool {
+    let t = *last;
+    let go = gate.hold(|g, now| g.decide(k, pace, t, now), before_block).is_some();
+    *last = Some(Instant::now());
+    go
 }
 
 /// Iterations-per-second over the last few iterations.
@@ -251,25 +106,30 @@ impl Rate {
 }
 
 /// Starts a run. `scripted` runs hold before the first iteration until a
-/// script lets them go (see [`GateState::limit`]) and do not measure rates.
-pub fn spawn_run(req: RunRequest, engine: &Engine, tx: Sender<Msg>, slot: Arc<Slot>, scripted: bool) -> Handle {
-    let gate = Arc::new(Gate::new(GateState {
-        paused: req.paused,
-        rate: req.rate,
-        limit: scripted.then_some(0),
-        ..GateState::default()
-    }));
-    let cancel = Arc::new(AtomicBool::new(false));
-    let handle = Handle {
-        gate: gate.clone(),
-        cancel: cancel.clone(),
-    };
+/// script lets them go (see [`RunGate::limit`]) and do not measure rates.
+pub fn spawn_run(
+    req: RunRequest,
+    engine: &Engine,
+    tx: Sender<Msg>,
+    slot: Arc<Slot<Snapshot>>,
+    scripted: bool,
+) -> RunJob {
+    let job = Job::new(
+        req.run_id,
+        RunGate {
+            paused: req.paused,
+            rate: req.rate,
+            limit: scripted.then_some(0),
+            ..RunGate::default()
+        },
+    );
+    let (gate, cancel) = (job.gate.clone(), job.cancel.clone());
     let engine = engine.clone();
     let run_id = req.run_id;
     let tx_panic = tx.clone();
     spawn(
-        format!("{WORKER_THREAD_PREFIX}-run-{run_id}"),
-        gate.clone(),
+        &format!("run-{run_id}"),
+        &job.gate,
         move || run_body(req, engine, tx, slot, gate, cancel, scripted),
         move |m| {
             let _ = tx_panic.send(Msg::Action(Action::Failed {
@@ -278,15 +138,15 @@ pub fn spawn_run(req: RunRequest, engine: &Engine, tx: Sender<Msg>, slot: Arc<Sl
             }));
         },
     );
-    handle
+    job
 }
 
 fn run_body(
     req: RunRequest,
     engine: Engine,
     tx: Sender<Msg>,
-    slot: Arc<Slot>,
-    gate: Arc<Gate>,
+    slot: Arc<Slot<Snapshot>>,
+    gate: Arc<Gate<RunGate>>,
     cancel: Arc<AtomicBool>,
     scripted: bool,
 ) {
@@ -304,8 +164,7 @@ fn run_body(
     }));
     let pace = !scripted;
     let mut last = None;
-    gate.pass(0, pace, &mut last, || {});
-    if cancel.load(Ordering::Relaxed) {
+    if !pass(&gate, 0, pace, &mut last, || {}) {
         return;
     }
     let mut planner = (engine.planners)(req.algorithm);
@@ -339,7 +198,8 @@ fn run_body(
                 last_pub = Some(now);
             }
             let mut blocked = false;
-            gate.pass(p.iteration, pace, &mut last, || {
+            // A cancelled run stops at the planner's next check of the flag.
+            pass(&gate, p.iteration, pace, &mut last, || {
                 blocked = true;
                 if !due {
                     slot.publish(snapshot(p, &history, ips), &tx);
@@ -364,14 +224,14 @@ fn run_body(
 }
 
 /// Starts the exact optimum of a grid.
-pub fn spawn_optimum(key: GridKey, grid: Arc<PlanningGrid>, engine: &Engine, tx: Sender<Msg>) -> Handle {
-    let handle = Handle::default();
-    let (gate, cancel) = (handle.gate.clone(), handle.cancel.clone());
+pub fn spawn_optimum(key: GridKey, grid: Arc<PlanningGrid>, engine: &Engine, tx: Sender<Msg>) -> Job<()> {
+    let job = Job::new(0, ());
+    let cancel = job.cancel.clone();
     let planners = engine.planners.clone();
     let (k2, tx2) = (key.clone(), tx.clone());
     spawn(
-        format!("{WORKER_THREAD_PREFIX}-optimum"),
-        gate,
+        "optimum",
+        &job.gate,
         move || {
             let mut planner = planners(Algorithm::Optimal);
             let mut ctl = RunCtl {
@@ -393,7 +253,7 @@ pub fn spawn_optimum(key: GridKey, grid: Arc<PlanningGrid>, engine: &Engine, tx:
             }));
         },
     );
-    handle
+    job
 }
 
 #[cfg(test)]
@@ -401,58 +261,32 @@ mod tests {
     use super::*;
 
     #[test]
-    fn gate_holds_at_the_limit_and_steps_past_it() {
-        let gate = Arc::new(Gate::new(GateState {
+    fn the_run_gate_holds_at_the_limit_and_steps_past_it() {
+        let now = Instant::now();
+        let mut g = RunGate {
             limit: Some(2),
-            ..GateState::default()
-        }));
-        let g2 = gate.clone();
-        let t = thread::spawn(move || {
-            let mut last = None;
-            let mut done = 0;
-            for k in 0..5 {
-                g2.pass(k, false, &mut last, || {});
-                if g2.state().cancelled {
-                    break;
-                }
-                done = k + 1;
-            }
-            done
-        });
-        gate.wait_idle();
-        assert_eq!(gate.state().iteration, 2);
-        gate.with(|g| g.steps = 1);
-        // Wait until it has moved on and blocked again.
-        loop {
-            gate.wait_idle();
-            if gate.state().iteration == 3 {
-                break;
-            }
-            thread::yield_now();
-        }
-        gate.with(|g| g.cancelled = true);
-        assert_eq!(t.join().ok(), Some(3));
-    }
-
-    #[test]
-    fn slot_keeps_the_newest_run() {
-        let (tx, rx) = std::sync::mpsc::channel();
-        let slot = Slot::default();
-        let snap = |id| Snapshot {
-            run_id: id,
-            iteration: 0,
-            total: 0,
-            best: None,
-            history: vec![],
-            fates: Default::default(),
-            distinct: 0,
-            soil: None,
-            ips: None,
+            ..RunGate::default()
         };
-        slot.publish(snap(2), &tx);
-        slot.publish(snap(1), &tx);
-        assert_eq!(slot.take().map(|s| s.run_id), Some(2));
-        assert_eq!(rx.try_iter().count(), 1);
-        assert_eq!(slot.take(), None);
+        assert_eq!(g.decide(1, false, None, now), Hold::Go(()));
+        assert_eq!(g.decide(2, false, None, now), Hold::Wait);
+        assert_eq!(g.iteration, 2);
+        g.steps = 1;
+        assert_eq!(g.decide(2, false, None, now), Hold::Go(()));
+        assert_eq!(g.decide(3, false, None, now), Hold::Wait);
+        g.limit = None;
+        g.paused = true;
+        assert_eq!(g.decide(3, false, None, now), Hold::Wait);
+        g.paused = false;
+        // The rate cap paces the next iteration from the last one.
+        g.rate = Some(10.0);
+        assert_eq!(
+            g.decide(3, true, Some(now), now),
+            Hold::Until(now + Duration::from_millis(100))
+        );
+        assert_eq!(g.decide(3, false, Some(now), now), Hold::Go(()));
+        assert_eq!(
+            g.decide(3, true, Some(now), now + Duration::from_millis(100)),
+            Hold::Go(())
+        );
     }
 }

@@ -22,7 +22,6 @@
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
-use ratatui::style::Style;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget};
 
@@ -243,67 +242,43 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
         };
         arrow_at = arrows(s, grid, &geom, theme, &core);
     }
-    let mut cells = Vec::with_capacity(geom.k * geom.k);
-    for by in 0..geom.disp_rows {
-        for bx in 0..geom.disp_cols {
-            cells.clear();
-            cells.extend(geom.cells_of(bx, by));
-            if cells.is_empty() {
-                continue;
-            }
-            let (base, base2, layer_role) = map::layer_glyph(app, grid, theme, &cells);
-            let idx = |&(r, c): &(usize, usize)| r * grid.cols + c;
-            let any = |v: &[bool]| cells.iter().any(|rc| v[idx(rc)]);
-            let has = |target: usize| cells.iter().any(|rc| idx(rc) == target);
-            let zone_max = cells
-                .iter()
-                .map(|rc| zone[idx(rc)])
-                .fold(Zone::Free, |a, b| match (a, b) {
-                    (Zone::Core, _) | (_, Zone::Core) => Zone::Core,
-                    (Zone::Ring, _) | (_, Zone::Ring) => Zone::Ring,
-                    _ => Zone::Free,
-                });
-            let arrow = arrow_at.iter().rev().find(|(b, ..)| *b == (bx, by));
-            let overlay = if uav.is_some_and(has) {
-                Some((g.uav, Role::Warn))
-            } else if has(grid.start) {
-                Some((pg.start, Role::Endpoint))
-            } else if has(grid.dest) {
-                Some((pg.dest, Role::Endpoint))
-            } else if zone_max == Zone::Core {
-                Some((g.core, Role::Hazard))
-            } else if let Some(&(_, glyph, role)) = arrow {
-                Some((glyph, role))
-            } else if any(&replan) {
-                Some((g.replan, Role::Strong))
-            } else if any(&track) {
-                Some((g.track, Role::Path))
-            } else if any(&plan) {
-                Some((g.plan, Role::Good))
-            } else if any(&old) {
-                Some((g.old_plan, Role::Dim))
-            } else if zone_max == Zone::Ring {
-                Some((g.ring, Role::High))
-            } else {
-                None
-            };
-            let (glyph, role) = overlay.unwrap_or((base, layer_role));
-            let cursor = app.cursor.is_some_and(|rc| cells.contains(&rc));
-            let with_cursor = |st: Style| {
-                if cursor {
-                    st.patch(theme.style(Role::Cursor))
-                } else {
-                    st
-                }
-            };
-            let step = if geom.wide { 2 } else { 1 };
-            let (x, y) = (geom.x0 + (bx * step) as u16, geom.y0 + by as u16);
-            map::put(buf, x, y, glyph, with_cursor(theme.style(role)));
-            if geom.wide {
-                map::put(buf, x + 1, y, base2, with_cursor(theme.style(layer_role)));
-            }
+    let zone_of = |b: &map::Block<'_>| {
+        b.cells
+            .iter()
+            .map(|&(r, c)| zone[r * grid.cols + c])
+            .fold(Zone::Free, |a, z| match (a, z) {
+                (Zone::Core, _) | (_, Zone::Core) => Zone::Core,
+                (Zone::Ring, _) | (_, Zone::Ring) => Zone::Ring,
+                _ => Zone::Free,
+            })
+    };
+    map::draw_blocks(app, grid, &geom, theme, buf, |b| {
+        let zone_max = zone_of(b);
+        let arrow = arrow_at.iter().rev().find(|(at, ..)| *at == (b.bx, b.by));
+        if uav.is_some_and(|u| b.has(grid, u)) {
+            Some((g.uav, Role::Warn))
+        } else if b.has(grid, grid.start) {
+            Some((pg.start, Role::Endpoint))
+        } else if b.has(grid, grid.dest) {
+            Some((pg.dest, Role::Endpoint))
+        } else if zone_max == Zone::Core {
+            Some((g.core, Role::Hazard))
+        } else if let Some(&(_, glyph, role)) = arrow {
+            Some((glyph, role))
+        } else if b.any(grid, &replan) {
+            Some((g.replan, Role::Strong))
+        } else if b.any(grid, &track) {
+            Some((g.track, Role::Path))
+        } else if b.any(grid, &plan) {
+            Some((g.plan, Role::Good))
+        } else if b.any(grid, &old) {
+            Some((g.old_plan, Role::Dim))
+        } else if zone_max == Zone::Ring {
+            Some((g.ring, Role::High))
+        } else {
+            None
         }
-    }
+    });
     Some(geom)
 }
 

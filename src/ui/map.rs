@@ -249,12 +249,37 @@ fn marks(app: &App, grid: &PlanningGrid) -> Marks {
     m
 }
 
-/// Draws the map of `app.grid` into `area`; returns the geometry it chose.
-pub fn render_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) -> Option<MapGeom> {
-    let grid = app.grid.as_deref()?;
-    let geom = MapGeom::fit(grid.rows, grid.cols, area)?;
-    let g = theme.glyphs();
-    let m = marks(app, grid);
+/// One block of the map as the overlay drawer sees it: which block, and
+/// the grid cells (row, col) in it.
+pub struct Block<'a> {
+    pub bx: usize,
+    pub by: usize,
+    pub cells: &'a [(usize, usize)],
+}
+
+impl Block<'_> {
+    /// Whether one of the block's cells is `target` (an index on `grid`).
+    pub fn has(&self, grid: &PlanningGrid, target: usize) -> bool {
+        self.cells.iter().any(|&(r, c)| r * grid.cols + c == target)
+    }
+
+    /// Whether `marks` (one per cell of `grid`) holds for one of its cells.
+    pub fn any(&self, grid: &PlanningGrid, marks: &[bool]) -> bool {
+        self.cells.iter().any(|&(r, c)| marks[r * grid.cols + c])
+    }
+}
+
+/// Draws every block of `grid` laid out by `geom`: the layer's glyph,
+/// under what `overlay` puts on the block, with the cursor's reverse video.
+/// In wide mode the second column keeps the layer's glyph.
+pub fn draw_blocks(
+    app: &App,
+    grid: &PlanningGrid,
+    geom: &MapGeom,
+    theme: &Theme,
+    buf: &mut Buffer,
+    overlay: impl Fn(&Block<'_>) -> Option<(&'static str, Role)>,
+) {
     let mut cells = Vec::with_capacity(geom.k * geom.k);
     for by in 0..geom.disp_rows {
         for bx in 0..geom.disp_cols {
@@ -264,23 +289,8 @@ pub fn render_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) -> Opt
                 continue;
             }
             let (base, base2, layer_role) = layer_glyph(app, grid, theme, &cells);
-            let idx = |&(r, c): &(usize, usize)| r * grid.cols + c;
-            let any = |v: &Vec<bool>| cells.iter().any(|rc| v[idx(rc)]);
-            let has = |target: usize| cells.iter().any(|rc| idx(rc) == target);
-            let overlay = if has(grid.start) {
-                Some((g.start, Role::Endpoint))
-            } else if has(grid.dest) {
-                Some((g.dest, Role::Endpoint))
-            } else {
-                match (any(&m.path), any(&m.optimum)) {
-                    (true, true) => Some((g.both, Role::Path)),
-                    (true, false) => Some((g.path, Role::Path)),
-                    (false, true) => Some((g.optimum, Role::Optimum)),
-                    (false, false) if any(&m.hazard) => Some((g.hazard, Role::Hazard)),
-                    _ => None,
-                }
-            };
-            let (glyph, role) = overlay.unwrap_or((base, layer_role));
+            let block = Block { bx, by, cells: &cells };
+            let (glyph, role) = overlay(&block).unwrap_or((base, layer_role));
             let cursor = app.cursor.is_some_and(|rc| cells.contains(&rc));
             let with_cursor = |s: Style| if cursor { s.patch(theme.style(Role::Cursor)) } else { s };
             let step = if geom.wide { 2 } else { 1 };
@@ -291,6 +301,29 @@ pub fn render_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) -> Opt
             }
         }
     }
+}
+
+/// Draws the map of `app.grid` into `area`; returns the geometry it chose.
+pub fn render_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) -> Option<MapGeom> {
+    let grid = app.grid.as_deref()?;
+    let geom = MapGeom::fit(grid.rows, grid.cols, area)?;
+    let g = theme.glyphs();
+    let m = marks(app, grid);
+    draw_blocks(app, grid, &geom, theme, buf, |b| {
+        if b.has(grid, grid.start) {
+            Some((g.start, Role::Endpoint))
+        } else if b.has(grid, grid.dest) {
+            Some((g.dest, Role::Endpoint))
+        } else {
+            match (b.any(grid, &m.path), b.any(grid, &m.optimum)) {
+                (true, true) => Some((g.both, Role::Path)),
+                (true, false) => Some((g.path, Role::Path)),
+                (false, true) => Some((g.optimum, Role::Optimum)),
+                (false, false) if b.any(grid, &m.hazard) => Some((g.hazard, Role::Hazard)),
+                _ => None,
+            }
+        }
+    });
     Some(geom)
 }
 
