@@ -17,6 +17,7 @@
 //! worker --FlightSnapshot--> Slot --Msg::FlightWake--> runtime --> Action::FlightProgress
 //! ```
 
+use std::cell::Cell;
 use std::sync::Arc;
 use std::sync::mpsc::Sender;
 use std::time::{Duration, Instant};
@@ -210,15 +211,18 @@ fn fly(
     let mut last_pub: Option<Instant> = None;
     let mut last_step: Option<(Instant, f64)> = None;
     loop {
-        let publish_at = dirty.then(|| last_pub.map_or_else(Instant::now, |t| t + PUBLISH_PERIOD));
+        // When unpublished changes are due; cleared once they are out, so
+        // a flight resumed in the same hold does not publish them twice.
+        let publish_at = Cell::new(dirty.then(|| last_pub.map_or_else(Instant::now, |t| t + PUBLISH_PERIOD)));
         // Before it holds, the flight shows what it holds at.
         let next = gate.hold(
-            |c, now| c.decide(scripted, last_step, publish_at, now),
+            |c, now| c.decide(scripted, last_step, publish_at.get(), now),
             || {
                 if dirty {
                     slot.publish(snapshot(&flight, &cells, &grid, steps), tx);
                     dirty = false;
                     last_pub = Some(Instant::now());
+                    publish_at.set(None);
                 }
             },
         );
