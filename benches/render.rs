@@ -129,6 +129,7 @@ impl Planner for Standin {
                 fates,
                 distinct: 0,
                 soil: Some(&soil),
+                visits: None,
             });
         }
         Outcome {

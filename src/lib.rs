@@ -20,6 +20,7 @@ pub mod meteo;
 pub mod mission;
 pub mod planner;
 pub mod report;
+pub mod shard;
 pub mod smooth;
 pub mod sweep;
 pub mod tui;

@@ -15,6 +15,9 @@ impl ValueEnum for Algorithm {
         let value = PossibleValue::new(self.name());
         Some(match self {
             Algorithm::QlearnTime => value.help("Q-learning with minus the step's flight time as reward"),
+            Algorithm::IiwdPaper => {
+                value.help("IIWD as the paper prints it (the paper preset over the mission's [iiwd] numbers)")
+            }
             _ => value,
         })
     }

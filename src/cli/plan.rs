@@ -38,7 +38,7 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
         }
         let m = &mut setup.mission;
         match args.algo {
-            Algorithm::Iiwd | Algorithm::Optimal => m.iiwd.i_max = n,
+            Algorithm::Iiwd | Algorithm::IiwdPaper | Algorithm::Optimal => m.iiwd.i_max = n,
             Algorithm::Aco => m.aco.iterations = n,
             Algorithm::Ga => m.ga.generations = n,
             Algorithm::Qlearn | Algorithm::QlearnTime => m.qlearn.episodes = n.saturating_mul(m.qlearn.batch),

@@ -24,7 +24,7 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::walk::{self, Fate, Moves, Walked, Walker};
+use super::walk::{self, Fate, Moves, VisitCounts, Walked, Walker};
 use super::{Fates, Found, Outcome, Planner, Progress, RunCtl, Status};
 use crate::grid::PlanningGrid;
 use crate::mission::{AcoParams, Deposit, GoalMeasure};
@@ -83,6 +83,7 @@ impl Planner for Aco {
         let step_max = walk::step_max(grid, p.step_max);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut walker = Walker::new(grid);
+        let mut counts = ctl.wants_progress().then(|| VisitCounts::new(grid.n_cells()));
         let mut best: Option<Found> = None;
         let mut best_walk: Option<Walked> = None;
         let mut status = Status::Done;
@@ -96,6 +97,9 @@ impl Planner for Aco {
             let mut fates = Fates::default();
             let mut ib: Option<Walked> = None;
             let mut hashes = Vec::new();
+            if let Some(v) = counts.as_mut() {
+                v.clear();
+            }
             for _ in 0..p.n_ants {
                 let w = {
                     let tau = &tau;
@@ -107,6 +111,9 @@ impl Planner for Aco {
                     })
                 };
                 fates.add(w.fate);
+                if let Some(v) = counts.as_mut() {
+                    v.add_path(&w.path);
+                }
                 if w.fate == Fate::Arrived {
                     hashes.push(walk::path_hash(&w.path));
                     if ib.as_ref().is_none_or(|b| w.time_h < b.time_h) {
@@ -153,6 +160,7 @@ impl Planner for Aco {
                 fates,
                 distinct,
                 soil: None,
+                visits: counts.as_ref().map(VisitCounts::as_slice),
             });
         }
         Outcome {
@@ -196,6 +204,8 @@ mod tests {
                         seen += 1;
                         assert_eq!(p.iteration, seen);
                         assert_eq!(p.fates.launched(), 10);
+                        let v = p.visits.expect("visit counts while watched");
+                        assert_eq!((v[g.start], v[g.dest] as usize), (10, p.fates.arrived));
                     })),
                 };
                 Aco::new(small()).plan(&g, seed, &mut ctl)

@@ -368,6 +368,7 @@ impl Planner for Ga {
                 fates,
                 distinct: walk::distinct_paths(pop.iter().map(|x| x.path.as_slice())),
                 soil: None,
+                visits: None,
             });
         }
         let work = walks + (iterations * p.population) as u64;

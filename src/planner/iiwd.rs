@@ -42,7 +42,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::bounds::{self, ToGo};
-use super::walk::{self, Fate, Moves, Step, Visits, roulette};
+use super::walk::{self, Fate, Moves, Step, VisitCounts, Visits, roulette};
 use super::{Fates, Found, Outcome, Planner, Progress, RunCtl, Status};
 use crate::grid::{Edge, PlanningGrid};
 use crate::mission::{GlobalUpdate, GoalMeasure, IiwdParams, Prune, Selection};
@@ -259,6 +259,8 @@ pub(crate) fn global_update(p: &IiwdParams, grid: &PlanningGrid, soil: &mut [f64
 /// The probabilities (15)-(16) of the moves a drop may make next, in move
 /// order, from the same pieces a run draws with ([`static_weights`], the
 /// candidate set, [`selection_weights`]); `visited` says where it has been.
+/// For the known-value tests.
+#[cfg(test)]
 pub(crate) fn step_probabilities(
     p: &IiwdParams,
     grid: &PlanningGrid,
@@ -419,6 +421,7 @@ impl Planner for Iiwd {
         let step_max = walk::step_max(grid, p.step_max);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut colony = Colony::new(grid, &p, step_max);
+        let mut counts = ctl.wants_progress().then(|| VisitCounts::new(grid.n_cells()));
         let mut best: Option<Found> = None;
         let mut status = Status::Done;
         let mut iterations = 0;
@@ -444,6 +447,12 @@ impl Planner for Iiwd {
             }
             iterations = it;
             last_fates = tally.fates;
+            if let Some(v) = counts.as_mut() {
+                v.clear();
+                for d in &colony.drops {
+                    v.add_path(&d.path);
+                }
+            }
             ctl.report(&Progress {
                 iteration: it,
                 total: p.i_max,
@@ -452,6 +461,7 @@ impl Planner for Iiwd {
                 fates: tally.fates,
                 distinct: tally.distinct,
                 soil: Some(&soil),
+                visits: counts.as_ref().map(VisitCounts::as_slice),
             });
         }
         self.last_soil = Some(soil);
@@ -762,5 +772,30 @@ mod tests {
         }
         assert_eq!(seen.len(), 30);
         assert!(seen.iter().enumerate().all(|(i, &(it, n))| it == i + 1 && n == 20));
+    }
+
+    #[test]
+    fn progress_counts_this_iterations_drops_per_cell() {
+        let g = testgrid::random(4, 8, 10, 0.1, testgrid::params(45.0, 4000.0, 8)).expect("grid");
+        let mut checked = 0;
+        {
+            let mut ctl = RunCtl {
+                cancel: None,
+                on_progress: Some(Box::new(|p: &Progress<'_>| {
+                    let v = p.visits.expect("visit counts while watched");
+                    assert_eq!(v.len(), g.n_cells());
+                    // Every drop starts at the start; the arrivals end at the destination.
+                    assert_eq!(v[g.start], 20, "iteration {}", p.iteration);
+                    assert_eq!(v[g.dest] as usize, p.fates.arrived);
+                    assert!(v.iter().all(|&n| n <= 20));
+                    if let Some(f) = p.iteration_best {
+                        assert!(f.path.iter().all(|&c| v[c] >= 1));
+                    }
+                    checked += 1;
+                })),
+            };
+            Iiwd::new(small_params()).plan(&g, 3, &mut ctl);
+        }
+        assert_eq!(checked, 30);
     }
 }

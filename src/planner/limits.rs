@@ -135,6 +135,7 @@ pub fn estimate(algo: Algorithm, mission: &Mission, shape: Shape) -> Estimate {
     let cells = s.cells;
     match algo {
         Algorithm::Iiwd => iiwd(&mission.iiwd, s),
+        Algorithm::IiwdPaper => iiwd(&mission.iiwd.literal(), s),
         Algorithm::Optimal => {
             // time, length, the range bound (and its next iterate), two
             // refined bounds: at most five arrays at once, plus a search.

@@ -68,6 +68,10 @@ pub struct Progress<'a> {
     pub distinct: usize,
     /// Soil (or pheromone) per directed edge, indexed `cell * n_moves + move`.
     pub soil: Option<&'a [f64]>,
+    /// How many of this iteration's members (drops, ants) passed through
+    /// each cell, indexed by cell; `None` for planners without walkers of
+    /// their own (optimal, GA, Q-learning).
+    pub visits: Option<&'a [u32]>,
 }
 
 /// Cancellation and progress reporting for a run.
@@ -81,6 +85,12 @@ pub struct RunCtl<'a> {
 impl<'a> RunCtl<'a> {
     pub fn cancelled(&self) -> bool {
         self.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+    }
+
+    /// Whether anyone reads the progress reports (planners skip what only
+    /// the reports need, such as visit counts, when not).
+    pub fn wants_progress(&self) -> bool {
+        self.on_progress.is_some()
     }
 
     pub fn report(&mut self, p: &Progress<'_>) {
@@ -164,17 +174,23 @@ pub enum Algorithm {
     Qlearn,
     /// Q-learning with minus the step's flight time as reward.
     QlearnTime,
+    /// IIWD as the paper prints it: the `paper` preset's ingredients (no
+    /// goal term, no exact search, h as desirability, epsilon 0.01) over
+    /// the mission's `[iiwd]` numbers, so a class sees beside `iiwd` why
+    /// the printed form stalls.
+    IiwdPaper,
 }
 
 impl Algorithm {
     /// Every algorithm, in the order the console's `a` cycles them.
-    pub const ALL: [Algorithm; 6] = [
+    pub const ALL: [Algorithm; 7] = [
         Algorithm::Iiwd,
         Algorithm::Optimal,
         Algorithm::Aco,
         Algorithm::Ga,
         Algorithm::Qlearn,
         Algorithm::QlearnTime,
+        Algorithm::IiwdPaper,
     ];
 
     pub fn name(self) -> &'static str {
@@ -185,7 +201,13 @@ impl Algorithm {
             Algorithm::Ga => "ga",
             Algorithm::Qlearn => "qlearn",
             Algorithm::QlearnTime => "qlearn-time",
+            Algorithm::IiwdPaper => "iiwd-paper",
         }
+    }
+
+    /// Whether this is an IIWD (as wxplan runs it or as printed).
+    pub fn is_iiwd(self) -> bool {
+        matches!(self, Algorithm::Iiwd | Algorithm::IiwdPaper)
     }
 
     /// The algorithm of a command-line name.
@@ -202,6 +224,7 @@ impl Algorithm {
             Algorithm::Ga => Box::new(ga::Ga::new(mission.ga.clone())),
             Algorithm::Qlearn => Box::new(qlearn::Qlearn::new(mission.qlearn.clone(), qlearn::Reward::Paper)),
             Algorithm::QlearnTime => Box::new(qlearn::Qlearn::new(mission.qlearn.clone(), qlearn::Reward::Time)),
+            Algorithm::IiwdPaper => Box::new(iiwd::Iiwd::new(mission.iiwd.literal())),
         }
     }
 }
@@ -217,6 +240,27 @@ mod tests {
     use crate::grid::testgrid;
     use crate::mission::Mission;
     use proptest::prelude::*;
+
+    /// `iiwd-paper` is IIWD with the paper preset over the mission's
+    /// numbers: the same run as a mission that sets `preset = "paper"`, and
+    /// not the default's.
+    #[test]
+    fn iiwd_paper_is_the_paper_preset_over_the_missions_numbers() {
+        let grid = testgrid::random(5, 8, 10, 0.1, testgrid::params(45.0, 4000.0, 8)).expect("grid");
+        let mut m = Mission::default();
+        m.iiwd.n_iwd = 12;
+        m.iiwd.i_max = 8;
+        let literal = run(Algorithm::IiwdPaper.planner(&m).as_mut(), &grid, 7);
+        let mut paper = m.clone();
+        paper.iiwd = m.iiwd.literal();
+        let preset = run(Algorithm::Iiwd.planner(&paper).as_mut(), &grid, 7);
+        assert_eq!((&literal.best, &literal.variant), (&preset.best, &preset.variant));
+        assert!(literal.variant.starts_with("paper preset:"), "{}", literal.variant);
+        assert_eq!(literal.work, 12 * 8);
+        let ours = run(Algorithm::Iiwd.planner(&m).as_mut(), &grid, 7);
+        assert!(ours.variant.starts_with("wxplan preset:"), "{}", ours.variant);
+        assert_eq!(Algorithm::from_name("iiwd-paper"), Some(Algorithm::IiwdPaper));
+    }
 
     proptest! {
         #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]

@@ -437,6 +437,7 @@ fn report(ctl: &mut RunCtl<'_>, best: Option<&Found>) {
         fates: Fates::default(),
         distinct: usize::from(best.is_some()),
         soil: None,
+        visits: None,
     });
 }
 

@@ -365,6 +365,7 @@ impl Planner for Qlearn {
                 fates,
                 distinct: usize::from(best.is_some()),
                 soil: None,
+                visits: None,
             });
         }
         Outcome {

@@ -354,6 +354,50 @@ impl Visits {
     }
 }
 
+/// How many walkers of one iteration passed through each cell, kept only
+/// while someone watches the run ([`super::RunCtl::wants_progress`]): the
+/// console's drops layer. Clearing touches only the cells counted, so an
+/// iteration costs the length of its paths, not the size of the grid.
+#[derive(Debug, Clone, Default)]
+pub struct VisitCounts {
+    counts: Vec<u32>,
+    /// Cells whose count is not zero.
+    touched: Vec<usize>,
+}
+
+impl VisitCounts {
+    pub fn new(n_cells: usize) -> VisitCounts {
+        VisitCounts {
+            counts: vec![0; n_cells],
+            touched: Vec::new(),
+        }
+    }
+
+    /// Counts one walker's path (each cell once per walker: paths do not
+    /// revisit).
+    pub fn add_path(&mut self, path: &[usize]) {
+        for &c in path {
+            let n = &mut self.counts[c];
+            if *n == 0 {
+                self.touched.push(c);
+            }
+            *n = n.saturating_add(1);
+        }
+    }
+
+    /// Every count back to zero, for the next iteration.
+    pub fn clear(&mut self) {
+        for c in self.touched.drain(..) {
+            self.counts[c] = 0;
+        }
+    }
+
+    /// The counts, indexed by cell.
+    pub fn as_slice(&self) -> &[u32] {
+        &self.counts
+    }
+}
+
 /// A hash of a path (the same on every machine), for counting distinct paths.
 pub fn path_hash(path: &[usize]) -> u64 {
     let mut h = DefaultHasher::new();
@@ -548,6 +592,18 @@ mod tests {
         assert!(!v.contains(1, 1) && !v.contains(63, 1) && !v.contains(129, 1) && !v.contains(0, 4));
         v.forget(0, &[1, 2]);
         assert!(!v.contains(0, 1) && v.contains(64, 1));
+    }
+
+    #[test]
+    fn visit_counts_count_walkers_per_cell_and_clear_to_zero() {
+        let mut v = VisitCounts::new(6);
+        v.add_path(&[0, 1, 2]);
+        v.add_path(&[0, 3, 2]);
+        assert_eq!(v.as_slice(), &[2, 1, 2, 1, 0, 0]);
+        v.clear();
+        assert_eq!(v.as_slice(), &[0; 6]);
+        v.add_path(&[5]);
+        assert_eq!(v.as_slice(), &[0, 0, 0, 0, 0, 1]);
     }
 
     #[test]

@@ -46,6 +46,7 @@ pub fn variant(app: &App) -> String {
             let soil = if p.use_soil { "" } else { ", no soil" };
             format!("{update}, {sel}, eps {}{soil}", p.epsilon)
         }
+        Algorithm::IiwdPaper => crate::planner::iiwd::Iiwd::new(app.mission.iiwd.literal()).variant(),
         Algorithm::Optimal => "exact".into(),
         Algorithm::Aco => crate::planner::aco::Aco::new(app.mission.aco.clone()).variant(),
         Algorithm::Ga => crate::planner::ga::Ga::new(app.mission.ga.clone()).variant(),
@@ -72,7 +73,7 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
     lines.push(Line::from(vec![label(theme, "variant"), dim(theme, variant(app))]));
     let total = if r.total > 0 {
         r.total.to_string()
-    } else if r.algorithm == Algorithm::Iiwd {
+    } else if r.algorithm.is_iiwd() {
         app.mission.iiwd.i_max.to_string()
     } else {
         "-".into()

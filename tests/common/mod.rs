@@ -260,6 +260,7 @@ impl Planner for Walk {
                 },
                 distinct: 3,
                 soil: Some(&soil),
+                visits: None,
             });
         }
         Outcome {
