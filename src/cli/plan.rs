@@ -38,12 +38,14 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
         }
         let m = &mut setup.mission;
         match args.algo {
-            Algorithm::Iiwd | Algorithm::Optimal => m.iiwd.i_max = n,
+            Algorithm::Iiwd | Algorithm::IiwdPaper | Algorithm::Optimal => m.iiwd.i_max = n,
             Algorithm::Aco => m.aco.iterations = n,
             Algorithm::Ga => m.ga.generations = n,
             Algorithm::Qlearn | Algorithm::QlearnTime => m.qlearn.episodes = n.saturating_mul(m.qlearn.batch),
         }
     }
+    crate::planner::limits::check_plan(args.algo, &setup.mission, &setup.grid)
+        .map_err(|e| anyhow::Error::new(e).context(setup.mission.origin()))?;
     let mut planner = args.algo.planner(&setup.mission);
     let t0 = Instant::now();
     let outcome = run(planner.as_mut(), &setup.grid, args.seed);

@@ -24,10 +24,10 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::walk::{self, Fate, Moves, Walked, Walker};
+use super::walk::{self, Fate, Moves, VisitCounts, Walked, Walker};
 use super::{Fates, Found, Outcome, Planner, Progress, RunCtl, Status};
 use crate::grid::PlanningGrid;
-use crate::mission::{AcoParams, Deposit};
+use crate::mission::{AcoParams, Deposit, GoalMeasure};
 
 /// The ACO planner.
 pub struct Aco {
@@ -45,9 +45,14 @@ impl Aco {
             Deposit::IterationBest => "iteration-best",
             Deposit::BestSoFar => "best-so-far",
         };
+        let goal = match p.goal {
+            GoalMeasure::Path => format!("goal beta {}", p.goal_beta),
+            GoalMeasure::GreatCircle => format!("great-circle goal beta {}", p.goal_beta),
+            GoalMeasure::None => "no goal term".into(),
+        };
         format!(
-            "{} ants, alpha {}, beta {}, goal beta {}, rho {}, {dep} deposit",
-            p.n_ants, p.alpha, p.beta, p.goal_beta, p.rho
+            "{} ants, alpha {}, beta {}, {goal}, rho {}, {dep} deposit",
+            p.n_ants, p.alpha, p.beta, p.rho
         )
     }
 }
@@ -65,7 +70,7 @@ impl Planner for Aco {
         let t_lb = lb.time_h.at_start;
         let moves = Moves::with_bounds(grid, lb.dist_km);
         // The static part of the probability: eta^beta * goal, per edge.
-        let mut fixed = walk::goal_terms(grid, p.goal_beta, p.goal, &moves.dist_to_go);
+        let mut fixed = walk::goal_terms(grid, p.goal_beta, p.goal, moves.length_to_go());
         for cell in 0..grid.n_cells() {
             for m in 0..n {
                 if let Some(e) = grid.edge(cell, m) {
@@ -78,6 +83,7 @@ impl Planner for Aco {
         let step_max = walk::step_max(grid, p.step_max);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut walker = Walker::new(grid);
+        let mut counts = ctl.wants_progress().then(|| VisitCounts::new(grid.n_cells()));
         let mut best: Option<Found> = None;
         let mut best_walk: Option<Walked> = None;
         let mut status = Status::Done;
@@ -91,6 +97,9 @@ impl Planner for Aco {
             let mut fates = Fates::default();
             let mut ib: Option<Walked> = None;
             let mut hashes = Vec::new();
+            if let Some(v) = counts.as_mut() {
+                v.clear();
+            }
             for _ in 0..p.n_ants {
                 let w = {
                     let tau = &tau;
@@ -102,6 +111,9 @@ impl Planner for Aco {
                     })
                 };
                 fates.add(w.fate);
+                if let Some(v) = counts.as_mut() {
+                    v.add_path(&w.path);
+                }
                 if w.fate == Fate::Arrived {
                     hashes.push(walk::path_hash(&w.path));
                     if ib.as_ref().is_none_or(|b| w.time_h < b.time_h) {
@@ -148,6 +160,7 @@ impl Planner for Aco {
                 fates,
                 distinct,
                 soil: None,
+                visits: counts.as_ref().map(VisitCounts::as_slice),
             });
         }
         Outcome {
@@ -191,6 +204,8 @@ mod tests {
                         seen += 1;
                         assert_eq!(p.iteration, seen);
                         assert_eq!(p.fates.launched(), 10);
+                        let v = p.visits.expect("visit counts while watched");
+                        assert_eq!((v[g.start], v[g.dest] as usize), (10, p.fates.arrived));
                     })),
                 };
                 Aco::new(small()).plan(&g, seed, &mut ctl)
