@@ -73,6 +73,7 @@ commands! {
     SuddenHazard = "sudden_hazard", ["H"], Flight, "sudden hazard at cursor", Some("hazard");
     RadiusDown = "radius_down", ["{"], Flight, "smaller sudden hazard", None;
     RadiusUp = "radius_up", ["}"], Flight, "larger sudden hazard", None;
+    Upload = "upload", ["u"], Flight, "upload the plan to the vehicle (--link)", None;
     Export = "export", ["e"], Console, "export screen as text", Some("export");
     Help = "help", ["?"], Console, "this help", Some("help");
     Quit = "quit", ["q", "esc", "ctrl+c"], Console, "quit", Some("quit");
@@ -165,6 +166,9 @@ pub enum Mode {
     Help,
     /// The comparison table is open: `c`, `esc` and `q` close it, `ctrl+c` quits.
     Compare,
+    /// The upload prompt is open: `y` or `enter` sends, any other key
+    /// cancels, `ctrl+c` quits.
+    Confirm,
 }
 
 /// What a key press asks of the app in a mode.
@@ -173,6 +177,8 @@ pub enum KeyAction {
     Command(Command),
     /// Closes the open overlay (help or comparison).
     CloseHelp,
+    /// Answers the upload prompt.
+    Confirm(bool),
 }
 
 /// Keys to commands, built from a binding table.
@@ -240,6 +246,10 @@ impl Keymap {
         let cmd = self.command(key);
         match mode {
             Mode::Normal => cmd.map(KeyAction::Command),
+            Mode::Confirm if key == Key::ctrl('c') => Some(KeyAction::Command(Command::Quit)),
+            Mode::Confirm => Some(KeyAction::Confirm(
+                key == Key::char('y') || key == Key::char('Y') || key.code == KeyCode::Enter,
+            )),
             Mode::Help | Mode::Compare => {
                 let own = if mode == Mode::Help {
                     Command::Help

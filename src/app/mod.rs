@@ -14,6 +14,7 @@ pub mod fly;
 #[cfg(test)]
 mod fly_tests;
 pub mod keys;
+pub mod link;
 pub mod soil;
 #[cfg(test)]
 mod tests;
@@ -140,6 +141,8 @@ pub enum Effect {
     },
     /// Cancel the current flight.
     StopFlight,
+    /// The vehicle link's (src/app/link.rs).
+    Link(link::LinkEffect),
     Quit,
 }
 
@@ -206,6 +209,8 @@ pub enum Action {
         run_id: u64,
         message: String,
     },
+    /// From the vehicle link (src/app/link.rs).
+    Link(link::LinkAction),
     /// A signal or the runtime asks to stop.
     Stop(String),
 }
@@ -215,6 +220,7 @@ impl From<KeyAction> for Action {
         match k {
             KeyAction::Command(c) => Action::Command(c),
             KeyAction::CloseHelp => Action::CloseHelp,
+            KeyAction::Confirm(yes) => Action::Link(link::LinkAction::Confirm(yes)),
         }
     }
 }
@@ -347,6 +353,8 @@ pub struct App {
     /// Index into [`fly::HAZARD_RADII_KM`].
     pub fly_radius: usize,
     next_flight_id: u64,
+    /// The vehicle link, with `--link`.
+    pub link: Option<link::LinkView>,
 }
 
 impl App {
@@ -386,6 +394,7 @@ impl App {
             fly_speed: fly::DEFAULT_SPEED,
             fly_radius: fly::DEFAULT_RADIUS,
             next_flight_id: 1,
+            link: None,
         };
         let effects = app.start_run(RunReason::Start);
         (app, effects)
@@ -603,6 +612,7 @@ impl App {
             }
             Command::Compare => compare::open(self),
             Command::Export => vec![Effect::Export],
+            Command::Upload => self.upload_command(),
             // Handled by `fly_command`.
             Command::Fly
             | Command::LeaveFly
@@ -749,6 +759,7 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             app.flight_notice(run_id, message);
             vec![]
         }
+        Action::Link(a) => app.link_action(a),
         Action::Stop(why) => {
             app.message = Some(why);
             app.quit = true;

@@ -19,6 +19,7 @@
 pub mod compare;
 pub mod flyer;
 pub mod job;
+pub mod link;
 pub mod runtime;
 pub mod script;
 pub mod terminal;
@@ -75,6 +76,13 @@ pub struct TuiArgs {
     /// Sudden hazards and early forecasts for fly mode (`p`), as for `wxplan fly`.
     #[arg(long, value_name = "FILE")]
     pub events: Option<PathBuf>,
+    /// A vehicle link: udpin:HOST:PORT (listen), udpout:HOST:PORT (send
+    /// to) or tcp:HOST:PORT, as MAVProxy writes them. Nothing listens without it.
+    #[arg(long, value_name = "ADDR")]
+    pub link: Option<String>,
+    /// With --link: only this system id is the vehicle (default: the first heard).
+    #[arg(long, value_name = "N", requires = "link")]
+    pub target_system: Option<u8>,
 }
 
 /// A `--size` that is not `WxH`.
@@ -169,6 +177,7 @@ pub fn run(args: &TuiArgs) -> anyhow::Result<()> {
             let size = args.size.unwrap_or(DEFAULT_SCRIPT_SIZE);
             let mut rt = runtime(&p, engine, size, true);
             rt.set_events(events);
+            start_link(args, &p.mission, &mut rt)?;
             let origin = keys.display().to_string();
             let stdout = std::io::stdout();
             let mut out = stdout.lock();
@@ -181,9 +190,28 @@ pub fn run(args: &TuiArgs) -> anyhow::Result<()> {
             }
             let mut rt = runtime(&p, engine, (80, 24), false);
             rt.set_events(events);
+            start_link(args, &p.mission, &mut rt)?;
             interactive(&mut rt, &p.settings)
         }
     }
+}
+
+/// Starts the link of `--link`, if given (before the terminal is touched,
+/// so an address error prints normally).
+pub fn start_link(args: &TuiArgs, mission: &Mission, rt: &mut Runtime) -> anyhow::Result<()> {
+    let Some(addr) = &args.link else {
+        return Ok(());
+    };
+    let parsed: crate::link::LinkAddr = addr.parse()?;
+    // The jump limit takes the strongest wind of the mission's grid, once built.
+    let wind = rt.app.grid.as_deref().map_or(150.0, crate::link::live::max_wind_kmh);
+    let side = link::LinkSide::start(parsed, args.target_system, mission, wind, rt.sender())?;
+    rt.app.link = Some(crate::app::link::LinkView::new(addr));
+    rt.dispatch(crate::app::Action::Link(crate::app::link::LinkAction::State(Box::new(
+        side.snapshot(),
+    ))));
+    rt.link = Some(side);
+    Ok(())
 }
 
 fn read_script(path: &Path) -> anyhow::Result<script::Script> {

@@ -32,6 +32,8 @@ pub enum Msg {
     FlightWake,
     /// A signal asks to stop.
     Signal(String),
+    /// From the vehicle link (src/tui/link.rs).
+    Link(crate::link::LinkEvent),
 }
 
 /// Whether a message came in.
@@ -63,6 +65,8 @@ pub struct Runtime {
     dirty: bool,
     /// Set when a signal stopped the console.
     pub stopped_by: Option<String>,
+    /// The vehicle link, with `--link` (src/tui/link.rs).
+    pub link: Option<super::link::LinkSide>,
 }
 
 impl Runtime {
@@ -102,6 +106,7 @@ impl Runtime {
             size,
             dirty: true,
             stopped_by: None,
+            link: None,
         };
         for e in effects {
             rt.apply(e);
@@ -150,6 +155,12 @@ impl Runtime {
             Msg::Signal(name) => {
                 self.stopped_by = Some(name.clone());
                 self.dispatch(Action::Stop(format!("stopped by {name}")));
+            }
+            Msg::Link(e) => {
+                let actions = self.link.as_ref().map(|l| l.on_event(e)).unwrap_or_default();
+                for a in actions {
+                    self.dispatch(a);
+                }
             }
         }
     }
@@ -224,6 +235,11 @@ impl Runtime {
                 }
             }
             Effect::StopFlight => replace(&mut self.flight, None),
+            Effect::Link(e) => {
+                if let Some(a) = self.link.as_ref().map(|l| l.apply(e)) {
+                    self.dispatch(a);
+                }
+            }
             Effect::Quit => {}
         }
     }

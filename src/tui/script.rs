@@ -12,6 +12,10 @@
 //! simulated hours after take-off), `wait-steps N` (until N steps in all),
 //! `wait-replans N` (until N replans in all) and `wait-avoid` (until the UAV
 //! steers by the potential field).
+//!
+//! With `--link`: `wait-link` (until a vehicle is connected; a warning after
+//! 30 s without one) and `wait-upload` (until the upload under way is
+//! accepted or has failed).
 
 use std::io::Write;
 
@@ -38,6 +42,8 @@ pub enum Item {
     WaitSteps(usize),
     WaitReplans(usize),
     WaitAvoid,
+    WaitLink,
+    WaitUpload,
 }
 
 /// A parsed script: (line number, item).
@@ -74,6 +80,8 @@ impl Script {
                 "wait-done" => Item::WaitDone,
                 "wait-flight" => Item::WaitFlight,
                 "wait-avoid" => Item::WaitAvoid,
+                "wait-link" => Item::WaitLink,
+                "wait-upload" => Item::WaitUpload,
                 "wait-flight-h" => {
                     let h = words
                         .next()
@@ -148,6 +156,8 @@ pub fn run_item(rt: &mut Runtime, item: &Item) -> (Option<String>, Option<String
             None,
             rt.fly_until(&format!("wait-replans {n}"), |s| s.report.replans.len() >= *n),
         ),
+        Item::WaitLink => (None, rt.wait_link()),
+        Item::WaitUpload => (None, rt.wait_upload()),
         Item::WaitAvoid => (
             None,
             rt.fly_until("wait-avoid", |s| s.mode == crate::flight::Mode::Avoid),

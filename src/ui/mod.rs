@@ -24,6 +24,7 @@
 
 pub mod compare;
 pub mod fly;
+pub mod link;
 pub mod map;
 pub mod metrics;
 pub mod panels;
@@ -187,8 +188,12 @@ pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buf
         panels::render_too_small(theme, MIN_SIZE, area, buf);
         return None;
     }
-    let p = layout(app, area);
+    let mut p = layout(app, area);
     let geom = render_map_pane(app, theme, p.map, buf);
+    if let Some(g) = &geom {
+        link::draw_vehicle(app, theme, g, buf);
+    }
+    p.chart = link::render_pane(app, theme, p.chart, buf);
     if !p.metrics.is_empty() {
         if app.flying() {
             fly::render_fly_metrics(app, theme, p.metrics, buf);
@@ -206,11 +211,14 @@ pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buf
             metrics::render_chart(app, theme, p.chart, buf);
         }
     }
-    panels::render_status(app, theme, p.status, buf);
+    let (status, link_status) = link::split_status(app, p.status);
+    panels::render_status(app, theme, status, buf);
+    link::render_status(app, theme, link_status, buf);
     panels::render_message_or_hints(app, keymap, theme, p.hints, buf);
     match app.mode {
         Mode::Help => panels::render_help(keymap, theme, p.main, buf),
         Mode::Compare => compare::render_compare(app, theme, p.main, buf),
+        Mode::Confirm => link::render_prompt(app, theme, p.main, buf),
         Mode::Normal => {}
     }
     geom
