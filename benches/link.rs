@@ -74,12 +74,11 @@ fn per_iter((t, it): (Duration, usize)) -> Duration {
 }
 
 /// A fake vehicle streaming telemetry, a link receiving it and a consumer
-/// reading it, all running until dropped.
+/// reading it, all running until finished.
 struct Telemetry {
     stop: Arc<AtomicBool>,
     vehicle: Option<JoinHandle<u64>>,
-    consumer: Option<JoinHandle<u64>>,
-    link: Option<Arc<Link>>,
+    consumer: Option<JoinHandle<(u64, u64)>>,
 }
 
 impl Telemetry {
@@ -88,26 +87,51 @@ impl Telemetry {
             Ok(s) => s,
             Err(e) => panic!("bind 127.0.0.1:0: {e}"),
         };
-        let _ = sock.set_read_timeout(Some(Duration::from_millis(200)));
+        let _ = sock.set_read_timeout(Some(Duration::from_secs(20)));
         let addr = match sock.local_addr() {
             Ok(a) => a,
             Err(e) => panic!("{e}"),
         };
-        let config = LinkConfig::new(LinkAddr::new(Mode::UdpOut, "127.0.0.1", addr.port()));
-        let (tx, rx) = std::sync::mpsc::channel();
-        let link = match Link::start_with(config, move |e| {
-            let _ = tx.send(e);
-        }) {
-            Ok(l) => Arc::new(l),
-            Err(e) => panic!("{e}"),
-        };
+        let stop = Arc::new(AtomicBool::new(false));
+        let (ready_tx, ready_rx) = std::sync::mpsc::channel();
+        let s = stop.clone();
+        // The consumer owns the link, as the console's UI thread does: every
+        // event wakes it, and it reads the state.
+        let consumer = std::thread::spawn(move || {
+            let config = LinkConfig::new(LinkAddr::new(Mode::UdpOut, "127.0.0.1", addr.port()));
+            let (tx, rx) = std::sync::mpsc::channel();
+            let link = match Link::start_with(config, move |e| {
+                let _ = tx.send(e);
+            }) {
+                Ok(l) => l,
+                Err(e) => panic!("{e}"),
+            };
+            let mut seen: u64 = 0;
+            let mut ready = false;
+            while !s.load(Ordering::Relaxed) {
+                match rx.recv_timeout(Duration::from_millis(200)) {
+                    Ok(LinkEvent::Closed) => break,
+                    Ok(_) => {
+                        let (fix, connected) = link.with_state(|st| (st.position.is_some(), st.connected()));
+                        seen += u64::from(fix);
+                        if fix && connected && !ready {
+                            ready = true;
+                            let _ = ready_tx.send(());
+                        }
+                    }
+                    Err(_) => {}
+                }
+            }
+            let positions = link.with_state(|st| st.counters.positions);
+            link.shutdown();
+            (seen, positions)
+        });
         // The ground station's first heartbeat tells the vehicle where it is.
         let mut buf = [0u8; 512];
         let gcs = match sock.recv_from(&mut buf) {
             Ok((_, from)) => from,
             Err(e) => panic!("no GCS heartbeat: {e}"),
         };
-        let stop = Arc::new(AtomicBool::new(false));
         let s = stop.clone();
         let vehicle = std::thread::spawn(move || {
             let mut enc = Encoder::new(1, 1);
@@ -166,29 +190,13 @@ impl Telemetry {
             }
             k
         });
-        let l = link.clone();
-        let consumer = std::thread::spawn(move || {
-            // As the console: every event wakes it, and it reads the state.
-            let mut n: u64 = 0;
-            while let Ok(e) = rx.recv() {
-                if e == LinkEvent::Closed {
-                    break;
-                }
-                n += u64::from(l.with_state(|s| s.position.is_some()));
-            }
-            n
-        });
-        if link
-            .wait_until(Duration::from_secs(20), |s| s.connected() && s.position.is_some())
-            .is_err()
-        {
+        if ready_rx.recv_timeout(Duration::from_secs(20)).is_err() {
             panic!("the link never saw the fake vehicle's telemetry");
         }
         Telemetry {
             stop,
             vehicle: Some(vehicle),
             consumer: Some(consumer),
-            link: Some(link),
         }
     }
 
@@ -197,10 +205,7 @@ impl Telemetry {
     fn finish(mut self) -> (u64, u64, u64) {
         self.stop.store(true, Ordering::Relaxed);
         let sent = self.vehicle.take().and_then(|h| h.join().ok()).unwrap_or(0);
-        let link = self.link.take();
-        let positions = link.as_ref().map_or(0, |l| l.with_state(|s| s.counters.positions));
-        drop(link);
-        let seen = self.consumer.take().and_then(|h| h.join().ok()).unwrap_or(0);
+        let (seen, positions) = self.consumer.take().and_then(|h| h.join().ok()).unwrap_or((0, 0));
         (sent, seen, positions)
     }
 }

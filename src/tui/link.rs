@@ -123,8 +123,11 @@ impl super::Runtime {
         let Some(side) = &self.link else {
             return Some("wait-upload: no vehicle link (--link ADDR)".into());
         };
-        let Some(UploadPhase::Sending { id, .. }) = self.app.link.as_ref().and_then(|l| l.upload.clone()) else {
-            return Some("wait-upload: no upload under way (u, then y)".into());
+        let id = match self.app.link.as_ref().and_then(|l| l.upload.clone()) {
+            Some(UploadPhase::Sending { id, .. }) => id,
+            // Already answered.
+            Some(_) => return None,
+            None => return Some("wait-upload: no upload (u, then y)".into()),
         };
         let done = |s: &LinkState| s.closed || s.upload.as_ref().is_some_and(|u| u.id == id && u.result.is_some());
         // The protocol's own timeouts end an upload; this bound only stops a hang.

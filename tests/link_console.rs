@@ -1,0 +1,311 @@
+//! The console with a vehicle link, headless: a fake vehicle (the `mavlink`
+//! crate on 127.0.0.1) and a scripted console on `missions/kmg-dlc.toml`.
+//! The vehicle's position shows on the map at its cell, off the map is said
+//! so, an impossible jump is flagged and not used, the link's loss shows,
+//! and `u` uploads only after the prompt's `y`, with the items the vehicle
+//! received equal to the prompt's; `wait-link` and `wait-upload` in a key
+//! script through the binary.
+
+mod link_support;
+
+use std::io::{BufRead, BufReader, Write};
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use link_support::*;
+use mavlink::dialects::common::*;
+use wxplan::app::keys::Key;
+use wxplan::app::link::LinkAction;
+use wxplan::app::link::UploadPhase;
+use wxplan::app::{Action, Mode};
+use wxplan::link::codec::Encoder;
+use wxplan::link::live::Placement;
+use wxplan::link::{Connection, LinkState};
+use wxplan::tui::script::{Item, run_item};
+use wxplan::tui::{self, Engine, Runtime, TuiArgs};
+use wxplan::ui::{self, MapGeom};
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+/// A scripted console on KMG-DLC linked to `v` (udpout), its plan done.
+fn console(v: &FakeVehicle) -> Runtime {
+    let args = TuiArgs {
+        mission: Some(repo("missions/kmg-dlc.toml")),
+        link: Some(format!("udpout:{}", v.addr())),
+        ..TuiArgs::default()
+    };
+    let p = tui::prepare(&args).expect("prepare");
+    let engine = Engine::for_mission(&p.mission).expect("engine");
+    let mut rt = tui::runtime(&p, engine, (140, 44), true);
+    tui::start_link(&args, &p.mission, &mut rt).expect("link starts");
+    let (_, warn) = run_item(&mut rt, &Item::WaitDone);
+    assert_eq!(warn, None);
+    rt
+}
+
+/// Heartbeats from the vehicle every 300 ms until dropped, so that a slow
+/// machine never loses the link in the middle of a test.
+struct Heartbeats(Arc<AtomicBool>, Option<std::thread::JoinHandle<()>>);
+
+impl Heartbeats {
+    fn start(v: &FakeVehicle) -> Heartbeats {
+        let sock = v.sock.try_clone().expect("clone the socket");
+        let to: SocketAddr = v.gcs.expect("the GCS was heard");
+        let stop = Arc::new(AtomicBool::new(false));
+        let s = stop.clone();
+        let h = std::thread::spawn(move || {
+            let mut enc = Encoder::new(1, 1);
+            while !s.load(Ordering::Relaxed) {
+                let _ = sock.send_to(&enc.encode(&heartbeat(MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA)), to);
+                std::thread::sleep(Duration::from_millis(300));
+            }
+        });
+        Heartbeats(stop, Some(h))
+    }
+
+    fn stop(mut self) {
+        self.0.store(true, Ordering::Relaxed);
+        if let Some(h) = self.1.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+impl Drop for Heartbeats {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Waits until the link's state satisfies `pred`, then lets the console
+/// take the state (`wait-link` copies it in).
+fn sync(rt: &mut Runtime, what: &str, pred: impl FnMut(&LinkState) -> bool) {
+    let link = rt.link.as_ref().expect("a link");
+    if link.link().wait_until(PATIENCE, pred).is_err() {
+        panic!("the link never got to: {what}");
+    }
+    let (_, warn) = run_item(rt, &Item::WaitLink);
+    assert_eq!(warn, None, "{what}");
+}
+
+/// Where the map draws grid cell `cell` on a `w` x `h` screen.
+fn screen_cell(rt: &Runtime, cell: usize, w: u16, h: u16) -> (u16, u16) {
+    let grid = rt.app.map_grid().expect("a grid").clone();
+    let p = ui::layout(&rt.app, ratatui::layout::Rect::new(0, 0, w, h));
+    let geom = MapGeom::fit(grid.rows, grid.cols, ui::map_area(p.map)).expect("the map fits");
+    let (r, c) = grid.rc(cell);
+    geom.screen_pos(r, c)
+}
+
+#[test]
+fn the_vehicle_shows_at_its_cell_off_the_map_and_jumps_are_not_used() {
+    let mut v = FakeVehicle::new(1);
+    let mut rt = console(&v);
+    v.wait_gcs_heartbeat();
+    let beats = Heartbeats::start(&v);
+    sync(&mut rt, "connected", LinkState::connected);
+    assert!(rt.screen_text().contains("connected, system 1"), "{}", rt.screen_text());
+
+    // A cell a few rows and columns in from the start, not on the plan's ends.
+    let grid = rt.app.grid.clone().expect("a grid");
+    let (r0, c0) = grid.rc(grid.start);
+    let cell = (r0 + 6) * grid.cols + c0 + 9;
+    let (lat, lon) = grid.latlon(cell);
+    v.send(&position(lat, lon, 6000.0, 1_000));
+    sync(&mut rt, "a position", |s| s.position.is_some());
+    assert_eq!(rt.app.vehicle_placement(), Some(Placement::OnMap { cell }));
+    let (w, h) = (140, 44);
+    let buf = rt.render(w, h);
+    let (x, y) = screen_cell(&rt, cell, w, h);
+    assert_eq!(buf.cell((x, y)).map(|c| c.symbol()), Some("▲"), "{}", rt.screen_text());
+    let to_go = rt.app.vehicle_to_go().expect("to go on the plan in force");
+    let whole = rt.app.run.best.as_ref().expect("a plan").eval.metrics.distance_km;
+    assert!(to_go.km > 0.0 && to_go.km < whole + 100.0, "{} of {whole}", to_go.km);
+    assert!(rt.screen_text().contains("on the plan in force"));
+
+    // 1000 km in one second: refused, said, and the vehicle stays where it was.
+    v.send(&position(lat + 9.0, lon, 6000.0, 2_000));
+    sync(&mut rt, "a jump", |s| s.jump.is_some());
+    assert_eq!(rt.app.vehicle_placement(), Some(Placement::OnMap { cell }));
+    assert!(rt.screen_text().contains("JUMP refused"), "{}", rt.screen_text());
+
+    // North of the map, ten hours later (a plausible flight): said so.
+    let north = grid.lat.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    v.send(&position(north + 1.0, lon, 6000.0, 2_000 + 36_000_000));
+    sync(&mut rt, "off the map", |s| s.position.is_some_and(|f| f.lat > north));
+    assert!(matches!(rt.app.vehicle_placement(), Some(Placement::OffMap { .. })));
+    let text = rt.screen_text();
+    assert!(text.contains("OFF THE MAP") && text.contains("map S"), "{text}");
+    assert!(text.contains("OFF MAP"), "the status line says it: {text}");
+
+    // Heartbeats stop: lost after 3 s, on the status line.
+    beats.stop();
+    let link = rt.link.as_ref().expect("a link");
+    assert!(
+        link.link()
+            .wait_until(PATIENCE, |s| s.connection == Connection::Lost)
+            .is_ok(),
+        "never lost"
+    );
+    let snap = link.snapshot();
+    rt.dispatch(Action::Link(LinkAction::State(Box::new(snap))));
+    assert!(rt.screen_text().contains("LOST"), "{}", rt.screen_text());
+    // Nothing is sent to a lost vehicle.
+    rt.key(Key::char('u'));
+    assert_eq!(rt.app.mode, Mode::Normal);
+    assert!(rt.app.message.as_deref().is_some_and(|m| m.contains("lost")));
+}
+
+#[test]
+fn u_uploads_only_after_the_prompt_and_a_replan_says_the_vehicle_holds_an_older_plan() {
+    let mut v = FakeVehicle::new(1);
+    let mut rt = console(&v);
+    v.wait_gcs_heartbeat();
+    let _beats = Heartbeats::start(&v);
+    sync(&mut rt, "connected", LinkState::connected);
+
+    // The prompt shows the count, the first and the last waypoint; `n` cancels.
+    rt.key(Key::char('u'));
+    assert_eq!(rt.app.mode, Mode::Confirm);
+    let prompt = rt.app.link.as_ref().and_then(|l| l.prompt.clone()).expect("a prompt");
+    let text = rt.screen_text();
+    let n = prompt.items.len();
+    assert!(text.contains(&format!("Upload {n} waypoints to system 1")), "{text}");
+    let (first, last) = (prompt.items[0], prompt.items[n - 1]);
+    assert!(text.contains(&format!("{:.4}, {:.4}", first.lat, first.lon)), "{text}");
+    assert!(text.contains(&format!("{:.4}, {:.4}", last.lat, last.lon)), "{text}");
+    rt.key(Key::char('n'));
+    assert_eq!(rt.app.mode, Mode::Normal);
+    assert!(rt.app.link.as_ref().is_some_and(|l| l.upload.is_none()));
+    // Nothing reached the vehicle but heartbeats.
+    while let Some(m) = v.recv(Duration::from_millis(200)) {
+        assert!(
+            matches!(m, MavMessage::HEARTBEAT(_)),
+            "sent without confirmation: {m:?}"
+        );
+    }
+
+    // `u` then `y`: the vehicle gets the prompt's items and accepts.
+    rt.key(Key::char('u'));
+    rt.key(Key::char('y'));
+    let got = serve_one_upload(&mut v);
+    let (_, warn) = run_item(&mut rt, &Item::WaitUpload);
+    assert_eq!(warn, None);
+    assert_eq!(got.len(), n);
+    for (g, w) in got.iter().zip(&prompt.items) {
+        assert_eq!((g.x, g.y), ((w.lat * 1e7).round() as i32, (w.lon * 1e7).round() as i32));
+    }
+    let l = rt.app.link.as_ref().expect("a link");
+    assert!(
+        matches!(l.upload, Some(UploadPhase::Accepted { count, .. }) if count == n),
+        "{:?}",
+        l.upload
+    );
+    assert!(rt.screen_text().contains(&format!("accepted: {n} items")));
+    assert!(!rt.app.vehicle_plan_is_older());
+
+    // A hazard on the plan replans: the vehicle now holds an older plan.
+    let grid = rt.app.grid.clone().expect("a grid");
+    let path = rt.app.run.best.as_ref().expect("a plan").path.clone();
+    let mid = path[path.len() / 2];
+    rt.app.cursor = Some(grid.rc(mid));
+    rt.key(Key::char('x'));
+    let (_, warn) = run_item(&mut rt, &Item::WaitDone);
+    assert_eq!(warn, None);
+    assert!(rt.app.vehicle_plan_is_older());
+    assert!(
+        rt.screen_text().contains("vehicle holds an older plan"),
+        "{}",
+        rt.screen_text()
+    );
+}
+
+/// Serves one upload on `v`: requests every item, then accepts.
+fn serve_one_upload(v: &mut FakeVehicle) -> Vec<MISSION_ITEM_INT_DATA> {
+    let count = v
+        .wait_for(PATIENCE, |m| match m {
+            MavMessage::MISSION_COUNT(c) => Some(c.count),
+            _ => None,
+        })
+        .expect("MISSION_COUNT");
+    let mut items = Vec::new();
+    for seq in 0..count {
+        v.send(&request(seq));
+        let item = v
+            .wait_for(PATIENCE, |m| match m {
+                MavMessage::MISSION_ITEM_INT(i) if i.seq == seq => Some(i.clone()),
+                _ => None,
+            })
+            .expect("the item asked for");
+        items.push(item);
+    }
+    v.send(&ack(MavMissionResult::MAV_MISSION_ACCEPTED));
+    items
+}
+
+#[test]
+fn a_key_script_waits_for_the_link_and_the_upload() {
+    let (addr, vehicle) = serve(Answer::Accept);
+    let dir = std::env::temp_dir().join(format!("wxplan-link-console-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let keys = dir.join("upload.keys");
+    let mut f = std::fs::File::create(&keys).expect("script");
+    f.write_all(b"wait-link\nwait-done\nu\ny\nwait-upload\n")
+        .expect("write");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_wxplan"))
+        .arg("tui")
+        .arg(repo("missions/kmg-dlc.toml"))
+        .args(["--link", &format!("udpout:{addr}"), "--size", "120x40", "--keys"])
+        .arg(&keys)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run the console");
+    let out = child.wait_with_output().expect("the console ends");
+    let items = vehicle.join().expect("the vehicle");
+    let screen = String::from_utf8_lossy(&out.stdout);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.is_empty(), "no warnings: {err}");
+    assert!(!items.is_empty());
+    assert!(
+        screen.contains(&format!(
+            "upload accepted by the vehicle: {} mission items",
+            items.len()
+        )),
+        "{screen}"
+    );
+    assert!(
+        BufReader::new(screen.as_bytes())
+            .lines()
+            .any(|l| l.is_ok_and(|l| l.contains("link sys 1")))
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn wait_link_without_a_link_warns() {
+    let dir = std::env::temp_dir().join(format!("wxplan-link-console-nolink-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let keys = dir.join("w.keys");
+    std::fs::write(&keys, "wait-link\nwait-upload\nu\n").expect("script");
+    let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
+        .arg("tui")
+        .arg(repo("missions/kmg-dlc.toml"))
+        .arg("--keys")
+        .arg(&keys)
+        .output()
+        .expect("run the console");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains(":1: wait-link: no vehicle link (--link ADDR)"), "{err}");
+    assert!(err.contains(":2: wait-upload: no vehicle link"), "{err}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("no vehicle link: start the console with --link"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
