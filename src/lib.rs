@@ -12,6 +12,7 @@
 pub mod app;
 pub mod cli;
 pub mod compare;
+pub mod export;
 pub mod files;
 pub mod flight;
 pub mod geo;
@@ -20,6 +21,7 @@ pub mod meteo;
 pub mod mission;
 pub mod planner;
 pub mod report;
+pub mod route;
 pub mod smooth;
 pub mod sweep;
 pub mod tui;

@@ -25,6 +25,8 @@ enum Command {
     Sweep(cli::sweep::SweepArgs),
     /// Fly a mission in simulated time: forecast replans, sudden hazards.
     Fly(cli::fly::FlyArgs),
+    /// Plan, then write the route's waypoints for a ground station (QGC .plan, WPL, GeoJSON, KML).
+    Export(cli::export::ExportArgs),
     /// Show what a GRIB2 file holds and what planning would miss.
     Inspect(cli::inspect::InspectArgs),
     /// The console: live planning on a text-cell risk map (the default).
@@ -39,6 +41,7 @@ fn main() -> ExitCode {
         Some(Command::Compare(args)) => cli::compare::run_compare(&args).map(|()| true),
         Some(Command::Sweep(args)) => cli::sweep::run_sweep(&args).map(|()| true),
         Some(Command::Fly(args)) => cli::fly::run_fly(&args),
+        Some(Command::Export(args)) => cli::export::run_export(&args),
         Some(Command::Inspect(args)) => cli::inspect::run(&args).map(|()| true),
         Some(Command::Tui(args)) => wxplan::tui::run(&args).map(|()| true),
         None => wxplan::tui::run(&wxplan::tui::TuiArgs::default()).map(|()| true),

@@ -30,6 +30,8 @@ pub struct Mission {
     pub qlearn: QlearnParams,
     pub smoothing: SmoothingParams,
     pub flight: FlightParams,
+    /// Exports: firmware, altitude reference, waypoint limits.
+    pub export: crate::export::ExportParams,
     /// Where the file was read from; paths in the mission are relative to it.
     #[serde(skip)]
     pub source_path: Option<PathBuf>,
@@ -698,6 +700,7 @@ impl Mission {
         if self.smoothing.samples_per_segment == 0 {
             return Err(bad("smoothing.samples_per_segment", "expected at least 1".into()));
         }
+        self.export.validate().map_err(|(field, message)| bad(field, message))?;
         Ok(())
     }
 

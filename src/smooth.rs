@@ -14,6 +14,8 @@
 //! curve that cuts the corner of a blocked cell (C4/C5) is reported, since
 //! the control polygon's clearance does not carry over to the curve.
 
+use nalgebra::{Matrix4, Matrix4x2, RowVector4};
+
 use crate::grid::PlanningGrid;
 
 /// A smoothed path.
@@ -74,43 +76,98 @@ pub fn smooth(grid: &PlanningGrid, path: &[usize], samples: usize) -> Smoothed {
     }
 }
 
+/// The uniform cubic B-spline basis matrix of formula (29): a segment over
+/// control points G = [P_i; P_i+1; P_i+2; P_i+3] (rows) is
+/// `P(t) = [t^3, t^2, t, 1] * M * G`.
+pub fn bspline_basis() -> Matrix4<f64> {
+    Matrix4::new(
+        -1.0, 3.0, -3.0, 1.0, //
+        3.0, -6.0, 3.0, 0.0, //
+        -3.0, 0.0, 3.0, 0.0, //
+        1.0, 4.0, 1.0, 0.0,
+    ) / 6.0
+}
+
+/// The matrix that turns a uniform B-spline segment's control points into
+/// the Bezier control points of the same cubic: `B = C * G`.
+pub fn bspline_to_bezier() -> Matrix4<f64> {
+    Matrix4::new(
+        1.0, 4.0, 1.0, 0.0, //
+        0.0, 4.0, 2.0, 0.0, //
+        0.0, 2.0, 4.0, 0.0, //
+        0.0, 1.0, 4.0, 1.0,
+    ) / 6.0
+}
+
+/// The four control points of segment `s` of the clamped curve over `p`, as
+/// the rows of a 4 x 2 matrix. The control polygon is `p` with its first and
+/// last points tripled.
+pub fn segment(p: &[(f64, f64)], s: usize) -> Matrix4x2<f64> {
+    let n = p.len() as isize;
+    let at = |k: isize| p[(s as isize + k - 2).clamp(0, n - 1) as usize];
+    let (a, b, c, d) = (at(0), at(1), at(2), at(3));
+    Matrix4x2::new(a.0, a.1, b.0, b.1, c.0, c.1, d.0, d.1)
+}
+
+/// Number of segments of the clamped curve over `n` control points.
+pub fn segments(n: usize) -> usize {
+    if n < 2 { 0 } else { n + 1 }
+}
+
+/// The weights of the four control points at `t`: formula (29)'s basis
+/// functions, the row `[t^3, t^2, t, 1] * M` of [`bspline_basis`] (written
+/// out, so the curve is the same to the last bit as the closed forms).
+pub fn weights(t: f64) -> RowVector4<f64> {
+    let t2 = t * t;
+    let t3 = t2 * t;
+    RowVector4::new(
+        (1.0 - t).powi(3) / 6.0,
+        (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0,
+        (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0,
+        t3 / 6.0,
+    )
+}
+
 /// The clamped uniform cubic B-spline through control points `p`, with
-/// `samples` points per segment (the last point included once).
+/// `samples` points per segment (the last point included once): each point
+/// is the weight row times the segment's 4 x 2 matrix of control points.
 pub fn curve(p: &[(f64, f64)], samples: usize) -> Vec<(f64, f64)> {
     match p.len() {
         0 => return Vec::new(),
         1 => return vec![p[0]],
         _ => {}
     }
-    let mut q = Vec::with_capacity(p.len() + 4);
-    q.push(p[0]);
-    q.push(p[0]);
-    q.extend_from_slice(p);
-    q.push(p[p.len() - 1]);
-    q.push(p[p.len() - 1]);
-    let mut out = Vec::new();
-    for s in 0..q.len() - 3 {
+    let mut out = Vec::with_capacity(segments(p.len()) * samples + 1);
+    for s in 0..segments(p.len()) {
+        let g = segment(p, s);
         for k in 0..samples {
-            let t = k as f64 / samples as f64;
-            out.push(point(&q[s..s + 4], t));
+            let q = weights(k as f64 / samples as f64) * g;
+            out.push((q[0], q[1]));
         }
     }
     out.push(p[p.len() - 1]);
     out
 }
 
-fn point(q: &[(f64, f64)], t: f64) -> (f64, f64) {
-    let t2 = t * t;
-    let t3 = t2 * t;
-    let b = [
-        (1.0 - t).powi(3) / 6.0,
-        (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0,
-        (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0,
-        t3 / 6.0,
-    ];
-    let x = b[0] * q[0].0 + b[1] * q[1].0 + b[2] * q[2].0 + b[3] * q[3].0;
-    let y = b[0] * q[0].1 + b[1] * q[1].1 + b[2] * q[2].1 + b[3] * q[3].1;
-    (x, y)
+/// The Bezier control points of segment `s` of the clamped curve over `p`.
+pub fn bezier(p: &[(f64, f64)], s: usize) -> [(f64, f64); 4] {
+    let b = bspline_to_bezier() * segment(p, s);
+    [
+        (b[(0, 0)], b[(0, 1)]),
+        (b[(1, 0)], b[(1, 1)]),
+        (b[(2, 0)], b[(2, 1)]),
+        (b[(3, 0)], b[(3, 1)]),
+    ]
+}
+
+/// The point of the cubic Bezier `b` at `t`.
+pub fn bezier_point(b: &[(f64, f64); 4], t: f64) -> (f64, f64) {
+    let u = 1.0 - t;
+    let w = [u * u * u, 3.0 * u * u * t, 3.0 * u * t * t, t * t * t];
+    (
+        w[0] * b[0].0 + w[1] * b[1].0 + w[2] * b[2].0 + w[3] * b[3].0,
+        w[0] * b[0].1 + w[1] * b[1].1 + w[2] * b[2].1 + w[3] * b[3].1,
+    )
 }
 
 /// Linear interpolation of a regular axis at a fractional index.
@@ -128,11 +185,17 @@ mod tests {
 
     #[test]
     fn basis_sums_to_one_and_curve_is_clamped() {
+        // The basis functions sum to one and agree with formula (29)'s
+        // closed forms for every t.
+        let m = bspline_basis();
         for k in 0..=10 {
             let t = k as f64 / 10.0;
-            let q = [(1.0, 1.0); 4];
-            let (x, y) = point(&q, t);
-            assert!((x - 1.0).abs() < 1e-12 && (y - 1.0).abs() < 1e-12);
+            let w = RowVector4::new(t * t * t, t * t, t, 1.0) * m;
+            assert!((w.sum() - 1.0).abs() < 1e-12);
+            let closed = weights(t);
+            for i in 0..4 {
+                assert!((w[i] - closed[i]).abs() < 1e-15, "t {t} i {i}");
+            }
         }
         let p = [(0.0, 0.0), (1.0, 0.0), (2.0, 1.0), (3.0, 1.0)];
         let c = curve(&p, 8);
@@ -146,6 +209,23 @@ mod tests {
             c.iter()
                 .all(|&(x, y)| (0.0..=3.0).contains(&x) && (0.0..=1.0).contains(&y))
         );
+    }
+
+    #[test]
+    fn bezier_form_is_the_same_cubic() {
+        let p = [(0.0, 0.0), (1.0, 0.0), (2.0, 1.0), (3.0, 1.0), (3.0, 2.5)];
+        let c = curve(&p, 4);
+        for s in 0..segments(p.len()) {
+            let b = bezier(&p, s);
+            for k in 0..4 {
+                let (x, y) = bezier_point(&b, k as f64 / 4.0);
+                let (cx, cy) = c[s * 4 + k];
+                assert!(
+                    (x - cx).abs() < 1e-12 && (y - cy).abs() < 1e-12,
+                    "segment {s} sample {k}"
+                );
+            }
+        }
     }
 
     #[test]

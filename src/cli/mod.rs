@@ -1,6 +1,7 @@
 //! The command line: one module per subcommand, wired in `main.rs`.
 
 pub mod compare;
+pub mod export;
 pub mod fly;
 pub mod grid;
 pub mod inspect;

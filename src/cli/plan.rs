@@ -5,8 +5,10 @@ use std::time::Instant;
 
 use clap::Args;
 
+use crate::export;
 use crate::planner::{Algorithm, Outcome, Status, run};
 use crate::report::{PlanReport, Setup};
+use crate::route::{self, Route};
 use crate::smooth;
 
 #[derive(Debug, Args)]
@@ -60,10 +62,28 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
     let path = outcome.best.as_ref().map(|f| f.path.as_slice()).unwrap_or(&[]);
     let smoothed = smooth::smooth(&setup.grid, path, setup.mission.smoothing.samples_per_segment);
     let report = PlanReport::new(&setup, args.seed, &outcome, &smoothed, elapsed_ms, optimum_h);
+    let flown = (!path.is_empty()).then(|| {
+        let r = route::build(&setup.grid, path);
+        let w = export::from_setup_with_route(&setup, path, r.clone(), outcome.algorithm, args.seed, false)
+            .map(|p| p.waypoints)
+            .map_err(|e| e.to_string());
+        (r, w)
+    });
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        let with = WithRoute {
+            report: &report,
+            route: flown.as_ref().map(|(r, _)| RouteJson::new(r)),
+            waypoints: flown.as_ref().map(|(_, w)| match w {
+                Ok(w) => serde_json::to_value(w).unwrap_or_default(),
+                Err(e) => serde_json::json!({ "error": e }),
+            }),
+        };
+        println!("{}", serde_json::to_string_pretty(&with)?);
     } else {
         print_table(&setup, &report, &outcome, &optimum);
+        if let Some((r, w)) = &flown {
+            print_route(&setup, r, w);
+        }
     }
     if !report.feasible {
         let why = match outcome.status {
@@ -87,6 +107,94 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
         eprintln!("wxplan: {}: {why}", args.mission.display());
     }
     Ok(report.feasible)
+}
+
+/// `plan --json`: the report's keys, then `route` and `waypoints`.
+#[derive(serde::Serialize)]
+struct WithRoute<'a> {
+    #[serde(flatten)]
+    report: &'a PlanReport,
+    /// The flown curve, its checks and its metrics (null without a path).
+    route: Option<RouteJson<'a>>,
+    /// The waypoints, or {"error": why} (null without a path).
+    waypoints: Option<serde_json::Value>,
+}
+
+/// The route with its points thinned to at most 1 km apart.
+#[derive(serde::Serialize)]
+struct RouteJson<'a> {
+    clear: bool,
+    within_turn_limit: bool,
+    within_range: bool,
+    max_turn_deg: f64,
+    repaired_corners: usize,
+    fallback: &'a Option<String>,
+    metrics: &'a crate::grid::Metrics,
+    grid_path: &'a crate::grid::Metrics,
+    points: Vec<&'a crate::report::LatLon>,
+}
+
+impl<'a> RouteJson<'a> {
+    fn new(r: &'a Route) -> RouteJson<'a> {
+        let n = r.points.len();
+        RouteJson {
+            clear: r.clear,
+            within_turn_limit: r.within_turn_limit,
+            within_range: r.within_range,
+            max_turn_deg: r.max_turn_deg,
+            repaired_corners: r.repaired_corners,
+            fallback: &r.fallback,
+            metrics: &r.metrics,
+            grid_path: &r.grid_path,
+            points: r
+                .points
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| i % 2 == 0 || i + 1 == n)
+                .map(|(_, p)| p)
+                .collect(),
+        }
+    }
+}
+
+fn print_route(setup: &Setup, r: &Route, w: &Result<crate::route::waypoints::Waypoints, String>) {
+    let m = &r.metrics;
+    println!(
+        "route             {:.2} km, {:.3} h, risk degree {:.3} (grid path {:.2} km, {:.3} h, {:.3})",
+        m.distance_km,
+        m.flight_time_h,
+        m.risk_degree,
+        r.grid_path.distance_km,
+        r.grid_path.flight_time_h,
+        r.grid_path.risk_degree
+    );
+    let g = &setup.grid.params;
+    println!(
+        "route checks      {}, turns {} (at most {:.1} deg over {} km), range {}, {} corners repaired",
+        if r.clear {
+            "clear of blocked cells"
+        } else {
+            "CROSSES BLOCKED CELLS"
+        },
+        yes(r.within_turn_limit),
+        r.max_turn_deg,
+        g.p_min_km,
+        yes(r.within_range),
+        r.repaired_corners
+    );
+    if let Some(why) = &r.fallback {
+        println!("route fallback    {why}");
+    }
+    match w {
+        Ok(w) => println!(
+            "waypoints         {} (max {}), legs {:.2} km, {:.3} h",
+            w.items.len(),
+            w.max_waypoints,
+            w.metrics.distance_km,
+            w.metrics.flight_time_h
+        ),
+        Err(e) => println!("waypoints         none: {e}"),
+    }
 }
 
 fn yes(b: bool) -> &'static str {

@@ -1,0 +1,386 @@
+//! Exports: a plan's waypoints (and its route, grid path and blocked
+//! regions) in the formats ground stations and GIS tools load.
+//!
+//! - `qgc-plan`: QGroundControl's `.plan` JSON (mission, geofence, rally
+//!   points), as its loader requires ([`qgc`]);
+//! - `wpl`: the QGC WPL 110 text format MAVProxy and Mission Planner read
+//!   ([`wpl`]);
+//! - `geojson`: RFC 7946 ([`geojson`]);
+//! - `kml`: OGC KML 2.2 ([`kml`]).
+//!
+//! Every export carries waypoints only as what an autopilot flies; the route
+//! and the grid path go into the GIS formats for display. Altitudes are
+//! metres above mean sea level (the mission's altitude: geopotential metres,
+//! within a few metres of AMSL at these heights), or relative to home where
+//! the mission's `[export]` section asks (`.plan` and WPL only; KML and
+//! GeoJSON always carry AMSL).
+
+pub mod fence;
+pub mod geojson;
+pub mod kml;
+pub mod qgc;
+pub mod wpl;
+
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use chrono::{DateTime, Utc};
+use serde::{Deserialize, Serialize};
+
+use crate::files::write;
+use crate::grid::PlanningGrid;
+use crate::route::waypoints::{self, WaypointOptions, Waypoints};
+use crate::route::{self, Route};
+use fence::Region;
+
+/// The mission's `[export]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExportParams {
+    /// `ardupilot` (default) or `px4`: the `.plan`'s firmwareType.
+    pub firmware: Firmware,
+    /// `amsl` (default) or `relative` (to home) for `.plan` and WPL.
+    pub altitude: AltitudeRef,
+    /// Home's ground elevation (m AMSL) for relative altitudes. Default: the
+    /// weather source's ground height at home where it has one (GRIB), else
+    /// 0.
+    pub home_elevation_m: Option<f64>,
+    /// Most waypoints, start and destination included. Default 100.
+    pub max_waypoints: usize,
+    /// Largest distance (km) between the route and a waypoint leg; 0 (the
+    /// default) takes half the grid's smaller cell side.
+    pub tolerance_km: f64,
+    /// The `.plan`'s hoverSpeed (m/s); unused by a fixed wing. Default 5.
+    pub hover_speed_ms: f64,
+    /// Blocked cells within this many cells of the route become fence
+    /// polygons (`--fence`). Default 2.
+    pub fence_near_cells: usize,
+    /// Where the console writes its exports, relative to the mission file.
+    /// Default "exports".
+    pub folder: PathBuf,
+}
+
+impl Default for ExportParams {
+    fn default() -> Self {
+        ExportParams {
+            firmware: Firmware::Ardupilot,
+            altitude: AltitudeRef::Amsl,
+            home_elevation_m: None,
+            max_waypoints: 100,
+            tolerance_km: 0.0,
+            hover_speed_ms: 5.0,
+            fence_near_cells: 2,
+            folder: PathBuf::from("exports"),
+        }
+    }
+}
+
+impl ExportParams {
+    /// Checks the values; the error is (field, expected).
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        if self.max_waypoints < 2 {
+            return Err((
+                "export.max_waypoints",
+                format!(
+                    "expected at least 2 (start and destination), got {}",
+                    self.max_waypoints
+                ),
+            ));
+        }
+        if !(self.tolerance_km.is_finite() && self.tolerance_km >= 0.0) {
+            return Err((
+                "export.tolerance_km",
+                format!("expected a distance >= 0, got {}", self.tolerance_km),
+            ));
+        }
+        if !(self.hover_speed_ms.is_finite() && self.hover_speed_ms > 0.0) {
+            return Err((
+                "export.hover_speed_ms",
+                format!("expected a positive speed, got {}", self.hover_speed_ms),
+            ));
+        }
+        if let Some(h) = self.home_elevation_m
+            && !(h.is_finite() && (-500.0..=9000.0).contains(&h))
+        {
+            return Err((
+                "export.home_elevation_m",
+                format!("expected an elevation in -500..9000 m, got {h}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Firmware {
+    Ardupilot,
+    Px4,
+}
+
+impl Firmware {
+    /// MAV_AUTOPILOT value QGroundControl stores as firmwareType.
+    pub fn mav_autopilot(self) -> u32 {
+        match self {
+            Firmware::Ardupilot => 3,
+            Firmware::Px4 => 12,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AltitudeRef {
+    Amsl,
+    Relative,
+}
+
+/// An export format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    QgcPlan,
+    Wpl,
+    GeoJson,
+    Kml,
+}
+
+impl Format {
+    pub const ALL: [Format; 4] = [Format::QgcPlan, Format::Wpl, Format::GeoJson, Format::Kml];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::QgcPlan => "qgc-plan",
+            Format::Wpl => "wpl",
+            Format::GeoJson => "geojson",
+            Format::Kml => "kml",
+        }
+    }
+
+    /// File extension.
+    pub fn ext(self) -> &'static str {
+        match self {
+            Format::QgcPlan => "plan",
+            Format::Wpl => "waypoints",
+            Format::GeoJson => "geojson",
+            Format::Kml => "kml",
+        }
+    }
+}
+
+impl FromStr for Format {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Format, String> {
+        Format::ALL.into_iter().find(|f| f.name() == s).ok_or_else(|| {
+            let names: Vec<&str> = Format::ALL.iter().map(|f| f.name()).collect();
+            format!("unknown format \"{s}\": expected one of {}", names.join(", "))
+        })
+    }
+}
+
+/// Everything an export writes.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    pub name: String,
+    pub description: String,
+    pub algorithm: String,
+    pub seed: u64,
+    pub takeoff: DateTime<Utc>,
+    /// Home (the start): lat, lon, and the flight altitude AMSL.
+    pub home: (f64, f64, f64),
+    /// Ground elevation at home (m AMSL) used for relative altitudes.
+    pub home_elevation_m: f64,
+    pub airspeed_kmh: f64,
+    pub params: ExportParams,
+    pub route: Route,
+    pub waypoints: Waypoints,
+    /// The grid path's cell centres (lat, lon).
+    pub grid_path: Vec<(f64, f64)>,
+    /// Blocked regions near the route (with `--fence`).
+    pub fence: Option<Vec<Region>>,
+}
+
+/// What a plan is made from.
+pub struct Source<'a> {
+    pub name: &'a str,
+    pub description: &'a str,
+    pub algorithm: &'a str,
+    pub seed: u64,
+    pub takeoff: DateTime<Utc>,
+    pub params: &'a ExportParams,
+    /// Ground elevation at home, if the weather source knows it.
+    pub source_elevation_m: Option<f64>,
+}
+
+/// Why a plan could not be exported.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    #[error("{0}")]
+    Waypoints(#[from] waypoints::WaypointError),
+    #[error("{0}")]
+    Write(#[from] write::WriteError),
+}
+
+/// Builds the route and the waypoints of `path` on `g` and everything the
+/// exports need. `fence` adds the blocked regions near the route.
+pub fn plan(g: &PlanningGrid, path: &[usize], src: &Source<'_>, fence: bool) -> Result<Plan, ExportError> {
+    let route = route::build(g, path);
+    plan_with_route(g, path, route, src, fence)
+}
+
+/// As [`plan`], with the route already built.
+pub fn plan_with_route(
+    g: &PlanningGrid,
+    path: &[usize],
+    route: Route,
+    src: &Source<'_>,
+    fence: bool,
+) -> Result<Plan, ExportError> {
+    let p = src.params;
+    let home_elevation_m = p.home_elevation_m.or(src.source_elevation_m).unwrap_or(0.0);
+    let opts = WaypointOptions {
+        max_waypoints: p.max_waypoints,
+        tolerance_km: p.tolerance_km,
+        altitude_amsl_m: g.params.altitude_m,
+        relative_to_home_m: (p.altitude == AltitudeRef::Relative).then_some(home_elevation_m),
+        takeoff: src.takeoff,
+    };
+    let waypoints = waypoints::reduce(g, &route, &opts)?;
+    let (hl, ho) = g.latlon(path[0]);
+    Ok(Plan {
+        name: src.name.to_string(),
+        description: src.description.to_string(),
+        algorithm: src.algorithm.to_string(),
+        seed: src.seed,
+        takeoff: src.takeoff,
+        home: (hl, ho, g.params.altitude_m),
+        home_elevation_m,
+        airspeed_kmh: g.params.airspeed_kmh,
+        params: p.clone(),
+        fence: fence.then(|| fence::regions(g, &route, p.fence_near_cells)),
+        route,
+        waypoints,
+        grid_path: path.iter().map(|&i| g.latlon(i)).collect(),
+    })
+}
+
+/// The plan in one format.
+pub fn render(format: Format, plan: &Plan) -> String {
+    match format {
+        Format::QgcPlan => qgc::render(plan),
+        Format::Wpl => wpl::render(plan),
+        Format::GeoJson => geojson::render(plan),
+        Format::Kml => kml::render(plan),
+    }
+}
+
+/// Writes the plan in every format into `dir` as `stem.<ext>`, choosing
+/// `stem-2`, `stem-3`, ... when any of the names exists, and returns the
+/// paths written (for the console's export key). Nothing is overwritten.
+pub fn write_all(dir: &Path, stem: &str, plan: &Plan) -> Result<Vec<PathBuf>, ExportError> {
+    let exts: Vec<&str> = Format::ALL.iter().map(|f| f.ext()).collect();
+    let stem = write::free_stem(dir, stem, &exts);
+    let mut paths = Vec::new();
+    for f in Format::ALL {
+        let path = dir.join(format!("{stem}.{}", f.ext()));
+        write::write_file(&path, render(f, plan).as_bytes(), false)?;
+        paths.push(path);
+    }
+    Ok(paths)
+}
+
+/// A longitude in -180..180.
+pub fn wrap_lon(lon: f64) -> f64 {
+    let l = (lon + 180.0).rem_euclid(360.0) - 180.0;
+    if l == -180.0 && lon > 0.0 { 180.0 } else { l }
+}
+
+/// The altitude (m) the `.plan` and WPL items carry, and whether it is
+/// relative to home.
+pub fn item_altitude(plan: &Plan) -> (f64, bool) {
+    match plan.params.altitude {
+        AltitudeRef::Amsl => (plan.home.2, false),
+        AltitudeRef::Relative => (plan.home.2 - plan.home_elevation_m, true),
+    }
+}
+
+/// The plan of `path` on a loaded mission's grid, with the mission's export
+/// settings and the weather source's ground height at home.
+pub fn from_setup(
+    setup: &crate::report::Setup,
+    path: &[usize],
+    algorithm: &str,
+    seed: u64,
+    fence: bool,
+) -> Result<Plan, ExportError> {
+    let route = route::build(&setup.grid, path);
+    from_setup_with_route(setup, path, route, algorithm, seed, fence)
+}
+
+/// As [`from_setup`], with the route already built.
+pub fn from_setup_with_route(
+    setup: &crate::report::Setup,
+    path: &[usize],
+    route: Route,
+    algorithm: &str,
+    seed: u64,
+    fence: bool,
+) -> Result<Plan, ExportError> {
+    let m = &setup.mission;
+    let (la, lo) = path.first().map(|&i| setup.grid.latlon(i)).unwrap_or_default();
+    let src = Source {
+        name: &m.name,
+        description: &m.description,
+        algorithm,
+        seed,
+        takeoff: m.route.takeoff,
+        params: &m.export,
+        source_elevation_m: setup.source.column(setup.product, la, lo).surface_m,
+    };
+    plan_with_route(&setup.grid, path, route, &src, fence)
+}
+
+/// For the console's export key: writes the plan of `path` on `grid` (in
+/// fly mode the grid in force and the remaining plan from the UAV's cell)
+/// in every format into the mission's export folder (`export.folder`,
+/// relative to the mission file; made if missing), under a new name
+/// `<mission>-<algorithm>-seed<N>[-k]`, and returns the paths written.
+/// Nothing is overwritten; the blocked regions near the route are included.
+pub fn write_current(
+    mission: &crate::mission::Mission,
+    grid: &PlanningGrid,
+    path: &[usize],
+    algorithm: &str,
+    seed: u64,
+) -> Result<Vec<PathBuf>, ExportError> {
+    let src = Source {
+        name: &mission.name,
+        description: &mission.description,
+        algorithm,
+        seed,
+        takeoff: mission.route.takeoff,
+        params: &mission.export,
+        source_elevation_m: None,
+    };
+    if path.len() < 2 {
+        return Err(ExportError::Waypoints(waypoints::WaypointError::NotFlyable(
+            "there is no plan to export".into(),
+        )));
+    }
+    let plan = plan(grid, path, &src, true)?;
+    let dir = mission.resolve(&mission.export.folder);
+    std::fs::create_dir_all(&dir).map_err(|err| write::WriteError::Io {
+        path: dir.display().to_string(),
+        err,
+    })?;
+    let stem: String = format!("{}-{algorithm}-seed{seed}", mission.name)
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    write_all(&dir, &stem, &plan)
+}
