@@ -228,9 +228,26 @@ fn classroom_routes() {
     all_algorithms("classroom.toml");
 }
 
+/// kmg-dlc-forecasts.toml is a flight's events (new forecast products):
+/// the routes of plans on the products valid 6 and 12 hours after take-off.
 #[test]
 fn kmg_dlc_forecasts_routes() {
-    all_algorithms("kmg-dlc-forecasts.toml");
+    let m = mission("kmg-dlc.toml").expect("mission");
+    let mut setup = Setup::from_mission(m.clone()).expect("mission loads");
+    let mut routes = 0;
+    for product in [2, 4] {
+        setup.grid =
+            wxplan::grid::PlanningGrid::from_source_with(&m, setup.source.as_ref(), product, false).expect("grid");
+        for algo in Algorithm::ALL {
+            let m = small(&m, algo);
+            for seed in 1..=5 {
+                if check(&format!("kmg-dlc product {product}"), algo, seed, &setup, &m).is_some() {
+                    routes += 1;
+                }
+            }
+        }
+    }
+    assert!(routes >= 10, "only {routes} runs found a feasible path");
 }
 
 #[test]

@@ -245,7 +245,7 @@ mod tests {
     fn bezier_certification_sees_a_corner_cut() {
         let o = obstacles(4, 4, &[(2, 1)]);
         // From (1,1) east then north-east, cutting inside the corner.
-        let cut = [(0.5, 1.0), (1.5, 1.0), (1.6, 1.6), (2.0, 2.4)];
+        let cut = [(0.5, 1.0), (1.2, 1.0), (1.2, 1.8), (1.2, 2.4)];
         assert!(!o.bezier_clear(&cut, 0.0));
         let o2 = obstacles(4, 4, &[(0, 3)]);
         assert!(o2.bezier_clear(&cut, 0.0));

@@ -405,27 +405,45 @@ fn sub(a: P, b: P) -> P {
     (a.0 - b.0, a.1 - b.1)
 }
 
-/// Samples the B-spline over `ctrl` at most [`SAMPLE_KM`] apart.
+/// Samples the B-spline over `ctrl` at most [`SAMPLE_KM`] apart: densely
+/// (a segment's speed is at most three times its longest Bezier control
+/// edge, so `3 * edge / step` samples per segment are never further apart
+/// than `step`), then keeping only as many as that spacing needs.
 fn sample_curve(frame: &Frame, ctrl: &[P]) -> Vec<P> {
-    let mut out: Vec<P> = Vec::new();
+    const STEP: f64 = SAMPLE_KM / 4.0;
+    let mut dense: Vec<P> = Vec::new();
     for s in 0..smooth::segments(ctrl.len()) {
         let b = smooth::bezier(ctrl, s);
         let (sx, sy) = frame.scales(0.5 * (b[0].1 + b[3].1));
-        let len: f64 = (0..3)
+        let edge = (0..3)
             .map(|k| {
                 let d = sub(b[k + 1], b[k]);
                 (d.0 * sx).hypot(d.1 * sy)
             })
-            .sum();
-        // The control polygon is at least as long as the curve; the scale
-        // varies by well under 1 % across one segment.
-        let n = (len * 1.02 / SAMPLE_KM).ceil().max(1.0) as usize;
+            .fold(0.0, f64::max);
+        // The scale varies by well under 1 % across one segment.
+        let n = (3.0 * edge * 1.02 / STEP).ceil().max(1.0) as usize;
         for k in 0..n {
-            push_distinct(&mut out, smooth::bezier_point(&b, k as f64 / n as f64));
+            push_distinct(&mut dense, smooth::bezier_point(&b, k as f64 / n as f64));
         }
     }
     if let Some(&last) = ctrl.last() {
-        push_distinct(&mut out, last);
+        push_distinct(&mut dense, last);
+    }
+    let km = |a: P, b: P| {
+        let (sx, sy) = frame.scales(0.5 * (a.1 + b.1));
+        ((a.0 - b.0) * sx).hypot((a.1 - b.1) * sy)
+    };
+    let mut out: Vec<P> = Vec::with_capacity(dense.len() / 4 + 2);
+    for (i, &p) in dense.iter().enumerate() {
+        let Some(&kept) = out.last() else {
+            out.push(p);
+            continue;
+        };
+        let last = i + 1 == dense.len();
+        if last || km(kept, dense[i + 1]) > SAMPLE_KM * 0.98 {
+            out.push(p);
+        }
     }
     out
 }

@@ -85,7 +85,9 @@ fn check_route(g: &PlanningGrid, path: &[usize]) -> Route {
         assert!((len - r.metrics.distance_km).abs() < 1e-6);
         assert!(
             len <= r.grid_path.distance_km + 1e-6,
-            "the curve is longer than the grid path"
+            "the curve is longer than the grid path: {len} km against {} km ({} corners repaired)",
+            r.grid_path.distance_km,
+            r.repaired_corners
         );
         assert_eq!(r.within_range, len <= g.params.l_max_km);
         if let Ok(w) = waypoints::reduce(g, &r, &options(g)) {
