@@ -21,16 +21,13 @@
 //! beyond the random draws. The defaults give ACO IIWD's budget: 50 walkers
 //! and 500 iterations.
 
-use std::collections::hash_map::DefaultHasher;
-use std::hash::{Hash, Hasher};
-
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::walk::{self, Fate, Moves, Walked, Walker};
 use super::{Fates, Found, Outcome, Planner, Progress, RunCtl, Status};
 use crate::grid::PlanningGrid;
-use crate::mission::{AcoParams, Deposit};
+use crate::mission::{AcoParams, Deposit, GoalMeasure};
 
 /// The ACO planner.
 pub struct Aco {
@@ -48,9 +45,14 @@ impl Aco {
             Deposit::IterationBest => "iteration-best",
             Deposit::BestSoFar => "best-so-far",
         };
+        let goal = match p.goal {
+            GoalMeasure::Path => format!("goal beta {}", p.goal_beta),
+            GoalMeasure::GreatCircle => format!("great-circle goal beta {}", p.goal_beta),
+            GoalMeasure::None => "no goal term".into(),
+        };
         format!(
-            "{} ants, alpha {}, beta {}, goal beta {}, rho {}, {dep} deposit",
-            p.n_ants, p.alpha, p.beta, p.goal_beta, p.rho
+            "{} ants, alpha {}, beta {}, {goal}, rho {}, {dep} deposit",
+            p.n_ants, p.alpha, p.beta, p.rho
         )
     }
 }
@@ -64,11 +66,11 @@ impl Planner for Aco {
         let p = self.params.clone();
         let n = grid.n_moves();
         let n_edges = grid.n_cells() * n;
-        let lb = super::optimal::lower_bounds(grid);
+        let lb = super::bounds::lower_bounds(grid);
         let t_lb = lb.time_h.at_start;
         let moves = Moves::with_bounds(grid, lb.dist_km);
         // The static part of the probability: eta^beta * goal, per edge.
-        let mut fixed = walk::goal_terms(grid, p.goal_beta, p.goal, &moves.dist_to_go);
+        let mut fixed = walk::goal_terms(grid, p.goal_beta, p.goal, moves.length_to_go());
         for cell in 0..grid.n_cells() {
             for m in 0..n {
                 if let Some(e) = grid.edge(cell, m) {
@@ -106,27 +108,21 @@ impl Planner for Aco {
                 };
                 fates.add(w.fate);
                 if w.fate == Fate::Arrived {
-                    let mut h = DefaultHasher::new();
-                    w.path.hash(&mut h);
-                    hashes.push(h.finish());
+                    hashes.push(walk::path_hash(&w.path));
                     if ib.as_ref().is_none_or(|b| w.time_h < b.time_h) {
                         ib = Some(w);
                     }
                 }
             }
-            hashes.sort_unstable();
-            hashes.dedup();
+            let distinct = walk::count_distinct(hashes);
             let it_best = ib.as_ref().map(|w| Found {
                 path: w.path.clone(),
                 eval: grid.evaluate(&w.path),
                 iteration: it,
             });
             if let (Some(f), Some(w)) = (&it_best, &ib)
-                && best
-                    .as_ref()
-                    .is_none_or(|g| f.eval.metrics.flight_time_h < g.eval.metrics.flight_time_h)
+                && super::keep_if_faster(&mut best, f)
             {
-                best = Some(f.clone());
                 best_walk = Some(w.clone());
             }
             // Evaporation, then the best ant's deposit, then the bounds.
@@ -155,18 +151,15 @@ impl Planner for Aco {
                 best: best.as_ref(),
                 iteration_best: it_best.as_ref(),
                 fates,
-                distinct: hashes.len(),
+                distinct,
                 soil: None,
             });
-        }
-        if best.is_none() && status == Status::Done {
-            status = Status::NoFeasiblePath;
         }
         Outcome {
             algorithm: "aco",
             variant: self.variant(),
+            status: status.or_no_path(&best),
             best,
-            status,
             iterations,
             last_fates,
             work: (iterations * p.n_ants) as u64,

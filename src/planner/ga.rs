@@ -29,9 +29,6 @@
 //! One generation is one iteration; the defaults give GA IIWD's budget (50
 //! individuals, 500 generations).
 
-use std::collections::hash_map::DefaultHasher;
-use std::hash::{Hash, Hasher};
-
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -294,7 +291,7 @@ impl Planner for Ga {
             return outcome(None, Status::Cancelled, 0, Fates::default(), 0);
         }
         // The first population.
-        let goal = walk::goal_terms(grid, p.init_beta, GoalMeasure::Path, &moves.dist_to_go);
+        let goal = walk::goal_terms(grid, p.init_beta, GoalMeasure::Path, moves.length_to_go());
         let step_max = walk::step_max(grid, p.step_max);
         let mut walker = Walker::new(grid);
         let mut pop: Vec<Individual> = Vec::with_capacity(p.population);
@@ -359,23 +356,9 @@ impl Planner for Ga {
                 .enumerate()
                 .min_by(|a, b| a.1.time_h.total_cmp(&b.1.time_h).then(a.0.cmp(&b.0)))
                 .map(|(_, x)| found(grid, x, it));
-            if let Some(f) = &gen_best
-                && best
-                    .as_ref()
-                    .is_none_or(|g| f.eval.metrics.flight_time_h < g.eval.metrics.flight_time_h)
-            {
-                best = Some(f.clone());
+            if let Some(f) = &gen_best {
+                super::keep_if_faster(&mut best, f);
             }
-            let mut hashes: Vec<u64> = pop
-                .iter()
-                .map(|x| {
-                    let mut h = DefaultHasher::new();
-                    x.path.hash(&mut h);
-                    h.finish()
-                })
-                .collect();
-            hashes.sort_unstable();
-            hashes.dedup();
             iterations = it;
             ctl.report(&Progress {
                 iteration: it,
@@ -383,14 +366,12 @@ impl Planner for Ga {
                 best: best.as_ref(),
                 iteration_best: gen_best.as_ref(),
                 fates,
-                distinct: hashes.len(),
+                distinct: walk::distinct_paths(pop.iter().map(|x| x.path.as_slice())),
                 soil: None,
             });
         }
-        if best.is_none() && status == Status::Done {
-            status = Status::NoFeasiblePath;
-        }
         let work = walks + (iterations * p.population) as u64;
+        let status = status.or_no_path(&best);
         outcome(best, status, iterations, fates, work)
     }
 }
@@ -417,7 +398,7 @@ mod tests {
             };
             let p = GaParams::default();
             let moves = Moves::new(&g);
-            let goal = walk::goal_terms(&g, 4.0, GoalMeasure::Path, &moves.dist_to_go);
+            let goal = walk::goal_terms(&g, 4.0, GoalMeasure::Path, moves.length_to_go());
             let mut walker = Walker::new(&g);
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let n = g.n_moves();
@@ -454,7 +435,7 @@ mod tests {
         let g = testgrid::random(3, 12, 14, 0.0, testgrid::params(45.0, 4000.0, 8)).expect("grid");
         let p = GaParams::default();
         let moves = Moves::new(&g);
-        let goal = walk::goal_terms(&g, 2.0, GoalMeasure::Path, &moves.dist_to_go);
+        let goal = walk::goal_terms(&g, 2.0, GoalMeasure::Path, moves.length_to_go());
         let mut walker = Walker::new(&g);
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let n = g.n_moves();

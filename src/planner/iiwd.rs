@@ -5,17 +5,16 @@
 //! flowing picks one move, so drops of the same iteration see each other's
 //! local soil updates in a fixed order. A drop picks move `p -> q` among the
 //! candidates delta(p) (edges of the move graph that honour the turn limit
-//! from its last move, lead to a cell it has not visited, and after which
-//! the destination can still be reached within the range limit, judged by
-//! the least length to go over (cell, incoming move) states, which also
-//! rules out moves into turn-limit traps) with probability
+//! from its last move, lead to a cell it has not visited, and pass the
+//! range test of `prune`, see [`walk`]) with probability
 //!
 //! ```text
 //! P(q) ~ f(soil(p,q)) * desirability(p,q) * goal(p,q)
 //! f    = 1 / (epsilon + g(soil))                      (15), (16)
-//! desirability = 1 / h(p,q)   (selection = "inverse", the default)
+//! desirability = 1 / h(p,q)   (selection = "inverse", wxplan)
 //!              =     h(p,q)   (selection = "literal", formula 15 as printed)
 //! goal = exp(beta * (progress toward the destination / step length - 1))
+//!        (goal = "path" or "great-circle"; 1 with goal = "none")
 //! ```
 //!
 //! The goal term is ours (the paper gives none, and without one almost no
@@ -23,25 +22,30 @@
 //! straight at the destination, exp(-beta) for one square to it, and it does
 //! not forbid moving away, so drops can get round obstacles.
 //!
+//! The ingredients are switched one by one (`goal`, `prune`, `use_soil`,
+//! `selection`, `epsilon`); the two presets set them all: `wxplan` (goal
+//! along the least length to go, the exact filter, 1/h, epsilon 100) and
+//! `paper`, the algorithm as printed (no goal term, the distance flown so
+//! far as the only range test, h, epsilon 0.01): a run of the paper preset
+//! does no exact search at all ([`Iiwd::uses_exact_search`]).
+//!
 //! After each move the drop's velocity (19), the edge's soil (20)-(22) and the
-//! drop's soil (23) are updated; times are in hours (in seconds delta soil is
-//! ~1e-5 and the soil would stop mattering). The velocity of (19) is kept and
-//! reported but changes nothing: (22) uses the ground speed, as the paper
-//! writes. At the end of the iteration the iteration-best path (least flight
-//! time) gets the global update (24), in the `paper` or `shah2009` form, and
-//! the global best is kept.
-
-use std::collections::hash_map::DefaultHasher;
-use std::hash::{Hash, Hasher};
+//! drop's soil (23) are updated ([`WaterDrop::flow`]); times are in hours (in
+//! seconds delta soil is ~1e-5 and the soil would stop mattering). The
+//! velocity of (19) is kept and reported but changes nothing: (22) uses the
+//! ground speed, as the paper writes. At the end of the iteration the
+//! iteration-best path (least flight time) gets the global update (24), in
+//! the `paper` or `shah2009` form ([`global_update`]), and the global best is
+//! kept.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::optimal::ToGo;
-use super::walk::{self, Fate, Moves, Step, roulette};
+use super::bounds::{self, ToGo};
+use super::walk::{self, Fate, Moves, Step, Visits, roulette};
 use super::{Fates, Found, Outcome, Planner, Progress, RunCtl, Status};
-use crate::grid::PlanningGrid;
-use crate::mission::{GlobalUpdate, IiwdParams, Selection};
+use crate::grid::{Edge, PlanningGrid};
+use crate::mission::{GlobalUpdate, GoalMeasure, IiwdParams, Prune, Selection};
 
 /// The IIWD planner.
 pub struct Iiwd {
@@ -73,40 +77,328 @@ impl Iiwd {
         self.last_soil.as_deref()
     }
 
-    /// The Step_max a run on `grid` uses.
-    pub fn step_max(&self, grid: &PlanningGrid) -> usize {
-        if self.params.step_max == 0 {
-            4 * (grid.rows + grid.cols)
-        } else {
-            self.params.step_max
-        }
-    }
-
+    /// The label of a run: the preset, whether the mission departs from it,
+    /// and each ingredient.
     pub fn variant(&self) -> String {
         let p = &self.params;
+        let goal = match p.goal {
+            GoalMeasure::Path => format!("goal path (beta {})", p.goal_beta),
+            GoalMeasure::GreatCircle => format!("goal great-circle (beta {})", p.goal_beta),
+            GoalMeasure::None => "no goal term".into(),
+        };
+        let prune = match p.prune {
+            Prune::Exact => "exact filter",
+            Prune::GreatCircle => "great-circle filter",
+            Prune::None => "no filter",
+        };
+        let soil = if p.use_soil { "soil" } else { "soil off" };
+        let sel = match p.selection {
+            Selection::Inverse => "1/h",
+            Selection::Literal => "h",
+        };
         let update = match p.global_update {
             GlobalUpdate::Paper => "paper",
             GlobalUpdate::Shah2009 => "shah2009",
         };
-        let sel = match p.selection {
-            Selection::Inverse => "",
-            Selection::Literal => ", literal h",
-        };
-        let soil = if p.use_soil { "" } else { ", soil off" };
-        format!("{update} update, eps {}, beta {}{sel}{soil}", p.epsilon, p.goal_beta)
+        let modified = if p.departs_from_preset() { ", modified" } else { "" };
+        format!(
+            "{} preset{modified}: {goal}, {prune}, {soil}, eps {}, {sel}, {update} update",
+            p.preset.name(),
+            p.epsilon
+        )
+    }
+
+    /// Whether a run does an exact backward search (for the goal term or
+    /// the filter); the paper's algorithm does none.
+    pub fn uses_exact_search(&self) -> bool {
+        uses_exact_search(&self.params)
+    }
+
+    /// The soil a run on `grid` starts from: the warm start if it fits,
+    /// else `soil_init` on every directed edge.
+    fn initial_soil(&mut self, grid: &PlanningGrid) -> Vec<f64> {
+        let n_edges = grid.n_cells() * grid.n_moves();
+        match self.warm_soil.take() {
+            Some(s) if s.len() == n_edges => s,
+            _ => vec![self.params.soil_init; n_edges],
+        }
     }
 }
 
-/// One drop's state while it flows.
-struct Drop {
-    cur: usize,
-    prev_move: Option<usize>,
-    path: Vec<usize>,
-    dist_km: f64,
-    time_h: f64,
-    velocity: f64,
-    soil: f64,
-    flowing: bool,
+/// One water drop while it flows: where it is, how it got there, and what
+/// it carries.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct WaterDrop {
+    pub cur: usize,
+    pub prev_move: Option<usize>,
+    /// Cells from the start.
+    pub path: Vec<usize>,
+    pub dist_km: f64,
+    pub time_h: f64,
+    /// v_IWD of formula (19).
+    pub velocity: f64,
+    /// soil_IWD of formula (23).
+    pub soil: f64,
+    /// How it ended; `None` while it flows.
+    pub fate: Option<Fate>,
+}
+
+impl WaterDrop {
+    /// A drop at the start, as released at the beginning of an iteration.
+    pub fn at_start(grid: &PlanningGrid, p: &IiwdParams, capacity: usize) -> WaterDrop {
+        let mut path = Vec::with_capacity(capacity);
+        path.push(grid.start);
+        WaterDrop {
+            cur: grid.start,
+            prev_move: None,
+            path,
+            dist_km: 0.0,
+            time_h: 0.0,
+            velocity: p.v_ini,
+            soil: p.soil_iwd_init,
+            fate: None,
+        }
+    }
+
+    /// Back at the start with v_ini and soil_iwd_init, its path forgotten.
+    fn release(&mut self, grid: &PlanningGrid, p: &IiwdParams) {
+        self.cur = grid.start;
+        self.prev_move = None;
+        self.path.clear();
+        self.path.push(grid.start);
+        self.dist_km = 0.0;
+        self.time_h = 0.0;
+        self.velocity = p.v_ini;
+        self.soil = p.soil_iwd_init;
+        self.fate = None;
+    }
+
+    /// Moves along `e` (move `m`), updating the drop's velocity (19), the
+    /// edge's soil `edge_soil` (20)-(22) and the drop's soil (23).
+    pub fn flow(&mut self, p: &IiwdParams, m: usize, e: &Edge, edge_soil: &mut f64) {
+        let s = *edge_soil;
+        // (19)
+        self.velocity += p.a_v / (p.b_v + p.c_v * s * s);
+        // (22), in hours, then (21)
+        let t = e.h_km / e.ground_kmh;
+        let delta = p.a_s / (p.b_s + p.c_s * t * t);
+        // (20)
+        *edge_soil = (1.0 - p.rho_n) * s - p.rho_n * delta;
+        // (23)
+        self.soil += delta;
+        self.dist_km += e.dist_km;
+        self.time_h += e.time_h;
+        self.prev_move = Some(m);
+        self.cur = e.to as usize;
+        self.path.push(self.cur);
+    }
+}
+
+/// Whether settings need the exact backward search (for the goal term or
+/// the filter).
+fn uses_exact_search(p: &IiwdParams) -> bool {
+    p.prune == Prune::Exact || p.goal == GoalMeasure::Path
+}
+
+/// The unnormalised probabilities of formulas (15)-(16) for the candidate
+/// moves `cand` out of `cell`, in candidate order, into `out`; returns their
+/// sum. `weight` is the static part per directed edge ([`static_weights`]).
+pub(crate) fn selection_weights(
+    p: &IiwdParams,
+    soil: &[f64],
+    weight: &[f64],
+    n_moves: usize,
+    cell: usize,
+    cand: &[Step],
+    out: &mut Vec<f64>,
+) -> f64 {
+    let min_soil = cand
+        .iter()
+        .map(|c| soil[cell * n_moves + c.m])
+        .fold(f64::INFINITY, f64::min);
+    // (16): shift by the least soil when it is negative.
+    let shift = if min_soil < 0.0 { min_soil } else { 0.0 };
+    let mut total = 0.0;
+    out.clear();
+    for c in cand {
+        let ei = cell * n_moves + c.m;
+        // (15): f = 1 / (epsilon + g(soil)).
+        let f = if p.use_soil {
+            1.0 / (p.epsilon + (soil[ei] - shift))
+        } else {
+            1.0
+        };
+        let w = f * weight[ei];
+        total += w;
+        out.push(w);
+    }
+    total
+}
+
+/// The global soil update (24) on the edges of `path` (the iteration-best
+/// drop's, which carried `drop_soil`), in the `paper` or `shah2009` form.
+pub(crate) fn global_update(p: &IiwdParams, grid: &PlanningGrid, soil: &mut [f64], path: &[usize], drop_soil: f64) {
+    let n_moves = grid.n_moves();
+    let n_ib = path.len() as f64;
+    for w in path.windows(2) {
+        let Some(m) = grid.move_between(w[0], w[1]) else {
+            continue;
+        };
+        let ei = w[0] * n_moves + m;
+        soil[ei] = match p.global_update {
+            GlobalUpdate::Paper => {
+                let n = p.n_iwd as f64;
+                let scale = if p.n_iwd > 1 { 2.0 / (n * (n - 1.0)) } else { 1.0 };
+                (1.0 - p.rho) * soil[ei] + p.rho * scale * drop_soil
+            }
+            GlobalUpdate::Shah2009 => (1.0 + p.rho) * soil[ei] - p.rho * drop_soil / (n_ib - 1.0).max(1.0),
+        };
+    }
+}
+
+/// The probabilities (15)-(16) of the moves a drop may make next, in move
+/// order, from the same pieces a run draws with ([`static_weights`], the
+/// candidate set, [`selection_weights`]); `visited` says where it has been.
+pub(crate) fn step_probabilities(
+    p: &IiwdParams,
+    grid: &PlanningGrid,
+    soil: &[f64],
+    drop: &WaterDrop,
+    visited: impl Fn(usize) -> bool,
+) -> Vec<(usize, f64)> {
+    let exact = uses_exact_search(p).then(|| bounds::length_to_go(grid));
+    let weight = static_weights(grid, p, exact.as_ref());
+    let moves = Moves::with_prune(grid, p.prune, exact);
+    let mut cand = Vec::new();
+    moves.candidates(grid, drop.cur, drop.prev_move, drop.dist_km, visited, &mut cand);
+    let mut w = Vec::new();
+    let total = selection_weights(p, soil, &weight, grid.n_moves(), drop.cur, &cand, &mut w);
+    cand.iter().zip(w).map(|(c, x)| (c.m, x / total)).collect()
+}
+
+/// The drops of one iteration and the buffers they share.
+struct Colony {
+    drops: Vec<WaterDrop>,
+    /// Cells each drop has visited in this iteration.
+    visits: Visits,
+    cand: Vec<Step>,
+    probs: Vec<f64>,
+}
+
+/// How an iteration ended.
+struct Tally {
+    fates: Fates,
+    /// The drop that arrived fastest (the first of equals).
+    best: Option<usize>,
+    /// Distinct paths among the arrivals.
+    distinct: usize,
+}
+
+impl Colony {
+    fn new(grid: &PlanningGrid, p: &IiwdParams, step_max: usize) -> Colony {
+        Colony {
+            drops: (0..p.n_iwd)
+                .map(|_| WaterDrop::at_start(grid, p, step_max + 1))
+                .collect(),
+            visits: Visits::new(grid.n_cells(), p.n_iwd),
+            cand: Vec::with_capacity(grid.n_moves()),
+            probs: Vec::with_capacity(grid.n_moves()),
+        }
+    }
+
+    /// Releases every drop at the start and lets them flow in lockstep, one
+    /// move each per step in drop order, until every drop has ended.
+    #[allow(clippy::too_many_arguments)]
+    fn flow(
+        &mut self,
+        grid: &PlanningGrid,
+        p: &IiwdParams,
+        moves: &Moves,
+        weight: &[f64],
+        soil: &mut [f64],
+        step_max: usize,
+        rng: &mut ChaCha8Rng,
+    ) {
+        for (k, d) in self.drops.iter_mut().enumerate() {
+            self.visits.forget(k, &d.path);
+            d.release(grid, p);
+            self.visits.insert(k, grid.start);
+        }
+        let mut flowing = self.drops.len();
+        let mut step = 0;
+        while flowing > 0 {
+            for k in 0..self.drops.len() {
+                if self.drops[k].fate.is_some() {
+                    continue;
+                }
+                let fate = if step >= step_max {
+                    Some(Fate::StepMax)
+                } else {
+                    self.step(k, grid, p, moves, weight, soil, rng)
+                };
+                if fate.is_some() {
+                    self.drops[k].fate = fate;
+                    flowing -= 1;
+                }
+            }
+            step += 1;
+        }
+    }
+
+    /// One move of drop `k`: delta(i), the draw by (15)-(16), the local
+    /// updates (19)-(23). Returns the drop's fate when it ends here.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn step(
+        &mut self,
+        k: usize,
+        grid: &PlanningGrid,
+        p: &IiwdParams,
+        moves: &Moves,
+        weight: &[f64],
+        soil: &mut [f64],
+        rng: &mut ChaCha8Rng,
+    ) -> Option<Fate> {
+        let n_moves = grid.n_moves();
+        let d = &mut self.drops[k];
+        let visits = &self.visits;
+        let ex = moves.candidates(
+            grid,
+            d.cur,
+            d.prev_move,
+            d.dist_km,
+            |c| visits.contains(k, c),
+            &mut self.cand,
+        );
+        if self.cand.is_empty() {
+            return Some(ex.fate());
+        }
+        let total = selection_weights(p, soil, weight, n_moves, d.cur, &self.cand, &mut self.probs);
+        let Step { m, edge } = self.cand[roulette(rng, self.probs.iter().copied(), total, self.cand.len())];
+        let ei = d.cur * n_moves + m;
+        d.flow(p, m, &edge, &mut soil[ei]);
+        self.visits.insert(k, d.cur);
+        (d.cur == grid.dest).then_some(Fate::Arrived)
+    }
+
+    /// The fates, the fastest arrival and the distinct paths of the iteration.
+    fn tally(&self) -> Tally {
+        let mut fates = Fates::default();
+        let mut best: Option<usize> = None;
+        for (k, d) in self.drops.iter().enumerate() {
+            let fate = d.fate.unwrap_or(Fate::StepMax);
+            fates.add(fate);
+            if fate == Fate::Arrived && best.is_none_or(|b| d.time_h < self.drops[b].time_h) {
+                best = Some(k);
+            }
+        }
+        let arrived = self.drops.iter().filter(|d| d.fate == Some(Fate::Arrived));
+        Tally {
+            fates,
+            best,
+            distinct: walk::distinct_paths(arrived.map(|d| d.path.as_slice())),
+        }
+    }
 }
 
 impl Planner for Iiwd {
@@ -116,201 +408,58 @@ impl Planner for Iiwd {
 
     fn plan(&mut self, grid: &PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
         let p = self.params.clone();
-        let n_moves = grid.n_moves();
-        let n_edges = grid.n_cells() * n_moves;
-        let mut soil = match self.warm_soil.take() {
-            Some(s) if s.len() == n_edges => s,
-            _ => vec![p.soil_init; n_edges],
-        };
-        // Least length to go from each state (cell, incoming move): infinite
-        // where no continuation reaches the destination (a turn-limit trap),
-        // and a sharper range bound than the great-circle distance.
-        let moves = Moves::new(grid);
-        let weight = static_weights(grid, &p, &moves.dist_to_go);
-        let step_max = self.step_max(grid);
+        let mut soil = self.initial_soil(grid);
+        // Least length to go from each state (cell, incoming move), for the
+        // goal term and the exact filter: infinite where no continuation
+        // reaches the destination (a turn-limit trap), and a sharper range
+        // bound than the great-circle distance.
+        let exact = uses_exact_search(&p).then(|| bounds::length_to_go(grid));
+        let weight = static_weights(grid, &p, exact.as_ref());
+        let moves = Moves::with_prune(grid, p.prune, exact);
+        let step_max = walk::step_max(grid, p.step_max);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut colony = Colony::new(grid, &p, step_max);
         let mut best: Option<Found> = None;
         let mut status = Status::Done;
         let mut iterations = 0;
         let mut last_fates = Fates::default();
-        // visited[drop * cells + cell] == stamp means visited in this iteration.
-        let mut visited = vec![0u32; p.n_iwd * grid.n_cells()];
-        let mut cand: Vec<Step> = Vec::with_capacity(n_moves);
-        let mut probs: Vec<f64> = Vec::with_capacity(n_moves);
-        let mut drops: Vec<Drop> = (0..p.n_iwd)
-            .map(|_| Drop {
-                cur: grid.start,
-                prev_move: None,
-                path: Vec::with_capacity(step_max + 1),
-                dist_km: 0.0,
-                time_h: 0.0,
-                velocity: p.v_ini,
-                soil: p.soil_iwd_init,
-                flowing: true,
-            })
-            .collect();
-        let mut fates = vec![Fate::DeadEnd; p.n_iwd];
-        let cells = grid.n_cells();
-
         for it in 1..=p.i_max {
             if ctl.cancelled() {
                 status = Status::Cancelled;
                 break;
             }
-            let stamp = it as u32;
-            for (k, d) in drops.iter_mut().enumerate() {
-                d.cur = grid.start;
-                d.prev_move = None;
-                d.path.clear();
-                d.path.push(grid.start);
-                d.dist_km = 0.0;
-                d.time_h = 0.0;
-                d.velocity = p.v_ini;
-                d.soil = p.soil_iwd_init;
-                d.flowing = true;
-                visited[k * cells + grid.start] = stamp;
-            }
-            let mut flowing = p.n_iwd;
-            let mut step = 0;
-            while flowing > 0 {
-                for (k, d) in drops.iter_mut().enumerate() {
-                    if !d.flowing {
-                        continue;
-                    }
-                    if step >= step_max {
-                        d.flowing = false;
-                        fates[k] = Fate::StepMax;
-                        flowing -= 1;
-                        continue;
-                    }
-                    // delta(i): the moves this drop may make.
-                    let seen = &visited[k * cells..(k + 1) * cells];
-                    let ex = moves.candidates(grid, d.cur, d.prev_move, d.dist_km, |c| seen[c] == stamp, &mut cand);
-                    if cand.is_empty() {
-                        d.flowing = false;
-                        fates[k] = ex.fate();
-                        flowing -= 1;
-                        continue;
-                    }
-                    let min_soil = cand
-                        .iter()
-                        .map(|c| soil[d.cur * n_moves + c.m])
-                        .fold(f64::INFINITY, f64::min);
-                    // (15), (16): probabilities, then one draw.
-                    let shift = if min_soil < 0.0 { min_soil } else { 0.0 };
-                    let mut total = 0.0;
-                    probs.clear();
-                    for c in &cand {
-                        let ei = d.cur * n_moves + c.m;
-                        let f = if p.use_soil {
-                            1.0 / (p.epsilon + (soil[ei] - shift))
-                        } else {
-                            1.0
-                        };
-                        let w = f * weight[ei];
-                        total += w;
-                        probs.push(w);
-                    }
-                    let Step { m: pick, edge: e } = cand[roulette(&mut rng, probs.iter().copied(), total, cand.len())];
-                    let ei = d.cur * n_moves + pick;
-                    // (19) velocity, (20)-(22) local soil, (23) drop soil.
-                    let s = soil[ei];
-                    d.velocity += p.a_v / (p.b_v + p.c_v * s * s);
-                    let t = e.h_km / e.ground_kmh;
-                    let delta = p.a_s / (p.b_s + p.c_s * t * t);
-                    soil[ei] = (1.0 - p.rho_n) * s - p.rho_n * delta;
-                    d.soil += delta;
-                    d.dist_km += e.dist_km;
-                    d.time_h += e.time_h;
-                    d.prev_move = Some(pick);
-                    d.cur = e.to as usize;
-                    d.path.push(d.cur);
-                    visited[k * cells + d.cur] = stamp;
-                    if d.cur == grid.dest {
-                        d.flowing = false;
-                        fates[k] = Fate::Arrived;
-                        flowing -= 1;
-                    }
-                }
-                step += 1;
-            }
-
-            // The iteration's outcome.
-            let mut it_fates = Fates::default();
-            let mut ib: Option<usize> = None;
-            let mut hashes = Vec::new();
-            for (k, f) in fates.iter().enumerate() {
-                match f {
-                    Fate::Arrived => {
-                        it_fates.arrived += 1;
-                        let mut h = DefaultHasher::new();
-                        drops[k].path.hash(&mut h);
-                        hashes.push(h.finish());
-                        if ib.is_none_or(|b| drops[k].time_h < drops[b].time_h) {
-                            ib = Some(k);
-                        }
-                    }
-                    Fate::DeadEnd => it_fates.dead_end += 1,
-                    Fate::Revisit => it_fates.revisit += 1,
-                    Fate::StepMax => it_fates.step_max += 1,
-                    Fate::Range => it_fates.range += 1,
-                }
-            }
-            hashes.sort_unstable();
-            hashes.dedup();
-            let mut it_best = None;
-            if let Some(b) = ib {
-                let d = &drops[b];
-                // (24) on the iteration-best path.
-                let n_ib = d.path.len() as f64;
-                for w in d.path.windows(2) {
-                    let Some(m) = grid.move_between(w[0], w[1]) else {
-                        continue;
-                    };
-                    let ei = w[0] * n_moves + m;
-                    soil[ei] = match p.global_update {
-                        GlobalUpdate::Paper => {
-                            let n = p.n_iwd as f64;
-                            let scale = if p.n_iwd > 1 { 2.0 / (n * (n - 1.0)) } else { 1.0 };
-                            (1.0 - p.rho) * soil[ei] + p.rho * scale * d.soil
-                        }
-                        GlobalUpdate::Shah2009 => (1.0 + p.rho) * soil[ei] - p.rho * d.soil / (n_ib - 1.0).max(1.0),
-                    };
-                }
-                let found = Found {
+            colony.flow(grid, &p, &moves, &weight, &mut soil, step_max, &mut rng);
+            let tally = colony.tally();
+            let it_best = tally.best.map(|k| {
+                let d = &colony.drops[k];
+                global_update(&p, grid, &mut soil, &d.path, d.soil);
+                Found {
                     path: d.path.clone(),
                     eval: grid.evaluate(&d.path),
                     iteration: it,
-                };
-                if best
-                    .as_ref()
-                    .is_none_or(|g| found.eval.metrics.flight_time_h < g.eval.metrics.flight_time_h)
-                {
-                    best = Some(found.clone());
                 }
-                it_best = Some(found);
+            });
+            if let Some(f) = &it_best {
+                super::keep_if_faster(&mut best, f);
             }
             iterations = it;
-            last_fates = it_fates;
+            last_fates = tally.fates;
             ctl.report(&Progress {
                 iteration: it,
                 total: p.i_max,
                 best: best.as_ref(),
                 iteration_best: it_best.as_ref(),
-                fates: it_fates,
-                distinct: hashes.len(),
+                fates: tally.fates,
+                distinct: tally.distinct,
                 soil: Some(&soil),
             });
-        }
-        if best.is_none() && status == Status::Done {
-            status = Status::NoFeasiblePath;
         }
         self.last_soil = Some(soil);
         Outcome {
             algorithm: "iiwd",
             variant: self.variant(),
+            status: status.or_no_path(&best),
             best,
-            status,
             iterations,
             last_fates,
             work: (iterations * p.n_iwd) as u64,
@@ -321,7 +470,7 @@ impl Planner for Iiwd {
 
 /// The part of (15) that does not change during a run: desirability from h
 /// and the goal-directed term ([`walk::goal_terms`]), per directed edge.
-fn static_weights(grid: &PlanningGrid, p: &IiwdParams, go: &ToGo) -> Vec<f64> {
+pub(crate) fn static_weights(grid: &PlanningGrid, p: &IiwdParams, go: Option<&ToGo>) -> Vec<f64> {
     let n = grid.n_moves();
     let mut w = walk::goal_terms(grid, p.goal_beta, p.goal, go);
     for cell in 0..grid.n_cells() {
@@ -374,15 +523,215 @@ mod tests {
         assert!(found > 20, "only {found} of 40 grids solved");
     }
 
+    /// A calm grid on the equator (no wind, so ground speed = airspeed =
+    /// 120 km/h; no risk, so h = d), `rows` x `cols` cells of 0.25 degrees,
+    /// row 0 at latitude -0.25; except the `icy` cells, with Ic = 20 (T -7
+    /// C, RH 60 %), DoR 0, so D = 0.2 and h = (1 + e^-5) d into them.
+    fn calm(rows: usize, cols: usize, start: (usize, usize), dest: (usize, usize), icy: &[usize]) -> PlanningGrid {
+        let lat = (0..rows).map(|r| -0.25 + 0.25 * r as f64).collect();
+        let lon = (0..cols).map(|c| 0.25 * c as f64).collect();
+        let params = testgrid::params(45.0, 4000.0, 8);
+        let cell = |t, rh| crate::grid::Cell::from_fields(t, rh, 0.0, 0.0, 450.0, 3.0, params.risk_reading);
+        let cells = (0..rows * cols)
+            .map(|i| {
+                if icy.contains(&i) {
+                    cell(-7.0, 60.0)
+                } else {
+                    cell(-20.0, 30.0)
+                }
+            })
+            .collect();
+        PlanningGrid::new(lat, lon, cells, params, start, dest).expect("calm grid")
+    }
+
+    /// Moves E, NE and SE of the move set.
+    const E: usize = 0;
+    const NE: usize = 1;
+    const SE: usize = 7;
+
+    /// The probabilities of (15)-(16) for a drop at the centre of a 3 x 3
+    /// grid that arrived by an east move: its candidates under the 45
+    /// degree turn limit are E, NE and SE, with h = d = 27.79873 km (E) and
+    /// 39.31328 km (NE, SE).
+    fn centre_step(p: &IiwdParams, soils: [(usize, f64); 3]) -> Vec<(usize, f64)> {
+        let g = calm(3, 3, (1, 0), (1, 2), &[]);
+        let centre = 4;
+        let mut soil = vec![1000.0; g.n_cells() * g.n_moves()];
+        for (m, x) in soils {
+            soil[centre * g.n_moves() + m] = x;
+        }
+        let mut drop = WaterDrop::at_start(&g, p, 4);
+        let e = *g.edge(g.start, E).expect("edge");
+        drop.flow(p, E, &e, &mut 1000.0);
+        assert_eq!(drop.cur, centre);
+        for m in [E, NE, SE] {
+            let e = g.edge(centre, m).expect("edge");
+            assert_eq!(e.h_km, e.dist_km, "no risk: h = d");
+        }
+        step_probabilities(p, &g, &soil, &drop, |c| c == 3 || c == centre)
+    }
+
+    fn assert_probs(got: &[(usize, f64)], want: [(usize, f64); 3]) {
+        assert_eq!(got.len(), 3, "{got:?}");
+        for (&(m, pg), (mw, pw)) in got.iter().zip(want) {
+            assert_eq!(m, mw, "{got:?}");
+            assert!((pg - pw).abs() <= 1e-6 * pw, "move {m}: {pg} against {pw} ({got:?})");
+        }
+    }
+
     #[test]
-    fn global_update_variants_move_soil_oppositely() {
-        // The worked example of DESIGN section 3: rho 0.9, soil 1000,
-        // soil_IWD 500, N = N_IB = 20.
-        let (rho, soil, soil_iwd, n) = (0.9f64, 1000.0f64, 500.0f64, 20.0f64);
-        let paper = (1.0 - rho) * soil + rho * 2.0 * soil_iwd / (n * (n - 1.0));
-        let shah = (1.0 + rho) * soil - rho * soil_iwd / (n - 1.0);
-        assert!((paper - 102.37).abs() < 0.01, "{paper}");
-        assert!((shah - 1876.3).abs() < 0.1, "{shah}");
+    fn one_drop_step_draws_by_formulas_15_and_16() {
+        // The printed algorithm: f * h, epsilon 0.01, no goal term, no filter.
+        let paper = IiwdParams::preset(crate::mission::Preset::Paper);
+        // Every soil positive: g = soil, f = 1 / (0.01 + soil), P ~ f h.
+        let got = centre_step(&paper, [(E, 300.0), (NE, 600.0), (SE, 200.0)]);
+        assert_probs(&got, [(E, 0.2612058), (NE, 0.1847032), (SE, 0.5540910)]);
+        // A negative soil: g = soil - min (16), so E gets f = 1 / 0.01.
+        let got = centre_step(&paper, [(E, -40.0), (NE, 600.0), (SE, 200.0)]);
+        assert_probs(&got, [(E, 0.9999190), (NE, 2.209492e-5), (SE, 5.891824e-5)]);
+        // wxplan's selection without its goal term and filter (which would
+        // rule out NE and SE here: both lead into a corner the turn limit
+        // cannot leave): f / h, epsilon 100.
+        let inverse = IiwdParams {
+            goal: GoalMeasure::None,
+            prune: Prune::None,
+            ..IiwdParams::default()
+        };
+        let got = centre_step(&inverse, [(E, -40.0), (NE, 600.0), (SE, 200.0)]);
+        assert_probs(&got, [(E, 0.7671488), (NE, 0.07330500), (SE, 0.1595462)]);
+        // Soil off: 1/h alone.
+        let no_soil = IiwdParams {
+            use_soil: false,
+            ..inverse
+        };
+        let got = centre_step(&no_soil, [(E, -40.0), (NE, 600.0), (SE, 200.0)]);
+        // 1/27.79873 : 1/39.31328 : 1/39.31328
+        assert_probs(&got, [(E, 0.4142132), (NE, 0.2928934), (SE, 0.2928934)]);
+    }
+
+    #[test]
+    fn a_move_updates_velocity_and_soils_by_formulas_19_to_23() {
+        // The centre is icy: h = (1 + e^-5) 27.79873 = 27.98604 km into it.
+        let g = calm(3, 3, (1, 0), (1, 2), &[4]);
+        let p = IiwdParams::default();
+        let mut drop = WaterDrop::at_start(&g, &p, 4);
+        let e = *g.edge(g.start, E).expect("edge");
+        assert!((e.h_km - 27.986038).abs() < 1e-6, "{e:?}");
+        let mut edge_soil = 2.0;
+        drop.flow(&p, E, &e, &mut edge_soil);
+        // (19): 120 + 1 / (0.01 + 1 * 2^2).
+        assert!((drop.velocity - 120.2493766).abs() < 1e-7, "{}", drop.velocity);
+        // (22): time = h / vg = 27.98604 km / 120 km/h = 0.2332170 h;
+        // (21): delta = 1 / (0.01 + 1 * time^2) = 15.53032;
+        // (20): soil = (1 - 0.8) 2 - 0.8 delta = -12.02426; (23): 0 + delta.
+        assert!((edge_soil - -12.024258).abs() < 1e-6, "{edge_soil}");
+        assert!((drop.soil - 15.530323).abs() < 1e-6, "{}", drop.soil);
+        assert_eq!(
+            (drop.cur, drop.prev_move, drop.path.as_slice()),
+            (4, Some(E), &[3, 4][..])
+        );
+        // The flight time is d / vg, not h / vg.
+        assert!((drop.dist_km - 27.798732).abs() < 1e-6 && (drop.time_h - 0.2316561).abs() < 1e-7);
+        // A second move, NE from the centre with soil 1000: velocity
+        // + 1 / (0.01 + 1e6), delta = 1 / (0.01 + (39.31328 / 120)^2) = 8.523060.
+        let e = *g.edge(4, NE).expect("edge");
+        let mut edge_soil = 1000.0;
+        drop.flow(&p, NE, &e, &mut edge_soil);
+        assert!((drop.velocity - 120.2493776).abs() < 1e-7, "{}", drop.velocity);
+        assert!((edge_soil - 193.181552).abs() < 1e-6, "{edge_soil}");
+        assert!((drop.soil - 24.053383).abs() < 1e-6, "{}", drop.soil);
+    }
+
+    #[test]
+    fn the_global_update_24_in_both_forms_on_a_known_path() {
+        // DESIGN section 3's worked example: rho 0.9, soil 1000, soil_IWD
+        // 500, N_IWD = N_IB = 20 (a path of 20 cells along row 0).
+        let g = calm(2, 21, (0, 0), (0, 19), &[]);
+        let path: Vec<usize> = (0..20).collect();
+        let n = g.n_moves();
+        for (update, want) in [(GlobalUpdate::Paper, 102.368421), (GlobalUpdate::Shah2009, 1876.315789)] {
+            let p = IiwdParams {
+                n_iwd: 20,
+                rho: 0.9,
+                global_update: update,
+                ..IiwdParams::default()
+            };
+            let mut soil = vec![1000.0; g.n_cells() * n];
+            global_update(&p, &g, &mut soil, &path, 500.0);
+            for c in 0..19 {
+                let x = soil[c * n + E];
+                assert!((x - want).abs() < 1e-6, "{update:?} edge {c}: {x}, want {want}");
+            }
+            // Only the path's edges change.
+            let changed = soil.iter().filter(|&&x| x != 1000.0).count();
+            assert_eq!(changed, 19, "{update:?}");
+        }
+    }
+
+    #[test]
+    fn the_paper_preset_is_the_printed_algorithm_and_does_no_exact_search() {
+        use crate::mission::Preset;
+        let paper = IiwdParams::preset(Preset::Paper);
+        assert_eq!(paper, IiwdParams::default().literal());
+        assert_eq!(
+            (paper.goal, paper.prune, paper.selection, paper.epsilon, paper.use_soil),
+            (GoalMeasure::None, Prune::None, Selection::Literal, 0.01, true)
+        );
+        assert!(!Iiwd::new(paper.clone()).uses_exact_search());
+        assert!(Iiwd::new(IiwdParams::default()).uses_exact_search());
+        let label = Iiwd::new(paper.clone()).variant();
+        assert_eq!(
+            label,
+            "paper preset: no goal term, no filter, soil, eps 0.01, h, paper update"
+        );
+        let label = Iiwd::new(IiwdParams::default()).variant();
+        assert_eq!(
+            label,
+            "wxplan preset: goal path (beta 8), exact filter, soil, eps 100, 1/h, paper update"
+        );
+        let label = Iiwd::new(IiwdParams {
+            prune: Prune::Exact,
+            ..paper
+        })
+        .variant();
+        assert!(
+            label.starts_with("paper preset, modified: no goal term, exact filter"),
+            "{label}"
+        );
+    }
+
+    #[test]
+    fn without_the_exact_filter_drops_walk_into_traps_and_with_it_never() {
+        // The 45 degree turn limit makes traps near the edges of a grid; the
+        // exact filter forbids moves into them, the distance flown does not.
+        let (mut trapped, mut exact_dead) = (0, 0);
+        for seed in 0..20 {
+            let Some(g) = testgrid::random(seed, 8, 10, 0.15, testgrid::params(45.0, 4000.0, 8)) else {
+                continue;
+            };
+            if !bounds::length_to_go(&g).at_start.is_finite() {
+                continue;
+            }
+            for (prune, count) in [(Prune::None, &mut trapped), (Prune::Exact, &mut exact_dead)] {
+                let p = IiwdParams {
+                    prune,
+                    goal: GoalMeasure::None,
+                    n_iwd: 20,
+                    i_max: 5,
+                    ..IiwdParams::default()
+                };
+                let mut dead = 0;
+                let mut ctl = RunCtl {
+                    cancel: None,
+                    on_progress: Some(Box::new(|pr: &Progress<'_>| dead += pr.fates.dead_end)),
+                };
+                Iiwd::new(p).plan(&g, seed, &mut ctl);
+                drop(ctl);
+                *count += dead;
+            }
+        }
+        assert_eq!(exact_dead, 0);
+        assert!(trapped > 0, "{trapped}");
     }
 
     #[test]
