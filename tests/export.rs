@@ -463,8 +463,17 @@ fn the_console_export_writes_every_format_under_a_new_name() {
         .best
         .expect("a path")
         .path;
-    let first = wxplan::export::write_current(&setup.mission, &setup.grid, &path, "optimal", 0).expect("export");
-    let second = wxplan::export::write_current(&setup.mission, &setup.grid, &path, "optimal", 0).expect("export");
+    let current = wxplan::export::Current {
+        mission: &setup.mission,
+        grid: &setup.grid,
+        path: &path,
+        algorithm: "optimal",
+        seed: 0,
+        departure: setup.mission.route.takeoff,
+        ground_m: None,
+    };
+    let first = wxplan::export::write_current(&current).expect("export");
+    let second = wxplan::export::write_current(&current).expect("export");
     assert_eq!(first.len(), 4);
     assert_eq!(second.len(), 4);
     for (a, b) in first.iter().zip(&second) {
@@ -482,5 +491,27 @@ fn the_console_export_writes_every_format_under_a_new_name() {
             .ends_with("JGN-FOC-optimal-seed0-2.plan"),
         "{second:?}"
     );
+    // In fly mode: the remaining plan from a later cell, departing at the
+    // simulated time now; the first waypoint is that cell at that time.
+    let later = setup.mission.route.takeoff + chrono::Duration::minutes(90);
+    let rest = &path[path.len() / 2..];
+    let fly = wxplan::export::Current {
+        path: rest,
+        departure: later,
+        ..current
+    };
+    let third = wxplan::export::write_current(&fly).expect("export");
+    let g: Value = serde_json::from_str(&std::fs::read_to_string(&third[2]).expect("geojson")).expect("JSON");
+    let wp0 = g["features"]
+        .as_array()
+        .expect("features")
+        .iter()
+        .find(|f| f["properties"]["kind"] == "waypoint")
+        .expect("a waypoint");
+    let (la, lo) = setup.grid.latlon(rest[0]);
+    let at = |k: usize| wp0["geometry"]["coordinates"][k].as_f64().expect("coordinate");
+    assert!((at(0) - lo).abs() < 1e-7 && (at(1) - la).abs() < 1e-7, "{wp0}");
+    let eta = chrono::DateTime::parse_from_rfc3339(wp0["properties"]["eta"].as_str().expect("eta")).expect("time");
+    assert_eq!(eta, later);
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -62,6 +62,8 @@ pub fn run_export(args: &ExportArgs) -> anyhow::Result<bool> {
             Algorithm::Qlearn | Algorithm::QlearnTime => m.qlearn.episodes = n.saturating_mul(m.qlearn.batch),
         }
     }
+    crate::planner::limits::check_plan(args.algo, &setup.mission, &setup.grid)
+        .map_err(|e| anyhow::Error::new(e).context(setup.mission.origin()))?;
     let mut planner = args.algo.planner(&setup.mission);
     let outcome = run(planner.as_mut(), &setup.grid, args.seed);
     let Some(found) = outcome.best.as_ref().filter(|f| f.eval.feasible()) else {

@@ -339,44 +339,60 @@ pub fn from_setup_with_route(
     plan_with_route(&setup.grid, path, route, &src, fence)
 }
 
-/// For the console's export key: writes the plan of `path` on `grid` (in
-/// fly mode the grid in force and the remaining plan from the UAV's cell)
+/// What the console's export key writes: the plan in force.
+#[derive(Debug, Clone, Copy)]
+pub struct Current<'a> {
+    pub mission: &'a crate::mission::Mission,
+    /// The grid the plan was made on (in fly mode the grid in force).
+    pub grid: &'a PlanningGrid,
+    /// The plan's cells, start first (in fly mode the remaining plan, from
+    /// the UAV's cell).
+    pub path: &'a [usize],
+    pub algorithm: &'a str,
+    pub seed: u64,
+    /// When the aircraft leaves the path's first cell: the mission's
+    /// take-off, or in fly mode the simulated time now. The waypoints'
+    /// times of arrival count from it.
+    pub departure: DateTime<Utc>,
+    /// The ground height (m AMSL) at the path's first cell, when the
+    /// weather source knows it (for altitudes relative to home).
+    pub ground_m: Option<f64>,
+}
+
+/// For the console's export key: writes the plan of `c.path` on `c.grid`
 /// in every format into the mission's export folder (`export.folder`,
 /// relative to the mission file; made if missing), under a new name
-/// `<mission>-<algorithm>-seed<N>[-k]`, and returns the paths written.
-/// Nothing is overwritten; the blocked regions near the route are included.
-pub fn write_current(
-    mission: &crate::mission::Mission,
-    grid: &PlanningGrid,
-    path: &[usize],
-    algorithm: &str,
-    seed: u64,
-) -> Result<Vec<PathBuf>, ExportError> {
+/// `<mission>-<algorithm>-seed<N>[-k]`, and returns the paths written, in
+/// the order of [`Format::ALL`]. Nothing is overwritten; the blocked
+/// regions near the route are included (as with `--fence`). The error is
+/// one line (no plan, too many waypoints, the folder not writable).
+pub fn write_current(c: &Current<'_>) -> Result<Vec<PathBuf>, ExportError> {
+    let mission = c.mission;
     let src = Source {
         name: &mission.name,
         description: &mission.description,
-        algorithm,
-        seed,
-        takeoff: mission.route.takeoff,
+        algorithm: c.algorithm,
+        seed: c.seed,
+        takeoff: c.departure,
         params: &mission.export,
-        source_elevation_m: None,
+        source_elevation_m: c.ground_m,
     };
-    if path.len() < 2 {
+    if c.path.len() < 2 {
         return Err(ExportError::Waypoints(waypoints::WaypointError::NotFlyable(
             "there is no plan to export".into(),
         )));
     }
-    let plan = plan(grid, path, &src, true)?;
+    let plan = plan(c.grid, c.path, &src, true)?;
     let dir = mission.resolve(&mission.export.folder);
     std::fs::create_dir_all(&dir).map_err(|err| write::WriteError::Io {
         path: dir.display().to_string(),
         err,
     })?;
-    let stem: String = format!("{}-{algorithm}-seed{seed}", mission.name)
+    let stem: String = format!("{}-{}-seed{}", mission.name, c.algorithm, c.seed)
         .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
+        .map(|ch| {
+            if ch.is_ascii_alphanumeric() || ch == '-' || ch == '_' {
+                ch
             } else {
                 '_'
             }

@@ -83,12 +83,30 @@ fn check_route(g: &PlanningGrid, path: &[usize]) -> Route {
             .map(|w| haversine_km(w[0].0, w[0].1, w[1].0, w[1].1))
             .sum();
         assert!((len - r.metrics.distance_km).abs() < 1e-6);
+        // The B-spline is linear in latitude and longitude, so it is no
+        // longer than its control polygon drawn the same way: the grid
+        // path's moves as straight lines in latitude and longitude, not the
+        // great circles the grid path's own length is measured on (along a
+        // parallel those are the shorter by about 1e-6 of the way).
+        let poly: f64 = path
+            .windows(2)
+            .map(|w| {
+                let ((a, b), (c, d)) = (g.latlon(w[0]), g.latlon(w[1]));
+                let n = 64;
+                (0..n)
+                    .map(|k| {
+                        let (t0, t1) = (k as f64 / n as f64, (k + 1) as f64 / n as f64);
+                        haversine_km(a + (c - a) * t0, b + (d - b) * t0, a + (c - a) * t1, b + (d - b) * t1)
+                    })
+                    .sum::<f64>()
+            })
+            .sum();
         assert!(
-            len <= r.grid_path.distance_km + 1e-6,
-            "the curve is longer than the grid path: {len} km against {} km ({} corners repaired)",
-            r.grid_path.distance_km,
+            len <= poly * (1.0 + 1e-9),
+            "the curve is longer than the grid path: {len} km against {poly} km ({} corners repaired)",
             r.repaired_corners
         );
+        assert!(poly >= r.grid_path.distance_km - 1e-6);
         assert_eq!(r.within_range, len <= g.params.l_max_km);
         if let Ok(w) = waypoints::reduce(g, &r, &options(g)) {
             waypoints::check(g, &w.items).expect("waypoint rules");
