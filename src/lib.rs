@@ -22,6 +22,7 @@ pub mod mission;
 pub mod planner;
 pub mod report;
 pub mod route;
+pub mod shard;
 pub mod smooth;
 pub mod sweep;
 pub mod tui;

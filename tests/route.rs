@@ -6,7 +6,7 @@
 //! they walk the curve and the legs densely and look the cells up from the
 //! grid's axes.
 //!
-//! IIWD and the optimum run with the missions' own settings; ACO, GA and
+//! IIWD (ours and the printed one) and the optimum run with the missions' own settings; ACO, GA and
 //! the two Q-learning variants with the small budgets of tests/baselines.rs
 //! (their full budgets take minutes per run on this machine): the route is
 //! built from whatever path they return.
@@ -49,7 +49,7 @@ fn mission(name: &str) -> Option<Mission> {
 fn small(m: &Mission, algo: Algorithm) -> Mission {
     let mut m = m.clone();
     match algo {
-        Algorithm::Iiwd | Algorithm::Optimal => {}
+        Algorithm::Iiwd | Algorithm::IiwdPaper | Algorithm::Optimal => {}
         _ => {
             m.aco.iterations = 30;
             m.ga.generations = 30;
