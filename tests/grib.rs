@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
 use wxplan::cli::inspect::{self, InspectArgs};
+use wxplan::geo::Bounds;
 use wxplan::grid::PlanningGrid;
 use wxplan::meteo::Infeasible;
 use wxplan::mission::Mission;
@@ -276,10 +277,10 @@ fn regional_grid_not_covering_the_mission_gives_both_boxes() {
     assert!(err.contains("22.00..42.00N, 99.50..124.75E"), "{err}");
     assert!(!err.contains('\n'));
     // The GFS grid is global; a cropped source no longer covers elsewhere.
-    let src = GribSource::open_region(&[data.join(GFS)], Some((20.0, 40.0, 100.0, 120.0))).expect("open");
-    assert!(src.covers(20.0, 40.0, 100.0, 120.0).is_ok());
+    let src = GribSource::open_region(&[data.join(GFS)], Some(Bounds::new(20.0, 40.0, 100.0, 120.0))).expect("open");
+    assert!(src.covers(Bounds::new(20.0, 40.0, 100.0, 120.0)).is_ok());
     let e = src
-        .covers(-10.0, 10.0, -20.0, 0.0)
+        .covers(Bounds::new(-10.0, 10.0, -20.0, 0.0))
         .expect_err("not covered")
         .to_string();
     assert!(e.contains("-10.00..10.00N, -20.00..0.00E"), "{e}");

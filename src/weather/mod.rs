@@ -79,8 +79,9 @@ pub fn open(mission: &crate::mission::Mission) -> anyhow::Result<Arc<dyn Weather
 fn open_grib(mission: &crate::mission::Mission) -> anyhow::Result<grib::GribSource> {
     let paths: Vec<std::path::PathBuf> = mission.weather.files.iter().map(|p| mission.resolve(p)).collect();
     let (lat_min, lat_max, lon_min, lon_max) = mission.grid_bounds();
-    let src = grib::GribSource::open_region(&paths, Some((lat_min, lat_max, lon_min, lon_max)))?;
-    src.covers(lat_min, lat_max, lon_min, lon_max)?;
+    let bounds = crate::geo::Bounds::new(lat_min, lat_max, lon_min, lon_max);
+    let src = grib::GribSource::open_region(&paths, Some(bounds))?;
+    src.covers(bounds)?;
     // The levels must reach the flight altitude somewhere on the route.
     let z = mission.route.altitude_m;
     let product = src.product_at(mission.route.takeoff);

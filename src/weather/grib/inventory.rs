@@ -1,0 +1,310 @@
+//! What `wxplan inspect` prints: every field of a file with whether it
+//! decodes, each valid time's completeness for planning and why a file
+//! cannot be planned on ([`Inventory`]), the decoded fields themselves
+//! ([`read_fields`]), and the values on every level at the grid point
+//! nearest a location ([`point_values`]).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+use chrono::{DateTime, SecondsFormat, Utc};
+
+use super::grid::LatLonGrid;
+use super::message::{DecodeWhat, FieldInfo, read_bytes, read_messages};
+use super::source::{assemble, rh_from_q};
+use super::{GribError, Need, Var, fmt_hpa};
+
+/// What a file holds: its edition, centre and messages.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inventory {
+    pub path: String,
+    pub edition: u8,
+    pub centre: String,
+    pub fields: Vec<FieldInfo>,
+    /// For each valid time with pressure-level fields, what is usable and
+    /// what is missing for planning.
+    pub products: Vec<ProductCheck>,
+    /// Why the file cannot be planned on as it is, one line, if it cannot.
+    pub refusal: Option<String>,
+}
+
+/// The completeness of one valid time's fields for planning.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProductCheck {
+    pub valid_time: DateTime<Utc>,
+    /// Levels where gh, t, r (or q), u and v are all present (hPa, bottom up).
+    pub usable_hpa: Vec<f64>,
+    /// Quantities absent at some level where others are present:
+    /// (short name, levels in hPa).
+    pub missing: Vec<(String, Vec<f64>)>,
+    pub surface_pressure: bool,
+    pub surface_height: bool,
+}
+
+impl ProductCheck {
+    pub fn plannable(&self) -> bool {
+        self.usable_hpa.len() >= 2
+    }
+
+    /// One-line summary of what is missing.
+    pub fn missing_text(&self) -> String {
+        let all: BTreeSet<i64> = self
+            .usable_hpa
+            .iter()
+            .chain(self.missing.iter().flat_map(|(_, l)| l.iter()))
+            .map(|h| (h * 100.0).round() as i64)
+            .collect();
+        self.missing
+            .iter()
+            .map(|(name, levels)| {
+                let lv = levels
+                    .iter()
+                    .map(|h| fmt_hpa((h * 100.0).round() as i64))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                let long = long_name(name);
+                if levels.len() == all.len() {
+                    format!("{name} ({long}) at every level ({lv} hPa)")
+                } else {
+                    format!("{name} ({long}) at {lv} hPa")
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
+}
+
+/// The long name of a quantity's short name, as in `missing` lists.
+fn long_name(short: &str) -> &'static str {
+    match short {
+        "gh" => "geopotential height",
+        "t" => "temperature",
+        "r" => "relative humidity",
+        "r or q" => "relative or specific humidity",
+        "u" => "u wind",
+        "v" => "v wind",
+        _ => "",
+    }
+}
+
+/// Reads a file's inventory, decoding every message to report which decode.
+pub fn inventory(path: &Path) -> Result<Inventory, GribError> {
+    let name = path.display().to_string();
+    let bytes = read_bytes(path)?;
+    inventory_bytes(&name, &bytes)
+}
+
+/// [`inventory`] of bytes in memory; `name` names them in errors.
+pub fn inventory_bytes(name: &str, bytes: &[u8]) -> Result<Inventory, GribError> {
+    let (centre, raws) = read_messages(name, bytes, DecodeWhat::All)?;
+    let fields: Vec<FieldInfo> = raws.iter().map(|r| r.info.clone()).collect();
+    let products = check_products(raws.iter().map(|r| &r.info));
+    let refusal = match assemble(&[name.to_string()], raws) {
+        Ok(_) => None,
+        Err(e) => Some(e.to_string()),
+    };
+    Ok(Inventory {
+        path: name.to_string(),
+        edition: 2,
+        centre,
+        fields,
+        products,
+        refusal,
+    })
+}
+
+/// The completeness of each valid time with pressure-level fields.
+fn check_products<'a>(infos: impl Iterator<Item = &'a FieldInfo>) -> Vec<ProductCheck> {
+    let mut by_time: BTreeMap<DateTime<Utc>, BTreeSet<Need>> = BTreeMap::new();
+    for info in infos {
+        if let (Some(need), Some(vt)) = (info.need, info.valid_time) {
+            by_time.entry(vt).or_default().insert(need);
+        }
+    }
+    by_time
+        .into_iter()
+        .filter(|(_, needs)| needs.iter().any(|n| matches!(n, Need::Level(..))))
+        .map(|(vt, needs)| completeness(vt, &needs))
+        .collect()
+}
+
+/// Which levels of a valid time hold all five quantities, and what is
+/// missing where.
+pub(super) fn completeness(valid_time: DateTime<Utc>, needs: &BTreeSet<Need>) -> ProductCheck {
+    let levels: BTreeSet<i64> = needs
+        .iter()
+        .filter_map(|n| match n {
+            Need::Level(_, pa) => Some(*pa),
+            _ => None,
+        })
+        .collect();
+    let has = |v: Var, pa: i64| needs.contains(&Need::Level(v, pa));
+    let hum = |pa: i64| has(Var::Rh, pa) || has(Var::Q, pa);
+    let to_hpa = |pa: &i64| *pa as f64 / 100.0;
+    // Bottom up: highest pressure first.
+    let usable_hpa = levels
+        .iter()
+        .rev()
+        .filter(|&&pa| has(Var::Gh, pa) && has(Var::T, pa) && hum(pa) && has(Var::U, pa) && has(Var::V, pa))
+        .map(to_hpa)
+        .collect();
+    let mut missing = Vec::new();
+    for (name, present) in [
+        ("gh", &(|pa| has(Var::Gh, pa)) as &dyn Fn(i64) -> bool),
+        ("t", &|pa| has(Var::T, pa)),
+        (
+            if levels.iter().any(|&pa| has(Var::Q, pa)) {
+                "r or q"
+            } else {
+                "r"
+            },
+            &hum,
+        ),
+        ("u", &|pa| has(Var::U, pa)),
+        ("v", &|pa| has(Var::V, pa)),
+    ] {
+        let absent: Vec<f64> = levels.iter().rev().filter(|&&pa| !present(pa)).map(to_hpa).collect();
+        if !absent.is_empty() {
+            missing.push((name.to_string(), absent));
+        }
+    }
+    ProductCheck {
+        valid_time,
+        usable_hpa,
+        missing,
+        surface_pressure: needs.contains(&Need::SurfacePressure),
+        surface_height: needs.contains(&Need::SurfaceHeight),
+    }
+}
+
+/// A field the planner reads, decoded, south to north and west to east.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DecodedField {
+    pub info: FieldInfo,
+    pub grid: LatLonGrid,
+    pub values: Vec<f32>,
+}
+
+/// Decodes the fields of a file the planner would read (those on a lat/lon
+/// grid), whether or not they make a complete product.
+pub fn read_fields(path: &Path) -> Result<Vec<DecodedField>, GribError> {
+    let name = path.display().to_string();
+    let bytes = read_bytes(path)?;
+    let (_, raws) = read_messages(&name, &bytes, DecodeWhat::Needed(None))?;
+    let mut out = Vec::new();
+    for raw in raws {
+        if let Some(Ok(d)) = raw.values {
+            out.push(DecodedField {
+                info: raw.info,
+                grid: d.grid,
+                values: d.values,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The values of one pressure level at one grid point (None where absent).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PointLevel {
+    pub level_hpa: f64,
+    pub gh_m: Option<f64>,
+    pub t_k: Option<f64>,
+    pub rh_pct: Option<f64>,
+    pub u_ms: Option<f64>,
+    pub v_ms: Option<f64>,
+}
+
+/// gh, t, r, u, v at the grid point nearest a location, on every level.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PointValues {
+    /// The grid point's coordinates.
+    pub lat: f64,
+    pub lon: f64,
+    pub valid_time: Option<String>,
+    /// Bottom up (pressure decreasing).
+    pub levels: Vec<PointLevel>,
+}
+
+/// The values of gh, t, r, u and v on every pressure level at the grid point
+/// nearest (lat, lon), for the file's first valid time; no interpolation.
+/// RH comes from r, or from q where the file has no r at that level.
+pub fn point_values(path: &Path, lat: f64, lon: f64) -> Result<PointValues, GribError> {
+    let name = path.display().to_string();
+    let bytes = read_bytes(path)?;
+    point_values_bytes(&name, &bytes, lat, lon)
+}
+
+/// [`point_values`] of bytes in memory.
+pub fn point_values_bytes(name: &str, bytes: &[u8], lat: f64, lon: f64) -> Result<PointValues, GribError> {
+    let (_, raws) = read_messages(name, bytes, DecodeWhat::Needed(None))?;
+    let first_time = raws
+        .iter()
+        .filter(|r| matches!(r.info.need, Some(Need::Level(..))))
+        .filter_map(|r| r.info.valid_time)
+        .min();
+    let mut at: BTreeMap<(i64, Var), f64> = BTreeMap::new();
+    let mut point: Option<(f64, f64)> = None;
+    let mut any_level = false;
+    for raw in &raws {
+        let Some(Need::Level(var, pa)) = raw.info.need else {
+            continue;
+        };
+        if raw.info.valid_time != first_time {
+            continue;
+        }
+        any_level = true;
+        if let Some(e) = raw.unsupported_grid(name) {
+            return Err(e);
+        }
+        let Some(Ok(d)) = &raw.values else {
+            continue;
+        };
+        let Some((idx, la, lo)) = d.grid.nearest(lat, lon) else {
+            return Err(GribError::PointOutside {
+                path: name.to_string(),
+                file_box: d.grid.box_text(),
+                lat,
+                lon,
+            });
+        };
+        point.get_or_insert((la, lo));
+        if let Some(v) = d.values.get(idx).copied().map(f64::from).filter(|v| v.is_finite()) {
+            at.insert((pa, var), v);
+        }
+    }
+    if !any_level {
+        return Err(GribError::Missing {
+            path: name.to_string(),
+            detail: "no gh, t, r, q, u or v on pressure levels".into(),
+        });
+    }
+    let (la, lo) = point.unwrap_or((lat, lon));
+    let pas: BTreeSet<i64> = at.keys().map(|k| k.0).collect();
+    let levels = pas
+        .iter()
+        .rev()
+        .map(|&pa| {
+            let get = |v: Var| at.get(&(pa, v)).copied();
+            let p_hpa = pa as f64 / 100.0;
+            let rh = get(Var::Rh).or_else(|| match (get(Var::Q), get(Var::T)) {
+                (Some(q), Some(t)) => Some(rh_from_q(q, t, p_hpa)),
+                _ => None,
+            });
+            PointLevel {
+                level_hpa: p_hpa,
+                gh_m: get(Var::Gh),
+                t_k: get(Var::T),
+                rh_pct: rh,
+                u_ms: get(Var::U),
+                v_ms: get(Var::V),
+            }
+        })
+        .collect();
+    Ok(PointValues {
+        lat: la,
+        lon: lo,
+        valid_time: first_time.map(|t| t.to_rfc3339_opts(SecondsFormat::Secs, true)),
+        levels,
+    })
+}
