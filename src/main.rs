@@ -25,6 +25,8 @@ enum Command {
     Sweep(cli::sweep::SweepArgs),
     /// Fly a mission in simulated time: forecast replans, sudden hazards.
     Fly(cli::fly::FlyArgs),
+    /// Plan, then write the route's waypoints for a ground station (QGC .plan, WPL, GeoJSON, KML).
+    Export(cli::export::ExportArgs),
     /// Show what a GRIB2 file holds and what planning would miss.
     Inspect(cli::inspect::InspectArgs),
     /// Plan, then upload the waypoints to a vehicle over MAVLink.
@@ -41,6 +43,7 @@ fn main() -> ExitCode {
         Some(Command::Compare(args)) => cli::compare::run_compare(&args).map(|()| true),
         Some(Command::Sweep(args)) => cli::sweep::run_sweep(&args).map(|()| true),
         Some(Command::Fly(args)) => cli::fly::run_fly(&args),
+        Some(Command::Export(args)) => cli::export::run_export(&args),
         Some(Command::Inspect(args)) => cli::inspect::run(&args).map(|()| true),
         Some(Command::Upload(args)) => cli::upload::run_upload(&args),
         Some(Command::Tui(args)) => wxplan::tui::run(&args).map(|()| true),

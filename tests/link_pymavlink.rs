@@ -7,19 +7,15 @@
 //! pymavlink fails the test instead of skipping it. Unset (a local run), the
 //! test skips with a note.
 //!
-//! The expected items: the waypoints the library computes for the upload
-//! (`grid_path_items`, then `for_autopilot`). The flown route's WPL export is
-//! on the route branch, not in main yet; once it lands the upload sends its
-//! waypoints and this test compares with the WPL file line by line.
+//! The expected items: the WPL file `wxplan export --format wpl` writes for
+//! the same mission and seed, line by line (line 0 is home, ArduPilot's
+//! item 0; each line's frame, command, latitude, longitude, altitude and
+//! autocontinue).
 
 use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
-use wxplan::cli::upload::{for_autopilot, grid_path_items};
-use wxplan::link::Autopilot;
-use wxplan::planner::{Algorithm, run};
-use wxplan::report::Setup;
 
 const MISSION: &str = "missions/kmg-dlc.toml";
 
@@ -90,24 +86,35 @@ fn pymavlink_vehicle_receives_the_uploaded_waypoints() {
     assert_eq!(got["dropped"], serde_json::Value::Bool(true));
     let items = got["items"].as_array().expect("items");
 
-    let setup = Setup::load(std::path::Path::new(MISSION)).expect("mission");
-    let mut planner = Algorithm::Iiwd.planner(&setup.mission);
-    let best = run(planner.as_mut(), &setup.grid, 2).best.expect("a path");
-    let want = for_autopilot(
-        grid_path_items(&setup.grid, &best.path, setup.mission.route.altitude_m),
-        Autopilot::ArduPilot,
-    );
-    assert_eq!(items.len(), want.len());
+    let wpl = Command::new(env!("CARGO_BIN_EXE_wxplan"))
+        .args(["export", MISSION, "--format", "wpl", "--seed", "2"])
+        .output()
+        .expect("run wxplan export");
+    assert!(wpl.status.success(), "{}", String::from_utf8_lossy(&wpl.stderr));
+    let text = String::from_utf8_lossy(&wpl.stdout);
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("QGC WPL 110"));
+    let want: Vec<Vec<f64>> = lines
+        .map(|l| {
+            let f: Vec<f64> = l.split('\t').map(|x| x.parse().expect("a number")).collect();
+            assert_eq!(f.len(), 12, "{l}");
+            f
+        })
+        .collect();
+    assert!(want.len() >= 3, "home and two waypoints at least: {text}");
+    assert_eq!(items.len(), want.len(), "the items received are the WPL's lines");
     for (i, (g, w)) in items.iter().zip(&want).enumerate() {
         let f = |k: &str| g[k].as_f64().unwrap_or(f64::NAN);
         assert_eq!(f("seq") as usize, i);
-        assert_eq!(f("command"), 16.0, "MAV_CMD_NAV_WAYPOINT");
-        assert_eq!(f("frame"), 0.0, "MAV_FRAME_GLOBAL (AMSL)");
+        assert_eq!(w[0] as usize, i);
+        assert_eq!(f("frame"), w[2], "item {i}: frame");
+        assert_eq!(f("command"), w[3], "item {i}: command");
         assert_eq!(f("mission_type"), 0.0);
-        assert_eq!(f("autocontinue"), 1.0);
-        assert!((f("lat") - w.lat).abs() < 1e-7, "item {i}: {} vs {}", f("lat"), w.lat);
-        assert!((f("lon") - w.lon).abs() < 1e-7, "item {i}: {} vs {}", f("lon"), w.lon);
-        assert!((f("alt") - w.alt_m).abs() < 1e-3, "item {i}");
+        assert_eq!(f("autocontinue"), w[11], "item {i}");
+        // int32 degrees * 1e7 against the file's 8 decimals.
+        assert!((f("lat") - w[8]).abs() < 1.5e-7, "item {i}: {} vs {}", f("lat"), w[8]);
+        assert!((f("lon") - w[9]).abs() < 1.5e-7, "item {i}: {} vs {}", f("lon"), w[9]);
+        assert!((f("alt") - w[10]).abs() < 0.01, "item {i}: {} vs {}", f("alt"), w[10]);
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 use anyhow::bail;
 use clap::Args;
 
+use crate::export;
 use crate::grid::PlanningGrid;
 use crate::link::{AltFrame, Autopilot, Link, LinkAddr, LinkConfig, UploadItem};
 use crate::planner::{Algorithm, run};
@@ -35,13 +36,31 @@ pub struct UploadArgs {
     pub target_system: Option<u8>,
 }
 
+/// The mission items of an exported plan, line for line as its WPL file
+/// has them: for ArduPilot line 0, the home position (AMSL; ArduPilot
+/// keeps item 0 for home), then the route's waypoints at the plan's item
+/// altitude (AMSL, or relative to home as the mission's `[export]` says);
+/// for other autopilots the waypoints alone.
+pub fn route_items(plan: &export::Plan, autopilot: Autopilot) -> Vec<UploadItem> {
+    let (alt, relative) = export::item_altitude(plan);
+    let frame = if relative { AltFrame::RelativeHome } else { AltFrame::Amsl };
+    let home = UploadItem::new(plan.home.0, export::wrap_lon(plan.home.1), plan.home.2, AltFrame::Amsl);
+    let waypoints = plan
+        .waypoints
+        .items
+        .iter()
+        .map(|w| UploadItem::new(w.lat, export::wrap_lon(w.lon), alt, frame));
+    match autopilot {
+        Autopilot::ArduPilot => std::iter::once(home).chain(waypoints).collect(),
+        _ => waypoints.collect(),
+    }
+}
+
 /// The mission items for a planned grid path: one waypoint per turn of the
 /// path (straight runs of the same move are one leg), at the mission's
-/// altitude above mean sea level.
-///
-/// This builds from the grid path because the flown route and its
-/// waypoints (the exports work) have not landed yet; once they have, the
-/// upload takes those waypoints instead.
+/// altitude above mean sea level. The console's `u` uploads these (its
+/// route and waypoints are not built yet); `wxplan upload` sends the
+/// route's waypoints ([`route_items`]).
 pub fn grid_path_items(grid: &PlanningGrid, path: &[usize], altitude_m: f64) -> Vec<UploadItem> {
     let mut keep: Vec<usize> = Vec::with_capacity(path.len());
     for (k, &cell) in path.iter().enumerate() {
@@ -92,7 +111,8 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
         );
         return Ok(false);
     };
-    let items = grid_path_items(&setup.grid, &best.path, setup.mission.route.altitude_m);
+    let plan = export::from_setup(&setup, &best.path, outcome.algorithm, args.seed, false)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", args.mission.display()))?;
 
     let m = &setup.mission;
     let config = LinkConfig::new(addr.clone())
@@ -116,7 +136,7 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
     let Some(vehicle) = state.vehicle else {
         bail!("no vehicle on {addr}");
     };
-    let items = for_autopilot(items, vehicle.autopilot);
+    let items = route_items(&plan, vehicle.autopilot);
     let n = items.len();
     let left = deadline.saturating_duration_since(Instant::now());
     match link.upload_blocking(items, left) {
