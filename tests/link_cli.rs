@@ -7,7 +7,7 @@ use std::process::Command;
 
 use link_support::*;
 use mavlink::dialects::common::*;
-use wxplan::cli::upload::{for_autopilot, grid_path_items};
+use wxplan::cli::upload::route_items;
 use wxplan::link::Autopilot;
 use wxplan::planner::{Algorithm, run};
 use wxplan::report::Setup;
@@ -35,14 +35,12 @@ fn accepted_and_the_vehicle_holds_the_plan() {
     assert_eq!(code, 0, "stdout {out} stderr {err}");
     let got = vehicle.join().expect("vehicle");
 
-    // What it should hold: the same plan, home first for ArduPilot.
+    // What it should hold: the same plan's route waypoints, home first for ArduPilot.
     let setup = Setup::load(std::path::Path::new(MISSION)).expect("mission");
     let mut planner = Algorithm::Iiwd.planner(&setup.mission);
     let best = run(planner.as_mut(), &setup.grid, 3).best.expect("a path");
-    let want = for_autopilot(
-        grid_path_items(&setup.grid, &best.path, setup.mission.route.altitude_m),
-        Autopilot::ArduPilot,
-    );
+    let plan = wxplan::export::from_setup(&setup, &best.path, "iiwd", 3, false).expect("a route");
+    let want = route_items(&plan, Autopilot::ArduPilot);
     assert!(want.len() >= 3);
     assert_eq!(got.len(), want.len());
     for (i, (g, w)) in got.iter().zip(&want).enumerate() {

@@ -16,7 +16,6 @@ use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
-
 const MISSION: &str = "missions/kmg-dlc.toml";
 
 /// The venv's python (WXPLAN_PY), or `None` (with a note) when unset.

@@ -43,7 +43,11 @@ pub struct UploadArgs {
 /// for other autopilots the waypoints alone.
 pub fn route_items(plan: &export::Plan, autopilot: Autopilot) -> Vec<UploadItem> {
     let (alt, relative) = export::item_altitude(plan);
-    let frame = if relative { AltFrame::RelativeHome } else { AltFrame::Amsl };
+    let frame = if relative {
+        AltFrame::RelativeHome
+    } else {
+        AltFrame::Amsl
+    };
     let home = UploadItem::new(plan.home.0, export::wrap_lon(plan.home.1), plan.home.2, AltFrame::Amsl);
     let waypoints = plan
         .waypoints
