@@ -167,8 +167,9 @@ impl Telemetry {
                 let d = 33.0 * t;
                 send(&MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
                     time_boot_ms: (t * 1000.0) as u32,
-                    lat: ((lat + d * 0.7071 / 111_195.0) * 1e7) as i32,
-                    lon: ((lon + d * 0.7071 / (111_195.0 * lat.to_radians().cos())) * 1e7) as i32,
+                    lat: ((lat + d * std::f64::consts::FRAC_1_SQRT_2 / 111_195.0) * 1e7) as i32,
+                    lon: ((lon + d * std::f64::consts::FRAC_1_SQRT_2 / (111_195.0 * lat.to_radians().cos())) * 1e7)
+                        as i32,
                     alt: 6_000_000,
                     relative_alt: 4_100_000,
                     vx: 2333,

@@ -258,7 +258,7 @@ fn a_key_script_waits_for_the_link_and_the_upload() {
     let mut f = std::fs::File::create(&keys).expect("script");
     f.write_all(b"wait-link\nwait-done\nu\ny\nwait-upload\n")
         .expect("write");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_wxplan"))
+    let child = Command::new(env!("CARGO_BIN_EXE_wxplan"))
         .arg("tui")
         .arg(repo("missions/kmg-dlc.toml"))
         .args(["--link", &format!("udpout:{addr}"), "--size", "120x40", "--keys"])

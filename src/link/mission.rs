@@ -204,6 +204,8 @@ pub enum Phase {
 
 /// What the link must do after feeding the machine.
 #[derive(Debug, Clone, PartialEq)]
+// Built once per message and sent at once; boxing would only add an allocation.
+#[allow(clippy::large_enum_variant)]
 pub enum Action {
     /// Nothing (a message that is not for this upload).
     None,

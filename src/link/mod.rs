@@ -248,6 +248,8 @@ impl Link {
 
     /// Blocks until `pred` holds on the state, or `timeout` passes (then
     /// `Err` with the state at that moment). Not for use on a tokio thread.
+    /// (The state at the timeout is the error: one copy, returned once.)
+    #[allow(clippy::result_large_err)]
     pub fn wait_until(&self, timeout: Duration, pred: impl FnMut(&LinkState) -> bool) -> Result<LinkState, LinkState> {
         self.shared.wait_until(timeout, pred)
     }

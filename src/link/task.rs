@@ -59,6 +59,7 @@ impl Shared {
     }
 
     /// Blocks until `pred` holds or `timeout` passes; the state either way.
+    #[allow(clippy::result_large_err)]
     pub(crate) fn wait_until(
         &self,
         timeout: Duration,

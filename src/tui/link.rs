@@ -85,6 +85,7 @@ impl LinkSide {
     }
 
     /// Blocks until a vehicle is connected, or `timeout` (then the state).
+    #[allow(clippy::result_large_err)] // as Link::wait_until
     pub fn wait_connected(&self, timeout: Duration) -> Result<LinkState, LinkState> {
         self.link.wait_until(timeout, LinkState::connected)
     }
