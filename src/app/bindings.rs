@@ -73,7 +73,7 @@ commands! {
     SuddenHazard = "sudden_hazard", ["H"], Flight, "sudden hazard at cursor", Some("hazard");
     RadiusDown = "radius_down", ["{"], Flight, "smaller sudden hazard", None;
     RadiusUp = "radius_up", ["}"], Flight, "larger sudden hazard", None;
-    Upload = "upload", ["u"], Flight, "upload the plan to the vehicle (--link)", None;
+    Upload = "upload", ["u"], Flight, "upload plan (--link)", None;
     Export = "export", ["e"], Console, "export screen as text", Some("export");
     Help = "help", ["?"], Console, "this help", Some("help");
     Quit = "quit", ["q", "esc", "ctrl+c"], Console, "quit", Some("quit");
