@@ -456,9 +456,8 @@ fn plan_json_gains_route_and_waypoints() {
 fn the_console_export_writes_every_format_under_a_new_name() {
     use wxplan::planner::{Algorithm, run};
     let d = scratch("console");
-    let mut setup = wxplan::report::Setup::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/jgn-foc.toml"))
+    let setup = wxplan::report::Setup::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/jgn-foc.toml"))
         .expect("mission");
-    setup.mission.export.folder = d.join("out");
     let path = run(Algorithm::Optimal.planner(&setup.mission).as_mut(), &setup.grid, 0)
         .best
         .expect("a path")
@@ -471,6 +470,7 @@ fn the_console_export_writes_every_format_under_a_new_name() {
         seed: 0,
         departure: setup.mission.route.takeoff,
         ground_m: None,
+        folder: &d.join("out"),
     };
     let first = wxplan::export::write_current(&current).expect("export");
     let second = wxplan::export::write_current(&current).expect("export");

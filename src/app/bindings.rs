@@ -74,6 +74,8 @@ commands! {
     RadiusDown = "radius_down", ["{"], Flight, "smaller sudden hazard", None;
     RadiusUp = "radius_up", ["}"], Flight, "larger sudden hazard", None;
     Export = "export", ["e"], Console, "export screen as text", Some("export");
+    // Off the status line (it is full at 80 columns); `?` lists it.
+    WritePlan = "write_plan", ["w"], Console, "write plan (4 formats)", None;
     Help = "help", ["?"], Console, "this help", Some("help");
     Quit = "quit", ["q", "esc", "ctrl+c"], Console, "quit", Some("quit");
 }

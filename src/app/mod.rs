@@ -18,6 +18,7 @@ pub mod soil;
 #[cfg(test)]
 mod tests;
 pub mod text;
+pub mod write_plan;
 
 use std::collections::BTreeSet;
 use std::path::PathBuf;
@@ -131,6 +132,8 @@ pub enum Effect {
     },
     /// Write the current screen as text to a file.
     Export,
+    /// Write the plan in force in every export format (`w`).
+    WritePlan,
     /// Cancel the current flight (if any) and start this one.
     StartFlight(FlightRequest),
     /// Pass a command to the current flight.
@@ -194,6 +197,8 @@ pub enum Action {
         message: String,
     },
     Exported(Result<PathBuf, ExportError>),
+    /// What `w` wrote: the paths, or why nothing (one line).
+    PlanWritten(Result<Vec<PathBuf>, String>),
     /// The flight worker's latest state.
     FlightProgress(Box<FlightSnapshot>),
     /// The flight could not take off, or its worker panicked.
@@ -603,6 +608,7 @@ impl App {
             }
             Command::Compare => compare::open(self),
             Command::Export => vec![Effect::Export],
+            Command::WritePlan => vec![Effect::WritePlan],
             // Handled by `fly_command`.
             Command::Fly
             | Command::LeaveFly
@@ -735,6 +741,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
                 Ok(p) => format!("screen written to {}", p.display()),
                 Err(e) => format!("export failed: {e}"),
             });
+            vec![]
+        }
+        Action::PlanWritten(r) => {
+            app.message = Some(write_plan::message(&r));
             vec![]
         }
         Action::FlightProgress(s) => {

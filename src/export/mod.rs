@@ -55,9 +55,6 @@ pub struct ExportParams {
     /// Blocked cells within this many cells of the route become fence
     /// polygons (`--fence`). Default 2.
     pub fence_near_cells: usize,
-    /// Where the console writes its exports, relative to the mission file.
-    /// Default "exports".
-    pub folder: PathBuf,
 }
 
 impl Default for ExportParams {
@@ -70,7 +67,6 @@ impl Default for ExportParams {
             tolerance_km: 0.0,
             hover_speed_ms: 5.0,
             fence_near_cells: 2,
-            folder: PathBuf::from("exports"),
         }
     }
 }
@@ -357,11 +353,13 @@ pub struct Current<'a> {
     /// The ground height (m AMSL) at the path's first cell, when the
     /// weather source knows it (for altitudes relative to home).
     pub ground_m: Option<f64>,
+    /// The folder to write into (the console's `export_dir`); made if
+    /// missing.
+    pub folder: &'a Path,
 }
 
 /// For the console's export key: writes the plan of `c.path` on `c.grid`
-/// in every format into the mission's export folder (`export.folder`,
-/// relative to the mission file; made if missing), under a new name
+/// in every format into `c.folder` (made if missing), under a new name
 /// `<mission>-<algorithm>-seed<N>[-k]`, and returns the paths written, in
 /// the order of [`Format::ALL`]. Nothing is overwritten; the blocked
 /// regions near the route are included (as with `--fence`). The error is
@@ -383,8 +381,8 @@ pub fn write_current(c: &Current<'_>) -> Result<Vec<PathBuf>, ExportError> {
         )));
     }
     let plan = plan(c.grid, c.path, &src, true)?;
-    let dir = mission.resolve(&mission.export.folder);
-    std::fs::create_dir_all(&dir).map_err(|err| write::WriteError::Io {
+    let dir = c.folder;
+    std::fs::create_dir_all(dir).map_err(|err| write::WriteError::Io {
         path: dir.display().to_string(),
         err,
     })?;
@@ -398,5 +396,5 @@ pub fn write_current(c: &Current<'_>) -> Result<Vec<PathBuf>, ExportError> {
             }
         })
         .collect();
-    write_all(&dir, &stem, &plan)
+    write_all(dir, &stem, &plan)
 }

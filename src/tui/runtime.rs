@@ -207,6 +207,10 @@ impl Runtime {
                 let r = self.export();
                 self.dispatch(Action::Exported(r));
             }
+            Effect::WritePlan => {
+                let r = crate::app::write_plan::write(&self.app, &self.export_dir);
+                self.dispatch(Action::PlanWritten(r));
+            }
             Effect::StartFlight(req) => {
                 replace(&mut self.flight, None);
                 let job = flyer::spawn_flight(
