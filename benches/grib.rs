@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use criterion::{Criterion, criterion_group, criterion_main};
 use wxplan::grid::PlanningGrid;
 use wxplan::mission::Mission;
-use wxplan::weather;
+use wxplan::world;
 
 const GFS: &str = "gfs.t12z.pgrbf120.2p5deg.grib2";
 
@@ -30,9 +30,9 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("grib");
     g.sample_size(20);
     g.bench_function("open_gfs", |b| {
-        b.iter(|| weather::open(&m).map(|s| s.valid_times().len()).unwrap_or(0))
+        b.iter(|| world::open_weather(&m).map(|s| s.valid_times().len()).unwrap_or(0))
     });
-    let src = match weather::open(&m) {
+    let src = match world::open_weather(&m) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("SKIPPED: {e}");
@@ -49,7 +49,7 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("open_and_grid_gfs_mission", |b| {
         b.iter(|| {
-            weather::open(&m)
+            world::open_weather(&m)
                 .ok()
                 .and_then(|s| PlanningGrid::from_source(&m, s.as_ref(), s.product_at(m.route.takeoff)).ok())
                 .map(|g| g.n_cells())

@@ -10,7 +10,7 @@
 
 use chrono::{DateTime, Utc};
 
-pub use crate::geo::{EARTH_RADIUS_KM, angle_deg, haversine_km, heading};
+pub use crate::geo::{Bounds, EARTH_RADIUS_KM, Vec2, angle_deg, haversine_km, heading};
 use crate::meteo::{self, Infeasible, RiskReading, WindModel};
 use crate::mission::Mission;
 use crate::weather::{NoValue, WeatherSource};
@@ -106,9 +106,15 @@ pub struct GridParams {
 }
 
 impl GridParams {
+    /// The mission's limits at its own altitude.
     pub fn from_mission(m: &Mission, valid_time: DateTime<Utc>) -> GridParams {
+        GridParams::at_altitude(m, valid_time, m.route.altitude_m)
+    }
+
+    /// The mission's limits at another altitude.
+    pub fn at_altitude(m: &Mission, valid_time: DateTime<Utc>, altitude_m: f64) -> GridParams {
         GridParams {
-            altitude_m: m.route.altitude_m,
+            altitude_m,
             valid_time,
             airspeed_kmh: m.uav.airspeed_kmh,
             p_min_km: m.uav.p_min_km,
@@ -122,22 +128,41 @@ impl GridParams {
     }
 }
 
+/// Where a grid lies: its box, its cell size and the points it connects.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Layout {
+    pub bounds: Bounds,
+    pub resolution_deg: f64,
+    /// Start (lat, lon).
+    pub start: (f64, f64),
+    /// Destination (lat, lon).
+    pub dest: (f64, f64),
+}
+
+impl Layout {
+    /// The mission's grid: its bounds (see [`Mission::grid_bounds`]), its
+    /// resolution and its route's endpoints.
+    pub fn from_mission(m: &Mission) -> Layout {
+        Layout {
+            bounds: m.grid_bounds(),
+            resolution_deg: m.grid.resolution_deg,
+            start: (m.route.start.lat, m.route.start.lon),
+            dest: (m.route.dest.lat, m.route.dest.lon),
+        }
+    }
+}
+
 /// Why a grid could not be built or a problem posed on it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GridError {
     #[error("{field}: {message}")]
     Invalid { field: String, message: String },
-    #[error(
-        "{which} ({lat:.2}N, {lon:.2}E) lies outside the grid {lat_min:.2}..{lat_max:.2}N, {lon_min:.2}..{lon_max:.2}E"
-    )]
+    #[error("{which} ({lat:.2}N, {lon:.2}E) lies outside the grid {bounds}")]
     OffGrid {
         which: &'static str,
         lat: f64,
         lon: f64,
-        lat_min: f64,
-        lat_max: f64,
-        lon_min: f64,
-        lon_max: f64,
+        bounds: Bounds,
     },
     #[error(
         "the {which} cell (row {row}, col {col}) cannot be flown: {reason}; set grid.exempt_endpoints = true to allow it"
@@ -150,6 +175,15 @@ pub enum GridError {
     },
     #[error("route: start and destination are the same cell (row {row}, col {col})")]
     SameCell { row: usize, col: usize },
+}
+
+impl GridError {
+    fn invalid(field: &str, message: String) -> GridError {
+        GridError::Invalid {
+            field: field.into(),
+            message,
+        }
+    }
 }
 
 /// The planning graph at one altitude and valid time.
@@ -170,7 +204,7 @@ pub struct PlanningGrid {
     pub dest: usize,
     /// Direction (dcol, drow) the UAV already flies at the start, if any: the
     /// first move must then honour the turn limit from it.
-    pub initial_dir: Option<(f64, f64)>,
+    pub initial_dir: Option<Vec2>,
     /// The UAV is already at the start (a replan in flight): the start cell
     /// may be left even if it is blocked now.
     pub in_flight: bool,
@@ -183,26 +217,32 @@ pub struct PlanningGrid {
 const TURN_EPS_DEG: f64 = 1e-6;
 
 impl PlanningGrid {
-    /// Builds the grid of a mission from a weather source, at the product in
-    /// force at `valid_time`.
+    /// Builds the grid of a mission from a weather source at a product, at
+    /// the mission's altitude.
     pub fn from_source(m: &Mission, source: &dyn WeatherSource, product: usize) -> Result<PlanningGrid, GridError> {
-        PlanningGrid::from_source_with(m, source, product, true)
+        let params = GridParams::from_mission(m, m.route.takeoff);
+        PlanningGrid::build(&Layout::from_mission(m), params, source, product, true)
     }
 
-    /// As `from_source`; `check_endpoints = false` accepts blocked endpoints
-    /// (for replans in flight, which move the start anyway).
-    pub fn from_source_with(
-        m: &Mission,
+    /// Builds a grid over a layout from a weather source at a product. The
+    /// valid time comes from the source (`params.valid_time` stands when the
+    /// product is not the source's); `check_endpoints = false` accepts
+    /// blocked endpoints (for replans in flight, which move the start
+    /// anyway).
+    pub fn build(
+        layout: &Layout,
+        mut params: GridParams,
         source: &dyn WeatherSource,
         product: usize,
         check_endpoints: bool,
     ) -> Result<PlanningGrid, GridError> {
-        let (lat_min, lat_max, lon_min, lon_max) = m.grid_bounds();
-        let res = m.grid.resolution_deg;
-        let lat = axis(lat_min, lat_max, res, "grid.lat_min/lat_max")?;
-        let lon = axis(lon_min, lon_max, res, "grid.lon_min/lon_max")?;
-        let valid_time = source.valid_times().get(product).copied().unwrap_or(m.route.takeoff);
-        let params = GridParams::from_mission(m, valid_time);
+        let b = layout.bounds;
+        let res = layout.resolution_deg;
+        let lat = axis(b.lat_min, b.lat_max, res, "grid.lat_min/lat_max")?;
+        let lon = axis(b.lon_min, b.lon_max, res, "grid.lon_min/lon_max")?;
+        if let Some(&t) = source.valid_times().get(product) {
+            params.valid_time = t;
+        }
         let mut cells = Vec::with_capacity(lat.len() * lon.len());
         for &la in &lat {
             for &lo in &lon {
@@ -215,8 +255,8 @@ impl PlanningGrid {
                 cells.push(cell);
             }
         }
-        let start = nearest(&lat, &lon, "route.start", m.route.start.lat, m.route.start.lon)?;
-        let dest = nearest(&lat, &lon, "route.dest", m.route.dest.lat, m.route.dest.lon)?;
+        let start = nearest(&lat, &lon, "route.start", layout.start)?;
+        let dest = nearest(&lat, &lon, "route.dest", layout.dest)?;
         PlanningGrid::assemble(lat, lon, cells, params, start, dest, check_endpoints)
     }
 
@@ -244,33 +284,30 @@ impl PlanningGrid {
     ) -> Result<PlanningGrid, GridError> {
         let (rows, cols) = (lat.len(), lon.len());
         if rows < 2 || cols < 2 {
-            return Err(GridError::Invalid {
-                field: "grid".into(),
-                message: format!("expected at least 2 x 2 cells, got {rows} x {cols}"),
-            });
+            return Err(GridError::invalid(
+                "grid",
+                format!("expected at least 2 x 2 cells, got {rows} x {cols}"),
+            ));
         }
         if cells.len() != rows * cols {
-            return Err(GridError::Invalid {
-                field: "cells".into(),
-                message: format!("expected {} cells, got {}", rows * cols, cells.len()),
-            });
+            return Err(GridError::invalid(
+                "cells",
+                format!("expected {} cells, got {}", rows * cols, cells.len()),
+            ));
         }
         let moves: Vec<(i32, i32)> = match params.moves {
             8 => MOVES_8.to_vec(),
             16 => MOVES_8.iter().chain(KNIGHT_MOVES.iter()).copied().collect(),
             n => {
-                return Err(GridError::Invalid {
-                    field: "grid.moves".into(),
-                    message: format!("expected 8 or 16, got {n}"),
-                });
+                return Err(GridError::invalid("grid.moves", format!("expected 8 or 16, got {n}")));
             }
         };
         for (which, (r, c)) in [("start", start), ("destination", dest)] {
             if r >= rows || c >= cols {
-                return Err(GridError::Invalid {
-                    field: which.into(),
-                    message: format!("cell ({r}, {c}) is outside the {rows} x {cols} grid"),
-                });
+                return Err(GridError::invalid(
+                    which,
+                    format!("cell ({r}, {c}) is outside the {rows} x {cols} grid"),
+                ));
             }
         }
         if start == dest {
@@ -343,7 +380,7 @@ impl PlanningGrid {
     }
 
     /// Sets the direction the UAV already flies at the start.
-    pub fn set_initial_dir(&mut self, dir: Option<(f64, f64)>) {
+    pub fn set_initial_dir(&mut self, dir: Option<Vec2>) {
         self.initial_dir = dir;
         self.rebuild_turns();
     }
@@ -456,10 +493,11 @@ impl PlanningGrid {
         Some(r as usize * self.cols + c as usize)
     }
 
-    /// The move vector (dcol, drow) of move `m`.
-    pub fn move_vec(&self, m: usize) -> (f64, f64) {
+    /// The move vector (dcol, drow) of move `m`, on the grid (not in the
+    /// east-north plane: the turn limit C2 is measured here).
+    pub fn move_vec(&self, m: usize) -> Vec2 {
         let (dr, dc) = self.moves[m];
-        (f64::from(dc), f64::from(dr))
+        Vec2::new(f64::from(dc), f64::from(dr))
     }
 
     /// The edge of move `m` out of cell `idx`, if it is one.
@@ -654,17 +692,17 @@ impl Evaluation {
 
 fn axis(lo: f64, hi: f64, res: f64, field: &str) -> Result<Vec<f64>, GridError> {
     if !(lo.is_finite() && hi.is_finite()) || hi <= lo {
-        return Err(GridError::Invalid {
-            field: field.into(),
-            message: format!("expected min < max, got {lo} and {hi}"),
-        });
+        return Err(GridError::invalid(
+            field,
+            format!("expected min < max, got {lo} and {hi}"),
+        ));
     }
     let n = ((hi - lo) / res + 1e-9).floor() as usize + 1;
     if n > 2000 {
-        return Err(GridError::Invalid {
-            field: field.into(),
-            message: format!("{n} cells along one axis is more than the 2000 supported; use a coarser resolution"),
-        });
+        return Err(GridError::invalid(
+            field,
+            format!("{n} cells along one axis is more than the 2000 supported; use a coarser resolution"),
+        ));
     }
     Ok((0..n).map(|i| lo + i as f64 * res).collect())
 }
@@ -688,17 +726,14 @@ fn nearest_index(axis: &[f64], x: f64) -> Option<usize> {
     Some(best)
 }
 
-fn nearest(lat: &[f64], lon: &[f64], which: &'static str, la: f64, lo: f64) -> Result<(usize, usize), GridError> {
+fn nearest(lat: &[f64], lon: &[f64], which: &'static str, (la, lo): (f64, f64)) -> Result<(usize, usize), GridError> {
     match (nearest_index(lat, la), nearest_index(lon, lo)) {
         (Some(r), Some(c)) => Ok((r, c)),
         _ => Err(GridError::OffGrid {
             which,
             lat: la,
             lon: lo,
-            lat_min: lat[0],
-            lat_max: lat[lat.len() - 1],
-            lon_min: lon[0],
-            lon_max: lon[lon.len() - 1],
+            bounds: Bounds::new(lat[0], lat[lat.len() - 1], lon[0], lon[lon.len() - 1]),
         }),
     }
 }

@@ -1,13 +1,24 @@
 //! wxplan: meteorology-aware UAV path planning with the improved intelligent
 //! water drops algorithm (IIWD), an exact optimum as its yardstick.
 //!
-//! The core (`weather`, `meteo`, `grid`, `planner`, `smooth`) has no terminal
-//! or async dependency; data flows one way, from weather to plans:
+//! The core (`geo`, `weather`, `meteo`, `grid`, `world`, `planner`,
+//! `flight`, `smooth`) has no terminal or async dependency; data flows one
+//! way, from weather to plans:
 //!
 //! ```text
-//! weather source -> Column per point -> meteo indices -> PlanningGrid
-//!                -> planners (iiwd, optimal) -> Outcome -> smoothing
+//! mission (TOML) --> weather::open(spec, needs) --> WeatherSource (synthetic | GRIB2)
+//!                                                    | column per point, reissued(t)
+//!                                                    v
+//!      geo (sphere, plane) --> meteo indices --> PlanningGrid::build(layout, params, source, product)
+//!                                                    |
+//!                     world: World::grid(product, altitude, hazards), Engine { world, planners }
+//!                                                    |
+//!                 planners (iiwd, optimal, aco, ga, qlearn) --> Outcome --> smoothing, report
+//!                                                    |
+//!                 flight: forecasts reissued in time, potential field on geo::plane
 //! ```
+//!
+//! `app`, `ui` and `tui` are the console on top; `cli` the command line.
 
 pub mod app;
 pub mod cli;

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use chrono::{DateTime, Utc};
 use serde::{Deserialize, Serialize};
 
+use crate::geo::Bounds;
 use crate::meteo::{RiskReading, WindModel};
 
 /// A mission file's contents.
@@ -562,12 +563,12 @@ impl Mission {
     /// Parses and validates mission text; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Mission, MissionError> {
         let m: Mission = toml::from_str(text).map_err(|e| {
-            let (line, col) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
+            let (line, col, message) = toml_failure(text, &e);
             MissionError::Parse {
                 path: origin.to_string(),
                 line,
                 col,
-                message: e.message().trim().replace('\n', " "),
+                message,
             }
         })?;
         m.validate(origin)?;
@@ -821,10 +822,10 @@ impl Mission {
             .unwrap_or_else(|| "<mission>".into())
     }
 
-    /// The grid's edges (lat_min, lat_max, lon_min, lon_max), with the
-    /// margin applied to the edges not given and snapped to the resolution
-    /// so that cell centres fall on multiples of it.
-    pub fn grid_bounds(&self) -> (f64, f64, f64, f64) {
+    /// The grid's edges, with the margin applied to the edges not given and
+    /// snapped to the resolution so that cell centres fall on multiples of
+    /// it.
+    pub fn grid_bounds(&self) -> Bounds {
         let g = &self.grid;
         let res = g.resolution_deg;
         let (s, d) = (&self.route.start, &self.route.dest);
@@ -838,16 +839,27 @@ impl Mission {
             .unwrap_or_else(|| snap_up(s.lat.max(d.lat) + g.margin_deg).min(89.0));
         let lon_min = g.lon_min.unwrap_or_else(|| snap_down(s.lon.min(d.lon) - g.margin_deg));
         let lon_max = g.lon_max.unwrap_or_else(|| snap_up(s.lon.max(d.lon) + g.margin_deg));
-        (lat_min, lat_max, lon_min, lon_max)
+        Bounds::new(lat_min, lat_max, lon_min, lon_max)
+    }
+
+    /// The folder paths in the mission are relative to: the mission file's.
+    pub fn base_dir(&self) -> Option<&Path> {
+        self.source_path.as_ref().and_then(|m| m.parent())
     }
 
     /// A path given in the mission, resolved against the mission file's folder.
     pub fn resolve(&self, p: &Path) -> PathBuf {
-        match self.source_path.as_ref().and_then(|m| m.parent()) {
+        match self.base_dir() {
             Some(dir) if p.is_relative() => dir.join(p),
             _ => p.to_path_buf(),
         }
     }
+}
+
+/// Where and why TOML text could not be read: (line, column, one line).
+pub(crate) fn toml_failure(text: &str, e: &toml::de::Error) -> (usize, usize, String) {
+    let (line, col) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
+    (line, col, e.message().trim().replace('\n', " "))
 }
 
 pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
@@ -973,7 +985,6 @@ mod tests {
     #[test]
     fn default_bounds_have_a_margin() {
         let m = Mission::default();
-        let (s, n, w, e) = m.grid_bounds();
-        assert_eq!((s, n, w, e), (22.0, 42.0, 99.5, 124.75));
+        assert_eq!(m.grid_bounds(), Bounds::new(22.0, 42.0, 99.5, 124.75));
     }
 }

@@ -11,7 +11,7 @@ use crate::grid::{Constraints, Metrics, PlanningGrid};
 use crate::mission::Mission;
 use crate::planner::{Fates, Outcome, Status};
 use crate::smooth::Smoothed;
-use crate::weather::{self, WeatherSource};
+use crate::weather::WeatherSource;
 
 /// A mission with its weather and its planning grid at take-off.
 pub struct Setup {
@@ -31,7 +31,7 @@ impl Setup {
     }
 
     pub fn from_mission(mission: Mission) -> anyhow::Result<Setup> {
-        let source = weather::open(&mission)?;
+        let source = crate::world::open_weather(&mission)?;
         let product = source.product_at(mission.route.takeoff);
         let grid = PlanningGrid::from_source(&mission, source.as_ref(), product)
             .with_context(|| mission.origin())

@@ -21,8 +21,7 @@ use rayon::prelude::*;
 use crate::grid::Metrics;
 use crate::mission::Mission;
 use crate::planner::{Algorithm, Status, run};
-use crate::weather;
-use crate::world::{MissionWorld, World};
+use crate::world;
 
 /// What to sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,9 +98,6 @@ pub fn parse_altitudes(s: &str) -> Result<Vec<f64>, String> {
 
 fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) -> SweepRow {
     let takeoff = Utc.from_utc_datetime(&day.and_time(mission.route.takeoff.time()));
-    // The weather is the forecast issued at this day's take-off.
-    let mut m = mission.clone();
-    m.route.takeoff = takeoff;
     let mut row = SweepRow {
         altitude_m: alt,
         day,
@@ -115,31 +111,25 @@ fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) ->
         blocked_frac: None,
         note: String::new(),
     };
-    let source = match weather::open_at(&m, alt) {
-        Ok(s) => s,
-        Err(e) => {
-            row.note = format!("{e:#}");
-            return row;
-        }
-    };
-    let product = source.product_at(takeoff);
-    let world = MissionWorld::new(m, source);
-    let g = match world.grid(product, alt, &[]) {
+    // The weather is the forecast issued at this day's take-off.
+    let grid = world::open_weather_at(mission, takeoff, alt)
+        .map_err(|e| format!("{e:#}"))
+        .and_then(|source| world::mission_grid(mission, source.as_ref(), source.product_at(takeoff), alt));
+    let g = match grid {
         Ok(g) => g,
-        Err(e) => {
-            row.note = e;
+        Err(note) => {
+            row.note = note;
             return row;
         }
     };
-    let g = g.as_ref();
-    let m = world.mission();
+    let g = &g;
     row.valid_time = g.params.valid_time.to_rfc3339();
     row.blocked_frac = Some(g.cells.iter().filter(|c| c.blocked.is_some()).count() as f64 / g.n_cells() as f64);
-    let out = run(opts.algorithm.planner(m).as_mut(), g, opts.seed);
+    let out = run(opts.algorithm.planner(mission).as_mut(), g, opts.seed);
     let opt = if opts.algorithm == Algorithm::Optimal {
         out.clone()
     } else {
-        run(Algorithm::Optimal.planner(m).as_mut(), g, 0)
+        run(Algorithm::Optimal.planner(mission).as_mut(), g, 0)
     };
     row.optimum_h = opt
         .best

@@ -19,10 +19,10 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use chrono::{DateTime, Utc};
 
-use crate::grid::{GridError, PlanningGrid};
+use crate::grid::{GridError, GridParams, Layout, PlanningGrid};
 use crate::mission::Mission;
 use crate::planner::{Algorithm, Planner};
-use crate::weather::{self, SourceInfo, WeatherSource};
+use crate::weather::{self, Needs, SourceInfo, WeatherSource};
 
 /// Makes a planner of a kind.
 pub type PlannerFactory = Arc<dyn Fn(Algorithm) -> Box<dyn Planner> + Send + Sync>;
@@ -66,6 +66,12 @@ pub trait World: Send + Sync {
         None
     }
 
+    /// The weather source the grids come from, if there is one (a flight
+    /// shares it rather than opening the files again).
+    fn source(&self) -> Option<Arc<dyn WeatherSource>> {
+        None
+    }
+
     /// The grid a run plans on: the weather's at a product and altitude,
     /// with the operator's hazards (cell indices; those off the grid are
     /// ignored) closed.
@@ -83,6 +89,49 @@ pub trait World: Send + Sync {
     }
 }
 
+/// Opens a mission's weather for its take-off and altitude.
+pub fn open_weather(mission: &Mission) -> anyhow::Result<Arc<dyn WeatherSource>> {
+    open_weather_at(mission, mission.route.takeoff, mission.route.altitude_m)
+}
+
+/// Opens a mission's weather for another take-off (the synthetic products
+/// start there) and altitude (a GRIB file's levels must reach it).
+pub fn open_weather_at(
+    mission: &Mission,
+    takeoff: DateTime<Utc>,
+    altitude_m: f64,
+) -> anyhow::Result<Arc<dyn WeatherSource>> {
+    let origin = mission.origin();
+    weather::open(
+        &mission.weather,
+        mission.base_dir(),
+        &needs(mission, &origin, takeoff, altitude_m),
+    )
+}
+
+/// Checks a mission's weather, opened for its own altitude, at another.
+pub fn check_weather_at(mission: &Mission, source: &dyn WeatherSource, altitude_m: f64) -> anyhow::Result<()> {
+    let origin = mission.origin();
+    weather::check(
+        &mission.weather,
+        source,
+        &needs(mission, &origin, mission.route.takeoff, altitude_m),
+    )
+}
+
+fn needs<'a>(m: &Mission, origin: &'a str, takeoff: DateTime<Utc>, altitude_m: f64) -> Needs<'a> {
+    Needs {
+        bounds: m.grid_bounds(),
+        takeoff,
+        altitude_m,
+        points: [
+            (m.route.start.lat, m.route.start.lon),
+            (m.route.dest.lat, m.route.dest.lon),
+        ],
+        origin,
+    }
+}
+
 /// Builds the grid of a mission at a product and altitude (the mission's
 /// own altitude is ignored). `check_endpoints = false` accepts blocked
 /// endpoints, for replans in flight.
@@ -93,9 +142,19 @@ pub fn build_grid(
     altitude_m: f64,
     check_endpoints: bool,
 ) -> Result<PlanningGrid, GridError> {
-    let mut m = mission.clone();
-    m.route.altitude_m = altitude_m;
-    PlanningGrid::from_source_with(&m, source, product, check_endpoints)
+    let params = GridParams::at_altitude(mission, mission.route.takeoff, altitude_m);
+    PlanningGrid::build(&Layout::from_mission(mission), params, source, product, check_endpoints)
+}
+
+/// [`build_grid`] with checked endpoints, its error one line naming the
+/// mission file.
+pub fn mission_grid(
+    mission: &Mission,
+    source: &dyn WeatherSource,
+    product: usize,
+    altitude_m: f64,
+) -> Result<PlanningGrid, String> {
+    build_grid(mission, source, product, altitude_m, true).map_err(|e| format!("{}: {e}", mission.origin()))
 }
 
 /// The grids of a mission under its weather source, cached.
@@ -136,14 +195,16 @@ impl World for MissionWorld {
         Some(self.source.info())
     }
 
+    fn source(&self) -> Option<Arc<dyn WeatherSource>> {
+        Some(self.source.clone())
+    }
+
     fn weather_grid(&self, product: usize, altitude_m: f64) -> Result<Arc<PlanningGrid>, String> {
         let key = GridKey::new(product, altitude_m, []);
         if let Some(g) = lock(&self.cache).get(&key) {
             return Ok(g.clone());
         }
-        let g = build_grid(&self.mission, self.source.as_ref(), product, altitude_m, true)
-            .map_err(|e| format!("{}: {e}", self.mission.origin()))?;
-        let g = Arc::new(g);
+        let g = Arc::new(mission_grid(&self.mission, self.source.as_ref(), product, altitude_m)?);
         lock(&self.cache).insert(key, g.clone());
         Ok(g)
     }
@@ -159,7 +220,7 @@ pub struct Engine {
 impl Engine {
     /// The mission's weather and the real planners.
     pub fn for_mission(mission: &Mission) -> anyhow::Result<Engine> {
-        let source = weather::open(mission)?;
+        let source = open_weather(mission)?;
         let m = mission.clone();
         let planners: PlannerFactory = Arc::new(move |a: Algorithm| a.planner(&m));
         Ok(Engine {
@@ -187,7 +248,7 @@ mod tests {
     fn mission_world_caches_and_closes_hazards() {
         let mut m = Mission::default();
         m.grid.resolution_deg = 1.0;
-        let source = weather::open(&m).expect("synthetic");
+        let source = open_weather(&m).expect("synthetic");
         let w = MissionWorld::new(m, source);
         let a = w.grid(0, 6000.0, &[]).expect("grid");
         let b = w.grid(0, 6000.0, &[]).expect("grid");

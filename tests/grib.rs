@@ -8,8 +8,9 @@ use wxplan::cli::inspect::{self, InspectArgs};
 use wxplan::grid::PlanningGrid;
 use wxplan::meteo::Infeasible;
 use wxplan::mission::Mission;
+use wxplan::weather::WeatherSource;
 use wxplan::weather::grib::{self, GribError, GribSource};
-use wxplan::weather::{self, WeatherSource};
+use wxplan::world;
 
 const GFS: &str = "gfs.t12z.pgrbf120.2p5deg.grib2";
 const ECMWF: &str = "ecmwf-ifs-20240101-0h-extract.grib2";
@@ -268,7 +269,7 @@ fn regional_grid_not_covering_the_mission_gives_both_boxes() {
     let data = data_or_skip!();
     let mut m = gfs_mission(&data);
     m.weather.files = vec![data.join("jma-meps-20190605-pall.grib2")];
-    let Err(err) = weather::open(&m) else {
+    let Err(err) = world::open_weather(&m) else {
         panic!("the JMA grid does not cover the mission, yet it opened");
     };
     let err = err.to_string();
@@ -365,7 +366,7 @@ fn gfs_mission_grid_builds_with_below_ground_cells_in_the_west() {
     let data = data_or_skip!();
     let m = gfs_mission(&data);
     assert_eq!(m.route.altitude_m, 4000.0);
-    let src = weather::open(&m).expect("the GFS mission's weather opens");
+    let src = world::open_weather(&m).expect("the GFS mission's weather opens");
     assert_eq!(src.info().kind, "grib2");
     let product = src.product_at(m.route.takeoff);
     assert_eq!(src.valid_times()[product], m.route.takeoff);

@@ -8,12 +8,12 @@ use std::path::Path;
 use wxplan::grid::PlanningGrid;
 use wxplan::meteo::Infeasible;
 use wxplan::mission::Mission;
-use wxplan::weather;
+use wxplan::world;
 
 fn grid(file: &str) -> (Mission, PlanningGrid) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("missions").join(file);
     let m = Mission::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    let source = weather::open(&m).unwrap_or_else(|e| panic!("{e}"));
+    let source = world::open_weather(&m).unwrap_or_else(|e| panic!("{e}"));
     let product = source.product_at(m.route.takeoff);
     assert_eq!(source.valid_times()[product], m.route.takeoff);
     // Without exempt_endpoints this fails if an endpoint is blocked.

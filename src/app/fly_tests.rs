@@ -9,6 +9,7 @@ use super::fly::{CORE_FRACTION, DEFAULT_RADIUS, DEFAULT_SPEED, HAZARD_RADII_KM, 
 use super::keys::Key;
 use super::*;
 use crate::flight::{End, FlightReport, FlownMetrics, Forces, Hazard, Mode as FlightMode};
+use crate::geo::Vec2;
 use crate::grid::{Cell, GridParams, PlanningGrid, haversine_km};
 use crate::meteo::{RiskReading, WindModel};
 
@@ -426,11 +427,11 @@ fn forces_survive_a_snapshot() {
     let mut s = snap(id, 2.0, 20, None);
     s.mode = FlightMode::Avoid;
     s.forces = Some(Forces {
-        attraction: (3.0, 4.0),
-        repulsion: (-1.0, 0.0),
-        resultant: (2.0, 4.0),
+        attraction: Vec2::new(3.0, 4.0),
+        repulsion: Vec2::new(-1.0, 0.0),
+        resultant: Vec2::new(2.0, 4.0),
     });
     update(&mut a, Action::FlightProgress(s));
     let f = a.flight().and_then(|s| s.forces).expect("forces");
-    assert_eq!(f.resultant, (2.0, 4.0));
+    assert_eq!(f.resultant, Vec2::new(2.0, 4.0));
 }

@@ -15,7 +15,8 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::grid::EARTH_RADIUS_KM;
+use crate::geo::Bounds;
+use crate::geo::plane::{self, Vec2};
 
 /// One sudden hazard.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -49,11 +50,7 @@ impl Hazard {
             return (self.lat, self.lon);
         };
         let dt = (t_h - self.appears_h).max(0.0);
-        let dlat = (north * dt / EARTH_RADIUS_KM).to_degrees();
-        let lat = self.lat + dlat;
-        let coslat = ((self.lat + lat) * 0.5).to_radians().cos().max(1e-6);
-        let dlon = (east * dt / (EARTH_RADIUS_KM * coslat)).to_degrees();
-        (lat, self.lon + dlon)
+        plane::displaced(self.lat, self.lon, Vec2::new(east * dt, north * dt))
     }
 }
 
@@ -93,7 +90,7 @@ pub enum EventsError {
 }
 
 impl Events {
-    pub fn load(path: &Path, bounds: (f64, f64, f64, f64)) -> Result<Events, EventsError> {
+    pub fn load(path: &Path, bounds: Bounds) -> Result<Events, EventsError> {
         let text = std::fs::read_to_string(path).map_err(|err| EventsError::Io {
             path: path.display().to_string(),
             err,
@@ -101,22 +98,24 @@ impl Events {
         Events::parse(&text, &path.display().to_string(), bounds)
     }
 
-    /// Parses and checks an events file; `bounds` is the grid's
-    /// (lat_min, lat_max, lon_min, lon_max), which every hazard must lie in.
-    pub fn parse(text: &str, origin: &str, bounds: (f64, f64, f64, f64)) -> Result<Events, EventsError> {
+    /// Parses and checks an events file; `bounds` is the grid's, which every
+    /// hazard must lie in.
+    pub fn parse(text: &str, origin: &str, bounds: Bounds) -> Result<Events, EventsError> {
         let mut ev: Events = toml::from_str(text).map_err(|e| {
-            let (line, col) = e
-                .span()
-                .map(|s| crate::mission::line_col(text, s.start))
-                .unwrap_or((1, 1));
+            let (line, col, message) = crate::mission::toml_failure(text, &e);
             EventsError::Parse {
                 path: origin.to_string(),
                 line,
                 col,
-                message: e.message().trim().replace('\n', " "),
+                message,
             }
         })?;
-        let (lat_min, lat_max, lon_min, lon_max) = bounds;
+        let Bounds {
+            lat_min,
+            lat_max,
+            lon_min,
+            lon_max,
+        } = bounds;
         for (i, h) in ev.hazard.iter_mut().enumerate() {
             if h.name.is_empty() {
                 h.name = format!("hazard {}", i + 1);
@@ -181,7 +180,12 @@ impl Events {
 mod tests {
     use super::*;
 
-    const B: (f64, f64, f64, f64) = (22.0, 42.0, 99.5, 124.75);
+    const B: Bounds = Bounds {
+        lat_min: 22.0,
+        lat_max: 42.0,
+        lon_min: 99.5,
+        lon_max: 124.75,
+    };
 
     #[test]
     fn parses_hazards_with_defaults() {

@@ -26,17 +26,17 @@
 
 pub mod events;
 
+use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::Context;
-use chrono::Duration;
+use chrono::{DateTime, Duration, Utc};
 use serde::Serialize;
 
-use crate::grid::{EARTH_RADIUS_KM, Edge, PlanningGrid, haversine_km};
-use crate::mission::{FlightParams, Mission, SourceKind};
+use crate::geo::plane::{self, Vec2};
+use crate::grid::{Edge, GridError, GridParams, Layout, PlanningGrid, haversine_km};
+use crate::mission::{FlightParams, Mission};
 use crate::planner::iiwd::Iiwd;
 use crate::planner::{Planner, RunCtl};
-use crate::weather::synthetic::Synthetic;
 use crate::weather::{self, WeatherSource};
 use crate::world;
 pub use events::{Events, Hazard};
@@ -124,12 +124,31 @@ pub struct FlightReport {
     pub ended: String,
 }
 
-/// The forces at the UAV, in the local east-north plane (for the console).
+/// The forces at the UAV (formulas 25-27), in the local east-north plane.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Forces {
-    pub attraction: (f64, f64),
-    pub repulsion: (f64, f64),
-    pub resultant: (f64, f64),
+    pub attraction: Vec2,
+    pub repulsion: Vec2,
+    pub resultant: Vec2,
+}
+
+impl Forces {
+    /// The paper's rule for asking a replan while dodging: repulsion and
+    /// attraction less than 90 degrees apart (the hazard is behind the UAV,
+    /// on its way to the destination).
+    pub fn replan_requested(&self) -> bool {
+        self.repulsion.dot(&self.attraction) > 0.0
+    }
+}
+
+/// Why a flight could not start or go on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FlightError {
+    /// A forecast's grid could not be built.
+    #[error("{origin}: {err}")]
+    Grid { origin: String, err: GridError },
+    #[error("{origin}: no feasible path before take-off")]
+    NoPathBeforeTakeoff { origin: String },
 }
 
 /// Where forecasts come from during the flight.
@@ -137,56 +156,77 @@ pub trait Forecasts {
     /// The grid of the newest product issued by `t_h` hours after take-off,
     /// valid at that time. Its endpoints are the mission's; they are not
     /// checked (the flight moves the start).
-    fn grid(&self, t_h: f64) -> anyhow::Result<PlanningGrid>;
+    fn grid(&self, t_h: f64) -> Result<PlanningGrid, FlightError>;
 }
 
-/// Forecasts from the mission's weather source: the synthetic source is
-/// reissued at each product time (its forecast error grows with lead time,
-/// so a later issue revises the weather); other sources give the product
-/// valid at that time.
+/// Forecasts from the mission's weather source, reissued at each product
+/// time ([`WeatherSource::reissued`]: the synthetic source's forecast error
+/// grows with lead time, so a later issue revises the weather; a GRIB file
+/// gives the product valid at that time).
 pub struct SourceForecasts {
-    mission: Mission,
-    source: std::sync::Arc<dyn WeatherSource>,
-    altitude_m: f64,
+    source: Arc<dyn WeatherSource>,
+    layout: Layout,
+    /// The mission's limits at the flight altitude.
+    params: GridParams,
+    takeoff: DateTime<Utc>,
+    forecast_every_h: f64,
+    origin: String,
 }
 
 impl SourceForecasts {
-    /// Forecasts at the mission's altitude.
+    /// Forecasts at the mission's altitude, from its weather opened now.
     pub fn new(mission: &Mission) -> anyhow::Result<SourceForecasts> {
-        SourceForecasts::at_altitude(mission, mission.route.altitude_m)
+        Ok(SourceForecasts::with_source(mission, world::open_weather(mission)?))
     }
 
-    /// Forecasts at another altitude.
-    pub fn at_altitude(mission: &Mission, altitude_m: f64) -> anyhow::Result<SourceForecasts> {
-        Ok(SourceForecasts {
-            mission: mission.clone(),
-            source: weather::open_at(mission, altitude_m)?,
-            altitude_m,
-        })
+    /// Forecasts at the mission's altitude from its weather, already open.
+    pub fn with_source(mission: &Mission, source: Arc<dyn WeatherSource>) -> SourceForecasts {
+        SourceForecasts {
+            source,
+            layout: Layout::from_mission(mission),
+            params: GridParams::from_mission(mission, mission.route.takeoff),
+            takeoff: mission.route.takeoff,
+            forecast_every_h: mission.flight.forecast_every_h,
+            origin: mission.origin(),
+        }
+    }
+
+    /// The same forecasts at another altitude (whose levels a GRIB source
+    /// must reach).
+    pub fn at_altitude(
+        mission: &Mission,
+        source: Arc<dyn WeatherSource>,
+        altitude_m: f64,
+    ) -> anyhow::Result<SourceForecasts> {
+        world::check_weather_at(mission, source.as_ref(), altitude_m)?;
+        let mut f = SourceForecasts::with_source(mission, source);
+        f.params.altitude_m = altitude_m;
+        Ok(f)
     }
 }
 
+/// `t_h` hours after `t0`, to the millisecond.
+fn after_hours(t0: DateTime<Utc>, t_h: f64) -> DateTime<Utc> {
+    t0 + Duration::milliseconds((t_h * 3.6e6).round() as i64)
+}
+
 impl Forecasts for SourceForecasts {
-    fn grid(&self, t_h: f64) -> anyhow::Result<PlanningGrid> {
-        let m = &self.mission;
-        let t = m.route.takeoff + Duration::milliseconds((t_h * 3.6e6).round() as i64);
-        let grid = match m.weather.source {
-            SourceKind::Synthetic => {
-                let every = m.flight.forecast_every_h;
-                let issue_h = (t_h / every).floor() * every;
-                let issue = m.route.takeoff + Duration::milliseconds((issue_h * 3.6e6).round() as i64);
-                let src = Synthetic::issued(m.weather.seed, m.route.takeoff, issue);
-                world::build_grid(m, &src, src.product_at(t), self.altitude_m, false)
-            }
-            SourceKind::Grib => world::build_grid(
-                m,
-                self.source.as_ref(),
-                self.source.product_at(t),
-                self.altitude_m,
-                false,
-            ),
-        };
-        grid.with_context(|| m.origin())
+    fn grid(&self, t_h: f64) -> Result<PlanningGrid, FlightError> {
+        let t = after_hours(self.takeoff, t_h);
+        let every = self.forecast_every_h;
+        let issue = after_hours(self.takeoff, (t_h / every).floor() * every);
+        let src = weather::reissue(&self.source, issue);
+        PlanningGrid::build(
+            &self.layout,
+            self.params.clone(),
+            src.as_ref(),
+            src.product_at(t),
+            false,
+        )
+        .map_err(|err| FlightError::Grid {
+            origin: self.origin.clone(),
+            err,
+        })
     }
 }
 
@@ -204,7 +244,7 @@ pub struct Flight<'a> {
     forecasts: &'a dyn Forecasts,
     iiwd: Iiwd,
     seed: u64,
-    hazards: Vec<Hazard>,
+    hazards: Vec<Tracked>,
     extra_forecasts: Vec<f64>,
     /// The grid of the product in force (weather only; hazards are blocked
     /// in copies made for replanning).
@@ -217,22 +257,18 @@ pub struct Flight<'a> {
     plan: Vec<usize>,
     plan_pos: usize,
     next_forecast_h: f64,
-    /// Hazards the UAV has sensed (the ground station knows of them).
-    known: Vec<bool>,
-    /// Hazards accounted for by the current plan.
-    acknowledged: Vec<bool>,
     dodging: bool,
     avoid_best_km: f64,
     avoid_since_best: usize,
     avoid_cells: Vec<usize>,
+    /// Steps left before the UAV may ask for a replan again, after one
+    /// that found nothing.
     retry_after: usize,
     steps: usize,
     track: Vec<TrackPoint>,
     replans: Vec<Replan>,
     /// Every plan flown, with when it began (the console fades old ones).
     pub plans: Vec<(f64, Vec<usize>)>,
-    min_dist: Vec<Option<f64>>,
-    entered: Vec<bool>,
     metrics: FlownMetrics,
     /// Moves flown into or out of a cell the weather in force blocks, when
     /// no feasible plan was left.
@@ -240,22 +276,86 @@ pub struct Flight<'a> {
     end: Option<End>,
 }
 
+/// A sudden hazard and what the flight knows of it.
+#[derive(Debug, Clone)]
+struct Tracked {
+    hazard: Hazard,
+    /// The UAV has sensed it (the ground station knows of it).
+    known: bool,
+    /// The current plan accounts for it.
+    acknowledged: bool,
+    /// Closest approach of the track to its centre while it existed (km).
+    closest_km: Option<f64>,
+    entered_core: bool,
+}
+
+impl Tracked {
+    fn new(hazard: Hazard) -> Tracked {
+        Tracked {
+            hazard,
+            known: false,
+            acknowledged: false,
+            closest_km: None,
+            entered_core: false,
+        }
+    }
+
+    /// Known to the UAV and there now.
+    fn known_at(&self, t_h: f64) -> bool {
+        self.known && self.hazard.active(t_h)
+    }
+}
+
 /// Samples per move when checking distances to hazards.
 const SEGMENT_SAMPLES: usize = 8;
 /// Margin (km) a move keeps outside a core beyond the core radius.
 const CORE_MARGIN_KM: f64 = 2.0;
+/// Steps the UAV keeps to what it does after a replan found nothing, before
+/// it asks again.
+const RETRY_AFTER_STEPS: usize = 3;
+/// The default clearance beyond half a cell diagonal (km).
+const CLEARANCE_EXTRA_KM: f64 = 10.0;
+/// Distance (km) below which a hazard's repulsion is taken at this distance
+/// (formula 25 is singular at the centre).
+const MIN_REPULSION_DISTANCE_KM: f64 = 1e-6;
+/// Tolerance (hours) on forecast times.
+const TIME_EPS_H: f64 = 1e-9;
+/// Tolerance (km) on progress toward the destination while dodging.
+const PROGRESS_EPS_KM: f64 = 1e-9;
+/// Tolerance on the cosines of candidate moves (earlier moves win ties).
+const SCORE_EPS: f64 = 1e-12;
+
+/// Distances (km) from a hazard's centre to the points of the move from
+/// `a` to `b` (lat, lon) that starts at `t_h` and lasts `dt_h`, sampled as
+/// the UAV flies it, while the hazard exists.
+fn distances_along(a: (f64, f64), b: (f64, f64), t_h: f64, dt_h: f64, h: &Hazard) -> impl Iterator<Item = f64> + '_ {
+    let ((la, lo), (lb, lob)) = (a, b);
+    (0..=SEGMENT_SAMPLES).filter_map(move |k| {
+        let w = k as f64 / SEGMENT_SAMPLES as f64;
+        let t = t_h + w * dt_h;
+        if !h.active(t) {
+            return None;
+        }
+        let (hl, ho) = h.centre(t);
+        Some(haversine_km(la + w * (lb - la), lo + w * (lob - lo), hl, ho))
+    })
+}
 
 impl<'a> Flight<'a> {
     /// Plans before take-off and returns the flight on the ground at the
     /// start. Errors when the initial grid cannot be built or no feasible
     /// path exists.
-    pub fn new(mission: &Mission, forecasts: &'a dyn Forecasts, events: &Events, seed: u64) -> anyhow::Result<Self> {
+    pub fn new(
+        mission: &Mission,
+        forecasts: &'a dyn Forecasts,
+        events: &Events,
+        seed: u64,
+    ) -> Result<Self, FlightError> {
         let grid = forecasts.grid(0.0)?;
         let mut iiwd_params = mission.iiwd.clone();
         if mission.flight.replan_i_max > 0 {
             iiwd_params.i_max = mission.flight.replan_i_max;
         }
-        let n = events.hazard.len();
         let mut extra: Vec<f64> = events.forecast_h.clone();
         extra.sort_by(f64::total_cmp);
         let mut f = Flight {
@@ -263,7 +363,7 @@ impl<'a> Flight<'a> {
             forecasts,
             iiwd: Iiwd::new(mission.iiwd.clone()),
             seed,
-            hazards: events.hazard.clone(),
+            hazards: events.hazard.iter().cloned().map(Tracked::new).collect(),
             extra_forecasts: extra,
             dest: grid.dest,
             cell: grid.start,
@@ -274,8 +374,6 @@ impl<'a> Flight<'a> {
             plan: Vec::new(),
             plan_pos: 0,
             next_forecast_h: mission.flight.forecast_every_h,
-            known: vec![false; n],
-            acknowledged: vec![false; n],
             dodging: false,
             avoid_best_km: f64::INFINITY,
             avoid_since_best: 0,
@@ -285,8 +383,6 @@ impl<'a> Flight<'a> {
             track: Vec::new(),
             replans: Vec::new(),
             plans: Vec::new(),
-            min_dist: vec![None; n],
-            entered: vec![false; n],
             metrics: FlownMetrics::default(),
             blocked_steps: 0,
             end: None,
@@ -295,7 +391,9 @@ impl<'a> Flight<'a> {
         let g = f.planning_grid(false);
         let out = f.iiwd.plan(&g, seed, &mut RunCtl::default());
         let Some(best) = out.best.filter(|b| b.eval.feasible()) else {
-            anyhow::bail!("{}: no feasible path before take-off", mission.origin());
+            return Err(FlightError::NoPathBeforeTakeoff {
+                origin: mission.origin(),
+            });
         };
         f.set_plan(best.path);
         f.iiwd.params = iiwd_params;
@@ -325,8 +423,9 @@ impl<'a> Flight<'a> {
         &self.grid
     }
 
-    pub fn hazards(&self) -> &[Hazard] {
-        &self.hazards
+    /// The sudden hazards, from the events file and added since.
+    pub fn hazards(&self) -> Vec<Hazard> {
+        self.hazards.iter().map(|t| t.hazard.clone()).collect()
     }
 
     pub fn track(&self) -> &[TrackPoint] {
@@ -353,11 +452,7 @@ impl<'a> Flight<'a> {
 
     /// Adds a sudden hazard (the console's `H`).
     pub fn add_hazard(&mut self, h: Hazard) {
-        self.hazards.push(h);
-        self.known.push(false);
-        self.acknowledged.push(false);
-        self.min_dist.push(None);
-        self.entered.push(false);
+        self.hazards.push(Tracked::new(h));
     }
 
     /// The forces at the UAV now from the hazards it senses (formulas
@@ -371,24 +466,12 @@ impl<'a> Flight<'a> {
     }
 
     fn forces_from(&self, sensed: &[usize]) -> Forces {
-        let (lat, lon) = self.grid.latlon(self.cell);
-        let (dlat, dlon) = self.grid.latlon(self.dest);
-        let to_dest = east_north(lat, lon, dlat, dlon);
-        let attraction = (self.params.k_att * to_dest.0, self.params.k_att * to_dest.1);
-        let mut repulsion = (0.0, 0.0);
-        for &j in sensed {
-            let (hl, ho) = self.hazards[j].centre(self.t_h);
-            let away = east_north(hl, ho, lat, lon);
-            let d = (away.0 * away.0 + away.1 * away.1).sqrt().max(1e-6);
-            let mag = self.params.k_rep / (d * d);
-            repulsion.0 += mag * away.0 / d;
-            repulsion.1 += mag * away.1 / d;
-        }
-        Forces {
-            attraction,
-            repulsion,
-            resultant: (attraction.0 + repulsion.0, attraction.1 + repulsion.1),
-        }
+        let here = self.grid.latlon(self.cell);
+        let centres: Vec<(f64, f64)> = sensed
+            .iter()
+            .map(|&j| self.hazards[j].hazard.centre(self.t_h))
+            .collect();
+        forces(&self.params, here, self.grid.latlon(self.dest), &centres)
     }
 
     /// Hazards that exist now and whose influence radius holds the UAV.
@@ -396,7 +479,7 @@ impl<'a> Flight<'a> {
         let (lat, lon) = self.grid.latlon(self.cell);
         (0..self.hazards.len())
             .filter(|&j| {
-                let h = &self.hazards[j];
+                let h = &self.hazards[j].hazard;
                 if !h.active(self.t_h) {
                     return false;
                 }
@@ -413,7 +496,7 @@ impl<'a> Flight<'a> {
         let g = &self.grid;
         let (la, lo) = g.latlon(0);
         let (lb, lob) = g.latlon(g.cols + 1);
-        0.5 * haversine_km(la, lo, lb, lob) + 10.0
+        0.5 * haversine_km(la, lo, lb, lob) + CLEARANCE_EXTRA_KM
     }
 
     /// A copy of the grid in force for replanning: start at the UAV, its
@@ -429,12 +512,8 @@ impl<'a> Flight<'a> {
         } else {
             self.clearance_km()
         };
-        let known = self
-            .hazards
-            .iter()
-            .zip(&self.known)
-            .filter(|(h, k)| **k && h.active(self.t_h));
-        for (h, _) in known {
+        for t in self.hazards.iter().filter(|t| t.known_at(self.t_h)) {
+            let h = &t.hazard;
             let (hl, ho) = h.centre(self.t_h);
             for idx in 0..g.n_cells() {
                 let (la, lo) = g.latlon(idx);
@@ -461,7 +540,7 @@ impl<'a> Flight<'a> {
         let seed = self.seed.wrapping_add(1 + self.replans.len() as u64);
         let mut iterations = 0;
         let mut found = None;
-        let near_hazard = (0..self.hazards.len()).any(|j| self.known[j] && self.hazards[j].active(self.t_h));
+        let near_hazard = self.hazards.iter().any(|t| t.known_at(self.t_h));
         for tight in [false, true] {
             if tight && !near_hazard {
                 break;
@@ -493,8 +572,9 @@ impl<'a> Flight<'a> {
         });
         if let Some(b) = found {
             self.set_plan(b.path);
-            for j in 0..self.hazards.len() {
-                self.acknowledged[j] = self.known[j] && self.hazards[j].active(self.t_h);
+            let t_h = self.t_h;
+            for t in &mut self.hazards {
+                t.acknowledged = t.known_at(t_h);
             }
         }
         ok
@@ -522,19 +602,12 @@ impl<'a> Flight<'a> {
     /// Whether the move `m` from the UAV's cell keeps out of every core.
     fn move_safe(&self, m: usize) -> Option<f64> {
         let (e, _) = self.flyable_move(m)?;
-        let (la, lo) = self.grid.latlon(self.cell);
-        let (lb, lob) = self.grid.latlon(e.to as usize);
+        let (a, b) = (self.grid.latlon(self.cell), self.grid.latlon(e.to as usize));
         let mut closest = f64::INFINITY;
-        for h in &self.hazards {
-            for k in 0..=SEGMENT_SAMPLES {
-                let w = k as f64 / SEGMENT_SAMPLES as f64;
-                let t = self.t_h + w * e.time_h;
-                if !h.active(t) {
-                    continue;
-                }
-                let (hl, ho) = h.centre(t);
-                let d = haversine_km(la + w * (lb - la), lo + w * (lob - lo), hl, ho) - h.core_km;
-                closest = closest.min(d);
+        for t in &self.hazards {
+            let h = &t.hazard;
+            for d in distances_along(a, b, self.t_h, e.time_h, h) {
+                closest = closest.min(d - h.core_km);
             }
         }
         (closest > CORE_MARGIN_KM).then_some(closest)
@@ -547,21 +620,14 @@ impl<'a> Flight<'a> {
         if raw {
             self.blocked_steps += 1;
         }
-        let (la, lo) = self.grid.latlon(self.cell);
         let to = e.to as usize;
+        let a = self.grid.latlon(self.cell);
         let (lb, lob) = self.grid.latlon(to);
-        for (j, h) in self.hazards.iter().enumerate() {
-            for k in 0..=SEGMENT_SAMPLES {
-                let w = k as f64 / SEGMENT_SAMPLES as f64;
-                let t = self.t_h + w * e.time_h;
-                if !h.active(t) {
-                    continue;
-                }
-                let (hl, ho) = h.centre(t);
-                let d = haversine_km(la + w * (lb - la), lo + w * (lob - lo), hl, ho);
-                self.min_dist[j] = Some(self.min_dist[j].map_or(d, |x: f64| x.min(d)));
-                if d < h.core_km {
-                    self.entered[j] = true;
+        for t in &mut self.hazards {
+            for d in distances_along(a, (lb, lob), self.t_h, e.time_h, &t.hazard) {
+                t.closest_km = Some(t.closest_km.map_or(d, |x: f64| x.min(d)));
+                if d < t.hazard.core_km {
+                    t.entered_core = true;
                 }
             }
         }
@@ -608,9 +674,8 @@ impl<'a> Flight<'a> {
                 continue;
             }
             let (la, lo) = self.grid.latlon(e.to as usize);
-            let v = east_north(lat, lon, la, lo);
-            let score = cos_between(v, f.resultant);
-            if best.is_none_or(|(_, s)| score > s + 1e-12) {
+            let score = plane::cos_between(plane::offset_km(lat, lon, la, lo), f.resultant);
+            if best.is_none_or(|(_, s)| score > s + SCORE_EPS) {
                 best = Some((m, score));
             }
         }
@@ -638,11 +703,11 @@ impl<'a> Flight<'a> {
 
         // A new forecast product (regular, or released early).
         let early = self.extra_forecasts.first().is_some_and(|&t| self.t_h >= t);
-        if early || self.t_h >= self.next_forecast_h - 1e-9 {
+        if early || self.t_h >= self.next_forecast_h - TIME_EPS_H {
             if early {
                 self.extra_forecasts.remove(0);
             } else {
-                while self.next_forecast_h <= self.t_h + 1e-9 {
+                while self.next_forecast_h <= self.t_h + TIME_EPS_H {
                     self.next_forecast_h += self.params.forecast_every_h;
                 }
             }
@@ -654,7 +719,7 @@ impl<'a> Flight<'a> {
                     }
                 }
                 Err(e) => {
-                    self.end = Some(End::Abandoned(format!("forecast at {:.2} h: {e:#}", self.t_h)));
+                    self.end = Some(End::Abandoned(format!("forecast at {:.2} h: {e}", self.t_h)));
                     return false;
                 }
             }
@@ -662,16 +727,16 @@ impl<'a> Flight<'a> {
 
         let sensed = self.sensed();
         for &j in &sensed {
-            self.known[j] = true;
+            self.hazards[j].known = true;
         }
-        let new_hazard = sensed.iter().any(|&j| !self.acknowledged[j]);
+        let new_hazard = sensed.iter().any(|&j| !self.hazards[j].acknowledged);
         if self.mode == Mode::Plan {
             if new_hazard {
                 self.enter_avoid();
             } else if self.dodging && sensed.is_empty() && self.retry_after == 0 {
                 self.dodging = false;
                 if !self.replan(Reason::HazardClear) {
-                    self.retry_after = 3;
+                    self.retry_after = RETRY_AFTER_STEPS;
                 }
             }
         }
@@ -694,7 +759,7 @@ impl<'a> Flight<'a> {
                     if self.replan(Reason::Stalled) {
                         return true;
                     }
-                    self.retry_after = 3;
+                    self.retry_after = RETRY_AFTER_STEPS;
                     if let Some(m) = m
                         && self.grid.turn_ok(self.prev_move, m)
                         && self.move_safe(m).is_some()
@@ -718,14 +783,12 @@ impl<'a> Flight<'a> {
                 self.dodging = false;
                 return true;
             }
-            self.retry_after = 3;
+            self.retry_after = RETRY_AFTER_STEPS;
         }
         // With nothing sensed this is the attraction alone.
         let forces = self.forces_from(&sensed);
         if !sensed.is_empty() && self.retry_after == 0 {
-            let rep = forces.repulsion;
-            let att = forces.attraction;
-            let request = rep.0 * att.0 + rep.1 * att.1 > 0.0;
+            let request = forces.replan_requested();
             // A local minimum shows as no progress, a revisited cell, or a
             // resultant that points back out of the turn cone (at and past
             // the equilibrium of the symmetric case).
@@ -743,14 +806,14 @@ impl<'a> Flight<'a> {
                     self.mode = Mode::Plan;
                     return true;
                 }
-                self.retry_after = 3;
+                self.retry_after = RETRY_AFTER_STEPS;
             }
         }
         match self.field_move(&forces) {
             Some((m, _)) => {
                 self.take_move(m);
                 let d = self.grid.dist_to_dest(self.cell);
-                if d < self.avoid_best_km - 1e-9 {
+                if d < self.avoid_best_km - PROGRESS_EPS_KM {
                     self.avoid_best_km = d;
                     self.avoid_since_best = 0;
                 } else {
@@ -791,15 +854,14 @@ impl<'a> Flight<'a> {
             hazards: self
                 .hazards
                 .iter()
-                .enumerate()
-                .map(|(j, h)| HazardReport {
-                    name: h.name.clone(),
-                    lat: h.lat,
-                    lon: h.lon,
-                    radius_km: h.radius_km,
-                    core_km: h.core_km,
-                    min_distance_km: self.min_dist[j],
-                    entered_core: self.entered[j],
+                .map(|t| HazardReport {
+                    name: t.hazard.name.clone(),
+                    lat: t.hazard.lat,
+                    lon: t.hazard.lon,
+                    radius_km: t.hazard.radius_km,
+                    core_km: t.hazard.core_km,
+                    min_distance_km: t.closest_km,
+                    entered_core: t.entered_core,
                 })
                 .collect(),
             metrics,
@@ -813,21 +875,23 @@ impl<'a> Flight<'a> {
     }
 }
 
-/// The vector (east, north) in km from one point to another, in the local
-/// plane at their mid latitude.
-pub fn east_north(lat1: f64, lon1: f64, lat2: f64, lon2: f64) -> (f64, f64) {
-    let mid = (0.5 * (lat1 + lat2)).to_radians();
-    (
-        (lon2 - lon1).to_radians() * mid.cos() * EARTH_RADIUS_KM,
-        (lat2 - lat1).to_radians() * EARTH_RADIUS_KM,
-    )
-}
-
-fn cos_between(a: (f64, f64), b: (f64, f64)) -> f64 {
-    let na = (a.0 * a.0 + a.1 * a.1).sqrt();
-    let nb = (b.0 * b.0 + b.1 * b.1).sqrt();
-    if na == 0.0 || nb == 0.0 {
-        return 0.0;
+/// The forces of the potential field at `here` (lat, lon), in the local
+/// east-north plane: the attraction (27) k_att d toward the destination,
+/// and the sum over the hazards' centres of the repulsion (25) k_rep / d^2
+/// pointing away from each.
+pub fn forces(params: &FlightParams, here: (f64, f64), dest: (f64, f64), centres: &[(f64, f64)]) -> Forces {
+    let (lat, lon) = here;
+    let attraction = plane::offset_km(lat, lon, dest.0, dest.1) * params.k_att;
+    let mut repulsion = Vec2::zeros();
+    for &(hl, ho) in centres {
+        let away = plane::offset_km(hl, ho, lat, lon);
+        let d = away.norm().max(MIN_REPULSION_DISTANCE_KM);
+        let mag = params.k_rep / (d * d);
+        repulsion += away * mag / d;
     }
-    (a.0 * b.0 + a.1 * b.1) / (na * nb)
+    Forces {
+        attraction,
+        repulsion,
+        resultant: attraction + repulsion,
+    }
 }

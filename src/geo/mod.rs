@@ -8,7 +8,7 @@
 pub mod plane;
 pub mod sphere;
 
-pub use plane::{angle_deg, heading};
+pub use plane::{Vec2, angle_deg, heading};
 pub use sphere::{EARTH_RADIUS_KM, haversine_km};
 
 /// A geographic box in degrees: latitudes south to north, longitudes west to

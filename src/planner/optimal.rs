@@ -785,10 +785,10 @@ mod tests {
             let toward = (dr as f64 - sr as f64).atan2(dc as f64 - sc as f64);
             let side = if rng.random::<bool>() { 90f64 } else { -90.0 };
             let a = toward + (side + rng.random_range(-45f64..45.0)).to_radians();
-            g.set_initial_dir(Some((a.cos(), a.sin())));
+            g.set_initial_dir(Some(crate::geo::Vec2::new(a.cos(), a.sin())));
         } else if rng.random::<f64>() < 0.4 {
             let a = rng.random_range(0.0..std::f64::consts::TAU);
-            g.set_initial_dir(Some((a.cos(), a.sin())));
+            g.set_initial_dir(Some(crate::geo::Vec2::new(a.cos(), a.sin())));
         }
         Some(g)
     }
@@ -876,7 +876,7 @@ mod tests {
                 return Ok(());
             };
             if let Some(a) = dir {
-                g.set_initial_dir(Some((a.cos(), a.sin())));
+                g.set_initial_dir(Some(crate::geo::Vec2::new(a.cos(), a.sin())));
             }
             let out = plan(&g);
             match out.status {
@@ -1033,7 +1033,7 @@ mod tests {
     #[test]
     fn paper_mission_is_solved_by_the_state_search() {
         let m = crate::mission::Mission::default();
-        let src = crate::weather::open(&m).expect("synthetic weather");
+        let src = crate::world::open_weather(&m).expect("synthetic weather");
         let g = PlanningGrid::from_source(&m, &*src, src.product_at(m.route.takeoff)).expect("grid");
         let out = plan(&g);
         assert_eq!(out.status, Status::Done);

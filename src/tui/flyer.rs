@@ -30,12 +30,16 @@ use crate::app::{Action, FlightRequest, FlightSnapshot, FlyCmd};
 use crate::flight::{Events, Flight, SourceForecasts};
 use crate::grid::PlanningGrid;
 use crate::mission::Mission;
+use crate::weather::WeatherSource;
+use crate::world;
 
-/// What every flight of a console flies: the mission and its events file.
-#[derive(Debug, Clone)]
+/// What every flight of a console flies: the mission, its events file and
+/// its weather (`None`: opened at each flight's start).
+#[derive(Clone)]
 pub struct FlightSetup {
     pub mission: Mission,
     pub events: Events,
+    pub source: Option<Arc<dyn WeatherSource>>,
 }
 
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -292,7 +296,11 @@ fn fly(
     let fail = |message: String| {
         let _ = tx.send(Msg::Action(Action::FlightFailed { run_id, message }));
     };
-    let forecasts = match SourceForecasts::at_altitude(&setup.mission, req.altitude_m) {
+    let source = match &setup.source {
+        Some(s) => Ok(s.clone()),
+        None => world::open_weather(&setup.mission),
+    };
+    let forecasts = match source.and_then(|s| SourceForecasts::at_altitude(&setup.mission, s, req.altitude_m)) {
         Ok(f) => f,
         Err(e) => return fail(format!("{e:#}")),
     };
@@ -314,7 +322,7 @@ fn fly(
         remaining: flight.remaining_plan().to_vec(),
         plans: flight.plans.clone(),
         forces: flight.forces(),
-        hazards: flight.hazards().to_vec(),
+        hazards: flight.hazards(),
         grid: grid.clone(),
         report: flight.report(),
         end: flight.end().cloned(),

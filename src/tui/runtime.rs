@@ -81,6 +81,7 @@ impl Runtime {
         let flight_setup = Arc::new(FlightSetup {
             mission: app.mission.clone(),
             events: Events::default(),
+            source: engine.world.source(),
         });
         let mut rt = Runtime {
             app,
@@ -113,6 +114,7 @@ impl Runtime {
         self.flight_setup = Arc::new(FlightSetup {
             mission: self.app.mission.clone(),
             events,
+            source: self.flight_setup.source.clone(),
         });
     }
 

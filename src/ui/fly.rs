@@ -30,6 +30,7 @@ use super::map::{self, MapGeom};
 use super::theme::{Role, Theme};
 use crate::app::{App, FlightSnapshot};
 use crate::flight::{End, Mode as FlightMode, Reason};
+use crate::geo::plane::{self, Vec2};
 use crate::grid::{PlanningGrid, haversine_km};
 
 /// Fly mode's map glyphs of one set.
@@ -120,7 +121,7 @@ pub fn sector(dx: f64, dy: f64) -> usize {
 }
 
 /// A force in east-north km as a direction on the grid (dcol, drow).
-pub fn grid_dir(grid: &PlanningGrid, cell: usize, f: (f64, f64)) -> (f64, f64) {
+pub fn grid_dir(grid: &PlanningGrid, cell: usize, f: Vec2) -> (f64, f64) {
     let (lat, _) = grid.latlon(cell);
     let dlat = if grid.rows > 1 {
         (grid.lat[1] - grid.lat[0]).abs()
@@ -132,9 +133,8 @@ pub fn grid_dir(grid: &PlanningGrid, cell: usize, f: (f64, f64)) -> (f64, f64) {
     } else {
         1.0
     };
-    let km_n = dlat.to_radians() * crate::grid::EARTH_RADIUS_KM;
-    let km_e = dlon.to_radians() * crate::grid::EARTH_RADIUS_KM * lat.to_radians().cos().max(1e-6);
-    (f.0 / km_e, f.1 / km_n)
+    let cell_km = plane::span_km(lat, dlat, dlon);
+    (f.x / cell_km.x, f.y / cell_km.y)
 }
 
 /// The blocks of an arrow line from the UAV's block: `len` glyphs along
@@ -171,10 +171,9 @@ pub fn arrows(
         return vec![];
     };
     let g = glyphs(theme);
-    let norm = |v: (f64, f64)| v.0.hypot(v.1);
     let max = [f.attraction, f.repulsion, f.resultant]
         .iter()
-        .map(|v| norm(*v))
+        .map(|v| v.norm())
         .fold(0.0, f64::max);
     if !(max.is_finite() && max > 0.0) {
         return vec![];
@@ -187,7 +186,7 @@ pub fn arrows(
         (f.repulsion, &g.repulsion, Role::Hazard),
         (f.resultant, &g.resultant, Role::Strong),
     ] {
-        let n = norm(v);
+        let n = v.norm();
         if !(n.is_finite() && n > 0.0) {
             continue;
         }
@@ -451,10 +450,10 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
                 ("resultant", f.resultant, &g.resultant),
             ] {
                 let dir = grid_dir(&s.grid, s.cell, v);
-                let angle = v.1.atan2(v.0).to_degrees().rem_euclid(360.0);
+                let angle = plane::direction_deg(v);
                 lines.push(Line::from(vec![
                     label(theme, name),
-                    value(theme, format!("{:.0}", v.0.hypot(v.1))),
+                    value(theme, format!("{:.0}", v.norm())),
                     Span::styled(format!(" {}", set[sector(dir.0, dir.1)]), theme.style(Role::Strong)),
                     dim(theme, format!(" {angle:.0}{deg}")),
                 ]));

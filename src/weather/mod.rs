@@ -8,9 +8,13 @@
 pub mod grib;
 pub mod synthetic;
 
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use chrono::{DateTime, Utc};
+
+use crate::geo::Bounds;
+use crate::mission::{SourceKind, WeatherSpec};
 
 /// The values of one pressure level at one point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,58 +64,110 @@ pub trait WeatherSource: Send + Sync {
         let times = self.valid_times();
         times.iter().rposition(|vt| *vt <= t).unwrap_or_default()
     }
-}
-
-/// Opens the weather source a mission names, for flights at the mission's
-/// altitude.
-pub fn open(mission: &crate::mission::Mission) -> anyhow::Result<Arc<dyn WeatherSource>> {
-    open_at(mission, mission.route.altitude_m)
-}
-
-/// Opens the weather source a mission names, for flights at `altitude_m`
-/// (a GRIB source must reach it).
-pub fn open_at(mission: &crate::mission::Mission, altitude_m: f64) -> anyhow::Result<Arc<dyn WeatherSource>> {
-    match mission.weather.source {
-        crate::mission::SourceKind::Synthetic => Ok(Arc::new(synthetic::Synthetic::new(
-            mission.weather.seed,
-            mission.route.takeoff,
-        ))),
-        crate::mission::SourceKind::Grib => Ok(Arc::new(open_grib(mission, altitude_m)?)),
+    /// The same products as forecast at `issue` (the synthetic source models
+    /// a forecast error that grows with lead time, so a later issue revises
+    /// them); `None` when the products do not depend on when they were
+    /// issued (a GRIB file is one issue: it stands for itself). See
+    /// [`reissue`].
+    fn reissued(&self, _issue: DateTime<Utc>) -> Option<Arc<dyn WeatherSource>> {
+        None
     }
 }
 
-/// Opens the GRIB2 files of a mission (paths relative to the mission file),
-/// keeping the mission's box, and refuses a product that does not cover the
-/// mission's grid or whose levels do not reach the flight altitude.
-fn open_grib(mission: &crate::mission::Mission, altitude_m: f64) -> anyhow::Result<grib::GribSource> {
-    let paths: Vec<std::path::PathBuf> = mission.weather.files.iter().map(|p| mission.resolve(p)).collect();
-    let (lat_min, lat_max, lon_min, lon_max) = mission.grid_bounds();
-    let src = grib::GribSource::open_region(&paths, Some((lat_min, lat_max, lon_min, lon_max)))?;
-    src.covers(lat_min, lat_max, lon_min, lon_max)?;
-    // The levels must reach the flight altitude somewhere on the route.
-    let z = altitude_m;
-    let product = src.product_at(mission.route.takeoff);
-    let (s, d) = (&mission.route.start, &mission.route.dest);
-    let reached = [(s.lat, s.lon), (d.lat, d.lon)].iter().any(|&(la, lo)| {
+/// A source as issued at `issue`: its reissue, or the source itself.
+pub fn reissue(source: &Arc<dyn WeatherSource>, issue: DateTime<Utc>) -> Arc<dyn WeatherSource> {
+    source.reissued(issue).unwrap_or_else(|| source.clone())
+}
+
+/// What a source is opened for: where, when and at which altitude it will
+/// be asked for columns.
+#[derive(Debug, Clone, Copy)]
+pub struct Needs<'a> {
+    /// The grid's box: a GRIB product must cover it.
+    pub bounds: Bounds,
+    /// The take-off: the synthetic products start here; a GRIB file's
+    /// product in force then is checked.
+    pub takeoff: DateTime<Utc>,
+    /// The flight altitude: a GRIB file's levels must reach it at one of
+    /// `points` at least.
+    pub altitude_m: f64,
+    /// The route's endpoints (lat, lon).
+    pub points: [(f64, f64); 2],
+    /// What to name in errors (the mission file).
+    pub origin: &'a str,
+}
+
+/// Opens the weather source a spec names; GRIB paths relative to
+/// `base_dir`.
+pub fn open(spec: &WeatherSpec, base_dir: Option<&Path>, needs: &Needs<'_>) -> anyhow::Result<Arc<dyn WeatherSource>> {
+    match spec.source {
+        SourceKind::Synthetic => Ok(Arc::new(synthetic::Synthetic::new(spec.seed, needs.takeoff))),
+        SourceKind::Grib => Ok(Arc::new(open_grib(spec, base_dir, needs)?)),
+    }
+}
+
+/// Checks a source opened for other needs against `needs` (a GRIB file's
+/// levels must reach the altitude).
+pub fn check(spec: &WeatherSpec, source: &dyn WeatherSource, needs: &Needs<'_>) -> anyhow::Result<()> {
+    match spec.source {
+        SourceKind::Synthetic => Ok(()),
+        SourceKind::Grib => {
+            let levels = |product: usize| {
+                let (la, lo) = needs.points[0];
+                let col = source.column(product, la, lo);
+                col.levels.iter().map(|l| l.p_hpa).collect()
+            };
+            check_levels(source, needs, &source.info().description, &levels)
+        }
+    }
+}
+
+/// Opens GRIB2 files (paths relative to `base_dir`), keeping the grid's box,
+/// and refuses a product that does not cover the grid or whose levels do not
+/// reach the flight altitude.
+fn open_grib(spec: &WeatherSpec, base_dir: Option<&Path>, needs: &Needs<'_>) -> anyhow::Result<grib::GribSource> {
+    let paths: Vec<PathBuf> = spec
+        .files
+        .iter()
+        .map(|p| match base_dir {
+            Some(dir) if p.is_relative() => dir.join(p),
+            _ => p.to_path_buf(),
+        })
+        .collect();
+    let b = needs.bounds;
+    let src = grib::GribSource::open_region(&paths, Some((b.lat_min, b.lat_max, b.lon_min, b.lon_max)))?;
+    src.covers(b.lat_min, b.lat_max, b.lon_min, b.lon_max)?;
+    check_levels(&src, needs, &src.files().join(", "), &|p| src.levels_hpa(p))?;
+    Ok(src)
+}
+
+/// The levels must reach the flight altitude somewhere on the route; the
+/// error names `files` and the product's pressure levels, `levels(product)`.
+fn check_levels(
+    src: &dyn WeatherSource,
+    needs: &Needs<'_>,
+    files: &str,
+    levels: &dyn Fn(usize) -> Vec<f64>,
+) -> anyhow::Result<()> {
+    let z = needs.altitude_m;
+    let product = src.product_at(needs.takeoff);
+    let reached = needs.points.iter().any(|&(la, lo)| {
         let col = src.column(product, la, lo);
         col.at_altitude(z) != Err(NoValue::OutOfRange) || col.surface_m.is_some_and(|g| z < g)
     });
     if !reached {
-        let col = src.column(product, s.lat, s.lon);
+        let (la, lo) = needs.points[0];
+        let col = src.column(product, la, lo);
         let top = col.levels.last().map(|l| l.gh_m).unwrap_or(f64::NAN);
         let bottom = col.levels.first().map(|l| l.gh_m).unwrap_or(f64::NAN);
+        let levels: Vec<String> = levels(product).iter().map(|p| p.to_string()).collect();
         anyhow::bail!(
-            "{}: route.altitude_m: {z} m lies outside the levels of {} ({bottom:.0}..{top:.0} gpm at the start, levels {} hPa)",
-            mission.origin(),
-            src.files().join(", "),
-            src.levels_hpa(product)
-                .iter()
-                .map(|p| p.to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
+            "{}: route.altitude_m: {z} m lies outside the levels of {files} ({bottom:.0}..{top:.0} gpm at the start, levels {} hPa)",
+            needs.origin,
+            levels.join(", ")
         );
     }
-    Ok(src)
+    Ok(())
 }
 
 /// The fields of a column interpolated to one altitude.

@@ -432,6 +432,12 @@ impl WeatherSource for Synthetic {
         &self.times
     }
 
+    /// The same atmosphere and valid times, as forecast at `issue` (see
+    /// [`Synthetic::issued`]).
+    fn reissued(&self, issue: DateTime<Utc>) -> Option<std::sync::Arc<dyn WeatherSource>> {
+        Some(std::sync::Arc::new(Synthetic::issued(self.seed, self.first, issue)))
+    }
+
     /// The column at (lat, lon); an empty column (no data) for a product
     /// index past the last product.
     fn column(&self, product: usize, lat: f64, lon: f64) -> Column {
