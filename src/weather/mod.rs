@@ -135,8 +135,8 @@ fn open_grib(spec: &WeatherSpec, base_dir: Option<&Path>, needs: &Needs<'_>) -> 
         })
         .collect();
     let b = needs.bounds;
-    let src = grib::GribSource::open_region(&paths, Some((b.lat_min, b.lat_max, b.lon_min, b.lon_max)))?;
-    src.covers(b.lat_min, b.lat_max, b.lon_min, b.lon_max)?;
+    let src = grib::GribSource::open_region(&paths, Some(b))?;
+    src.covers(b)?;
     check_levels(&src, needs, &src.files().join(", "), &|p| src.levels_hpa(p))?;
     Ok(src)
 }
