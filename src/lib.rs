@@ -12,6 +12,7 @@
 pub mod app;
 pub mod cli;
 pub mod compare;
+pub mod evolve;
 pub mod files;
 pub mod flight;
 pub mod geo;

@@ -30,6 +30,8 @@ pub struct Mission {
     pub qlearn: QlearnParams,
     pub smoothing: SmoothingParams,
     pub flight: FlightParams,
+    /// `[planning]`: frozen or evolving weather (see `evolve`).
+    pub planning: crate::evolve::PlanningParams,
     /// Where the file was read from; paths in the mission are relative to it.
     #[serde(skip)]
     pub source_path: Option<PathBuf>,
@@ -60,6 +62,12 @@ pub struct Route {
     /// 2020-05-26T00:00:00Z.
     #[serde(with = "toml_time")]
     pub takeoff: DateTime<Utc>,
+    /// Flight levels (m) the plan may choose between, increasing; must hold
+    /// `altitude_m`, where the flight starts. Absent (default): level
+    /// flight at `altitude_m`.
+    pub levels_m: Option<Vec<f64>>,
+    /// Most level changes (one step up or down `levels_m` each). Default 4.
+    pub max_level_changes: usize,
 }
 
 impl Default for Route {
@@ -77,6 +85,8 @@ impl Default for Route {
             },
             altitude_m: 6000.0,
             takeoff: default_takeoff(),
+            levels_m: None,
+            max_level_changes: 4,
         }
     }
 }
@@ -142,6 +152,8 @@ pub struct Uav {
     pub wind_model: WindModel,
     /// `fraction` (Ic/100 in formula 18, default) or `literal`.
     pub risk_reading: RiskReading,
+    /// Climb and descent rate for level changes (m/s). Default 5.
+    pub climb_rate_ms: f64,
 }
 
 impl Default for Uav {
@@ -153,6 +165,7 @@ impl Default for Uav {
             l_max_km: 4000.0,
             wind_model: WindModel::Paper,
             risk_reading: RiskReading::Fraction,
+            climb_rate_ms: 5.0,
         }
     }
 }
@@ -673,6 +686,7 @@ impl Mission {
             return Err(bad("iiwd.soil_init", "expected finite numbers".into()));
         }
         self.validate_baselines(&bad)?;
+        crate::evolve::config::validate(self).map_err(|(f, msg)| bad(&f, msg))?;
         if self.weather.source == SourceKind::Grib && self.weather.files.is_empty() {
             return Err(bad(
                 "weather.files",

@@ -11,6 +11,7 @@ pub mod bounds;
 pub mod ga;
 pub mod iiwd;
 pub mod optimal;
+pub mod optimal4d;
 pub mod qlearn;
 pub mod walk;
 
@@ -196,6 +197,7 @@ impl Algorithm {
     pub fn planner(self, mission: &Mission) -> Box<dyn Planner> {
         match self {
             Algorithm::Iiwd => Box::new(iiwd::Iiwd::new(mission.iiwd.clone())),
+            Algorithm::Optimal if crate::evolve::active(mission) => Box::new(optimal4d::Optimal4d::new(mission.clone())),
             Algorithm::Optimal => Box::new(optimal::Optimal::new(mission.optimal.clone())),
             Algorithm::Aco => Box::new(aco::Aco::new(mission.aco.clone())),
             Algorithm::Ga => Box::new(ga::Ga::new(mission.ga.clone())),

@@ -1,0 +1,101 @@
+//! The mission keys of 4D planning: `[planning] weather`, `[route]
+//! levels_m` and `max_level_changes`, `[uav] climb_rate_ms`, and their
+//! validation (called from the mission's own).
+
+use serde::{Deserialize, Serialize};
+
+use crate::mission::Mission;
+
+/// The most level changes a mission may allow (the exact search keeps one
+/// state per change count).
+pub const MAX_LEVEL_CHANGES: usize = 32;
+
+/// How the planners see the weather.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WeatherMode {
+    /// The product in force at take-off, held for the whole flight (the
+    /// paper's static planning; default).
+    #[default]
+    Frozen,
+    /// Every product from the one in force at take-off to the last, the wind
+    /// interpolated in time between them.
+    Evolving,
+}
+
+/// The `[planning]` section.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlanningParams {
+    /// `frozen` (default) or `evolving`.
+    pub weather: WeatherMode,
+}
+
+/// Checks the 4D keys; the error is (field, what was expected).
+pub fn validate(m: &Mission) -> Result<(), (String, String)> {
+    let bad = |f: &str, msg: String| Err((f.to_string(), msg));
+    let climb = m.uav.climb_rate_ms;
+    if !(climb.is_finite() && climb > 0.0) {
+        return bad(
+            "uav.climb_rate_ms",
+            format!("expected a positive climb rate in m/s, got {climb}"),
+        );
+    }
+    if m.route.max_level_changes > MAX_LEVEL_CHANGES {
+        return bad(
+            "route.max_level_changes",
+            format!("expected at most {MAX_LEVEL_CHANGES}, got {}", m.route.max_level_changes),
+        );
+    }
+    let Some(levels) = &m.route.levels_m else {
+        return Ok(());
+    };
+    let list = || {
+        let v: Vec<String> = levels.iter().map(|l| l.to_string()).collect();
+        format!("[{}]", v.join(", "))
+    };
+    if levels.is_empty() {
+        return bad(
+            "route.levels_m",
+            "expected at least one flight level (m), got an empty list; leave the key out for level flight at route.altitude_m".into(),
+        );
+    }
+    if let Some(l) = levels.iter().find(|l| !(l.is_finite() && (0.0..=20000.0).contains(*l))) {
+        return bad("route.levels_m", format!("expected altitudes in 0..20000 m, got {l}"));
+    }
+    if levels.windows(2).any(|w| !(w[1] > w[0])) {
+        return bad(
+            "route.levels_m",
+            format!("expected levels in increasing order, each once, got {}", list()),
+        );
+    }
+    if !levels.contains(&m.route.altitude_m) {
+        return bad(
+            "route.altitude_m",
+            format!(
+                "expected one of route.levels_m {} (the flight starts at route.altitude_m), got {}",
+                list(),
+                m.route.altitude_m
+            ),
+        );
+    }
+    Ok(())
+}
+
+/// Whether a mission plans on the time-dependent graph: evolving weather,
+/// or a choice of flight levels.
+pub fn active(m: &Mission) -> bool {
+    m.planning.weather == WeatherMode::Evolving || m.route.levels_m.is_some()
+}
+
+/// The mission's levels (its altitude alone for level flight) and the index
+/// of the start level.
+pub fn levels(m: &Mission) -> (Vec<f64>, usize) {
+    match &m.route.levels_m {
+        Some(l) if !l.is_empty() => {
+            let start = l.iter().position(|&x| x == m.route.altitude_m).unwrap_or(0);
+            (l.clone(), start)
+        }
+        _ => (vec![m.route.altitude_m], 0),
+    }
+}

@@ -1,0 +1,732 @@
+//! The exact minimum-time simple path on the time-dependent graph
+//! ([`crate::evolve::TimeGraph`]): evolving weather (4D), flight levels
+//! (3D), or both, in the spirit of the static optimum ([`super::optimal`]).
+//!
+//! The problem: from the start (at the start level, at the departure time)
+//! to the destination (at any level) by moves of the graph, flown on
+//! arrival (no waiting), each move possible at its departure time (ground
+//! speed positive throughout, within the horizon, both cells free at both
+//! levels over its interval), consecutive moves within the turn limit (C2),
+//! at most `max_changes` level changes, total length at most L_max (C3), no
+//! cell twice; minimise the arrival time.
+//!
+//! 1. **Backward static bound.** A Dijkstra search backwards from the
+//!    destination over states (cell, level, incoming move), each move at the
+//!    fastest of its ground speeds over the horizon (and the climb time when
+//!    it changes level), over cells free in at least one product: for every
+//!    state a least time to go that holds at every time. The same search on
+//!    lengths gives the least length to go (for C3).
+//! 2. **Forward time-dependent Dijkstra** over states (cell, level, incoming
+//!    move, changes so far) on a relaxation whose arrival functions are
+//!    non-decreasing: waiting is allowed, so a move's arrival is the earliest
+//!    over departures at or after the time the state is reached
+//!    ([`TimeGraph::earliest`]); the start cell is never re-entered; the
+//!    range and repeated cells are ignored. A state reached with more changes
+//!    than one already settled at the same (cell, level, move) is dominated.
+//!    The first destination state settled gives a lower bound on the
+//!    optimum, and its walk. If the walk, flown exactly (no waits), is
+//!    feasible and arrives at the bound, it is the optimum.
+//! 3. **Branch and bound** otherwise (the walk waits somewhere, repeats a
+//!    cell or breaks C3): a depth-first search over simple paths with the
+//!    exact travel times and windows, children tried in order of `arrival +
+//!    time to go`, pruned when that reaches the incumbent, when the length
+//!    plus the least length to go exceeds L_max, or when a cell would
+//!    repeat. The relaxation's walk, if feasible when flown exactly, is the
+//!    first incumbent. At `max_expansions` expansions it stops with
+//!    [`Status::EffortLimit`] and the least bound still waiting.
+//!
+//! Frozen weather (one product held for all time) at one level is the
+//! static problem, and this search then finds the static optimum's time.
+//! Bounds are compared with a relative slack of 1e-12, as in the static
+//! optimum.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use super::{Fates, Found, Outcome, Progress, RunCtl, Status};
+use crate::evolve::path::{Plan4, evaluate};
+use crate::evolve::{Eval4, TimeGraph};
+use crate::mission::OptimalParams;
+
+/// Relative slack on bounds (rounding of sums taken in different orders).
+const REL_EPS: f64 = 1e-12;
+/// The searches check the cancel flag every this many steps.
+const CANCEL_EVERY: u64 = 4096;
+
+/// How a 4D search ended.
+#[derive(Debug, Clone)]
+pub struct Result4 {
+    pub best: Option<Plan4>,
+    pub status: Status,
+    pub proven_optimal: bool,
+    /// `state-search` or `branch-and-bound (...)`.
+    pub variant: String,
+    /// States settled by the searches plus nodes expanded by the branch and
+    /// bound.
+    pub work: u64,
+    /// The proven lower bound on the flight time (hours).
+    pub lower_bound_h: f64,
+}
+
+impl Result4 {
+    /// As the planner trait's outcome (the path's cells; the evaluation in
+    /// the static shape).
+    pub fn outcome(&self) -> Outcome {
+        Outcome {
+            algorithm: "optimal",
+            variant: self.variant.clone(),
+            best: self.best.as_ref().map(|p| Found {
+                path: p.cells(),
+                eval: p.eval.as_evaluation(),
+                iteration: 0,
+            }),
+            status: self.status,
+            iterations: 1,
+            last_fates: Fates::default(),
+            work: self.work,
+            proven_optimal: self.proven_optimal,
+        }
+    }
+}
+
+/// An entry of a search queue: least key first, then least state.
+#[derive(Clone, Copy, PartialEq)]
+struct Queued {
+    key: f64,
+    state: u32,
+}
+
+impl Eq for Queued {}
+
+impl Ord for Queued {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .key
+            .total_cmp(&self.key)
+            .then_with(|| other.state.cmp(&self.state))
+    }
+}
+
+impl PartialOrd for Queued {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// A least cost to go per state (cell, level, incoming move), indexed
+/// `(cell * L + level) * n + m`.
+#[derive(Debug, Clone)]
+pub struct ToGo4 {
+    pub per_state: Vec<f64>,
+    /// From the start (at the start level, no incoming move).
+    pub at_start: f64,
+    pub settled: u64,
+}
+
+/// Which weight the backward search uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Weight {
+    /// The fastest time of a move over the horizon.
+    Time,
+    /// Its length.
+    Length,
+}
+
+/// Whether the bound graph has the move from (cell, l1) by m to l2: C1, a
+/// positive fastest speed, all four (cell, level) pairs free in at least one
+/// product.
+fn bound_edge(g: &TimeGraph, l1: usize, cell: usize, m: usize, l2: usize) -> Option<(usize, f64, f64)> {
+    if !g.long_enough(cell, m) {
+        return None;
+    }
+    let to = g.step(cell, m)?;
+    let v = g.fastest_kmh(l1, cell, m);
+    if !(v > 0.0) {
+        return None;
+    }
+    if !(g.ever_free(l1, cell) && g.ever_free(l1, to) && g.ever_free(l2, cell) && g.ever_free(l2, to)) {
+        return None;
+    }
+    let d = g.dist_km(cell, m);
+    Some((to, d, (d / v).max(g.climb_h(l1, l2))))
+}
+
+/// The backward static search: least time (or length) to go per state.
+/// `None` when cancelled.
+pub fn to_go(g: &TimeGraph, weight: Weight, ctl: &RunCtl<'_>) -> Option<ToGo4> {
+    let n = g.n_moves;
+    let nl = g.n_levels();
+    let cells = g.n_cells();
+    let idx = |cell: usize, l: usize, m: usize| (cell * nl + l) * n + m;
+    let w = |d: f64, t: f64| match weight {
+        Weight::Time => t,
+        Weight::Length => d,
+    };
+    let rev: Vec<usize> = g
+        .moves
+        .iter()
+        .map(|&(dr, dc)| g.moves.iter().position(|&x| x == (-dr, -dc)).unwrap_or(usize::MAX))
+        .collect();
+    let mut has_in = vec![false; cells * nl * n];
+    for cell in 0..cells {
+        for l1 in 0..nl {
+            for m in 0..n {
+                for l2 in g.level_options(l1) {
+                    if let Some((to, _, _)) = bound_edge(g, l1, cell, m, l2) {
+                        has_in[idx(to, l2, m)] = true;
+                    }
+                }
+            }
+        }
+    }
+    let mut val = vec![f64::INFINITY; cells * nl * n];
+    let mut heap = BinaryHeap::with_capacity(4 * cells * nl);
+    for l in 0..nl {
+        for m in 0..n {
+            let s = idx(g.dest, l, m);
+            if has_in[s] {
+                val[s] = 0.0;
+                heap.push(Queued { key: 0.0, state: s as u32 });
+            }
+        }
+    }
+    let mut settled = 0u64;
+    while let Some(Queued { key, state }) = heap.pop() {
+        let s = state as usize;
+        if key > val[s] {
+            continue;
+        }
+        settled += 1;
+        if settled.is_multiple_of(CANCEL_EVERY * 16) && ctl.cancelled() {
+            return None;
+        }
+        let (cell, l2, m) = (s / (nl * n), (s / n) % nl, s % n);
+        if rev[m] == usize::MAX {
+            continue;
+        }
+        let Some(p) = g.step(cell, rev[m]) else { continue };
+        if p == g.start || p == g.dest {
+            continue;
+        }
+        for l1 in g.level_options(l2) {
+            if l1 != l2 && g.spec.max_changes == 0 {
+                continue;
+            }
+            let Some((to, d, t)) = bound_edge(g, l1, p, m, l2) else { continue };
+            debug_assert_eq!(to, cell);
+            let cand = key + w(d, t);
+            for m_in in 0..n {
+                let ps = idx(p, l1, m_in);
+                if has_in[ps] && g.turn_ok(Some(m_in), m) && cand < val[ps] {
+                    val[ps] = cand;
+                    heap.push(Queued {
+                        key: cand,
+                        state: ps as u32,
+                    });
+                }
+            }
+        }
+    }
+    let mut at_start = f64::INFINITY;
+    let l0 = g.spec.start_level;
+    for m in 0..n {
+        if !g.turn_ok(None, m) {
+            continue;
+        }
+        for l2 in g.level_options(l0) {
+            if l2 != l0 && g.spec.max_changes == 0 {
+                continue;
+            }
+            if let Some((to, d, t)) = bound_edge(g, l0, g.start, m, l2) {
+                at_start = at_start.min(w(d, t) + val[idx(to, l2, m)]);
+            }
+        }
+    }
+    Some(ToGo4 {
+        per_state: val,
+        at_start,
+        settled,
+    })
+}
+
+/// The forward search's result: the relaxed earliest arrival at the
+/// destination and the walk to it as (cell, level).
+struct Relaxed {
+    arrival_h: f64,
+    walk: Vec<(usize, usize)>,
+}
+
+/// The forward time-dependent Dijkstra on the waiting relaxation; `None`
+/// inside when the destination is unreachable, outer `None` when cancelled.
+fn forward(g: &TimeGraph, ctl: &RunCtl<'_>, work: &mut u64) -> Option<Option<Relaxed>> {
+    let n = g.n_moves;
+    let nl = g.n_levels();
+    let nc = if nl == 1 { 1 } else { g.spec.max_changes + 1 };
+    let cells = g.n_cells();
+    let n_states = cells * nl * n * nc;
+    let start_state = n_states;
+    let enc = |cell: usize, l: usize, m: usize, c: usize| ((cell * nl + l) * n + m) * nc + c;
+    let mut tau = vec![f64::INFINITY; n_states + 1];
+    let mut pred = vec![u32::MAX; n_states + 1];
+    let mut settled = vec![false; n_states + 1];
+    // The fewest changes settled per (cell, level, move).
+    let mut min_c = vec![u8::MAX; cells * nl * n];
+    let mut heap = BinaryHeap::new();
+    tau[start_state] = g.spec.depart_h;
+    heap.push(Queued {
+        key: g.spec.depart_h,
+        state: start_state as u32,
+    });
+    let mut steps = 0u64;
+    let mut found = None;
+    while let Some(Queued { key: t, state }) = heap.pop() {
+        let s = state as usize;
+        if settled[s] || t > tau[s] {
+            continue;
+        }
+        settled[s] = true;
+        steps += 1;
+        if steps.is_multiple_of(CANCEL_EVERY) && ctl.cancelled() {
+            *work += steps;
+            return None;
+        }
+        let (cell, l, m_in, c) = if s == start_state {
+            (g.start, g.spec.start_level, None, 0)
+        } else {
+            let key = s / nc;
+            let c = s % nc;
+            if usize::from(min_c[key]) <= c {
+                continue;
+            }
+            min_c[key] = c as u8;
+            (key / (nl * n), (key / n) % nl, Some(key % n), c)
+        };
+        if cell == g.dest {
+            found = Some(s);
+            break;
+        }
+        for m in 0..n {
+            if !g.turn_ok(m_in, m) {
+                continue;
+            }
+            let Some(to) = g.step(cell, m) else { continue };
+            if to == g.start {
+                continue;
+            }
+            for l2 in g.level_options(l) {
+                let c2 = c + usize::from(l2 != l);
+                if c2 >= nc {
+                    continue;
+                }
+                let key2 = (to * nl + l2) * n + m;
+                if usize::from(min_c[key2]) <= c2 {
+                    continue;
+                }
+                let Some(a) = g.earliest(l, cell, m, l2, t) else { continue };
+                let s2 = enc(to, l2, m, c2);
+                if a < tau[s2] {
+                    tau[s2] = a;
+                    pred[s2] = s as u32;
+                    heap.push(Queued { key: a, state: s2 as u32 });
+                }
+            }
+        }
+    }
+    *work += steps;
+    let Some(end) = found else { return Some(None) };
+    let mut walk = Vec::new();
+    let mut s = end;
+    while s != start_state {
+        let key = s / nc;
+        walk.push((key / (nl * n), (key / n) % nl));
+        s = pred[s] as usize;
+        if walk.len() > n_states {
+            break;
+        }
+    }
+    walk.push((g.start, g.spec.start_level));
+    walk.reverse();
+    Some(Some(Relaxed {
+        arrival_h: tau[end],
+        walk,
+    }))
+}
+
+/// A node of the branch and bound on its stack.
+struct Frame {
+    cell: u32,
+    level: u8,
+    changes: u8,
+    first: u32,
+    next: u32,
+    end: u32,
+}
+
+/// A child waiting on the stack.
+#[derive(Clone, Copy)]
+struct Child {
+    /// Lower bound on the arrival of a whole path through it.
+    f: f64,
+    t: f64,
+    d: f64,
+    to: u32,
+    m: u8,
+    level: u8,
+}
+
+enum BbEnd {
+    Exhausted,
+    Limit,
+    Cancelled,
+}
+
+struct BranchAndBound<'g> {
+    g: &'g TimeGraph,
+    time: &'g ToGo4,
+    dist: &'g ToGo4,
+    l_max_slack: f64,
+    max_expansions: u64,
+    expansions: u64,
+    frames: Vec<Frame>,
+    children: Vec<Child>,
+    visited: Vec<bool>,
+    best_time: f64,
+    best: Option<Vec<(usize, usize)>>,
+}
+
+impl BranchAndBound<'_> {
+    fn cutoff(&self) -> f64 {
+        if self.best_time.is_finite() {
+            self.best_time * (1.0 - REL_EPS)
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    fn expand(&mut self, cell: usize, level: usize, changes: usize, m_in: Option<usize>, t: f64, d: f64) {
+        self.expansions += 1;
+        let g = self.g;
+        let n = g.n_moves;
+        let nl = g.n_levels();
+        let first = self.children.len();
+        self.frames.push(Frame {
+            cell: cell as u32,
+            level: level as u8,
+            changes: changes as u8,
+            first: first as u32,
+            next: first as u32,
+            end: first as u32,
+        });
+        self.visited[cell] = true;
+        let cutoff = self.cutoff();
+        let l_max = g.l_max_km;
+        let mut arrival: Option<(f64, usize)> = None;
+        for m in 0..n {
+            if !g.turn_ok(m_in, m) {
+                continue;
+            }
+            let Some(to) = g.step(cell, m) else { continue };
+            if self.visited[to] {
+                continue;
+            }
+            let d2 = d + g.dist_km(cell, m);
+            for l2 in g.level_options(level) {
+                let c2 = changes + usize::from(l2 != level);
+                if c2 > g.spec.max_changes {
+                    continue;
+                }
+                let Some(t2) = g.arrive(level, cell, m, l2, t) else { continue };
+                if to == g.dest {
+                    if d2 <= l_max && t2 < cutoff && arrival.is_none_or(|(a, _)| t2 < a) {
+                        arrival = Some((t2, l2));
+                    }
+                    continue;
+                }
+                let s = (to * nl + l2) * n + m;
+                let f = t2 + self.time.per_state[s];
+                if f >= cutoff || d2 + self.dist.per_state[s] > self.l_max_slack {
+                    continue;
+                }
+                self.children.push(Child {
+                    f,
+                    t: t2,
+                    d: d2,
+                    to: to as u32,
+                    m: m as u8,
+                    level: l2 as u8,
+                });
+            }
+        }
+        let kids = &mut self.children[first..];
+        kids.sort_unstable_by(|a, b| a.f.total_cmp(&b.f).then(a.m.cmp(&b.m)).then(a.level.cmp(&b.level)));
+        if let Some(top) = self.frames.last_mut() {
+            top.end = self.children.len() as u32;
+        }
+        if let Some((t2, l2)) = arrival {
+            let mut path: Vec<(usize, usize)> =
+                self.frames.iter().map(|f| (f.cell as usize, usize::from(f.level))).collect();
+            path.push((g.dest, l2));
+            self.best_time = t2;
+            self.best = Some(path);
+        }
+    }
+
+    fn pop(&mut self) {
+        if let Some(fr) = self.frames.pop() {
+            self.visited[fr.cell as usize] = false;
+            self.children.truncate(fr.first as usize);
+        }
+    }
+
+    /// The least bound over the children still waiting, capped by the
+    /// incumbent.
+    fn frontier_bound(&self) -> f64 {
+        let mut lb = self.best_time;
+        for fr in &self.frames {
+            if fr.next < fr.end {
+                lb = lb.min(self.children[fr.next as usize].f);
+            }
+        }
+        lb
+    }
+
+    fn run(&mut self, ctl: &RunCtl<'_>) -> BbEnd {
+        let g = self.g;
+        self.expand(g.start, g.spec.start_level, 0, None, g.spec.depart_h, 0.0);
+        while let Some(top) = self.frames.last() {
+            let cutoff = self.cutoff();
+            let child = (top.next < top.end)
+                .then(|| self.children[top.next as usize])
+                .filter(|c| c.f < cutoff);
+            let Some(child) = child else {
+                self.pop();
+                continue;
+            };
+            if self.expansions >= self.max_expansions {
+                return BbEnd::Limit;
+            }
+            if self.expansions.is_multiple_of(CANCEL_EVERY) && ctl.cancelled() {
+                return BbEnd::Cancelled;
+            }
+            let (level, changes) = (usize::from(top.level), usize::from(top.changes));
+            if let Some(top) = self.frames.last_mut() {
+                top.next += 1;
+            }
+            let c2 = changes + usize::from(usize::from(child.level) != level);
+            self.expand(
+                child.to as usize,
+                usize::from(child.level),
+                c2,
+                Some(usize::from(child.m)),
+                child.t,
+                child.d,
+            );
+        }
+        BbEnd::Exhausted
+    }
+}
+
+fn plan_of(g: &TimeGraph, path: Vec<(usize, usize)>) -> Plan4 {
+    let (points, eval) = evaluate(g, &path);
+    Plan4 { path, points, eval }
+}
+
+fn report(ctl: &mut RunCtl<'_>, best: Option<&Plan4>) {
+    let found = best.map(|p| Found {
+        path: p.cells(),
+        eval: p.eval.as_evaluation(),
+        iteration: 0,
+    });
+    ctl.report(&Progress {
+        iteration: 1,
+        total: 1,
+        best: found.as_ref(),
+        iteration_best: found.as_ref(),
+        fates: Fates::default(),
+        distinct: usize::from(found.is_some()),
+        soil: None,
+    });
+}
+
+/// Whether an evaluation is feasible and arrives at `t` (within the
+/// rounding slack).
+fn at_bound(ev: &Eval4, t: f64) -> bool {
+    ev.feasible() && ev.arrival_h <= t + REL_EPS * t.abs().max(1.0)
+}
+
+/// Which rules the relaxation's walk breaks when flown exactly.
+fn broken_rules(walk: &Plan4, relaxed_arrival: f64) -> String {
+    let mut cells = walk.cells();
+    cells.sort_unstable();
+    let repeats = cells.windows(2).any(|w| w[0] == w[1]);
+    let mut why = Vec::new();
+    let late = walk.eval.arrival_h > relaxed_arrival + REL_EPS * relaxed_arrival.abs().max(1.0);
+    if walk.eval.window_breaks > 0 || late || (!walk.eval.connected && !repeats) {
+        why.push("waits");
+    }
+    if repeats {
+        why.push("repeats a cell");
+    }
+    if !walk.eval.constraints.max_range {
+        why.push("exceeds L_max");
+    }
+    format!("state walk {}", why.join(", "))
+}
+
+/// The exact optimum on `g`.
+pub fn solve(g: &TimeGraph, params: &OptimalParams, ctl: &mut RunCtl<'_>) -> Result4 {
+    let depart = g.spec.depart_h;
+    let mut out = Result4 {
+        best: None,
+        status: Status::NoFeasiblePath,
+        proven_optimal: false,
+        variant: "state-search".into(),
+        work: 0,
+        lower_bound_h: f64::INFINITY,
+    };
+    let finish = |out: Result4, ctl: &mut RunCtl<'_>| {
+        report(ctl, out.best.as_ref());
+        out
+    };
+    let cancelled = |mut out: Result4, ctl: &mut RunCtl<'_>| {
+        out.status = Status::Cancelled;
+        out.best = None;
+        report(ctl, None);
+        out
+    };
+    if ctl.cancelled() {
+        return cancelled(out, ctl);
+    }
+    let Some(time) = to_go(g, Weight::Time, ctl) else {
+        return cancelled(out, ctl);
+    };
+    out.work += time.settled;
+    if !time.at_start.is_finite() {
+        return finish(out, ctl);
+    }
+    out.lower_bound_h = time.at_start;
+    let Some(relaxed) = forward(g, ctl, &mut out.work) else {
+        return cancelled(out, ctl);
+    };
+    let Some(relaxed) = relaxed else {
+        // Not even the relaxation reaches the destination.
+        out.lower_bound_h = f64::INFINITY;
+        return finish(out, ctl);
+    };
+    let root_bound = (relaxed.arrival_h - depart).max(time.at_start);
+    out.lower_bound_h = root_bound;
+    let walk = plan_of(g, relaxed.walk);
+    if at_bound(&walk.eval, relaxed.arrival_h) {
+        out.best = Some(walk);
+        out.status = Status::Done;
+        out.proven_optimal = true;
+        return finish(out, ctl);
+    }
+    out.variant = format!("branch-and-bound ({})", broken_rules(&walk, relaxed.arrival_h));
+    let Some(dist) = to_go(g, Weight::Length, ctl) else {
+        return cancelled(out, ctl);
+    };
+    out.work += dist.settled;
+    let l_max_slack = g.l_max_km * (1.0 + REL_EPS);
+    if dist.at_start > l_max_slack {
+        out.lower_bound_h = f64::INFINITY;
+        return finish(out, ctl);
+    }
+    let mut bb = BranchAndBound {
+        g,
+        time: &time,
+        dist: &dist,
+        l_max_slack,
+        max_expansions: params.max_expansions,
+        expansions: 0,
+        frames: Vec::with_capacity(256),
+        children: Vec::with_capacity(256 * g.n_moves * 3),
+        visited: vec![false; g.n_cells()],
+        best_time: f64::INFINITY,
+        best: None,
+    };
+    if walk.eval.feasible() {
+        bb.best_time = walk.eval.arrival_h;
+        bb.best = Some(walk.path.clone());
+        report(ctl, Some(&walk));
+    }
+    let end = bb.run(ctl);
+    out.work += bb.expansions;
+    let best = bb.best.take().map(|p| plan_of(g, p));
+    match end {
+        BbEnd::Exhausted => {
+            out.proven_optimal = best.is_some();
+            out.status = if best.is_some() {
+                Status::Done
+            } else {
+                Status::NoFeasiblePath
+            };
+            out.lower_bound_h = best.as_ref().map_or(f64::INFINITY, |b| b.eval.metrics.flight_time_h);
+        }
+        BbEnd::Limit => {
+            let lb = (bb.frontier_bound() - depart).max(root_bound);
+            out.lower_bound_h = lb;
+            out.status = Status::EffortLimit { lower_bound_h: lb };
+        }
+        BbEnd::Cancelled => return cancelled(out, ctl),
+    }
+    out.best = best;
+    finish(out, ctl)
+}
+
+/// The 4D optimum behind the planner trait: it plans on the mission's
+/// time-dependent graph, with the grid it is given as the base (endpoints,
+/// hazards, flight state). The mission's weather is opened on the first run
+/// and kept.
+pub struct Optimal4d {
+    mission: crate::mission::Mission,
+    grids: Option<std::sync::Arc<crate::evolve::build::Grids>>,
+}
+
+impl Optimal4d {
+    pub fn new(mission: crate::mission::Mission) -> Optimal4d {
+        Optimal4d { mission, grids: None }
+    }
+
+    /// Plans on grids already open (the console's world).
+    pub fn with_grids(mission: crate::mission::Mission, grids: std::sync::Arc<crate::evolve::build::Grids>) -> Optimal4d {
+        Optimal4d {
+            mission,
+            grids: Some(grids),
+        }
+    }
+}
+
+impl super::Planner for Optimal4d {
+    fn name(&self) -> &'static str {
+        "optimal"
+    }
+
+    fn plan(&mut self, grid: &crate::grid::PlanningGrid, _seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
+        let failed = |e: String| Outcome {
+            algorithm: "optimal",
+            variant: format!("error: {e}"),
+            best: None,
+            status: Status::NoFeasiblePath,
+            iterations: 1,
+            last_fates: Fates::default(),
+            work: 0,
+            proven_optimal: false,
+        };
+        let grids = match &self.grids {
+            Some(g) => g.clone(),
+            None => match crate::evolve::build::Grids::open(&self.mission) {
+                Ok(g) => {
+                    let g = std::sync::Arc::new(g);
+                    self.grids = Some(g.clone());
+                    g
+                }
+                Err(e) => return failed(format!("{e:#}")),
+            },
+        };
+        match crate::evolve::build::optimum(&grids, grid, 0.0, ctl) {
+            Ok((r, _)) => r.outcome(),
+            Err(e) => failed(e),
+        }
+    }
+}
