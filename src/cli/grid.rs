@@ -14,10 +14,20 @@ pub struct GridArgs {
     /// Print the whole grid as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// The product valid at this time (RFC 3339, e.g. 2020-05-26T03:00:00Z)
+    /// instead of the one in force at take-off.
+    #[arg(long)]
+    pub valid: Option<String>,
+    /// This altitude (m) instead of the mission's.
+    #[arg(long)]
+    pub altitude: Option<f64>,
 }
 
 pub fn run_grid(args: &GridArgs) -> anyhow::Result<()> {
-    let setup = Setup::load(&args.mission)?;
+    let setup = match (&args.valid, args.altitude) {
+        (None, None) => Setup::load(&args.mission)?,
+        (valid, altitude) => crate::evolve::cli::grid_setup(&args.mission, valid.as_deref(), altitude)?,
+    };
     if args.json {
         println!("{}", serde_json::to_string(&GridReport::new(&setup))?);
         return Ok(());

@@ -46,6 +46,9 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
     }
     crate::planner::limits::check_plan(args.algo, &setup.mission, &setup.grid)
         .map_err(|e| anyhow::Error::new(e).context(setup.mission.origin()))?;
+    if crate::evolve::active(&setup.mission) {
+        return crate::evolve::cli::run_plan(args, setup);
+    }
     let mut planner = args.algo.planner(&setup.mission);
     let t0 = Instant::now();
     let outcome = run(planner.as_mut(), &setup.grid, args.seed);

@@ -113,7 +113,9 @@ pub fn products(m: &Mission, valid_times: &[DateTime<Utc>]) -> Result<Vec<(usize
                     takeoff.to_rfc3339()
                 ));
             }
-            Ok((k0..valid_times.len()).map(|k| (k, hours(takeoff, valid_times[k]))).collect())
+            Ok((k0..valid_times.len())
+                .map(|k| (k, hours(takeoff, valid_times[k])))
+                .collect())
         }
     }
 }
@@ -121,7 +123,12 @@ pub fn products(m: &Mission, valid_times: &[DateTime<Utc>]) -> Result<Vec<(usize
 /// The graph of a mission over `products` (from [`products`]), with the
 /// base grid's endpoints, hazards and flight state; departing `depart_h`
 /// hours after take-off.
-pub fn graph(grids: &Grids, base: &PlanningGrid, products: &[(usize, f64)], depart_h: f64) -> Result<TimeGraph, String> {
+pub fn graph(
+    grids: &Grids,
+    base: &PlanningGrid,
+    products: &[(usize, f64)],
+    depart_h: f64,
+) -> Result<TimeGraph, String> {
     let m = grids.mission();
     let (levels, start_level) = config::levels(m);
     let vt = grids.valid_times();
@@ -154,7 +161,12 @@ pub fn graph(grids: &Grids, base: &PlanningGrid, products: &[(usize, f64)], depa
 /// found within a shorter horizon is the optimum over the whole, since any
 /// path that ends later is slower. The error is one line: a horizon shorter
 /// than the flight, or a graph that cannot be built.
-pub fn optimum(grids: &Grids, base: &PlanningGrid, depart_h: f64, ctl: &mut RunCtl<'_>) -> Result<(Result4, TimeGraph), String> {
+pub fn optimum(
+    grids: &Grids,
+    base: &PlanningGrid,
+    depart_h: f64,
+    ctl: &mut RunCtl<'_>,
+) -> Result<(Result4, TimeGraph), String> {
     let m = grids.mission();
     let all = products(m, &grids.valid_times())?;
     if m.planning.weather == WeatherMode::Frozen {

@@ -44,7 +44,10 @@ pub fn validate(m: &Mission) -> Result<(), (String, String)> {
     if m.route.max_level_changes > MAX_LEVEL_CHANGES {
         return bad(
             "route.max_level_changes",
-            format!("expected at most {MAX_LEVEL_CHANGES}, got {}", m.route.max_level_changes),
+            format!(
+                "expected at most {MAX_LEVEL_CHANGES}, got {}",
+                m.route.max_level_changes
+            ),
         );
     }
     let Some(levels) = &m.route.levels_m else {
@@ -63,7 +66,10 @@ pub fn validate(m: &Mission) -> Result<(), (String, String)> {
     if let Some(l) = levels.iter().find(|l| !(l.is_finite() && (0.0..=20000.0).contains(*l))) {
         return bad("route.levels_m", format!("expected altitudes in 0..20000 m, got {l}"));
     }
-    if levels.windows(2).any(|w| !(w[1] > w[0])) {
+    if levels
+        .windows(2)
+        .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+    {
         return bad(
             "route.levels_m",
             format!("expected levels in increasing order, each once, got {}", list()),

@@ -38,6 +38,12 @@ use chrono::{DateTime, Utc};
 use crate::grid::{PlanningGrid, haversine_km, heading};
 use crate::meteo::{self, Infeasible};
 
+/// Whether `x` is a number above zero (NaN is not).
+#[inline]
+pub(crate) fn positive(x: f64) -> bool {
+    x > 0.0
+}
+
 /// No such move (off the grid).
 const NO_CELL: u32 = u32::MAX;
 /// Speeds this close to zero count as zero at a relaxed departure (a root of
@@ -137,7 +143,11 @@ impl TimeGraph {
     /// (`grids[l][k]`), all of the base grid's shape. The base grid gives the
     /// endpoints, the initial direction, the in-flight start, the operator's
     /// hazards (closed in every product) and the UAV's limits.
-    pub fn from_grids(base: &PlanningGrid, grids: &[Vec<&PlanningGrid>], spec: GraphSpec) -> Result<TimeGraph, GraphError> {
+    pub fn from_grids(
+        base: &PlanningGrid,
+        grids: &[Vec<&PlanningGrid>],
+        spec: GraphSpec,
+    ) -> Result<TimeGraph, GraphError> {
         let n_levels = spec.levels_m.len();
         let n_products = spec.times_h.len();
         let bad = |m: String| Err(GraphError::Invalid(m));
@@ -150,7 +160,12 @@ impl TimeGraph {
         if spec.products.len() != n_products || spec.valid_times.len() != n_products {
             return bad("products, valid times and times disagree in length".into());
         }
-        if spec.times_h.windows(2).any(|w| !(w[1] > w[0])) || spec.times_h.iter().any(|t| !t.is_finite()) {
+        if spec
+            .times_h
+            .windows(2)
+            .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+            || spec.times_h.iter().any(|t| !t.is_finite())
+        {
             return bad("product times must be finite and increasing".into());
         }
         if spec.hold_last && n_products != 1 {
@@ -216,7 +231,7 @@ impl TimeGraph {
                         let v = meteo::ground_speed(airspeed, c.u_ms, c.v_ms, theta[idx * n + m], model);
                         ground[(lc * n + m) * p + k] = v;
                         let gm = &mut ground_max[lc * n + m];
-                        if v.is_finite() && !(*gm >= v) {
+                        if v.is_finite() && (gm.is_nan() || *gm < v) {
                             *gm = v;
                         }
                     }
@@ -264,6 +279,20 @@ impl TimeGraph {
             ground_max,
             any_free,
         })
+    }
+
+    /// Tests: sets the length and the per-product ground speeds of one
+    /// move at one level.
+    #[cfg(test)]
+    pub(crate) fn set_move_for_test(&mut self, l: usize, cell: usize, m: usize, dist_km: f64, speeds: &[f64]) {
+        let n = self.n_moves;
+        let p = self.n_products;
+        assert_eq!(speeds.len(), p);
+        self.dist[cell * n + m] = dist_km;
+        let lc = l * self.n_cells() + cell;
+        let i = (lc * n + m) * p;
+        self.ground[i..i + p].copy_from_slice(speeds);
+        self.ground_max[lc * n + m] = speeds.iter().copied().fold(f64::NAN, f64::max);
     }
 
     pub fn n_cells(&self) -> usize {
@@ -470,7 +499,7 @@ impl TimeGraph {
     /// horizon. `relaxed` accepts a zero speed at the departure itself.
     pub fn fly(&self, l: usize, cell: usize, m: usize, t: f64, relaxed: bool) -> Option<f64> {
         let mut r = self.dist_km(cell, m);
-        if !(r > 0.0) {
+        if !positive(r) {
             return None;
         }
         let g = self.speeds(l, cell, m);
@@ -482,7 +511,7 @@ impl TimeGraph {
         loop {
             if k + 1 >= p {
                 let g0 = g[p - 1];
-                if !self.spec.hold_last || !(g0 > 0.0) {
+                if !self.spec.hold_last || !positive(g0) {
                     return None;
                 }
                 return Some(t + r / g0);
@@ -494,7 +523,7 @@ impl TimeGraph {
             }
             let s = (gb - ga) / (t1 - t0);
             let mut g0 = if t == t0 { ga } else { ga + s * (t - t0) };
-            if !(g0 > 0.0) {
+            if !positive(g0) {
                 if relaxed && first && g0 > -ROOT_SLACK_KMH {
                     g0 = 0.0;
                 } else {
@@ -511,7 +540,7 @@ impl TimeGraph {
                 continue;
             }
             let disc = g0 * g0 + 2.0 * s * r;
-            if !(disc > 0.0) {
+            if !positive(disc) {
                 return None;
             }
             let dt = 2.0 * r / (g0 + disc.sqrt());
@@ -622,11 +651,11 @@ mod tests {
         let dt = 1e-6;
         while x < r {
             let v = g.ground_at(0, cell, m, t);
-            if !(v > 0.0) {
+            if !positive(v) {
                 return None;
             }
             let v2 = g.ground_at(0, cell, m, t + dt);
-            if !(v2 > 0.0) {
+            if !positive(v2) {
                 return None;
             }
             let step = 0.5 * (v + v2) * dt;
@@ -642,19 +671,19 @@ mod tests {
     #[test]
     fn travel_time_integrates_the_linear_ground_speed() {
         let params = testgrid::params(45.0, 4000.0, 8);
-        let grids: Vec<PlanningGrid> = (0..4)
+        let grids: Vec<PlanningGrid> = (0..6)
             .filter_map(|k| testgrid::random(7 + k, 4, 4, 0.0, params.clone()))
             .collect();
-        assert_eq!(grids.len(), 4);
+        assert_eq!(grids.len(), 6);
         // Short intervals, so that a move spans several.
-        let g = graph_of(&grids, &[0.0, 0.05, 0.12, 0.2]);
+        let g = graph_of(&grids, &[0.0, 0.05, 0.12, 0.2, 0.45, 0.9]);
         let mut checked = 0;
         for cell in 0..g.n_cells() {
             for m in 0..g.n_moves {
                 if g.step(cell, m).is_none() {
                     continue;
                 }
-                for t in [0.0, 0.01, 0.05, 0.07] {
+                for t in [0.0, 0.01, 0.05, 0.07, 0.15, 0.3] {
                     let exact = g.fly(0, cell, m, t, false);
                     let num = integrate(&g, cell, m, t);
                     match (exact, num) {
@@ -668,7 +697,7 @@ mod tests {
                             // the numerical step only.
                             let t_end = a.or(b).unwrap_or(t);
                             assert!(
-                                (g.ground_at(0, cell, m, t_end)).abs() < 1.0 || t_end > 0.19,
+                                (g.ground_at(0, cell, m, t_end)).abs() < 1.0 || t_end > 0.89,
                                 "{cell} {m} {t}: {a:?} vs {b:?}"
                             );
                         }
@@ -677,6 +706,69 @@ mod tests {
             }
         }
         assert!(checked > 100, "{checked}");
+    }
+
+    /// A one-level graph on a 5 x 5 grid at `times` whose move (centre,
+    /// its first move) is `dist_km` long with ground speeds `speeds`.
+    fn one_move(times: &[f64], hold_last: bool, dist_km: f64, speeds: &[f64]) -> (TimeGraph, usize, usize) {
+        let mut params = testgrid::params(180.0, 4000.0, 8);
+        params.p_min_km = 1.0;
+        let grid = testgrid::random(11, 5, 5, 0.0, params).expect("grid");
+        let grids = vec![grid; times.len()];
+        let mut g = graph_of(&grids, times);
+        g.spec.hold_last = hold_last;
+        let cell = 12;
+        let m = (0..g.n_moves).find(|&m| g.step(cell, m).is_some()).expect("a move");
+        g.set_move_for_test(0, cell, m, dist_km, speeds);
+        (g, cell, m)
+    }
+
+    #[test]
+    fn travel_time_at_known_values() {
+        let close = |a: Option<f64>, b: f64| a.is_some_and(|a| (a - b).abs() < 1e-12);
+        // Accelerating 100 -> 200 km/h over 1 h: 100 t + 50 t^2 = 150 at t = 1.
+        let (g, c, m) = one_move(&[0.0, 1.0, 2.0], false, 150.0, &[100.0, 200.0, 200.0]);
+        assert!(
+            close(g.fly(0, c, m, 0.0, false), 1.0),
+            "{:?}",
+            g.fly(0, c, m, 0.0, false)
+        );
+        // Departing at 0.5 (150 km/h), the rest of the interval covers 87.5 km.
+        let (g, c, m) = one_move(&[0.0, 1.0, 2.0], false, 87.5, &[100.0, 200.0, 200.0]);
+        assert!(close(g.fly(0, c, m, 0.5, false), 1.0));
+        // Across an interval: 150 km in the first, 200 km at 200 km/h after.
+        let (g, c, m) = one_move(&[0.0, 1.0, 2.0], false, 350.0, &[100.0, 200.0, 200.0]);
+        assert!(close(g.fly(0, c, m, 0.0, false), 2.0));
+        // Decelerating 200 -> 100: 200 t - 50 t^2 = 150 at t = 1.
+        let (g, c, m) = one_move(&[0.0, 1.0], false, 150.0, &[200.0, 100.0]);
+        assert!(close(g.fly(0, c, m, 0.0, false), 1.0));
+        // Slowing to a stop at 0.5 h (25 km flown by then): 20 km take
+        // t with t^2 - t + 0.2 = 0, t = (1 - sqrt 0.2) / 2; 30 km are never flown.
+        let (g, c, m) = one_move(&[0.0, 1.0], false, 20.0, &[100.0, -100.0]);
+        assert!(close(g.fly(0, c, m, 0.0, false), (1.0 - 0.2f64.sqrt()) / 2.0));
+        let (g, c, m) = one_move(&[0.0, 1.0], false, 30.0, &[100.0, -100.0]);
+        assert_eq!(g.fly(0, c, m, 0.0, false), None);
+        // No extrapolation: 150 km at 100 km/h end past the last product.
+        let (g, c, m) = one_move(&[0.0, 1.0], false, 150.0, &[100.0, 100.0]);
+        assert_eq!(g.fly(0, c, m, 0.0, false), None);
+        assert_eq!(g.arrive(0, c, m, 0, 0.0), None);
+        // Frozen weather holds the one product: 150 km at 100 km/h.
+        let (g, c, m) = one_move(&[0.0], true, 150.0, &[100.0]);
+        assert!(close(g.fly(0, c, m, 0.0, false), 1.5));
+        assert!(close(g.fly(0, c, m, 7.0, false), 8.5));
+    }
+
+    #[test]
+    fn the_relaxed_move_waits_for_a_positive_speed() {
+        // -50 -> 100 km/h over [0, 1]: zero at 1/3 h, slope 150 km/h^2; from
+        // rest 15 km take 2 r / sqrt(2 s r) = 30 / sqrt(4500) h.
+        let (g, c, m) = one_move(&[0.0, 1.0, 2.0], false, 15.0, &[-50.0, 100.0, 100.0]);
+        assert_eq!(g.arrive(0, c, m, 0, 0.0), None);
+        let e = g.earliest(0, c, m, 0, 0.0).expect("a departure");
+        assert!((e - (1.0 / 3.0 + 30.0 / 4500f64.sqrt())).abs() < 1e-9, "{e}");
+        // Departing just after the zero arrives just after the relaxed arrival.
+        let a = g.arrive(0, c, m, 0, 1.0 / 3.0 + 1e-9).expect("flies");
+        assert!(a >= e && a - e < 1e-3, "{a} {e}");
     }
 
     #[test]
@@ -698,7 +790,10 @@ mod tests {
                         last = a;
                     }
                     let e = g.earliest(0, cell, m, 0, t).unwrap_or(f64::INFINITY);
-                    assert!(e >= last_relaxed - 1e-12, "relaxed {cell} {m} {t}: {e} < {last_relaxed}");
+                    assert!(
+                        e >= last_relaxed - 1e-12,
+                        "relaxed {cell} {m} {t}: {e} < {last_relaxed}"
+                    );
                     last_relaxed = e;
                     // Never later than any exact departure at or after t.
                     for j in i..(i + 40).min(300) {

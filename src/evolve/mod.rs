@@ -16,8 +16,10 @@
 //! ```
 
 pub mod build;
+pub mod cli;
 pub mod config;
 pub mod graph;
+pub mod iiwd;
 pub mod path;
 
 pub use config::{PlanningParams, WeatherMode, active, levels};

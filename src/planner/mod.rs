@@ -197,8 +197,13 @@ impl Algorithm {
     /// A planner of this kind with the mission's parameters.
     pub fn planner(self, mission: &Mission) -> Box<dyn Planner> {
         match self {
+            Algorithm::Iiwd if crate::evolve::active(mission) => {
+                Box::new(crate::evolve::iiwd::Iiwd4Planner::new(mission.clone()))
+            }
             Algorithm::Iiwd => Box::new(iiwd::Iiwd::new(mission.iiwd.clone())),
-            Algorithm::Optimal if crate::evolve::active(mission) => Box::new(optimal4d::Optimal4d::new(mission.clone())),
+            Algorithm::Optimal if crate::evolve::active(mission) => {
+                Box::new(optimal4d::Optimal4d::new(mission.clone()))
+            }
             Algorithm::Optimal => Box::new(optimal::Optimal::new(mission.optimal.clone())),
             Algorithm::Aco => Box::new(aco::Aco::new(mission.aco.clone())),
             Algorithm::Ga => Box::new(ga::Ga::new(mission.ga.clone())),

@@ -141,7 +141,7 @@ fn bound_edge(g: &TimeGraph, l1: usize, cell: usize, m: usize, l2: usize) -> Opt
     }
     let to = g.step(cell, m)?;
     let v = g.fastest_kmh(l1, cell, m);
-    if !(v > 0.0) {
+    if !crate::evolve::graph::positive(v) {
         return None;
     }
     if !(g.ever_free(l1, cell) && g.ever_free(l1, to) && g.ever_free(l2, cell) && g.ever_free(l2, to)) {
@@ -186,7 +186,10 @@ pub fn to_go(g: &TimeGraph, weight: Weight, ctl: &RunCtl<'_>) -> Option<ToGo4> {
             let s = idx(g.dest, l, m);
             if has_in[s] {
                 val[s] = 0.0;
-                heap.push(Queued { key: 0.0, state: s as u32 });
+                heap.push(Queued {
+                    key: 0.0,
+                    state: s as u32,
+                });
             }
         }
     }
@@ -212,7 +215,9 @@ pub fn to_go(g: &TimeGraph, weight: Weight, ctl: &RunCtl<'_>) -> Option<ToGo4> {
             if l1 != l2 && g.spec.max_changes == 0 {
                 continue;
             }
-            let Some((to, d, t)) = bound_edge(g, l1, p, m, l2) else { continue };
+            let Some((to, d, t)) = bound_edge(g, l1, p, m, l2) else {
+                continue;
+            };
             debug_assert_eq!(to, cell);
             let cand = key + w(d, t);
             for m_in in 0..n {
@@ -322,12 +327,17 @@ fn forward(g: &TimeGraph, ctl: &RunCtl<'_>, work: &mut u64) -> Option<Option<Rel
                 if usize::from(min_c[key2]) <= c2 {
                     continue;
                 }
-                let Some(a) = g.earliest(l, cell, m, l2, t) else { continue };
+                let Some(a) = g.earliest(l, cell, m, l2, t) else {
+                    continue;
+                };
                 let s2 = enc(to, l2, m, c2);
                 if a < tau[s2] {
                     tau[s2] = a;
                     pred[s2] = s as u32;
-                    heap.push(Queued { key: a, state: s2 as u32 });
+                    heap.push(Queued {
+                        key: a,
+                        state: s2 as u32,
+                    });
                 }
             }
         }
@@ -435,7 +445,9 @@ impl BranchAndBound<'_> {
                 if c2 > g.spec.max_changes {
                     continue;
                 }
-                let Some(t2) = g.arrive(level, cell, m, l2, t) else { continue };
+                let Some(t2) = g.arrive(level, cell, m, l2, t) else {
+                    continue;
+                };
                 if to == g.dest {
                     if d2 <= l_max && t2 < cutoff && arrival.is_none_or(|(a, _)| t2 < a) {
                         arrival = Some((t2, l2));
@@ -463,8 +475,11 @@ impl BranchAndBound<'_> {
             top.end = self.children.len() as u32;
         }
         if let Some((t2, l2)) = arrival {
-            let mut path: Vec<(usize, usize)> =
-                self.frames.iter().map(|f| (f.cell as usize, usize::from(f.level))).collect();
+            let mut path: Vec<(usize, usize)> = self
+                .frames
+                .iter()
+                .map(|f| (f.cell as usize, usize::from(f.level)))
+                .collect();
             path.push((g.dest, l2));
             self.best_time = t2;
             self.best = Some(path);
@@ -689,7 +704,10 @@ impl Optimal4d {
     }
 
     /// Plans on grids already open (the console's world).
-    pub fn with_grids(mission: crate::mission::Mission, grids: std::sync::Arc<crate::evolve::build::Grids>) -> Optimal4d {
+    pub fn with_grids(
+        mission: crate::mission::Mission,
+        grids: std::sync::Arc<crate::evolve::build::Grids>,
+    ) -> Optimal4d {
         Optimal4d {
             mission,
             grids: Some(grids),
