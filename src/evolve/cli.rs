@@ -142,10 +142,15 @@ pub fn run_plan(args: &PlanArgs, setup: Setup) -> anyhow::Result<bool> {
             "time-dependent graph",
             opt_ms,
         ),
-        Algorithm::Iiwd => {
+        Algorithm::Iiwd | Algorithm::IiwdPaper => {
             let g = full_graph(&grids, base)?;
             let t1 = Instant::now();
-            let r = super::iiwd::Iiwd4::new(m.iiwd.clone()).plan(&g, args.seed, &mut ctl);
+            let params = if args.algo == Algorithm::IiwdPaper {
+                m.iiwd.literal()
+            } else {
+                m.iiwd.clone()
+            };
+            let r = super::iiwd::Iiwd4::new(params).plan(&g, args.seed, &mut ctl);
             let ms = t1.elapsed().as_secs_f64() * 1e3;
             (r.outcome, r.best, g, "time-dependent graph", ms)
         }

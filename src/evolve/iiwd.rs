@@ -374,6 +374,7 @@ impl Iiwd4 {
                 fates,
                 distinct: 0,
                 soil: None,
+                visits: None,
             });
         }
         let plan = best.map(|(_, path, it)| {

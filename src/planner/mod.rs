@@ -231,6 +231,11 @@ impl Algorithm {
             Algorithm::Ga => Box::new(ga::Ga::new(mission.ga.clone())),
             Algorithm::Qlearn => Box::new(qlearn::Qlearn::new(mission.qlearn.clone(), qlearn::Reward::Paper)),
             Algorithm::QlearnTime => Box::new(qlearn::Qlearn::new(mission.qlearn.clone(), qlearn::Reward::Time)),
+            Algorithm::IiwdPaper if crate::evolve::active(mission) => {
+                let mut m = mission.clone();
+                m.iiwd = m.iiwd.literal();
+                Box::new(crate::evolve::iiwd::Iiwd4Planner::new(m))
+            }
             Algorithm::IiwdPaper => Box::new(iiwd::Iiwd::new(mission.iiwd.literal())),
         }
     }

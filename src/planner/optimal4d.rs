@@ -560,6 +560,7 @@ fn report(ctl: &mut RunCtl<'_>, best: Option<&Plan4>) {
         fates: Fates::default(),
         distinct: usize::from(found.is_some()),
         soil: None,
+        visits: None,
     });
 }
 
