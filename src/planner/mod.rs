@@ -12,6 +12,7 @@ pub mod ga;
 pub mod iiwd;
 pub mod limits;
 pub mod optimal;
+pub mod optimal4d;
 pub mod qlearn;
 pub mod walk;
 
@@ -218,12 +219,23 @@ impl Algorithm {
     /// A planner of this kind with the mission's parameters.
     pub fn planner(self, mission: &Mission) -> Box<dyn Planner> {
         match self {
+            Algorithm::Iiwd if crate::evolve::active(mission) => {
+                Box::new(crate::evolve::iiwd::Iiwd4Planner::new(mission.clone()))
+            }
             Algorithm::Iiwd => Box::new(iiwd::Iiwd::new(mission.iiwd.clone())),
+            Algorithm::Optimal if crate::evolve::active(mission) => {
+                Box::new(optimal4d::Optimal4d::new(mission.clone()))
+            }
             Algorithm::Optimal => Box::new(optimal::Optimal::new(mission.optimal.clone())),
             Algorithm::Aco => Box::new(aco::Aco::new(mission.aco.clone())),
             Algorithm::Ga => Box::new(ga::Ga::new(mission.ga.clone())),
             Algorithm::Qlearn => Box::new(qlearn::Qlearn::new(mission.qlearn.clone(), qlearn::Reward::Paper)),
             Algorithm::QlearnTime => Box::new(qlearn::Qlearn::new(mission.qlearn.clone(), qlearn::Reward::Time)),
+            Algorithm::IiwdPaper if crate::evolve::active(mission) => {
+                let mut m = mission.clone();
+                m.iiwd = m.iiwd.literal();
+                Box::new(crate::evolve::iiwd::Iiwd4Planner::new(m))
+            }
             Algorithm::IiwdPaper => Box::new(iiwd::Iiwd::new(mission.iiwd.literal())),
         }
     }
