@@ -504,3 +504,269 @@ proptest! {
         }
     }
 }
+
+// ---- Issue 12: bounded work, no panics, safe files ----------------------
+
+#[path = "../fuzz/grib2_build.rs"]
+mod grib2_build;
+
+/// The sections of the first message of `b`: (number, start, length).
+fn sections(b: &[u8]) -> Vec<(u8, usize, usize)> {
+    let mut out = Vec::new();
+    let mut at = 16;
+    while at + 5 <= b.len() && &b[at..at + 4] != b"7777" {
+        let len = u32::from_be_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]]) as usize;
+        out.push((b[at + 4], at, len));
+        at += len;
+    }
+    out
+}
+
+fn section_start(b: &[u8], num: u8) -> usize {
+    sections(b)
+        .iter()
+        .find(|s| s.0 == num)
+        .map(|s| s.1)
+        .expect("the section is in the message")
+}
+
+/// Runs the program with `args`; (exit code, stdout, stderr).
+fn wxplan(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_wxplan"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("wxplan-grib-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch dir");
+    d
+}
+
+/// Raising section 5's "true length of the last group" (octets 43-46) of
+/// gfs.complex.grib2 made `inspect` and `grid` use 2.1 GB (268435456),
+/// abort on 8 GB (1073741824) or 34 GB (4294967295): each is refused before
+/// decoding, naming the octets.
+#[test]
+fn a_raised_last_group_length_is_refused_before_decoding() {
+    let data = data_or_skip!();
+    let bytes = std::fs::read(data.join("gfs.complex.grib2")).expect("shared file");
+    let s5 = section_start(&bytes, 5);
+    for raised in [268_435_456u32, 1_073_741_824, 4_294_967_295] {
+        let mut b = bytes.clone();
+        b[s5 + 42..s5 + 46].copy_from_slice(&raised.to_be_bytes());
+        let inv = grib::inventory_bytes("raised.grib2", &b).expect("the file is still listed");
+        let Some(Err(why)) = &inv.fields[0].decoded else {
+            panic!("the field should not decode: {:?}", inv.fields[0].decoded);
+        };
+        assert!(
+            why.contains(&format!("the last group declares {raised}, section 5 octets 43-46")),
+            "{why}"
+        );
+        assert!(why.contains("but section 5 declares 1038240 packed values"), "{why}");
+        let e = GribSource::from_bytes("raised.grib2", &b)
+            .expect_err("refused")
+            .to_string();
+        assert!(e.starts_with("raised.grib2: corrupt or truncated GRIB2 file: gh at 500 hPa (message 0.0) cannot be decoded: the group lengths add up to"), "{e}");
+    }
+}
+
+/// A file of 307 messages each declaring 5477 x 5477 points (a constant
+/// field: no data bytes) took 60 s; the whole-file budget refuses it before
+/// the first field is decoded.
+#[test]
+fn many_messages_declaring_huge_grids_are_refused_by_the_budget() {
+    let f = grib2_build::Field::grid((0, 0), 50_000, 2, 2, 0.0, 0.0, |_, _| 250.0);
+    let (mut m, off) = grib2_build::message(&grib2_build::Field { bits: 0, ..f });
+    let n = 5477u32;
+    let s3 = off.sections[3];
+    m[s3 + 6..s3 + 10].copy_from_slice(&(n * n).to_be_bytes());
+    m[s3 + 30..s3 + 34].copy_from_slice(&n.to_be_bytes());
+    m[s3 + 34..s3 + 38].copy_from_slice(&n.to_be_bytes());
+    let s5 = off.sections[5];
+    m[s5 + 5..s5 + 9].copy_from_slice(&(n * n).to_be_bytes());
+    let one = grib::inventory_bytes("one.grib2", &m).expect("one such field is read");
+    assert_eq!(one.fields[0].decoded, Some(Ok(())), "{:?}", one.fields[0]);
+    let file: Vec<u8> = m.iter().copied().cycle().take(m.len() * 307).collect();
+    let total = 307u64 * u64::from(n * n);
+    for e in [
+        grib::inventory_bytes("huge.grib2", &file)
+            .map(|_| ())
+            .expect_err("refused"),
+        GribSource::from_bytes("huge.grib2", &file)
+            .map(|_| ())
+            .expect_err("refused"),
+        grib::point_values_bytes("huge.grib2", &file, 1.0, 1.0)
+            .map(|_| ())
+            .expect_err("refused"),
+    ] {
+        let e = e.to_string();
+        assert!(
+            e.contains(&format!("its 307 fields to decode declare {total} grid points together, more than the 1000000000 one file may have")),
+            "{e}"
+        );
+        assert!(!e.contains('\n'));
+    }
+}
+
+/// A section 6 cut to its 5-byte header exited with a `capacity overflow`
+/// panic message and a backtrace note before the error: now one line.
+#[test]
+fn a_section_6_cut_to_its_header_gives_one_line() {
+    let data = data_or_skip!();
+    let bytes = std::fs::read(data.join("gfs.complex.grib2")).expect("shared file");
+    let (_, s6, len6) = sections(&bytes).into_iter().find(|s| s.0 == 6).expect("section 6");
+    let mut b = bytes[..s6].to_vec();
+    b.extend_from_slice(&[0, 0, 0, 5, 6]);
+    b.extend_from_slice(&bytes[s6 + len6..]);
+    grib2_build::fix_total(&mut b);
+    let d = scratch("cut6");
+    let p = d.join("cut6.grib2");
+    std::fs::write(&p, &b).expect("write");
+    let (code, out, err) = wxplan(&["inspect", p.to_str().expect("utf-8 path")]);
+    assert_eq!(code, 1, "{out}{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("backtrace") && !err.contains("capacity overflow"),
+        "{err}"
+    );
+    assert!(err.contains("section 6 at byte"), "{err}");
+    assert!(
+        err.contains("has 5 bytes, fewer than the 6 every section 6 has"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `/dev/zero` as a weather file was read until memory ran out, a FIFO
+/// blocked forever: only regular files are read.
+#[test]
+fn devices_and_fifos_are_refused_as_weather_files() {
+    let zero = Path::new("/dev/zero");
+    if zero.exists() {
+        let e = GribSource::open(&[zero.to_path_buf()])
+            .expect_err("a device")
+            .to_string();
+        assert_eq!(
+            e,
+            "/dev/zero: the GRIB file is a character device, expected a regular file"
+        );
+        let (code, _, err) = wxplan(&["inspect", "/dev/zero"]);
+        assert_eq!((code, err.trim_end()), (1, format!("wxplan: {e}").as_str()));
+    }
+    let d = scratch("fifo");
+    let fifo = d.join("weather.grib2");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success());
+    if !made {
+        eprintln!("SKIPPED (FIFO part): mkfifo is not available");
+        return;
+    }
+    // No writer: opening it for reading would block forever.
+    let e = GribSource::open(std::slice::from_ref(&fifo))
+        .expect_err("a FIFO")
+        .to_string();
+    assert!(
+        e.ends_with("weather.grib2: the GRIB file is a FIFO (named pipe), expected a regular file"),
+        "{e}"
+    );
+    // A mission naming it refuses it the same way.
+    let m = d.join("m.toml");
+    std::fs::write(
+        &m,
+        "name = \"fifo\"\n[route]\nstart = { lat = 30.0, lon = 110.0 }\ndest = { lat = 31.0, lon = 111.0 }\naltitude_m = 3000.0\n[weather]\nsource = \"grib\"\nfiles = [\"weather.grib2\"]\n",
+    )
+    .expect("write");
+    let (code, _, err) = wxplan(&["grid", m.to_str().expect("utf-8 path")]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("is a FIFO (named pipe), expected a regular file"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `UnclassifiedError("inconsistent bitmap")` and `LengthMismatch` were
+/// printed by `inspect`: the errors now say what is wrong in plain words.
+#[test]
+fn bitmap_and_length_errors_say_what_is_wrong() {
+    let mut f = grib2_build::Field::grid((0, 0), 50_000, 4, 3, 30.0, 110.0, |i, j| {
+        if (i + j) % 3 == 0 {
+            f64::NAN
+        } else {
+            250.0 + f64::from(i + j)
+        }
+    });
+    f.bits = 12;
+    let (m, off) = grib2_build::message(&f);
+    let inv = grib::inventory_bytes("ok.grib2", &m).expect("read");
+    assert_eq!(inv.fields[0].decoded, Some(Ok(())), "the writer's bitmap decodes");
+    // One more point marked present than section 5 has values.
+    let mut b = m.clone();
+    b[off.sections[6] + 6] |= 0x80;
+    let inv = grib::inventory_bytes("bitmap.grib2", &b).expect("listed");
+    let Some(Err(why)) = &inv.fields[0].decoded else {
+        panic!("{:?}", inv.fields[0].decoded)
+    };
+    assert_eq!(
+        why,
+        "the bitmap (section 6) marks 9 of the 12 grid points present, but section 5 declares 8 packed values"
+    );
+    // The data cut short by two bytes.
+    let s7 = off.sections[7];
+    let mut b = m[..s7].to_vec();
+    let data_len = m.len() - 4 - s7 - 5;
+    b.extend_from_slice(&((data_len - 2 + 5) as u32).to_be_bytes());
+    b.push(7);
+    b.extend_from_slice(&m[s7 + 5..s7 + 5 + data_len - 2]);
+    b.extend_from_slice(b"7777");
+    grib2_build::fix_total(&mut b);
+    let inv = grib::inventory_bytes("short.grib2", &b).expect("listed");
+    let Some(Err(why)) = &inv.fields[0].decoded else {
+        panic!("{:?}", inv.fields[0].decoded)
+    };
+    assert_eq!(why, "8 values of 12 bits need 12 bytes of data, section 7 holds 10");
+    let (code, out, _) = {
+        let d = scratch("plain");
+        let p = d.join("short.grib2");
+        std::fs::write(&p, &b).expect("write");
+        let r = wxplan(&["inspect", p.to_str().expect("utf-8 path")]);
+        let _ = std::fs::remove_dir_all(&d);
+        r
+    };
+    assert_eq!(code, 0);
+    assert!(out.contains("section 7 holds 10"), "{out}");
+    assert!(
+        !out.contains("UnclassifiedError") && !out.contains("LengthMismatch"),
+        "{out}"
+    );
+}
+
+/// The writer the fuzzer uses makes products the source reads back: values
+/// at grid points, in every scanning order.
+#[test]
+fn generated_products_read_back_in_every_scanning_order() {
+    let b = grib2_build::product(&[850, 500], 4, 3, 30.0, 110.0);
+    let src = GribSource::from_bytes("gen.grib2", &b).expect("a plannable product");
+    assert_eq!(src.levels_hpa(0), vec![850.0, 500.0]);
+    let reference = grib::point_values_bytes("gen.grib2", &b, 31.0, 112.0).expect("inside");
+    for scanning in [0x00u8, 0x80, 0xc0, 0x40] {
+        let f = grib2_build::Field::grid((0, 0), 50_000, 4, 3, 30.0, 110.0, |i, j| 250.0 + f64::from(i * 10 + j));
+        let (m, _) = grib2_build::message(&grib2_build::Field { scanning, ..f });
+        let fields = grib::inventory_bytes("scan.grib2", &m).expect("read");
+        assert_eq!(fields.fields[0].decoded, Some(Ok(())), "scanning {scanning:#x}");
+        let pv = grib::point_values_bytes("scan.grib2", &m, 31.0, 112.0).expect("inside");
+        assert_eq!((pv.lat, pv.lon), (31.0, 112.0), "scanning {scanning:#x}");
+        let t = pv.levels[0].t_k.expect("t at the point");
+        // The writer keeps 2 decimals; column 2, row 1.
+        assert!((t - 271.0).abs() < 0.01, "scanning {scanning:#x}: {t}");
+    }
+    assert_eq!(reference.levels.len(), 2);
+}

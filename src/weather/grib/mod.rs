@@ -189,9 +189,28 @@ fn trim_num(x: f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
-/// The crate's error, on one line.
-fn crate_err(e: impl std::fmt::Display) -> String {
-    one_line(&e.to_string())
+/// The crate's error in plain words, on one line: its decoding errors print
+/// as Rust enums (`UnclassifiedError("inconsistent bitmap")`,
+/// `LengthMismatch`), which say nothing to a reader of `inspect`.
+fn crate_err(e: grib::GribError) -> String {
+    use grib::{DecodeError, GribError as E};
+    let text = match e {
+        E::DecodeError(DecodeError::LengthMismatch) => {
+            "the packed data are shorter or longer than section 5 declares".to_string()
+        }
+        E::DecodeError(DecodeError::NotSupported(what, n)) => format!("{what} value {n} is not supported"),
+        E::DecodeError(DecodeError::UnclassifiedError(s)) if s == "inconsistent bitmap" => {
+            "the bitmap (section 6) does not mark as many points present as section 5 declares packed values".into()
+        }
+        E::DecodeError(DecodeError::UnclassifiedError(s)) => s,
+        E::DecodeError(other) => format!("the data cannot be decoded ({other:?})"),
+        E::InternalDataError => "the sections of a submessage do not fit together".into(),
+        E::NotSupported(s) => format!("not supported: {s}"),
+        E::InvalidValueError(s) => format!("invalid value: {s}"),
+        E::Unknown(s) => s,
+        other => other.to_string(),
+    };
+    one_line(&text)
 }
 
 /// Collapses any run of whitespace (the crate prints some errors over
