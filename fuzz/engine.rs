@@ -444,9 +444,26 @@ pub struct Report {
     pub accepted: u64,
     pub panics: Vec<(u64, String)>,
     pub largest_alloc: usize,
+    /// Wall-clock time of the slowest input (a shared machine's load adds
+    /// to it) and CPU time of the slowest input (its own work).
     pub slowest: Duration,
     pub slowest_input: u64,
+    pub slowest_cpu: Duration,
+    pub slowest_cpu_input: u64,
     pub total: Duration,
+    pub seed: u64,
+}
+
+/// CPU time of the calling thread.
+pub fn thread_cpu() -> Duration {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: ts is a valid timespec to write to.
+    let ok = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) } == 0;
+    if ok {
+        Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
+    } else {
+        Duration::ZERO
+    }
 }
 
 impl Report {
@@ -456,8 +473,9 @@ impl Report {
 
     fn line_at(&self, total: Duration) -> String {
         format!(
-            "fuzz {}: {} inputs ({} accepted) in {:.1} s, {} panics, largest allocation {:.1} MiB, slowest input {:.3} s (#{}), process peak heap {:.1} MiB",
+            "fuzz {} (seed {}): {} inputs ({} accepted) in {:.1} s, {} panics, largest allocation {:.2} MiB, slowest input {:.3} s wall (#{}), {:.3} s CPU (#{}), process peak heap {:.1} MiB",
             self.format,
+            self.seed,
             self.inputs,
             self.accepted,
             total.as_secs_f64(),
@@ -465,6 +483,8 @@ impl Report {
             self.largest_alloc as f64 / (1 << 20) as f64,
             self.slowest.as_secs_f64(),
             self.slowest_input,
+            self.slowest_cpu.as_secs_f64(),
+            self.slowest_cpu_input,
             peak_live() as f64 / (1 << 20) as f64,
         )
     }
@@ -476,7 +496,7 @@ impl Report {
 /// [`CORPUS_MAX_LEN`] bytes, at most 256 kept). `text` chooses text
 /// mutations half the time. Inputs are cut to `max_len` bytes (the size limit
 /// of the format's reader). The slowest input is saved as
-/// `target/fuzz-failures/FORMAT-slowest.bin`.
+/// `target/fuzz-failures/FORMAT-SEED-slowest-{wall,cpu}.bin`.
 #[allow(clippy::too_many_arguments)]
 pub fn campaign(
     format: &'static str,
@@ -493,6 +513,7 @@ pub fn campaign(
     let mut rng = Rng::new(seed);
     let mut report = Report {
         format,
+        seed,
         ..Report::default()
     };
     let start = Instant::now();
@@ -517,14 +538,23 @@ pub fn campaign(
         CURRENT.store(i as usize, Ordering::Relaxed);
         take_largest();
         let t0 = Instant::now();
+        let c0 = thread_cpu();
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&input)));
         let dt = t0.elapsed();
+        let dc = thread_cpu().saturating_sub(c0);
+        if dc > report.slowest_cpu {
+            report.slowest_cpu = dc;
+            report.slowest_cpu_input = i;
+            if dc.as_millis() > 100 {
+                save_failure(format, seed, u64::MAX - 1, &input);
+            }
+        }
         report.largest_alloc = report.largest_alloc.max(take_largest());
         if dt > report.slowest {
             report.slowest = dt;
             report.slowest_input = i;
             if dt.as_millis() > 100 {
-                save_failure(format, u64::MAX, &input);
+                save_failure(format, seed, u64::MAX, &input);
             }
         }
         match outcome {
@@ -546,7 +576,7 @@ pub fn campaign(
                     .cloned()
                     .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
                     .unwrap_or_default();
-                save_failure(format, i, &input);
+                save_failure(format, seed, i, &input);
                 report.panics.push((i, msg));
             }
         }
@@ -560,13 +590,13 @@ pub fn campaign(
 }
 
 /// Saves a failing input under `target/fuzz-failures/`.
-fn save_failure(format: &str, i: u64, input: &[u8]) {
+fn save_failure(format: &str, seed: u64, i: u64, input: &[u8]) {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fuzz-failures");
     let _ = std::fs::create_dir_all(&dir);
-    let name = if i == u64::MAX {
-        format!("{format}-slowest.bin")
-    } else {
-        format!("{format}-{i}.bin")
+    let name = match i {
+        u64::MAX => format!("{format}-{seed}-slowest-wall.bin"),
+        n if n == u64::MAX - 1 => format!("{format}-{seed}-slowest-cpu.bin"),
+        _ => format!("{format}-{seed}-{i}.bin"),
     };
     let _ = std::fs::write(dir.join(name), input);
 }

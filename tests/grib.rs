@@ -770,3 +770,53 @@ fn generated_products_read_back_in_every_scanning_order() {
     }
     assert_eq!(reference.levels.len(), 2);
 }
+
+/// The GFS file's v fields that reuse an earlier bitmap (indicator 254)
+/// say so in words, not as the crate's `NotSupported(..)` enum.
+#[test]
+fn a_reused_bitmap_is_named_in_words() {
+    let data = data_or_skip!();
+    let inv = grib::inventory(&data.join(GFS)).expect("inventory");
+    let reused: Vec<_> = inv
+        .fields
+        .iter()
+        .filter_map(|f| match &f.decoded {
+            Some(Err(e)) => Some((f.message_text(), e.clone())),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(reused.len(), 5, "{reused:?}");
+    for (m, e) in &reused {
+        assert_eq!(
+            e, "it reuses the bitmap of an earlier field (section 6 bitmap indicator 254), which is not supported",
+            "message {m}"
+        );
+    }
+}
+
+/// The README's "Limits" states the GRIB2 budgets the code applies.
+#[test]
+fn the_readme_states_the_grib_budgets() {
+    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).expect("README.md");
+    let with_commas = |n: u64| {
+        let s = n.to_string();
+        let mut out = String::new();
+        for (k, c) in s.chars().enumerate() {
+            if k > 0 && (s.len() - k).is_multiple_of(3) {
+                out.push(',');
+            }
+            out.push(c);
+        }
+        out
+    };
+    let text = readme.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(text.contains(&format!(
+        "at most {} points a field",
+        with_commas(grib::MAX_POINTS as u64)
+    )));
+    assert!(text.contains(&format!("at most {} points in all", with_commas(grib::MAX_FILE_POINTS))));
+    assert_eq!(grib::MAX_KEPT_BYTES, 1 << 30);
+    assert!(text.contains("keep at most 1 GiB of values"));
+    assert_eq!(wxplan::files::read::MAX_GRIB_BYTES, 2 << 30);
+    assert!(text.contains("2 GiB for a GRIB file"));
+}

@@ -198,6 +198,9 @@ fn crate_err(e: grib::GribError) -> String {
         E::DecodeError(DecodeError::LengthMismatch) => {
             "the packed data are shorter or longer than section 5 declares".to_string()
         }
+        E::DecodeError(DecodeError::NotSupported(what, 254)) if what.contains("6.0") => {
+            "it reuses the bitmap of an earlier field (section 6 bitmap indicator 254), which is not supported".into()
+        }
         E::DecodeError(DecodeError::NotSupported(what, n)) => format!("{what} value {n} is not supported"),
         E::DecodeError(DecodeError::UnclassifiedError(s)) if s == "inconsistent bitmap" => {
             "the bitmap (section 6) does not mark as many points present as section 5 declares packed values".into()
