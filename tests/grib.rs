@@ -609,11 +609,38 @@ fn many_messages_declaring_huge_grids_are_refused_by_the_budget() {
     ] {
         let e = e.to_string();
         assert!(
-            e.contains(&format!("its 307 fields to decode declare {total} grid points together, more than the 1000000000 one file may have")),
+            e.starts_with(&format!("huge.grib2: too much to decode: its 307 fields to decode declare {total} grid points together, more than the 1000000000 one file may have")),
             "{e}"
         );
         assert!(!e.contains('\n'));
     }
+}
+
+/// Fields within the point budget whose values would take more than 1 GiB
+/// to keep (ten needed fields of 5477 x 5477 points, no region to crop to)
+/// are refused before decoding too.
+#[test]
+fn fields_too_large_to_keep_are_refused_before_decoding() {
+    let n = 5477u32;
+    let mut file = Vec::new();
+    for k in 0..10u32 {
+        let f = grib2_build::Field::grid((0, 0), 100_000 - 5_000 * k, 2, 2, 0.0, 0.0, |_, _| 250.0);
+        let (mut m, off) = grib2_build::message(&grib2_build::Field { bits: 0, ..f });
+        let s3 = off.sections[3];
+        m[s3 + 6..s3 + 10].copy_from_slice(&(n * n).to_be_bytes());
+        m[s3 + 30..s3 + 34].copy_from_slice(&n.to_be_bytes());
+        m[s3 + 34..s3 + 38].copy_from_slice(&n.to_be_bytes());
+        let s5 = off.sections[5];
+        m[s5 + 5..s5 + 9].copy_from_slice(&(n * n).to_be_bytes());
+        file.extend(m);
+    }
+    let e = GribSource::from_bytes("keep.grib2", &file)
+        .expect_err("refused")
+        .to_string();
+    assert!(
+        e.starts_with("keep.grib2: too much to decode: the values of its 10 fields to keep take 1145 MiB, more than the 1024 MiB one file may keep"),
+        "{e}"
+    );
 }
 
 /// A section 6 cut to its 5-byte header exited with a `capacity overflow`

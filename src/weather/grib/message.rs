@@ -514,22 +514,22 @@ fn check_budget(name: &str, listed: &[Listed], what: DecodeWhat) -> Result<(), G
     }
     let advice = "cut the file to the fields and region needed first, e.g. with wgrib2 `-match` and `-small_grib` or CDO `selname` and `sellonlatbox`";
     if points > MAX_FILE_POINTS {
-        return Err(GribError::corrupt(
-            name,
-            format!(
+        return Err(GribError::OverBudget {
+            path: name.to_string(),
+            detail: format!(
                 "its {fields} fields to decode declare {points} grid points together, more than the {MAX_FILE_POINTS} one file may have (a bound against corrupt files); {advice}"
             ),
-        ));
+        });
     }
     if kept > MAX_KEPT_BYTES {
-        return Err(GribError::corrupt(
-            name,
-            format!(
+        return Err(GribError::OverBudget {
+            path: name.to_string(),
+            detail: format!(
                 "the values of its {fields} fields to keep take {} MiB, more than the {} MiB one file may keep; {advice}",
                 kept.div_ceil(1 << 20),
                 MAX_KEPT_BYTES >> 20
             ),
-        ));
+        });
     }
     Ok(())
 }
@@ -698,13 +698,16 @@ fn decode<R: grib::Grib2Read>(
     };
     let mut out = vec![f32::NAN; window.grid.ni * window.grid.nj];
     let mut n = 0usize;
-    for (v, (i, j)) in values.zip(placement.scan.clone()) {
+    let mut values = values;
+    for (v, (i, j)) in values.by_ref().zip(placement.scan.clone()) {
         n += 1;
         let (jj, ii) = placement.place(i, j);
         if let Some(k) = window.index_of(jj, ii) {
             out[k] = if scale == 1.0 { v } else { (f64::from(v) * scale) as f32 };
         }
     }
+    // More values than points: count them all for the message.
+    n += values.count();
     if n != num_points {
         return Err(format!("decoded {n} values for {num_points} grid points"));
     }

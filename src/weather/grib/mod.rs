@@ -77,6 +77,9 @@ pub enum GribError {
     Edition1 { path: String },
     #[error("{path}: corrupt or truncated GRIB2 file: {detail}")]
     Corrupt { path: String, detail: String },
+    /// More to decode or keep than one file may ask for.
+    #[error("{path}: too much to decode: {detail}")]
+    OverBudget { path: String, detail: String },
     #[error(
         "{path}: {field} (message {message}) is on a {grid} grid (template 3.{template}); wxplan reads regular latitude/longitude grids (template 3.0) only: regrid the file to one first, e.g. with wgrib2 `-new_grid_winds earth -new_grid latlon LON0:NLON:DLON LAT0:NLAT:DLAT` or CDO `remapbil`"
     )]
