@@ -2,6 +2,7 @@
 
 pub mod algo;
 pub mod compare;
+pub mod export;
 pub mod fly;
 pub mod grid;
 pub mod inspect;
