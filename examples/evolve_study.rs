@@ -36,12 +36,19 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 struct Day {
-    frozen_planned_h: f64,
+    /// The static optimum's time on the product at take-off (`None`: no
+    /// path there).
+    frozen_planned_h: Option<f64>,
     frozen_flown_h: Option<f64>,
     frozen_risk: f64,
     frozen_breaks: usize,
+    /// Whether the frozen plan, flown on the evolving weather, keeps every
+    /// rule (windows included).
+    frozen_feasible: bool,
     evolving_h: Option<f64>,
     evolving_risk: f64,
+    /// How the 4D optimum ended.
+    evolving_status: String,
 }
 
 fn day(m: &Mission) -> anyhow::Result<Day> {
@@ -49,10 +56,24 @@ fn day(m: &Mission) -> anyhow::Result<Day> {
     let grids = Grids::new(Arc::new(MissionWorld::new(m.clone(), source)));
     let base = grids.grid(0, m.route.altitude_m).map_err(anyhow::Error::msg)?;
     let frozen = run(Algorithm::Optimal.planner(&frozen_mission(m)).as_mut(), &base, 0);
-    let Some(f) = frozen.best else {
-        anyhow::bail!("no frozen path");
-    };
     let (r, g) = build::optimum(&grids, &base, 0.0, &mut RunCtl::default()).map_err(anyhow::Error::msg)?;
+    let evolving_status = match (&r.best, r.proven_optimal, r.status) {
+        (Some(_), true, _) => "optimal".to_string(),
+        (_, _, s) => format!("{s:?}"),
+    };
+    let mut day = Day {
+        frozen_planned_h: None,
+        frozen_flown_h: None,
+        frozen_risk: f64::NAN,
+        frozen_breaks: 0,
+        frozen_feasible: false,
+        evolving_h: r.best.as_ref().map(|p| p.eval.metrics.flight_time_h),
+        evolving_risk: r.best.as_ref().map_or(f64::NAN, |p| p.eval.metrics.risk_degree),
+        evolving_status,
+    };
+    let Some(f) = frozen.best else {
+        return Ok(day);
+    };
     // The frozen path flown on every product (its flight may end later than
     // the optimum's horizon).
     let all = build::products(m, &grids.valid_times()).map_err(anyhow::Error::msg)?;
@@ -62,14 +83,12 @@ fn day(m: &Mission) -> anyhow::Result<Day> {
         build::graph(&grids, &base, &all, 0.0).map_err(anyhow::Error::msg)?
     };
     let (_, ev) = evaluate_at_level(&full, &f.path, full.spec.start_level);
-    Ok(Day {
-        frozen_planned_h: f.eval.metrics.flight_time_h,
-        frozen_flown_h: ev.connected.then_some(ev.metrics.flight_time_h),
-        frozen_risk: ev.metrics.risk_degree,
-        frozen_breaks: ev.window_breaks,
-        evolving_h: r.best.as_ref().map(|p| p.eval.metrics.flight_time_h),
-        evolving_risk: r.best.as_ref().map_or(f64::NAN, |p| p.eval.metrics.risk_degree),
-    })
+    day.frozen_planned_h = Some(f.eval.metrics.flight_time_h);
+    day.frozen_flown_h = ev.connected.then_some(ev.metrics.flight_time_h);
+    day.frozen_risk = ev.metrics.risk_degree;
+    day.frozen_breaks = ev.window_breaks;
+    day.frozen_feasible = ev.feasible();
+    Ok(day)
 }
 
 /// The mission as planned today: frozen weather, one level.
@@ -123,7 +142,7 @@ fn main() -> anyhow::Result<()> {
         let base = Mission::load(&file)?;
         println!("## {} ({})", base.name, file.display());
         println!(
-            "| take-off | frozen planned h | frozen flown h | evolving h | saved h | frozen risk | evolving risk | frozen breaks |"
+            "| take-off | frozen planned h | frozen flown h | frozen breaks | evolving h (status) | saved h | frozen risk | evolving risk |"
         );
         println!("|---|---|---|---|---|---|---|---|");
         let mut saved = Vec::new();
@@ -144,11 +163,13 @@ fn main() -> anyhow::Result<()> {
                 }
             };
             n += 1;
-            if r.frozen_breaks > 0 {
+            if r.frozen_planned_h.is_some() && !r.frozen_feasible {
                 broke += 1;
             }
-            let s = match (r.frozen_flown_h, r.evolving_h) {
-                (Some(a), Some(b)) => {
+            // Saved: only where the frozen plan is feasible on the evolving
+            // weather (otherwise it is not a plan the aircraft may fly).
+            let s = match (r.frozen_feasible, r.frozen_flown_h, r.evolving_h) {
+                (true, Some(a), Some(b)) => {
                     saved.push(a - b);
                     risk_saved.push(r.frozen_risk - r.evolving_risk);
                     format!("{:.3}", a - b)
@@ -157,22 +178,24 @@ fn main() -> anyhow::Result<()> {
             };
             let opt = |x: Option<f64>| x.map_or("-".into(), |x| format!("{x:.3}"));
             println!(
-                "| {} | {:.3} | {} | {} | {} | {:.3} | {:.3} | {} | ({:.1} s)",
+                "| {} | {} | {} | {} | {} ({}) | {} | {:.3} | {:.3} | ({:.1} s)",
                 m.route.takeoff.format("%m-%d"),
-                r.frozen_planned_h,
+                opt(r.frozen_planned_h),
                 opt(r.frozen_flown_h),
+                r.frozen_breaks,
                 opt(r.evolving_h),
+                r.evolving_status,
                 s,
                 r.frozen_risk,
                 r.evolving_risk,
-                r.frozen_breaks,
                 t0.elapsed().as_secs_f64()
             );
         }
         println!(
-            "\nmedian time saved {:.3} h, median risk saved {:.3}, frozen plan crosses a closed window on {broke} of {n} days\n",
-            median(saved),
-            median(risk_saved)
+            "\nmedian time saved {:.3} h and risk saved {:.3} over the {} days the frozen plan is feasible on the evolving weather; the frozen plan breaks a rule (a closed window) on {broke} of {n} days\n",
+            median(saved.clone()),
+            median(risk_saved),
+            saved.len()
         );
         if with_levels {
             println!(
@@ -191,8 +214,16 @@ fn main() -> anyhow::Result<()> {
                             .iter()
                             .map(|t| t.map_or("-".into(), |t| format!("{t:.3}")))
                             .collect();
+                        let own = LEVELS
+                            .iter()
+                            .position(|&z| z == m.route.altitude_m)
+                            .and_then(|i| per[i]);
+                        let vs_own = match (own, all) {
+                            (Some(a), Some(b)) => format!("{:.3}", a - b),
+                            _ => "-".into(),
+                        };
                         println!(
-                            "| {} | {} | {best:.3} | {} | {changes} |",
+                            "| {} | {} | {best:.3} | {} | {changes} | {vs_own} |",
                             m.route.takeoff.format("%m-%d"),
                             cells.join(" | "),
                             all.map_or("-".into(), |t| format!("{t:.3}"))

@@ -11,6 +11,7 @@
 use chrono::Duration;
 use proptest::prelude::*;
 
+use wxplan::evolve::iiwd::Iiwd4;
 use wxplan::evolve::{GraphSpec, TimeGraph, evaluate};
 use wxplan::grid::{Cell, GridParams, PlanningGrid};
 use wxplan::meteo::{RiskReading, WindModel};
@@ -379,7 +380,8 @@ proptest! {
 
     /// Every heuristic plans on the weather at take-off (the frozen plan);
     /// flown on the evolving weather, a feasible plan never arrives before
-    /// the 4D optimum. Random simple walks neither.
+    /// the 4D optimum. Nor does IIWD on the time-dependent graph, nor a
+    /// random simple walk.
     #[test]
     fn no_heuristic_beats_the_4d_optimum(seed in 0u64..1_000_000, sixteen in any::<bool>()) {
         let moves = if sixteen { 16 } else { 8 };
@@ -396,6 +398,15 @@ proptest! {
         for a in Algorithm::ALL {
             if let Some(f) = run(a.planner(&m).as_mut(), base, seed).best {
                 paths.push((a.name().to_string(), f.path));
+            }
+        }
+        // IIWD on the time-dependent graph itself (wxplan and paper presets).
+        for params in [m.iiwd.clone(), m.iiwd.literal()] {
+            let r = Iiwd4::new(params).plan(&g, seed, &mut RunCtl::default());
+            if let Some(p) = r.best {
+                prop_assert!(p.eval.feasible(), "iiwd 4d returned an infeasible path: {:?}", p.eval);
+                let b = best.unwrap_or(f64::NEG_INFINITY);
+                prop_assert!(p.eval.arrival_h >= b - 1e-9 * b.abs().max(1.0), "iiwd 4d: {} before the optimum {:?}", p.eval.arrival_h, best);
             }
         }
         let mut rng = Rng(seed ^ 0xABCD);
