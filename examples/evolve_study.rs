@@ -199,10 +199,10 @@ fn main() -> anyhow::Result<()> {
         );
         if with_levels {
             println!(
-                "| take-off | {} | best single | level-choosing | changes |",
+                "| take-off | {} | best single | level-choosing (from the mission's level) | changes | saved vs the mission's level |",
                 LEVELS.map(|z| format!("{z} m")).join(" | ")
             );
-            println!("|---|{}---|---|---|", "---|".repeat(LEVELS.len()));
+            println!("|---|{}---|---|---|---|", "---|".repeat(LEVELS.len()));
             for d in 0..days {
                 let mut m = base.clone();
                 m.route.takeoff = base.route.takeoff + Duration::days(d);
