@@ -16,7 +16,6 @@ use wxplan::mission::Mission;
 use wxplan::planner::optimal4d;
 use wxplan::planner::{Algorithm, RunCtl, run};
 use wxplan::report::Setup;
-use wxplan::weather;
 use wxplan::world::MissionWorld;
 
 fn mission(levels: Option<Vec<f64>>) -> Mission {
@@ -49,7 +48,7 @@ fn evolve(c: &mut Criterion) {
         ),
     ] {
         let m = mission(levels);
-        let source = weather::open(&m).unwrap_or_else(|e| panic!("{e:#}"));
+        let source = wxplan::world::open_weather(&m).unwrap_or_else(|e| panic!("{e:#}"));
         let grids = Grids::new(Arc::new(MissionWorld::new(m.clone(), source)));
         let base = grids.grid(0, m.route.altitude_m).unwrap_or_else(|e| panic!("{e}"));
         let (_, g) = build::optimum(&grids, &base, 0.0, &mut RunCtl::default()).unwrap_or_else(|e| panic!("{e}"));

@@ -25,7 +25,6 @@ use wxplan::evolve::config::WeatherMode;
 use wxplan::evolve::path::evaluate_at_level;
 use wxplan::mission::Mission;
 use wxplan::planner::{Algorithm, RunCtl, run};
-use wxplan::weather;
 use wxplan::world::MissionWorld;
 
 const LEVELS: [f64; 5] = [4500.0, 5250.0, 6000.0, 6750.0, 7500.0];
@@ -52,7 +51,7 @@ struct Day {
 }
 
 fn day(m: &Mission) -> anyhow::Result<Day> {
-    let source = weather::open(m)?;
+    let source = wxplan::world::open_weather(m)?;
     let grids = Grids::new(Arc::new(MissionWorld::new(m.clone(), source)));
     let base = grids.grid(0, m.route.altitude_m).map_err(anyhow::Error::msg)?;
     let frozen = run(Algorithm::Optimal.planner(&frozen_mission(m)).as_mut(), &base, 0);
@@ -101,7 +100,7 @@ fn frozen_mission(m: &Mission) -> Mission {
 
 /// The 4D optimum's time at one level, and over all of `LEVELS`.
 fn levels(m: &Mission) -> anyhow::Result<(Vec<Option<f64>>, Option<f64>, usize)> {
-    let source = weather::open(m)?;
+    let source = wxplan::world::open_weather(m)?;
     let mut per_level = Vec::new();
     for &z in &LEVELS {
         let mut one = m.clone();

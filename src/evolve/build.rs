@@ -35,7 +35,7 @@ impl Grids {
 
     /// A mission's weather, opened as the console opens it.
     pub fn open(mission: &Mission) -> anyhow::Result<Grids> {
-        let source = crate::weather::open(mission)?;
+        let source = crate::world::open_weather(mission)?;
         Ok(Grids::new(Arc::new(MissionWorld::new(mission.clone(), source))))
     }
 

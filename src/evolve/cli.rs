@@ -28,7 +28,6 @@ use crate::mission::Mission;
 use crate::planner::optimal4d::Result4;
 use crate::planner::{Algorithm, Found, Outcome, RunCtl, Status, run};
 use crate::report::{PlanReport, Setup};
-use crate::weather;
 use crate::world::{self, MissionWorld};
 
 /// The setup of `grid --valid TIME --altitude M`: the mission's grid at the
@@ -43,7 +42,7 @@ pub fn grid_setup(path: &Path, valid: Option<&str>, altitude_m: Option<f64>) -> 
         }
         mission.route.altitude_m = a;
     }
-    let source = weather::open(&mission)?;
+    let source = world::open_weather(&mission)?;
     let product = match valid {
         None => source.product_at(mission.route.takeoff),
         Some(text) => {
