@@ -42,7 +42,7 @@ pub fn grid_setup(path: &Path, valid: Option<&str>, altitude_m: Option<f64>) -> 
         }
         mission.route.altitude_m = a;
     }
-    let source = crate::world::open_weather(&mission)?;
+    let source = world::open_weather(&mission)?;
     let product = match valid {
         None => source.product_at(mission.route.takeoff),
         Some(text) => {
