@@ -143,11 +143,12 @@ impl Layout {
     /// The mission's grid: its bounds (see [`Mission::grid_bounds`]), its
     /// resolution and its route's endpoints.
     pub fn from_mission(m: &Mission) -> Layout {
+        let (start, dest) = m.route_points();
         Layout {
             bounds: m.grid_bounds(),
             resolution_deg: m.grid.resolution_deg,
-            start: (m.route.start.lat, m.route.start.lon),
-            dest: (m.route.dest.lat, m.route.dest.lon),
+            start,
+            dest,
         }
     }
 }
@@ -690,20 +691,39 @@ impl Evaluation {
     }
 }
 
+/// The most cells a grid has along one axis.
+pub const MAX_CELLS_PER_AXIS: usize = 2000;
+
 fn axis(lo: f64, hi: f64, res: f64, field: &str) -> Result<Vec<f64>, GridError> {
     if !(lo.is_finite() && hi.is_finite()) || hi <= lo {
         return Err(GridError::invalid(
             field,
-            format!("expected min < max, got {lo} and {hi}"),
+            format!(
+                "expected min < max, got {} and {}",
+                crate::plain::num(lo),
+                crate::plain::num(hi)
+            ),
         ));
     }
-    let n = ((hi - lo) / res + 1e-9).floor() as usize + 1;
-    if n > 2000 {
+    if !(res.is_finite() && res > 0.0) {
+        return Err(GridError::invalid(
+            "grid.resolution_deg",
+            format!("expected a positive cell size, got {}", crate::plain::num(res)),
+        ));
+    }
+    // Counted in floating point first: a huge span or a tiny cell must not
+    // wrap round the integer it is cast to.
+    let cells = ((hi - lo) / res + 1e-9).floor() + 1.0;
+    if !(cells <= MAX_CELLS_PER_AXIS as f64) {
         return Err(GridError::invalid(
             field,
-            format!("{n} cells along one axis is more than the 2000 supported; use a coarser resolution"),
+            format!(
+                "{} cells along one axis is more than the {MAX_CELLS_PER_AXIS} supported; use a coarser resolution or a smaller box",
+                crate::plain::num(cells)
+            ),
         ));
     }
+    let n = cells as usize;
     Ok((0..n).map(|i| lo + i as f64 * res).collect())
 }
 

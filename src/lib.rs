@@ -30,6 +30,7 @@ pub mod geo;
 pub mod grid;
 pub mod meteo;
 pub mod mission;
+pub mod plain;
 pub mod planner;
 pub mod report;
 pub mod route;

@@ -49,6 +49,8 @@ fn main() -> ExitCode {
     match result {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(2),
+        // `| head` closed the output: nothing to say.
+        Err(e) if e.downcast_ref::<cli::ReaderGone>().is_some() => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("wxplan: {e:#}");
             // A run refused for its memory exits as a plan that found nothing.

@@ -588,6 +588,28 @@ impl Default for QlearnParams {
     }
 }
 
+/// The cell sizes a grid may have (degrees): 0.001 (about 110 m) to 10.
+pub const RESOLUTION_RANGE_DEG: (f64, f64) = (0.001, 10.0);
+/// The largest margin (degrees) round the route.
+pub const MAX_MARGIN_DEG: f64 = 90.0;
+
+/// The largest value of each count of the mission's core sections and of an
+/// events file (the README's "Limits" section lists the same; the planners'
+/// are in `planner::limits`).
+pub const CORE_COUNT_MAXIMA: [(&str, usize); 6] = [
+    ("smoothing.samples_per_segment", 1_000),
+    ("flight.replan_i_max", 100_000),
+    ("flight.stall_steps", 10_000),
+    ("flight.max_steps", 1_000_000),
+    ("events.hazard", 1_000),
+    ("events.forecast_h", 1_000),
+];
+
+/// The maximum of a core count (`None` for a field without one).
+pub fn core_count_max(field: &str) -> Option<usize> {
+    CORE_COUNT_MAXIMA.iter().find(|(f, _)| *f == field).map(|&(_, m)| m)
+}
+
 /// Budgets of a run (`[limits]`): see the README's "Limits" section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -661,8 +683,9 @@ impl Default for FlightParams {
 /// A mission that could not be read, with where and why.
 #[derive(Debug, thiserror::Error)]
 pub enum MissionError {
-    #[error("{path}: cannot read the mission file: {err}")]
-    Io { path: String, err: std::io::Error },
+    /// The file could not be read (not a regular file, too large, not text).
+    #[error(transparent)]
+    Read(#[from] crate::files::read::ReadError),
     #[error("{path}:{line}:{col}: {message}")]
     Parse {
         path: String,
@@ -681,10 +704,7 @@ pub enum MissionError {
 impl Mission {
     /// Reads and validates a mission file.
     pub fn load(path: &Path) -> Result<Mission, MissionError> {
-        let text = std::fs::read_to_string(path).map_err(|err| MissionError::Io {
-            path: path.display().to_string(),
-            err,
-        })?;
+        let text = crate::files::read::text(path, crate::files::read::Kind::Mission)?;
         let mut m = Mission::parse(&text, &path.display().to_string())?;
         if m.name.is_empty() {
             m.name = path
@@ -715,7 +735,7 @@ impl Mission {
         let bad = |field: &str, message: String| MissionError::Invalid {
             path: origin.to_string(),
             field: field.to_string(),
-            message,
+            message: crate::plain::short_numbers(&crate::plain::escape(&message)),
         };
         let positive = |field: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
@@ -744,13 +764,7 @@ impl Mission {
                 format!("expected an altitude in 0..20000 m, got {}", self.route.altitude_m),
             ));
         }
-        positive("grid.resolution_deg", self.grid.resolution_deg)?;
-        if !(self.grid.margin_deg.is_finite() && self.grid.margin_deg >= 0.0) {
-            return Err(bad(
-                "grid.margin_deg",
-                format!("expected a margin >= 0, got {}", self.grid.margin_deg),
-            ));
-        }
+        self.validate_grid(&bad)?;
         if self.grid.moves != 8 && self.grid.moves != 16 {
             return Err(bad("grid.moves", format!("expected 8 or 16, got {}", self.grid.moves)));
         }
@@ -833,10 +847,73 @@ impl Mission {
                 return Err(bad(field, format!("expected a non-negative number, got {v}")));
             }
         }
-        if self.smoothing.samples_per_segment == 0 {
-            return Err(bad("smoothing.samples_per_segment", "expected at least 1".into()));
+        let counts = [
+            ("smoothing.samples_per_segment", self.smoothing.samples_per_segment, 1),
+            ("flight.replan_i_max", f.replan_i_max, 0),
+            ("flight.stall_steps", f.stall_steps, 0),
+            ("flight.max_steps", f.max_steps, 1),
+        ];
+        for (field, v, min) in counts {
+            let max = core_count_max(field).unwrap_or(usize::MAX);
+            if !(min..=max).contains(&v) {
+                return Err(bad(field, format!("expected a count in {min}..{max}, got {v}")));
+            }
         }
         self.export.validate().map_err(|(field, message)| bad(field, message))?;
+        Ok(())
+    }
+
+    /// The `[grid]` section: every number finite and in range, so the grid
+    /// it spans is one the planner can build (at most 2000 cells a side is
+    /// checked when it is built).
+    fn validate_grid(&self, bad: &dyn Fn(&str, String) -> MissionError) -> Result<(), MissionError> {
+        let g = &self.grid;
+        let (lo, hi) = RESOLUTION_RANGE_DEG;
+        if !(g.resolution_deg.is_finite() && (lo..=hi).contains(&g.resolution_deg)) {
+            return Err(bad(
+                "grid.resolution_deg",
+                format!("expected a cell size in {lo}..{hi} degrees, got {}", g.resolution_deg),
+            ));
+        }
+        if !(g.margin_deg.is_finite() && (0.0..=MAX_MARGIN_DEG).contains(&g.margin_deg)) {
+            return Err(bad(
+                "grid.margin_deg",
+                format!("expected a margin in 0..{MAX_MARGIN_DEG} degrees, got {}", g.margin_deg),
+            ));
+        }
+        for (field, v) in [("grid.lat_min", g.lat_min), ("grid.lat_max", g.lat_max)] {
+            if let Some(v) = v
+                && !(v.is_finite() && (-90.0..=90.0).contains(&v))
+            {
+                return Err(bad(field, format!("expected a latitude in -90..90, got {v}")));
+            }
+        }
+        for (field, v) in [("grid.lon_min", g.lon_min), ("grid.lon_max", g.lon_max)] {
+            if let Some(v) = v
+                && !(v.is_finite() && (-360.0..=360.0).contains(&v))
+            {
+                return Err(bad(field, format!("expected a longitude in -360..360, got {v}")));
+            }
+        }
+        let b = self.grid_bounds();
+        if b.lat_max <= b.lat_min {
+            return Err(bad(
+                "grid.lat_min",
+                format!(
+                    "expected a southern edge below the northern one, got {} and {}",
+                    b.lat_min, b.lat_max
+                ),
+            ));
+        }
+        if !(b.lon_max > b.lon_min && b.lon_max - b.lon_min <= 360.0) {
+            return Err(bad(
+                "grid.lon_min",
+                format!(
+                    "expected a western edge below the eastern one, at most 360 degrees apart, got {} and {}",
+                    b.lon_min, b.lon_max
+                ),
+            ));
+        }
         Ok(())
     }
 
@@ -1010,18 +1087,54 @@ impl Mission {
     pub fn grid_bounds(&self) -> Bounds {
         let g = &self.grid;
         let res = g.resolution_deg;
-        let (s, d) = (&self.route.start, &self.route.dest);
+        let ((slat, slon), (dlat, dlon)) = self.route_points_unbounded();
         let snap_down = |x: f64| (x / res).floor() * res;
         let snap_up = |x: f64| (x / res).ceil() * res;
         let lat_min = g
             .lat_min
-            .unwrap_or_else(|| snap_down(s.lat.min(d.lat) - g.margin_deg).max(-89.0));
+            .unwrap_or_else(|| snap_down(slat.min(dlat) - g.margin_deg).max(-89.0));
         let lat_max = g
             .lat_max
-            .unwrap_or_else(|| snap_up(s.lat.max(d.lat) + g.margin_deg).min(89.0));
-        let lon_min = g.lon_min.unwrap_or_else(|| snap_down(s.lon.min(d.lon) - g.margin_deg));
-        let lon_max = g.lon_max.unwrap_or_else(|| snap_up(s.lon.max(d.lon) + g.margin_deg));
+            .unwrap_or_else(|| snap_up(slat.max(dlat) + g.margin_deg).min(89.0));
+        let lon_min = g.lon_min.unwrap_or_else(|| snap_down(slon.min(dlon) - g.margin_deg));
+        let mut lon_max = g.lon_max.unwrap_or_else(|| snap_up(slon.max(dlon) + g.margin_deg));
+        // Edges given across the antimeridian (170 to -170): the eastern one
+        // counts past 180.
+        if lon_max < lon_min && g.lon_min.is_some() && g.lon_max.is_some() {
+            lon_max += 360.0;
+        }
         Bounds::new(lat_min, lat_max, lon_min, lon_max)
+    }
+
+    /// The route's start and destination (lat, lon), the destination's
+    /// longitude taken the short way round from the start's (179 to -179 is
+    /// 2 degrees east, to 181), and both moved by 360 degrees when the
+    /// grid's given edges lie there.
+    pub fn route_points(&self) -> ((f64, f64), (f64, f64)) {
+        let (s, d) = self.route_points_unbounded();
+        let (Some(_), Some(_)) = (self.grid.lon_min, self.grid.lon_max) else {
+            return (s, d);
+        };
+        let b = self.grid_bounds();
+        let shift = [0.0, 360.0, -360.0]
+            .into_iter()
+            .find(|k| (b.lon_min..=b.lon_max).contains(&(s.1 + k)))
+            .unwrap_or(0.0);
+        ((s.0, s.1 + shift), (d.0, d.1 + shift))
+    }
+
+    fn route_points_unbounded(&self) -> ((f64, f64), (f64, f64)) {
+        let (s, d) = (&self.route.start, &self.route.dest);
+        let dlon = d.lon - s.lon;
+        // Exact when the route does not cross the antimeridian.
+        let dest_lon = if dlon > 180.0 {
+            d.lon - 360.0
+        } else if dlon < -180.0 {
+            d.lon + 360.0
+        } else {
+            d.lon
+        };
+        ((s.lat, s.lon), (d.lat, dest_lon))
     }
 
     /// The folder paths in the mission are relative to: the mission file's.
@@ -1038,10 +1151,158 @@ impl Mission {
     }
 }
 
-/// Where and why TOML text could not be read: (line, column, one line).
+/// Where and why TOML text could not be read: (line, column, one line
+/// naming the field, in plain words rather than the parser's).
 pub(crate) fn toml_failure(text: &str, e: &toml::de::Error) -> (usize, usize, String) {
-    let (line, col) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
-    (line, col, e.message().trim().replace('\n', " "))
+    let span = e.span();
+    let (line, col) = span.as_ref().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
+    let raw = e.message().trim().replace('\n', " ");
+    let field = span.as_ref().and_then(|s| field_at(text, s.start));
+    let key = span
+        .as_ref()
+        .and_then(|s| text.get(s.clone()))
+        .map(|k| k.trim().trim_matches('"').to_string());
+    let message = plain_toml_message(&raw, field.as_deref(), key.as_deref());
+    let message = crate::plain::short_numbers(&message);
+    match field {
+        Some(f) if !message.starts_with(&format!("{f}:")) => {
+            (line, col, format!("{}: {message}", crate::plain::escape(&f)))
+        }
+        _ => (line, col, message),
+    }
+}
+
+/// The dotted name of the key whose value (or name) is at `offset`: the
+/// table header above it and the key on its line (`route.altitude_m`;
+/// `hazard[2].lat` in the second `[[hazard]]`).
+fn field_at(text: &str, offset: usize) -> Option<String> {
+    let offset = offset.min(text.len());
+    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text[offset..].find('\n').map_or(text.len(), |i| offset + i);
+    let here = &text[line_start..line_end];
+    let header_of = |l: &str| -> Option<String> {
+        let t = l.trim();
+        let inner = t
+            .strip_prefix("[[")
+            .and_then(|r| r.split("]]").next())
+            .map(|n| (n, true));
+        let inner = inner.or_else(|| {
+            t.strip_prefix('[')
+                .and_then(|r| r.split(']').next())
+                .map(|n| (n, false))
+        });
+        inner.map(|(n, array)| {
+            let n = n.trim().replace(['"', ' '], "");
+            if array {
+                let count = text[..line_start]
+                    .lines()
+                    .filter(|x| {
+                        x.trim()
+                            .strip_prefix("[[")
+                            .is_some_and(|r| r.trim_start().starts_with(&n))
+                    })
+                    .count();
+                format!("{n}[{}]", count.max(1))
+            } else {
+                n
+            }
+        })
+    };
+    if here.trim_start().starts_with('[') {
+        return header_of(here);
+    }
+    let key = here
+        .split('=')
+        .next()
+        .filter(|_| here.contains('='))
+        .map(|k| k.trim().replace(['"', ' '], ""));
+    let header = text[..line_start]
+        .lines()
+        .rev()
+        .find(|l| l.trim_start().starts_with('['))
+        .and_then(header_of);
+    match (header, key) {
+        (Some(h), Some(k)) if !k.is_empty() => Some(format!("{h}.{k}")),
+        (None, Some(k)) if !k.is_empty() => Some(k),
+        (h, _) => h,
+    }
+}
+
+/// The accepted names of the fields that take one of a few names.
+const NAMED_VALUES: [(&str, &str); 9] = [
+    ("source", "\"synthetic\" or \"grib\""),
+    ("global_update", "\"paper\" or \"shah2009\""),
+    ("selection", "\"inverse\" or \"literal\""),
+    ("goal", "\"path\", \"great-circle\" or \"none\""),
+    ("preset", "\"paper\" or \"wxplan\""),
+    ("prune", "\"exact\", \"great-circle\" or \"none\""),
+    ("wind_model", "\"paper\" or \"triangle\""),
+    ("risk_reading", "\"fraction\" or \"literal\""),
+    ("deposit", "\"iteration-best\" or \"best-so-far\""),
+];
+
+/// A parser message in plain words: what was expected, what was found.
+fn plain_toml_message(raw: &str, field: Option<&str>, key: Option<&str>) -> String {
+    let last = field.map(|f| f.rsplit('.').next().unwrap_or(f)).unwrap_or("");
+    let named = NAMED_VALUES.iter().find(|(k, _)| *k == last).map(|&(_, v)| v);
+    if raw == "wanted string or table" || raw.starts_with("data did not match any variant of untagged enum") {
+        return match named {
+            Some(v) => format!("expected {v} (a name in quotes)"),
+            None => "expected a value of another kind (see the README's mission keys)".into(),
+        };
+    }
+    if raw.starts_with("duplicate key") {
+        let k = key.map(crate::plain::escape).unwrap_or_default();
+        return format!("the key `{k}` is given twice; each key may appear once in a table");
+    }
+    for prefix in ["invalid type: ", "invalid value: "] {
+        if let Some(rest) = raw.strip_prefix(prefix)
+            && let Some((got, want)) = rest.rsplit_once(", expected ")
+        {
+            return format!("expected {}, got {}", plain_expected(want, named), plain_found(got));
+        }
+    }
+    crate::plain::escape(raw)
+}
+
+fn plain_expected(want: &str, named: Option<&str>) -> String {
+    match want {
+        "f64" | "f32" => "a number".into(),
+        "usize" | "u64" | "u32" | "u16" => "a whole number, 0 or more".into(),
+        "u8" => "a whole number in 0..255".into(),
+        "i64" | "i32" => "a whole number".into(),
+        "a boolean" | "bool" => "true or false".into(),
+        "a string" | "string" => "text in quotes".into(),
+        "a sequence" => "an array [..]".into(),
+        w if w.starts_with("struct ") || w == "a map" => "a table".into(),
+        w if w.starts_with("enum ") || w.starts_with("variant ") => match named {
+            Some(v) => format!("{v} (a name in quotes)"),
+            None => "a name in quotes".into(),
+        },
+        w => crate::plain::escape(w),
+    }
+}
+
+fn plain_found(got: &str) -> String {
+    let inner = |g: &str| g.trim_matches('`').to_string();
+    if let Some(v) = got.strip_prefix("integer ") {
+        return inner(v);
+    }
+    if let Some(v) = got.strip_prefix("floating point ") {
+        return inner(v);
+    }
+    if let Some(v) = got.strip_prefix("boolean ") {
+        return inner(v);
+    }
+    if let Some(v) = got.strip_prefix("string ") {
+        let v: String = v.chars().take(40).collect();
+        return format!("the text {}", crate::plain::escape(&v));
+    }
+    match got {
+        "map" => "a table".into(),
+        "sequence" => "an array".into(),
+        g => crate::plain::escape(g),
+    }
 }
 
 pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
@@ -1057,21 +1318,21 @@ mod toml_time {
     use chrono::{DateTime, Utc};
     use serde::{Deserialize, Deserializer, Serializer};
 
-    #[derive(Deserialize)]
-    #[serde(untagged)]
-    enum Either {
-        Text(String),
-        Toml(toml::value::Datetime),
-    }
-
     pub fn serialize<S: Serializer>(t: &DateTime<Utc>, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_str(&t.to_rfc3339())
     }
 
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<DateTime<Utc>, D::Error> {
-        let text = match Either::deserialize(d)? {
-            Either::Text(s) => s,
-            Either::Toml(t) => t.to_string(),
+        let text = match toml::Value::deserialize(d)? {
+            toml::Value::String(s) => s,
+            toml::Value::Datetime(t) => t.to_string(),
+            other => {
+                return Err(serde::de::Error::custom(format!(
+                    "expected an RFC 3339 date-time such as 2020-05-26T00:00:00Z (a TOML date-time, or the same in quotes), got {} {}",
+                    other.type_str(),
+                    crate::plain::short_numbers(&other.to_string())
+                )));
+            }
         };
         DateTime::parse_from_rfc3339(&text)
             .map(|t| t.with_timezone(&Utc))

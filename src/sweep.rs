@@ -279,9 +279,23 @@ impl Figure {
     }
 }
 
-/// Writes one figure as SVG: the metric against the day, one line per
+/// Writes one figure as SVG (see [`figure_svg`]) to `path`, whole or not at
+/// all, over an existing file only with `force`, never through a link.
+pub fn write_figure(
+    rows: &[SweepRow],
+    opts: &SweepOptions,
+    fig: Figure,
+    path: &Path,
+    force: bool,
+) -> anyhow::Result<()> {
+    let svg =
+        figure_svg(rows, opts, fig).map_err(|e| anyhow::anyhow!("{}: cannot draw the figure: {e}", path.display()))?;
+    Ok(crate::files::write::write_file(path, svg.as_bytes(), force)?)
+}
+
+/// One figure as SVG text: the metric against the day, one line per
 /// altitude (a day without a feasible plan breaks the line).
-pub fn write_figure(rows: &[SweepRow], opts: &SweepOptions, fig: Figure, path: &Path) -> anyhow::Result<()> {
+pub fn figure_svg(rows: &[SweepRow], opts: &SweepOptions, fig: Figure) -> Result<String, String> {
     use plotters::prelude::*;
     let days = &opts.days;
     let vals: Vec<f64> = rows
@@ -297,8 +311,9 @@ pub fn write_figure(rows: &[SweepRow], opts: &SweepOptions, fig: Figure, path: &
     } else {
         (0.0, 1.0)
     };
-    let draw = || -> Result<(), Box<dyn std::error::Error>> {
-        let root = SVGBackend::new(path, (960, 520)).into_drawing_area();
+    let mut svg = String::new();
+    let draw = |svg: &mut String| -> Result<(), Box<dyn std::error::Error>> {
+        let root = SVGBackend::with_string(svg, (960, 520)).into_drawing_area();
         root.fill(&WHITE)?;
         // The legend gets its own strip on the right, clear of the lines.
         let (plot, legend) = root.split_horizontally(850);
@@ -349,21 +364,42 @@ pub fn write_figure(rows: &[SweepRow], opts: &SweepOptions, fig: Figure, path: &
         root.present()?;
         Ok(())
     };
-    draw().map_err(|e| anyhow::anyhow!("{}: cannot write the figure: {e}", path.display()))
+    draw(&mut svg).map_err(|e| e.to_string())?;
+    Ok(svg)
 }
 
-/// Writes `sweep.csv` and the four figures into `dir`; returns the paths.
-pub fn write_outputs(rows: &[SweepRow], opts: &SweepOptions, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the folder", dir.display()))?;
-    let csv = dir.join("sweep.csv");
-    std::fs::write(&csv, to_csv(rows)).with_context(|| format!("{}: cannot write", csv.display()))?;
-    let mut out = vec![csv];
-    for fig in Figure::ALL {
-        let p = dir.join(fig.file_name());
-        write_figure(rows, opts, fig, &p)?;
-        out.push(p);
+/// The files a sweep writes into `dir`: `sweep.csv` and the four figures.
+pub fn output_paths(dir: &Path) -> Vec<PathBuf> {
+    std::iter::once(dir.join("sweep.csv"))
+        .chain(Figure::ALL.iter().map(|f| dir.join(f.file_name())))
+        .collect()
+}
+
+/// Refuses, before a sweep runs, outputs it could not write: an existing
+/// file without `force`, a link, a folder in the way. A missing `dir` is
+/// fine (it is created).
+pub fn check_outputs(dir: &Path, force: bool) -> anyhow::Result<()> {
+    if !dir.exists() {
+        return Ok(());
     }
-    Ok(out)
+    for p in output_paths(dir) {
+        crate::files::write::check_target(&p, force)?;
+    }
+    Ok(())
+}
+
+/// Writes `sweep.csv` and the four figures into `dir`, each whole or not at
+/// all, over existing files only with `force`, never through a link; returns
+/// the paths.
+pub fn write_outputs(rows: &[SweepRow], opts: &SweepOptions, dir: &Path, force: bool) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the folder", dir.display()))?;
+    check_outputs(dir, force)?;
+    let paths = output_paths(dir);
+    crate::files::write::write_file(&paths[0], to_csv(rows).as_bytes(), force)?;
+    for (fig, p) in Figure::ALL.iter().zip(&paths[1..]) {
+        write_figure(rows, opts, *fig, p, force)?;
+    }
+    Ok(paths)
 }
 
 /// Per altitude: means over the days with a feasible plan.

@@ -120,14 +120,12 @@ pub fn check_weather_at(mission: &Mission, source: &dyn WeatherSource, altitude_
 }
 
 fn needs<'a>(m: &Mission, origin: &'a str, takeoff: DateTime<Utc>, altitude_m: f64) -> Needs<'a> {
+    let (start, dest) = m.route_points();
     Needs {
         bounds: m.grid_bounds(),
         takeoff,
         altitude_m,
-        points: [
-            (m.route.start.lat, m.route.start.lon),
-            (m.route.dest.lat, m.route.dest.lon),
-        ],
+        points: [start, dest],
         origin,
     }
 }

@@ -1,6 +1,7 @@
 //! `wxplan fly MISSION [--events FILE]`: a simulated flight with forecast
 //! replans and potential-field avoidance of sudden hazards.
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use clap::Args;
@@ -33,13 +34,15 @@ pub fn run_fly(args: &FlyArgs) -> anyhow::Result<bool> {
     let forecasts = SourceForecasts::new(&mission)?;
     let flight = Flight::new(&mission, &forecasts, &events, args.seed)?;
     let report = flight.run();
+    let mut out = String::new();
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
     } else {
         let m = &report.metrics;
-        println!(
+        writeln!(
+            out,
             "{}: {} after {:.2} h, {:.1} km, {:.1} km/h, risk degree {:.3}",
-            mission.name,
+            crate::plain::escape(&mission.name),
             if report.reached {
                 "reached the destination"
             } else {
@@ -49,17 +52,19 @@ pub fn run_fly(args: &FlyArgs) -> anyhow::Result<bool> {
             m.distance_km,
             m.avg_speed_kmh,
             m.risk_degree
-        );
-        println!("track             {} points", report.track.len());
+        )?;
+        writeln!(out, "track             {} points", report.track.len())?;
         if report.blocked_steps > 0 {
-            println!(
+            writeln!(
+                out,
                 "blocked steps     {} moves through cells a new product closed, with no feasible replan left",
                 report.blocked_steps
-            );
+            )?;
         }
-        println!("replans           {}", report.replans.len());
+        writeln!(out, "replans           {}", report.replans.len())?;
         for r in &report.replans {
-            println!(
+            writeln!(
+                out,
                 "  {:6.2} h  {:6.2}N {:7.2}E  {:<15} {} ({} iterations, {:.0} ms)",
                 r.t_h,
                 r.lat,
@@ -68,12 +73,13 @@ pub fn run_fly(args: &FlyArgs) -> anyhow::Result<bool> {
                 if r.found { "new plan" } else { "no feasible path" },
                 r.iterations,
                 r.elapsed_ms
-            );
+            )?;
         }
         for h in &report.hazards {
-            println!(
+            writeln!(
+                out,
                 "{:<17} r {:.0} km, core {:.0} km: closest {}, {}",
-                h.name,
+                crate::plain::escape(&h.name),
                 h.radius_km,
                 h.core_km,
                 h.min_distance_km
@@ -83,9 +89,10 @@ pub fn run_fly(args: &FlyArgs) -> anyhow::Result<bool> {
                 } else {
                     "core never entered"
                 }
-            );
+            )?;
         }
     }
+    super::print_out(&out)?;
     if !report.reached {
         eprintln!("wxplan: {}: the flight ended: {}", args.mission.display(), report.ended);
     }

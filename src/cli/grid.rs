@@ -1,6 +1,7 @@
 //! `wxplan grid MISSION`: the planning grid at the mission's altitude and
 //! take-off time.
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use clap::Args;
@@ -19,9 +20,11 @@ pub struct GridArgs {
 pub fn run_grid(args: &GridArgs) -> anyhow::Result<()> {
     let setup = Setup::load(&args.mission)?;
     if args.json {
-        println!("{}", serde_json::to_string(&GridReport::new(&setup))?);
-        return Ok(());
+        let mut json = serde_json::to_string(&GridReport::new(&setup))?;
+        json.push('\n');
+        return super::print_out(&json);
     }
+    let mut out = String::new();
     let g = &setup.grid;
     let n = g.n_cells();
     let count = |f: &dyn Fn(&crate::grid::Cell) -> bool| g.cells.iter().filter(|c| f(c)).count();
@@ -29,9 +32,10 @@ pub fn run_grid(args: &GridArgs) -> anyhow::Result<()> {
     let icing = count(&|c| c.ic / 100.0 > 0.5);
     let conv = count(&|c| c.dor > 2);
     let blocked = count(&|c| c.blocked.is_some());
-    println!(
+    writeln!(
+        out,
         "{}: {} x {} cells, {:.2}..{:.2}N {:.2}..{:.2}E at {} m, valid {} ({})",
-        setup.mission.name,
+        crate::plain::escape(&setup.mission.name),
         g.rows,
         g.cols,
         g.lat[0],
@@ -41,25 +45,26 @@ pub fn run_grid(args: &GridArgs) -> anyhow::Result<()> {
         g.params.altitude_m,
         g.params.valid_time.format("%Y-%m-%d %H:%MZ"),
         setup.source.info().description
-    );
-    println!("blocked cells     {blocked} ({:.1} %)", pct(blocked));
-    println!("  icing (C4)      {icing} ({:.1} %)", pct(icing));
-    println!("  convection (C5) {conv} ({:.1} %)", pct(conv));
+    )?;
+    writeln!(out, "blocked cells     {blocked} ({:.1} %)", pct(blocked))?;
+    writeln!(out, "  icing (C4)      {icing} ({:.1} %)", pct(icing))?;
+    writeln!(out, "  convection (C5) {conv} ({:.1} %)", pct(conv))?;
     let finite: Vec<&crate::grid::Cell> = g.cells.iter().filter(|c| c.t_c.is_finite()).collect();
     if !finite.is_empty() {
         let mean =
             |f: &dyn Fn(&crate::grid::Cell) -> f64| finite.iter().map(|c| f(c)).sum::<f64>() / finite.len() as f64;
-        println!("mean temperature  {:.1} C", mean(&|c| c.t_c));
-        println!("mean RH           {:.1} %", mean(&|c| c.rh_pct));
-        println!(
+        writeln!(out, "mean temperature  {:.1} C", mean(&|c| c.t_c))?;
+        writeln!(out, "mean RH           {:.1} %", mean(&|c| c.rh_pct))?;
+        writeln!(
+            out,
             "mean wind u, v    {:.1}, {:.1} m/s",
             mean(&|c| c.u_ms),
             mean(&|c| c.v_ms)
-        );
+        )?;
     }
     let (sr, sc) = g.rc(g.start);
     let (dr, dc) = g.rc(g.dest);
-    println!("start             row {sr}, col {sc}");
-    println!("destination       row {dr}, col {dc}");
-    Ok(())
+    writeln!(out, "start             row {sr}, col {sc}")?;
+    writeln!(out, "destination       row {dr}, col {dc}")?;
+    super::print_out(&out)
 }

@@ -8,3 +8,20 @@ pub mod grid;
 pub mod inspect;
 pub mod plan;
 pub mod sweep;
+
+/// Standard output was closed by its reader (`wxplan grid --json | head`):
+/// the command ends quietly, as Unix tools do.
+#[derive(Debug, thiserror::Error)]
+#[error("standard output closed by its reader")]
+pub struct ReaderGone;
+
+/// Writes `text` to standard output and flushes it; a closed pipe is
+/// [`ReaderGone`], not a panic.
+pub fn print_out(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(ReaderGone.into()),
+        r => Ok(r?),
+    }
+}

@@ -38,6 +38,9 @@ pub struct SweepArgs {
     /// Where the CSV and the figures go.
     #[arg(long, default_value = "sweep")]
     pub out: PathBuf,
+    /// Overwrite the CSV and figures of an earlier sweep in --out.
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
@@ -50,6 +53,8 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let altitudes_m = sweep::parse_altitudes(&args.altitudes).map_err(|e| anyhow::anyhow!("--altitudes: {e}"))?;
     let days = sweep::parse_days(&args.days).map_err(|e| anyhow::anyhow!("--days: {e}"))?;
     let mut mission = Mission::load(&args.mission)?;
+    // Refused before the work, not after it.
+    sweep::check_outputs(&args.out, args.force)?;
     if args.exempt_endpoints {
         mission.grid.exempt_endpoints = true;
     }
@@ -72,11 +77,11 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     if let Ok(style) = ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} plans, {elapsed} (eta {eta})") {
         bar.set_style(style.progress_chars("=> "));
     }
-    bar.set_prefix(format!("sweep {}", mission.name));
+    bar.set_prefix(format!("sweep {}", crate::plain::escape(&mission.name)));
     let tick = |n: usize, _total: usize| bar.set_position(n as u64);
     let rows = sweep::sweep(&mission, &opts, Some(&tick))?;
     bar.finish_and_clear();
-    let files = sweep::write_outputs(&rows, &opts, &args.out)?;
+    let files = sweep::write_outputs(&rows, &opts, &args.out, args.force)?;
     for l in sweep::summary(&rows, &opts) {
         println!("{l}");
     }

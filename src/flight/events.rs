@@ -68,11 +68,15 @@ pub struct Events {
     pub hazard: Vec<Hazard>,
 }
 
+/// The fastest a hazard may drift (km/h).
+pub const MAX_DRIFT_KMH: f64 = 1000.0;
+
 /// An events file that could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum EventsError {
-    #[error("{path}: cannot read the events file: {err}")]
-    Io { path: String, err: std::io::Error },
+    /// The file could not be read (not a regular file, too large, not text).
+    #[error(transparent)]
+    Read(#[from] crate::files::read::ReadError),
     #[error("{path}:{line}:{col}: {message}")]
     Parse {
         path: String,
@@ -91,10 +95,7 @@ pub enum EventsError {
 
 impl Events {
     pub fn load(path: &Path, bounds: Bounds) -> Result<Events, EventsError> {
-        let text = std::fs::read_to_string(path).map_err(|err| EventsError::Io {
-            path: path.display().to_string(),
-            err,
-        })?;
+        let text = crate::files::read::text(path, crate::files::read::Kind::Events)?;
         Events::parse(&text, &path.display().to_string(), bounds)
     }
 
@@ -110,6 +111,17 @@ impl Events {
                 message,
             }
         })?;
+        for (field, n) in [("hazard", ev.hazard.len()), ("forecast_h", ev.forecast_h.len())] {
+            let max = crate::mission::core_count_max(&format!("events.{field}")).unwrap_or(usize::MAX);
+            if n > max {
+                return Err(EventsError::Invalid {
+                    path: origin.to_string(),
+                    which: field.into(),
+                    field: "count",
+                    message: format!("expected at most {max}, got {n}"),
+                });
+            }
+        }
         let Bounds {
             lat_min,
             lat_max,
@@ -120,11 +132,21 @@ impl Events {
             if h.name.is_empty() {
                 h.name = format!("hazard {}", i + 1);
             }
+            // A grid across the antimeridian counts its longitudes past 180:
+            // a hazard written at -179 lies at 181 on it.
+            if h.lon.is_finite() && !(lon_min..=lon_max).contains(&h.lon) {
+                if let Some(k) = [360.0, -360.0]
+                    .into_iter()
+                    .find(|k| (lon_min..=lon_max).contains(&(h.lon + k)))
+                {
+                    h.lon += k;
+                }
+            }
             let bad = |field: &'static str, message: String| EventsError::Invalid {
                 path: origin.to_string(),
-                which: format!("hazard {} ({})", i + 1, h.name),
+                which: crate::plain::escape(&format!("hazard {} ({})", i + 1, h.name)),
                 field,
-                message,
+                message: crate::plain::short_numbers(&message),
             };
             if !(h.radius_km.is_finite() && h.radius_km > 0.0) {
                 return Err(bad(
@@ -159,9 +181,12 @@ impl Events {
                 return Err(bad("lasts_h", format!("expected a positive duration, got {l}")));
             }
             if let Some([e, n]) = h.drift_kmh
-                && !(e.is_finite() && n.is_finite())
+                && !(e.is_finite() && n.is_finite() && e.hypot(n) <= MAX_DRIFT_KMH)
             {
-                return Err(bad("drift_kmh", "expected two finite numbers [east, north]".into()));
+                return Err(bad(
+                    "drift_kmh",
+                    format!("expected [east, north] in km/h, at most {MAX_DRIFT_KMH} km/h together, got [{e}, {n}]"),
+                ));
             }
         }
         if let Some(t) = ev.forecast_h.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
@@ -169,7 +194,7 @@ impl Events {
                 path: origin.to_string(),
                 which: "forecast_h".into(),
                 field: "forecast_h",
-                message: format!("expected hours >= 0, got {t}"),
+                message: crate::plain::short_numbers(&format!("expected hours >= 0, got {t}")),
             });
         }
         Ok(ev)
