@@ -80,7 +80,7 @@ fn wrong_type() {
     refused(
         "type.toml",
         "[route]\naltitude_m = \"high\"\n",
-        &[":2:", "invalid type"],
+        &[":2:", "route.altitude_m", "expected a number, got the text \"high\""],
     );
 }
 
@@ -108,12 +108,12 @@ fn zero_or_negative_airspeed_and_resolution() {
     refused(
         "r0.toml",
         "[grid]\nresolution_deg = 0\n",
-        &["grid.resolution_deg", "positive"],
+        &["grid.resolution_deg", "expected a cell size in 0.001..10 degrees"],
     );
     refused(
         "rneg.toml",
         "[grid]\nresolution_deg = -0.5\n",
-        &["grid.resolution_deg", "positive"],
+        &["grid.resolution_deg", "expected a cell size in 0.001..10 degrees"],
     );
 }
 
