@@ -714,7 +714,7 @@ fn axis(lo: f64, hi: f64, res: f64, field: &str) -> Result<Vec<f64>, GridError> 
     // Counted in floating point first: a huge span or a tiny cell must not
     // wrap round the integer it is cast to.
     let cells = ((hi - lo) / res + 1e-9).floor() + 1.0;
-    if !(cells <= MAX_CELLS_PER_AXIS as f64) {
+    if cells.is_nan() || cells > MAX_CELLS_PER_AXIS as f64 {
         return Err(GridError::invalid(
             field,
             format!(

@@ -134,13 +134,13 @@ impl Events {
             }
             // A grid across the antimeridian counts its longitudes past 180:
             // a hazard written at -179 lies at 181 on it.
-            if h.lon.is_finite() && !(lon_min..=lon_max).contains(&h.lon) {
-                if let Some(k) = [360.0, -360.0]
+            if h.lon.is_finite()
+                && !(lon_min..=lon_max).contains(&h.lon)
+                && let Some(k) = [360.0, -360.0]
                     .into_iter()
                     .find(|k| (lon_min..=lon_max).contains(&(h.lon + k)))
-                {
-                    h.lon += k;
-                }
+            {
+                h.lon += k;
             }
             let bad = |field: &'static str, message: String| EventsError::Invalid {
                 path: origin.to_string(),
