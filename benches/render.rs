@@ -185,7 +185,8 @@ fn finished_app() -> Runtime {
     let mut rt = tui::runtime(&prepared(false), kmg_engine(standin_factory()), (200, 60), true);
     let script = tui::script::Script::parse("wait-done\ni\n", "bench").unwrap_or_default();
     let mut sink = Vec::new();
-    let _ = tui::script::run(&mut rt, &script, "bench", &mut sink, &mut std::io::sink());
+    let hour = std::time::Duration::from_secs(3600);
+    let _ = tui::script::run(&mut rt, &script, "bench", hour, &mut sink, &mut std::io::sink());
     rt
 }
 

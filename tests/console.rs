@@ -11,7 +11,7 @@ use common::{assert_path_glyphs, fixture_runtime, fixture_runtime_with, run_scri
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Modifier};
-use wxplan::app::keys::{Key, KeyCode};
+use wxplan::app::keys::Key;
 use wxplan::app::{Layer, RunReason, RunState};
 use wxplan::grid::PlanningGrid;
 use wxplan::planner::{Algorithm, Outcome, Planner, RunCtl};
@@ -234,7 +234,7 @@ fn step_while_paused_does_one_iteration() {
     }
     // A wait while paused cannot be met: it says so instead of hanging.
     let (_, warn) = run_item(&mut rt, &Item::WaitIter(15));
-    assert!(warn.is_some_and(|w| w.contains("paused")));
+    assert!(matches!(warn, Some(wxplan::tui::script::Problem::Warn(w)) if w.contains("paused")));
     assert_eq!(rt.app.run.iteration, 8);
     run_script(&mut rt, "space\nwait-iter 15\n");
     assert_eq!(rt.app.run.iteration, 15);
@@ -288,20 +288,95 @@ fn export_writes_the_screen() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Runs a script within `timeout`; the error, if any.
+fn run_with_timeout(rt: &mut Runtime, text: &str, timeout: std::time::Duration) -> Option<String> {
+    let script = wxplan::tui::script::Script::parse(text, "t.keys").unwrap_or_else(|e| panic!("{e}"));
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    wxplan::tui::script::run(rt, &script, "t.keys", timeout, &mut out, &mut err)
+        .err()
+        .map(|e| e.to_string())
+}
+
 #[test]
-fn quit_keys_end_the_script() {
-    for key in ["q", "esc", "ctrl+c"] {
+fn quit_keys_end_the_script_and_nothing_may_follow() {
+    for key in ["q", "ctrl+c"] {
         let mut rt = fixture_runtime(20, 30, (80, 24), false);
-        run_script(&mut rt, &format!("wait-iter 2\n{key}\nwait-iter 10\n"));
+        run_script(&mut rt, &format!("wait-iter 2\n{key}\n"));
         assert!(rt.app.quit);
+        let mut rt = fixture_runtime(20, 30, (80, 24), false);
+        let hour = std::time::Duration::from_secs(3600);
+        let e = run_with_timeout(&mut rt, &format!("wait-iter 2\n{key}\nwait-iter 10\n"), hour);
+        assert_eq!(
+            e.as_deref(),
+            Some("t.keys:3: the console quit at line 2; nothing may follow"),
+            "{key}"
+        );
         assert_eq!(rt.app.run.iteration, 2, "{key}: the script stopped at the quit key");
     }
-    // In the help overlay, q closes the help; ctrl+c still quits.
+    // In the help overlay, q closes the help; esc never quits; ctrl+c does.
     let mut rt = fixture_runtime(20, 30, (80, 24), false);
-    run_script(&mut rt, "?\nq\n");
+    run_script(&mut rt, "?\nq\n?\n?\nesc\nesc\n");
     assert!(!rt.app.quit);
-    rt.key(Key::plain(KeyCode::Esc));
+    rt.key(Key::ctrl('c'));
     assert!(rt.app.quit);
+}
+
+/// A planner that never ends unless cancelled.
+struct Endless;
+
+impl Planner for Endless {
+    fn name(&self) -> &'static str {
+        "iiwd"
+    }
+
+    fn plan(&mut self, _grid: &PlanningGrid, _seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
+        let mut i = 0;
+        while !ctl.cancelled() {
+            i += 1;
+            if let Some(cb) = ctl.on_progress.as_mut() {
+                cb(&wxplan::planner::Progress {
+                    iteration: i,
+                    total: usize::MAX,
+                    best: None,
+                    iteration_best: None,
+                    fates: Default::default(),
+                    distinct: 0,
+                    soil: None,
+                });
+            }
+        }
+        Outcome {
+            algorithm: "iiwd",
+            variant: String::new(),
+            best: None,
+            status: wxplan::planner::Status::Cancelled,
+            iterations: i,
+            last_fates: Default::default(),
+            work: 0,
+            proven_optimal: false,
+        }
+    }
+}
+
+#[test]
+fn a_script_is_bounded_in_time_and_names_the_line_it_waited_on() {
+    let planners: wxplan::tui::PlannerFactory = Arc::new(|a: Algorithm| -> Box<dyn Planner> {
+        match a {
+            Algorithm::Optimal => Box::new(common::Exact),
+            _ => Box::new(Endless),
+        }
+    });
+    let mut rt = fixture_runtime_with(20, 30, (80, 24), false, planners);
+    // With no time bound to speak of, the planner gets there.
+    run_script(&mut rt, "wait-iter 3\n");
+    assert_eq!(rt.app.run.iteration, 3);
+    // The wait it can never meet ends at the script's timeout, as an error.
+    let short = std::time::Duration::from_millis(300);
+    let e = run_with_timeout(&mut rt, "# never\nwait-iter 18446744073709551615\n", short).unwrap_or_default();
+    assert!(
+        e.starts_with("t.keys:2: wait-iter 18446744073709551615: timed out"),
+        "{e}"
+    );
 }
 
 struct Boom;

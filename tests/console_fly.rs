@@ -23,7 +23,7 @@ use wxplan::app::fly::{CORE_FRACTION, HAZARD_RADII_KM, placement_refusal};
 use wxplan::flight::{End, Events, Mode as FlightMode, Reason};
 use wxplan::grid::haversine_km;
 use wxplan::mission::Mission;
-use wxplan::tui::script::{Item, run_item};
+use wxplan::tui::script::{Item, Problem, run_item};
 use wxplan::tui::{self, Engine, Prepared, Runtime};
 use wxplan::ui::{self, Theme, fly};
 
@@ -343,16 +343,27 @@ fn the_same_fly_script_gives_the_same_flight() {
 #[test]
 fn flight_waits_say_why_they_cannot_be_met() {
     let mut rt = console(load("missions/kmg-dlc.toml"), None, (80, 24), false);
+    // With no flight, a flight wait is an error (not a warning).
     let (_, warn) = run_item(&mut rt, &Item::WaitFlight);
-    assert_eq!(warn.as_deref(), Some("wait-flight: no flight (p starts one)"));
+    assert_eq!(
+        warn,
+        Some(Problem::Fail("wait-flight: no flight (p starts one)".into()))
+    );
+    let (_, warn) = run_item(&mut rt, &Item::WaitSteps(3));
+    assert_eq!(
+        warn,
+        Some(Problem::Fail("wait-steps 3: no flight (p starts one)".into()))
+    );
     run_script(&mut rt, "p\nwait-steps 3\n");
     assert_eq!(flight(&rt).steps, 3);
     // Paused, the flight cannot get on.
     run_script(&mut rt, "p\n");
     let (_, warn) = run_item(&mut rt, &Item::WaitSteps(6));
     assert_eq!(
-        warn.as_deref(),
-        Some("wait-steps 6: the flight is paused (p resumes it)")
+        warn,
+        Some(Problem::Warn(
+            "wait-steps 6: the flight is paused (p resumes it)".into()
+        ))
     );
     assert_eq!(flight(&rt).steps, 3);
     run_script(&mut rt, "p\nwait-steps 6\nwait-replans 1\n");
@@ -362,7 +373,7 @@ fn flight_waits_say_why_they_cannot_be_met() {
     run_script(&mut rt, ">\n>\n>\nwait-flight\n");
     let end = flight(&rt).t_h;
     let (_, warn) = run_item(&mut rt, &Item::WaitFlightHours(end + 10.0));
-    assert!(warn.is_some_and(|w| w.contains("ended first")));
+    assert!(matches!(warn, Some(Problem::Warn(w)) if w.contains("ended first")));
     // P leaves fly mode: the planner's view comes back.
     let text = run_script(&mut rt, "P\n");
     assert!(!rt.app.flying());

@@ -75,7 +75,8 @@ commands! {
     RadiusUp = "radius_up", ["}"], Flight, "larger sudden hazard", None;
     Export = "export", ["e"], Console, "export screen as text", Some("export");
     Help = "help", ["?"], Console, "this help", Some("help");
-    Quit = "quit", ["q", "esc", "ctrl+c"], Console, "quit", Some("quit");
+    // `esc` only closes overlays: it never quits.
+    Quit = "quit", ["q", "ctrl+c"], Console, "quit", Some("quit");
 }
 
 /// A command's row of the default table, as declared.
@@ -165,6 +166,9 @@ pub enum Mode {
     Help,
     /// The comparison table is open: `c`, `esc` and `q` close it, `ctrl+c` quits.
     Compare,
+    /// `q` asked to confirm (a flight is in the air): `y` or `q` quits,
+    /// any other key goes on.
+    ConfirmQuit,
 }
 
 /// What a key press asks of the app in a mode.
@@ -173,6 +177,10 @@ pub enum KeyAction {
     Command(Command),
     /// Closes the open overlay (help or comparison).
     CloseHelp,
+    /// Quits at once, whatever runs (`ctrl+c`, or `y` when asked).
+    QuitNow,
+    /// Answers "no" to the quit question.
+    StayOpen,
 }
 
 /// Keys to commands, built from a binding table.
@@ -238,17 +246,25 @@ impl Keymap {
     pub fn lookup(&self, mode: Mode, key: Key) -> Option<KeyAction> {
         let key = key.normalized();
         let cmd = self.command(key);
+        if key == Key::ctrl('c') {
+            return Some(KeyAction::QuitNow);
+        }
         match mode {
             Mode::Normal => cmd.map(KeyAction::Command),
+            Mode::ConfirmQuit => Some(
+                if key == Key::char('y') || key == Key::char('Y') || cmd == Some(Command::Quit) {
+                    KeyAction::QuitNow
+                } else {
+                    KeyAction::StayOpen
+                },
+            ),
             Mode::Help | Mode::Compare => {
                 let own = if mode == Mode::Help {
                     Command::Help
                 } else {
                     Command::Compare
                 };
-                if key == Key::ctrl('c') {
-                    Some(KeyAction::Command(Command::Quit))
-                } else if cmd == Some(own) || cmd == Some(Command::Quit) || key.code == KeyCode::Esc {
+                if cmd == Some(own) || cmd == Some(Command::Quit) || key.code == KeyCode::Esc {
                     Some(KeyAction::CloseHelp)
                 } else {
                     None
@@ -285,8 +301,9 @@ impl Keymap {
     /// The hints of a view: in fly mode the flight's keys first, then `f`
     /// (which releases a forecast in flight), the layer, the inspector and
     /// the console's; otherwise every group but the flight's, whose only
-    /// hint is the key that starts a flight.
-    pub fn hints_for(&self, flying: bool) -> Vec<(String, &'static str)> {
+    /// hint is the key that starts a flight. `fly_paused`: the flight's
+    /// key says it resumes.
+    pub fn hints_for(&self, flying: bool, fly_paused: bool) -> Vec<(String, &'static str)> {
         let shown = |b: &&Binding| {
             if flying {
                 matches!(b.group, Group::Flight | Group::Console)
@@ -310,6 +327,7 @@ impl Keymap {
             .filter_map(|b| {
                 let word = match b.command {
                     Command::NextForecast if flying => "release",
+                    Command::Fly if flying && fly_paused => "resume",
                     Command::Fly if flying => "pause",
                     _ => b.hint?,
                 };
@@ -380,10 +398,7 @@ mod tests {
             Some(KeyAction::CloseHelp)
         );
         assert_eq!(km.lookup(Mode::Help, Key::char('x')), None);
-        assert_eq!(
-            km.lookup(Mode::Help, Key::ctrl('c')),
-            Some(KeyAction::Command(Command::Quit))
-        );
+        assert_eq!(km.lookup(Mode::Help, Key::ctrl('c')), Some(KeyAction::QuitNow));
         assert_eq!(
             km.lookup(Mode::Normal, Key::char('x')),
             Some(KeyAction::Command(Command::Hazard))
@@ -394,7 +409,7 @@ mod tests {
     fn hints_follow_the_view() {
         let km = Keymap::default();
         let words = |flying| {
-            km.hints_for(flying)
+            km.hints_for(flying, false)
                 .into_iter()
                 .map(|(k, w)| format!("{k} {w}"))
                 .collect::<Vec<_>>()
@@ -408,6 +423,12 @@ mod tests {
         assert_eq!(&flying[..4], ["p pause", "> time", "H hazard", "f release"]);
         assert!(!flying.iter().any(|h| h.starts_with("x ") || h.starts_with("space ")));
         assert!(flying.contains(&"? help".to_string()) && flying.contains(&"q quit".to_string()));
+        let paused: Vec<String> = km
+            .hints_for(true, true)
+            .into_iter()
+            .map(|(k, w)| format!("{k} {w}"))
+            .collect();
+        assert_eq!(paused[0], "p resume");
     }
 
     #[test]
@@ -422,10 +443,20 @@ mod tests {
         }
         assert_eq!(km.lookup(Mode::Compare, Key::char('?')), None);
         assert_eq!(km.lookup(Mode::Compare, Key::char('a')), None);
-        assert_eq!(
-            km.lookup(Mode::Compare, Key::ctrl('c')),
-            Some(KeyAction::Command(Command::Quit))
-        );
+        assert_eq!(km.lookup(Mode::Compare, Key::ctrl('c')), Some(KeyAction::QuitNow));
+    }
+
+    #[test]
+    fn esc_never_quits_and_the_quit_question_takes_y_or_q() {
+        let km = Keymap::default();
+        assert_eq!(km.lookup(Mode::Normal, Key::plain(KeyCode::Esc)), None);
+        assert_eq!(km.lookup(Mode::Normal, Key::ctrl('c')), Some(KeyAction::QuitNow));
+        for k in [Key::char('y'), Key::char('q'), Key::ctrl('c')] {
+            assert_eq!(km.lookup(Mode::ConfirmQuit, k), Some(KeyAction::QuitNow), "{k}");
+        }
+        for k in [Key::char('n'), Key::plain(KeyCode::Esc), Key::char(' ')] {
+            assert_eq!(km.lookup(Mode::ConfirmQuit, k), Some(KeyAction::StayOpen), "{k}");
+        }
     }
 
     #[test]

@@ -41,6 +41,36 @@ pub struct FlightRequest {
     pub seed: u64,
     pub altitude_m: f64,
     pub speed_h_per_s: f64,
+    /// The operator's hazards (`x`), flown as hazards from take-off.
+    pub hazards: Vec<Hazard>,
+}
+
+/// The operator's hazard cells (`x`) as the flight's hazards: centred on
+/// the cell, the core half a cell across, sensed a cell away.
+pub fn operator_hazards(grid: &PlanningGrid, cells: impl IntoIterator<Item = usize>) -> Vec<Hazard> {
+    let spacing_km = if grid.rows > 1 {
+        haversine_km(grid.lat[0], grid.lon[0], grid.lat[1], grid.lon[0])
+    } else {
+        50.0
+    };
+    cells
+        .into_iter()
+        .filter(|&i| i < grid.n_cells())
+        .map(|i| {
+            let (r, c) = grid.rc(i);
+            let (lat, lon) = grid.latlon(i);
+            Hazard {
+                name: format!("x r{r} c{c}"),
+                lat,
+                lon,
+                radius_km: spacing_km,
+                core_km: 0.5 * spacing_km,
+                appears_h: 0.0,
+                lasts_h: None,
+                drift_kmh: None,
+            }
+        })
+        .collect()
 }
 
 /// What the console asks of a running flight.
@@ -197,6 +227,10 @@ impl App {
             seed: self.seed,
             altitude_m: self.altitude_m,
             speed_h_per_s: self.speed_h_per_s(),
+            hazards: match &self.grid {
+                Some(g) => operator_hazards(g, self.hazards.iter().copied()),
+                None => vec![],
+            },
         }));
         self.message = Some(format!(
             "taking off at {:.0} m, x{} h/s: planning the first leg",
@@ -328,6 +362,29 @@ impl App {
                 }
                 Some(_) => self.place_hazard(),
             },
+            // In the air, space pauses the flight as p does.
+            Command::Pause if self.fly.is_some() => match &mut self.fly {
+                Some(f) if !f.ended() => {
+                    f.paused = !f.paused;
+                    self.message = Some(if f.paused {
+                        "flight paused (space or p resumes it)".into()
+                    } else {
+                        "flight resumed".into()
+                    });
+                    vec![Effect::Flight {
+                        run_id: f.id,
+                        cmd: FlyCmd::SetPaused(f.paused),
+                    }]
+                }
+                _ => {
+                    self.message = Some("the flight has ended: p flies again, P leaves fly mode".into());
+                    vec![]
+                }
+            },
+            Command::Step | Command::Slower | Command::Faster if self.fly.is_some() => {
+                self.message = Some("in fly mode: < > set the time speed-up; P leaves it to step the planner".into());
+                vec![]
+            }
             Command::NextForecast if self.fly.is_some() => match &self.fly {
                 Some(f) if !f.ended() => {
                     self.message = Some("next forecast released: the UAV replans at its next step".into());

@@ -434,3 +434,42 @@ fn forces_survive_a_snapshot() {
     let f = a.flight().and_then(|s| s.forces).expect("forces");
     assert_eq!(f.resultant, (2.0, 4.0));
 }
+
+#[test]
+fn q_asks_while_a_flight_is_in_the_air_and_space_pauses_the_flight() {
+    let mut a = ready();
+    press(&mut a, "p");
+    let id = flight_id(&a);
+    update(&mut a, Action::FlightProgress(snap(id, 0.5, 20, None)));
+    // space pauses the flight, as p does, and the hint says p resumes.
+    let fx = press(&mut a, "space");
+    assert_eq!(flight_cmds(&fx), vec![(id, FlyCmd::SetPaused(true))]);
+    assert!(a.fly.as_ref().is_some_and(|f| f.paused));
+    let km = Keymap::default();
+    assert_eq!(km.hints_for(true, true)[0].1, "resume");
+    press(&mut a, "space");
+    assert!(a.fly.as_ref().is_some_and(|f| !f.paused));
+    // n in the air does not talk about the planner's run.
+    press(&mut a, "n");
+    assert!(
+        a.message.as_deref().is_some_and(|m| m.contains("fly mode")),
+        "{:?}",
+        a.message
+    );
+    // q asks; anything but y or q goes on.
+    let fx = press(&mut a, "q");
+    assert!(fx.is_empty() && !a.quit);
+    assert_eq!(a.mode, Mode::ConfirmQuit);
+    press(&mut a, "n");
+    assert_eq!(a.mode, Mode::Normal);
+    assert!(!a.quit);
+    press(&mut a, "q y");
+    assert!(a.quit);
+    // Once the flight has ended, q quits at once.
+    let mut a = ready();
+    press(&mut a, "p");
+    let id = flight_id(&a);
+    update(&mut a, Action::FlightProgress(snap(id, 2.0, 20, Some(End::Reached))));
+    press(&mut a, "q");
+    assert!(a.quit);
+}

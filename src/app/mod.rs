@@ -157,6 +157,10 @@ pub enum ExportError {
 pub enum Action {
     Command(Command),
     CloseHelp,
+    /// Quit without asking (`ctrl+c`, or `y` to the quit question).
+    QuitNow,
+    /// "No" to the quit question.
+    StayOpen,
     /// The grid of a run is built.
     GridReady {
         run_id: u64,
@@ -215,6 +219,8 @@ impl From<KeyAction> for Action {
         match k {
             KeyAction::Command(c) => Action::Command(c),
             KeyAction::CloseHelp => Action::CloseHelp,
+            KeyAction::QuitNow => Action::QuitNow,
+            KeyAction::StayOpen => Action::StayOpen,
         }
     }
 }
@@ -417,6 +423,22 @@ impl App {
         self.rate.map(|i| RATES[i])
     }
 
+    fn rate_message(&self) -> String {
+        match self.rate_cap() {
+            Some(c) => format!("iterations capped at {c}/s ([ slower, ] faster)"),
+            None => "no cap: iterations at full speed".into(),
+        }
+    }
+
+    /// What makes quitting worth a question (a flight in the air), if
+    /// anything does.
+    pub fn busy(&self) -> Option<&'static str> {
+        match &self.fly {
+            Some(f) if !f.ended() => Some("a flight is in the air"),
+            _ => None,
+        }
+    }
+
     /// The optimum's result, when it is known for the current grid.
     pub fn optimum_found(&self) -> Option<&Found> {
         match (&self.optimum.state, &self.optimum.key, &self.run.grid_key) {
@@ -489,6 +511,11 @@ impl App {
         }
         match cmd {
             Command::Quit => {
+                if let Some(what) = self.busy() {
+                    self.mode = Mode::ConfirmQuit;
+                    self.message = Some(format!("{what}: quit? y quits, any other key goes on"));
+                    return vec![];
+                }
                 self.quit = true;
                 vec![Effect::Quit]
             }
@@ -516,17 +543,27 @@ impl App {
                 }
             }
             Command::Slower => {
+                if self.rate == Some(0) {
+                    self.message = Some(format!("already at the slowest cap, {}/s (] is faster)", RATES[0]));
+                    return vec![];
+                }
                 self.rate = match self.rate {
                     None => Some(RATES.len() - 1),
                     Some(i) => Some(i.saturating_sub(1)),
                 };
+                self.message = Some(self.rate_message());
                 vec![Effect::SetRate(self.rate_cap())]
             }
             Command::Faster => {
+                if self.rate.is_none() {
+                    self.message = Some("already at full speed: no cap ([ sets one)".into());
+                    return vec![];
+                }
                 self.rate = match self.rate {
                     Some(i) if i + 1 < RATES.len() => Some(i + 1),
                     _ => None,
                 };
+                self.message = Some(self.rate_message());
                 vec![Effect::SetRate(self.rate_cap())]
             }
             Command::Restart => {
@@ -545,6 +582,11 @@ impl App {
             }
             Command::ToggleOptimum => {
                 self.show_optimum = !self.show_optimum;
+                self.message = Some(if self.show_optimum {
+                    "optimum's path shown".into()
+                } else {
+                    "optimum's path hidden (o shows it)".into()
+                });
                 vec![]
             }
             Command::CursorLeft => {
@@ -660,6 +702,15 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             app.mode = Mode::Normal;
             vec![]
         }
+        Action::QuitNow => {
+            app.quit = true;
+            vec![Effect::Quit]
+        }
+        Action::StayOpen => {
+            app.mode = Mode::Normal;
+            app.message = Some("not quitting".into());
+            vec![]
+        }
         Action::GridReady { run_id, grid } => {
             if run_id != app.run.id {
                 return vec![];
@@ -711,6 +762,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             if run_id == app.run.id {
                 app.run.state = RunState::Failed(message);
                 app.paused = false;
+                if app.run.grid_key.is_none() {
+                    // No grid of its own: the last run's would be stale.
+                    app.grid = None;
+                }
             }
             vec![]
         }

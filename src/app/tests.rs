@@ -374,7 +374,7 @@ fn forecast_level_restart_and_algorithm_keys() {
 
 #[test]
 fn quit_keys() {
-    for k in ["q", "esc", "ctrl+c"] {
+    for k in ["q", "ctrl+c"] {
         let mut a = ready();
         let fx = press(&mut a, k);
         assert!(a.quit, "{k}");
@@ -384,8 +384,116 @@ fn quit_keys() {
     press(&mut a, "?");
     let km = Keymap::default();
     let act = km.lookup(a.mode, Key::ctrl('c')).map(Action::from);
-    assert!(matches!(act, Some(Action::Command(Command::Quit))));
+    assert!(matches!(act, Some(Action::QuitNow)));
     assert_eq!(km.lookup(a.mode, Key::plain(KeyCode::Left)), None);
+}
+
+/// The screen as text at `w` x `h`.
+fn text_of(a: &App, w: u16, h: u16) -> String {
+    let theme = crate::ui::Theme::default();
+    crate::ui::buffer_text(&crate::ui::render_to_buffer(a, &Keymap::default(), &theme, w, h))
+}
+
+#[test]
+fn esc_never_quits_and_q_in_an_overlay_closes_it() {
+    let mut a = ready();
+    press(&mut a, "esc");
+    assert!(!a.quit);
+    press(&mut a, "? ? esc");
+    assert!(!a.quit);
+    press(&mut a, "? q");
+    assert!(!a.quit);
+    assert_eq!(a.mode, Mode::Normal);
+    press(&mut a, "? esc");
+    assert_eq!(a.mode, Mode::Normal);
+    assert!(!a.quit);
+}
+
+#[test]
+fn a_failed_replan_shows_no_stale_optimum_and_no_stale_grid() {
+    let mut a = ready();
+    let key = a.run.grid_key.clone().expect("key");
+    update(
+        &mut a,
+        Action::OptimumDone {
+            key,
+            outcome: Box::new(outcome(Some(vec![9, 17, 25]))),
+        },
+    );
+    assert!(text_of(&a, 100, 30).contains("proven"));
+    press(&mut a, "+");
+    // While the new level's grid builds, the old optimum is not shown.
+    assert!(!text_of(&a, 100, 30).contains("proven"));
+    let id = a.run.id;
+    update(
+        &mut a,
+        Action::Failed {
+            run_id: id,
+            message: "no weather data at 7000 m".into(),
+        },
+    );
+    let t = text_of(&a, 100, 30);
+    assert!(!t.contains("proven"), "{t}");
+    assert!(a.map_grid().is_none(), "the 6000 m grid is not the grid in force");
+    assert!(t.contains("no weather data at 7000 m"), "{t}");
+}
+
+#[test]
+fn rate_keys_and_o_say_what_they_did_and_the_status_keeps_the_cap() {
+    let mut a = ready();
+    press(&mut a, "]");
+    assert_eq!(a.message.as_deref(), Some("already at full speed: no cap ([ sets one)"));
+    press(&mut a, "[");
+    assert_eq!(a.rate_cap(), Some(200.0));
+    assert!(a.message.as_deref().is_some_and(|m| m.contains("capped at 200/s")));
+    press(&mut a, "]");
+    assert_eq!(a.rate_cap(), None);
+    assert!(a.message.as_deref().is_some_and(|m| m.contains("no cap")));
+    press(&mut a, "[ [ [ [ [ [ [ [");
+    assert_eq!(a.rate_cap(), Some(1.0));
+    press(&mut a, "[");
+    assert!(a.message.as_deref().is_some_and(|m| m.contains("slowest")));
+    press(&mut a, "o");
+    assert_eq!(a.message.as_deref(), Some("optimum's path hidden (o shows it)"));
+    press(&mut a, "o");
+    assert_eq!(a.message.as_deref(), Some("optimum's path shown"));
+    press(&mut a, "F");
+    assert!(
+        a.message
+            .as_deref()
+            .is_some_and(|m| m.contains("first forecast product"))
+    );
+    // The cap is never cut off the status line, however long the rest.
+    press(&mut a, "] ] ] ] ] ] ] space");
+    assert_eq!(a.rate_cap(), Some(200.0));
+    a.mission.name = "a mission with a rather long name indeed".into();
+    a.source = Some(crate::weather::SourceInfo {
+        kind: "synthetic".into(),
+        description: "synthetic weather, seed 7, fronts and jets".into(),
+        reference_time: a.valid_times.first().copied(),
+    });
+    for w in [60, 80, 120] {
+        let t = text_of(&a, w, 24);
+        let status = t.lines().nth(22).unwrap_or_default();
+        assert!(status.contains("paused (cap 200/s)"), "{w}: {status}");
+    }
+}
+
+#[test]
+fn the_variant_label_does_not_change_when_the_run_ends() {
+    let mut a = ready();
+    let before = crate::ui::metrics::variant(&a);
+    let id = a.run.id;
+    let mut o = outcome(Some(vec![9, 17, 25]));
+    o.variant = crate::planner::iiwd::Iiwd::new(a.mission.iiwd.clone()).variant();
+    update(
+        &mut a,
+        Action::Finished {
+            run_id: id,
+            outcome: Box::new(o),
+        },
+    );
+    assert_eq!(crate::ui::metrics::variant(&a), before);
 }
 
 #[test]

@@ -187,6 +187,12 @@ fn fly(
         Ok(f) => f,
         Err(e) => return fail(format!("{e:#}")),
     };
+    for h in &req.hazards {
+        // The operator's cells (`x`): the flight senses them as hazards.
+        if placement_refusal(flight.grid(), flight.cell(), h).is_none() {
+            flight.add_hazard(h.clone());
+        }
+    }
     let mut cells = vec![flight.cell()];
     let mut grid = Arc::new(flight.grid().clone());
     let mut print = fingerprint(&grid);

@@ -208,6 +208,20 @@ impl<S> Gate<S> {
             g = self.cv.wait(g).unwrap_or_else(|e| e.into_inner());
         }
     }
+
+    /// [`Gate::wait_idle`] until `deadline` at the latest; false when the
+    /// deadline came first.
+    pub fn wait_idle_until(&self, deadline: Instant) -> bool {
+        let mut g = lock(&self.st);
+        while !((g.blocked && g.seen == g.epoch) || g.finished) {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return false;
+            }
+            g = self.cv.wait_timeout(g, left).unwrap_or_else(|e| e.into_inner()).0;
+        }
+        true
+    }
 }
 
 /// A running (or finished) job: its id, its gate and the cancel flag its

@@ -75,6 +75,25 @@ pub struct TuiArgs {
     /// Sudden hazards and early forecasts for fly mode (`p`), as for `wxplan fly`.
     #[arg(long, value_name = "FILE")]
     pub events: Option<PathBuf>,
+    /// Longest a key script may run, in seconds [default: 60]; a wait still
+    /// going then is an error naming its line.
+    #[arg(long, value_name = "S", value_parser = parse_timeout)]
+    pub timeout: Option<Duration>,
+}
+
+/// A `--timeout` that is not a number of seconds in (0, 86400].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected seconds in (0, 86400], such as 60, got `{0}`")]
+pub struct TimeoutError(String);
+
+/// Parses `--timeout S`.
+pub fn parse_timeout(s: &str) -> Result<Duration, TimeoutError> {
+    let err = || TimeoutError(crate::app::text::excerpt(s));
+    let secs: f64 = s.trim().parse().map_err(|_| err())?;
+    if !(secs > 0.0 && secs <= 86_400.0) {
+        return Err(err());
+    }
+    Ok(Duration::from_secs_f64(secs))
 }
 
 /// A `--size` that is not `WxH`.
@@ -172,12 +191,16 @@ pub fn run(args: &TuiArgs) -> anyhow::Result<()> {
             let origin = keys.display().to_string();
             let stdout = std::io::stdout();
             let mut out = stdout.lock();
-            script::run(&mut rt, &script, &origin, &mut out, &mut std::io::stderr())?;
+            let timeout = args.timeout.unwrap_or(script::DEFAULT_TIMEOUT);
+            script::run(&mut rt, &script, &origin, timeout, &mut out, &mut std::io::stderr())?;
             Ok(())
         }
         None => {
             if args.size.is_some() {
                 bail!("--size applies to scripted runs (--keys); the console takes the terminal's size");
+            }
+            if args.timeout.is_some() {
+                bail!("--timeout applies to scripted runs (--keys)");
             }
             let mut rt = runtime(&p, engine, (80, 24), false);
             rt.set_events(events);

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use ratatui::buffer::Buffer;
 
@@ -63,7 +63,12 @@ pub struct Runtime {
     dirty: bool,
     /// Set when a signal stopped the console.
     pub stopped_by: Option<String>,
+    /// Scripted runs: when the script must be done.
+    deadline: Option<Instant>,
 }
+
+/// What a wait says when the script's time is up.
+pub const TIMED_OUT: &str = "timed out";
 
 impl Runtime {
     /// A runtime for an app; carries out the app's first effects.
@@ -102,6 +107,7 @@ impl Runtime {
             size,
             dirty: true,
             stopped_by: None,
+            deadline: None,
         };
         for e in effects {
             rt.apply(e);
@@ -317,22 +323,35 @@ impl Runtime {
 
     /// Scripted runs: waits until every worker holds in its gate or has
     /// ended, and every message they sent is handled.
-    pub fn settle(&mut self) {
+    /// With a deadline set ([`Runtime::set_deadline`]) it waits until then
+    /// at the latest and returns false when the deadline came first.
+    pub fn settle(&mut self) -> bool {
+        // Ten years is no deadline.
+        let never = Instant::now() + Duration::from_secs(315_360_000);
+        self.settle_until(self.deadline.unwrap_or(never))
+    }
+
+    /// Scripted runs: the time by which every wait must be over.
+    pub fn set_deadline(&mut self, deadline: Option<Instant>) {
+        self.deadline = deadline;
+    }
+
+    /// [`Runtime::settle`] until `deadline` at the latest; false when the
+    /// deadline came first (the workers are still busy).
+    pub fn settle_until(&mut self, deadline: Instant) -> bool {
         loop {
-            if let Some(r) = &self.run {
-                r.gate.wait_idle();
-            }
-            if let Some(o) = &self.optimum {
-                o.gate.wait_idle();
-            }
-            if let Some(f) = &self.flight {
-                f.gate.wait_idle();
-            }
-            if let Some(c) = &self.compare {
-                c.gate.wait_idle();
+            let gates = [
+                self.run.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
+                self.optimum.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
+                self.flight.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
+                self.compare.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
+            ];
+            if gates.contains(&Some(false)) {
+                self.drain();
+                return false;
             }
             if self.drain() == 0 {
-                break;
+                return true;
             }
         }
     }
@@ -350,7 +369,9 @@ impl Runtime {
     /// ended first). `what` names the wait in the warning.
     pub fn fly_until(&mut self, what: &str, done: impl Fn(&FlightSnapshot) -> bool) -> Option<String> {
         loop {
-            self.settle();
+            if !self.settle() {
+                return Some(format!("{what}: {TIMED_OUT}"));
+            }
             let Some(f) = &self.app.fly else {
                 return Some(format!("{what}: no flight (p starts one)"));
             };

@@ -11,12 +11,22 @@
 //! `wait-flight` (until the flight ends), `wait-flight-h H` (until H
 //! simulated hours after take-off), `wait-steps N` (until N steps in all),
 //! `wait-replans N` (until N replans in all) and `wait-avoid` (until the UAV
-//! steers by the potential field).
+//! steers by the potential field). A flight wait with no flight is an error.
+//!
+//! A `#` after an item starts a comment (`screen # the replan`). A script
+//! is bounded in time (`--timeout S`, default [`DEFAULT_TIMEOUT`]): a wait
+//! still going then is an error naming its line. Items after a key that
+//! quits the console are an error.
 
 use std::io::Write;
+use std::time::{Duration, Instant};
 
-use super::runtime::Runtime;
+use super::runtime::{Runtime, TIMED_OUT};
 use crate::app::keys::Key;
+use crate::app::text::excerpt;
+
+/// How long a script may run when `--timeout` does not say.
+pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(60);
 
 /// A script line that is not an item: `origin:line: what was expected`.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -57,10 +67,15 @@ impl Script {
                 line,
                 message,
             };
-            let t = raw.trim();
+            // `item # comment`: the comment goes.
+            let t = match raw.find(" #").or_else(|| raw.find("\t#")) {
+                Some(i) => raw[..i].trim(),
+                None => raw.trim(),
+            };
             if t.is_empty() || t.starts_with('#') {
                 continue;
             }
+            let shown = excerpt(t);
             let mut words = t.split_whitespace();
             let first = words.next().unwrap_or_default();
             let item = match first {
@@ -68,7 +83,7 @@ impl Script {
                     let n = words
                         .next()
                         .and_then(|w| w.parse::<usize>().ok())
-                        .ok_or_else(|| err(format!("wait-iter: expected a number of iterations, got `{t}`")))?;
+                        .ok_or_else(|| err(format!("wait-iter: expected a number of iterations, got `{shown}`")))?;
                     Item::WaitIter(n)
                 }
                 "wait-done" => Item::WaitDone,
@@ -79,14 +94,14 @@ impl Script {
                         .next()
                         .and_then(|w| w.parse::<f64>().ok())
                         .filter(|h| h.is_finite() && *h >= 0.0)
-                        .ok_or_else(|| err(format!("wait-flight-h: expected hours after take-off, got `{t}`")))?;
+                        .ok_or_else(|| err(format!("wait-flight-h: expected hours after take-off, got `{shown}`")))?;
                     Item::WaitFlightHours(h)
                 }
                 "wait-steps" | "wait-replans" => {
                     let n = words
                         .next()
                         .and_then(|w| w.parse::<usize>().ok())
-                        .ok_or_else(|| err(format!("{first}: expected a number, got `{t}`")))?;
+                        .ok_or_else(|| err(format!("{first}: expected a number, got `{shown}`")))?;
                     if first == "wait-steps" {
                         Item::WaitSteps(n)
                     } else {
@@ -98,7 +113,11 @@ impl Script {
                 key => Item::Key(Key::parse(key).map_err(|e| err(e.to_string()))?),
             };
             if let Some(extra) = words.next() {
-                return Err(err(format!("unexpected `{extra}` after `{first}`")));
+                return Err(err(format!(
+                    "unexpected `{}` after `{}`",
+                    excerpt(extra),
+                    excerpt(first)
+                )));
             }
             items.push((line, item));
         }
@@ -106,80 +125,146 @@ impl Script {
     }
 }
 
-/// Runs one item; returns the screen for `screen`, and a warning when a wait
-/// could not be met (a paused planner never gets there).
-pub fn run_item(rt: &mut Runtime, item: &Item) -> (Option<String>, Option<String>) {
+/// What an item could not do: a wait that cannot be met (a paused planner
+/// never gets there) is a warning; a flight wait with no flight, or a wait
+/// the script's time ran out on, is an error.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Problem {
+    Warn(String),
+    Fail(String),
+}
+
+fn timed_out(rt: &Runtime, what: &str) -> Problem {
+    Problem::Fail(format!(
+        "{what}: {TIMED_OUT} (the planner was at iteration {}; --timeout gives a script longer)",
+        rt.app.run.iteration
+    ))
+}
+
+/// A flight wait: an error with no flight or when the time is up.
+fn fly_wait(rt: &mut Runtime, what: &str, done: impl Fn(&crate::app::FlightSnapshot) -> bool) -> Option<Problem> {
+    if rt.app.fly.is_none() {
+        return Some(Problem::Fail(format!("{what}: no flight (p starts one)")));
+    }
+    let w = rt.fly_until(what, done)?;
+    Some(if w.ends_with(TIMED_OUT) {
+        timed_out(rt, what)
+    } else {
+        Problem::Warn(w)
+    })
+}
+
+/// Runs one item; returns the screen for `screen` and what it could not do.
+pub fn run_item(rt: &mut Runtime, item: &Item) -> (Option<String>, Option<Problem>) {
     match item {
         Item::Key(k) => {
             rt.key(*k);
-            rt.settle();
-            (None, None)
+            let done = rt.settle();
+            (None, (!done).then(|| timed_out(rt, &format!("after `{k}`"))))
         }
         Item::WaitIter(n) => {
             rt.set_limit(Some(*n));
-            rt.settle();
+            if !rt.settle() {
+                return (None, Some(timed_out(rt, &format!("wait-iter {n}"))));
+            }
             let r = &rt.app.run;
             let warn = (rt.app.running() && r.iteration < *n).then(|| {
-                format!(
+                Problem::Warn(format!(
                     "wait-iter {n}: the planner holds at iteration {}{}",
                     r.iteration,
                     if rt.app.paused { " (paused)" } else { "" }
-                )
+                ))
             });
             (None, warn)
         }
         Item::WaitDone => {
             rt.set_limit(None);
-            rt.settle();
+            if !rt.settle() {
+                return (None, Some(timed_out(rt, "wait-done")));
+            }
             let warn = rt.app.running().then(|| {
-                format!(
+                Problem::Warn(format!(
                     "wait-done: the planner holds at iteration {}{}",
                     rt.app.run.iteration,
                     if rt.app.paused { " (paused)" } else { "" }
-                )
+                ))
             });
             (None, warn)
         }
         Item::Screen => (Some(rt.screen_text()), None),
-        Item::WaitFlight => (None, rt.fly_until("wait-flight", |s| s.end.is_some())),
-        Item::WaitFlightHours(h) => (None, rt.fly_until(&format!("wait-flight-h {h}"), |s| s.t_h >= *h)),
-        Item::WaitSteps(n) => (None, rt.fly_until(&format!("wait-steps {n}"), |s| s.steps >= *n)),
+        Item::WaitFlight => (None, fly_wait(rt, "wait-flight", |s| s.end.is_some())),
+        Item::WaitFlightHours(h) => (None, fly_wait(rt, &format!("wait-flight-h {h}"), |s| s.t_h >= *h)),
+        Item::WaitSteps(n) => (None, fly_wait(rt, &format!("wait-steps {n}"), |s| s.steps >= *n)),
         Item::WaitReplans(n) => (
             None,
-            rt.fly_until(&format!("wait-replans {n}"), |s| s.report.replans.len() >= *n),
+            fly_wait(rt, &format!("wait-replans {n}"), |s| s.report.replans.len() >= *n),
         ),
         Item::WaitAvoid => (
             None,
-            rt.fly_until("wait-avoid", |s| s.mode == crate::flight::Mode::Avoid),
+            fly_wait(rt, "wait-avoid", |s| s.mode == crate::flight::Mode::Avoid),
         ),
     }
 }
 
-/// Runs a whole script: screens to `out`, warnings to `err`. Stops at a key
-/// that quits; prints the final screen at the end.
+/// Why a script stopped before its end.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Script(#[from] ScriptError),
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+}
+
+/// Runs a whole script within `timeout`: screens to `out`, warnings to
+/// `err`. A key that quits ends it (items after it are an error); the
+/// final screen is printed at the end, and before an error too.
 pub fn run(
     rt: &mut Runtime,
     script: &Script,
     origin: &str,
+    timeout: Duration,
     out: &mut dyn Write,
     err: &mut dyn Write,
-) -> std::io::Result<()> {
-    rt.settle();
+) -> Result<(), RunError> {
+    let fail = |line: usize, message: String| ScriptError {
+        origin: origin.to_string(),
+        line,
+        message,
+    };
+    rt.set_deadline(Instant::now().checked_add(timeout));
+    if !rt.settle() {
+        let p = timed_out(rt, "the first run");
+        let (Problem::Fail(m) | Problem::Warn(m)) = p;
+        return Err(fail(script.items.first().map_or(1, |i| i.0), m).into());
+    }
+    let mut quit_at = None;
     for (line, item) in &script.items {
-        let (screen, warn) = run_item(rt, item);
-        if let Some(w) = warn {
-            writeln!(err, "{origin}:{line}: {w}")?;
+        if let Some(q) = quit_at {
+            out.write_all(rt.screen_text().as_bytes())?;
+            return Err(fail(*line, format!("the console quit at line {q}; nothing may follow")).into());
         }
+        let (screen, problem) = run_item(rt, item);
         if let Some(s) = screen {
             writeln!(out, "--- screen (line {line}) ---")?;
             out.write_all(s.as_bytes())?;
         }
+        match problem {
+            Some(Problem::Warn(w)) => writeln!(err, "{origin}:{line}: {w}")?,
+            Some(Problem::Fail(m)) => {
+                out.write_all(rt.screen_text().as_bytes())?;
+                out.flush()?;
+                rt.shutdown();
+                return Err(fail(*line, m).into());
+            }
+            None => {}
+        }
         if rt.app.quit {
-            break;
+            quit_at = Some(*line);
         }
     }
     out.write_all(rt.screen_text().as_bytes())?;
-    out.flush()
+    out.flush()?;
+    Ok(())
 }
 
 #[cfg(test)]
@@ -235,6 +320,19 @@ mod tests {
             let e = Script::parse(text, "s.keys").expect_err(text).to_string();
             assert!(e.starts_with(want), "{e}");
         }
+    }
+
+    #[test]
+    fn a_comment_may_follow_an_item_and_control_characters_are_escaped() {
+        let s = Script::parse("screen # the replan\nq\t# quits\n", "s.keys").expect("valid");
+        assert_eq!(s.items, vec![(1, Item::Screen), (2, Item::Key(Key::char('q')))]);
+        let e = Script::parse("wait-iter \u{1b}[2J\n", "s.keys")
+            .expect_err("bad")
+            .to_string();
+        assert!(!e.chars().any(char::is_control), "{e}");
+        assert!(e.contains("\\u{1b}"), "{e}");
+        let e = Script::parse("q \u{7}\n", "s.keys").expect_err("bad").to_string();
+        assert!(!e.chars().any(char::is_control), "{e}");
     }
 
     #[test]

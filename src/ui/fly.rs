@@ -242,6 +242,11 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
         };
         arrow_at = arrows(s, grid, &geom, theme, &core);
     }
+    // The operator's hazard cells (`x`), flown as hazards.
+    let mut operator = vec![false; n];
+    for &i in app.hazards.iter().filter(|&&i| i < n) {
+        operator[i] = true;
+    }
     let zone_of = |b: &map::Block<'_>| {
         b.cells
             .iter()
@@ -263,6 +268,8 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
             Some((pg.dest, Role::Endpoint))
         } else if zone_max == Zone::Core {
             Some((g.core, Role::Hazard))
+        } else if b.any(grid, &operator) {
+            Some((pg.hazard, Role::Hazard))
         } else if let Some(&(_, glyph, role)) = arrow {
             Some((glyph, role))
         } else if b.any(grid, &replan) {
@@ -297,10 +304,10 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
         (format!("{}rep", g.repulsion[0]), Role::Hazard),
         (format!("{}F", g.resultant[0]), Role::Strong),
     ];
-    // The layer's own items, without the planning overlays.
+    // The layer's own items, without the planning overlays (the
+    // operator's hazards are flown as cores, X).
     let planning = map::legend(app, theme);
-    let keep = planning.len().saturating_sub(3);
-    v.extend(planning.into_iter().take(keep));
+    v.extend(planning.into_iter().skip(4));
     v
 }
 
@@ -447,7 +454,7 @@ pub fn render_fly_metrics(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer
     let block = theme.block(" flight ".to_string(), Role::Dim);
     let inner = block.inner(area);
     block.render(area, buf);
-    Paragraph::new(metrics_lines(app, theme)).render(inner, buf);
+    Paragraph::new(super::fit_lines(metrics_lines(app, theme), inner.width, theme)).render(inner, buf);
 }
 
 /// The replans (latest last) and the hazards' closest approaches, in
@@ -517,11 +524,6 @@ pub fn render_fly_log(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let block = theme.block(" replans and hazards ".to_string(), Role::Dim);
     let inner = block.inner(area);
     block.render(area, buf);
-    Paragraph::new(log_lines(
-        app,
-        theme,
-        usize::from(inner.width),
-        usize::from(inner.height),
-    ))
-    .render(inner, buf);
+    let lines = log_lines(app, theme, usize::from(inner.width), usize::from(inner.height));
+    Paragraph::new(super::fit_lines(lines, inner.width, theme)).render(inner, buf);
 }

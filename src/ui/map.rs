@@ -390,12 +390,15 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
             }
         }
     };
-    v.extend([
+    // The overlays first: they are on the map whatever the layer.
+    let mut out = vec![
         item(g.path, "best", Role::Path),
         item(g.optimum, "opt", Role::Optimum),
+        item(g.both, "both", Role::Path),
         item(g.hazard, "hazard", Role::Hazard),
-    ]);
-    v
+    ];
+    out.append(&mut v);
+    out
 }
 
 #[cfg(test)]

@@ -8,7 +8,6 @@ use ratatui::widgets::{Axis, Chart, Dataset, GraphType, Paragraph, Widget};
 
 use super::theme::{Role, Theme};
 use crate::app::{App, OptimumState};
-use crate::mission::{GlobalUpdate, Selection};
 use crate::planner::Algorithm;
 
 /// Lines the metrics pane needs inside its border.
@@ -26,27 +25,16 @@ fn dim(theme: &Theme, text: String) -> Span<'static> {
     Span::styled(text, theme.style(Role::Dim))
 }
 
-/// The variant text: the planner's own once it has finished, else the
-/// mission's settings.
+/// The variant text, the same while the run goes and once it has ended:
+/// the planner's own label from the mission's settings (the exact
+/// optimum adds the method it used once it knows it).
 pub fn variant(app: &App) -> String {
-    if let Some(v) = &app.run.variant {
-        return v.clone();
-    }
     match app.run.algorithm {
-        Algorithm::Iiwd => {
-            let p = &app.mission.iiwd;
-            let update = match p.global_update {
-                GlobalUpdate::Paper => "paper",
-                GlobalUpdate::Shah2009 => "shah2009",
-            };
-            let sel = match p.selection {
-                Selection::Inverse => "inverse",
-                Selection::Literal => "literal",
-            };
-            let soil = if p.use_soil { "" } else { ", no soil" };
-            format!("{update}, {sel}, eps {}{soil}", p.epsilon)
-        }
-        Algorithm::Optimal => "exact".into(),
+        Algorithm::Iiwd => crate::planner::iiwd::Iiwd::new(app.mission.iiwd.clone()).variant(),
+        Algorithm::Optimal => match &app.run.variant {
+            Some(v) => format!("exact: {v}"),
+            None => "exact".into(),
+        },
         Algorithm::Aco => crate::planner::aco::Aco::new(app.mission.aco.clone()).variant(),
         Algorithm::Ga => crate::planner::ga::Ga::new(app.mission.ga.clone()).variant(),
         Algorithm::Qlearn | Algorithm::QlearnTime => {
@@ -157,7 +145,11 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         value(theme, drops),
         dim(theme, distinct),
     ]));
+    // Only the optimum of the grid in force: after a failed replan there is
+    // none, and while a new grid builds it is not known yet.
+    let current = app.optimum.key.is_some() && app.optimum.key == r.grid_key;
     let opt = match &app.optimum.state {
+        _ if !current => dim(theme, "-".into()),
         OptimumState::None => dim(theme, "-".into()),
         OptimumState::Computing => dim(theme, "computing".into()),
         OptimumState::Failed(m) => Span::styled(format!("failed: {m}"), theme.style(Role::Bad)),
@@ -189,7 +181,7 @@ pub fn render_metrics(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let block = theme.block(" metrics ".to_string(), Role::Dim);
     let inner = block.inner(area);
     block.render(area, buf);
-    Paragraph::new(metrics_lines(app, theme)).render(inner, buf);
+    Paragraph::new(super::fit_lines(metrics_lines(app, theme), inner.width, theme)).render(inner, buf);
 }
 
 /// The best flight time per iteration, with the optimum as a line: a
@@ -197,7 +189,15 @@ pub fn render_metrics(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
 /// optimum's level, the time axis from 1 to the run's iterations.
 pub fn render_chart(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let g = theme.glyphs();
-    let title = format!(" best time (h) per iteration  {} optimum ", g.hline.repeat(2));
+    let line = g.hline.repeat(2);
+    let title = [
+        format!(" best time (h) per iteration  {line} optimum "),
+        format!(" best time (h)  {line} optimum "),
+        format!(" best (h) {line} opt "),
+    ]
+    .into_iter()
+    .find(|t| t.chars().count() + 2 <= usize::from(area.width))
+    .unwrap_or_default();
     let block = theme.block(title, Role::Dim);
     let inner = block.inner(area);
     block.render(area, buf);

@@ -121,21 +121,70 @@ pub fn layout(app: &App, area: Rect) -> Panes {
     p
 }
 
-/// The map pane's rows: title, drawing, legend.
-fn map_rows(pane: Rect) -> [Rect; 3] {
-    pane.layout(&Layout::vertical([Length(1), Fill(1), Length(1)]))
+/// The map pane's rows: title, drawing, legend (`legend_h` rows).
+fn map_rows(pane: Rect, legend_h: u16) -> [Rect; 3] {
+    pane.layout(&Layout::vertical([Length(1), Fill(1), Length(legend_h)]))
+}
+
+/// The legend's items for the view.
+fn legend_items(app: &App, theme: &Theme) -> Vec<(String, Role)> {
+    if app.flying() {
+        fly::legend(app, theme)
+    } else {
+        map::legend(app, theme)
+    }
+}
+
+/// The legend in lines of at most `width` columns, whole items only: one
+/// line when they fit, else two (items that fit neither are left out).
+fn legend_lines(items: Vec<(String, Role)>, theme: &Theme, width: usize) -> Vec<Line<'static>> {
+    let mut lines: Vec<Line<'static>> = Vec::new();
+    let mut spans = Vec::new();
+    let mut used = 0usize;
+    for (text, role) in items {
+        let n = text.chars().count() + usize::from(used > 0);
+        if used + n > width {
+            if lines.len() == 1 || spans.is_empty() {
+                break;
+            }
+            lines.push(Line::from(std::mem::take(&mut spans)));
+            used = 0;
+        }
+        if used > 0 {
+            spans.push(Span::raw(" "));
+        }
+        used += text.chars().count() + usize::from(used > 0);
+        spans.push(Span::styled(text, theme.style(role)));
+    }
+    if !spans.is_empty() {
+        lines.push(Line::from(spans));
+    }
+    lines
+}
+
+/// Rows the legend takes in a map pane: two when its items need them and
+/// the map keeps its scale with a row less, else one.
+fn legend_height(app: &App, theme: &Theme, pane: Rect) -> u16 {
+    if legend_lines(legend_items(app, theme), theme, usize::from(pane.width)).len() < 2 {
+        return 1;
+    }
+    let Some(g) = app.map_grid() else {
+        return 2;
+    };
+    let scale = |h: u16| MapGeom::fit(g.rows, g.cols, map_rows(pane, h)[1]).map(|m| (m.k, m.wide));
+    if scale(2) == scale(1) { 2 } else { 1 }
 }
 
 /// The drawing area of the map inside its pane.
-pub fn map_area(pane: Rect) -> Rect {
-    map_rows(pane)[1]
+pub fn map_area(app: &App, theme: &Theme, pane: Rect) -> Rect {
+    map_rows(pane, legend_height(app, theme, pane))[1]
 }
 
 fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Option<MapGeom> {
     if pane.height < 3 || pane.width < 4 {
         return None;
     }
-    let [title_row, drawing, legend_row] = map_rows(pane);
+    let [title_row, drawing, legend_row] = map_rows(pane, legend_height(app, theme, pane));
     let geom = if app.flying() {
         fly::render_fly_map(app, theme, drawing, buf)
     } else {
@@ -155,29 +204,17 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
         ));
     }
     if app.map_grid().is_none() {
-        title.push(Span::styled("  building the grid", theme.style(Role::Dim)));
+        let what = match app.run.state {
+            crate::app::RunState::Failed(_) => "  no grid: see the error below",
+            _ => "  building the grid",
+        };
+        title.push(Span::styled(what, theme.style(Role::Dim)));
     }
-    Paragraph::new(Line::from(title)).render(title_row, buf);
-    // Whole legend items only, as many as fit.
-    let mut spans = Vec::new();
-    let mut used = 0usize;
-    let items = if app.flying() {
-        fly::legend(app, theme)
-    } else {
-        map::legend(app, theme)
-    };
-    for (text, role) in items {
-        let n = text.chars().count() + usize::from(used > 0);
-        if used + n > usize::from(pane.width) {
-            break;
-        }
-        if used > 0 {
-            spans.push(Span::raw(" "));
-        }
-        used += n;
-        spans.push(Span::styled(text, theme.style(role)));
-    }
-    Paragraph::new(Line::from(spans)).render(legend_row, buf);
+    Paragraph::new(fit_line(Line::from(title), usize::from(title_row.width), theme)).render(title_row, buf);
+    // Whole legend items only, on one line or two.
+    let mut lines = legend_lines(legend_items(app, theme), theme, usize::from(pane.width));
+    lines.truncate(usize::from(legend_row.height));
+    Paragraph::new(lines).render(legend_row, buf);
     geom
 }
 
@@ -211,6 +248,7 @@ pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buf
     match app.mode {
         Mode::Help => panels::render_help(keymap, theme, p.main, buf),
         Mode::Compare => compare::render_compare(app, theme, p.main, buf),
+        Mode::ConfirmQuit => panels::render_confirm_quit(app, theme, p.main, buf),
         Mode::Normal => {}
     }
     geom
@@ -223,6 +261,44 @@ pub fn centered(area: Rect, w: u16, h: u16) -> Rect {
     let [_, col, _] = area.layout(&Layout::horizontal([Length((area.width - w) / 2), Length(w), Fill(1)]));
     let [_, cell, _] = col.layout(&Layout::vertical([Length((area.height - h) / 2), Length(h), Fill(1)]));
     cell
+}
+
+/// `line` cut to `width` columns, its last character `…` when cut.
+/// In ASCII the ellipsis is `~`.
+pub fn fit_line(line: Line<'static>, width: usize, theme: &Theme) -> Line<'static> {
+    if line.width() <= width {
+        return line;
+    }
+    let style = line.style;
+    let mut spans: Vec<Span<'static>> = Vec::new();
+    let mut room = width.saturating_sub(1);
+    for sp in line.spans {
+        if room == 0 {
+            break;
+        }
+        let n = sp.content.chars().count();
+        if n <= room {
+            room -= n;
+            spans.push(sp);
+        } else {
+            let cut: String = sp.content.chars().take(room).collect();
+            spans.push(Span::styled(cut, sp.style));
+            room = 0;
+        }
+    }
+    if width > 0 {
+        let st = spans.last().map(|s| s.style).unwrap_or_default();
+        spans.push(Span::styled(if theme.ascii { "~" } else { "…" }, st));
+    }
+    Line::from(spans).style(style)
+}
+
+/// Every line cut to `width` with [`fit_line`].
+pub fn fit_lines(lines: Vec<Line<'static>>, width: u16, theme: &Theme) -> Vec<Line<'static>> {
+    lines
+        .into_iter()
+        .map(|l| fit_line(l, usize::from(width), theme))
+        .collect()
 }
 
 /// The text of a buffer, one line per row, trailing spaces trimmed.

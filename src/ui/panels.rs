@@ -130,7 +130,7 @@ pub fn render_inspector(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) 
     let block = theme.block(" inspector ".to_string(), Role::Dim);
     let inner = block.inner(area);
     block.render(area, buf);
-    Paragraph::new(inspector_lines(app, theme)).render(inner, buf);
+    Paragraph::new(super::fit_lines(inspector_lines(app, theme), inner.width, theme)).render(inner, buf);
 }
 
 /// The status line's left part: mission, altitude, the weather product
@@ -216,7 +216,23 @@ fn status_state(app: &App) -> (String, Role) {
         RunState::Running if app.paused => Role::Warn,
         _ => Role::Strong,
     };
-    (app.run_label(), role)
+    match app.rate_cap() {
+        Some(c) => (format!("{} (cap {c}/s)", app.run_label()), role),
+        None => (app.run_label(), role),
+    }
+}
+
+/// `s` cut to `max` characters, ending in `…` (`~` in ASCII) when cut.
+pub fn ellipsize(s: &str, max: usize, theme: &Theme) -> String {
+    if s.chars().count() <= max {
+        return s.to_string();
+    }
+    if max == 0 {
+        return String::new();
+    }
+    let mut out: String = s.chars().take(max - 1).collect();
+    out.push(if theme.ascii { '~' } else { '…' });
+    out
 }
 
 /// The status line: mission, altitude, weather product, run state, rate cap.
@@ -224,15 +240,19 @@ pub fn render_status(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let g = theme.glyphs();
     let sep = format!(" {} ", g.sep);
     let segments = status_segments(app, usize::from(area.width));
-    let left = format!(" {}{sep}", segments.join(&sep));
     let (state, state_role) = status_state(app);
-    let mut spans = vec![
+    // The run's state always shows whole; the left part gives way.
+    let room = usize::from(area.width).saturating_sub(state.chars().count() + 1);
+    let left = format!(" {}{sep}", segments.join(&sep));
+    let left = if left.chars().count() > room {
+        format!("{} ", ellipsize(left.trim_end(), room.saturating_sub(1), theme))
+    } else {
+        left
+    };
+    let spans = vec![
         Span::styled(left, theme.style(Role::Status)),
         Span::styled(format!("{state} "), theme.style(state_role)),
     ];
-    if let (Some(c), false) = (app.rate_cap(), app.flying()) {
-        spans.push(Span::styled(format!("(cap {c}/s) "), theme.style(Role::Label)));
-    }
     Paragraph::new(Line::from(spans)).render(area, buf);
 }
 
@@ -242,20 +262,23 @@ pub fn render_message_or_hints(app: &App, keymap: &Keymap, theme: &Theme, area: 
     let line = match (&app.message, &app.run.state) {
         (Some(m), _) => Line::from(Span::styled(format!(" {m}"), theme.style(Role::Warn))),
         (None, RunState::Failed(m)) => Line::from(Span::styled(format!(" error: {m}"), theme.style(Role::Bad))),
-        _ => return render_hints_for(keymap, app.flying(), theme, area, buf),
+        _ => {
+            let fly_paused = app.fly.as_ref().is_some_and(|f| f.paused && !f.ended());
+            return render_hints_for(keymap, app.flying(), fly_paused, theme, area, buf);
+        }
     };
-    Paragraph::new(line).render(area, buf);
+    Paragraph::new(super::fit_line(line, usize::from(area.width), theme)).render(area, buf);
 }
 
 /// Key hints from the binding table: help and quit first, then the rest.
 pub fn render_hints(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    render_hints_for(keymap, false, theme, area, buf);
+    render_hints_for(keymap, false, false, theme, area, buf);
 }
 
 /// The hints of the planning view or of fly mode: help, quit and the
 /// flight's key first, then the rest in table order.
-pub fn render_hints_for(keymap: &Keymap, flying: bool, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let mut hints = keymap.hints_for(flying);
+pub fn render_hints_for(keymap: &Keymap, flying: bool, fly_paused: bool, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let mut hints = keymap.hints_for(flying, fly_paused);
     let fly_key = keymap.first_key(Command::Fly).map(|k| k.to_string());
     hints.sort_by_key(|(k, w)| {
         if *w == "help" {
@@ -288,6 +311,8 @@ pub fn render_hints_for(keymap: &Keymap, flying: bool, theme: &Theme, area: Rect
 pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let g = theme.glyphs();
     let mut rows: Vec<Line<'static>> = Vec::new();
+    // Which rows are group headings.
+    let mut heading: Vec<bool> = Vec::new();
     let mut group: Option<Group> = None;
     let key_w = keymap
         .bindings()
@@ -303,7 +328,9 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
                 b.group.title().to_string(),
                 theme.style(Role::Title),
             )));
+            heading.push(true);
         }
+        heading.push(false);
         let keys = keymap.keys_label(b.command);
         rows.push(Line::from(vec![
             Span::styled(format!(" {keys:<key_w$} "), theme.style(Role::Strong)),
@@ -328,8 +355,14 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
     let foot_h = footer.len() as u16 + 1;
     let inner_h = area.height.saturating_sub(2);
     let two = rows.len() as u16 + foot_h > inner_h;
+    // Where the second column starts: half way, but a heading never ends
+    // the first column (it goes over with its keys).
+    let mut half = rows.len().div_ceil(2);
+    if half > 1 && heading.get(half - 1) == Some(&true) {
+        half -= 1;
+    }
     let body_h = if two {
-        (rows.len() as u16).div_ceil(2)
+        half.max(rows.len() - half) as u16
     } else {
         rows.len() as u16
     };
@@ -343,7 +376,6 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
     block.render(popup, buf);
     let [body, _, foot] = inner.layout(&Layout::vertical([Length(body_h), Length(1), Fill(1)]));
     if two {
-        let half = rows.len().div_ceil(2);
         let right = rows.split_off(half);
         let [left_col, right_col] = body.layout(&Layout::horizontal([Length(col_w + 2), Fill(1)]));
         Paragraph::new(rows).render(left_col, buf);
@@ -352,6 +384,28 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
         Paragraph::new(rows).render(body, buf);
     }
     Paragraph::new(footer).render(foot, buf);
+}
+
+/// The quit question (`q` while a flight is in the air).
+pub fn render_confirm_quit(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let what = app.busy().unwrap_or("the console is busy");
+    let lines = vec![
+        Line::from(Span::styled(format!("{what}."), theme.style(Role::Strong))),
+        Line::from(Span::styled("Quit now?", theme.style(Role::Label))),
+        Line::from(vec![
+            Span::styled("y", theme.style(Role::Strong)),
+            Span::styled(" or ", theme.style(Role::Label)),
+            Span::styled("q", theme.style(Role::Strong)),
+            Span::styled(" quits, any other key goes on", theme.style(Role::Label)),
+        ]),
+    ];
+    let w = lines.iter().map(|l| l.width()).max().unwrap_or(20) as u16 + 4;
+    let popup = super::centered(area, w, lines.len() as u16 + 2);
+    Clear.render(popup, buf);
+    let block = theme.block(" quit? ".to_string(), Role::Warn);
+    let inner = block.inner(popup);
+    block.render(popup, buf);
+    Paragraph::new(lines).alignment(Alignment::Center).render(inner, buf);
 }
 
 /// The screen below the declared minimum size.

@@ -98,7 +98,8 @@ pub const ASCII: Glyphs = Glyphs {
     hazard: "X",
     path: "*",
     optimum: "o",
-    both: "@",
+    // Not `@`: that is the UAV in fly mode.
+    both: "&",
     start: "S",
     dest: "D",
     arrows: [">", ">", "^", "<", "<", "<", "v", ">"],

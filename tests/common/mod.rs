@@ -360,7 +360,9 @@ pub fn run_script(rt: &mut Runtime, text: &str) -> String {
     };
     let mut out = Vec::new();
     let mut err = Vec::new();
-    if let Err(e) = tui::script::run(rt, &script, "test.keys", &mut out, &mut err) {
+    // No test may depend on the machine's speed: an hour is no bound.
+    let hour = std::time::Duration::from_secs(3600);
+    if let Err(e) = tui::script::run(rt, &script, "test.keys", hour, &mut out, &mut err) {
         panic!("{e}");
     }
     let err = String::from_utf8_lossy(&err);
@@ -380,7 +382,10 @@ pub fn assert_path_glyphs(rt: &Runtime, w: u16, h: u16) -> usize {
     let mut buf = Buffer::empty(area);
     let geom = ui::draw(app, &rt.keymap, &rt.theme, area, &mut buf).expect("a map");
     let panes = ui::layout(app, area);
-    assert_eq!(Some(geom), MapGeom::fit(grid.rows, grid.cols, ui::map_area(panes.map)));
+    assert_eq!(
+        Some(geom),
+        MapGeom::fit(grid.rows, grid.cols, ui::map_area(app, &rt.theme, panes.map))
+    );
     let g = rt.theme.glyphs();
     let path_glyphs = [g.path, g.both];
     let mut on_path = vec![false; grid.n_cells()];
