@@ -8,9 +8,13 @@ use wxplan::cli;
 
 #[derive(Parser)]
 #[command(name = "wxplan", version, about = "Meteorology-aware UAV path planning (IIWD)")]
+// `wxplan --ascii` (the console's flags without the `tui` word).
+#[command(args_conflicts_with_subcommands = true)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    #[command(flatten)]
+    tui: wxplan::tui::TuiArgs,
 }
 
 #[derive(Subcommand)]
@@ -41,15 +45,17 @@ fn main() -> ExitCode {
         Some(Command::Fly(args)) => cli::fly::run_fly(&args),
         Some(Command::Inspect(args)) => cli::inspect::run(&args).map(|()| true),
         Some(Command::Tui(args)) => wxplan::tui::run(&args).map(|()| true),
-        None => wxplan::tui::run(&wxplan::tui::TuiArgs::default()).map(|()| true),
+        None => wxplan::tui::run(&cli.tui).map(|()| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(2),
         Err(e) => {
             eprintln!("wxplan: {e:#}");
-            // A run refused for its memory exits as a plan that found nothing.
-            if e.downcast_ref::<wxplan::planner::limits::OverBudget>().is_some() {
+            // A signal exits as the shell expects: 128 + its number.
+            if let Some(s) = e.downcast_ref::<wxplan::tui::Stopped>() {
+                ExitCode::from(s.exit_code())
+            } else if e.downcast_ref::<wxplan::planner::limits::OverBudget>().is_some() {
                 ExitCode::from(2)
             } else {
                 ExitCode::FAILURE

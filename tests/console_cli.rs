@@ -137,3 +137,33 @@ fn a_kebab_case_config_still_works_with_one_warning_line() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("icing Ic"));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn the_console_flags_work_without_the_tui_word_and_bad_scripts_fail() {
+    let d = temp_dir("flags");
+    let (m, k) = (d.join("tiny.toml"), d.join("demo.keys"));
+    std::fs::write(&m, MISSION).expect("write");
+    std::fs::write(&k, "wait-iter 2\nscreen # a note after an item\n").expect("write");
+    let (m, k) = (m.to_str().expect("utf-8"), k.to_str().expect("utf-8"));
+    let out = wxplan(&["--ascii", m, "--keys", k, "--size", "80x24"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.is_ascii() && text.contains("tiny"), "{text}");
+    // The subcommands still parse as before.
+    let out = wxplan(&["grid", m, "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // A flight wait with no flight, and items after a quit, are errors.
+    for (script, want) in [
+        ("wait-flight\n", ":1: wait-flight: no flight (p starts one)"),
+        ("wait-steps 3\n", ":1: wait-steps 3: no flight (p starts one)"),
+        ("q\nwait-iter 3\n", ":2: the console quit at line 1; nothing may follow"),
+    ] {
+        std::fs::write(k, script).expect("write");
+        let out = wxplan(&[m, "--keys", k]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{script}: {err}");
+        assert!(err.trim_end().ends_with(want), "{script}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

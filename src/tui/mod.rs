@@ -2,7 +2,7 @@
 //! key scripts.
 //!
 //! Plain threads, no async runtime: a thread reads terminal events
-//! (crossterm `poll` with a 100 ms timeout, so it can stop), a thread turns
+//! (crossterm `poll`, waking only for an event), a thread turns
 //! signals into messages, worker threads run the planner and the optimum,
 //! and the UI thread waits on one channel for all of them. It handles every
 //! queued message, then draws at most once per frame period (default 10 fps)
@@ -238,6 +238,12 @@ fn interactive(rt: &mut Runtime, settings: &Settings) -> anyhow::Result<()> {
             if rt.app.quit {
                 break;
             }
+            if std::mem::take(&mut rt.suspend) {
+                terminal::suspend().context("cannot suspend the console")?;
+                // Back from `fg`: the whole screen again.
+                term.clear()?;
+                dirty = true;
+            }
             dirty |= rt.take_dirty();
             if dirty && Instant::now() >= next_frame {
                 execute!(term.backend_mut(), BeginSynchronizedUpdate)?;
@@ -261,14 +267,53 @@ fn interactive(rt: &mut Runtime, settings: &Settings) -> anyhow::Result<()> {
     let _ = std::io::stdout().flush();
     result?;
     if let Some(sig) = &rt.stopped_by {
-        bail!("stopped by {sig}");
+        return Err(Stopped { signal: sig.clone() }.into());
     }
     Ok(())
+}
+
+/// The console stopped on a signal; it exits with 128 + the signal's number.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("stopped by {signal}")]
+pub struct Stopped {
+    pub signal: String,
+}
+
+impl Stopped {
+    /// 128 + N, as shells report a process a signal ended.
+    pub fn exit_code(&self) -> u8 {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+        let n = match self.signal.as_str() {
+            "SIGHUP" => SIGHUP,
+            "SIGINT" => SIGINT,
+            "SIGQUIT" => SIGQUIT,
+            _ => SIGTERM,
+        };
+        (128 + n) as u8
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn signals_exit_with_128_plus_their_number() {
+        let code = |s: &str| Stopped { signal: s.into() }.exit_code();
+        assert_eq!(code("SIGHUP"), 129);
+        assert_eq!(code("SIGINT"), 130);
+        assert_eq!(code("SIGQUIT"), 131);
+        assert_eq!(code("SIGTERM"), 143);
+    }
+
+    #[test]
+    fn timeouts_parse() {
+        assert_eq!(parse_timeout("60"), Ok(Duration::from_secs(60)));
+        assert_eq!(parse_timeout("0.5"), Ok(Duration::from_millis(500)));
+        for bad in ["", "0", "-1", "nan", "inf", "1e9", "x"] {
+            assert!(parse_timeout(bad).is_err(), "{bad}");
+        }
+    }
 
     #[test]
     fn sizes_parse() {

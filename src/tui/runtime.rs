@@ -32,6 +32,8 @@ pub enum Msg {
     FlightWake,
     /// A signal asks to stop.
     Signal(String),
+    /// `ctrl+z` in raw mode: suspend as terminal programs do.
+    Suspend,
 }
 
 /// Whether a message came in.
@@ -65,6 +67,8 @@ pub struct Runtime {
     pub stopped_by: Option<String>,
     /// Scripted runs: when the script must be done.
     deadline: Option<Instant>,
+    /// `ctrl+z` asked to suspend the console (the terminal loop does it).
+    pub suspend: bool,
 }
 
 /// What a wait says when the script's time is up.
@@ -108,6 +112,7 @@ impl Runtime {
             dirty: true,
             stopped_by: None,
             deadline: None,
+            suspend: false,
         };
         for e in effects {
             rt.apply(e);
@@ -153,6 +158,7 @@ impl Runtime {
                     self.dispatch(Action::FlightProgress(Box::new(s)));
                 }
             }
+            Msg::Suspend => self.suspend = true,
             Msg::Signal(name) => {
                 self.stopped_by = Some(name.clone());
                 self.dispatch(Action::Stop(format!("stopped by {name}")));

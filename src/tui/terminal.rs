@@ -7,7 +7,7 @@
 //! signal thread turns SIGTERM, SIGHUP, SIGINT and SIGQUIT into a clean stop.
 //! No mouse capture, so text can be selected and copied.
 
-use std::io::{self, Stdout, stdout};
+use std::io::{self, Stdout, Write, stdout};
 use std::sync::Once;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Sender;
@@ -107,15 +107,39 @@ pub fn convert_key(k: &KeyEvent) -> Option<Key> {
     )
 }
 
+/// Suspends the process as `ctrl+z` does in a cooked terminal: restores
+/// the terminal, stops (SIGTSTP with its default action), and on `fg`
+/// enters raw mode and the alternate screen again. The caller redraws.
+pub fn suspend() -> io::Result<()> {
+    restore();
+    let _ = std::io::stdout().flush();
+    signal_hook::low_level::emulate_default_handler(signal_hook::consts::SIGTSTP)?;
+    // Continued (`fg`).
+    terminal::enable_raw_mode()?;
+    ACTIVE.store(true, Ordering::SeqCst);
+    execute!(stdout(), EnterAlternateScreen, cursor::Hide)?;
+    Ok(())
+}
+
+/// How long the input thread waits for an event before it looks at its
+/// stop flag again.
+pub const INPUT_POLL: Duration = Duration::from_secs(3600);
+
 /// Reads terminal events on a thread until `stop` is raised or the
 /// receiver goes away. Only key presses pass (no repeats of releases).
 pub fn spawn_input(tx: Sender<Msg>, stop: std::sync::Arc<AtomicBool>) {
     let _ = thread::Builder::new().name("wxplan-input".into()).spawn(move || {
         while !stop.load(Ordering::Relaxed) {
-            match event::poll(Duration::from_millis(100)) {
+            // Idle means idle: it wakes only for an event (at quit, the
+            // process ends with the thread still waiting, which is fine).
+            match event::poll(INPUT_POLL) {
                 Ok(true) => {
                     let msg = match event::read() {
-                        Ok(Event::Key(k)) if k.kind == KeyEventKind::Press => convert_key(&k).map(Msg::Key),
+                        Ok(Event::Key(k)) if k.kind == KeyEventKind::Press => match convert_key(&k) {
+                            // Raw mode turns ctrl+z into a key: suspend by hand.
+                            Some(key) if key == Key::ctrl('z') => Some(Msg::Suspend),
+                            other => other.map(Msg::Key),
+                        },
                         Ok(Event::Resize(..)) => Some(Msg::Resize),
                         Ok(_) => None,
                         Err(_) => break,
