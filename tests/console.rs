@@ -484,8 +484,21 @@ fn start_rate_in_the_config_caps_the_first_run() {
             world: std::sync::Arc::new(common::FixtureWorld::new(20, 30)),
             planners: common::test_planners(20),
         };
-        let rt = wxplan::tui::runtime(&p, engine, (80, 24), true);
+        let mut rt = wxplan::tui::runtime(&p, engine, (80, 24), true);
         assert_eq!(rt.app.rate_cap(), cap, "{text:?}");
+        // With a start rate the class starts paused at iteration 0, and
+        // `wait-iter` does not move it; space starts it.
+        assert_eq!(rt.app.paused, cap.is_some(), "{text:?}");
+        let script = wxplan::tui::script::Script::parse("wait-iter 3\n", "t.keys").expect("valid");
+        let hour = std::time::Duration::from_secs(3600);
+        let (mut out, mut err) = (Vec::new(), Vec::new());
+        wxplan::tui::script::run(&mut rt, &script, "t.keys", hour, &mut out, &mut err).expect("runs");
+        let want = if cap.is_some() { 0 } else { 3 };
+        assert_eq!(rt.app.run.iteration, want, "{text:?}");
+        if cap.is_some() {
+            run_script(&mut rt, "space\nwait-iter 3\n");
+            assert_eq!(rt.app.run.iteration, 3);
+        }
     }
     let err = Config::parse("start_rate = -1\n", "c.toml")
         .expect_err("negative")

@@ -87,3 +87,37 @@ fn classroom_is_the_same_for_the_same_seed() {
     let b = run_script(&mut classroom_runtime((100, 30), false), script);
     assert_eq!(a, b);
 }
+
+#[test]
+fn the_soil_layer_grades_the_real_run_in_every_shade() {
+    let mut rt = classroom_runtime((120, 40), false);
+    let text = run_script(&mut rt, "wait-iter 20\nl\nl\nl\nl\n");
+    assert_eq!(rt.app.layer, wxplan::app::Layer::Soil);
+    let g = rt.theme.glyphs();
+    let geom = wxplan::ui::draw(
+        &rt.app,
+        &rt.keymap,
+        &rt.theme,
+        ratatui::layout::Rect::new(0, 0, 120, 40),
+        &mut ratatui::buffer::Buffer::empty(ratatui::layout::Rect::new(0, 0, 120, 40)),
+    )
+    .expect("a map");
+    let map: String = text
+        .lines()
+        .skip(usize::from(geom.y0))
+        .take(geom.disp_rows)
+        .map(|l| {
+            l.chars()
+                .skip(usize::from(geom.x0))
+                .take(usize::from(geom.width()))
+                .collect::<String>()
+        })
+        .collect();
+    // Graded by the run's quantiles: every shade is in use, not two.
+    for shade in &g.shades[1..] {
+        assert!(map.contains(shade), "{shade} missing from the soil layer:\n{text}");
+    }
+    // And the inspector shows the cell's outgoing soil.
+    let text = run_script(&mut rt, "i\n");
+    assert!(text.contains("soil out"), "{text}");
+}

@@ -81,8 +81,8 @@ pub struct Snapshot {
     pub history: Vec<f64>,
     pub fates: Fates,
     pub distinct: usize,
-    /// Soil erosion per cell, 0..1 (see [`soil::erosion`]).
-    pub soil: Option<Vec<f32>>,
+    /// Soil per cell (see [`soil::Soil`]).
+    pub soil: Option<soil::Soil>,
     /// Measured iterations per second; `None` when runs are scripted.
     pub ips: Option<f64>,
 }
@@ -263,7 +263,7 @@ pub struct Run {
     pub history: Vec<f64>,
     pub fates: Fates,
     pub distinct: usize,
-    pub soil: Option<Vec<f32>>,
+    pub soil: Option<soil::Soil>,
     pub ips: Option<f64>,
     /// The planner's own variant text once it has finished.
     pub variant: Option<String>,
@@ -417,6 +417,18 @@ impl App {
         let i = RATES.iter().rposition(|&r| r <= per_second).unwrap_or(0);
         self.rate = Some(i);
         vec![Effect::SetRate(self.rate_cap())]
+    }
+
+    /// Holds the first run at iteration 0 (`effects` are the ones
+    /// [`App::new`] returned): the console starts paused.
+    pub fn start_paused(&mut self, effects: &mut [Effect]) {
+        for e in effects.iter_mut() {
+            if let Effect::StartRun(r) = e {
+                r.paused = true;
+                self.paused = true;
+                self.message = Some("paused at iteration 0: space starts the run, n steps it".into());
+            }
+        }
     }
 
     pub fn rate_cap(&self) -> Option<f64> {

@@ -36,9 +36,92 @@ pub fn erosion(soil: &[f64], n_cells: usize, n_moves: usize, soil_init: f64) -> 
     Some(out.into_iter().map(|e| e as f32).collect())
 }
 
+/// The soil layer of one snapshot: each cell's erosion (0..1 of the most
+/// eroded, see [`erosion`]), its outgoing soil (the least soil on an edge
+/// leaving it, as the planner holds it) and the cuts that grade erosion
+/// into the layer's three shades by quantiles of this run's eroded cells.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Soil {
+    pub erosion: Vec<f32>,
+    pub outgoing: Vec<f32>,
+    pub cuts: [f32; 3],
+}
+
+impl Soil {
+    /// From the planner's soil table (see [`erosion`]).
+    pub fn new(soil: &[f64], n_cells: usize, n_moves: usize, soil_init: f64) -> Option<Soil> {
+        let erosion = erosion(soil, n_cells, n_moves, soil_init)?;
+        let outgoing = soil
+            .chunks_exact(n_moves)
+            .map(|edges| {
+                edges
+                    .iter()
+                    .copied()
+                    .filter(|s| s.is_finite())
+                    .fold(f64::INFINITY, f64::min) as f32
+            })
+            .collect();
+        let cuts = quantile_cuts(&erosion);
+        Some(Soil {
+            erosion,
+            outgoing,
+            cuts,
+        })
+    }
+
+    /// The shade class of an erosion value: 0 untouched, 1..3 by the
+    /// run's quartiles, 4 the most eroded cell(s).
+    pub fn class(&self, e: f32) -> usize {
+        if e <= 0.0 {
+            0
+        } else if e >= 1.0 {
+            4
+        } else if e <= self.cuts[0] {
+            1
+        } else if e <= self.cuts[1] {
+            2
+        } else {
+            3
+        }
+    }
+}
+
+/// The quartiles (25, 50, 75 %) of the eroded cells' values (zeros left
+/// out), so every shade is used however unevenly the drops spread.
+pub fn quantile_cuts(erosion: &[f32]) -> [f32; 3] {
+    let mut v: Vec<f32> = erosion.iter().copied().filter(|e| *e > 0.0 && *e < 1.0).collect();
+    if v.is_empty() {
+        return [0.25, 0.5, 0.75];
+    }
+    let mut at = |q: f64| {
+        let k = ((v.len() - 1) as f64 * q).round() as usize;
+        *v.select_nth_unstable_by(k, f32::total_cmp).1
+    };
+    [at(0.25), at(0.5), at(0.75)]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_shades_follow_the_runs_quantiles() {
+        // Most cells barely eroded, one path cell heavily: a fixed 0.25
+        // step would paint them all the first shade.
+        let mut soil = vec![1000.0; 10 * 2];
+        for (i, d) in [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 400.0].iter().enumerate() {
+            soil[2 * (i + 1)] = 1000.0 - d;
+        }
+        let s = Soil::new(&soil, 10, 2, 1000.0).expect("matches");
+        let classes: Vec<usize> = s.erosion.iter().map(|&e| s.class(e)).collect();
+        for k in 0..=4 {
+            assert!(classes.contains(&k), "shade {k} unused: {classes:?}");
+        }
+        assert_eq!(classes[0], 0);
+        assert_eq!(classes[9], 4);
+        assert_eq!(s.outgoing[9], 600.0);
+        assert_eq!(s.outgoing[0], 1000.0);
+    }
 
     #[test]
     fn erosion_is_relative_to_the_most_eroded_cell() {

@@ -163,6 +163,8 @@ pub fn runtime(p: &Prepared, engine: Engine, size: (u16, u16), scripted: bool) -
     );
     if let Some(r) = p.settings.start_rate {
         effects.extend(app.cap_rate(r));
+        // A class starts at iteration 0, paused: space sets it going.
+        app.start_paused(&mut effects);
     }
     app.source = engine.world.info();
     Runtime::new(

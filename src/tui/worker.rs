@@ -180,7 +180,7 @@ fn run_body(
         history: history.to_vec(),
         fates: p.fates,
         distinct: p.distinct,
-        soil: p.soil.and_then(|s| soil::erosion(s, n_cells, n_moves, req.soil_init)),
+        soil: p.soil.and_then(|s| soil::Soil::new(s, n_cells, n_moves, req.soil_init)),
         ips,
     };
     let outcome = {

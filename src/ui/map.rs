@@ -118,16 +118,6 @@ fn icing_class(cell: &Cell) -> Option<usize> {
     })
 }
 
-fn soil_class(e: f32) -> usize {
-    match e {
-        e if e <= 0.0 => 0,
-        e if e <= 0.25 => 1,
-        e if e <= 0.5 => 2,
-        e if e <= 0.75 => 3,
-        _ => 4,
-    }
-}
-
 fn shade_role(class: usize) -> Role {
     [Role::Clear, Role::Low, Role::Mid, Role::High, Role::Blocked][class.min(4)]
 }
@@ -203,10 +193,10 @@ pub(crate) fn layer_glyph(
             }
         }
         Layer::Soil => match &app.run.soil {
-            Some(e) if e.len() == grid.n_cells() => {
+            Some(s) if s.erosion.len() == grid.n_cells() => {
                 let worst = cells
                     .iter()
-                    .map(|&(r, c)| soil_class(e[r * grid.cols + c]))
+                    .map(|&(r, c)| s.class(s.erosion[r * grid.cols + c]))
                     .max()
                     .unwrap_or(0);
                 let role = [Role::Clear, Role::Label, Role::Good, Role::Good, Role::Strong][worst];
@@ -382,7 +372,7 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
                 vec![
                     ("soil eroded".to_string(), Role::Label),
                     item(s[0], "none", Role::Clear),
-                    (format!("{}{}{}", s[1], s[2], s[3]), Role::Good),
+                    (format!("{}{}{}quartiles", s[1], s[2], s[3]), Role::Good),
                     item(s[4], "most", Role::Strong),
                 ]
             } else {

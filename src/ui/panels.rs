@@ -14,7 +14,7 @@ use crate::app::{App, Command, Keymap, RunState};
 use crate::meteo;
 
 /// Lines the inspector needs inside its border.
-pub const INSPECTOR_LINES: u16 = 7;
+pub const INSPECTOR_LINES: u16 = 8;
 
 fn label(theme: &Theme, text: &str) -> Span<'static> {
     Span::styled(format!("{text:<9}"), theme.style(Role::Label))
@@ -123,6 +123,21 @@ pub fn inspector_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
             theme.style(Role::Dim),
         ),
     ]));
+    if let Some(s) = app.run.soil.as_ref().filter(|s| s.outgoing.len() == grid.n_cells()) {
+        let e = s.erosion[idx];
+        lines.push(Line::from(vec![
+            label(theme, "soil out"),
+            val(theme, num(f64::from(s.outgoing[idx]), 0)),
+            Span::styled(
+                format!(
+                    "  init {:.0}, {:.0} % of max erosion",
+                    app.mission.iiwd.soil_init,
+                    e * 100.0
+                ),
+                theme.style(Role::Dim),
+            ),
+        ]));
+    }
     lines
 }
 
