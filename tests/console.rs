@@ -342,6 +342,7 @@ impl Planner for Endless {
                     fates: Default::default(),
                     distinct: 0,
                     soil: None,
+                    visits: None,
                 });
             }
         }

@@ -31,6 +31,7 @@ fn dim(theme: &Theme, text: String) -> Span<'static> {
 pub fn variant(app: &App) -> String {
     match app.run.algorithm {
         Algorithm::Iiwd => crate::planner::iiwd::Iiwd::new(app.mission.iiwd.clone()).variant(),
+        Algorithm::IiwdPaper => crate::planner::iiwd::Iiwd::new(app.mission.iiwd.literal()).variant(),
         Algorithm::Optimal => match &app.run.variant {
             Some(v) => format!("exact: {v}"),
             None => "exact".into(),
@@ -60,7 +61,7 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
     lines.push(Line::from(vec![label(theme, "variant"), dim(theme, variant(app))]));
     let total = if r.total > 0 {
         r.total.to_string()
-    } else if r.algorithm == Algorithm::Iiwd {
+    } else if r.algorithm.is_iiwd() {
         app.mission.iiwd.i_max.to_string()
     } else {
         "-".into()
