@@ -2,7 +2,7 @@
 //! key scripts.
 //!
 //! Plain threads, no async runtime: a thread reads terminal events
-//! (crossterm `poll` with a 100 ms timeout, so it can stop), a thread turns
+//! (crossterm `poll`, waking only for an event), a thread turns
 //! signals into messages, worker threads run the planner and the optimum,
 //! and the UI thread waits on one channel for all of them. It handles every
 //! queued message, then draws at most once per frame period (default 10 fps)
@@ -75,6 +75,25 @@ pub struct TuiArgs {
     /// Sudden hazards and early forecasts for fly mode (`p`), as for `wxplan fly`.
     #[arg(long, value_name = "FILE")]
     pub events: Option<PathBuf>,
+    /// Longest a key script may run, in seconds [default: 60]; a wait still
+    /// going then is an error naming its line.
+    #[arg(long, value_name = "S", value_parser = parse_timeout)]
+    pub timeout: Option<Duration>,
+}
+
+/// A `--timeout` that is not a number of seconds in (0, 86400].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected seconds in (0, 86400], such as 60, got `{0}`")]
+pub struct TimeoutError(String);
+
+/// Parses `--timeout S`.
+pub fn parse_timeout(s: &str) -> Result<Duration, TimeoutError> {
+    let err = || TimeoutError(crate::app::text::excerpt(s));
+    let secs: f64 = s.trim().parse().map_err(|_| err())?;
+    if !(secs > 0.0 && secs <= 86_400.0) {
+        return Err(err());
+    }
+    Ok(Duration::from_secs_f64(secs))
 }
 
 /// A `--size` that is not `WxH`.
@@ -144,6 +163,8 @@ pub fn runtime(p: &Prepared, engine: Engine, size: (u16, u16), scripted: bool) -
     );
     if let Some(r) = p.settings.start_rate {
         effects.extend(app.cap_rate(r));
+        // A class starts at iteration 0, paused: space sets it going.
+        app.start_paused(&mut effects);
     }
     app.source = engine.world.info();
     Runtime::new(
@@ -172,12 +193,16 @@ pub fn run(args: &TuiArgs) -> anyhow::Result<()> {
             let origin = keys.display().to_string();
             let stdout = std::io::stdout();
             let mut out = stdout.lock();
-            script::run(&mut rt, &script, &origin, &mut out, &mut std::io::stderr())?;
+            let timeout = args.timeout.unwrap_or(script::DEFAULT_TIMEOUT);
+            script::run(&mut rt, &script, &origin, timeout, &mut out, &mut std::io::stderr())?;
             Ok(())
         }
         None => {
             if args.size.is_some() {
                 bail!("--size applies to scripted runs (--keys); the console takes the terminal's size");
+            }
+            if args.timeout.is_some() {
+                bail!("--timeout applies to scripted runs (--keys)");
             }
             let mut rt = runtime(&p, engine, (80, 24), false);
             rt.set_events(events);
@@ -215,6 +240,12 @@ fn interactive(rt: &mut Runtime, settings: &Settings) -> anyhow::Result<()> {
             if rt.app.quit {
                 break;
             }
+            if std::mem::take(&mut rt.suspend) {
+                terminal::suspend().context("cannot suspend the console")?;
+                // Back from `fg`: the whole screen again.
+                term.clear()?;
+                dirty = true;
+            }
             dirty |= rt.take_dirty();
             if dirty && Instant::now() >= next_frame {
                 execute!(term.backend_mut(), BeginSynchronizedUpdate)?;
@@ -238,14 +269,53 @@ fn interactive(rt: &mut Runtime, settings: &Settings) -> anyhow::Result<()> {
     let _ = std::io::stdout().flush();
     result?;
     if let Some(sig) = &rt.stopped_by {
-        bail!("stopped by {sig}");
+        return Err(Stopped { signal: sig.clone() }.into());
     }
     Ok(())
+}
+
+/// The console stopped on a signal; it exits with 128 + the signal's number.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("stopped by {signal}")]
+pub struct Stopped {
+    pub signal: String,
+}
+
+impl Stopped {
+    /// 128 + N, as shells report a process a signal ended.
+    pub fn exit_code(&self) -> u8 {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+        let n = match self.signal.as_str() {
+            "SIGHUP" => SIGHUP,
+            "SIGINT" => SIGINT,
+            "SIGQUIT" => SIGQUIT,
+            _ => SIGTERM,
+        };
+        (128 + n) as u8
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn signals_exit_with_128_plus_their_number() {
+        let code = |s: &str| Stopped { signal: s.into() }.exit_code();
+        assert_eq!(code("SIGHUP"), 129);
+        assert_eq!(code("SIGINT"), 130);
+        assert_eq!(code("SIGQUIT"), 131);
+        assert_eq!(code("SIGTERM"), 143);
+    }
+
+    #[test]
+    fn timeouts_parse() {
+        assert_eq!(parse_timeout("60"), Ok(Duration::from_secs(60)));
+        assert_eq!(parse_timeout("0.5"), Ok(Duration::from_millis(500)));
+        for bad in ["", "0", "-1", "nan", "inf", "1e9", "x"] {
+            assert!(parse_timeout(bad).is_err(), "{bad}");
+        }
+    }
 
     #[test]
     fn sizes_parse() {
