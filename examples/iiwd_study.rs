@@ -24,6 +24,16 @@ use wxplan::planner::iiwd::Iiwd;
 use wxplan::planner::{Algorithm, Planner, Progress, RunCtl, run};
 use wxplan::report::Setup;
 
+/// A share in percent: two decimals below 1 %, so a few arrivals in
+/// thousands of drops do not read as none.
+fn pct(x: f64) -> String {
+    if x > 0.0 && x < 1.0 {
+        format!("{x:.2}")
+    } else {
+        format!("{x:.0}")
+    }
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     if v.is_empty() { f64::NAN } else { v[v.len() / 2] }
@@ -141,6 +151,8 @@ fn variants(base: &IiwdParams) -> Vec<(&'static str, IiwdParams)> {
 struct RunResult {
     gap_pct: f64,
     arrived_pct: f64,
+    /// Share of all the run's drops (every iteration) that arrived.
+    arrived_all_pct: f64,
     distinct: usize,
     found_at: Option<usize>,
     ms: f64,
@@ -148,12 +160,18 @@ struct RunResult {
 
 fn run_one(s: &Setup, params: &IiwdParams, seed: u64, t_opt: f64) -> RunResult {
     let last_distinct = Cell::new(0usize);
+    let arrived_all = Cell::new(0usize);
+    let launched_all = Cell::new(0usize);
     let mut planner = Iiwd::new(params.clone());
     let t0 = Instant::now();
     let out = {
         let mut ctl = RunCtl {
             cancel: None,
-            on_progress: Some(Box::new(|p: &Progress<'_>| last_distinct.set(p.distinct))),
+            on_progress: Some(Box::new(|p: &Progress<'_>| {
+                last_distinct.set(p.distinct);
+                arrived_all.set(arrived_all.get() + p.fates.arrived);
+                launched_all.set(launched_all.get() + p.fates.launched());
+            })),
         };
         planner.plan(&s.grid, seed, &mut ctl)
     };
@@ -165,6 +183,7 @@ fn run_one(s: &Setup, params: &IiwdParams, seed: u64, t_opt: f64) -> RunResult {
             .as_ref()
             .map_or(f64::INFINITY, |b| 100.0 * (b.eval.metrics.flight_time_h / t_opt - 1.0)),
         arrived_pct: 100.0 * f.arrived as f64 / f.launched().max(1) as f64,
+        arrived_all_pct: 100.0 * arrived_all.get() as f64 / launched_all.get().max(1) as f64,
         distinct: last_distinct.get(),
         found_at: out.best.as_ref().map(|b| b.iteration),
         ms,
@@ -209,9 +228,9 @@ fn main() -> anyhow::Result<()> {
             opt.proven_optimal
         );
         println!(
-            "| variant | median gap % | gaps % (seeds 1-{n_seeds}) | runs with a path | arrived % | distinct paths | best found at | ms/run |"
+            "| variant | median gap % | gaps % (seeds 1-{n_seeds}) | runs with a path | arrived % (last iteration) | arrived % (whole run) | distinct paths | best found at | ms/run |"
         );
-        println!("|---|---|---|---|---|---|---|---|");
+        println!("|---|---|---|---|---|---|---|---|---|");
         let base = s.mission.iiwd.clone();
         if base.preset != Preset::Wxplan || base.departs_from_preset() {
             anyhow::bail!("{}: the study starts from the wxplan preset as it is", path.display());
@@ -235,7 +254,7 @@ fn main() -> anyhow::Result<()> {
             let found: Vec<f64> = results.iter().filter_map(|r| r.found_at.map(|i| i as f64)).collect();
             let median_gap = median(gaps.clone());
             println!(
-                "| {name} | {} | {} | {} of {} | {:.0} | {:.0} | {} | {:.0} |",
+                "| {name} | {} | {} | {} of {} | {:.0} | {} | {:.0} | {} | {:.0} |",
                 if median_gap.is_finite() {
                     format!("{median_gap:.2}")
                 } else {
@@ -245,6 +264,7 @@ fn main() -> anyhow::Result<()> {
                 found.len(),
                 results.len(),
                 median(results.iter().map(|r| r.arrived_pct).collect()),
+                pct(median(results.iter().map(|r| r.arrived_all_pct).collect())),
                 median(results.iter().map(|r| r.distinct as f64).collect()),
                 if found.is_empty() {
                     "-".into()

@@ -205,6 +205,25 @@ pub fn shard_json(shard: Shard, opts: &SweepOptions, origin: &Origin, rows: &[(u
     serde_json::to_string_pretty(&file).unwrap_or_default() + "\n"
 }
 
+/// Writes a shard's `sweep.csv` (its rows, the single run's columns) and
+/// `shard.json` into `dir`; returns the paths.
+pub fn write_shard(
+    shard: Shard,
+    opts: &SweepOptions,
+    origin: &Origin,
+    rows: &[(usize, SweepRow)],
+    dir: &Path,
+) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the folder", dir.display()))?;
+    let csv = dir.join("sweep.csv");
+    let plain: Vec<SweepRow> = rows.iter().map(|(_, r)| r.clone()).collect();
+    std::fs::write(&csv, crate::sweep::to_csv(&plain)).with_context(|| format!("{}: cannot write", csv.display()))?;
+    let json = dir.join(SHARD_FILE);
+    std::fs::write(&json, shard_json(shard, opts, origin, rows))
+        .with_context(|| format!("{}: cannot write", json.display()))?;
+    Ok(vec![csv, json])
+}
+
 /// The shard file in `dir` (or `dir` itself when it is the file).
 fn shard_path(dir: &Path) -> PathBuf {
     if dir.is_dir() {

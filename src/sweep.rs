@@ -157,17 +157,32 @@ fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) ->
     row
 }
 
+/// The (altitude, day) plans of a sweep, in its order (altitude-major);
+/// `sweep --shard` numbers them so ([`crate::shard`]).
+pub fn jobs(opts: &SweepOptions) -> Vec<(f64, NaiveDate)> {
+    opts.altitudes_m
+        .iter()
+        .flat_map(|&a| opts.days.iter().map(move |&d| (a, d)))
+        .collect()
+}
+
 /// Plans every (altitude, day); `on_row(done, total)` after each.
 pub fn sweep(
     mission: &Mission,
     opts: &SweepOptions,
     on_row: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> anyhow::Result<Vec<SweepRow>> {
-    let jobs: Vec<(f64, NaiveDate)> = opts
-        .altitudes_m
-        .iter()
-        .flat_map(|&a| opts.days.iter().map(move |&d| (a, d)))
-        .collect();
+    sweep_jobs(mission, opts, &jobs(opts), on_row)
+}
+
+/// Plans the given (altitude, day) plans of a sweep (a slice of
+/// [`jobs`]), in their order; `on_row(done, total)` after each.
+pub fn sweep_jobs(
+    mission: &Mission,
+    opts: &SweepOptions,
+    jobs: &[(f64, NaiveDate)],
+    on_row: Option<&(dyn Fn(usize, usize) + Sync)>,
+) -> anyhow::Result<Vec<SweepRow>> {
     let total = jobs.len();
     let done = AtomicUsize::new(0);
     let pool = rayon::ThreadPoolBuilder::new()

@@ -1,20 +1,29 @@
 //! `wxplan sweep MISSION`: the paper's altitude study (Figs. 9-12), one plan
 //! per altitude and take-off day, as CSV, four SVG figures and a summary.
+//! `--shard K/N` plans one slice of it and `sweep merge DIR...` joins the
+//! slices into what a single run writes ([`crate::shard`]).
 
 use std::io::IsTerminal;
+
+use anyhow::Context;
 use std::path::PathBuf;
 
-use clap::Args;
+use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::mission::Mission;
 use crate::planner::Algorithm;
+use crate::shard::{self, Origin, Shard};
 use crate::sweep::{self, SweepOptions};
 
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct SweepArgs {
+    #[command(subcommand)]
+    pub command: Option<SweepCommand>,
     /// The mission file (TOML).
-    pub mission: PathBuf,
+    #[arg(required = true)]
+    pub mission: Option<PathBuf>,
     /// Flight altitudes (m), separated by commas.
     #[arg(long, default_value = "2000,3000,4000,5000,6000")]
     pub altitudes: String,
@@ -38,9 +47,63 @@ pub struct SweepArgs {
     /// Where the CSV and the figures go.
     #[arg(long, default_value = "sweep")]
     pub out: PathBuf,
+    /// Plan only the K-th of N slices of the sweep (1 <= K <= N), for
+    /// running it on several machines; `--out` gets the slice's rows
+    /// (sweep.csv and shard.json), `sweep merge` joins the slices.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Joins the slices of `sweep --shard K/N` (their `--out` folders) into
+    /// the CSV, figures and summary a single run writes.
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The folders the shards were written to (or their shard.json files).
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Where the CSV and the figures go.
+    #[arg(long, default_value = "sweep")]
+    pub out: PathBuf,
+}
+
+/// Prints the summary and the files written, as a single run does.
+fn print_done(rows: &[sweep::SweepRow], opts: &SweepOptions, files: &[PathBuf]) {
+    for l in sweep::summary(rows, opts) {
+        println!("{l}");
+    }
+    println!(
+        "wrote {}",
+        files
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+}
+
+fn run_merge(args: &MergeArgs) -> anyhow::Result<()> {
+    let merged = shard::merge(&args.dirs)?;
+    let files = sweep::write_outputs(&merged.rows, &merged.opts, &args.out)?;
+    print_done(&merged.rows, &merged.opts, &files);
+    Ok(())
 }
 
 pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
+    if let Some(SweepCommand::Merge(m)) = &args.command {
+        return run_merge(m);
+    }
+    let Some(mission_path) = args.mission.as_ref() else {
+        anyhow::bail!("sweep: expected a mission file (or `sweep merge DIR...`)");
+    };
+    let shard = match &args.shard {
+        Some(s) => Some(Shard::parse(s).map_err(|e| anyhow::anyhow!("--shard: {e}"))?),
+        None => None,
+    };
     if args.threads > 256 {
         anyhow::bail!(
             "--threads: expected at most 256 (0 for one per core), got {}",
@@ -49,7 +112,7 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     }
     let altitudes_m = sweep::parse_altitudes(&args.altitudes).map_err(|e| anyhow::anyhow!("--altitudes: {e}"))?;
     let days = sweep::parse_days(&args.days).map_err(|e| anyhow::anyhow!("--days: {e}"))?;
-    let mut mission = Mission::load(&args.mission)?;
+    let mut mission = Mission::load(mission_path)?;
     if args.exempt_endpoints {
         mission.grid.exempt_endpoints = true;
     }
@@ -60,7 +123,13 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
         seed: args.seed,
         threads: args.threads,
     };
-    let total = (opts.altitudes_m.len() * opts.days.len()) as u64;
+    let all = sweep::jobs(&opts);
+    let mine = match shard {
+        Some(s) => s.select(&all),
+        None => all.iter().copied().enumerate().collect(),
+    };
+    let jobs: Vec<_> = mine.iter().map(|(_, j)| *j).collect();
+    let total = jobs.len() as u64;
     let bar = ProgressBar::with_draw_target(
         Some(total),
         if std::io::stderr().is_terminal() {
@@ -74,12 +143,29 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     }
     bar.set_prefix(format!("sweep {}", mission.name));
     let tick = |n: usize, _total: usize| bar.set_position(n as u64);
-    let rows = sweep::sweep(&mission, &opts, Some(&tick))?;
+    let rows = sweep::sweep_jobs(&mission, &opts, &jobs, Some(&tick))?;
     bar.finish_and_clear();
-    let files = sweep::write_outputs(&rows, &opts, &args.out)?;
-    for l in sweep::summary(&rows, &opts) {
-        println!("{l}");
-    }
+    let Some(shard) = shard else {
+        let files = sweep::write_outputs(&rows, &opts, &args.out)?;
+        print_done(&rows, &opts, &files);
+        return Ok(());
+    };
+    let origin = Origin {
+        mission: mission.name.clone(),
+        mission_bytes: std::fs::read(mission_path)
+            .with_context(|| format!("{}: cannot read", mission_path.display()))?,
+        exempt_endpoints: args.exempt_endpoints,
+    };
+    let numbered: Vec<(usize, sweep::SweepRow)> = mine.iter().map(|(i, _)| *i).zip(rows).collect();
+    let files = shard::write_shard(shard, &opts, &origin, &numbered, &args.out)?;
+    println!(
+        "shard {}/{}: {} of {} plans; join the {} shards with `wxplan sweep merge DIR...`",
+        shard.k,
+        shard.n,
+        numbered.len(),
+        all.len(),
+        shard.n
+    );
     println!(
         "wrote {}",
         files
