@@ -22,7 +22,6 @@
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
-use ratatui::style::Style;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget};
 
@@ -30,6 +29,7 @@ use super::map::{self, MapGeom};
 use super::theme::{Role, Theme};
 use crate::app::{App, FlightSnapshot};
 use crate::flight::{End, Mode as FlightMode, Reason};
+use crate::geo::plane::{self, Vec2};
 use crate::grid::{PlanningGrid, haversine_km};
 
 /// Fly mode's map glyphs of one set.
@@ -120,7 +120,7 @@ pub fn sector(dx: f64, dy: f64) -> usize {
 }
 
 /// A force in east-north km as a direction on the grid (dcol, drow).
-pub fn grid_dir(grid: &PlanningGrid, cell: usize, f: (f64, f64)) -> (f64, f64) {
+pub fn grid_dir(grid: &PlanningGrid, cell: usize, f: Vec2) -> (f64, f64) {
     let (lat, _) = grid.latlon(cell);
     let dlat = if grid.rows > 1 {
         (grid.lat[1] - grid.lat[0]).abs()
@@ -132,9 +132,8 @@ pub fn grid_dir(grid: &PlanningGrid, cell: usize, f: (f64, f64)) -> (f64, f64) {
     } else {
         1.0
     };
-    let km_n = dlat.to_radians() * crate::grid::EARTH_RADIUS_KM;
-    let km_e = dlon.to_radians() * crate::grid::EARTH_RADIUS_KM * lat.to_radians().cos().max(1e-6);
-    (f.0 / km_e, f.1 / km_n)
+    let cell_km = plane::span_km(lat, dlat, dlon);
+    (f.x / cell_km.x, f.y / cell_km.y)
 }
 
 /// The blocks of an arrow line from the UAV's block: `len` glyphs along
@@ -171,10 +170,9 @@ pub fn arrows(
         return vec![];
     };
     let g = glyphs(theme);
-    let norm = |v: (f64, f64)| v.0.hypot(v.1);
     let max = [f.attraction, f.repulsion, f.resultant]
         .iter()
-        .map(|v| norm(*v))
+        .map(|v| v.norm())
         .fold(0.0, f64::max);
     if !(max.is_finite() && max > 0.0) {
         return vec![];
@@ -187,7 +185,7 @@ pub fn arrows(
         (f.repulsion, &g.repulsion, Role::Hazard),
         (f.resultant, &g.resultant, Role::Strong),
     ] {
-        let n = norm(v);
+        let n = v.norm();
         if !(n.is_finite() && n > 0.0) {
             continue;
         }
@@ -243,67 +241,43 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
         };
         arrow_at = arrows(s, grid, &geom, theme, &core);
     }
-    let mut cells = Vec::with_capacity(geom.k * geom.k);
-    for by in 0..geom.disp_rows {
-        for bx in 0..geom.disp_cols {
-            cells.clear();
-            cells.extend(geom.cells_of(bx, by));
-            if cells.is_empty() {
-                continue;
-            }
-            let (base, base2, layer_role) = map::layer_glyph(app, grid, theme, &cells);
-            let idx = |&(r, c): &(usize, usize)| r * grid.cols + c;
-            let any = |v: &[bool]| cells.iter().any(|rc| v[idx(rc)]);
-            let has = |target: usize| cells.iter().any(|rc| idx(rc) == target);
-            let zone_max = cells
-                .iter()
-                .map(|rc| zone[idx(rc)])
-                .fold(Zone::Free, |a, b| match (a, b) {
-                    (Zone::Core, _) | (_, Zone::Core) => Zone::Core,
-                    (Zone::Ring, _) | (_, Zone::Ring) => Zone::Ring,
-                    _ => Zone::Free,
-                });
-            let arrow = arrow_at.iter().rev().find(|(b, ..)| *b == (bx, by));
-            let overlay = if uav.is_some_and(has) {
-                Some((g.uav, Role::Warn))
-            } else if has(grid.start) {
-                Some((pg.start, Role::Endpoint))
-            } else if has(grid.dest) {
-                Some((pg.dest, Role::Endpoint))
-            } else if zone_max == Zone::Core {
-                Some((g.core, Role::Hazard))
-            } else if let Some(&(_, glyph, role)) = arrow {
-                Some((glyph, role))
-            } else if any(&replan) {
-                Some((g.replan, Role::Strong))
-            } else if any(&track) {
-                Some((g.track, Role::Path))
-            } else if any(&plan) {
-                Some((g.plan, Role::Good))
-            } else if any(&old) {
-                Some((g.old_plan, Role::Dim))
-            } else if zone_max == Zone::Ring {
-                Some((g.ring, Role::High))
-            } else {
-                None
-            };
-            let (glyph, role) = overlay.unwrap_or((base, layer_role));
-            let cursor = app.cursor.is_some_and(|rc| cells.contains(&rc));
-            let with_cursor = |st: Style| {
-                if cursor {
-                    st.patch(theme.style(Role::Cursor))
-                } else {
-                    st
-                }
-            };
-            let step = if geom.wide { 2 } else { 1 };
-            let (x, y) = (geom.x0 + (bx * step) as u16, geom.y0 + by as u16);
-            map::put(buf, x, y, glyph, with_cursor(theme.style(role)));
-            if geom.wide {
-                map::put(buf, x + 1, y, base2, with_cursor(theme.style(layer_role)));
-            }
+    let zone_of = |b: &map::Block<'_>| {
+        b.cells
+            .iter()
+            .map(|&(r, c)| zone[r * grid.cols + c])
+            .fold(Zone::Free, |a, z| match (a, z) {
+                (Zone::Core, _) | (_, Zone::Core) => Zone::Core,
+                (Zone::Ring, _) | (_, Zone::Ring) => Zone::Ring,
+                _ => Zone::Free,
+            })
+    };
+    map::draw_blocks(app, grid, &geom, theme, buf, |b| {
+        let zone_max = zone_of(b);
+        let arrow = arrow_at.iter().rev().find(|(at, ..)| *at == (b.bx, b.by));
+        if uav.is_some_and(|u| b.has(grid, u)) {
+            Some((g.uav, Role::Warn))
+        } else if b.has(grid, grid.start) {
+            Some((pg.start, Role::Endpoint))
+        } else if b.has(grid, grid.dest) {
+            Some((pg.dest, Role::Endpoint))
+        } else if zone_max == Zone::Core {
+            Some((g.core, Role::Hazard))
+        } else if let Some(&(_, glyph, role)) = arrow {
+            Some((glyph, role))
+        } else if b.any(grid, &replan) {
+            Some((g.replan, Role::Strong))
+        } else if b.any(grid, &track) {
+            Some((g.track, Role::Path))
+        } else if b.any(grid, &plan) {
+            Some((g.plan, Role::Good))
+        } else if b.any(grid, &old) {
+            Some((g.old_plan, Role::Dim))
+        } else if zone_max == Zone::Ring {
+            Some((g.ring, Role::High))
+        } else {
+            None
         }
-    }
+    });
     Some(geom)
 }
 
@@ -451,10 +425,10 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
                 ("resultant", f.resultant, &g.resultant),
             ] {
                 let dir = grid_dir(&s.grid, s.cell, v);
-                let angle = v.1.atan2(v.0).to_degrees().rem_euclid(360.0);
+                let angle = plane::direction_deg(v);
                 lines.push(Line::from(vec![
                     label(theme, name),
-                    value(theme, format!("{:.0}", v.0.hypot(v.1))),
+                    value(theme, format!("{:.0}", v.norm())),
                     Span::styled(format!(" {}", set[sector(dir.0, dir.1)]), theme.style(Role::Strong)),
                     dim(theme, format!(" {angle:.0}{deg}")),
                 ]));
