@@ -10,7 +10,7 @@
 //! the local east-north plane (R = 6371 km) the destination is
 //! 10 deg x pi/180 x cos 45 deg x R = 786.2669 km due east.
 
-use wxplan::flight::{Events, Flight, Hazard, Reason, SourceForecasts};
+use wxplan::flight::{Events, Flight, Forces, Hazard, Reason, SourceForecasts};
 use wxplan::mission::Mission;
 
 const R: f64 = 6371.0;
@@ -85,14 +85,14 @@ fn forces_at_a_known_geometry() {
     assert!(close(d, 100.075_434, 1e-6), "{d}");
     // (27): k_att times the vector to the destination.
     let att_e = K_ATT * 786.266_87;
-    assert!(close(f.attraction.0, att_e, 1e-6), "{:?}", f.attraction);
-    assert!(f.attraction.1.abs() < 1e-9, "{:?}", f.attraction);
+    assert!(close(f.attraction.x, att_e, 1e-6), "{:?}", f.attraction);
+    assert!(f.attraction.y.abs() < 1e-9, "{:?}", f.attraction);
     // (25): k_rep / d^2 along the unit vector from the hazard to the UAV.
-    assert!(f.repulsion.0.abs() < 1e-9, "{:?}", f.repulsion);
-    assert!(close(f.repulsion.1, -998.493_03, 1e-5), "{:?}", f.repulsion);
+    assert!(f.repulsion.x.abs() < 1e-9, "{:?}", f.repulsion);
+    assert!(close(f.repulsion.y, -998.493_03, 1e-5), "{:?}", f.repulsion);
     // (26): the sum.
     assert!(
-        close(f.resultant.0, att_e, 1e-6) && close(f.resultant.1, -998.493_03, 1e-5),
+        close(f.resultant.x, att_e, 1e-6) && close(f.resultant.y, -998.493_03, 1e-5),
         "{:?}",
         f.resultant
     );
@@ -104,8 +104,8 @@ fn forces_at_a_known_geometry() {
     };
     let flight = Flight::new(&m, &forecasts, &both, 1).expect("flight");
     let f = flight.forces().expect("sensed");
-    assert!(f.repulsion.1.abs() < 1e-6 * 998.493_03, "{:?}", f.repulsion);
-    assert!(close(f.resultant.0, att_e, 1e-6), "{:?}", f.resultant);
+    assert!(f.repulsion.y.abs() < 1e-6 * 998.493_03, "{:?}", f.repulsion);
+    assert!(close(f.resultant.x, att_e, 1e-6), "{:?}", f.resultant);
 }
 
 /// The first step of a flight that senses one hazard at once: the angle
@@ -128,8 +128,7 @@ fn first_step_reasons(angle_deg: f64) -> Vec<Reason> {
     };
     let mut flight = Flight::new(&m, &forecasts, &events, 1).expect("flight");
     let f = flight.forces().expect("sensed");
-    let cos = (f.repulsion.0 * f.attraction.0 + f.repulsion.1 * f.attraction.1)
-        / (f.repulsion.0.hypot(f.repulsion.1) * f.attraction.0.hypot(f.attraction.1));
+    let cos = f.repulsion.dot(&f.attraction) / (f.repulsion.norm() * f.attraction.norm());
     assert!(close(cos.acos().to_degrees(), angle_deg, 1e-3), "{angle_deg}: {f:?}");
     assert!(flight.step(), "the flight goes on");
     flight.replans().iter().map(|r| r.reason).collect()
@@ -144,4 +143,23 @@ fn a_replan_is_requested_below_90_degrees_and_not_above() {
     // steers by the field, no replan request.
     let above = first_step_reasons(100.0);
     assert!(!above.contains(&Reason::ReplanRequest), "100 degrees: {above:?}");
+}
+
+/// The rule itself, right at the boundary: 89.9 degrees asks, 90.1 does not.
+#[test]
+fn the_replan_rule_flips_at_90_degrees() {
+    let f = |deg: f64| {
+        let r = deg.to_radians();
+        let attraction = nalgebra::Vector2::new(3.0, 0.0);
+        let repulsion = nalgebra::Vector2::new(2.0 * r.cos(), 2.0 * r.sin());
+        Forces {
+            attraction,
+            repulsion,
+            resultant: attraction + repulsion,
+        }
+    };
+    assert!(f(89.9).replan_requested());
+    assert!(f(0.0).replan_requested());
+    assert!(!f(90.1).replan_requested());
+    assert!(!f(180.0).replan_requested());
 }
