@@ -77,6 +77,9 @@ pub enum GribError {
     Edition1 { path: String },
     #[error("{path}: corrupt or truncated GRIB2 file: {detail}")]
     Corrupt { path: String, detail: String },
+    /// More to decode or keep than one file may ask for.
+    #[error("{path}: too much to decode: {detail}")]
+    OverBudget { path: String, detail: String },
     #[error(
         "{path}: {field} (message {message}) is on a {grid} grid (template 3.{template}); wxplan reads regular latitude/longitude grids (template 3.0) only: regrid the file to one first, e.g. with wgrib2 `-new_grid_winds earth -new_grid latlon LON0:NLON:DLON LAT0:NLAT:DLAT` or CDO `remapbil`"
     )]
@@ -189,9 +192,31 @@ fn trim_num(x: f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
-/// The crate's error, on one line.
-fn crate_err(e: impl std::fmt::Display) -> String {
-    one_line(&e.to_string())
+/// The crate's error in plain words, on one line: its decoding errors print
+/// as Rust enums (`UnclassifiedError("inconsistent bitmap")`,
+/// `LengthMismatch`), which say nothing to a reader of `inspect`.
+fn crate_err(e: grib::GribError) -> String {
+    use grib::{DecodeError, GribError as E};
+    let text = match e {
+        E::DecodeError(DecodeError::LengthMismatch) => {
+            "the packed data are shorter or longer than section 5 declares".to_string()
+        }
+        E::DecodeError(DecodeError::NotSupported(what, 254)) if what.contains("6.0") => {
+            "it reuses the bitmap of an earlier field (section 6 bitmap indicator 254), which is not supported".into()
+        }
+        E::DecodeError(DecodeError::NotSupported(what, n)) => format!("{what} value {n} is not supported"),
+        E::DecodeError(DecodeError::UnclassifiedError(s)) if s == "inconsistent bitmap" => {
+            "the bitmap (section 6) does not mark as many points present as section 5 declares packed values".into()
+        }
+        E::DecodeError(DecodeError::UnclassifiedError(s)) => s,
+        E::DecodeError(other) => format!("the data cannot be decoded ({other:?})"),
+        E::InternalDataError => "the sections of a submessage do not fit together".into(),
+        E::NotSupported(s) => format!("not supported: {s}"),
+        E::InvalidValueError(s) => format!("invalid value: {s}"),
+        E::Unknown(s) => s,
+        other => other.to_string(),
+    };
+    one_line(&text)
 }
 
 /// Collapses any run of whitespace (the crate prints some errors over
