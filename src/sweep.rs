@@ -21,8 +21,7 @@ use rayon::prelude::*;
 use crate::grid::Metrics;
 use crate::mission::Mission;
 use crate::planner::{Algorithm, Status, run};
-use crate::weather;
-use crate::world::{MissionWorld, World};
+use crate::world;
 
 /// What to sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,9 +98,6 @@ pub fn parse_altitudes(s: &str) -> Result<Vec<f64>, String> {
 
 fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) -> SweepRow {
     let takeoff = Utc.from_utc_datetime(&day.and_time(mission.route.takeoff.time()));
-    // The weather is the forecast issued at this day's take-off.
-    let mut m = mission.clone();
-    m.route.takeoff = takeoff;
     let mut row = SweepRow {
         altitude_m: alt,
         day,
@@ -115,31 +111,25 @@ fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) ->
         blocked_frac: None,
         note: String::new(),
     };
-    let source = match weather::open_at(&m, alt) {
-        Ok(s) => s,
-        Err(e) => {
-            row.note = format!("{e:#}");
-            return row;
-        }
-    };
-    let product = source.product_at(takeoff);
-    let world = MissionWorld::new(m, source);
-    let g = match world.grid(product, alt, &[]) {
+    // The weather is the forecast issued at this day's take-off.
+    let grid = world::open_weather_at(mission, takeoff, alt)
+        .map_err(|e| format!("{e:#}"))
+        .and_then(|source| world::mission_grid(mission, source.as_ref(), source.product_at(takeoff), alt));
+    let g = match grid {
         Ok(g) => g,
-        Err(e) => {
-            row.note = e;
+        Err(note) => {
+            row.note = note;
             return row;
         }
     };
-    let g = g.as_ref();
-    let m = world.mission();
+    let g = &g;
     row.valid_time = g.params.valid_time.to_rfc3339();
     row.blocked_frac = Some(g.cells.iter().filter(|c| c.blocked.is_some()).count() as f64 / g.n_cells() as f64);
-    let out = run(opts.algorithm.planner(m).as_mut(), g, opts.seed);
+    let out = run(opts.algorithm.planner(mission).as_mut(), g, opts.seed);
     let opt = if opts.algorithm == Algorithm::Optimal {
         out.clone()
     } else {
-        run(Algorithm::Optimal.planner(m).as_mut(), g, 0)
+        run(Algorithm::Optimal.planner(mission).as_mut(), g, 0)
     };
     row.optimum_h = opt
         .best
@@ -157,17 +147,32 @@ fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) ->
     row
 }
 
+/// The (altitude, day) plans of a sweep, in its order (altitude-major);
+/// `sweep --shard` numbers them so ([`crate::shard`]).
+pub fn jobs(opts: &SweepOptions) -> Vec<(f64, NaiveDate)> {
+    opts.altitudes_m
+        .iter()
+        .flat_map(|&a| opts.days.iter().map(move |&d| (a, d)))
+        .collect()
+}
+
 /// Plans every (altitude, day); `on_row(done, total)` after each.
 pub fn sweep(
     mission: &Mission,
     opts: &SweepOptions,
     on_row: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> anyhow::Result<Vec<SweepRow>> {
-    let jobs: Vec<(f64, NaiveDate)> = opts
-        .altitudes_m
-        .iter()
-        .flat_map(|&a| opts.days.iter().map(move |&d| (a, d)))
-        .collect();
+    sweep_jobs(mission, opts, &jobs(opts), on_row)
+}
+
+/// Plans the given (altitude, day) plans of a sweep (a slice of
+/// [`jobs`]), in their order; `on_row(done, total)` after each.
+pub fn sweep_jobs(
+    mission: &Mission,
+    opts: &SweepOptions,
+    jobs: &[(f64, NaiveDate)],
+    on_row: Option<&(dyn Fn(usize, usize) + Sync)>,
+) -> anyhow::Result<Vec<SweepRow>> {
     let total = jobs.len();
     let done = AtomicUsize::new(0);
     let pool = rayon::ThreadPoolBuilder::new()
@@ -289,9 +294,23 @@ impl Figure {
     }
 }
 
-/// Writes one figure as SVG: the metric against the day, one line per
+/// Writes one figure as SVG (see [`figure_svg`]) to `path`, whole or not at
+/// all, over an existing file only with `force`, never through a link.
+pub fn write_figure(
+    rows: &[SweepRow],
+    opts: &SweepOptions,
+    fig: Figure,
+    path: &Path,
+    force: bool,
+) -> anyhow::Result<()> {
+    let svg =
+        figure_svg(rows, opts, fig).map_err(|e| anyhow::anyhow!("{}: cannot draw the figure: {e}", path.display()))?;
+    Ok(crate::files::write::write_file(path, svg.as_bytes(), force)?)
+}
+
+/// One figure as SVG text: the metric against the day, one line per
 /// altitude (a day without a feasible plan breaks the line).
-pub fn write_figure(rows: &[SweepRow], opts: &SweepOptions, fig: Figure, path: &Path) -> anyhow::Result<()> {
+pub fn figure_svg(rows: &[SweepRow], opts: &SweepOptions, fig: Figure) -> Result<String, String> {
     use plotters::prelude::*;
     let days = &opts.days;
     let vals: Vec<f64> = rows
@@ -307,8 +326,9 @@ pub fn write_figure(rows: &[SweepRow], opts: &SweepOptions, fig: Figure, path: &
     } else {
         (0.0, 1.0)
     };
-    let draw = || -> Result<(), Box<dyn std::error::Error>> {
-        let root = SVGBackend::new(path, (960, 520)).into_drawing_area();
+    let mut svg = String::new();
+    let draw = |svg: &mut String| -> Result<(), Box<dyn std::error::Error>> {
+        let root = SVGBackend::with_string(svg, (960, 520)).into_drawing_area();
         root.fill(&WHITE)?;
         // The legend gets its own strip on the right, clear of the lines.
         let (plot, legend) = root.split_horizontally(850);
@@ -359,21 +379,42 @@ pub fn write_figure(rows: &[SweepRow], opts: &SweepOptions, fig: Figure, path: &
         root.present()?;
         Ok(())
     };
-    draw().map_err(|e| anyhow::anyhow!("{}: cannot write the figure: {e}", path.display()))
+    draw(&mut svg).map_err(|e| e.to_string())?;
+    Ok(svg)
 }
 
-/// Writes `sweep.csv` and the four figures into `dir`; returns the paths.
-pub fn write_outputs(rows: &[SweepRow], opts: &SweepOptions, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the folder", dir.display()))?;
-    let csv = dir.join("sweep.csv");
-    std::fs::write(&csv, to_csv(rows)).with_context(|| format!("{}: cannot write", csv.display()))?;
-    let mut out = vec![csv];
-    for fig in Figure::ALL {
-        let p = dir.join(fig.file_name());
-        write_figure(rows, opts, fig, &p)?;
-        out.push(p);
+/// The files a sweep writes into `dir`: `sweep.csv` and the four figures.
+pub fn output_paths(dir: &Path) -> Vec<PathBuf> {
+    std::iter::once(dir.join("sweep.csv"))
+        .chain(Figure::ALL.iter().map(|f| dir.join(f.file_name())))
+        .collect()
+}
+
+/// Refuses, before a sweep runs, outputs it could not write: an existing
+/// file without `force`, a link, a folder in the way. A missing `dir` is
+/// fine (it is created).
+pub fn check_outputs(dir: &Path, force: bool) -> anyhow::Result<()> {
+    if !dir.exists() {
+        return Ok(());
     }
-    Ok(out)
+    for p in output_paths(dir) {
+        crate::files::write::check_target(&p, force)?;
+    }
+    Ok(())
+}
+
+/// Writes `sweep.csv` and the four figures into `dir`, each whole or not at
+/// all, over existing files only with `force`, never through a link; returns
+/// the paths.
+pub fn write_outputs(rows: &[SweepRow], opts: &SweepOptions, dir: &Path, force: bool) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the folder", dir.display()))?;
+    check_outputs(dir, force)?;
+    let paths = output_paths(dir);
+    crate::files::write::write_file(&paths[0], to_csv(rows).as_bytes(), force)?;
+    for (fig, p) in Figure::ALL.iter().zip(&paths[1..]) {
+        write_figure(rows, opts, *fig, p, force)?;
+    }
+    Ok(paths)
 }
 
 /// Per altitude: means over the days with a feasible plan.

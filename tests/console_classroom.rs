@@ -87,3 +87,75 @@ fn classroom_is_the_same_for_the_same_seed() {
     let b = run_script(&mut classroom_runtime((100, 30), false), script);
     assert_eq!(a, b);
 }
+
+#[test]
+fn the_soil_layer_grades_the_real_run_in_every_shade() {
+    let mut rt = classroom_runtime((120, 40), false);
+    let text = run_script(&mut rt, "wait-iter 20\nl\nl\nl\nl\n");
+    assert_eq!(rt.app.layer, wxplan::app::Layer::Soil);
+    let g = rt.theme.glyphs();
+    let geom = wxplan::ui::draw(
+        &rt.app,
+        &rt.keymap,
+        &rt.theme,
+        ratatui::layout::Rect::new(0, 0, 120, 40),
+        &mut ratatui::buffer::Buffer::empty(ratatui::layout::Rect::new(0, 0, 120, 40)),
+    )
+    .expect("a map");
+    let map: String = text
+        .lines()
+        .skip(usize::from(geom.y0))
+        .take(geom.disp_rows)
+        .map(|l| {
+            l.chars()
+                .skip(usize::from(geom.x0))
+                .take(usize::from(geom.width()))
+                .collect::<String>()
+        })
+        .collect();
+    // Graded by the run's quantiles: every shade is in use, not two.
+    for shade in &g.shades[1..] {
+        assert!(map.contains(shade), "{shade} missing from the soil layer:\n{text}");
+    }
+    // And the inspector shows the cell's outgoing soil.
+    let text = run_script(&mut rt, "i\n");
+    assert!(text.contains("soil out"), "{text}");
+}
+
+/// The key scripts of docs/classroom.md, in order.
+fn lesson_scripts() -> Vec<String> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/classroom.md");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut out = Vec::new();
+    let mut cur: Option<String> = None;
+    for line in text.lines() {
+        match (&mut cur, line.trim()) {
+            (None, "```keys") => cur = Some(String::new()),
+            (Some(s), "```") => {
+                out.push(std::mem::take(s));
+                cur = None;
+            }
+            (Some(s), l) => {
+                s.push_str(l);
+                s.push('\n');
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+#[test]
+fn the_classroom_walkthrough_replays() {
+    let scripts = lesson_scripts();
+    assert_eq!(scripts.len(), 5, "docs/classroom.md has five key scripts");
+    // One console for the whole lesson, as in the classroom.
+    let mut rt = classroom_runtime((120, 40), false);
+    for (i, s) in scripts.iter().enumerate() {
+        // run_script fails on any warning: every wait is met.
+        let text = run_script(&mut rt, s);
+        assert!(text.contains("classroom"), "script {}:\n{text}", i + 1);
+    }
+    assert!(!rt.app.hazards.is_empty(), "part 4 placed a hazard");
+    assert!(!rt.app.flying(), "part 5 went back to planning");
+}

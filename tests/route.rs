@@ -237,7 +237,7 @@ fn kmg_dlc_forecasts_routes() {
     let mut routes = 0;
     for product in [2, 4] {
         setup.grid =
-            wxplan::grid::PlanningGrid::from_source_with(&m, setup.source.as_ref(), product, false).expect("grid");
+            wxplan::world::build_grid(&m, setup.source.as_ref(), product, m.route.altitude_m, false).expect("grid");
         for algo in Algorithm::ALL {
             let m = small(&m, algo);
             for seed in 1..=5 {

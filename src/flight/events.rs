@@ -15,7 +15,8 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::grid::EARTH_RADIUS_KM;
+use crate::geo::Bounds;
+use crate::geo::plane::{self, Vec2};
 
 /// One sudden hazard.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -49,11 +50,7 @@ impl Hazard {
             return (self.lat, self.lon);
         };
         let dt = (t_h - self.appears_h).max(0.0);
-        let dlat = (north * dt / EARTH_RADIUS_KM).to_degrees();
-        let lat = self.lat + dlat;
-        let coslat = ((self.lat + lat) * 0.5).to_radians().cos().max(1e-6);
-        let dlon = (east * dt / (EARTH_RADIUS_KM * coslat)).to_degrees();
-        (lat, self.lon + dlon)
+        plane::displaced(self.lat, self.lon, Vec2::new(east * dt, north * dt))
     }
 }
 
@@ -71,11 +68,15 @@ pub struct Events {
     pub hazard: Vec<Hazard>,
 }
 
+/// The fastest a hazard may drift (km/h).
+pub const MAX_DRIFT_KMH: f64 = 1000.0;
+
 /// An events file that could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum EventsError {
-    #[error("{path}: cannot read the events file: {err}")]
-    Io { path: String, err: std::io::Error },
+    /// The file could not be read (not a regular file, too large, not text).
+    #[error(transparent)]
+    Read(#[from] crate::files::read::ReadError),
     #[error("{path}:{line}:{col}: {message}")]
     Parse {
         path: String,
@@ -93,39 +94,59 @@ pub enum EventsError {
 }
 
 impl Events {
-    pub fn load(path: &Path, bounds: (f64, f64, f64, f64)) -> Result<Events, EventsError> {
-        let text = std::fs::read_to_string(path).map_err(|err| EventsError::Io {
-            path: path.display().to_string(),
-            err,
-        })?;
+    pub fn load(path: &Path, bounds: Bounds) -> Result<Events, EventsError> {
+        let text = crate::files::read::text(path, crate::files::read::Kind::Events)?;
         Events::parse(&text, &path.display().to_string(), bounds)
     }
 
-    /// Parses and checks an events file; `bounds` is the grid's
-    /// (lat_min, lat_max, lon_min, lon_max), which every hazard must lie in.
-    pub fn parse(text: &str, origin: &str, bounds: (f64, f64, f64, f64)) -> Result<Events, EventsError> {
+    /// Parses and checks an events file; `bounds` is the grid's, which every
+    /// hazard must lie in.
+    pub fn parse(text: &str, origin: &str, bounds: Bounds) -> Result<Events, EventsError> {
         let mut ev: Events = toml::from_str(text).map_err(|e| {
-            let (line, col) = e
-                .span()
-                .map(|s| crate::mission::line_col(text, s.start))
-                .unwrap_or((1, 1));
+            let (line, col, message) = crate::mission::toml_failure(text, &e);
             EventsError::Parse {
                 path: origin.to_string(),
                 line,
                 col,
-                message: e.message().trim().replace('\n', " "),
+                message,
             }
         })?;
-        let (lat_min, lat_max, lon_min, lon_max) = bounds;
+        for (field, n) in [("hazard", ev.hazard.len()), ("forecast_h", ev.forecast_h.len())] {
+            let max = crate::mission::core_count_max(&format!("events.{field}")).unwrap_or(usize::MAX);
+            if n > max {
+                return Err(EventsError::Invalid {
+                    path: origin.to_string(),
+                    which: field.into(),
+                    field: "count",
+                    message: format!("expected at most {max}, got {n}"),
+                });
+            }
+        }
+        let Bounds {
+            lat_min,
+            lat_max,
+            lon_min,
+            lon_max,
+        } = bounds;
         for (i, h) in ev.hazard.iter_mut().enumerate() {
             if h.name.is_empty() {
                 h.name = format!("hazard {}", i + 1);
             }
+            // A grid across the antimeridian counts its longitudes past 180:
+            // a hazard written at -179 lies at 181 on it.
+            if h.lon.is_finite()
+                && !(lon_min..=lon_max).contains(&h.lon)
+                && let Some(k) = [360.0, -360.0]
+                    .into_iter()
+                    .find(|k| (lon_min..=lon_max).contains(&(h.lon + k)))
+            {
+                h.lon += k;
+            }
             let bad = |field: &'static str, message: String| EventsError::Invalid {
                 path: origin.to_string(),
-                which: format!("hazard {} ({})", i + 1, h.name),
+                which: crate::plain::escape(&format!("hazard {} ({})", i + 1, h.name)),
                 field,
-                message,
+                message: crate::plain::short_numbers(&message),
             };
             if !(h.radius_km.is_finite() && h.radius_km > 0.0) {
                 return Err(bad(
@@ -160,9 +181,12 @@ impl Events {
                 return Err(bad("lasts_h", format!("expected a positive duration, got {l}")));
             }
             if let Some([e, n]) = h.drift_kmh
-                && !(e.is_finite() && n.is_finite())
+                && !(e.is_finite() && n.is_finite() && e.hypot(n) <= MAX_DRIFT_KMH)
             {
-                return Err(bad("drift_kmh", "expected two finite numbers [east, north]".into()));
+                return Err(bad(
+                    "drift_kmh",
+                    format!("expected [east, north] in km/h, at most {MAX_DRIFT_KMH} km/h together, got [{e}, {n}]"),
+                ));
             }
         }
         if let Some(t) = ev.forecast_h.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
@@ -170,7 +194,7 @@ impl Events {
                 path: origin.to_string(),
                 which: "forecast_h".into(),
                 field: "forecast_h",
-                message: format!("expected hours >= 0, got {t}"),
+                message: crate::plain::short_numbers(&format!("expected hours >= 0, got {t}")),
             });
         }
         Ok(ev)
@@ -181,7 +205,12 @@ impl Events {
 mod tests {
     use super::*;
 
-    const B: (f64, f64, f64, f64) = (22.0, 42.0, 99.5, 124.75);
+    const B: Bounds = Bounds {
+        lat_min: 22.0,
+        lat_max: 42.0,
+        lon_min: 99.5,
+        lon_max: 124.75,
+    };
 
     #[test]
     fn parses_hazards_with_defaults() {

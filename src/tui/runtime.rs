@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use ratatui::buffer::Buffer;
 
@@ -32,8 +32,13 @@ pub enum Msg {
     FlightWake,
     /// A signal asks to stop.
     Signal(String),
+<<<<<<< HEAD
     /// From the vehicle link (src/tui/link.rs).
     Link(crate::link::LinkEvent),
+=======
+    /// `ctrl+z` in raw mode: suspend as terminal programs do.
+    Suspend,
+>>>>>>> main
 }
 
 /// Whether a message came in.
@@ -65,9 +70,19 @@ pub struct Runtime {
     dirty: bool,
     /// Set when a signal stopped the console.
     pub stopped_by: Option<String>,
+<<<<<<< HEAD
     /// The vehicle link, with `--link` (src/tui/link.rs).
     pub link: Option<super::link::LinkSide>,
+=======
+    /// Scripted runs: when the script must be done.
+    deadline: Option<Instant>,
+    /// `ctrl+z` asked to suspend the console (the terminal loop does it).
+    pub suspend: bool,
+>>>>>>> main
 }
+
+/// What a wait says when the script's time is up.
+pub const TIMED_OUT: &str = "timed out";
 
 impl Runtime {
     /// A runtime for an app; carries out the app's first effects.
@@ -86,6 +101,7 @@ impl Runtime {
         let flight_setup = Arc::new(FlightSetup {
             mission: app.mission.clone(),
             events: Events::default(),
+            source: engine.world.source(),
         });
         let mut rt = Runtime {
             app,
@@ -106,7 +122,12 @@ impl Runtime {
             size,
             dirty: true,
             stopped_by: None,
+<<<<<<< HEAD
             link: None,
+=======
+            deadline: None,
+            suspend: false,
+>>>>>>> main
         };
         for e in effects {
             rt.apply(e);
@@ -119,6 +140,7 @@ impl Runtime {
         self.flight_setup = Arc::new(FlightSetup {
             mission: self.app.mission.clone(),
             events,
+            source: self.flight_setup.source.clone(),
         });
     }
 
@@ -152,6 +174,7 @@ impl Runtime {
                     self.dispatch(Action::FlightProgress(Box::new(s)));
                 }
             }
+            Msg::Suspend => self.suspend = true,
             Msg::Signal(name) => {
                 self.stopped_by = Some(name.clone());
                 self.dispatch(Action::Stop(format!("stopped by {name}")));
@@ -217,6 +240,10 @@ impl Runtime {
             Effect::Export => {
                 let r = self.export();
                 self.dispatch(Action::Exported(r));
+            }
+            Effect::WritePlan => {
+                let r = crate::app::write_plan::write(&self.app, &self.export_dir);
+                self.dispatch(Action::PlanWritten(r));
             }
             Effect::StartFlight(req) => {
                 replace(&mut self.flight, None);
@@ -333,22 +360,35 @@ impl Runtime {
 
     /// Scripted runs: waits until every worker holds in its gate or has
     /// ended, and every message they sent is handled.
-    pub fn settle(&mut self) {
+    /// With a deadline set ([`Runtime::set_deadline`]) it waits until then
+    /// at the latest and returns false when the deadline came first.
+    pub fn settle(&mut self) -> bool {
+        // Ten years is no deadline.
+        let never = Instant::now() + Duration::from_secs(315_360_000);
+        self.settle_until(self.deadline.unwrap_or(never))
+    }
+
+    /// Scripted runs: the time by which every wait must be over.
+    pub fn set_deadline(&mut self, deadline: Option<Instant>) {
+        self.deadline = deadline;
+    }
+
+    /// [`Runtime::settle`] until `deadline` at the latest; false when the
+    /// deadline came first (the workers are still busy).
+    pub fn settle_until(&mut self, deadline: Instant) -> bool {
         loop {
-            if let Some(r) = &self.run {
-                r.gate.wait_idle();
-            }
-            if let Some(o) = &self.optimum {
-                o.gate.wait_idle();
-            }
-            if let Some(f) = &self.flight {
-                f.gate.wait_idle();
-            }
-            if let Some(c) = &self.compare {
-                c.gate.wait_idle();
+            let gates = [
+                self.run.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
+                self.optimum.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
+                self.flight.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
+                self.compare.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
+            ];
+            if gates.contains(&Some(false)) {
+                self.drain();
+                return false;
             }
             if self.drain() == 0 {
-                break;
+                return true;
             }
         }
     }
@@ -366,7 +406,9 @@ impl Runtime {
     /// ended first). `what` names the wait in the warning.
     pub fn fly_until(&mut self, what: &str, done: impl Fn(&FlightSnapshot) -> bool) -> Option<String> {
         loop {
-            self.settle();
+            if !self.settle() {
+                return Some(format!("{what}: {TIMED_OUT}"));
+            }
             let Some(f) = &self.app.fly else {
                 return Some(format!("{what}: no flight (p starts one)"));
             };

@@ -29,6 +29,7 @@ use super::map::{self, MapGeom};
 use super::theme::{Role, Theme};
 use crate::app::{App, FlightSnapshot};
 use crate::flight::{End, Mode as FlightMode, Reason};
+use crate::geo::plane::{self, Vec2};
 use crate::grid::{PlanningGrid, haversine_km};
 
 /// Fly mode's map glyphs of one set.
@@ -119,7 +120,7 @@ pub fn sector(dx: f64, dy: f64) -> usize {
 }
 
 /// A force in east-north km as a direction on the grid (dcol, drow).
-pub fn grid_dir(grid: &PlanningGrid, cell: usize, f: (f64, f64)) -> (f64, f64) {
+pub fn grid_dir(grid: &PlanningGrid, cell: usize, f: Vec2) -> (f64, f64) {
     let (lat, _) = grid.latlon(cell);
     let dlat = if grid.rows > 1 {
         (grid.lat[1] - grid.lat[0]).abs()
@@ -131,9 +132,8 @@ pub fn grid_dir(grid: &PlanningGrid, cell: usize, f: (f64, f64)) -> (f64, f64) {
     } else {
         1.0
     };
-    let km_n = dlat.to_radians() * crate::grid::EARTH_RADIUS_KM;
-    let km_e = dlon.to_radians() * crate::grid::EARTH_RADIUS_KM * lat.to_radians().cos().max(1e-6);
-    (f.0 / km_e, f.1 / km_n)
+    let cell_km = plane::span_km(lat, dlat, dlon);
+    (f.x / cell_km.x, f.y / cell_km.y)
 }
 
 /// The blocks of an arrow line from the UAV's block: `len` glyphs along
@@ -170,10 +170,9 @@ pub fn arrows(
         return vec![];
     };
     let g = glyphs(theme);
-    let norm = |v: (f64, f64)| v.0.hypot(v.1);
     let max = [f.attraction, f.repulsion, f.resultant]
         .iter()
-        .map(|v| norm(*v))
+        .map(|v| v.norm())
         .fold(0.0, f64::max);
     if !(max.is_finite() && max > 0.0) {
         return vec![];
@@ -186,7 +185,7 @@ pub fn arrows(
         (f.repulsion, &g.repulsion, Role::Hazard),
         (f.resultant, &g.resultant, Role::Strong),
     ] {
-        let n = norm(v);
+        let n = v.norm();
         if !(n.is_finite() && n > 0.0) {
             continue;
         }
@@ -242,6 +241,11 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
         };
         arrow_at = arrows(s, grid, &geom, theme, &core);
     }
+    // The operator's hazard cells (`x`), flown as hazards.
+    let mut operator = vec![false; n];
+    for &i in app.hazards.iter().filter(|&&i| i < n) {
+        operator[i] = true;
+    }
     let zone_of = |b: &map::Block<'_>| {
         b.cells
             .iter()
@@ -263,6 +267,8 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
             Some((pg.dest, Role::Endpoint))
         } else if zone_max == Zone::Core {
             Some((g.core, Role::Hazard))
+        } else if b.any(grid, &operator) {
+            Some((pg.hazard, Role::Hazard))
         } else if let Some(&(_, glyph, role)) = arrow {
             Some((glyph, role))
         } else if b.any(grid, &replan) {
@@ -297,10 +303,10 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
         (format!("{}rep", g.repulsion[0]), Role::Hazard),
         (format!("{}F", g.resultant[0]), Role::Strong),
     ];
-    // The layer's own items, without the planning overlays.
+    // The layer's own items, without the planning overlays (the
+    // operator's hazards are flown as cores, X).
     let planning = map::legend(app, theme);
-    let keep = planning.len().saturating_sub(3);
-    v.extend(planning.into_iter().take(keep));
+    v.extend(planning.into_iter().skip(4));
     v
 }
 
@@ -426,10 +432,10 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
                 ("resultant", f.resultant, &g.resultant),
             ] {
                 let dir = grid_dir(&s.grid, s.cell, v);
-                let angle = v.1.atan2(v.0).to_degrees().rem_euclid(360.0);
+                let angle = plane::direction_deg(v);
                 lines.push(Line::from(vec![
                     label(theme, name),
-                    value(theme, format!("{:.0}", v.0.hypot(v.1))),
+                    value(theme, format!("{:.0}", v.norm())),
                     Span::styled(format!(" {}", set[sector(dir.0, dir.1)]), theme.style(Role::Strong)),
                     dim(theme, format!(" {angle:.0}{deg}")),
                 ]));
@@ -447,7 +453,7 @@ pub fn render_fly_metrics(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer
     let block = theme.block(" flight ".to_string(), Role::Dim);
     let inner = block.inner(area);
     block.render(area, buf);
-    Paragraph::new(metrics_lines(app, theme)).render(inner, buf);
+    Paragraph::new(super::fit_lines(metrics_lines(app, theme), inner.width, theme)).render(inner, buf);
 }
 
 /// The replans (latest last) and the hazards' closest approaches, in
@@ -517,11 +523,6 @@ pub fn render_fly_log(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let block = theme.block(" replans and hazards ".to_string(), Role::Dim);
     let inner = block.inner(area);
     block.render(area, buf);
-    Paragraph::new(log_lines(
-        app,
-        theme,
-        usize::from(inner.width),
-        usize::from(inner.height),
-    ))
-    .render(inner, buf);
+    let lines = log_lines(app, theme, usize::from(inner.width), usize::from(inner.height));
+    Paragraph::new(super::fit_lines(lines, inner.width, theme)).render(inner, buf);
 }
