@@ -98,7 +98,7 @@ fn sync(rt: &mut Runtime, what: &str, pred: impl FnMut(&LinkState) -> bool) {
 fn screen_cell(rt: &Runtime, cell: usize, w: u16, h: u16) -> (u16, u16) {
     let grid = rt.app.map_grid().expect("a grid").clone();
     let p = ui::layout(&rt.app, ratatui::layout::Rect::new(0, 0, w, h));
-    let geom = MapGeom::fit(grid.rows, grid.cols, ui::map_area(p.map)).expect("the map fits");
+    let geom = MapGeom::fit(grid.rows, grid.cols, ui::map_area(&rt.app, &rt.theme, p.map)).expect("the map fits");
     let (r, c) = grid.rc(cell);
     geom.screen_pos(r, c)
 }

@@ -169,15 +169,12 @@ pub enum Mode {
     Help,
     /// The comparison table is open: `c`, `esc` and `q` close it, `ctrl+c` quits.
     Compare,
-<<<<<<< HEAD
     /// The upload prompt is open: `y` or `enter` sends, any other key
     /// cancels, `ctrl+c` quits.
     Confirm,
-=======
     /// `q` asked to confirm (a flight is in the air): `y` or `q` quits,
     /// any other key goes on.
     ConfirmQuit,
->>>>>>> main
 }
 
 /// What a key press asks of the app in a mode.
@@ -186,15 +183,12 @@ pub enum KeyAction {
     Command(Command),
     /// Closes the open overlay (help or comparison).
     CloseHelp,
-<<<<<<< HEAD
     /// Answers the upload prompt.
     Confirm(bool),
-=======
     /// Quits at once, whatever runs (`ctrl+c`, or `y` when asked).
     QuitNow,
     /// Answers "no" to the quit question.
     StayOpen,
->>>>>>> main
 }
 
 /// Keys to commands, built from a binding table.
@@ -265,12 +259,10 @@ impl Keymap {
         }
         match mode {
             Mode::Normal => cmd.map(KeyAction::Command),
-<<<<<<< HEAD
             Mode::Confirm if key == Key::ctrl('c') => Some(KeyAction::Command(Command::Quit)),
             Mode::Confirm => Some(KeyAction::Confirm(
                 key == Key::char('y') || key == Key::char('Y') || key.code == KeyCode::Enter,
             )),
-=======
             Mode::ConfirmQuit => Some(
                 if key == Key::char('y') || key == Key::char('Y') || cmd == Some(Command::Quit) {
                     KeyAction::QuitNow
@@ -278,7 +270,6 @@ impl Keymap {
                     KeyAction::StayOpen
                 },
             ),
->>>>>>> main
             Mode::Help | Mode::Compare => {
                 let own = if mode == Mode::Help {
                     Command::Help

@@ -229,12 +229,9 @@ impl From<KeyAction> for Action {
         match k {
             KeyAction::Command(c) => Action::Command(c),
             KeyAction::CloseHelp => Action::CloseHelp,
-<<<<<<< HEAD
             KeyAction::Confirm(yes) => Action::Link(link::LinkAction::Confirm(yes)),
-=======
             KeyAction::QuitNow => Action::QuitNow,
             KeyAction::StayOpen => Action::StayOpen,
->>>>>>> main
         }
     }
 }
@@ -674,11 +671,8 @@ impl App {
             }
             Command::Compare => compare::open(self),
             Command::Export => vec![Effect::Export],
-<<<<<<< HEAD
             Command::Upload => self.upload_command(),
-=======
             Command::WritePlan => vec![Effect::WritePlan],
->>>>>>> main
             // Handled by `fly_command`.
             Command::Fly
             | Command::LeaveFly

@@ -8,9 +8,7 @@ pub mod grid;
 pub mod inspect;
 pub mod plan;
 pub mod sweep;
-<<<<<<< HEAD
 pub mod upload;
-=======
 
 /// Standard output was closed by its reader (`wxplan grid --json | head`):
 /// the command ends quietly, as Unix tools do.
@@ -28,4 +26,3 @@ pub fn print_out(text: &str) -> anyhow::Result<()> {
         r => Ok(r?),
     }
 }
->>>>>>> main

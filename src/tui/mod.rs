@@ -76,7 +76,6 @@ pub struct TuiArgs {
     /// Sudden hazards and early forecasts for fly mode (`p`), as for `wxplan fly`.
     #[arg(long, value_name = "FILE")]
     pub events: Option<PathBuf>,
-<<<<<<< HEAD
     /// A vehicle link: udpin:HOST:PORT (listen), udpout:HOST:PORT (send
     /// to) or tcp:HOST:PORT, as MAVProxy writes them. Nothing listens without it.
     #[arg(long, value_name = "ADDR")]
@@ -84,7 +83,6 @@ pub struct TuiArgs {
     /// With --link: only this system id is the vehicle (default: the first heard).
     #[arg(long, value_name = "N", requires = "link")]
     pub target_system: Option<u8>,
-=======
     /// Longest a key script may run, in seconds [default: 60]; a wait still
     /// going then is an error naming its line.
     #[arg(long, value_name = "S", value_parser = parse_timeout)]
@@ -104,7 +102,6 @@ pub fn parse_timeout(s: &str) -> Result<Duration, TimeoutError> {
         return Err(err());
     }
     Ok(Duration::from_secs_f64(secs))
->>>>>>> main
 }
 
 /// A `--size` that is not `WxH`.

@@ -32,13 +32,10 @@ pub enum Msg {
     FlightWake,
     /// A signal asks to stop.
     Signal(String),
-<<<<<<< HEAD
     /// From the vehicle link (src/tui/link.rs).
     Link(crate::link::LinkEvent),
-=======
     /// `ctrl+z` in raw mode: suspend as terminal programs do.
     Suspend,
->>>>>>> main
 }
 
 /// Whether a message came in.
@@ -70,15 +67,12 @@ pub struct Runtime {
     dirty: bool,
     /// Set when a signal stopped the console.
     pub stopped_by: Option<String>,
-<<<<<<< HEAD
     /// The vehicle link, with `--link` (src/tui/link.rs).
     pub link: Option<super::link::LinkSide>,
-=======
     /// Scripted runs: when the script must be done.
     deadline: Option<Instant>,
     /// `ctrl+z` asked to suspend the console (the terminal loop does it).
     pub suspend: bool,
->>>>>>> main
 }
 
 /// What a wait says when the script's time is up.
@@ -122,12 +116,9 @@ impl Runtime {
             size,
             dirty: true,
             stopped_by: None,
-<<<<<<< HEAD
             link: None,
-=======
             deadline: None,
             suspend: false,
->>>>>>> main
         };
         for e in effects {
             rt.apply(e);

@@ -11,20 +11,16 @@
 //! `wait-flight` (until the flight ends), `wait-flight-h H` (until H
 //! simulated hours after take-off), `wait-steps N` (until N steps in all),
 //! `wait-replans N` (until N replans in all) and `wait-avoid` (until the UAV
-<<<<<<< HEAD
-//! steers by the potential field).
+//! steers by the potential field). A flight wait with no flight is an error.
 //!
 //! With `--link`: `wait-link` (until a vehicle is connected; a warning after
 //! 30 s without one) and `wait-upload` (until the upload under way is
 //! accepted or has failed).
-=======
-//! steers by the potential field). A flight wait with no flight is an error.
 //!
 //! A `#` after an item starts a comment (`screen # the replan`). A script
 //! is bounded in time (`--timeout S`, default [`DEFAULT_TIMEOUT`]): a wait
 //! still going then is an error naming its line. Items after a key that
 //! quits the console are an error.
->>>>>>> main
 
 use std::io::Write;
 use std::time::{Duration, Instant};
@@ -211,8 +207,8 @@ pub fn run_item(rt: &mut Runtime, item: &Item) -> (Option<String>, Option<Proble
             None,
             fly_wait(rt, &format!("wait-replans {n}"), |s| s.report.replans.len() >= *n),
         ),
-        Item::WaitLink => (None, rt.wait_link()),
-        Item::WaitUpload => (None, rt.wait_upload()),
+        Item::WaitLink => (None, rt.wait_link().map(Problem::Warn)),
+        Item::WaitUpload => (None, rt.wait_upload().map(Problem::Warn)),
         Item::WaitAvoid => (
             None,
             fly_wait(rt, "wait-avoid", |s| s.mode == crate::flight::Mode::Avoid),

@@ -255,11 +255,8 @@ pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buf
     match app.mode {
         Mode::Help => panels::render_help(keymap, theme, p.main, buf),
         Mode::Compare => compare::render_compare(app, theme, p.main, buf),
-<<<<<<< HEAD
         Mode::Confirm => link::render_prompt(app, theme, p.main, buf),
-=======
         Mode::ConfirmQuit => panels::render_confirm_quit(app, theme, p.main, buf),
->>>>>>> main
         Mode::Normal => {}
     }
     geom
