@@ -3,8 +3,8 @@
 //! clear the screen or ring the bell when it is printed) and numbers in a
 //! short form (`1e308`, not 309 digits).
 //!
-//! The console has its own `app::text` for the keys and scripts it reads;
-//! the rules are the same.
+//! The console's `app::text` re-exports [`escape`] for the keys and
+//! scripts it reads and adds excerpts of long values.
 
 /// `s` with every control character (C0, DEL, C1) written as a Rust escape
 /// (`\n`, `\t`, `\u{1b}`); everything else unchanged.

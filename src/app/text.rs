@@ -2,25 +2,8 @@
 //! show it: control characters escaped, so a name cannot move the cursor,
 //! clear the screen or ring the bell when it is printed, and long values cut.
 
-/// `s` with every control character (C0, DEL, C1) written as a Rust escape
-/// (`\n`, `\t`, `\u{1b}`), and backslashes doubled only where they would
-/// be ambiguous (before such an escape). Everything else is unchanged.
-pub fn escape(s: &str) -> String {
-    if !s.chars().any(char::is_control) {
-        return s.to_string();
-    }
-    let mut out = String::with_capacity(s.len() + 8);
-    for c in s.chars() {
-        match c {
-            '\n' => out.push_str("\\n"),
-            '\r' => out.push_str("\\r"),
-            '\t' => out.push_str("\\t"),
-            c if c.is_control() => out.push_str(&format!("\\u{{{:x}}}", u32::from(c))),
-            c => out.push(c),
-        }
-    }
-    out
-}
+/// The core's escape ([`crate::plain::escape`]): one rule for every message.
+pub use crate::plain::escape;
 
 /// Longest excerpt of a value an error quotes, in characters.
 pub const EXCERPT_MAX: usize = 40;

@@ -56,12 +56,11 @@ pub fn run_compare(args: &CompareArgs) -> anyhow::Result<()> {
     let factory = |a: Algorithm| a.planner(m);
     let report = compare::compare(&m.name, &setup.grid, &factory, &opts, None, None)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
-        return Ok(());
+        return super::print_out(&format!("{}\n", serde_json::to_string_pretty(&report)?));
     }
     let g = &setup.grid;
-    println!(
-        "{}: {} -> {} at {} m, valid {}, {} x {} cells; {} runs per algorithm (seeds 1-{}), mean ± sd",
+    let mut out = format!(
+        "{}: {} -> {} at {} m, valid {}, {} x {} cells; {} runs per algorithm (seeds 1-{}), mean ± sd\n",
         m.name,
         m.route.start.name,
         m.route.dest.name,
@@ -73,8 +72,11 @@ pub fn run_compare(args: &CompareArgs) -> anyhow::Result<()> {
         args.runs
     );
     for l in compare::table_lines(&report, true, false) {
-        println!("{l}");
+        out.push_str(&l);
+        out.push('\n');
     }
-    println!("{}", compare::optimum_line(&report));
+    out.push_str(&compare::optimum_line(&report));
+    out.push('\n');
+    super::print_out(&out)?;
     Ok(())
 }

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use super::plan::prepare;
 use crate::export::{self, Format};
 use crate::files::write;
 use crate::planner::{Algorithm, run};
@@ -50,20 +51,7 @@ pub fn run_export(args: &ExportArgs) -> anyhow::Result<bool> {
         write::check_target(out, args.force)?;
     }
     let mut setup = Setup::load(&args.mission)?;
-    if let Some(n) = args.iterations {
-        if n == 0 {
-            anyhow::bail!("--iterations: expected at least 1");
-        }
-        let m = &mut setup.mission;
-        match args.algo {
-            Algorithm::Iiwd | Algorithm::IiwdPaper | Algorithm::Optimal => m.iiwd.i_max = n,
-            Algorithm::Aco => m.aco.iterations = n,
-            Algorithm::Ga => m.ga.generations = n,
-            Algorithm::Qlearn | Algorithm::QlearnTime => m.qlearn.episodes = n.saturating_mul(m.qlearn.batch),
-        }
-    }
-    crate::planner::limits::check_plan(args.algo, &setup.mission, &setup.grid)
-        .map_err(|e| anyhow::Error::new(e).context(setup.mission.origin()))?;
+    prepare(&mut setup, args.algo, args.iterations)?;
     let mut planner = args.algo.planner(&setup.mission);
     let outcome = run(planner.as_mut(), &setup.grid, args.seed);
     let Some(found) = outcome.best.as_ref().filter(|f| f.eval.feasible()) else {

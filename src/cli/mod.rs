@@ -1,5 +1,16 @@
 //! The command line: one module per subcommand, wired in `main.rs`.
 
+/// `writeln!` into a command's text (writing to a `String` cannot fail).
+/// A command builds its whole text and sends it through [`print_out`], so
+/// a closed pipe (`plan | head`) ends it quietly instead of a panic.
+macro_rules! say {
+    ($out:expr, $($t:tt)*) => {{
+        use std::fmt::Write as _;
+        let _ = writeln!($out, $($t)*);
+    }};
+}
+pub(crate) use say;
+
 pub mod algo;
 pub mod compare;
 pub mod export;

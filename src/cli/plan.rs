@@ -30,24 +30,34 @@ pub struct PlanArgs {
     pub json: bool,
 }
 
-/// Runs the command; `Ok(false)` when no feasible path was found (the
-/// report is still printed, and the caller exits non-zero).
-pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
-    let mut setup = Setup::load(&args.mission)?;
-    if let Some(n) = args.iterations {
+/// Readies a loaded mission for one planner run: `--iterations` (the
+/// algorithm's own count: IIWD's and the optimum's `i_max`, ACO's
+/// iterations, GA's generations, Q-learning's batches) and the memory
+/// estimate of [`crate::planner::limits::check_plan`], refused above the
+/// budget. `plan`, `export` and `upload` share it.
+pub(crate) fn prepare(setup: &mut Setup, algo: Algorithm, iterations: Option<usize>) -> anyhow::Result<()> {
+    if let Some(n) = iterations {
         if n == 0 {
             anyhow::bail!("--iterations: expected at least 1");
         }
         let m = &mut setup.mission;
-        match args.algo {
+        match algo {
             Algorithm::Iiwd | Algorithm::IiwdPaper | Algorithm::Optimal => m.iiwd.i_max = n,
             Algorithm::Aco => m.aco.iterations = n,
             Algorithm::Ga => m.ga.generations = n,
             Algorithm::Qlearn | Algorithm::QlearnTime => m.qlearn.episodes = n.saturating_mul(m.qlearn.batch),
         }
     }
-    crate::planner::limits::check_plan(args.algo, &setup.mission, &setup.grid)
+    crate::planner::limits::check_plan(algo, &setup.mission, &setup.grid)
         .map_err(|e| anyhow::Error::new(e).context(setup.mission.origin()))?;
+    Ok(())
+}
+
+/// Runs the command; `Ok(false)` when no feasible path was found (the
+/// report is still printed, and the caller exits non-zero).
+pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
+    let mut setup = Setup::load(&args.mission)?;
+    prepare(&mut setup, args.algo, args.iterations)?;
     if crate::evolve::active(&setup.mission) {
         return crate::evolve::cli::run_plan(args, setup);
     }
@@ -83,12 +93,14 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
                 Err(e) => serde_json::json!({ "error": e }),
             }),
         };
-        println!("{}", serde_json::to_string_pretty(&with)?);
+        super::print_out(&format!("{}\n", serde_json::to_string_pretty(&with)?))?;
     } else {
-        print_table(&setup, &report, &outcome, &optimum);
+        let mut out = String::new();
+        print_table(&mut out, &setup, &report, &outcome, &optimum);
         if let Some((r, w)) = &flown {
-            print_route(&setup, r, w);
+            print_route(&mut out, &setup, r, w);
         }
+        super::print_out(&out)?;
     }
     if !report.feasible {
         let why = match outcome.status {
@@ -162,9 +174,10 @@ impl<'a> RouteJson<'a> {
     }
 }
 
-fn print_route(setup: &Setup, r: &Route, w: &Result<crate::route::waypoints::Waypoints, String>) {
+fn print_route(out: &mut String, setup: &Setup, r: &Route, w: &Result<crate::route::waypoints::Waypoints, String>) {
     let m = &r.metrics;
-    println!(
+    say!(
+        out,
         "route             {:.2} km, {:.3} h, risk degree {:.3} (grid path {:.2} km, {:.3} h, {:.3})",
         m.distance_km,
         m.flight_time_h,
@@ -174,7 +187,8 @@ fn print_route(setup: &Setup, r: &Route, w: &Result<crate::route::waypoints::Way
         r.grid_path.risk_degree
     );
     let g = &setup.grid.params;
-    println!(
+    say!(
+        out,
         "route checks      {}, turns {} (at most {:.1} deg over {} km), range {}, {} corners repaired",
         if r.clear {
             "clear of blocked cells"
@@ -188,17 +202,18 @@ fn print_route(setup: &Setup, r: &Route, w: &Result<crate::route::waypoints::Way
         r.repaired_corners
     );
     if let Some(why) = &r.fallback {
-        println!("route fallback    {why}");
+        say!(out, "route fallback    {why}");
     }
     match w {
-        Ok(w) => println!(
+        Ok(w) => say!(
+            out,
             "waypoints         {} (max {}), legs {:.2} km, {:.3} h",
             w.items.len(),
             w.max_waypoints,
             w.metrics.distance_km,
             w.metrics.flight_time_h
         ),
-        Err(e) => println!("waypoints         none: {e}"),
+        Err(e) => say!(out, "waypoints         none: {e}"),
     }
 }
 
@@ -206,10 +221,11 @@ fn yes(b: bool) -> &'static str {
     if b { "ok" } else { "VIOLATED" }
 }
 
-fn print_table(setup: &Setup, r: &PlanReport, outcome: &Outcome, optimum: &Outcome) {
+fn print_table(out: &mut String, setup: &Setup, r: &PlanReport, outcome: &Outcome, optimum: &Outcome) {
     let m = &setup.mission;
     let g = &setup.grid;
-    println!(
+    say!(
+        out,
         "{}: {} -> {} at {} m, valid {}, {} x {} cells",
         m.name,
         place(&m.route.start.name, "start"),
@@ -219,16 +235,23 @@ fn print_table(setup: &Setup, r: &PlanReport, outcome: &Outcome, optimum: &Outco
         g.rows,
         g.cols
     );
-    println!("algorithm         {} ({}), seed {}", r.algorithm, r.variant, r.seed);
+    say!(
+        out,
+        "algorithm         {} ({}), seed {}",
+        r.algorithm,
+        r.variant,
+        r.seed
+    );
     if r.path.is_empty() {
-        println!("result            no feasible path ({:?})", r.status);
+        say!(out, "result            no feasible path ({:?})", r.status);
     } else {
-        println!("distance          {:.2} km", r.metrics.distance_km);
-        println!("flight time       {:.3} h", r.metrics.flight_time_h);
-        println!("average speed     {:.2} km/h", r.metrics.avg_speed_kmh);
-        println!("risk degree       {:.3}", r.metrics.risk_degree);
+        say!(out, "distance          {:.2} km", r.metrics.distance_km);
+        say!(out, "flight time       {:.3} h", r.metrics.flight_time_h);
+        say!(out, "average speed     {:.2} km/h", r.metrics.avg_speed_kmh);
+        say!(out, "risk degree       {:.3}", r.metrics.risk_degree);
         let c = &r.constraints;
-        println!(
+        say!(
+            out,
             "constraints       C1 min step {}, C2 max turn {}, C3 max range {}, C4 icing {}, C5 convection {}",
             yes(c.min_step),
             yes(c.max_turn),
@@ -236,8 +259,9 @@ fn print_table(setup: &Setup, r: &PlanReport, outcome: &Outcome, optimum: &Outco
             yes(c.icing),
             yes(c.convection)
         );
-        println!("path              {} cells", r.path.len());
-        println!(
+        say!(out, "path              {} cells", r.path.len());
+        say!(
+            out,
             "smoothed curve    {}",
             if r.smoothed_clear {
                 "clear of C4/C5 cells"
@@ -248,7 +272,8 @@ fn print_table(setup: &Setup, r: &PlanReport, outcome: &Outcome, optimum: &Outco
     }
     if outcome.algorithm == "iiwd" {
         let f = &outcome.last_fates;
-        println!(
+        say!(
+            out,
             "drops arrived     {} of {} in the last iteration (dead end {}, revisit {}, step max {}, range {})",
             f.arrived,
             f.launched(),
@@ -258,21 +283,23 @@ fn print_table(setup: &Setup, r: &PlanReport, outcome: &Outcome, optimum: &Outco
             f.range
         );
     }
-    println!("iterations        {}", r.iterations);
-    println!("elapsed           {:.1} ms", r.elapsed_ms);
+    say!(out, "iterations        {}", r.iterations);
+    say!(out, "elapsed           {:.1} ms", r.elapsed_ms);
     let optimum_h = optimum.best.as_ref().map(|f| f.eval.metrics.flight_time_h);
     match (r.gap_to_optimum, optimum.status) {
-        (Some(_), _) if outcome.algorithm == "optimal" => println!("gap to optimum    0 (this is the proven optimum)"),
-        (Some(gap), _) => println!(
+        (Some(_), _) if outcome.algorithm == "optimal" => say!(out, "gap to optimum    0 (this is the proven optimum)"),
+        (Some(gap), _) => say!(
+            out,
             "gap to optimum    {:+.2} % (optimum {:.3} h)",
             gap * 100.0,
             optimum_h.unwrap_or(f64::NAN)
         ),
-        (None, Status::EffortLimit { lower_bound_h }) => println!(
+        (None, Status::EffortLimit { lower_bound_h }) => say!(
+            out,
             "gap to optimum    unknown: the exact search stopped at its effort limit (lower bound {lower_bound_h:.3} h)"
         ),
-        (None, Status::NoFeasiblePath) => println!("gap to optimum    none: no feasible path exists"),
-        (None, _) => println!("gap to optimum    unknown"),
+        (None, Status::NoFeasiblePath) => say!(out, "gap to optimum    none: no feasible path exists"),
+        (None, _) => say!(out, "gap to optimum    unknown"),
     }
 }
 

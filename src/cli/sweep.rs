@@ -78,11 +78,13 @@ pub struct MergeArgs {
 }
 
 /// Prints the summary and the files written, as a single run does.
-fn print_done(rows: &[sweep::SweepRow], opts: &SweepOptions, files: &[PathBuf]) {
+fn print_done(rows: &[sweep::SweepRow], opts: &SweepOptions, files: &[PathBuf]) -> anyhow::Result<()> {
+    let mut out = String::new();
     for l in sweep::summary(rows, opts) {
-        println!("{l}");
+        say!(out, "{l}");
     }
-    println!(
+    say!(
+        out,
         "wrote {}",
         files
             .iter()
@@ -90,13 +92,14 @@ fn print_done(rows: &[sweep::SweepRow], opts: &SweepOptions, files: &[PathBuf]) 
             .collect::<Vec<_>>()
             .join(", ")
     );
+    super::print_out(&out)
 }
 
 fn run_merge(args: &MergeArgs) -> anyhow::Result<()> {
     sweep::check_outputs(&args.out, args.force)?;
     let merged = shard::merge(&args.dirs)?;
     let files = sweep::write_outputs(&merged.rows, &merged.opts, &args.out, args.force)?;
-    print_done(&merged.rows, &merged.opts, &files);
+    print_done(&merged.rows, &merged.opts, &files)?;
     Ok(())
 }
 
@@ -165,7 +168,7 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let Some(shard) = shard else {
         let files = sweep::write_outputs(&rows, &opts, &args.out, args.force)?;
-        print_done(&rows, &opts, &files);
+        print_done(&rows, &opts, &files)?;
         return Ok(());
     };
     let origin = Origin {
@@ -176,7 +179,9 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     };
     let numbered: Vec<(usize, sweep::SweepRow)> = mine.iter().map(|(i, _)| *i).zip(rows).collect();
     let files = shard::write_shard(shard, &opts, &origin, &numbered, &args.out, args.force)?;
-    println!(
+    let mut out = String::new();
+    say!(
+        out,
         "shard {}/{}: {} of {} plans; join the {} shards with `wxplan sweep merge DIR...`",
         shard.k,
         shard.n,
@@ -184,7 +189,8 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
         all.len(),
         shard.n
     );
-    println!(
+    say!(
+        out,
         "wrote {}",
         files
             .iter()
@@ -192,5 +198,5 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    Ok(())
+    super::print_out(&out)
 }

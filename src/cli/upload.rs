@@ -103,7 +103,8 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
         );
     }
     let deadline = Instant::now() + Duration::from_secs_f64(args.timeout);
-    let setup = Setup::load(&args.mission)?;
+    let mut setup = Setup::load(&args.mission)?;
+    super::plan::prepare(&mut setup, args.algo, None)?;
     let mut planner = args.algo.planner(&setup.mission);
     let outcome = run(planner.as_mut(), &setup.grid, args.seed);
     let Some(best) = outcome.best.as_ref().filter(|f| f.eval.feasible()) else {

@@ -11,6 +11,7 @@
 //! the aircraft would take on the evolving weather, and `planned_on` says
 //! so.
 
+use crate::cli::say;
 use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
@@ -214,9 +215,11 @@ pub fn run_plan(args: &PlanArgs, setup: Setup) -> anyhow::Result<bool> {
         }
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        crate::cli::print_out(&format!("{}\n", serde_json::to_string_pretty(&v)?))?;
     } else {
-        print_table(&m, &report, plan.as_ref(), &graph, planned_on, optimum_h);
+        let mut out = String::new();
+        print_table(&mut out, &m, &report, plan.as_ref(), &graph, planned_on, optimum_h);
+        crate::cli::print_out(&out)?;
     }
     if !report.feasible {
         let why = match (&plan, outcome.status) {
@@ -239,6 +242,7 @@ pub fn run_plan(args: &PlanArgs, setup: Setup) -> anyhow::Result<bool> {
 }
 
 fn print_table(
+    out: &mut String,
     m: &Mission,
     r: &PlanReport,
     plan: Option<&Plan4>,
@@ -250,7 +254,8 @@ fn print_table(
         WeatherMode::Frozen => "frozen",
         WeatherMode::Evolving => "evolving",
     };
-    println!(
+    say!(
+        out,
         "{}: {} weather over {} product(s), levels {:?} m, take-off {}",
         m.name,
         mode,
@@ -258,21 +263,31 @@ fn print_table(
         g.spec.levels_m,
         m.route.takeoff.format("%Y-%m-%d %H:%MZ")
     );
-    println!("algorithm         {} ({}), seed {}", r.algorithm, r.variant, r.seed);
-    println!("planned on        {planned_on}");
+    say!(
+        out,
+        "algorithm         {} ({}), seed {}",
+        r.algorithm,
+        r.variant,
+        r.seed
+    );
+    say!(out, "planned on        {planned_on}");
     match plan {
-        None => println!("result            no path ({:?})", r.status),
+        None => say!(out, "result            no path ({:?})", r.status),
         Some(p) => {
-            println!("distance          {:.2} km", p.eval.metrics.distance_km);
-            println!("flight time       {:.3} h", p.eval.metrics.flight_time_h);
-            println!("risk degree       {:.3}", p.eval.metrics.risk_degree);
-            println!("window breaks     {}", p.eval.window_breaks);
-            println!("level changes     {}", p.eval.level_changes);
-            println!("feasible          {}", if p.eval.feasible() { "yes" } else { "NO" });
+            say!(out, "distance          {:.2} km", p.eval.metrics.distance_km);
+            say!(out, "flight time       {:.3} h", p.eval.metrics.flight_time_h);
+            say!(out, "risk degree       {:.3}", p.eval.metrics.risk_degree);
+            say!(out, "window breaks     {}", p.eval.window_breaks);
+            say!(out, "level changes     {}", p.eval.level_changes);
+            say!(
+                out,
+                "feasible          {}",
+                if p.eval.feasible() { "yes" } else { "NO" }
+            );
         }
     }
     match optimum_h {
-        Some(o) => println!("optimum           {o:.3} h"),
-        None => println!("optimum           unknown"),
+        Some(o) => say!(out, "optimum           {o:.3} h"),
+        None => say!(out, "optimum           unknown"),
     }
 }

@@ -90,11 +90,12 @@ pub(super) fn to_go(grid: &PlanningGrid, w: impl Fn(&Edge) -> f64, ctl: &RunCtl<
     to_go_avoiding(grid, w, None, ctl)
 }
 
-/// An entry of the search queue: least key first, then least state.
+/// An entry of a search queue over states: least key first, then least
+/// state (the exact 4D search uses it too).
 #[derive(Clone, Copy, PartialEq)]
-struct Queued {
-    key: f64,
-    state: u32,
+pub(crate) struct Queued {
+    pub(crate) key: f64,
+    pub(crate) state: u32,
 }
 
 impl Eq for Queued {}

@@ -40,9 +40,9 @@
 //! Bounds are compared with a relative slack of 1e-12, as in the static
 //! optimum.
 
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
+use super::bounds::Queued;
 use super::{Fates, Found, Outcome, Progress, RunCtl, Status};
 use crate::evolve::path::{Plan4, evaluate};
 use crate::evolve::{Eval4, TimeGraph};
@@ -86,30 +86,6 @@ impl Result4 {
             work: self.work,
             proven_optimal: self.proven_optimal,
         }
-    }
-}
-
-/// An entry of a search queue: least key first, then least state.
-#[derive(Clone, Copy, PartialEq)]
-struct Queued {
-    key: f64,
-    state: u32,
-}
-
-impl Eq for Queued {}
-
-impl Ord for Queued {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .key
-            .total_cmp(&self.key)
-            .then_with(|| other.state.cmp(&self.state))
-    }
-}
-
-impl PartialOrd for Queued {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
     }
 }
 
