@@ -210,14 +210,26 @@ fn routes_across_the_antimeridian_plan() {
     assert!(plan(m).is_some());
 }
 
-/// `grid --json | head` and `fly --json | head` panicked on the closed pipe.
+/// `grid --json | head` and `fly --json | head` panicked on the closed
+/// pipe; `plan` and `compare` printed line by line and panicked too.
 #[test]
 fn a_closed_output_pipe_ends_quietly() {
     let kmg = missions().join("kmg-dlc.toml");
+    let class = missions().join("classroom.toml");
     let hazards = missions().join("kmg-dlc-hazards.toml");
-    let runs: [Vec<&std::ffi::OsStr>; 3] = [
+    let runs: [Vec<&std::ffi::OsStr>; 7] = [
         vec!["grid".as_ref(), kmg.as_os_str(), "--json".as_ref()],
         vec!["grid".as_ref(), kmg.as_os_str()],
+        vec!["plan".as_ref(), class.as_os_str()],
+        vec!["plan".as_ref(), class.as_os_str(), "--json".as_ref()],
+        vec!["compare".as_ref(), class.as_os_str(), "--runs".as_ref(), "1".as_ref()],
+        vec![
+            "compare".as_ref(),
+            class.as_os_str(),
+            "--runs".as_ref(),
+            "1".as_ref(),
+            "--json".as_ref(),
+        ],
         vec![
             "fly".as_ref(),
             kmg.as_os_str(),
@@ -305,4 +317,57 @@ fn sweep_never_overwrites_without_force_nor_through_a_link() {
         .filter(|n| n.ends_with(".tmp"))
         .collect();
     assert!(left.is_empty(), "{left:?}");
+}
+
+/// The console config and key scripts were read with `read_to_string`:
+/// `/dev/zero` grew until memory ran out and a FIFO blocked forever. They
+/// are read as every other input is: regular files within a size limit.
+#[test]
+fn console_configs_and_key_scripts_are_read_only_from_regular_files() {
+    let kmg = missions().join("kmg-dlc.toml");
+    let d = scratch("console-special");
+    let fifo = d.join("keys.fifo");
+    let made = Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success());
+    let mut specials = vec![(PathBuf::from("/dev/zero"), "a character device")];
+    if made {
+        specials.push((fifo.clone(), "a FIFO (named pipe)"));
+    } else {
+        eprintln!("SKIPPED (FIFO part): mkfifo is not available");
+    }
+    for (path, found) in specials.iter().filter(|(p, _)| p.exists()) {
+        for (flag, what) in [("--config", "console config"), ("--keys", "key script")] {
+            let out = bin()
+                .arg("tui")
+                .arg(&kmg)
+                .arg(flag)
+                .arg(path)
+                .stdin(Stdio::null())
+                .output()
+                .expect("wxplan runs");
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_ne!(out.status.code(), Some(0), "{flag} {path:?}: {err}");
+            assert!(
+                err.contains(&format!("the {what} is {found}, expected a regular file")),
+                "{flag} {path:?}: {err}"
+            );
+            assert_eq!(err.trim_end().lines().count(), 1, "{flag} {path:?}: {err}");
+        }
+    }
+    // Too large: a script of more than the limit's bytes is refused by size.
+    let big = d.join("big.keys");
+    let limit = wxplan::files::read::MAX_KEY_SCRIPT_BYTES;
+    std::fs::write(&big, vec![b'#'; usize::try_from(limit + 1).expect("fits")]).expect("write");
+    let out = bin()
+        .arg("tui")
+        .arg(&kmg)
+        .arg("--keys")
+        .arg(&big)
+        .output()
+        .expect("wxplan runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!("more than the {limit} bytes a key script may have")),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
 }

@@ -32,8 +32,9 @@ use super::text::{escape, excerpt};
 /// Why a config cannot be used: one line naming the file and the field.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
-    #[error("{origin}: cannot read the config file: {message}")]
-    Read { origin: String, message: String },
+    /// The file could not be read (not a regular file, too large, not text).
+    #[error(transparent)]
+    Read(#[from] crate::files::read::ReadError),
     /// Not TOML (the line it is on).
     #[error("{origin}:{line}: {message}")]
     Syntax {
@@ -232,10 +233,7 @@ fn snake(name: &str) -> Option<String> {
 impl Config {
     pub fn load(path: &Path) -> Result<Config, ConfigError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Read {
-            origin: origin.clone(),
-            message: e.to_string(),
-        })?;
+        let text = crate::files::read::text(path, crate::files::read::Kind::ConsoleConfig)?;
         Config::parse(&text, &origin)
     }
 

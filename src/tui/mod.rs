@@ -240,8 +240,7 @@ pub fn start_link(args: &TuiArgs, mission: &Mission, rt: &mut Runtime) -> anyhow
 }
 
 fn read_script(path: &Path) -> anyhow::Result<script::Script> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("{}: cannot read the key script", path.display()))?;
+    let text = crate::files::read::text(path, crate::files::read::Kind::KeyScript)?;
     Ok(script::Script::parse(&text, &path.display().to_string())?)
 }
 
