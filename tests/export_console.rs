@@ -103,3 +103,54 @@ fn w_writes_the_plan_in_force_in_every_format() {
     assert!(snap.t_h >= 1.0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `w` took home's ground as 0 m where `wxplan export` takes the weather
+/// source's terrain: on the GFS mission with relative altitudes the two
+/// files disagreed by the ground height at Kunming.
+#[test]
+fn w_takes_home_elevation_from_the_weather_as_export_does() {
+    let dir = std::env::temp_dir().join(format!("wxplan-export-console-gfs-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/gfs-2011-01-15-china.toml");
+    let mut mission = Mission::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    mission.export.altitude = wxplan::export::AltitudeRef::Relative;
+    let engine = Engine::for_mission(&mission).unwrap_or_else(|e| panic!("{e}"));
+    let source = wxplan::world::open_weather(&mission).unwrap_or_else(|e| panic!("{e}"));
+    let config = Config::default();
+    let p = Prepared {
+        mission: mission.clone(),
+        settings: config.settings.clone(),
+        config,
+        theme: Theme {
+            ascii: false,
+            color: true,
+        },
+        seed: 1,
+    };
+    let mut rt = tui::runtime(&p, engine, (100, 30), true);
+    rt.set_export_dir(&dir);
+    run_script(&mut rt, "wait-done\nw\n");
+    let msg = rt.app.message.clone().expect("a message");
+    let best = rt.app.run.best.clone().expect("a plan");
+    let grid = rt.app.grid.clone().expect("a grid");
+    let (la, lo) = grid.latlon(best.path[0]);
+    let ground = source
+        .column(source.product_at(grid.params.valid_time), la, lo)
+        .surface_m
+        .expect("GFS has terrain");
+    assert!(ground > 500.0, "Kunming's plateau: {ground} m");
+    let stem = format!("gfs-2011-01-15-china-{}-seed1", rt.app.run.algorithm.name());
+    let plan: Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join(format!("{stem}.plan"))).unwrap_or_else(|e| panic!("{msg}: {e}")),
+    )
+    .expect("JSON");
+    let items = plan["mission"]["items"].as_array().expect("items");
+    let alt = items[0]["params"][6].as_f64().expect("altitude");
+    let want = grid.params.altitude_m - ground;
+    assert!(
+        (alt - want).abs() < 0.5,
+        "item altitude {alt} m, want {want} m above home"
+    );
+    assert_eq!(items[0]["frame"], 3, "relative to home");
+    let _ = std::fs::remove_dir_all(&dir);
+}

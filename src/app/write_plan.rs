@@ -17,6 +17,7 @@ use chrono::{DateTime, Duration, Utc};
 use super::App;
 use crate::export;
 use crate::grid::PlanningGrid;
+use crate::weather::WeatherSource;
 
 /// The plan `w` writes.
 #[derive(Debug, Clone)]
@@ -67,9 +68,16 @@ impl App {
 }
 
 /// Writes the plan in force into `folder` (fresh names, nothing
-/// overwritten) and returns the paths, or a one-line error.
-pub fn write(app: &App, folder: &Path) -> Result<Vec<PathBuf>, String> {
+/// overwritten) and returns the paths, or a one-line error. `source` is the
+/// weather the grid came from: its ground height at the plan's first cell
+/// is home's elevation for relative altitudes, as `wxplan export` takes it
+/// (0 without a source or where it has no terrain).
+pub fn write(app: &App, folder: &Path, source: Option<&dyn WeatherSource>) -> Result<Vec<PathBuf>, String> {
     let p = app.plan_to_write()?;
+    let ground_m = source.zip(p.path.first()).and_then(|(s, &home)| {
+        let (lat, lon) = p.grid.latlon(home);
+        s.column(s.product_at(p.grid.params.valid_time), lat, lon).surface_m
+    });
     export::write_current(&export::Current {
         mission: &app.mission,
         grid: &p.grid,
@@ -77,7 +85,7 @@ pub fn write(app: &App, folder: &Path) -> Result<Vec<PathBuf>, String> {
         algorithm: p.algorithm,
         seed: p.seed,
         departure: p.departure,
-        ground_m: None,
+        ground_m,
         folder,
     })
     .map_err(|e| e.to_string())

@@ -233,7 +233,8 @@ impl Runtime {
                 self.dispatch(Action::Exported(r));
             }
             Effect::WritePlan => {
-                let r = crate::app::write_plan::write(&self.app, &self.export_dir);
+                let source = self.flight_setup.source.as_deref();
+                let r = crate::app::write_plan::write(&self.app, &self.export_dir, source);
                 self.dispatch(Action::PlanWritten(r));
             }
             Effect::StartFlight(req) => {
