@@ -176,10 +176,22 @@ fn u_uploads_only_after_the_prompt_and_a_replan_says_the_vehicle_holds_an_older_
     let prompt = rt.app.link.as_ref().and_then(|l| l.prompt.clone()).expect("a prompt");
     let text = rt.screen_text();
     let n = prompt.items.len();
-    assert!(text.contains(&format!("Upload {n} waypoints to system 1")), "{text}");
-    let (first, last) = (prompt.items[0], prompt.items[n - 1]);
-    assert!(text.contains(&format!("{:.4}, {:.4}", first.lat, first.lon)), "{text}");
-    assert!(text.contains(&format!("{:.4}, {:.4}", last.lat, last.lon)), "{text}");
+    let wps = prompt.waypoints.len();
+    assert!(text.contains(&format!("Upload {wps} waypoints to system 1")), "{text}");
+    // ArduPilot: home first, then the route's waypoints.
+    assert!(prompt.home_first && n == wps + 1, "{n} items for {wps} waypoints");
+    assert!(text.contains(&format!("({n} mission items, home first)")), "{text}");
+    let (first, last) = (prompt.waypoints[0], prompt.waypoints[wps - 1]);
+    assert!(text.contains(&format!("{:.4}, {:.4}", first.0, first.1)), "{text}");
+    assert!(text.contains(&format!("{:.4}, {:.4}", last.0, last.1)), "{text}");
+    // The route's waypoints, not the grid path's cells: the last waypoint
+    // is the destination, the items past home are the waypoints.
+    let grid = rt.app.grid.clone().expect("a grid");
+    let (dl, dn) = grid.latlon(grid.dest);
+    assert!((last.0 - dl).abs() < 1e-6 && (last.1 - dn).abs() < 1e-6);
+    for (it, w) in prompt.items[1..].iter().zip(&prompt.waypoints) {
+        assert_eq!((it.lat, it.lon), (w.0, w.1));
+    }
     rt.key(Key::char('n'));
     assert_eq!(rt.app.mode, Mode::Normal);
     assert!(rt.app.link.as_ref().is_some_and(|l| l.upload.is_none()));
@@ -209,6 +221,30 @@ fn u_uploads_only_after_the_prompt_and_a_replan_says_the_vehicle_holds_an_older_
     );
     assert!(rt.screen_text().contains(&format!("accepted: {n} items")));
     assert!(!rt.app.vehicle_plan_is_older());
+
+    // What the vehicle holds is, line for line, the WPL `w` writes.
+    let dir = std::env::temp_dir().join(format!("wxplan-link-console-w-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    rt.set_export_dir(&dir);
+    rt.key(Key::char('w'));
+    let wpl = std::fs::read_dir(&dir)
+        .expect("w wrote the plan")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .find(|p| p.extension().is_some_and(|x| x == "waypoints" || x == "txt"))
+        .expect("a WPL file");
+    let text = std::fs::read_to_string(&wpl).expect("the WPL");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("QGC WPL 110"));
+    let want: Vec<Vec<f64>> = lines
+        .map(|l| l.split('\t').map(|x| x.parse().expect("a number")).collect())
+        .collect();
+    assert_eq!(got.len(), want.len(), "{text}");
+    for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+        assert!((g.x as f64 * 1e-7 - w[8]).abs() < 1.5e-7, "item {i}: lat");
+        assert!((g.y as f64 * 1e-7 - w[9]).abs() < 1.5e-7, "item {i}: lon");
+        assert!((g.z as f64 - w[10]).abs() < 0.01, "item {i}: alt");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 
     // A hazard on the plan replans: the vehicle now holds an older plan.
     let grid = rt.app.grid.clone().expect("a grid");
@@ -290,22 +326,181 @@ fn a_key_script_waits_for_the_link_and_the_upload() {
 }
 
 #[test]
-fn wait_link_without_a_link_warns() {
+fn link_waits_without_a_link_are_errors() {
     let dir = std::env::temp_dir().join(format!("wxplan-link-console-nolink-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let keys = dir.join("w.keys");
-    std::fs::write(&keys, "wait-link\nwait-upload\nu\n").expect("script");
-    let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
-        .arg("tui")
-        .arg(repo("missions/kmg-dlc.toml"))
-        .arg("--keys")
-        .arg(&keys)
-        .output()
-        .expect("run the console");
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{err}");
-    assert!(err.contains(":1: wait-link: no vehicle link (--link ADDR)"), "{err}");
-    assert!(err.contains(":2: wait-upload: no vehicle link"), "{err}");
-    assert!(String::from_utf8_lossy(&out.stdout).contains("no vehicle link: start the console with --link"));
+    for (script, want) in [
+        ("u\nwait-link\nq\n", ":2: wait-link: no vehicle link (--link ADDR)"),
+        ("wait-upload\nq\n", ":1: wait-upload: no vehicle link (--link ADDR)"),
+    ] {
+        let keys = dir.join("w.keys");
+        std::fs::write(&keys, script).expect("script");
+        let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
+            .arg("tui")
+            .arg(repo("missions/kmg-dlc.toml"))
+            .arg("--keys")
+            .arg(&keys)
+            .output()
+            .expect("run the console");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{script}: {err}");
+        assert!(err.contains(want), "{script}: {err}");
+        if script.starts_with('u') {
+            assert!(String::from_utf8_lossy(&out.stdout).contains("no vehicle link: start the console with --link"));
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A position with the heading given (compass degrees).
+fn position_heading(lat: f64, lon: f64, heading_deg: f64, time_boot_ms: u32) -> MavMessage {
+    match position(lat, lon, 6000.0, time_boot_ms) {
+        MavMessage::GLOBAL_POSITION_INT(mut p) => {
+            let h = heading_deg.rem_euclid(360.0);
+            p.hdg = (h * 100.0).round() as u16 % 36_000;
+            // The velocity agrees with the heading.
+            p.vx = (h.to_radians().cos() * 3000.0) as i16;
+            p.vy = (h.to_radians().sin() * 3000.0) as i16;
+            MavMessage::GLOBAL_POSITION_INT(p)
+        }
+        m => m,
+    }
+}
+
+#[test]
+fn in_fly_mode_the_vehicle_replaces_the_uav_and_replans_start_from_its_cell() {
+    use wxplan::flight::Reason;
+    use wxplan::link::live;
+
+    let mut v = FakeVehicle::new(1);
+    let mut rt = console(&v);
+    v.wait_gcs_heartbeat();
+    let _beats = Heartbeats::start(&v);
+    sync(&mut rt, "connected", LinkState::connected);
+
+    // The vehicle well off the take-off plan, flying east.
+    let grid = rt.app.grid.clone().expect("a grid");
+    let path = rt.app.run.best.as_ref().expect("a plan").path.clone();
+    let cell = (0..grid.n_cells())
+        .filter(|&c| {
+            let (r, col) = grid.rc(c);
+            r > 2 && r + 3 < grid.rows && col > 2 && col + 3 < grid.cols && grid.cells[c].blocked.is_none()
+        })
+        .filter(|&c| {
+            path.iter().all(|&p| {
+                let ((a, b), (x, y)) = (grid.rc(p), grid.rc(c));
+                a.abs_diff(x).max(b.abs_diff(y)) > 3
+            })
+        })
+        .find(|&c| grid.dist_to_dest(c) > 300.0)
+        .expect("a free cell off the plan");
+    let (lat, lon) = grid.latlon(cell);
+    let mut boot = 1_000u32;
+    v.send(&position_heading(lat, lon, 90.0, boot));
+    sync(&mut rt, "a position", |s| s.position.is_some());
+
+    // `p` with a link: a live flight; it starts at the vehicle's cell.
+    rt.key(Key::char('p'));
+    let (_, warn) = run_item(&mut rt, &Item::WaitSteps(1));
+    assert_eq!(warn, None);
+    let fly = rt.app.fly.as_ref().expect("fly mode");
+    assert!(fly.live);
+    let s = rt.app.flight().expect("a snapshot");
+    assert_eq!(s.cell, cell, "the UAV is the vehicle");
+    assert_eq!(s.remaining[0], cell, "the plan in force starts at the vehicle");
+    let r = s.report.replans.last().expect("a replan");
+    assert_eq!(r.reason, Reason::OffPlan);
+    assert_eq!((r.lat, r.lon), grid.latlon(cell));
+    let east = live::incoming_move(&s.grid, cell, 90.0);
+    let first = s.grid.move_between(s.remaining[0], s.remaining[1]).expect("a move");
+    assert!(
+        s.grid.turn_ok(east, first),
+        "the first move turns too sharply from east"
+    );
+    // The map: the vehicle's glyph at its cell, no simulated UAV anywhere.
+    let (w, h) = (140, 44);
+    let buf = rt.render(w, h);
+    let (x, y) = screen_cell(&rt, cell, w, h);
+    assert_eq!(buf.cell((x, y)).map(|c| c.symbol()), Some("▲"), "{}", rt.screen_text());
+    for c in 0..s.grid.n_cells() {
+        let (x, y) = screen_cell(&rt, c, w, h);
+        assert_ne!(
+            buf.cell((x, y)).map(|c| c.symbol()),
+            Some("✈"),
+            "a simulated UAV at {c}"
+        );
+    }
+    // Distance and time to go come from the plan in force.
+    let to_go = rt.app.vehicle_to_go().expect("to go");
+    let along: f64 = s
+        .remaining
+        .windows(2)
+        .map(|p| {
+            let (a, b) = (s.grid.latlon(p[0]), s.grid.latlon(p[1]));
+            wxplan::grid::haversine_km(a.0, a.1, b.0, b.1)
+        })
+        .sum();
+    assert_eq!(to_go.index, 0);
+    assert!(
+        (to_go.km - along).abs() < 1.0,
+        "{} km to go, the plan is {along} km",
+        to_go.km
+    );
+
+    // The vehicle flies three cells along the plan, heading as it goes: the
+    // UAV follows, and no replan is needed.
+    let replans = s.report.replans.len();
+    let plan = s.remaining.clone();
+    let g = s.grid.clone();
+    let to = plan[3];
+    let hdg = live::move_bearing_deg(&g, plan[2], g.move_between(plan[2], plan[3]).expect("a move"));
+    let (la, lo) = g.latlon(to);
+    boot += 3_600_000 / 4;
+    v.send(&position_heading(la, lo, hdg, boot));
+    sync(&mut rt, "the vehicle moved", |s| {
+        s.position.is_some_and(|f| f.time_boot_ms == boot)
+    });
+    let (_, warn) = run_item(&mut rt, &Item::WaitSteps(2));
+    assert_eq!(warn, None);
+    let s = rt.app.flight().expect("a snapshot");
+    assert_eq!(s.cell, to, "the UAV follows the vehicle");
+    assert_eq!(s.report.replans.len(), replans, "{:?}", s.report.replans.last());
+    assert_eq!(s.remaining, plan[3..].to_vec());
+    let buf = rt.render(w, h);
+    let (x, y) = screen_cell(&rt, to, w, h);
+    assert_eq!(buf.cell((x, y)).map(|c| c.symbol()), Some("▲"));
+
+    // `f`: a new product now; the replan starts from the vehicle's cell.
+    rt.key(Key::char('f'));
+    let s = rt.app.flight().expect("a snapshot");
+    let r = s.report.replans.last().expect("a replan");
+    assert_eq!(s.report.replans.len(), replans + 1);
+    assert_eq!(r.reason, Reason::Forecast);
+    assert_eq!((r.lat, r.lon), g.latlon(to));
+    assert_eq!(s.remaining[0], to);
+    let incoming = live::incoming_move(&s.grid, to, hdg);
+    let first = s.grid.move_between(s.remaining[0], s.remaining[1]).expect("a move");
+    assert!(s.grid.turn_ok(incoming, first));
+
+    // A jump no aircraft could fly: refused against twice the airspeed plus
+    // the strongest wind of the grid in force, and the UAV stays.
+    let limit = wxplan::link::jump_limit_kmh(rt.app.mission.uav.airspeed_kmh, live::max_wind_kmh(&s.grid));
+    let (la, lo) = s.grid.latlon(s.remaining[1]);
+    v.send(&position_heading(la + 5.0, lo, hdg, boot + 1_000));
+    sync(&mut rt, "a jump", |s| s.jump.is_some());
+    let link = rt.link.as_ref().expect("a link").link().state();
+    let jump = link.jump.expect("a jump");
+    assert!(
+        (jump.limit_kmh - limit).abs() < 1.0,
+        "limit {} want {limit}",
+        jump.limit_kmh
+    );
+    assert_eq!(
+        link.position.map(|f| f.time_boot_ms),
+        Some(boot),
+        "the jump is not used"
+    );
+    let s = rt.app.flight().expect("a snapshot");
+    assert_eq!(s.cell, to);
+    assert!(rt.screen_text().contains("JUMP refused"), "{}", rt.screen_text());
 }

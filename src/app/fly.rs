@@ -43,6 +43,21 @@ pub struct FlightRequest {
     pub speed_h_per_s: f64,
     /// The operator's hazards (`x`), flown as hazards from take-off.
     pub hazards: Vec<Hazard>,
+    /// A live flight: the vehicle on the link replaces the simulated UAV
+    /// (its fixes arrive as [`FlyCmd::Vehicle`]; the flight never steps
+    /// by itself).
+    pub live: bool,
+}
+
+/// A position of the vehicle, as a live flight takes it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleFix {
+    pub lat: f64,
+    pub lon: f64,
+    /// Compass degrees, when the vehicle gives or implies one.
+    pub heading_deg: Option<f64>,
+    /// The vehicle's clock (ms since boot): the flight's time runs with it.
+    pub time_boot_ms: u32,
 }
 
 /// The operator's hazard cells (`x`) as the flight's hazards: centred on
@@ -80,6 +95,8 @@ pub enum FlyCmd {
     ReleaseForecast,
     SetPaused(bool),
     SetSpeed(f64),
+    /// Live flight: the vehicle is here now.
+    Vehicle(VehicleFix),
 }
 
 /// The flight after some step, as the worker publishes it.
@@ -118,16 +135,22 @@ pub struct Fly {
     pub failed: Option<String>,
     /// Sudden hazards placed with `H`, for their names.
     pub placed: usize,
+    /// The vehicle flies it (see [`FlightRequest::live`]).
+    pub live: bool,
+    /// The last fix passed to a live flight.
+    pub last_fix: Option<VehicleFix>,
 }
 
 impl Fly {
-    fn new(id: u64) -> Fly {
+    fn new(id: u64, live: bool) -> Fly {
         Fly {
             id,
             paused: false,
             snap: None,
             failed: None,
             placed: 0,
+            live,
+            last_fix: None,
         }
     }
 
@@ -145,6 +168,7 @@ impl Fly {
                 Some(End::Reached) => "reached".into(),
                 Some(End::Abandoned(_)) => "flight ended".into(),
                 None if self.paused => "paused".into(),
+                None if self.live => "live".into(),
                 None => "flying".into(),
             },
         }
@@ -215,7 +239,8 @@ impl App {
     fn start_flight(&mut self) -> Vec<Effect> {
         let id = self.next_flight_id;
         self.next_flight_id += 1;
-        self.fly = Some(Fly::new(id));
+        let live = self.link.is_some();
+        self.fly = Some(Fly::new(id, live));
         let mut fx = Vec::new();
         // The flight plans on its own worker: the planner's run holds meanwhile.
         if self.running() && !self.paused {
@@ -231,13 +256,43 @@ impl App {
                 Some(g) => operator_hazards(g, self.hazards.iter().copied()),
                 None => vec![],
             },
+            live,
         }));
-        self.message = Some(format!(
-            "taking off at {:.0} m, x{} h/s: planning the first leg",
-            self.altitude_m,
-            self.speed_h_per_s()
-        ));
+        self.message = Some(if live {
+            format!(
+                "live flight at {:.0} m: the vehicle replaces the simulated UAV; replans start from its cell",
+                self.altitude_m
+            )
+        } else {
+            format!(
+                "taking off at {:.0} m, x{} h/s: planning the first leg",
+                self.altitude_m,
+                self.speed_h_per_s()
+            )
+        });
+        // The vehicle's position now, for the flight to start from.
+        fx.extend(self.forward_fix());
         fx
+    }
+
+    /// Live flight: the vehicle's latest fix for the flight, if it is new.
+    pub(super) fn forward_fix(&mut self) -> Option<Effect> {
+        let p = self.link.as_ref()?.state()?.position?;
+        let fix = VehicleFix {
+            lat: p.lat,
+            lon: p.lon,
+            heading_deg: p.heading_deg,
+            time_boot_ms: p.time_boot_ms,
+        };
+        let f = self.fly.as_mut().filter(|f| f.live && !f.ended())?;
+        if f.last_fix == Some(fix) {
+            return None;
+        }
+        f.last_fix = Some(fix);
+        Some(Effect::Flight {
+            run_id: f.id,
+            cmd: FlyCmd::Vehicle(fix),
+        })
     }
 
     /// The hazard `H` would place now, or why it cannot.
@@ -299,6 +354,14 @@ impl App {
     /// `None` leaves the command to the planner's reducer.
     pub(super) fn fly_command(&mut self, cmd: Command) -> Option<Vec<Effect>> {
         let fx = match cmd {
+            Command::Fly | Command::Pause | Command::TimeSlower | Command::TimeFaster
+                if self.fly.as_ref().is_some_and(|f| f.live && !f.ended()) =>
+            {
+                self.message = Some(
+                    "live flight: the vehicle flies by itself (nothing to pause or speed up); P leaves fly mode".into(),
+                );
+                vec![]
+            }
             Command::Fly => match &mut self.fly {
                 None => self.start_flight(),
                 Some(f) if f.ended() => self.start_flight(),

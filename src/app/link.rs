@@ -2,9 +2,12 @@
 //! link's state taken by the runtime, the upload prompt, the upload's
 //! progress and result, and which plan the vehicle holds.
 //!
-//! `u` builds the mission items of the plan in force (in fly mode the
-//! flight's remaining plan from the UAV's cell, else the current best path)
-//! and opens a prompt with their count and the first and last waypoint;
+//! `u` builds the route's waypoints of the plan in force (in fly mode the
+//! flight's remaining plan from the UAV's cell, else the current best
+//! path; the route and waypoints `w` writes, [`App::plan_to_write`]) and
+//! their mission items as `wxplan upload` sends them (for ArduPilot home
+//! first), and opens a prompt with the waypoint count and the first and
+//! last waypoint;
 //! only `y` or `enter` there sends them ([`LinkEffect::Upload`]), any other
 //! key cancels. After an accepted upload, a plan in force that differs from
 //! the one uploaded is said: the vehicle holds an older plan, `u` uploads.
@@ -12,7 +15,8 @@
 use std::time::{Duration, Instant};
 
 use super::{App, Effect, Mode};
-use crate::cli::upload::{for_autopilot, grid_path_items};
+use crate::cli::upload::route_items;
+use crate::export;
 use crate::link::live::{self, Placement, ToGo};
 use crate::link::{Connection, LinkState, UploadItem};
 
@@ -48,7 +52,12 @@ impl LinkSnapshot {
 /// What the prompt offers to send.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UploadPrompt {
+    /// The mission items, as the vehicle gets them.
     pub items: Vec<UploadItem>,
+    /// The route's waypoints (lat, lon, altitude in m AMSL).
+    pub waypoints: Vec<(f64, f64, f64)>,
+    /// The items begin with home (ArduPilot keeps item 0 for it).
+    pub home_first: bool,
     /// The planned grid path the items come from.
     pub path: Vec<usize>,
 }
@@ -174,28 +183,49 @@ impl App {
             self.message = Some(why);
             return vec![];
         }
-        let Some((grid, path)) = self.plan_in_force() else {
-            self.message = Some("no plan to upload yet".into());
-            return vec![];
-        };
         let autopilot = self
             .link
             .as_ref()
-            .and_then(|l| l.state()?.vehicle.as_ref().map(|v| v.autopilot));
-        let items = grid_path_items(grid, path, self.altitude_m);
-        let items = match autopilot {
-            Some(a) => for_autopilot(items, a),
-            None => items,
-        };
-        let prompt = UploadPrompt {
-            items,
-            path: path.to_vec(),
+            .and_then(|l| l.state()?.vehicle.as_ref().map(|v| v.autopilot))
+            .unwrap_or(crate::link::Autopilot::Other(0));
+        let prompt = match self.upload_prompt(autopilot) {
+            Ok(p) => p,
+            Err(e) => {
+                self.message = Some(format!("nothing to upload: {e}"));
+                return vec![];
+            }
         };
         if let Some(l) = self.link.as_mut() {
             l.prompt = Some(prompt);
         }
         self.mode = Mode::Confirm;
         vec![]
+    }
+
+    /// The route's waypoints of the plan in force and their mission items
+    /// for `autopilot`, or why there are none (one line).
+    pub fn upload_prompt(&self, autopilot: crate::link::Autopilot) -> Result<UploadPrompt, String> {
+        let p = self.plan_to_write()?;
+        let m = &self.mission;
+        let src = export::Source {
+            name: &m.name,
+            description: &m.description,
+            algorithm: p.algorithm,
+            seed: p.seed,
+            takeoff: p.departure,
+            params: &m.export,
+            source_elevation_m: None,
+        };
+        let plan = export::plan(&p.grid, &p.path, &src, false).map_err(|e| e.to_string())?;
+        let amsl = plan.home.2;
+        let waypoints = plan.waypoints.items.iter().map(|w| (w.lat, w.lon, amsl)).collect();
+        let items = route_items(&plan, autopilot);
+        Ok(UploadPrompt {
+            home_first: items.len() > plan.waypoints.items.len(),
+            items,
+            waypoints,
+            path: p.path,
+        })
     }
 
     pub(super) fn link_action(&mut self, a: LinkAction) -> Vec<Effect> {
@@ -223,6 +253,8 @@ impl App {
                         Connection::Waiting => String::new(),
                     });
                 }
+                // A live flight follows the vehicle.
+                return self.forward_fix().into_iter().collect();
             }
             LinkAction::Confirm(yes) => {
                 self.mode = Mode::Normal;

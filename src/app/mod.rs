@@ -28,7 +28,7 @@ use std::sync::Arc;
 use chrono::{DateTime, Utc};
 
 pub use bindings::{Command, KeyAction, Keymap, Mode};
-pub use fly::{FlightRequest, FlightSnapshot, Fly, FlyCmd};
+pub use fly::{FlightRequest, FlightSnapshot, Fly, FlyCmd, VehicleFix};
 
 use crate::grid::PlanningGrid;
 use crate::mission::Mission;

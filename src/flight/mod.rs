@@ -25,6 +25,7 @@
 //! the UAV flies it) is not taken.
 
 pub mod events;
+mod live;
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -63,6 +64,12 @@ pub enum Reason {
     ReplanRequest,
     /// The potential field made no progress (a local minimum) or oscillated.
     Stalled,
+    /// Live flight: the vehicle sensed a new hazard (the field cannot
+    /// steer it, so the flight plans round the hazard at once).
+    Hazard,
+    /// Live flight: the vehicle is not on the plan in force (it joined the
+    /// flight elsewhere, or left the plan).
+    OffPlan,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -301,6 +301,15 @@ impl Link {
         }
     }
 
+    /// Sets the jump limit (twice the airspeed plus the wind, km/h) for
+    /// the fixes that follow: the console calls it when the grid in force
+    /// changes, with that grid's strongest wind.
+    pub fn set_jump_limit(&self, airspeed_kmh: f64, max_wind_kmh: f64) {
+        let _ = self
+            .commands
+            .send(Command::SetJumpLimit(jump_limit_kmh(airspeed_kmh, max_wind_kmh)));
+    }
+
     /// Aborts a running upload (the vehicle is told, and keeps its old mission).
     pub fn cancel_upload(&self) {
         let _ = self.commands.send(Command::CancelUpload);

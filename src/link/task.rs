@@ -95,8 +95,13 @@ impl Shared {
 }
 
 pub(crate) enum Command {
-    Upload { id: u64, items: Vec<UploadItem> },
+    Upload {
+        id: u64,
+        items: Vec<UploadItem>,
+    },
     CancelUpload,
+    /// The fastest ground speed a fix may imply from now on (km/h).
+    SetJumpLimit(f64),
     Shutdown,
 }
 
@@ -596,6 +601,7 @@ pub(crate) async fn run(
             cmd = commands.recv() => match cmd {
                 None | Some(Command::Shutdown) => break,
                 Some(Command::Upload { id, items }) => core.start_upload(&mut io, id, items),
+                Some(Command::SetJumpLimit(kmh)) => core.tracker.config.max_speed_kmh = kmh,
                 Some(Command::CancelUpload) => {
                     if let Some(run) = &core.upload {
                         let msg = run.upload.cancel_message();

@@ -103,6 +103,8 @@ pub struct Jump {
     pub lon: f64,
     /// The speed it would have needed (km/h).
     pub speed_kmh: f64,
+    /// The limit it broke (km/h): twice the airspeed plus the wind.
+    pub limit_kmh: f64,
     pub received: Instant,
 }
 
@@ -400,6 +402,7 @@ impl Tracker {
                         lat: fix.lat,
                         lon: fix.lon,
                         speed_kmh: speed,
+                        limit_kmh: self.config.max_speed_kmh,
                         received: fix.received,
                     });
                     return Change::Rejected;

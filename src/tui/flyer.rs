@@ -26,9 +26,10 @@ use super::Msg;
 use super::job::{Gate, Hold, Job, Slot, Tagged, spawn};
 use super::worker::PUBLISH_PERIOD;
 use crate::app::fly::placement_refusal;
-use crate::app::{Action, FlightRequest, FlightSnapshot, FlyCmd};
+use crate::app::{Action, FlightRequest, FlightSnapshot, FlyCmd, VehicleFix};
 use crate::flight::{Events, Flight, SourceForecasts};
 use crate::grid::PlanningGrid;
+use crate::link::live::{self, Placement};
 use crate::mission::Mission;
 use crate::weather::WeatherSource;
 use crate::world;
@@ -50,8 +51,11 @@ pub struct FlightCtl {
     pub speed: f64,
     /// Scripted flights: steps the worker may still take.
     pub grant: usize,
-    /// Sudden hazards and early forecasts, in the order given.
+    /// Sudden hazards, early forecasts and (live) the vehicle's fixes, in
+    /// the order given.
     pub cmds: Vec<FlyCmd>,
+    /// A live flight: it moves only with the vehicle's fixes, never steps.
+    pub live: bool,
 }
 
 /// What the flight worker does next.
@@ -77,7 +81,7 @@ impl FlightCtl {
         if !self.cmds.is_empty() {
             return Hold::Go(Next::Cmds(std::mem::take(&mut self.cmds)));
         }
-        if self.paused || (scripted && self.grant == 0) {
+        if self.paused || self.live || (scripted && self.grant == 0) {
             return Hold::Wait;
         }
         if scripted {
@@ -151,6 +155,7 @@ pub fn spawn_flight(
         req.run_id,
         FlightCtl {
             speed: req.speed_h_per_s,
+            live: req.live,
             ..FlightCtl::default()
         },
     );
@@ -220,6 +225,7 @@ fn fly(
         report: flight.report(),
         end: flight.end().cloned(),
     };
+    let mut clock = Live::default();
     // Unpublished changes, and when the last publication was.
     let mut dirty = true;
     let mut last_pub: Option<Instant> = None;
@@ -250,6 +256,7 @@ fn fly(
                 last_pub = Some(Instant::now());
             }
             Next::Cmds(cmds) => {
+                let others = cmds.iter().any(|c| !matches!(c, FlyCmd::Vehicle(_)));
                 for cmd in cmds {
                     match cmd {
                         FlyCmd::AddHazard(mut h) => {
@@ -266,7 +273,26 @@ fn fly(
                         }
                         FlyCmd::ReleaseForecast => flight.release_forecast(),
                         FlyCmd::SetPaused(_) | FlyCmd::SetSpeed(_) => {}
+                        FlyCmd::Vehicle(fix) => {
+                            steps += 1;
+                            if let Some(m) = clock.follow(&mut flight, fix) {
+                                let _ = tx.send(Msg::Action(Action::FlightNotice { run_id, message: m }));
+                            }
+                        }
                     }
+                }
+                if req.live && others {
+                    // A hazard placed, or a product released, acts at once.
+                    let (cell, incoming, t_h) = (flight.cell(), flight.incoming(), flight.t_h());
+                    flight.observe(cell, incoming, t_h);
+                }
+                if flight.track().len() > cells.len() {
+                    cells.push(flight.cell());
+                }
+                let p = fingerprint(flight.grid());
+                if p != print {
+                    print = p;
+                    grid = Arc::new(flight.grid().clone());
                 }
                 // Shown at once, not at the next step.
                 slot.publish(snapshot(&flight, &cells, &grid, steps), tx);
@@ -292,6 +318,50 @@ fn fly(
                     slot.publish(snapshot(&flight, &cells, &grid, steps), tx);
                     return;
                 }
+            }
+        }
+    }
+}
+
+/// A live flight's side of the vehicle's fixes: the flight's time runs
+/// with the vehicle's clock, from the first fix (a reboot of the vehicle,
+/// its clock going back, starts it again from the flight's time).
+#[derive(Debug, Default)]
+struct Live {
+    /// The vehicle's clock (ms) at flight time `base_h`.
+    origin: Option<(u32, f64)>,
+    /// The vehicle is off the map (said once per stretch).
+    off_map: bool,
+}
+
+impl Live {
+    /// Hours after take-off of a fix stamped `boot_ms`.
+    fn t_h(&mut self, boot_ms: u32, flight_h: f64) -> f64 {
+        match self.origin {
+            Some((b0, base)) if boot_ms >= b0 => base + f64::from(boot_ms - b0) / 3.6e6,
+            _ => {
+                self.origin = Some((boot_ms, flight_h));
+                flight_h
+            }
+        }
+    }
+
+    /// Moves `flight` to the vehicle's fix; a notice when it cannot.
+    fn follow(&mut self, flight: &mut Flight<'_>, fix: VehicleFix) -> Option<String> {
+        let t_h = self.t_h(fix.time_boot_ms, flight.t_h());
+        match live::place(flight.grid(), fix.lat, fix.lon) {
+            Placement::OnMap { cell } => {
+                self.off_map = false;
+                let incoming = fix
+                    .heading_deg
+                    .and_then(|h| live::incoming_move(flight.grid(), cell, h));
+                flight.observe(cell, incoming, t_h);
+                None
+            }
+            Placement::OffMap { km, .. } => {
+                let first = !self.off_map;
+                self.off_map = true;
+                first.then(|| format!("the vehicle is {km:.0} km off the map: its fixes are not used until it is back"))
             }
         }
     }

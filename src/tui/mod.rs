@@ -228,8 +228,13 @@ pub fn start_link(args: &TuiArgs, mission: &Mission, rt: &mut Runtime) -> anyhow
         return Ok(());
     };
     let parsed: crate::link::LinkAddr = addr.parse()?;
-    // The jump limit takes the strongest wind of the mission's grid, once built.
-    let wind = rt.app.grid.as_deref().map_or(150.0, crate::link::live::max_wind_kmh);
+    // The jump limit takes the strongest wind of the grid in force, once
+    // built (the runtime follows it, see LinkSide::follow_grid).
+    let wind = rt
+        .app
+        .grid
+        .as_deref()
+        .map_or(link::WIND_BEFORE_GRID_KMH, crate::link::live::max_wind_kmh);
     let side = link::LinkSide::start(parsed, args.target_system, mission, wind, rt.sender())?;
     rt.app.link = Some(crate::app::link::LinkView::new(addr));
     rt.dispatch(crate::app::Action::Link(crate::app::link::LinkAction::State(Box::new(

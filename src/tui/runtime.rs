@@ -75,6 +75,10 @@ pub struct Runtime {
     pub suspend: bool,
 }
 
+/// How long a flight wait in a live flight waits for the vehicle's next
+/// message when no script deadline bounds it.
+const LIVE_WAIT: Duration = Duration::from_secs(60);
+
 /// What a wait says when the script's time is up.
 pub const TIMED_OUT: &str = "timed out";
 
@@ -158,11 +162,13 @@ impl Runtime {
             Msg::Wake => {
                 if let Some(s) = self.slot.take() {
                     self.dispatch(Action::Progress(Box::new(s)));
+                    self.follow_grid();
                 }
             }
             Msg::FlightWake => {
                 if let Some(s) = self.flight_slot.take() {
                     self.dispatch(Action::FlightProgress(Box::new(s)));
+                    self.follow_grid();
                 }
             }
             Msg::Suspend => self.suspend = true,
@@ -176,6 +182,13 @@ impl Runtime {
                     self.dispatch(a);
                 }
             }
+        }
+    }
+
+    /// The link's jump limit follows the grid in force.
+    fn follow_grid(&mut self) {
+        if let (Some(side), Some(g)) = (self.link.as_mut(), self.app.map_grid()) {
+            side.follow_grid(g);
         }
     }
 
@@ -359,6 +372,12 @@ impl Runtime {
         self.settle_until(self.deadline.unwrap_or(never))
     }
 
+    /// Scripted runs: the time left before the script's deadline (`None`:
+    /// no deadline).
+    pub fn time_left(&self) -> Option<Duration> {
+        self.deadline.map(|d| d.saturating_duration_since(Instant::now()))
+    }
+
     /// Scripted runs: the time by which every wait must be over.
     pub fn set_deadline(&mut self, deadline: Option<Instant>) {
         self.deadline = deadline;
@@ -412,6 +431,15 @@ impl Runtime {
                     return Some(format!("{what}: the flight ended first, at {:.2} h", s.t_h));
                 }
                 _ => {}
+            }
+            if f.live {
+                // Only the vehicle's fixes move a live flight: wait for them.
+                let left = self.deadline.map(|d| d.saturating_duration_since(Instant::now()));
+                match self.recv_timeout(left.unwrap_or(LIVE_WAIT)) {
+                    Recv::Got => continue,
+                    Recv::Timeout => return Some(format!("{what}: {TIMED_OUT}")),
+                    Recv::Closed => return Some(format!("{what}: the console's channel closed")),
+                }
             }
             if f.paused {
                 return Some(format!("{what}: the flight is paused (p resumes it)"));

@@ -15,7 +15,9 @@
 //!
 //! With `--link`: `wait-link` (until a vehicle is connected; a warning after
 //! 30 s without one) and `wait-upload` (until the upload under way is
-//! accepted or has failed).
+//! accepted or has failed). Either with no link is an error, as is
+//! `wait-upload` with no upload. In a live flight (fly mode with a link)
+//! the flight waits wait for the vehicle's fixes, which alone move it.
 //!
 //! A `#` after an item starts a comment (`screen # the replan`). A script
 //! is bounded in time (`--timeout S`, default [`DEFAULT_TIMEOUT`]): a wait
@@ -207,8 +209,8 @@ pub fn run_item(rt: &mut Runtime, item: &Item) -> (Option<String>, Option<Proble
             None,
             fly_wait(rt, &format!("wait-replans {n}"), |s| s.report.replans.len() >= *n),
         ),
-        Item::WaitLink => (None, rt.wait_link().map(Problem::Warn)),
-        Item::WaitUpload => (None, rt.wait_upload().map(Problem::Warn)),
+        Item::WaitLink => (None, rt.wait_link()),
+        Item::WaitUpload => (None, rt.wait_upload()),
         Item::WaitAvoid => (
             None,
             fly_wait(rt, "wait-avoid", |s| s.mode == crate::flight::Mode::Avoid),

@@ -331,6 +331,8 @@ pub fn reason_name(r: Reason) -> &'static str {
         Reason::HazardClear => "hazard-clear",
         Reason::ReplanRequest => "replan-request",
         Reason::Stalled => "stalled",
+        Reason::Hazard => "hazard",
+        Reason::OffPlan => "off-plan",
     }
 }
 

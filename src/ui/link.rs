@@ -157,7 +157,7 @@ pub fn pane_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
     let jump = snap.and_then(|s| Some((s.state.jump.as_ref()?, s.jump_age_s?)));
     let last = match (&l.upload, jump) {
         (_, Some((j, a))) if a < 10.0 => Span::styled(
-            format!("JUMP refused ({:.0} km/h), not used", j.speed_kmh),
+            format!("JUMP refused ({:.0} > {:.0} km/h), not used", j.speed_kmh, j.limit_kmh),
             theme.style(Role::Warn),
         ),
         (Some(UploadPhase::Sending { sent, total, .. }), _) => {
@@ -245,7 +245,7 @@ pub fn render_prompt(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let Some(p) = app.link.as_ref().and_then(|l| l.prompt.as_ref()) else {
         return;
     };
-    let (Some(first), Some(last)) = (p.items.first(), p.items.last()) else {
+    let (Some(first), Some(last)) = (p.waypoints.first(), p.waypoints.last()) else {
         return;
     };
     let sys = app
@@ -258,13 +258,21 @@ pub fn render_prompt(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
                 .map(|v| format!("system {} ({})", v.system_id, v.autopilot.name()))
         })
         .unwrap_or_else(|| "the vehicle".into());
-    let wp = |u: &crate::link::UploadItem| format!("{:.4}, {:.4}  {:.0} m AMSL", u.lat, u.lon, u.alt_m);
+    let wp = |&(lat, lon, alt): &(f64, f64, f64)| format!("{lat:.4}, {lon:.4}  {alt:.0} m AMSL");
+    let items = if p.home_first {
+        format!("{} mission items, home first", p.items.len())
+    } else {
+        format!("{} mission items", p.items.len())
+    };
     let lines = vec![
         Line::from(Span::styled(
-            format!("Upload {} waypoints to {sys}?", p.items.len()),
+            format!("Upload {} waypoints to {sys}?", p.waypoints.len()),
             theme.style(Role::Strong),
         )),
-        Line::from(""),
+        Line::from(Span::styled(
+            format!("the route's waypoints of the plan in force ({items})"),
+            theme.style(Role::Label),
+        )),
         Line::from(vec![
             Span::styled("first  ", theme.style(Role::Label)),
             Span::raw(wp(first)),
