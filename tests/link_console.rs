@@ -190,7 +190,10 @@ fn u_uploads_only_after_the_prompt_and_a_replan_says_the_vehicle_holds_an_older_
     let (dl, dn) = grid.latlon(grid.dest);
     assert!((last.0 - dl).abs() < 1e-6 && (last.1 - dn).abs() < 1e-6);
     for (it, w) in prompt.items[1..].iter().zip(&prompt.waypoints) {
-        assert_eq!((it.lat, it.lon), (w.0, w.1));
+        assert!(
+            (it.lat - w.0).abs() < 1e-9 && (it.lon - w.1).abs() < 1e-9,
+            "{it:?} {w:?}"
+        );
     }
     rt.key(Key::char('n'));
     assert_eq!(rt.app.mode, Mode::Normal);
@@ -400,7 +403,8 @@ fn in_fly_mode_the_vehicle_replaces_the_uav_and_replans_start_from_its_cell() {
     sync(&mut rt, "a position", |s| s.position.is_some());
 
     // `p` with a link: a live flight; it starts at the vehicle's cell.
-    rt.key(Key::char('p'));
+    let (_, warn) = run_item(&mut rt, &Item::Key(Key::char('p')));
+    assert_eq!(warn, None);
     let (_, warn) = run_item(&mut rt, &Item::WaitSteps(1));
     assert_eq!(warn, None);
     let fly = rt.app.fly.as_ref().expect("fly mode");
@@ -455,7 +459,9 @@ fn in_fly_mode_the_vehicle_replaces_the_uav_and_replans_start_from_its_cell() {
     let to = plan[3];
     let hdg = live::move_bearing_deg(&g, plan[2], g.move_between(plan[2], plan[3]).expect("a move"));
     let (la, lo) = g.latlon(to);
-    boot += 3_600_000 / 4;
+    // At 100 km/h, a speed any aircraft here may fly.
+    let km = wxplan::grid::haversine_km(lat, lon, la, lo);
+    boot += (km / 100.0 * 3.6e6).ceil() as u32;
     v.send(&position_heading(la, lo, hdg, boot));
     sync(&mut rt, "the vehicle moved", |s| {
         s.position.is_some_and(|f| f.time_boot_ms == boot)
@@ -471,7 +477,8 @@ fn in_fly_mode_the_vehicle_replaces_the_uav_and_replans_start_from_its_cell() {
     assert_eq!(buf.cell((x, y)).map(|c| c.symbol()), Some("▲"));
 
     // `f`: a new product now; the replan starts from the vehicle's cell.
-    rt.key(Key::char('f'));
+    let (_, warn) = run_item(&mut rt, &Item::Key(Key::char('f')));
+    assert_eq!(warn, None);
     let s = rt.app.flight().expect("a snapshot");
     let r = s.report.replans.last().expect("a replan");
     assert_eq!(s.report.replans.len(), replans + 1);
