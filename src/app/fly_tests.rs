@@ -474,3 +474,83 @@ fn q_asks_while_a_flight_is_in_the_air_and_space_pauses_the_flight() {
     press(&mut a, "q");
     assert!(a.quit);
 }
+
+/// The link's state with a connected vehicle at (lat, lon), heading east,
+/// its clock at `boot_ms`.
+fn vehicle_at(lat: f64, lon: f64, boot_ms: u32) -> Action {
+    use crate::link::{Connection, Fix, LinkState};
+    let now = std::time::Instant::now();
+    let state = LinkState {
+        connection: Connection::Connected,
+        position: Some(Fix {
+            lat,
+            lon,
+            alt_m: 6000.0,
+            relative_alt_m: 4000.0,
+            vn: 0.0,
+            ve: 30.0,
+            vd: 0.0,
+            heading_deg: Some(90.0),
+            time_boot_ms: boot_ms,
+            received: now,
+        }),
+        ..LinkState::default()
+    };
+    Action::Link(link::LinkAction::State(Box::new(link::LinkSnapshot::at(state, now))))
+}
+
+fn vehicle_fixes(fx: &[Effect]) -> Vec<(u64, VehicleFix)> {
+    fx.iter()
+        .filter_map(|e| match e {
+            Effect::Flight {
+                run_id,
+                cmd: FlyCmd::Vehicle(f),
+            } => Some((*run_id, *f)),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn with_a_link_p_flies_the_vehicle_and_its_new_fixes_go_to_the_flight() {
+    let mut a = ready();
+    a.link = Some(link::LinkView::new("udpout:127.0.0.1:14550"));
+    // Before fly mode, fixes go nowhere.
+    assert!(vehicle_fixes(&update(&mut a, vehicle_at(32.0, 104.0, 1_000))).is_empty());
+    let fx = press(&mut a, "p");
+    let req = fx
+        .iter()
+        .find_map(|e| match e {
+            Effect::StartFlight(r) => Some(r.clone()),
+            _ => None,
+        })
+        .expect("a flight");
+    assert!(req.live, "a link makes the flight live");
+    let id = flight_id(&a);
+    // The vehicle's position now goes with the start.
+    let fixes = vehicle_fixes(&fx);
+    assert_eq!(fixes.len(), 1);
+    assert_eq!((fixes[0].0, fixes[0].1.lat, fixes[0].1.lon), (id, 32.0, 104.0));
+    assert_eq!(fixes[0].1.heading_deg, Some(90.0));
+    // The same fix again: nothing; a new one: forwarded.
+    assert!(vehicle_fixes(&update(&mut a, vehicle_at(32.0, 104.0, 1_000))).is_empty());
+    let fx = update(&mut a, vehicle_at(32.1, 104.2, 61_000));
+    assert_eq!(vehicle_fixes(&fx).len(), 1);
+    assert_eq!(vehicle_fixes(&fx)[0].1.time_boot_ms, 61_000);
+    // p and space do not pause the vehicle.
+    let fx = press(&mut a, "p space");
+    assert!(fx.is_empty(), "{fx:?}");
+    assert!(!a.fly.as_ref().expect("flying").paused);
+    assert!(a.message.as_deref().is_some_and(|m| m.contains("live flight")));
+    // Once the flight has ended, fixes stop going to it.
+    update(&mut a, Action::FlightProgress(snap(id, 1.0, 5, Some(End::Reached))));
+    assert!(vehicle_fixes(&update(&mut a, vehicle_at(32.2, 104.4, 121_000))).is_empty());
+}
+
+#[test]
+fn without_a_link_p_flies_the_simulated_uav() {
+    let mut a = ready();
+    let fx = press(&mut a, "p");
+    assert!(fx.iter().any(|e| matches!(e, Effect::StartFlight(r) if !r.live)));
+    assert!(vehicle_fixes(&fx).is_empty());
+}
