@@ -412,6 +412,8 @@ fn in_fly_mode_the_vehicle_replaces_the_uav_and_replans_start_from_its_cell() {
     let s = rt.app.flight().expect("a snapshot");
     assert_eq!(s.cell, cell, "the UAV is the vehicle");
     assert_eq!(s.remaining[0], cell, "the plan in force starts at the vehicle");
+    assert_eq!(s.cells, vec![cell], "the flown track starts where the vehicle joined");
+    assert_eq!(s.report.metrics.distance_km, 0.0, "nothing flown to get there");
     let r = s.report.replans.last().expect("a replan");
     assert_eq!(r.reason, Reason::OffPlan);
     assert_eq!((r.lat, r.lon), grid.latlon(cell));

@@ -40,6 +40,27 @@ impl Flight<'_> {
         self.replan(reason)
     }
 
+    /// The vehicle joins a live flight at `cell`, arrived with `incoming`,
+    /// at `t_h` (its first fix, after the take-off plan): the UAV is put
+    /// there without flying there, so the track starts at the vehicle and
+    /// nothing before counts as flown. Then [`Flight::observe`] as for any
+    /// fix (which replans when the vehicle is not on the plan).
+    pub fn join(&mut self, cell: usize, incoming: Option<usize>, t_h: f64) -> Option<Reason> {
+        if cell >= self.grid.n_cells() {
+            return None;
+        }
+        self.relocate(cell, incoming, t_h);
+        self.metrics = super::FlownMetrics::default();
+        for t in &mut self.hazards {
+            t.closest_km = None;
+            t.entered_core = false;
+        }
+        if let Some(last) = self.track.last().copied() {
+            self.track = vec![last];
+        }
+        self.observe(cell, incoming, t_h)
+    }
+
     /// A fix of the vehicle in a live flight: it is at `cell`, arrived with
     /// `incoming`, at `t_h` hours after take-off. Moves the flight there
     /// and replans when due (see the module). Returns the reason of the
@@ -337,6 +358,20 @@ mod tests {
         let mv = g.move_between(cell, next);
         assert_eq!(f.observe(next, mv, at), Some(Reason::Forecast));
         assert_eq!(f.remaining_plan()[0], next);
+    }
+
+    #[test]
+    fn the_vehicle_joins_where_it_is_without_flying_there() {
+        let m = mission();
+        let fc = SourceForecasts::new(&m).expect("weather");
+        let mut f = Flight::new(&m, &fc, &Events::default(), 1).expect("take-off plan");
+        let cell = off_plan_cell(&f);
+        assert_eq!(f.join(cell, None, 0.0), Some(Reason::OffPlan));
+        assert_eq!(f.cell(), cell);
+        assert_eq!(f.track().len(), 1, "the track starts at the vehicle");
+        assert_eq!((f.track()[0].lat, f.track()[0].lon), f.grid().latlon(cell));
+        assert_eq!(f.report().metrics.distance_km, 0.0);
+        assert_eq!(f.remaining_plan()[0], cell);
     }
 
     #[test]

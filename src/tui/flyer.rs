@@ -275,8 +275,13 @@ fn fly(
                         FlyCmd::SetPaused(_) | FlyCmd::SetSpeed(_) => {}
                         FlyCmd::Vehicle(fix) => {
                             steps += 1;
+                            let joined = clock.joined;
                             if let Some(m) = clock.follow(&mut flight, fix) {
                                 let _ = tx.send(Msg::Action(Action::FlightNotice { run_id, message: m }));
+                            }
+                            if clock.joined && !joined {
+                                // The flown cells start at the vehicle.
+                                cells = vec![flight.cell()];
                             }
                         }
                     }
@@ -332,6 +337,8 @@ struct Live {
     origin: Option<(u32, f64)>,
     /// The vehicle is off the map (said once per stretch).
     off_map: bool,
+    /// The vehicle has joined the flight (its first fix on the map).
+    joined: bool,
 }
 
 impl Live {

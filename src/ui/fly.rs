@@ -364,7 +364,14 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
     let mut lines = vec![Line::from(vec![
         label(theme, "flight"),
         value(theme, fly.label()),
-        dim(theme, format!("  x{} h/s", app.speed_h_per_s())),
+        dim(
+            theme,
+            if fly.live {
+                "  the vehicle's clock".into()
+            } else {
+                format!("  x{} h/s", app.speed_h_per_s())
+            },
+        ),
     ])];
     if let Some(m) = &fly.failed {
         lines.push(Line::from(Span::styled(m.clone(), theme.style(Role::Bad))));

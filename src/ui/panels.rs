@@ -224,6 +224,9 @@ fn status_state(app: &App) -> (String, Role) {
         } else {
             Role::Strong
         };
+        if f.live {
+            return (format!("{}{t}", f.label()), role);
+        }
         return (format!("{}{t} x{} h/s", f.label(), app.speed_h_per_s()), role);
     }
     let role = match app.run.state {
