@@ -362,7 +362,12 @@ impl Live {
                 let incoming = fix
                     .heading_deg
                     .and_then(|h| live::incoming_move(flight.grid(), cell, h));
-                flight.observe(cell, incoming, t_h);
+                if self.joined {
+                    flight.observe(cell, incoming, t_h);
+                } else {
+                    self.joined = true;
+                    flight.join(cell, incoming, t_h);
+                }
                 None
             }
             Placement::OffMap { km, .. } => {
