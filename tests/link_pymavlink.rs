@@ -117,3 +117,71 @@ fn pymavlink_vehicle_receives_the_uploaded_waypoints() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Live flight through the binary: a key script flies the pymavlink
+/// vehicle (it flies a straight line off the take-off plan), and the route
+/// `u` uploads starts at the vehicle's cell.
+#[test]
+fn a_key_script_flies_the_pymavlink_vehicle_and_uploads_from_its_cell() {
+    let Some(py) = python() else { return };
+    let dir = std::env::temp_dir().join(format!("wxplan-link-py-live-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let out = dir.join("items.json");
+    let mut vehicle = Command::new(&py)
+        .args([
+            "tests/link_vehicle.py",
+            "--fly",
+            "--start",
+            "28.0,103.0",
+            "--track",
+            "60",
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("start the pymavlink vehicle");
+    let mut first = String::new();
+    BufReader::new(vehicle.stdout.take().expect("stdout"))
+        .read_line(&mut first)
+        .expect("the vehicle's port");
+    let port: u16 = first.trim().parse().expect("a port number");
+    let keys = dir.join("live.keys");
+    std::fs::write(
+        &keys,
+        "wait-link\nwait-done\np\nwait-steps 5\nu\ny\nwait-upload\nscreen\n",
+    )
+    .expect("script");
+    let result = Command::new(env!("CARGO_BIN_EXE_wxplan"))
+        .args(["tui", MISSION, "--link", &format!("udpout:127.0.0.1:{port}")])
+        .args(["--size", "140x44", "--timeout", "120", "--keys"])
+        .arg(&keys)
+        .output()
+        .expect("run the console");
+    let screen = String::from_utf8_lossy(&result.stdout);
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    if !result.status.success() {
+        let _ = vehicle.kill();
+        let _ = vehicle.wait();
+        panic!("the console failed: {stderr}");
+    }
+    let status = vehicle.wait().expect("vehicle exits");
+    assert!(status.success(), "the pymavlink vehicle failed");
+    assert!(stderr.is_empty(), "no warnings: {stderr}");
+    assert!(screen.contains("flight      live"), "{screen}");
+    assert!(screen.contains("off-plan       28.00N 103.00E"), "{screen}");
+    assert!(screen.contains("upload accepted by the vehicle"), "{screen}");
+    let got: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).expect("items file")).expect("json");
+    let items = got["items"].as_array().expect("items");
+    assert!(items.len() >= 3, "{items:?}");
+    // Item 0 is home (ArduPilot), item 1 the first waypoint: the vehicle's cell.
+    let f = |i: usize, k: &str| items[i][k].as_f64().unwrap_or(f64::NAN);
+    assert!(
+        (f(1, "lat") - 28.0).abs() < 1e-6 && (f(1, "lon") - 103.0).abs() < 1e-6,
+        "{:?}",
+        items[1]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
