@@ -209,7 +209,6 @@ impl Flight<'_> {
                 }
             }
             self.metrics.distance_km += haversine_km(a.0, a.1, lb, lob);
-            self.metrics.flight_time_h += dt_h;
             let r = self.grid.cells[cell].risk;
             if r.is_finite() {
                 self.metrics.risk_degree += r;
@@ -222,6 +221,8 @@ impl Flight<'_> {
                 mode: self.mode,
             });
         }
+        // Time flies whether or not the cell changed.
+        self.metrics.flight_time_h += dt_h;
         self.t_h = t_h;
         self.prev_move = incoming;
         // Onto the plan: the first of its cells from here on that the UAV
@@ -344,9 +345,13 @@ mod tests {
         assert_eq!(f.cell(), plan[1]);
         assert_eq!(f.remaining_plan()[0], plan[1]);
         assert_eq!(f.track().len(), 2);
-        // The same fix again changes nothing.
+        // The same fix again changes nothing; in the same cell later, only
+        // the time flown grows.
         assert_eq!(f.observe(plan[1], m1, 0.1), None);
         assert_eq!(f.track().len(), 2);
+        assert_eq!(f.observe(plan[1], m1, 0.15), None);
+        assert_eq!(f.track().len(), 2);
+        assert!((f.report().metrics.flight_time_h - 0.15).abs() < 1e-12);
         // Far off the plan: replanned from there.
         let cell = off_plan_cell(&f);
         assert_eq!(f.observe(cell, None, 0.2), Some(Reason::OffPlan));
