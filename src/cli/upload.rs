@@ -9,7 +9,6 @@ use anyhow::bail;
 use clap::Args;
 
 use crate::export;
-use crate::grid::PlanningGrid;
 use crate::link::{AltFrame, Autopilot, Link, LinkAddr, LinkConfig, UploadItem};
 use crate::planner::{Algorithm, run};
 use crate::report::Setup;
@@ -57,39 +56,6 @@ pub fn route_items(plan: &export::Plan, autopilot: Autopilot) -> Vec<UploadItem>
     match autopilot {
         Autopilot::ArduPilot => std::iter::once(home).chain(waypoints).collect(),
         _ => waypoints.collect(),
-    }
-}
-
-/// The mission items for a planned grid path: one waypoint per turn of the
-/// path (straight runs of the same move are one leg), at the mission's
-/// altitude above mean sea level. The console's `u` uploads these (its
-/// route and waypoints are not built yet); `wxplan upload` sends the
-/// route's waypoints ([`route_items`]).
-pub fn grid_path_items(grid: &PlanningGrid, path: &[usize], altitude_m: f64) -> Vec<UploadItem> {
-    let mut keep: Vec<usize> = Vec::with_capacity(path.len());
-    for (k, &cell) in path.iter().enumerate() {
-        let turn = k == 0
-            || k + 1 == path.len()
-            || grid.move_between(path[k - 1], cell) != grid.move_between(cell, path[k + 1]);
-        if turn {
-            keep.push(cell);
-        }
-    }
-    keep.into_iter()
-        .map(|cell| {
-            let (lat, lon) = grid.latlon(cell);
-            UploadItem::new(lat, lon, altitude_m, AltFrame::Amsl)
-        })
-        .collect()
-}
-
-/// ArduPilot keeps item 0 for home (and replaces it with its own); the
-/// first waypoint stands in for it, as QGroundControl's WPL files put home
-/// on line 0. PX4 and others take the waypoints as they are.
-pub fn for_autopilot(items: Vec<UploadItem>, autopilot: Autopilot) -> Vec<UploadItem> {
-    match (autopilot, items.first()) {
-        (Autopilot::ArduPilot, Some(&home)) => std::iter::once(home).chain(items).collect(),
-        _ => items,
     }
 }
 
