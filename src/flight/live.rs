@@ -36,7 +36,7 @@ impl Flight<'_> {
     /// the flight's time), and replans from there. Returns whether a
     /// feasible plan was found (if not, the old plan stays).
     pub fn replan_from(&mut self, cell: usize, incoming: Option<usize>, t_h: f64, reason: Reason) -> bool {
-        self.relocate(cell, incoming, t_h);
+        self.relocate(cell, None, incoming, t_h);
         self.replan(reason)
     }
 
@@ -45,31 +45,42 @@ impl Flight<'_> {
     /// there without flying there, so the track starts at the vehicle and
     /// nothing before counts as flown. Then [`Flight::observe`] as for any
     /// fix (which replans when the vehicle is not on the plan).
-    pub fn join(&mut self, cell: usize, incoming: Option<usize>, t_h: f64) -> Option<Reason> {
+    pub fn join(&mut self, cell: usize, at: Option<(f64, f64)>, incoming: Option<usize>, t_h: f64) -> Option<Reason> {
         if cell >= self.grid.n_cells() {
             return None;
         }
-        self.relocate(cell, incoming, t_h);
+        self.relocate(cell, at, incoming, t_h);
         self.metrics = super::FlownMetrics::default();
         for t in &mut self.hazards {
             t.closest_km = None;
             t.entered_core = false;
         }
-        if let Some(last) = self.track.last().copied() {
+        if let Some(mut last) = self.track.last().copied() {
+            if let Some((lat, lon)) = at {
+                (last.lat, last.lon) = (lat, lon);
+            }
             self.track = vec![last];
         }
-        self.observe(cell, incoming, t_h)
+        self.observe(cell, at, incoming, t_h)
     }
 
-    /// A fix of the vehicle in a live flight: it is at `cell`, arrived with
-    /// `incoming`, at `t_h` hours after take-off. Moves the flight there
+    /// A fix of the vehicle in a live flight: it is at `cell` (at the
+    /// position `at`, if given, else the cell's centre), arrived with
+    /// `incoming`, at `t_h` hours after take-off. The track and the distance
+    /// flown follow the positions where the cell changed. Moves the flight there
     /// and replans when due (see the module). Returns the reason of the
     /// replan it made, if any. Nothing once the flight has ended.
-    pub fn observe(&mut self, cell: usize, incoming: Option<usize>, t_h: f64) -> Option<Reason> {
+    pub fn observe(
+        &mut self,
+        cell: usize,
+        at: Option<(f64, f64)>,
+        incoming: Option<usize>,
+        t_h: f64,
+    ) -> Option<Reason> {
         if self.end.is_some() || cell >= self.grid.n_cells() {
             return None;
         }
-        let moved = self.relocate(cell, incoming, t_h);
+        let moved = self.relocate(cell, at, incoming, t_h);
         if self.cell == self.dest {
             self.end = Some(super::End::Reached);
             return None;
@@ -193,13 +204,18 @@ impl Flight<'_> {
     /// approaches to hazards follow, along the straight line between the
     /// two cells' centres) and onto the plan where it can. Returns whether
     /// the cell changed.
-    fn relocate(&mut self, cell: usize, incoming: Option<usize>, t_h: f64) -> bool {
+    fn relocate(&mut self, cell: usize, at: Option<(f64, f64)>, incoming: Option<usize>, t_h: f64) -> bool {
         let t_h = if t_h.is_finite() { t_h.max(self.t_h) } else { self.t_h };
         let dt_h = t_h - self.t_h;
         let moved = cell != self.cell;
         if moved {
-            let a = self.grid.latlon(self.cell);
-            let (lb, lob) = self.grid.latlon(cell);
+            // From where the UAV was last put (its last track point) to
+            // where it is now (the fix, else the cell's centre).
+            let a = self
+                .track
+                .last()
+                .map_or_else(|| self.grid.latlon(self.cell), |p| (p.lat, p.lon));
+            let (lb, lob) = at.unwrap_or_else(|| self.grid.latlon(cell));
             for t in &mut self.hazards {
                 for d in distances_along(a, (lb, lob), self.t_h, dt_h, &t.hazard) {
                     t.closest_km = Some(t.closest_km.map_or(d, |x: f64| x.min(d)));
@@ -341,27 +357,27 @@ mod tests {
         // On the plan: no replan, the plan advances.
         let g = f.grid().clone();
         let m1 = g.move_between(plan[0], plan[1]);
-        assert_eq!(f.observe(plan[1], m1, 0.1), None);
+        assert_eq!(f.observe(plan[1], None, m1, 0.1), None);
         assert_eq!(f.cell(), plan[1]);
         assert_eq!(f.remaining_plan()[0], plan[1]);
         assert_eq!(f.track().len(), 2);
         // The same fix again changes nothing; in the same cell later, only
         // the time flown grows.
-        assert_eq!(f.observe(plan[1], m1, 0.1), None);
+        assert_eq!(f.observe(plan[1], None, m1, 0.1), None);
         assert_eq!(f.track().len(), 2);
-        assert_eq!(f.observe(plan[1], m1, 0.15), None);
+        assert_eq!(f.observe(plan[1], None, m1, 0.15), None);
         assert_eq!(f.track().len(), 2);
         assert!((f.report().metrics.flight_time_h - 0.15).abs() < 1e-12);
         // Far off the plan: replanned from there.
         let cell = off_plan_cell(&f);
-        assert_eq!(f.observe(cell, None, 0.2), Some(Reason::OffPlan));
+        assert_eq!(f.observe(cell, None, None, 0.2), Some(Reason::OffPlan));
         assert_eq!(f.remaining_plan()[0], cell);
         assert!(f.report().metrics.distance_km > 0.0);
         // A new product at its hour replans (as the simulation does).
         let at = m.flight.forecast_every_h + 0.01;
         let next = f.remaining_plan()[1];
         let mv = g.move_between(cell, next);
-        assert_eq!(f.observe(next, mv, at), Some(Reason::Forecast));
+        assert_eq!(f.observe(next, None, mv, at), Some(Reason::Forecast));
         assert_eq!(f.remaining_plan()[0], next);
     }
 
@@ -371,12 +387,40 @@ mod tests {
         let fc = SourceForecasts::new(&m).expect("weather");
         let mut f = Flight::new(&m, &fc, &Events::default(), 1).expect("take-off plan");
         let cell = off_plan_cell(&f);
-        assert_eq!(f.join(cell, None, 0.0), Some(Reason::OffPlan));
+        assert_eq!(f.join(cell, None, None, 0.0), Some(Reason::OffPlan));
         assert_eq!(f.cell(), cell);
         assert_eq!(f.track().len(), 1, "the track starts at the vehicle");
         assert_eq!((f.track()[0].lat, f.track()[0].lon), f.grid().latlon(cell));
         assert_eq!(f.report().metrics.distance_km, 0.0);
         assert_eq!(f.remaining_plan()[0], cell);
+    }
+
+    #[test]
+    fn the_distance_flown_follows_the_fixes_positions() {
+        let m = mission();
+        let fc = SourceForecasts::new(&m).expect("weather");
+        let mut f = Flight::new(&m, &fc, &Events::default(), 1).expect("take-off plan");
+        let cell = off_plan_cell(&f);
+        let g = f.grid().clone();
+        let (lat, lon) = g.latlon(cell);
+        // Joined a little off the cell's centre: the track starts there.
+        let p0 = (lat + 0.05, lon - 0.05);
+        f.join(cell, Some(p0), None, 0.0);
+        assert_eq!((f.track()[0].lat, f.track()[0].lon), p0);
+        // Into the next cell east, just past its edge.
+        let east = cell + 1;
+        let p1 = (lat + 0.05, lon + g.lon[1] - g.lon[0] - 0.1);
+        assert_eq!(g.nearest_cell(p1.0, p1.1), Some(east));
+        f.observe(east, Some(p1), None, 0.5);
+        let flown = f.report().metrics.distance_km;
+        let want = haversine_km(p0.0, p0.1, p1.0, p1.1);
+        assert!(
+            (flown - want).abs() < 1e-9,
+            "{flown} km flown, {want} km between the fixes"
+        );
+        let (cl, co) = g.latlon(east);
+        assert!(want < haversine_km(lat, lon, cl, co), "less than centre to centre");
+        assert_eq!((f.track()[1].lat, f.track()[1].lon), p1);
     }
 
     #[test]
@@ -404,7 +448,7 @@ mod tests {
         // Sensed at the first fix: replanned from the vehicle's cell at once,
         // round the core.
         let m1 = g.move_between(plan[0], plan[1]);
-        assert_eq!(f.observe(plan[1], m1, 0.05), Some(Reason::Hazard));
+        assert_eq!(f.observe(plan[1], None, m1, 0.05), Some(Reason::Hazard));
         assert_eq!(f.mode(), Mode::Plan);
         let new = f.remaining_plan().to_vec();
         assert_eq!(new[0], plan[1]);
@@ -416,6 +460,6 @@ mod tests {
         }
         // The same hazard is not a new one at the next fix.
         let m2 = g.move_between(new[0], new[1]);
-        assert_ne!(f.observe(new[1], m2, 0.1), Some(Reason::Hazard));
+        assert_ne!(f.observe(new[1], None, m2, 0.1), Some(Reason::Hazard));
     }
 }

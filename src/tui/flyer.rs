@@ -289,7 +289,7 @@ fn fly(
                 if req.live && others {
                     // A hazard placed, or a product released, acts at once.
                     let (cell, incoming, t_h) = (flight.cell(), flight.incoming(), flight.t_h());
-                    flight.observe(cell, incoming, t_h);
+                    flight.observe(cell, None, incoming, t_h);
                 }
                 if flight.track().len() > cells.len() {
                     cells.push(flight.cell());
@@ -362,11 +362,12 @@ impl Live {
                 let incoming = fix
                     .heading_deg
                     .and_then(|h| live::incoming_move(flight.grid(), cell, h));
+                let at = Some((fix.lat, fix.lon));
                 if self.joined {
-                    flight.observe(cell, incoming, t_h);
+                    flight.observe(cell, at, incoming, t_h);
                 } else {
                     self.joined = true;
-                    flight.join(cell, incoming, t_h);
+                    flight.join(cell, at, incoming, t_h);
                 }
                 None
             }
