@@ -49,6 +49,66 @@ fn help_snapshots() {
     }
 }
 
+/// Every group of the help stays whole under its heading: the heading's
+/// column holds the group's keys on the rows right below it, and the
+/// constraint legend is there in full (at 80x24 the Scenario group used to
+/// flow across the columns and the legend was cut).
+#[test]
+fn help_keeps_every_group_whole_under_its_heading_and_cuts_nothing() {
+    use wxplan::app::bindings::Group;
+    for (w, h) in [(80, 24), (120, 40), (160, 48)] {
+        let mut rt = fixture_runtime(20, 30, (w, h), false);
+        let text = run_script(&mut rt, "wait-iter 2\n?\n");
+        let rows: Vec<Vec<char>> = text.lines().map(|l| l.chars().collect()).collect();
+        let at = |r: usize, c: usize, s: &str| {
+            rows.get(r).is_some_and(|row| {
+                row.len() >= c + s.chars().count() && row[c..].iter().take(s.chars().count()).copied().eq(s.chars())
+            })
+        };
+        for group in [Group::Run, Group::Map, Group::Scenario, Group::Flight, Group::Console] {
+            let descs: Vec<&str> = rt
+                .keymap
+                .bindings()
+                .iter()
+                .filter(|b| b.group == group)
+                .map(|b| b.description)
+                .collect();
+            // Where the heading stands: alone at the start of a column.
+            let title = group.title();
+            let found = (0..rows.len())
+                .flat_map(|r| (0..rows[r].len()).map(move |c| (r, c)))
+                .find(|&(r, c)| {
+                    at(r, c, title)
+                        && rows[r].get(c + title.len()).is_none_or(|ch| *ch == ' ')
+                        && c > 0
+                        && matches!(rows[r][c - 1], '│' | ' ')
+                        && descs
+                            .first()
+                            .is_some_and(|d| rows[r + 1].iter().skip(c).collect::<String>().contains(d))
+                });
+            let Some((r, c)) = found else {
+                panic!("{w}x{h}: no `{title}` heading over its first key\n{text}");
+            };
+            for (i, d) in descs.iter().enumerate() {
+                let row: String = rows
+                    .get(r + 1 + i)
+                    .map(|row| row.iter().skip(c).collect())
+                    .unwrap_or_default();
+                let cell: String = row.chars().take(40).collect();
+                assert!(
+                    cell.contains(d),
+                    "{w}x{h}: `{d}` is not row {i} under `{title}`\n{text}"
+                );
+            }
+        }
+        assert!(
+            text.contains("C1 step>=p_min C2 turn<=phi_max C3 range<=L_max C4 icing C5 convection"),
+            "{w}x{h}: the constraint legend is cut\n{text}"
+        );
+        assert!(!text.contains("more keys"), "{w}x{h}: the help is cut\n{text}");
+    }
+}
+
 #[test]
 fn inspector_snapshots() {
     for (w, h) in SIZES {

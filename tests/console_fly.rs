@@ -428,10 +428,98 @@ fn the_status_line_names_the_synthetic_source_and_f_steps_its_valid_times() {
     rt.size = (80, 24);
     let line = status_line(&rt.screen_text(), 24);
     assert!(
-        line.contains("synthetic ref 05-26 00Z") && line.contains("valid 05-26"),
+        line.contains("ref 05-26 00:00Z") && line.contains("valid 05-26 00:00Z +0h"),
         "{line}"
     );
     assert!(line.chars().count() <= 80);
+}
+
+/// Every time the status line shows is in the one format (`05-26 00:00Z`,
+/// with the year where it fits): never `00Z` beside `00:00Z`.
+fn assert_one_time_format(line: &str) {
+    for (i, _) in line.match_indices('Z') {
+        let head: String = line[..i]
+            .chars()
+            .rev()
+            .take(5)
+            .collect::<Vec<_>>()
+            .into_iter()
+            .rev()
+            .collect();
+        let b = head.as_bytes();
+        assert!(
+            b.len() == 5 && b[2] == b':' && [0, 1, 3, 4].iter().all(|&k| b[k].is_ascii_digit()),
+            "a time not in HH:MMZ form: {line}"
+        );
+    }
+}
+
+#[test]
+fn the_status_line_has_one_time_format_and_in_flight_the_reference_time_of_the_product_in_force() {
+    let mut rt = console(load("missions/kmg-dlc.toml"), None, (80, 24), false);
+    for size in [(80, 24), (120, 40), (200, 50)] {
+        rt.size = size;
+        let line = status_line(&rt.screen_text(), size.1);
+        assert_one_time_format(&line);
+        assert!(
+            line.contains("ref 05-26 00:00Z") || line.contains("ref 2020-05-26 00:00Z"),
+            "{line}"
+        );
+    }
+    // In flight the line still names the reference time: the take-off's
+    // product, then the one issued at 03:00Z once the UAV is past 3 h.
+    rt.size = (200, 50);
+    let text = run_script(&mut rt, "p\nwait-steps 1\n");
+    let line = status_line(&text, 50);
+    assert_one_time_format(&line);
+    assert!(
+        line.contains("ref 2020-05-26 00:00Z") && line.contains("valid 2020-05-26 00:00Z +0h"),
+        "{line}"
+    );
+    let text = run_script(&mut rt, "wait-flight-h 3.2\np\n");
+    let line = status_line(&text, 50);
+    assert_one_time_format(&line);
+    assert!(
+        line.contains("ref 2020-05-26 03:00Z") && line.contains("valid 2020-05-26 03:00Z +0h"),
+        "{line}"
+    );
+    rt.size = (80, 24);
+    let line = status_line(&rt.screen_text(), 24);
+    assert_one_time_format(&line);
+    assert!(line.contains("ref 05-26 03:00Z"), "{line}");
+    assert!(line.chars().count() <= 80, "{line}");
+}
+
+/// The flight pane gives the distance and time to go along the plan in
+/// force and the time of arrival, which the flight then keeps.
+#[test]
+fn the_flight_pane_shows_distance_to_go_and_the_eta() {
+    let mut rt = console(load("missions/kmg-dlc.toml"), None, (120, 40), false);
+    let text = run_script(&mut rt, "p\nwait-steps 2\np\n");
+    let s = flight(&rt);
+    let (lat, lon) = s.grid.latlon(s.cell);
+    let want = wxplan::link::live::to_go(&s.grid, &s.remaining, lat, lon).expect("a plan to go");
+    assert!(want.km > 100.0, "{want:?}");
+    assert!(
+        text.contains(&format!("to go       {:.0} km  {:.2} h", want.km, want.hours)),
+        "{text}"
+    );
+    let eta =
+        rt.app.mission.route.takeoff + chrono::Duration::milliseconds(((s.t_h + want.hours) * 3.6e6).round() as i64);
+    assert!(
+        text.contains(&format!("ETA         {}", eta.format("%Y-%m-%d %H:%MZ"))),
+        "{text}"
+    );
+    // At the destination: nothing to go, and when it arrived.
+    let text = run_script(&mut rt, "p\nwait-flight\n");
+    let s = flight(&rt);
+    assert!(s.report.reached, "{text}");
+    let at = rt.app.mission.route.takeoff + chrono::Duration::milliseconds((s.t_h * 3.6e6).round() as i64);
+    assert!(text.contains("to go       0 km"), "{text}");
+    assert!(
+        text.contains(&format!("arrived     {}", at.format("%Y-%m-%d %H:%MZ"))),
+        "{text}"
+    );
 }
 
 /// The shared GRIB data folder, if present (`../shared/data` beside the
@@ -472,7 +560,7 @@ fn the_status_line_shows_the_gfs_product_and_f_stays_on_its_one_valid_time() {
     rt.size = (80, 24);
     let line = status_line(&rt.screen_text(), 24);
     assert!(
-        line.contains("grib2 ref 01-10 12Z") && line.contains("valid 01-15 12Z +120h"),
+        line.contains("ref 01-10 12:00Z") && line.contains("valid 01-15 12:00Z +120h"),
         "{line}"
     );
     assert!(line.chars().count() <= 80, "{line}");

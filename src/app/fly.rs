@@ -104,6 +104,8 @@ pub struct FlightSnapshot {
     pub hazards: Vec<Hazard>,
     /// The grid of the product in force.
     pub grid: Arc<PlanningGrid>,
+    /// The reference (issue) time of the product in force, when known.
+    pub reference_time: Option<chrono::DateTime<chrono::Utc>>,
     /// Track, replans, closest approaches and metrics so far.
     pub report: FlightReport,
     pub end: Option<End>,

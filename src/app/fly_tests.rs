@@ -84,6 +84,7 @@ fn snap(run_id: u64, t_h: f64, cell: usize, end: Option<End>) -> Box<FlightSnaps
         forces: None,
         hazards: vec![],
         grid: g,
+        reference_time: None,
         report: FlightReport {
             reached: end == Some(End::Reached),
             track: vec![],

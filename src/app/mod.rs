@@ -642,7 +642,7 @@ impl App {
                 if (next && self.product >= last) || (!next && self.product == 0) {
                     let when = self
                         .valid_time()
-                        .map_or_else(String::new, |t| format!("valid {}, ", t.format("%Y-%m-%d %H:%MZ")));
+                        .map_or_else(String::new, |t| format!("valid {}, ", text::utc(t)));
                     self.message = Some(if self.valid_times.len() == 1 {
                         format!("the weather source holds one forecast product ({when}1 of 1)")
                     } else {

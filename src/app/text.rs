@@ -22,6 +22,16 @@ pub fn escape(s: &str) -> String {
     out
 }
 
+/// The console's one time format: UTC to the minute, `2020-05-26 03:00Z`.
+pub fn utc(t: chrono::DateTime<chrono::Utc>) -> String {
+    t.format("%Y-%m-%d %H:%MZ").to_string()
+}
+
+/// [`utc`] without the year, where a line is short of room: `05-26 03:00Z`.
+pub fn utc_short(t: chrono::DateTime<chrono::Utc>) -> String {
+    t.format("%m-%d %H:%MZ").to_string()
+}
+
 /// Longest excerpt of a value an error quotes, in characters.
 pub const EXCERPT_MAX: usize = 40;
 

@@ -157,6 +157,12 @@ pub trait Forecasts {
     /// valid at that time. Its endpoints are the mission's; they are not
     /// checked (the flight moves the start).
     fn grid(&self, t_h: f64) -> Result<PlanningGrid, FlightError>;
+
+    /// The reference (issue) time of the product [`Forecasts::grid`] gives
+    /// at `t_h`, when known (the console's status line shows it).
+    fn reference_time(&self, _t_h: f64) -> Option<DateTime<Utc>> {
+        None
+    }
 }
 
 /// Forecasts from the mission's weather source, reissued at each product
@@ -210,12 +216,23 @@ fn after_hours(t0: DateTime<Utc>, t_h: f64) -> DateTime<Utc> {
     t0 + Duration::milliseconds((t_h * 3.6e6).round() as i64)
 }
 
-impl Forecasts for SourceForecasts {
-    fn grid(&self, t_h: f64) -> Result<PlanningGrid, FlightError> {
-        let t = after_hours(self.takeoff, t_h);
+impl SourceForecasts {
+    /// The source as issued by `t_h` hours after take-off.
+    fn issued_by(&self, t_h: f64) -> Arc<dyn WeatherSource> {
         let every = self.forecast_every_h;
         let issue = after_hours(self.takeoff, (t_h / every).floor() * every);
-        let src = weather::reissue(&self.source, issue);
+        weather::reissue(&self.source, issue)
+    }
+}
+
+impl Forecasts for SourceForecasts {
+    fn reference_time(&self, t_h: f64) -> Option<DateTime<Utc>> {
+        self.issued_by(t_h).info().reference_time
+    }
+
+    fn grid(&self, t_h: f64) -> Result<PlanningGrid, FlightError> {
+        let t = after_hours(self.takeoff, t_h);
+        let src = self.issued_by(t_h);
         PlanningGrid::build(
             &self.layout,
             self.params.clone(),
@@ -249,6 +266,8 @@ pub struct Flight<'a> {
     /// The grid of the product in force (weather only; hazards are blocked
     /// in copies made for replanning).
     grid: PlanningGrid,
+    /// The reference time of the product in force, when known.
+    reference_time: Option<DateTime<Utc>>,
     dest: usize,
     t_h: f64,
     cell: usize,
@@ -368,6 +387,7 @@ impl<'a> Flight<'a> {
             dest: grid.dest,
             cell: grid.start,
             grid,
+            reference_time: forecasts.reference_time(0.0),
             t_h: 0.0,
             prev_move: None,
             mode: Mode::Plan,
@@ -421,6 +441,11 @@ impl<'a> Flight<'a> {
 
     pub fn grid(&self) -> &PlanningGrid {
         &self.grid
+    }
+
+    /// The reference (issue) time of the product in force, when known.
+    pub fn reference_time(&self) -> Option<DateTime<Utc>> {
+        self.reference_time
     }
 
     /// The sudden hazards, from the events file and added since.
@@ -714,6 +739,7 @@ impl<'a> Flight<'a> {
             match self.forecasts.grid(self.t_h) {
                 Ok(g) => {
                     self.grid = g;
+                    self.reference_time = self.forecasts.reference_time(self.t_h);
                     if self.mode == Mode::Plan {
                         self.replan(Reason::Forecast);
                     }

@@ -217,6 +217,7 @@ fn fly(
         forces: flight.forces(),
         hazards: flight.hazards(),
         grid: grid.clone(),
+        reference_time: flight.reference_time(),
         report: flight.report(),
         end: flight.end().cloned(),
     };

@@ -214,6 +214,9 @@ pub fn run(args: &TuiArgs) -> anyhow::Result<()> {
                 bail!("--timeout applies to scripted runs (--keys)");
             }
             let mut rt = runtime(&p, engine, (80, 24), false);
+            // On the terminal, ASCII also when its locale or TERM cannot show
+            // the Unicode glyphs (key scripts print the same screens anywhere).
+            rt.theme.ascii |= crate::ui::theme::ascii_from_env();
             rt.set_events(events);
             start_link(args, &p.mission, &mut rt)?;
             interactive(&mut rt, &p.settings)

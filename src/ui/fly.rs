@@ -354,6 +354,44 @@ pub fn hazard_counts(s: &FlightSnapshot) -> (usize, usize) {
     (active.len(), sensed)
 }
 
+/// Lines the flight pane needs inside its border (the forces take three).
+pub const METRICS_LINES: u16 = 13;
+
+/// Distance and time to go along the plan in force from the UAV (at the
+/// ground speeds of the weather in force), and the time of arrival.
+fn to_go_lines(app: &App, s: &FlightSnapshot, theme: &Theme) -> Vec<Line<'static>> {
+    let at = |t_h: f64| {
+        let ms = (t_h * 3.6e6).round();
+        if ms.is_finite() && ms.abs() < 1e15 {
+            crate::app::text::utc(app.mission.route.takeoff + chrono::Duration::milliseconds(ms as i64))
+        } else {
+            "-".into()
+        }
+    };
+    let (lat, lon) = s.grid.latlon(s.cell.min(s.grid.n_cells().saturating_sub(1)));
+    let (go, eta_label, eta) = match &s.end {
+        Some(End::Reached) => (vec![value(theme, "0 km".into())], "arrived", at(s.t_h)),
+        Some(End::Abandoned(_)) => (vec![dim(theme, "-".into())], "ETA", "-".into()),
+        None => match crate::link::live::to_go(&s.grid, &s.remaining, lat, lon) {
+            Some(t) => (
+                vec![
+                    value(theme, format!("{:.0} km", t.km)),
+                    dim(theme, format!("  {:.2} h", t.hours)),
+                ],
+                "ETA",
+                at(s.t_h + t.hours),
+            ),
+            None => (vec![dim(theme, "no plan".into())], "ETA", "-".into()),
+        },
+    };
+    let mut go_line = vec![label(theme, "to go")];
+    go_line.extend(go);
+    vec![
+        Line::from(go_line),
+        Line::from(vec![label(theme, eta_label), value(theme, eta)]),
+    ]
+}
+
 /// The metrics pane's lines in fly mode.
 pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
     let Some(fly) = &app.fly else {
@@ -402,6 +440,7 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         value(theme, format!("{:.1} km", m.distance_km)),
         dim(theme, format!("  {avg:.1} km/h")),
     ]));
+    lines.extend(to_go_lines(app, s, theme));
     lines.push(Line::from(vec![
         label(theme, "risk degree"),
         value(theme, format!("{:.3}", m.risk_degree)),
@@ -422,7 +461,6 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         value(theme, format!("{active} ({sensed} sensed)")),
         dim(theme, format!("  H {:.0} km", app.hazard_radius_km())),
     ]));
-    let deg = if theme.ascii { "deg" } else { "°" };
     let g = glyphs(theme);
     match s.forces {
         Some(f) => {
@@ -432,12 +470,13 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
                 ("resultant", f.resultant, &g.resultant),
             ] {
                 let dir = grid_dir(&s.grid, s.cell, v);
-                let angle = plane::direction_deg(v);
+                // The field's plane is in km (formulas 25 and 27); the
+                // bearing runs clockwise from true north.
                 lines.push(Line::from(vec![
                     label(theme, name),
-                    value(theme, format!("{:.0}", v.norm())),
+                    value(theme, format!("{:.0} km", v.norm())),
                     Span::styled(format!(" {}", set[sector(dir.0, dir.1)]), theme.style(Role::Strong)),
-                    dim(theme, format!(" {angle:.0}{deg}")),
+                    dim(theme, format!(" {}", super::bearing(plane::bearing_deg(v), theme))),
                 ]));
             }
         }

@@ -113,10 +113,11 @@ pub fn pane_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         (None, _) => Span::styled("no position yet", theme.style(Role::Dim)),
         (Some(f), Some(Placement::OffMap { km, bearing_deg })) => Span::styled(
             format!(
-                "{:.3},{:.3} OFF THE MAP ({km:.0} km, map {})",
+                "{:.3},{:.3} OFF THE MAP ({km:.0} km, map {} {})",
                 f.lat,
                 f.lon,
-                compass(bearing_deg)
+                compass(bearing_deg),
+                super::bearing(bearing_deg, theme)
             ),
             theme.style(Role::Warn),
         ),
@@ -133,7 +134,8 @@ pub fn pane_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
                 f.lat,
                 f.lon,
                 f.alt_m,
-                f.heading_deg.map_or(String::new(), |h| format!(" hdg {h:.0}")),
+                f.heading_deg
+                    .map_or(String::new(), |h| format!(" hdg {}", super::bearing(h, theme))),
                 f.ground_speed_kmh(),
                 cell.unwrap_or_default()
             ))

@@ -19,8 +19,8 @@
 //! ```
 //!
 //! Narrower than 72 columns the right column goes under the map; below
-//! [`MIN_SIZE`] the screen says so and recovers on resize. The help overlay
-//! and the comparison table (`c`) cover the panes.
+//! [`MIN_SIZE`] the screen says so and recovers on resize. The comparison
+//! table (`c`) covers the panes, the help overlay the whole screen.
 
 pub mod compare;
 pub mod fly;
@@ -67,8 +67,17 @@ pub struct Panes {
 /// Map pane rows that are not the map: the title and the legend.
 const MAP_CHROME_H: u16 = 2;
 
+/// Lines of the metrics pane: the run's, or the flight's in fly mode.
+fn metrics_lines(app: &App) -> u16 {
+    if app.flying() {
+        fly::METRICS_LINES
+    } else {
+        metrics::METRICS_LINES
+    }
+}
+
 fn split_right(app: &App, right: Rect, p: &mut Panes) {
-    let metrics_h = metrics::METRICS_LINES + 2;
+    let metrics_h = metrics_lines(app) + 2;
     let insp_h = panels::INSPECTOR_LINES + 2;
     let rest_h = right.height.saturating_sub(metrics_h);
     if app.inspector && rest_h >= insp_h + 5 {
@@ -109,7 +118,7 @@ pub fn layout(app: &App, area: Rect) -> Panes {
         let box_h = if app.inspector {
             panels::INSPECTOR_LINES + 2
         } else {
-            metrics::METRICS_LINES + 2
+            metrics_lines(app) + 2
         };
         let below;
         [p.map, below] = main.layout(&Layout::vertical([Fill(1), Length(box_h.min(main.height / 2))]));
@@ -253,7 +262,8 @@ pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buf
     link::render_status(app, theme, link_status, buf);
     panels::render_message_or_hints(app, keymap, theme, p.hints, buf);
     match app.mode {
-        Mode::Help => panels::render_help(keymap, theme, p.main, buf),
+        // The help may take the status rows too (at 80x24 it needs them).
+        Mode::Help => panels::render_help(keymap, theme, area, buf),
         Mode::Compare => compare::render_compare(app, theme, p.main, buf),
         Mode::Confirm => link::render_prompt(app, theme, p.main, buf),
         Mode::ConfirmQuit => panels::render_confirm_quit(app, theme, p.main, buf),
@@ -269,6 +279,36 @@ pub fn centered(area: Rect, w: u16, h: u16) -> Rect {
     let [_, col, _] = area.layout(&Layout::horizontal([Length((area.width - w) / 2), Length(w), Fill(1)]));
     let [_, cell, _] = col.layout(&Layout::vertical([Length((area.height - h) / 2), Length(h), Fill(1)]));
     cell
+}
+
+/// A bearing as operators read it: whole degrees clockwise from true
+/// north, three digits (`045°`; in ASCII `045deg`), 359.6 read as `000`.
+pub fn bearing(deg: f64, theme: &Theme) -> String {
+    let unit = if theme.ascii { "deg" } else { "°" };
+    if !deg.is_finite() {
+        return format!("---{unit}");
+    }
+    let d = (deg.rem_euclid(360.0).round() as u32) % 360;
+    format!("{d:03}{unit}")
+}
+
+/// Where a wind of east and north components (`u`, `v`) blows from,
+/// in degrees clockwise from true north (a westerly, `u` > 0, is 270).
+pub fn wind_from_deg(u: f64, v: f64) -> f64 {
+    (-u).atan2(-v).to_degrees().rem_euclid(360.0)
+}
+
+/// A wind as operators read it: the bearing it blows from and its speed
+/// (`270° 12.3 m/s`), or `calm` under 0.05 m/s.
+pub fn wind_text(u: f64, v: f64, theme: &Theme) -> String {
+    let speed = u.hypot(v);
+    if !speed.is_finite() {
+        return "n/a".into();
+    }
+    if speed < 0.05 {
+        return "calm".into();
+    }
+    format!("{} {speed:.1} m/s", bearing(wind_from_deg(u, v), theme))
 }
 
 /// `line` cut to `width` columns, its last character `…` when cut.
@@ -332,4 +372,37 @@ pub fn render_to_buffer(app: &App, keymap: &Keymap, theme: &Theme, width: u16, h
     let mut buf = Buffer::empty(area);
     draw(app, keymap, theme, area, &mut buf);
     buf
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Theme, bearing, wind_text};
+
+    #[test]
+    fn bearings_run_clockwise_from_north_in_three_digits() {
+        let t = Theme::default();
+        assert_eq!(bearing(0.0, &t), "000°");
+        assert_eq!(bearing(45.0, &t), "045°");
+        assert_eq!(bearing(317.4, &t), "317°");
+        assert_eq!(bearing(359.6, &t), "000°");
+        assert_eq!(bearing(-90.0, &t), "270°");
+        assert_eq!(bearing(f64::NAN, &t), "---°");
+        let a = Theme {
+            ascii: true,
+            color: false,
+        };
+        assert_eq!(bearing(7.0, &a), "007deg");
+    }
+
+    #[test]
+    fn wind_is_the_bearing_it_blows_from_with_its_speed() {
+        let t = Theme::default();
+        // A westerly (blowing toward the east) comes from 270.
+        assert_eq!(wind_text(10.0, 0.0, &t), "270° 10.0 m/s");
+        // A northerly (toward the south) comes from 360, read 000.
+        assert_eq!(wind_text(0.0, -5.0, &t), "000° 5.0 m/s");
+        // Toward the north-east: from the south-west.
+        assert_eq!(wind_text(3.0, 3.0, &t), "225° 4.2 m/s");
+        assert_eq!(wind_text(0.0, 0.01, &t), "calm");
+    }
 }

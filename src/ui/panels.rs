@@ -66,9 +66,11 @@ pub fn inspector_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         ]),
         Line::from(vec![
             label(theme, "wind"),
-            val(theme, format!("u {} v {} m/s", num(cell.u_ms, 1), num(cell.v_ms, 1))),
+            // From where it blows, as operators read it; then the grid's
+            // east and north components.
+            val(theme, super::wind_text(cell.u_ms, cell.v_ms, theme)),
             Span::styled(
-                format!("  {} m/s", num(cell.u_ms.hypot(cell.v_ms), 1)),
+                format!("  u {} v {}", num(cell.u_ms, 0), num(cell.v_ms, 0)),
                 theme.style(Role::Dim),
             ),
         ]),
@@ -154,6 +156,7 @@ pub fn render_inspector(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) 
 /// mission, altitude and valid time, the lead counted from the first
 /// product.
 pub fn status_segments(app: &App, width: usize) -> Vec<String> {
+    use crate::app::text::{utc, utc_short};
     let name = app.mission.name.clone();
     let alt = format!("{:.0} m", app.altitude_m);
     let flight = app.flight();
@@ -163,49 +166,78 @@ pub fn status_segments(app: &App, width: usize) -> Vec<String> {
     };
     let Some(info) = &app.source else {
         let v = match (valid, app.lead_hours()) {
-            (Some(t), Some(h)) => format!("valid {} +{h}h", t.format("%Y-%m-%d %H:%MZ")),
+            (Some(t), Some(h)) => format!("valid {} +{h}h", utc(t)),
             _ => "valid -".into(),
         };
         return vec![name, alt, v];
     };
-    let lead = |t: DateTime<Utc>| {
-        let base = info.reference_time.or_else(|| app.valid_times.first().copied());
-        base.map_or(String::new(), |b| format!(" +{}h", (t - b).num_hours()))
+    // The product in force: in flight the flight's own (a product released
+    // early with `f` shows here), else the source's.
+    let reference = match flight {
+        Some(s) => s.reference_time,
+        None => info.reference_time,
     };
-    let full = "%Y-%m-%d %H:%MZ";
-    let valid_as = |fmt: &str| match valid {
-        Some(t) => format!("valid {}{}", t.format(fmt), lead(t)),
+    let lead = match (valid, reference.or_else(|| app.valid_times.first().copied())) {
+        (Some(t), Some(b)) => format!(" +{}h", (t - b).num_hours()),
+        _ => String::new(),
+    };
+    let valid_as = |f: fn(DateTime<Utc>) -> String| match valid {
+        Some(t) => format!("valid {}{lead}", f(t)),
         None => "valid -".into(),
     };
-    // In flight the product in force changes: its valid time matters most.
-    let reference = info.reference_time.filter(|_| flight.is_none());
     let short_name = if name.chars().count() > 12 {
         format!("{}~", name.chars().take(11).collect::<String>())
     } else {
         name.clone()
     };
-    let mut candidates: Vec<Vec<String>> = Vec::new();
-    // (name, source, reference apart, reference format, valid format)
-    for (n, source, apart, ref_fmt, valid_fmt) in [
-        (&name, &info.description, true, Some(full), full),
-        (&name, &info.kind, true, Some(full), full),
-        (&name, &info.kind, false, Some("%m-%d %HZ"), "%m-%d %H:%MZ"),
-        (&name, &info.kind, false, Some("%m-%d %HZ"), "%m-%d %HZ"),
-        (&short_name, &info.kind, false, Some("%m-%d %HZ"), "%m-%d %HZ"),
-        (&short_name, &info.kind, false, None, "%m-%d %HZ"),
-    ] {
-        let mut v = vec![n.clone(), alt.clone()];
-        match (reference, ref_fmt) {
-            (Some(r), Some(f)) if apart => {
-                v.push(source.clone());
-                v.push(format!("ref {}", r.format(f)));
-            }
-            (Some(r), Some(f)) => v.push(format!("{source} ref {}", r.format(f))),
-            _ => v.push(source.clone()),
-        }
-        v.push(valid_as(valid_fmt));
-        candidates.push(v);
-    }
+    // One time format throughout, the year left out when room is short
+    // (for both times at once); the longest form that fits is shown.
+    let (desc, kind) = (info.description.clone(), info.kind.clone());
+    let mut candidates: Vec<Vec<String>> = match reference {
+        Some(r) => vec![
+            vec![
+                name.clone(),
+                alt.clone(),
+                desc,
+                format!("ref {}", utc(r)),
+                valid_as(utc),
+            ],
+            vec![
+                name.clone(),
+                alt.clone(),
+                kind.clone(),
+                format!("ref {}", utc(r)),
+                valid_as(utc),
+            ],
+            vec![
+                name,
+                alt.clone(),
+                format!("{kind} ref {}", utc_short(r)),
+                valid_as(utc_short),
+            ],
+            vec![
+                short_name.clone(),
+                alt.clone(),
+                format!("{kind} ref {}", utc_short(r)),
+                valid_as(utc_short),
+            ],
+            vec![
+                short_name.clone(),
+                alt.clone(),
+                format!("ref {}", utc_short(r)),
+                valid_as(utc_short),
+            ],
+            // Shortest: the product named by its reference time and lead.
+            vec![short_name, alt, format!("ref {}{lead}", utc_short(r))],
+        ],
+        None => vec![
+            vec![name.clone(), alt.clone(), desc, valid_as(utc)],
+            vec![name.clone(), alt.clone(), kind.clone(), valid_as(utc)],
+            vec![name, alt.clone(), kind.clone(), valid_as(utc_short)],
+            vec![short_name.clone(), alt.clone(), kind, valid_as(utc_short)],
+            vec![short_name, alt, valid_as(utc_short)],
+        ],
+    };
     let state_w = status_state(app).0.chars().count() + 1;
     let len = |v: &Vec<String>| 1 + v.iter().map(|s| s.chars().count() + 3).sum::<usize>() + state_w;
     let last = candidates.len() - 1;
@@ -321,14 +353,42 @@ pub fn render_hints_for(keymap: &Keymap, flying: bool, fly_paused: bool, theme: 
     Paragraph::new(Line::from(spans)).render(area, buf);
 }
 
-/// The help overlay: every binding, by group, in one or two columns, and
-/// what the map's glyphs mean.
+/// The help overlay's columns: which groups go left (`true`) and which
+/// right, each group whole with its heading, so that the taller column is
+/// at most `budget` rows. Groups keep their order within a column; a split
+/// in table order (the first groups left) is preferred when one fits, else
+/// the most even split that fits. `None` when no split fits.
+pub fn help_columns(heights: &[usize], budget: usize) -> Option<Vec<bool>> {
+    let n = heights.len();
+    if n == 0 || n > 16 {
+        return None;
+    }
+    let side = |mask: u32, left: bool| -> usize {
+        (0..n)
+            .filter(|&i| ((mask >> i) & 1 == 1) == left)
+            .map(|i| heights[i])
+            .sum()
+    };
+    let tallest = |mask: u32| side(mask, true).max(side(mask, false));
+    // Splits in table order: the first k groups left.
+    let in_order = (1..n as u32)
+        .map(|k| (1u32 << k) - 1)
+        .filter(|&m| tallest(m) <= budget)
+        .min_by_key(|&m| tallest(m));
+    // Any split with the first group left, most even first.
+    let any = (0..(1u32 << n))
+        .filter(|m| m & 1 == 1 && tallest(*m) <= budget)
+        .min_by_key(|&m| (tallest(m), m.count_ones() as usize));
+    in_order.or(any).map(|m| (0..n).map(|i| (m >> i) & 1 == 1).collect())
+}
+
+/// The help overlay: the binding table by group, each group whole under its
+/// heading (one column, or two when one is too tall), then the legends of
+/// the map's glyphs and of the constraints. Where even two columns do not
+/// hold every group, the groups that fit are shown whole and a last line
+/// says more needs a larger terminal.
 pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer) {
     let g = theme.glyphs();
-    let mut rows: Vec<Line<'static>> = Vec::new();
-    // Which rows are group headings.
-    let mut heading: Vec<bool> = Vec::new();
-    let mut group: Option<Group> = None;
     let key_w = keymap
         .bindings()
         .iter()
@@ -336,21 +396,24 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
         .max()
         .unwrap_or(8)
         .min(14);
+    // Groups in order of first appearance, each with its rows.
+    let mut groups: Vec<(Group, Vec<Line<'static>>)> = Vec::new();
     for b in keymap.bindings() {
-        if group != Some(b.group) {
-            group = Some(b.group);
-            rows.push(Line::from(Span::styled(
-                b.group.title().to_string(),
-                theme.style(Role::Title),
-            )));
-            heading.push(true);
-        }
-        heading.push(false);
         let keys = keymap.keys_label(b.command);
-        rows.push(Line::from(vec![
+        let row = Line::from(vec![
             Span::styled(format!(" {keys:<key_w$} "), theme.style(Role::Strong)),
             Span::styled(b.description.to_string(), theme.style(Role::Label)),
-        ]));
+        ]);
+        match groups.iter_mut().find(|(gr, _)| *gr == b.group) {
+            Some((_, rows)) => rows.push(row),
+            None => groups.push((
+                b.group,
+                vec![
+                    Line::from(Span::styled(b.group.title().to_string(), theme.style(Role::Title))),
+                    row,
+                ],
+            )),
+        }
     }
     let footer = vec![
         Line::from(Span::styled(
@@ -365,40 +428,81 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
             theme.style(Role::Label),
         )),
     ];
-    let col_w = rows.iter().map(|l| l.width()).max().unwrap_or(20) as u16;
-    let foot_w = footer.iter().map(|l| l.width()).max().unwrap_or(0) as u16;
-    let foot_h = footer.len() as u16 + 1;
-    let inner_h = area.height.saturating_sub(2);
-    let two = rows.len() as u16 + foot_h > inner_h;
-    // Where the second column starts: half way, but a heading never ends
-    // the first column (it goes over with its keys).
-    let mut half = rows.len().div_ceil(2);
-    if half > 1 && heading.get(half - 1) == Some(&true) {
-        half -= 1;
-    }
-    let body_h = if two {
-        half.max(rows.len() - half) as u16
+    let heights: Vec<usize> = groups.iter().map(|(_, rows)| rows.len()).collect();
+    let total: usize = heights.iter().sum();
+    let col_w = groups
+        .iter()
+        .flat_map(|(_, rows)| rows.iter().map(Line::width))
+        .max()
+        .unwrap_or(20) as u16;
+    let foot_w = footer.iter().map(Line::width).max().unwrap_or(0) as u16;
+    let inner_h = usize::from(area.height.saturating_sub(2));
+    let inner_w = area.width.saturating_sub(2);
+    // The footer, and a blank row above it when there is room for one.
+    let foot_h = footer.len();
+    let two_fit = 2 * col_w + 2 <= inner_w;
+    // (body rows, blank row above the footer, left/right split)
+    let (body_h, gap, split) = if total + foot_h < inner_h {
+        (total, 1, None)
+    } else if total + foot_h == inner_h {
+        (total, 0, None)
+    } else if let Some(split) = two_fit
+        .then(|| help_columns(&heights, inner_h.saturating_sub(foot_h + 1)))
+        .flatten()
+    {
+        (inner_h - foot_h - 1, 1, Some(split))
+    } else if let Some(split) = two_fit
+        .then(|| help_columns(&heights, inner_h.saturating_sub(foot_h)))
+        .flatten()
+    {
+        (inner_h - foot_h, 0, Some(split))
     } else {
-        rows.len() as u16
+        (inner_h.saturating_sub(foot_h), 0, None)
     };
-    let body_w = if two { 2 * col_w + 2 } else { col_w };
+    let cols = usize::from(split.is_some()) + 1;
+    let column = |left: bool| -> Vec<Line<'static>> {
+        groups
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| split.as_ref().is_none_or(|s| s[*i] == left))
+            .flat_map(|(_, (_, rows))| rows.iter().cloned())
+            .collect()
+    };
+    let mut left = column(true);
+    let right = if split.is_some() { column(false) } else { Vec::new() };
+    if left.len() > body_h {
+        // Not even two columns hold every group: whole groups that fit.
+        let mut kept = Vec::new();
+        for (_, rows) in &groups {
+            if kept.len() + rows.len() + 1 > body_h {
+                break;
+            }
+            kept.extend(rows.iter().cloned());
+        }
+        kept.push(Line::from(Span::styled(
+            format!("{} more keys on a larger terminal", if theme.ascii { "~" } else { "…" }),
+            theme.style(Role::Dim),
+        )));
+        left = kept;
+    }
+    let body_h = left.len().max(right.len()).min(body_h) as u16;
+    let body_w = if cols == 2 { 2 * col_w + 2 } else { col_w };
     let w = (body_w.max(foot_w) + 2).min(area.width);
-    let h = (body_h + foot_h + 2).min(area.height);
+    let h = (body_h + (foot_h + gap) as u16 + 2).min(area.height);
     let popup = super::centered(area, w, h);
     Clear.render(popup, buf);
     let block = theme.block(" keys  (? or esc closes) ".to_string(), Role::Strong);
     let inner = block.inner(popup);
     block.render(popup, buf);
-    let [body, _, foot] = inner.layout(&Layout::vertical([Length(body_h), Length(1), Fill(1)]));
-    if two {
-        let right = rows.split_off(half);
+    let [body, _, foot] = inner.layout(&Layout::vertical([Length(body_h), Length(gap as u16), Fill(1)]));
+    if cols == 2 {
         let [left_col, right_col] = body.layout(&Layout::horizontal([Length(col_w + 2), Fill(1)]));
-        Paragraph::new(rows).render(left_col, buf);
-        Paragraph::new(right).render(right_col, buf);
+        Paragraph::new(super::fit_lines(left, col_w + 2, theme)).render(left_col, buf);
+        Paragraph::new(super::fit_lines(right, right_col.width, theme)).render(right_col, buf);
     } else {
-        Paragraph::new(rows).render(body, buf);
+        Paragraph::new(super::fit_lines(left, body.width, theme)).render(body, buf);
     }
-    Paragraph::new(footer).render(foot, buf);
+    Paragraph::new(super::fit_lines(footer, foot.width, theme)).render(foot, buf);
 }
 
 /// The quit question (`q` while a flight is in the air).

@@ -202,11 +202,69 @@ pub fn asciify(area: ratatui::layout::Rect, buf: &mut ratatui::buffer::Buffer) {
     }
 }
 
+/// Whether the terminal's environment calls for ASCII glyphs: the locale
+/// in force (the first of `LC_ALL`, `LC_CTYPE`, `LANG` that is set and not
+/// empty, as POSIX reads them; none means the C locale) is not UTF-8, or
+/// `TERM` is `dumb` or `linux` (the Linux console's font has few of the
+/// glyphs). Pure, for tests; [`ascii_from_env`] reads the process's
+/// environment.
+pub fn ascii_for_env(lc_all: Option<&str>, lc_ctype: Option<&str>, lang: Option<&str>, term: Option<&str>) -> bool {
+    let locale = [lc_all, lc_ctype, lang]
+        .into_iter()
+        .flatten()
+        .find(|v| !v.is_empty())
+        .unwrap_or("C");
+    // The codeset follows the dot, before any @modifier: en_US.UTF-8, C.utf8.
+    let codeset = locale
+        .split_once('.')
+        .map_or("", |(_, rest)| rest.split('@').next().unwrap_or(""));
+    let utf8 = matches!(codeset.to_ascii_lowercase().as_str(), "utf-8" | "utf8");
+    let plain_term = matches!(term.map(str::trim), Some("dumb" | "linux"));
+    !utf8 || plain_term
+}
+
+/// [`ascii_for_env`] on this process's environment (a variable that is not
+/// valid Unicode counts as not UTF-8).
+pub fn ascii_from_env() -> bool {
+    let var = |name: &str| std::env::var_os(name).map(|v| v.into_string().unwrap_or_else(|_| "?".into()));
+    let (all, ctype, lang, term) = (var("LC_ALL"), var("LC_CTYPE"), var("LANG"), var("TERM"));
+    ascii_for_env(all.as_deref(), ctype.as_deref(), lang.as_deref(), term.as_deref())
+}
+
 impl Default for Theme {
     fn default() -> Self {
         Theme {
             ascii: false,
             color: true,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ascii_for_env;
+
+    #[test]
+    fn ascii_is_chosen_when_the_locale_is_not_utf8_or_the_terminal_is_plain() {
+        let utf = Some("en_US.UTF-8");
+        // UTF-8 locales, in the spellings systems use.
+        assert!(!ascii_for_env(None, None, utf, Some("xterm-256color")));
+        assert!(!ascii_for_env(None, None, Some("C.utf8"), Some("screen")));
+        assert!(!ascii_for_env(None, None, Some("de_DE.utf8@euro"), None));
+        // No locale at all is the C locale: ASCII.
+        assert!(ascii_for_env(None, None, None, Some("xterm")));
+        assert!(ascii_for_env(None, None, Some("C"), Some("xterm")));
+        assert!(ascii_for_env(None, None, Some("POSIX"), Some("xterm")));
+        assert!(ascii_for_env(None, None, Some("en_US.ISO-8859-1"), Some("xterm")));
+        // LC_ALL overrides LC_CTYPE, which overrides LANG; empty ones are skipped.
+        assert!(ascii_for_env(Some("C"), utf, utf, Some("xterm")));
+        assert!(!ascii_for_env(utf, Some("C"), Some("C"), Some("xterm")));
+        assert!(ascii_for_env(None, Some("C"), utf, Some("xterm")));
+        assert!(!ascii_for_env(Some(""), Some(""), utf, Some("xterm")));
+        assert!(!ascii_for_env(Some(""), utf, Some("C"), Some("xterm")));
+        // The plain terminals, whatever the locale.
+        assert!(ascii_for_env(None, None, utf, Some("dumb")));
+        assert!(ascii_for_env(utf, None, None, Some("linux")));
+        assert!(!ascii_for_env(utf, None, None, Some("linux-ish")));
     }
 }
