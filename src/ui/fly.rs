@@ -8,8 +8,8 @@
 //! ✈ the UAV (@)          S D endpoints          X hazard core
 //! ⇒ resultant (F)        ▸ repulsion (r)        → attraction (a)
 //!     short arrow lines from the UAV, lengths in proportion, while a hazard is sensed
-//! ◆ replan point (R)     ● flown track (*)
-//! ○ remaining plan (o)   ∘ earlier plans (~)    x within a hazard's radius
+//! ◆ replan point (R)     ● flown track (;)
+//! ○ remaining plan (O)   ∘ earlier plans (')    x within a hazard's radius
 //! ```
 //!
 //! Nothing hides a core, however small: a plan made before its hazard was
@@ -61,11 +61,13 @@ pub const UNICODE: FlyGlyphs = FlyGlyphs {
     resultant: ["⇒", "⇗", "⇑", "⇖", "⇐", "⇙", "⇓", "⇘"],
 };
 
+/// Not the planning map's glyphs (`*` best path, `o` optimum), nor `~`
+/// (the ellipsis).
 pub const ASCII: FlyGlyphs = FlyGlyphs {
     uav: "@",
-    track: "*",
-    plan: "o",
-    old_plan: "~",
+    track: ";",
+    plan: "O",
+    old_plan: "'",
     replan: "R",
     core: "X",
     ring: "x",
@@ -182,7 +184,7 @@ pub fn arrows(
     let mut out = Vec::new();
     for (v, set, role) in [
         (f.attraction, &g.attraction, Role::Good),
-        (f.repulsion, &g.repulsion, Role::Hazard),
+        (f.repulsion, &g.repulsion, Role::Repulsion),
         (f.resultant, &g.resultant, Role::Strong),
     ] {
         let n = v.norm();
@@ -260,7 +262,7 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
         let zone_max = zone_of(b);
         let arrow = arrow_at.iter().rev().find(|(at, ..)| *at == (b.bx, b.by));
         if uav.is_some_and(|u| b.has(grid, u)) {
-            Some((g.uav, Role::Warn))
+            Some((g.uav, Role::Uav))
         } else if b.has(grid, grid.start) {
             Some((pg.start, Role::Endpoint))
         } else if b.has(grid, grid.dest) {
@@ -292,7 +294,7 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
 pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
     let g = glyphs(theme);
     let mut v = vec![
-        (format!("{}UAV", g.uav), Role::Warn),
+        (format!("{}UAV", g.uav), Role::Uav),
         (format!("{}flown", g.track), Role::Path),
         (format!("{}plan", g.plan), Role::Good),
         (format!("{}old", g.old_plan), Role::Dim),
@@ -300,7 +302,7 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
         (format!("{}core", g.core), Role::Hazard),
         (format!("{}<r", g.ring), Role::High),
         (format!("{}att", g.attraction[0]), Role::Good),
-        (format!("{}rep", g.repulsion[0]), Role::Hazard),
+        (format!("{}rep", g.repulsion[0]), Role::Repulsion),
         (format!("{}F", g.resultant[0]), Role::Strong),
     ];
     // The layer's own items, without the planning overlays (the

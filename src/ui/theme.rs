@@ -42,6 +42,10 @@ pub enum Role {
     Strong,
     Status,
     Warn,
+    /// The UAV in fly mode: on a background no shading uses.
+    Uav,
+    /// The repulsion arrows: not the cores' colour.
+    Repulsion,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -92,8 +96,11 @@ pub const UNICODE: Glyphs = Glyphs {
     hline: "─",
 };
 
+/// In ASCII every glyph has one meaning, over both modes: `+` is a box
+/// corner only, `~` an ellipsis only, `@` the UAV only (fly mode's glyphs
+/// are in `ui::fly`).
 pub const ASCII: Glyphs = Glyphs {
-    shades: [".", ":", "+", "%", "#"],
+    shades: [".", ":", "=", "%", "#"],
     no_data: " ",
     hazard: "X",
     path: "*",
@@ -105,7 +112,7 @@ pub const ASCII: Glyphs = Glyphs {
     arrows: [">", ">", "^", "<", "<", "<", "v", ">"],
     strong_arrows: [">", ">", "^", "<", "<", "<", "v", ">"],
     calm: ".",
-    ok: "+",
+    ok: "Y",
     fail: "!",
     sep: "|",
     point: "*",
@@ -159,6 +166,7 @@ impl Theme {
                     s.add_modifier(Modifier::BOLD)
                 }
                 Role::Cursor | Role::Status => s.add_modifier(Modifier::REVERSED),
+                Role::Uav => s.add_modifier(Modifier::BOLD | Modifier::UNDERLINED),
                 _ => s,
             };
         }
@@ -182,6 +190,8 @@ impl Theme {
             Role::Strong => s.fg(Color::White).add_modifier(Modifier::BOLD),
             Role::Status => s.fg(Color::Black).bg(Color::Cyan),
             Role::Warn => s.fg(Color::Yellow).add_modifier(Modifier::BOLD),
+            Role::Uav => s.fg(Color::White).bg(Color::Blue).add_modifier(Modifier::BOLD),
+            Role::Repulsion => s.fg(Color::LightBlue).add_modifier(Modifier::BOLD),
         }
     }
 }
@@ -266,5 +276,78 @@ mod tests {
         assert!(ascii_for_env(None, None, utf, Some("dumb")));
         assert!(ascii_for_env(utf, None, None, Some("linux")));
         assert!(!ascii_for_env(utf, None, None, Some("linux-ish")));
+    }
+}
+
+#[cfg(test)]
+mod colour_tests {
+    use super::{ASCII, Role, Theme};
+    use crate::ui::fly;
+
+    #[test]
+    fn the_uav_and_the_repulsion_have_colours_of_their_own() {
+        let t = Theme::default();
+        let shading = [
+            Role::Clear,
+            Role::Low,
+            Role::Mid,
+            Role::High,
+            Role::Blocked,
+            Role::NoData,
+        ];
+        let uav = t.style(Role::Uav);
+        for r in shading {
+            let sh = t.style(r);
+            assert_ne!(uav.fg, sh.fg, "{r:?}");
+            assert!(uav.bg.is_some() && uav.bg != sh.fg && uav.bg != sh.bg, "{r:?}");
+        }
+        let rep = t.style(Role::Repulsion).fg;
+        for r in [Role::Hazard, Role::High, Role::Blocked] {
+            assert_ne!(rep, t.style(r).fg, "{r:?}");
+        }
+    }
+
+    #[test]
+    fn in_ascii_each_map_glyph_has_one_meaning() {
+        let f = fly::ASCII;
+        let g = ASCII;
+        // Everything drawn on either map, with what it means.
+        let mut glyphs: Vec<(&str, &str)> = vec![
+            (g.path, "best path"),
+            (g.optimum, "optimum"),
+            (g.both, "both paths"),
+            (g.start, "start"),
+            (g.dest, "destination"),
+            (f.uav, "UAV"),
+            (f.track, "flown"),
+            (f.plan, "plan"),
+            (f.old_plan, "old plan"),
+            (f.replan, "replan"),
+            (f.ring, "hazard radius"),
+            (f.attraction[0], "attraction"),
+            (f.repulsion[0], "repulsion"),
+            (f.resultant[0], "resultant"),
+            // The chrome and marks beside the map.
+            ("+", "box corner"),
+            ("|", "box side"),
+            ("-", "box top"),
+            ("~", "ellipsis"),
+            (g.ok, "constraint met"),
+            (g.fail, "constraint broken"),
+            ("V", "vehicle"),
+            (",", "vehicle track"),
+        ];
+        for (k, s) in g.shades.iter().enumerate() {
+            glyphs.push((s, ["clear", "low", "mid", "high", "blocked"][k]));
+        }
+        for a in [">", "^", "<", "v"] {
+            glyphs.push((a, "wind"));
+        }
+        assert_eq!(g.hazard, f.core, "an operator's hazard flies as a core");
+        for (i, (a, what)) in glyphs.iter().enumerate() {
+            for (b, other) in &glyphs[i + 1..] {
+                assert_ne!(a, b, "`{a}` is both {what} and {other}");
+            }
+        }
     }
 }
