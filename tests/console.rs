@@ -129,7 +129,7 @@ fn layer_snapshots() {
     for (w, h) in SIZES {
         let mut rt = fixture_runtime(20, 30, (w, h), false);
         run_script(&mut rt, "wait-iter 12\n");
-        for layer in [Layer::Icing, Layer::Dor, Layer::Wind, Layer::Soil] {
+        for layer in [Layer::Icing, Layer::Dor, Layer::Wind, Layer::Soil, Layer::Drops] {
             let text = run_script(&mut rt, "l\n");
             assert_eq!(rt.app.layer, layer);
             let name = format!("{layer:?}").to_lowercase();

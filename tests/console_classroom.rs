@@ -122,6 +122,42 @@ fn the_soil_layer_grades_the_real_run_in_every_shade() {
     assert!(text.contains("soil out"), "{text}");
 }
 
+/// The drops layer: how many of the current iteration's drops passed each
+/// cell, every drop from the start, and more of them on the best path than
+/// elsewhere once the soil has eroded; with `n` one iteration at a time.
+#[test]
+fn the_drops_layer_shows_where_the_iterations_drops_went() {
+    for (w, h) in [(80, 24), (160, 48)] {
+        let mut rt = classroom_runtime((w, h), false);
+        let text = run_script(&mut rt, "wait-iter 20\nspace\nl\nl\nl\nl\nl\n");
+        assert_eq!(rt.app.layer, wxplan::app::Layer::Drops);
+        assert!(text.starts_with(" drops "), "{text}");
+        // Its legend when the map pane has room for it beside the overlays'.
+        assert!(w < 160 || text.contains("drops passed"), "{text}");
+        insta::assert_snapshot!(format!("classroom_drops_{w}x{h}"), text);
+        let grid = rt.app.grid.clone().expect("a grid");
+        let d = rt.app.run.drops.clone().expect("drops from IIWD");
+        assert_eq!(d.counts.len(), grid.n_cells());
+        let n_iwd = rt.app.mission.iiwd.n_iwd as u32;
+        assert_eq!(d.counts[grid.start], n_iwd, "every drop leaves the start");
+        assert!(d.counts.iter().all(|&c| c <= n_iwd));
+        assert_eq!(d.class(grid.start), 4);
+        let best = rt.app.run.best.clone().expect("a best path").path;
+        let mean = |cells: &mut dyn Iterator<Item = usize>| {
+            let v: Vec<f64> = cells.map(|c| f64::from(d.counts[c])).collect();
+            v.iter().sum::<f64>() / v.len().max(1) as f64
+        };
+        let on = mean(&mut best.iter().copied());
+        let off = mean(&mut (0..grid.n_cells()).filter(|c| d.counts[*c] > 0 && !best.contains(c)));
+        assert!(on > off, "on the best path {on:.1} drops a cell, elsewhere {off:.1}");
+        // `n` steps one iteration: the layer shows that iteration's drops.
+        let before = rt.app.run.iteration;
+        run_script(&mut rt, "n\nwait-iter 21\n");
+        assert_eq!(rt.app.run.iteration, before + 1);
+        assert_eq!(rt.app.run.drops.as_ref().map(|d| d.counts[grid.start]), Some(n_iwd));
+    }
+}
+
 /// The key scripts of docs/classroom.md, in order.
 fn lesson_scripts() -> Vec<String> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/classroom.md");

@@ -43,10 +43,19 @@ pub enum Layer {
     Dor,
     Wind,
     Soil,
+    /// How many of the current iteration's drops passed each cell.
+    Drops,
 }
 
 impl Layer {
-    pub const ALL: [Layer; 5] = [Layer::Risk, Layer::Icing, Layer::Dor, Layer::Wind, Layer::Soil];
+    pub const ALL: [Layer; 6] = [
+        Layer::Risk,
+        Layer::Icing,
+        Layer::Dor,
+        Layer::Wind,
+        Layer::Soil,
+        Layer::Drops,
+    ];
 
     pub fn next(self) -> Layer {
         let i = Layer::ALL.iter().position(|l| *l == self).unwrap_or(0);
@@ -60,6 +69,7 @@ impl Layer {
             Layer::Dor => "DoR",
             Layer::Wind => "wind",
             Layer::Soil => "IIWD soil",
+            Layer::Drops => "drops",
         }
     }
 }
@@ -85,6 +95,9 @@ pub struct Snapshot {
     pub distinct: usize,
     /// Soil per cell (see [`soil::Soil`]).
     pub soil: Option<soil::Soil>,
+    /// How many of this iteration's drops (ants) passed each cell (see
+    /// [`soil::Drops`]; graded on the worker, off the UI thread).
+    pub drops: Option<soil::Drops>,
     /// Measured iterations per second; `None` when runs are scripted.
     pub ips: Option<f64>,
 }
@@ -275,6 +288,7 @@ pub struct Run {
     pub fates: Fates,
     pub distinct: usize,
     pub soil: Option<soil::Soil>,
+    pub drops: Option<soil::Drops>,
     pub ips: Option<f64>,
     /// The planner's own variant text once it has finished.
     pub variant: Option<String>,
@@ -298,6 +312,7 @@ impl Run {
             fates: Fates::default(),
             distinct: 0,
             soil: None,
+            drops: None,
             ips: None,
             variant: None,
             proven_optimal: false,
@@ -714,6 +729,9 @@ impl App {
         r.distinct = s.distinct;
         if s.soil.is_some() {
             r.soil = s.soil;
+        }
+        if s.drops.is_some() {
+            r.drops = s.drops;
         }
         r.ips = s.ips;
     }

@@ -86,6 +86,44 @@ impl Soil {
     }
 }
 
+/// The drops layer of one snapshot: how many of the current iteration's
+/// drops passed each cell, graded like the soil (0 none, 1..3 by the
+/// quartiles of the cells passed, 4 the most passed).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Drops {
+    pub counts: Vec<u32>,
+    /// Each count over the largest, 0..1.
+    pub share: Vec<f32>,
+    pub cuts: [f32; 3],
+}
+
+impl Drops {
+    /// From the planner's visit counts (see [`crate::planner::Progress`]).
+    pub fn new(counts: &[u32]) -> Drops {
+        let max = counts.iter().copied().max().unwrap_or(0).max(1) as f32;
+        let share: Vec<f32> = counts.iter().map(|&c| c as f32 / max).collect();
+        let cuts = quantile_cuts(&share);
+        Drops {
+            counts: counts.to_vec(),
+            share,
+            cuts,
+        }
+    }
+
+    /// The shade class of a cell: 0 no drop passed, 1..3 by the
+    /// iteration's quartiles, 4 the most passed cell(s).
+    pub fn class(&self, cell: usize) -> usize {
+        match self.share.get(cell).copied() {
+            None => 0,
+            Some(e) if e <= 0.0 => 0,
+            Some(e) if e >= 1.0 => 4,
+            Some(e) if e <= self.cuts[0] => 1,
+            Some(e) if e <= self.cuts[1] => 2,
+            Some(_) => 3,
+        }
+    }
+}
+
 /// The quartiles (25, 50, 75 %) of the eroded cells' values (zeros left
 /// out), so every shade is used however unevenly the drops spread.
 pub fn quantile_cuts(erosion: &[f32]) -> [f32; 3] {
@@ -121,6 +159,20 @@ mod tests {
         assert_eq!(classes[9], 4);
         assert_eq!(s.outgoing[9], 600.0);
         assert_eq!(s.outgoing[0], 1000.0);
+    }
+
+    #[test]
+    fn drops_grade_by_the_iterations_quartiles() {
+        let counts = [0, 1, 2, 3, 4, 5, 6, 7, 8, 40];
+        let d = Drops::new(&counts);
+        let classes: Vec<usize> = (0..counts.len()).map(|c| d.class(c)).collect();
+        for k in 0..=4 {
+            assert!(classes.contains(&k), "shade {k} unused: {classes:?}");
+        }
+        assert_eq!((classes[0], classes[9]), (0, 4));
+        assert!(classes.windows(2).all(|w| w[0] <= w[1]), "{classes:?}");
+        assert_eq!(d.class(99), 0);
+        assert_eq!(Drops::new(&[0, 0]).class(1), 0);
     }
 
     #[test]

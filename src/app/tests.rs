@@ -81,6 +81,7 @@ fn snapshot(run_id: u64, iteration: usize, path: Vec<usize>) -> Snapshot {
         fates: Fates::default(),
         distinct: 1,
         soil: None,
+        drops: None,
         ips: Some(10.0),
     }
 }
@@ -150,7 +151,7 @@ fn cursor_keys_move_north_up_and_stop_at_the_edges() {
 fn layer_optimum_inspector_and_help_toggle() {
     let mut a = ready();
     let mut seen = vec![a.layer];
-    for _ in 0..5 {
+    for _ in 0..6 {
         press(&mut a, "l");
         seen.push(a.layer);
     }
@@ -162,6 +163,7 @@ fn layer_optimum_inspector_and_help_toggle() {
             Layer::Dor,
             Layer::Wind,
             Layer::Soil,
+            Layer::Drops,
             Layer::Risk
         ]
     );

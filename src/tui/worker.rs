@@ -181,6 +181,7 @@ fn run_body(
         fates: p.fates,
         distinct: p.distinct,
         soil: p.soil.and_then(|s| soil::Soil::new(s, n_cells, n_moves, req.soil_init)),
+        drops: p.visits.filter(|v| v.len() == n_cells).map(soil::Drops::new),
         ips,
     };
     let outcome = {

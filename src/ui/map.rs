@@ -204,6 +204,18 @@ pub(crate) fn layer_glyph(
             }
             _ => (g.shades[0], g.shades[0], Role::Dim),
         },
+        Layer::Drops => match &app.run.drops {
+            Some(d) if d.counts.len() == grid.n_cells() => {
+                let most = cells
+                    .iter()
+                    .map(|&(r, c)| d.class(r * grid.cols + c))
+                    .max()
+                    .unwrap_or(0);
+                let role = [Role::Clear, Role::Label, Role::Good, Role::Good, Role::Strong][most];
+                (g.shades[most], g.shades[most], role)
+            }
+            _ => (g.shades[0], g.shades[0], Role::Dim),
+        },
     }
 }
 
@@ -377,6 +389,18 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
                 ]
             } else {
                 vec![(format!("no soil from {}", app.run.algorithm.name()), Role::Dim)]
+            }
+        }
+        Layer::Drops => {
+            if app.run.drops.is_some() {
+                vec![
+                    ("drops passed".to_string(), Role::Label),
+                    item(s[0], "none", Role::Clear),
+                    (format!("{}{}{}quartiles", s[1], s[2], s[3]), Role::Good),
+                    item(s[4], "most", Role::Strong),
+                ]
+            } else {
+                vec![(format!("no drops from {}", app.run.algorithm.name()), Role::Dim)]
             }
         }
     };
