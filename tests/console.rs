@@ -109,6 +109,35 @@ fn help_keeps_every_group_whole_under_its_heading_and_cuts_nothing() {
     }
 }
 
+/// `tab` makes the cursor keys move a glyph block (as many cells as the
+/// map draws per glyph), then ten blocks, then one cell again.
+#[test]
+fn tab_moves_the_cursor_by_a_glyph_block_and_by_ten() {
+    let mut rt = fixture_runtime(120, 160, (80, 24), false);
+    run_script(&mut rt, "wait-iter 2\n");
+    let geom = ui::draw(
+        &rt.app,
+        &rt.keymap,
+        &rt.theme,
+        Rect::new(0, 0, 80, 24),
+        &mut Buffer::empty(Rect::new(0, 0, 80, 24)),
+    )
+    .expect("a map");
+    assert!(geom.k > 1, "the map must be scaled down for this test: {geom:?}");
+    let (r0, c0) = rt.app.cursor.expect("a cursor");
+    run_script(&mut rt, "right\n");
+    assert_eq!(rt.app.cursor, Some((r0, c0 + 1)));
+    let text = run_script(&mut rt, "tab\n");
+    let k = geom.k;
+    assert!(text.contains(&format!("the cursor keys move a glyph ({k}x{k} cells)")), "{text}");
+    let text = run_script(&mut rt, "right\nk\n");
+    assert_eq!(rt.app.cursor, Some((r0 + geom.k, c0 + 1 + geom.k)), "{text}");
+    run_script(&mut rt, "tab\nright\n");
+    assert_eq!(rt.app.cursor, Some((r0 + geom.k, c0 + 1 + 11 * geom.k)));
+    run_script(&mut rt, "tab\nh\n");
+    assert_eq!(rt.app.cursor, Some((r0 + geom.k, c0 + 11 * geom.k)));
+}
+
 #[test]
 fn inspector_snapshots() {
     for (w, h) in SIZES {

@@ -60,6 +60,7 @@ commands! {
     CursorDown = "cursor_down", ["down", "j"], Map, "cursor south", None;
     CursorUp = "cursor_up", ["up", "k"], Map, "cursor north", None;
     CursorRight = "cursor_right", ["right"], Map, "cursor east", None;
+    CursorStep = "cursor_step", ["tab"], Map, "cursor step cell/glyph/x10", None;
     Inspector = "inspector", ["i", "enter"], Map, "inspector on/off", Some("inspect");
     Hazard = "hazard", ["x"], Scenario, "hazard at cursor, replan", Some("hazard");
     NextForecast = "next_forecast", ["f"], Scenario, "next valid time, replan", Some("forecast");

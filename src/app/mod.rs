@@ -74,6 +74,37 @@ impl Layer {
     }
 }
 
+/// How far one press of a cursor key moves the cursor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CursorStep {
+    /// One grid cell.
+    Cell,
+    /// One glyph block of the map (several cells when the map is scaled down).
+    Glyph,
+    /// Ten glyph blocks.
+    TenGlyphs,
+}
+
+impl CursorStep {
+    /// The next step of `tab`.
+    pub fn next(self) -> CursorStep {
+        match self {
+            CursorStep::Cell => CursorStep::Glyph,
+            CursorStep::Glyph => CursorStep::TenGlyphs,
+            CursorStep::TenGlyphs => CursorStep::Cell,
+        }
+    }
+
+    /// Cells a press moves, with `block` cells per glyph.
+    pub fn cells(self, block: usize) -> usize {
+        match self {
+            CursorStep::Cell => 1,
+            CursorStep::Glyph => block.max(1),
+            CursorStep::TenGlyphs => 10 * block.max(1),
+        }
+    }
+}
+
 /// Iterations-per-second caps of `[` / `]`; past the last is no cap.
 pub const RATES: [f64; 8] = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0];
 
@@ -360,6 +391,11 @@ pub struct App {
     /// (row, col); row 0 is the southernmost.
     pub cursor: Option<(usize, usize)>,
     pub layer: Layer,
+    /// How far the cursor keys move it (`tab` cycles).
+    pub cursor_step: CursorStep,
+    /// Grid cells per map glyph along each axis, as the runtime last drew
+    /// the map (a glyph block is `map_block` x `map_block` cells).
+    pub map_block: usize,
     pub show_optimum: bool,
     pub mode: Mode,
     pub inspector: bool,
@@ -407,6 +443,8 @@ impl App {
             compare: compare::CompareTable::default(),
             cursor: None,
             layer: Layer::Risk,
+            cursor_step: CursorStep::Cell,
+            map_block: 1,
             show_optimum: true,
             mode: Mode::Normal,
             inspector: false,
@@ -541,8 +579,9 @@ impl App {
         let (Some((rows, cols)), Some((r, c))) = (self.grid_dims(), self.cursor) else {
             return;
         };
-        let r = (r as i64 + drow).clamp(0, rows as i64 - 1) as usize;
-        let c = (c as i64 + dcol).clamp(0, cols as i64 - 1) as usize;
+        let step = self.cursor_step.cells(self.map_block) as i64;
+        let r = (r as i64 + drow * step).clamp(0, rows as i64 - 1) as usize;
+        let c = (c as i64 + dcol * step).clamp(0, cols as i64 - 1) as usize;
         self.cursor = Some((r, c));
     }
 
@@ -627,6 +666,16 @@ impl App {
                     "optimum's path shown".into()
                 } else {
                     "optimum's path hidden (o shows it)".into()
+                });
+                vec![]
+            }
+            Command::CursorStep => {
+                self.cursor_step = self.cursor_step.next();
+                let k = self.map_block.max(1);
+                self.message = Some(match self.cursor_step {
+                    CursorStep::Cell => "the cursor keys move a cell".into(),
+                    CursorStep::Glyph => format!("the cursor keys move a glyph ({k}x{k} cells)"),
+                    CursorStep::TenGlyphs => format!("the cursor keys move ten glyphs ({} cells)", 10 * k),
                 });
                 vec![]
             }

@@ -182,6 +182,8 @@ impl Runtime {
     /// A key through the keymap into the reducer.
     pub fn key(&mut self, key: Key) {
         self.dirty = true;
+        // The cursor's glyph step follows the map as it is drawn now.
+        self.app.map_block = ui::map_block(&self.app, &self.theme, self.size);
         if let Some(a) = self.keymap.lookup(self.app.mode, key) {
             self.dispatch(a.into());
         }

@@ -185,6 +185,20 @@ fn legend_height(app: &App, theme: &Theme, pane: Rect) -> u16 {
     if scale(2) == scale(1) { 2 } else { 1 }
 }
 
+/// Grid cells per map glyph along each axis on a `size` screen (1 when
+/// no map is drawn), for the cursor's glyph step.
+pub fn map_block(app: &App, theme: &Theme, size: (u16, u16)) -> usize {
+    let area = Rect::new(0, 0, size.0, size.1);
+    if size.0 < MIN_SIZE.0 || size.1 < MIN_SIZE.1 {
+        return 1;
+    }
+    let Some(g) = app.map_grid() else {
+        return 1;
+    };
+    let drawing = map_area(app, theme, layout(app, area).map);
+    MapGeom::fit(g.rows, g.cols, drawing).map_or(1, |m| m.k)
+}
+
 /// The drawing area of the map inside its pane.
 pub fn map_area(app: &App, theme: &Theme, pane: Rect) -> Rect {
     map_rows(pane, legend_height(app, theme, pane))[1]
@@ -206,6 +220,10 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
     )];
     if let Some((r, c)) = app.cursor {
         title.push(Span::styled(format!(" cursor r{r} c{c}"), theme.style(Role::Label)));
+        let step = app.cursor_step.cells(app.map_block);
+        if app.cursor_step != crate::app::CursorStep::Cell {
+            title.push(Span::styled(format!(" step {step}"), theme.style(Role::Label)));
+        }
     }
     if let Some(g) = geom.filter(|g| g.k > 1) {
         title.push(Span::styled(
