@@ -49,6 +49,95 @@ fn help_snapshots() {
     }
 }
 
+/// Every group of the help stays whole under its heading: the heading's
+/// column holds the group's keys on the rows right below it, and the
+/// constraint legend is there in full (at 80x24 the Scenario group used to
+/// flow across the columns and the legend was cut).
+#[test]
+fn help_keeps_every_group_whole_under_its_heading_and_cuts_nothing() {
+    use wxplan::app::bindings::Group;
+    for (w, h) in [(80, 24), (120, 40), (160, 48)] {
+        let mut rt = fixture_runtime(20, 30, (w, h), false);
+        let text = run_script(&mut rt, "wait-iter 2\n?\n");
+        let rows: Vec<Vec<char>> = text.lines().map(|l| l.chars().collect()).collect();
+        let at = |r: usize, c: usize, s: &str| {
+            rows.get(r).is_some_and(|row| {
+                row.len() >= c + s.chars().count() && row[c..].iter().take(s.chars().count()).copied().eq(s.chars())
+            })
+        };
+        for group in [Group::Run, Group::Map, Group::Scenario, Group::Flight, Group::Console] {
+            let descs: Vec<&str> = rt
+                .keymap
+                .bindings()
+                .iter()
+                .filter(|b| b.group == group)
+                .map(|b| b.description)
+                .collect();
+            // Where the heading stands: alone at the start of a column.
+            let title = group.title();
+            let found = (0..rows.len())
+                .flat_map(|r| (0..rows[r].len()).map(move |c| (r, c)))
+                .find(|&(r, c)| {
+                    at(r, c, title)
+                        && rows[r].get(c + title.len()).is_none_or(|ch| *ch == ' ')
+                        && c > 0
+                        && matches!(rows[r][c - 1], '│' | ' ')
+                        && descs
+                            .first()
+                            .is_some_and(|d| rows[r + 1].iter().skip(c).collect::<String>().contains(d))
+                });
+            let Some((r, c)) = found else {
+                panic!("{w}x{h}: no `{title}` heading over its first key\n{text}");
+            };
+            for (i, d) in descs.iter().enumerate() {
+                let row: String = rows
+                    .get(r + 1 + i)
+                    .map(|row| row.iter().skip(c).collect())
+                    .unwrap_or_default();
+                let cell: String = row.chars().take(40).collect();
+                assert!(
+                    cell.contains(d),
+                    "{w}x{h}: `{d}` is not row {i} under `{title}`\n{text}"
+                );
+            }
+        }
+        assert!(
+            text.contains("C1 step>=p_min C2 turn<=phi_max C3 range<=L_max C4 icing C5 convection"),
+            "{w}x{h}: the constraint legend is cut\n{text}"
+        );
+        assert!(!text.contains("more keys"), "{w}x{h}: the help is cut\n{text}");
+    }
+}
+
+/// `tab` makes the cursor keys move a glyph block (as many cells as the
+/// map draws per glyph), then ten blocks, then one cell again.
+#[test]
+fn tab_moves_the_cursor_by_a_glyph_block_and_by_ten() {
+    let mut rt = fixture_runtime(120, 160, (80, 24), false);
+    run_script(&mut rt, "wait-iter 2\n");
+    let geom = ui::draw(
+        &rt.app,
+        &rt.keymap,
+        &rt.theme,
+        Rect::new(0, 0, 80, 24),
+        &mut Buffer::empty(Rect::new(0, 0, 80, 24)),
+    )
+    .expect("a map");
+    assert!(geom.k > 1, "the map must be scaled down for this test: {geom:?}");
+    let (r0, c0) = rt.app.cursor.expect("a cursor");
+    run_script(&mut rt, "right\n");
+    assert_eq!(rt.app.cursor, Some((r0, c0 + 1)));
+    let text = run_script(&mut rt, "tab\n");
+    let k = geom.k;
+    assert!(text.contains(&format!("the cursor keys move a glyph ({k}x{k} cells)")), "{text}");
+    let text = run_script(&mut rt, "right\nk\n");
+    assert_eq!(rt.app.cursor, Some((r0 + geom.k, c0 + 1 + geom.k)), "{text}");
+    run_script(&mut rt, "tab\nright\n");
+    assert_eq!(rt.app.cursor, Some((r0 + geom.k, c0 + 1 + 11 * geom.k)));
+    run_script(&mut rt, "tab\nh\n");
+    assert_eq!(rt.app.cursor, Some((r0 + geom.k, c0 + 11 * geom.k)));
+}
+
 #[test]
 fn inspector_snapshots() {
     for (w, h) in SIZES {
@@ -69,7 +158,7 @@ fn layer_snapshots() {
     for (w, h) in SIZES {
         let mut rt = fixture_runtime(20, 30, (w, h), false);
         run_script(&mut rt, "wait-iter 12\n");
-        for layer in [Layer::Icing, Layer::Dor, Layer::Wind, Layer::Soil] {
+        for layer in [Layer::Icing, Layer::Dor, Layer::Wind, Layer::Soil, Layer::Drops] {
             let text = run_script(&mut rt, "l\n");
             assert_eq!(rt.app.layer, layer);
             let name = format!("{layer:?}").to_lowercase();

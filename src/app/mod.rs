@@ -43,10 +43,19 @@ pub enum Layer {
     Dor,
     Wind,
     Soil,
+    /// How many of the current iteration's drops passed each cell.
+    Drops,
 }
 
 impl Layer {
-    pub const ALL: [Layer; 5] = [Layer::Risk, Layer::Icing, Layer::Dor, Layer::Wind, Layer::Soil];
+    pub const ALL: [Layer; 6] = [
+        Layer::Risk,
+        Layer::Icing,
+        Layer::Dor,
+        Layer::Wind,
+        Layer::Soil,
+        Layer::Drops,
+    ];
 
     pub fn next(self) -> Layer {
         let i = Layer::ALL.iter().position(|l| *l == self).unwrap_or(0);
@@ -60,6 +69,38 @@ impl Layer {
             Layer::Dor => "DoR",
             Layer::Wind => "wind",
             Layer::Soil => "IIWD soil",
+            Layer::Drops => "drops",
+        }
+    }
+}
+
+/// How far one press of a cursor key moves the cursor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CursorStep {
+    /// One grid cell.
+    Cell,
+    /// One glyph block of the map (several cells when the map is scaled down).
+    Glyph,
+    /// Ten glyph blocks.
+    TenGlyphs,
+}
+
+impl CursorStep {
+    /// The next step of `tab`.
+    pub fn next(self) -> CursorStep {
+        match self {
+            CursorStep::Cell => CursorStep::Glyph,
+            CursorStep::Glyph => CursorStep::TenGlyphs,
+            CursorStep::TenGlyphs => CursorStep::Cell,
+        }
+    }
+
+    /// Cells a press moves, with `block` cells per glyph.
+    pub fn cells(self, block: usize) -> usize {
+        match self {
+            CursorStep::Cell => 1,
+            CursorStep::Glyph => block.max(1),
+            CursorStep::TenGlyphs => 10 * block.max(1),
         }
     }
 }
@@ -85,6 +126,9 @@ pub struct Snapshot {
     pub distinct: usize,
     /// Soil per cell (see [`soil::Soil`]).
     pub soil: Option<soil::Soil>,
+    /// How many of this iteration's drops (ants) passed each cell (see
+    /// [`soil::Drops`]; graded on the worker, off the UI thread).
+    pub drops: Option<soil::Drops>,
     /// Measured iterations per second; `None` when runs are scripted.
     pub ips: Option<f64>,
 }
@@ -275,6 +319,7 @@ pub struct Run {
     pub fates: Fates,
     pub distinct: usize,
     pub soil: Option<soil::Soil>,
+    pub drops: Option<soil::Drops>,
     pub ips: Option<f64>,
     /// The planner's own variant text once it has finished.
     pub variant: Option<String>,
@@ -298,6 +343,7 @@ impl Run {
             fates: Fates::default(),
             distinct: 0,
             soil: None,
+            drops: None,
             ips: None,
             variant: None,
             proven_optimal: false,
@@ -345,6 +391,11 @@ pub struct App {
     /// (row, col); row 0 is the southernmost.
     pub cursor: Option<(usize, usize)>,
     pub layer: Layer,
+    /// How far the cursor keys move it (`tab` cycles).
+    pub cursor_step: CursorStep,
+    /// Grid cells per map glyph along each axis, as the runtime last drew
+    /// the map (a glyph block is `map_block` x `map_block` cells).
+    pub map_block: usize,
     pub show_optimum: bool,
     pub mode: Mode,
     pub inspector: bool,
@@ -392,6 +443,8 @@ impl App {
             compare: compare::CompareTable::default(),
             cursor: None,
             layer: Layer::Risk,
+            cursor_step: CursorStep::Cell,
+            map_block: 1,
             show_optimum: true,
             mode: Mode::Normal,
             inspector: false,
@@ -526,8 +579,9 @@ impl App {
         let (Some((rows, cols)), Some((r, c))) = (self.grid_dims(), self.cursor) else {
             return;
         };
-        let r = (r as i64 + drow).clamp(0, rows as i64 - 1) as usize;
-        let c = (c as i64 + dcol).clamp(0, cols as i64 - 1) as usize;
+        let step = self.cursor_step.cells(self.map_block) as i64;
+        let r = (r as i64 + drow * step).clamp(0, rows as i64 - 1) as usize;
+        let c = (c as i64 + dcol * step).clamp(0, cols as i64 - 1) as usize;
         self.cursor = Some((r, c));
     }
 
@@ -615,6 +669,16 @@ impl App {
                 });
                 vec![]
             }
+            Command::CursorStep => {
+                self.cursor_step = self.cursor_step.next();
+                let k = self.map_block.max(1);
+                self.message = Some(match self.cursor_step {
+                    CursorStep::Cell => "the cursor keys move a cell".into(),
+                    CursorStep::Glyph => format!("the cursor keys move a glyph ({k}x{k} cells)"),
+                    CursorStep::TenGlyphs => format!("the cursor keys move ten glyphs ({} cells)", 10 * k),
+                });
+                vec![]
+            }
             Command::CursorLeft => {
                 self.move_cursor(0, -1);
                 vec![]
@@ -642,7 +706,7 @@ impl App {
                 if (next && self.product >= last) || (!next && self.product == 0) {
                     let when = self
                         .valid_time()
-                        .map_or_else(String::new, |t| format!("valid {}, ", t.format("%Y-%m-%d %H:%MZ")));
+                        .map_or_else(String::new, |t| format!("valid {}, ", text::utc(t)));
                     self.message = Some(if self.valid_times.len() == 1 {
                         format!("the weather source holds one forecast product ({when}1 of 1)")
                     } else {
@@ -714,6 +778,9 @@ impl App {
         r.distinct = s.distinct;
         if s.soil.is_some() {
             r.soil = s.soil;
+        }
+        if s.drops.is_some() {
+            r.drops = s.drops;
         }
         r.ips = s.ips;
     }

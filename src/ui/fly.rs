@@ -8,8 +8,8 @@
 //! ✈ the UAV (@)          S D endpoints          X hazard core
 //! ⇒ resultant (F)        ▸ repulsion (r)        → attraction (a)
 //!     short arrow lines from the UAV, lengths in proportion, while a hazard is sensed
-//! ◆ replan point (R)     ● flown track (*)
-//! ○ remaining plan (o)   ∘ earlier plans (~)    x within a hazard's radius
+//! ◆ replan point (R)     ● flown track (;)
+//! ○ remaining plan (O)   ∘ earlier plans (')    x within a hazard's radius
 //! ```
 //!
 //! Nothing hides a core, however small: a plan made before its hazard was
@@ -61,11 +61,13 @@ pub const UNICODE: FlyGlyphs = FlyGlyphs {
     resultant: ["⇒", "⇗", "⇑", "⇖", "⇐", "⇙", "⇓", "⇘"],
 };
 
+/// Not the planning map's glyphs (`*` best path, `o` optimum), nor `~`
+/// (the ellipsis).
 pub const ASCII: FlyGlyphs = FlyGlyphs {
     uav: "@",
-    track: "*",
-    plan: "o",
-    old_plan: "~",
+    track: ";",
+    plan: "O",
+    old_plan: "'",
     replan: "R",
     core: "X",
     ring: "x",
@@ -182,7 +184,7 @@ pub fn arrows(
     let mut out = Vec::new();
     for (v, set, role) in [
         (f.attraction, &g.attraction, Role::Good),
-        (f.repulsion, &g.repulsion, Role::Hazard),
+        (f.repulsion, &g.repulsion, Role::Repulsion),
         (f.resultant, &g.resultant, Role::Strong),
     ] {
         let n = v.norm();
@@ -260,7 +262,7 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
         let zone_max = zone_of(b);
         let arrow = arrow_at.iter().rev().find(|(at, ..)| *at == (b.bx, b.by));
         if uav.is_some_and(|u| b.has(grid, u)) {
-            Some((g.uav, Role::Warn))
+            Some((g.uav, Role::Uav))
         } else if b.has(grid, grid.start) {
             Some((pg.start, Role::Endpoint))
         } else if b.has(grid, grid.dest) {
@@ -292,7 +294,7 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
 pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
     let g = glyphs(theme);
     let mut v = vec![
-        (format!("{}UAV", g.uav), Role::Warn),
+        (format!("{}UAV", g.uav), Role::Uav),
         (format!("{}flown", g.track), Role::Path),
         (format!("{}plan", g.plan), Role::Good),
         (format!("{}old", g.old_plan), Role::Dim),
@@ -300,7 +302,7 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
         (format!("{}core", g.core), Role::Hazard),
         (format!("{}<r", g.ring), Role::High),
         (format!("{}att", g.attraction[0]), Role::Good),
-        (format!("{}rep", g.repulsion[0]), Role::Hazard),
+        (format!("{}rep", g.repulsion[0]), Role::Repulsion),
         (format!("{}F", g.resultant[0]), Role::Strong),
     ];
     // The layer's own items, without the planning overlays (the
@@ -354,6 +356,44 @@ pub fn hazard_counts(s: &FlightSnapshot) -> (usize, usize) {
         })
         .count();
     (active.len(), sensed)
+}
+
+/// Lines the flight pane needs inside its border (the forces take three).
+pub const METRICS_LINES: u16 = 13;
+
+/// Distance and time to go along the plan in force from the UAV (at the
+/// ground speeds of the weather in force), and the time of arrival.
+fn to_go_lines(app: &App, s: &FlightSnapshot, theme: &Theme) -> Vec<Line<'static>> {
+    let at = |t_h: f64| {
+        let ms = (t_h * 3.6e6).round();
+        if ms.is_finite() && ms.abs() < 1e15 {
+            crate::app::text::utc(app.mission.route.takeoff + chrono::Duration::milliseconds(ms as i64))
+        } else {
+            "-".into()
+        }
+    };
+    let (lat, lon) = s.grid.latlon(s.cell.min(s.grid.n_cells().saturating_sub(1)));
+    let (go, eta_label, eta) = match &s.end {
+        Some(End::Reached) => (vec![value(theme, "0 km".into())], "arrived", at(s.t_h)),
+        Some(End::Abandoned(_)) => (vec![dim(theme, "-".into())], "ETA", "-".into()),
+        None => match crate::link::live::to_go(&s.grid, &s.remaining, lat, lon) {
+            Some(t) => (
+                vec![
+                    value(theme, format!("{:.0} km", t.km)),
+                    dim(theme, format!("  {:.2} h", t.hours)),
+                ],
+                "ETA",
+                at(s.t_h + t.hours),
+            ),
+            None => (vec![dim(theme, "no plan".into())], "ETA", "-".into()),
+        },
+    };
+    let mut go_line = vec![label(theme, "to go")];
+    go_line.extend(go);
+    vec![
+        Line::from(go_line),
+        Line::from(vec![label(theme, eta_label), value(theme, eta)]),
+    ]
 }
 
 /// The metrics pane's lines in fly mode.
@@ -411,6 +451,7 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         value(theme, format!("{:.1} km", m.distance_km)),
         dim(theme, format!("  {avg:.1} km/h")),
     ]));
+    lines.extend(to_go_lines(app, s, theme));
     lines.push(Line::from(vec![
         label(theme, "risk degree"),
         value(theme, format!("{:.3}", m.risk_degree)),
@@ -431,7 +472,6 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         value(theme, format!("{active} ({sensed} sensed)")),
         dim(theme, format!("  H {:.0} km", app.hazard_radius_km())),
     ]));
-    let deg = if theme.ascii { "deg" } else { "°" };
     let g = glyphs(theme);
     match s.forces {
         Some(f) => {
@@ -441,12 +481,13 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
                 ("resultant", f.resultant, &g.resultant),
             ] {
                 let dir = grid_dir(&s.grid, s.cell, v);
-                let angle = plane::direction_deg(v);
+                // The field's plane is in km (formulas 25 and 27); the
+                // bearing runs clockwise from true north.
                 lines.push(Line::from(vec![
                     label(theme, name),
-                    value(theme, format!("{:.0}", v.norm())),
+                    value(theme, format!("{:.0} km", v.norm())),
                     Span::styled(format!(" {}", set[sector(dir.0, dir.1)]), theme.style(Role::Strong)),
-                    dim(theme, format!(" {angle:.0}{deg}")),
+                    dim(theme, format!(" {}", super::bearing(plane::bearing_deg(v), theme))),
                 ]));
             }
         }
