@@ -676,7 +676,27 @@ pub struct FlightParams {
     pub stall_steps: usize,
     /// Most steps a flight may take before it is abandoned. Default 5000.
     pub max_steps: usize,
+    /// Rough sensing (`flight::sensing`): the UAV senses a sudden hazard
+    /// once within this distance (km) of its influence region. Absent
+    /// (default): every hazard is sensed the moment it appears. At most
+    /// [`MAX_SENSING_RANGE_KM`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensing_range_km: Option<f64>,
+    /// The most the sensed centre of a hazard lies from the true one (km),
+    /// drawn uniformly over that disc. Default 0, at most
+    /// [`MAX_POSITION_ERROR_KM`].
+    pub position_error_km: f64,
+    /// The most the sensed radius and core differ from the true ones, in
+    /// percent, drawn uniformly. Default 0, at most [`MAX_RADIUS_ERROR_PCT`].
+    pub radius_error_pct: f64,
 }
+
+/// The largest `[flight] sensing_range_km` (half the Earth's circumference).
+pub const MAX_SENSING_RANGE_KM: f64 = 20_000.0;
+/// The largest `[flight] position_error_km`.
+pub const MAX_POSITION_ERROR_KM: f64 = 1_000.0;
+/// The largest `[flight] radius_error_pct` (a sensed radius stays positive).
+pub const MAX_RADIUS_ERROR_PCT: f64 = 90.0;
 
 impl Default for FlightParams {
     fn default() -> Self {
@@ -689,6 +709,9 @@ impl Default for FlightParams {
             clearance_km: 0.0,
             stall_steps: 6,
             max_steps: 5000,
+            sensing_range_km: None,
+            position_error_km: 0.0,
+            radius_error_pct: 0.0,
         }
     }
 }
@@ -859,6 +882,25 @@ impl Mission {
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(bad(field, format!("expected a non-negative number, got {v}")));
+            }
+        }
+        for (field, v, max, unit) in [
+            (
+                "flight.sensing_range_km",
+                f.sensing_range_km.unwrap_or(0.0),
+                MAX_SENSING_RANGE_KM,
+                "km",
+            ),
+            (
+                "flight.position_error_km",
+                f.position_error_km,
+                MAX_POSITION_ERROR_KM,
+                "km",
+            ),
+            ("flight.radius_error_pct", f.radius_error_pct, MAX_RADIUS_ERROR_PCT, "%"),
+        ] {
+            if !(v.is_finite() && (0.0..=max).contains(&v)) {
+                return Err(bad(field, format!("expected a number in 0..{max} {unit}, got {v}")));
             }
         }
         let counts = [

@@ -163,3 +163,37 @@ fn the_replan_rule_flips_at_90_degrees() {
     assert!(!f(90.1).replan_requested());
     assert!(!f(180.0).replan_requested());
 }
+
+/// (25) acts only inside the influence radius: the hazard 100.0754 km due
+/// north repels with a 100.1 km radius and not with a 100.0 km one.
+#[test]
+fn the_repulsion_acts_inside_the_radius_only() {
+    let m = mission();
+    let forecasts = SourceForecasts::new(&m).expect("forecasts");
+    let with_radius = |radius_km: f64| {
+        let events = Events {
+            hazard: vec![Hazard {
+                radius_km,
+                ..hazard(45.9, 100.0)
+            }],
+            ..Events::default()
+        };
+        Flight::new(&m, &forecasts, &events, 1).expect("flight").forces()
+    };
+    let f = with_radius(100.1).expect("100.08 km inside a 100.1 km radius");
+    assert!(close(f.repulsion.y, -998.493_03, 1e-5), "{:?}", f.repulsion);
+    assert_eq!(with_radius(100.0), None, "100.08 km outside a 100 km radius");
+}
+
+/// "Less than 90 degrees": perpendicular forces ask no replan.
+#[test]
+fn perpendicular_forces_ask_no_replan() {
+    let attraction = nalgebra::Vector2::new(3.0, 0.0);
+    let repulsion = nalgebra::Vector2::new(0.0, -2.0);
+    let f = Forces {
+        attraction,
+        repulsion,
+        resultant: attraction + repulsion,
+    };
+    assert!(!f.replan_requested());
+}

@@ -22,9 +22,12 @@
 //! Replans block the cells within a hazard's core plus a clearance (half a
 //! cell diagonal and 10 km by default); the UAV itself never moves into a core: in both modes
 //! a move whose segment comes within a core (at the hazard's position while
-//! the UAV flies it) is not taken.
+//! the UAV flies it) is not taken. All of this acts on the hazards as the
+//! UAV senses them ([`sensing`]: a range and a seeded error, none by
+//! default); the reported closest approach and core entries on the true ones.
 
 pub mod events;
+pub mod sensing;
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -40,6 +43,7 @@ use crate::planner::{Planner, RunCtl};
 use crate::weather::{self, WeatherSource};
 use crate::world;
 pub use events::{Events, Hazard};
+pub use sensing::{Sensed, SensedReport};
 
 /// How the UAV is steering.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -97,6 +101,9 @@ pub struct HazardReport {
     /// existed (null if the UAV never flew while it existed).
     pub min_distance_km: Option<f64>,
     pub entered_core: bool,
+    /// The hazard as the UAV sensed it (rough sensing; null if it never
+    /// did). The two above are measured on the true hazard.
+    pub sensed: Option<SensedReport>,
 }
 
 /// The four figures of Table 2 for the flown track.
@@ -280,6 +287,8 @@ pub struct Flight<'a> {
 #[derive(Debug, Clone)]
 struct Tracked {
     hazard: Hazard,
+    /// What the UAV makes of it, from when it senses it (`sensing`).
+    sensed: Option<Sensed>,
     /// The UAV has sensed it (the ground station knows of it).
     known: bool,
     /// The current plan accounts for it.
@@ -293,6 +302,7 @@ impl Tracked {
     fn new(hazard: Hazard) -> Tracked {
         Tracked {
             hazard,
+            sensed: None,
             known: false,
             acknowledged: false,
             closest_km: None,
@@ -303,6 +313,11 @@ impl Tracked {
     /// Known to the UAV and there now.
     fn known_at(&self, t_h: f64) -> bool {
         self.known && self.hazard.active(t_h)
+    }
+
+    /// The hazard as the UAV senses it, once it has.
+    fn seen(&self) -> Option<&Hazard> {
+        self.sensed.as_ref().map(|s| &s.hazard)
     }
 }
 
@@ -387,6 +402,7 @@ impl<'a> Flight<'a> {
             blocked_steps: 0,
             end: None,
         };
+        f.sense_new();
         // The static plan before take-off, with the paper's I_max.
         let g = f.planning_grid(false);
         let out = f.iiwd.plan(&g, seed, &mut RunCtl::default());
@@ -453,6 +469,25 @@ impl<'a> Flight<'a> {
     /// Adds a sudden hazard (the console's `H`).
     pub fn add_hazard(&mut self, h: Hazard) {
         self.hazards.push(Tracked::new(h));
+        self.sense_new();
+    }
+
+    /// Rough sensing: the estimate of each hazard the UAV senses for the
+    /// first time now (without a sensing range, every hazard at once, as
+    /// it appears).
+    fn sense_new(&mut self) {
+        let here = self.grid.latlon(self.cell);
+        let ranged = self.params.sensing_range_km.is_some();
+        for (j, t) in self.hazards.iter_mut().enumerate() {
+            if t.sensed.is_none() && sensing::in_range(&self.params, here, &t.hazard, self.t_h) {
+                let at = if ranged {
+                    self.t_h
+                } else {
+                    self.t_h.max(t.hazard.appears_h)
+                };
+                t.sensed = Some(Sensed::draw(&self.params, self.seed, j, &t.hazard, at));
+            }
+        }
     }
 
     /// The forces at the UAV now from the hazards it senses (formulas
@@ -469,17 +504,20 @@ impl<'a> Flight<'a> {
         let here = self.grid.latlon(self.cell);
         let centres: Vec<(f64, f64)> = sensed
             .iter()
-            .map(|&j| self.hazards[j].hazard.centre(self.t_h))
+            .filter_map(|&j| self.hazards[j].seen().map(|h| h.centre(self.t_h)))
             .collect();
         forces(&self.params, here, self.grid.latlon(self.dest), &centres)
     }
 
-    /// Hazards that exist now and whose influence radius holds the UAV.
+    /// Hazards that exist now and whose influence radius holds the UAV, as
+    /// it senses them.
     fn sensed(&self) -> Vec<usize> {
         let (lat, lon) = self.grid.latlon(self.cell);
         (0..self.hazards.len())
             .filter(|&j| {
-                let h = &self.hazards[j].hazard;
+                let Some(h) = self.hazards[j].seen() else {
+                    return false;
+                };
                 if !h.active(self.t_h) {
                     return false;
                 }
@@ -512,8 +550,12 @@ impl<'a> Flight<'a> {
         } else {
             self.clearance_km()
         };
-        for t in self.hazards.iter().filter(|t| t.known_at(self.t_h)) {
-            let h = &t.hazard;
+        for h in self
+            .hazards
+            .iter()
+            .filter(|t| t.known_at(self.t_h))
+            .filter_map(Tracked::seen)
+        {
             let (hl, ho) = h.centre(self.t_h);
             for idx in 0..g.n_cells() {
                 let (la, lo) = g.latlon(idx);
@@ -599,18 +641,39 @@ impl<'a> Flight<'a> {
         exempt || self.grid.cells[to].blocked.is_none()
     }
 
-    /// Whether the move `m` from the UAV's cell keeps out of every core.
+    /// Whether the move `m` from the UAV's cell keeps out of every core it
+    /// has sensed (as it senses it).
     fn move_safe(&self, m: usize) -> Option<f64> {
         let (e, _) = self.flyable_move(m)?;
         let (a, b) = (self.grid.latlon(self.cell), self.grid.latlon(e.to as usize));
         let mut closest = f64::INFINITY;
-        for t in &self.hazards {
-            let h = &t.hazard;
+        for h in self.hazards.iter().filter_map(Tracked::seen) {
             for d in distances_along(a, b, self.t_h, e.time_h, h) {
                 closest = closest.min(d - h.core_km);
             }
         }
         (closest > CORE_MARGIN_KM).then_some(closest)
+    }
+
+    /// Marks known each sensed hazard whose core the move `m` would come
+    /// within although its radius does not hold the UAV (a core within a
+    /// move of the UAV, or a sensed radius smaller than the true one), so
+    /// the replan that follows blocks it instead of planning the same move
+    /// again.
+    fn know_cores_across(&mut self, m: usize) {
+        let Some((e, _)) = self.flyable_move(m) else {
+            return;
+        };
+        let (a, b) = (self.grid.latlon(self.cell), self.grid.latlon(e.to as usize));
+        let t_h = self.t_h;
+        for t in self.hazards.iter_mut().filter(|t| !t.known) {
+            let Some(h) = t.seen() else {
+                continue;
+            };
+            if distances_along(a, b, t_h, e.time_h, h).any(|d| d - h.core_km <= CORE_MARGIN_KM) {
+                t.known = true;
+            }
+        }
     }
 
     fn take_move(&mut self, m: usize) -> bool {
@@ -725,6 +788,7 @@ impl<'a> Flight<'a> {
             }
         }
 
+        self.sense_new();
         let sensed = self.sensed();
         for &j in &sensed {
             self.hazards[j].known = true;
@@ -743,6 +807,9 @@ impl<'a> Flight<'a> {
         if self.mode == Mode::Plan {
             let next = self.plan.get(self.plan_pos + 1).copied();
             let m = next.and_then(|n| self.grid.move_between(self.cell, n));
+            if let Some(m) = m {
+                self.know_cores_across(m);
+            }
             match m {
                 Some(m)
                     if self.grid.turn_ok(self.prev_move, m)
@@ -862,6 +929,7 @@ impl<'a> Flight<'a> {
                     core_km: t.hazard.core_km,
                     min_distance_km: t.closest_km,
                     entered_core: t.entered_core,
+                    sensed: t.sensed.as_ref().map(Sensed::report),
                 })
                 .collect(),
             metrics,
