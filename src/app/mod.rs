@@ -7,6 +7,7 @@
 //! actions tagged with the run id that asked for them, so results of a run
 //! that was replaced are dropped.
 
+mod action;
 pub mod bindings;
 pub mod compare;
 pub mod config;
@@ -15,6 +16,7 @@ pub mod fly;
 mod fly_tests;
 pub mod keys;
 pub mod link;
+mod run;
 pub mod soil;
 #[cfg(test)]
 mod tests;
@@ -27,8 +29,10 @@ use std::sync::Arc;
 
 use chrono::{DateTime, Utc};
 
+pub use action::{Action, Effect, ExportError, RunRequest, Snapshot};
 pub use bindings::{Command, KeyAction, Keymap, Mode};
 pub use fly::{FlightRequest, FlightSnapshot, Fly, FlyCmd, VehicleFix};
+pub use run::{Optimum, OptimumState, Run, RunReason, RunState};
 
 use crate::grid::PlanningGrid;
 use crate::mission::Mission;
@@ -112,264 +116,6 @@ pub const RATES: [f64; 8] = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0];
 pub const ALTITUDE_RANGE_M: (f64, f64) = (500.0, 15000.0);
 
 pub use crate::world::GridKey;
-
-/// The planner's state after some iteration, as the worker publishes it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Snapshot {
-    pub run_id: u64,
-    pub iteration: usize,
-    pub total: usize,
-    pub best: Option<Found>,
-    /// Best flight time (h) after each iteration, NaN while none.
-    pub history: Vec<f64>,
-    pub fates: Fates,
-    pub distinct: usize,
-    /// Soil per cell (see [`soil::Soil`]).
-    pub soil: Option<soil::Soil>,
-    /// How many of this iteration's drops (ants) passed each cell (see
-    /// [`soil::Drops`]; graded on the worker, off the UI thread).
-    pub drops: Option<soil::Drops>,
-    /// Measured iterations per second; `None` when runs are scripted.
-    pub ips: Option<f64>,
-}
-
-/// A run for the runtime to start (replacing the current one).
-#[derive(Debug, Clone, PartialEq)]
-pub struct RunRequest {
-    pub run_id: u64,
-    pub product: usize,
-    pub altitude_m: f64,
-    pub hazards: Vec<usize>,
-    pub algorithm: Algorithm,
-    pub seed: u64,
-    pub paused: bool,
-    /// Iterations-per-second cap, `None` for none.
-    pub rate: Option<f64>,
-    /// Initial soil, the baseline of the soil layer.
-    pub soil_init: f64,
-}
-
-impl RunRequest {
-    pub fn grid_key(&self) -> GridKey {
-        GridKey::new(self.product, self.altitude_m, self.hazards.iter().copied())
-    }
-}
-
-/// What the reducer asks the runtime to do.
-#[derive(Debug, Clone)]
-pub enum Effect {
-    /// Cancel the current run and start this one.
-    StartRun(RunRequest),
-    SetPaused(bool),
-    /// One more iteration while paused.
-    Step,
-    SetRate(Option<f64>),
-    /// Compute the exact optimum of this grid (for the gap and its path).
-    StartOptimum {
-        key: GridKey,
-        grid: Arc<PlanningGrid>,
-    },
-    /// Compare every algorithm on this grid (the `c` table).
-    StartCompare {
-        key: GridKey,
-        grid: Arc<PlanningGrid>,
-        runs: usize,
-    },
-    /// Write the current screen as text to a file.
-    Export,
-    /// Write the plan in force in every export format (`w`).
-    WritePlan,
-    /// Cancel the current flight (if any) and start this one.
-    StartFlight(FlightRequest),
-    /// Pass a command to the current flight.
-    Flight {
-        run_id: u64,
-        cmd: FlyCmd,
-    },
-    /// Cancel the current flight.
-    StopFlight,
-    /// The vehicle link's (src/app/link.rs).
-    Link(link::LinkEffect),
-    Quit,
-}
-
-/// Why `e` wrote no file.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub enum ExportError {
-    #[error("{}: {message}", path.display())]
-    Write { path: PathBuf, message: String },
-    #[error("{}: too many exports already", dir.display())]
-    Full { dir: PathBuf },
-}
-
-/// Everything that can happen to the app.
-#[derive(Debug, Clone)]
-pub enum Action {
-    Command(Command),
-    CloseHelp,
-    /// Quit without asking (`ctrl+c`, or `y` to the quit question).
-    QuitNow,
-    /// "No" to the quit question.
-    StayOpen,
-    /// The grid of a run is built.
-    GridReady {
-        run_id: u64,
-        grid: Arc<PlanningGrid>,
-    },
-    Progress(Box<Snapshot>),
-    Finished {
-        run_id: u64,
-        outcome: Box<Outcome>,
-    },
-    Failed {
-        run_id: u64,
-        message: String,
-    },
-    OptimumDone {
-        key: GridKey,
-        outcome: Box<Outcome>,
-    },
-    OptimumFailed {
-        key: GridKey,
-        message: String,
-    },
-    /// The comparison of a grid: runs done, the table, or why it failed.
-    CompareProgress {
-        key: GridKey,
-        done: usize,
-        total: usize,
-    },
-    CompareDone {
-        key: GridKey,
-        report: Box<crate::compare::CompareReport>,
-    },
-    CompareFailed {
-        key: GridKey,
-        message: String,
-    },
-    Exported(Result<PathBuf, ExportError>),
-    /// What `w` wrote: the paths, or why nothing (one line).
-    PlanWritten(Result<Vec<PathBuf>, String>),
-    /// The flight worker's latest state.
-    FlightProgress(Box<FlightSnapshot>),
-    /// The flight could not take off, or its worker panicked.
-    FlightFailed {
-        run_id: u64,
-        message: String,
-    },
-    /// The flight worker refused a command (one line for the status bar).
-    FlightNotice {
-        run_id: u64,
-        message: String,
-    },
-    /// From the vehicle link (src/app/link.rs).
-    Link(link::LinkAction),
-    /// A signal or the runtime asks to stop.
-    Stop(String),
-}
-
-impl From<KeyAction> for Action {
-    fn from(k: KeyAction) -> Action {
-        match k {
-            KeyAction::Command(c) => Action::Command(c),
-            KeyAction::CloseHelp => Action::CloseHelp,
-            KeyAction::Confirm(yes) => Action::Link(link::LinkAction::Confirm(yes)),
-            KeyAction::QuitNow => Action::QuitNow,
-            KeyAction::StayOpen => Action::StayOpen,
-        }
-    }
-}
-
-/// Why the current run was started.
-#[derive(Debug, Clone, PartialEq)]
-pub enum RunReason {
-    Start,
-    Restart,
-    Algorithm,
-    Hazard { row: usize, col: usize, on: bool },
-    Forecast,
-    Level,
-}
-
-impl RunReason {
-    pub fn is_replan(&self) -> bool {
-        matches!(self, RunReason::Hazard { .. } | RunReason::Forecast | RunReason::Level)
-    }
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub enum RunState {
-    Running,
-    Done(Status),
-    Failed(String),
-}
-
-/// The current run as the console knows it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Run {
-    pub id: u64,
-    pub reason: RunReason,
-    pub algorithm: Algorithm,
-    pub seed: u64,
-    pub state: RunState,
-    pub iteration: usize,
-    pub total: usize,
-    pub best: Option<Found>,
-    pub history: Vec<f64>,
-    pub fates: Fates,
-    pub distinct: usize,
-    pub soil: Option<soil::Soil>,
-    pub drops: Option<soil::Drops>,
-    pub ips: Option<f64>,
-    /// The planner's own variant text once it has finished.
-    pub variant: Option<String>,
-    pub proven_optimal: bool,
-    /// The key of the grid this run plans on, once the grid is built.
-    pub grid_key: Option<GridKey>,
-}
-
-impl Run {
-    fn new(id: u64, reason: RunReason, algorithm: Algorithm, seed: u64) -> Run {
-        Run {
-            id,
-            reason,
-            algorithm,
-            seed,
-            state: RunState::Running,
-            iteration: 0,
-            total: 0,
-            best: None,
-            history: Vec::new(),
-            fates: Fates::default(),
-            distinct: 0,
-            soil: None,
-            drops: None,
-            ips: None,
-            variant: None,
-            proven_optimal: false,
-            grid_key: None,
-        }
-    }
-}
-
-/// The exact optimum of the current grid, the yardstick.
-#[derive(Debug, Clone, PartialEq)]
-pub enum OptimumState {
-    None,
-    Computing,
-    Done {
-        best: Option<Found>,
-        proven: bool,
-        lower_bound_h: Option<f64>,
-    },
-    Failed(String),
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct Optimum {
-    pub key: Option<GridKey>,
-    pub state: OptimumState,
-}
 
 /// The console's whole state.
 #[derive(Debug, Clone)]

@@ -27,7 +27,10 @@
 //! default); the reported closest approach and core entries on the true ones.
 
 pub mod events;
+mod field;
+mod forecasts;
 mod live;
+mod report;
 pub mod sensing;
 
 use std::sync::Arc;
@@ -44,6 +47,10 @@ use crate::planner::{Planner, RunCtl};
 use crate::weather::{self, WeatherSource};
 use crate::world;
 pub use events::{Events, Hazard};
+pub use field::{Forces, forces};
+pub use forecasts::{Forecasts, SourceForecasts};
+pub use report::{FlightReport, FlownMetrics, HazardReport, Replan, TrackPoint};
+use sensing::Tracked;
 pub use sensing::{Sensed, SensedReport};
 
 /// How the UAV is steering.
@@ -76,85 +83,6 @@ pub enum Reason {
     OffPlan,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct TrackPoint {
-    pub t_h: f64,
-    pub lat: f64,
-    pub lon: f64,
-    pub mode: Mode,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Replan {
-    pub t_h: f64,
-    pub lat: f64,
-    pub lon: f64,
-    pub reason: Reason,
-    /// Whether IIWD found a feasible path (if not, the UAV keeps its plan or
-    /// keeps steering by the field, and asks again later).
-    pub found: bool,
-    pub iterations: usize,
-    pub elapsed_ms: f64,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct HazardReport {
-    pub name: String,
-    pub lat: f64,
-    pub lon: f64,
-    pub radius_km: f64,
-    pub core_km: f64,
-    /// Closest approach of the flown track to the hazard's centre while it
-    /// existed (null if the UAV never flew while it existed).
-    pub min_distance_km: Option<f64>,
-    pub entered_core: bool,
-    /// The hazard as the UAV sensed it (rough sensing; null if it never
-    /// did). The two above are measured on the true hazard.
-    pub sensed: Option<SensedReport>,
-}
-
-/// The four figures of Table 2 for the flown track.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct FlownMetrics {
-    pub distance_km: f64,
-    pub flight_time_h: f64,
-    pub avg_speed_kmh: f64,
-    pub risk_degree: f64,
-}
-
-/// `fly --json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct FlightReport {
-    pub reached: bool,
-    pub track: Vec<TrackPoint>,
-    pub replans: Vec<Replan>,
-    pub hazards: Vec<HazardReport>,
-    pub metrics: FlownMetrics,
-    /// Beyond the issue: moves flown through cells the weather in force
-    /// blocks (C4/C5), when a new product closed the way and no feasible
-    /// replan was left.
-    pub blocked_steps: usize,
-    /// Beyond the issue: why the flight ended, when it did not reach.
-    pub ended: String,
-}
-
-/// The forces at the UAV (formulas 25-27), in the local east-north plane.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Forces {
-    pub attraction: Vec2,
-    pub repulsion: Vec2,
-    pub resultant: Vec2,
-}
-
-impl Forces {
-    /// The paper's rule for asking a replan while dodging: repulsion and
-    /// attraction less than 90 degrees apart (the hazard is behind the UAV,
-    /// on its way to the destination).
-    pub fn replan_requested(&self) -> bool {
-        self.repulsion.dot(&self.attraction) > 0.0
-    }
-}
-
 /// Why a flight could not start or go on.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FlightError {
@@ -163,102 +91,6 @@ pub enum FlightError {
     Grid { origin: String, err: GridError },
     #[error("{origin}: no feasible path before take-off")]
     NoPathBeforeTakeoff { origin: String },
-}
-
-/// Where forecasts come from during the flight.
-pub trait Forecasts {
-    /// The grid of the newest product issued by `t_h` hours after take-off,
-    /// valid at that time. Its endpoints are the mission's; they are not
-    /// checked (the flight moves the start).
-    fn grid(&self, t_h: f64) -> Result<PlanningGrid, FlightError>;
-
-    /// The reference (issue) time of the product [`Forecasts::grid`] gives
-    /// at `t_h`, when known (the console's status line shows it).
-    fn reference_time(&self, _t_h: f64) -> Option<DateTime<Utc>> {
-        None
-    }
-}
-
-/// Forecasts from the mission's weather source, reissued at each product
-/// time ([`WeatherSource::reissued`]: the synthetic source's forecast error
-/// grows with lead time, so a later issue revises the weather; a GRIB file
-/// gives the product valid at that time).
-pub struct SourceForecasts {
-    source: Arc<dyn WeatherSource>,
-    layout: Layout,
-    /// The mission's limits at the flight altitude.
-    params: GridParams,
-    takeoff: DateTime<Utc>,
-    forecast_every_h: f64,
-    origin: String,
-}
-
-impl SourceForecasts {
-    /// Forecasts at the mission's altitude, from its weather opened now.
-    pub fn new(mission: &Mission) -> anyhow::Result<SourceForecasts> {
-        Ok(SourceForecasts::with_source(mission, world::open_weather(mission)?))
-    }
-
-    /// Forecasts at the mission's altitude from its weather, already open.
-    pub fn with_source(mission: &Mission, source: Arc<dyn WeatherSource>) -> SourceForecasts {
-        SourceForecasts {
-            source,
-            layout: Layout::from_mission(mission),
-            params: GridParams::from_mission(mission, mission.route.takeoff),
-            takeoff: mission.route.takeoff,
-            forecast_every_h: mission.flight.forecast_every_h,
-            origin: mission.origin(),
-        }
-    }
-
-    /// The same forecasts at another altitude (whose levels a GRIB source
-    /// must reach).
-    pub fn at_altitude(
-        mission: &Mission,
-        source: Arc<dyn WeatherSource>,
-        altitude_m: f64,
-    ) -> anyhow::Result<SourceForecasts> {
-        world::check_weather_at(mission, source.as_ref(), altitude_m)?;
-        let mut f = SourceForecasts::with_source(mission, source);
-        f.params.altitude_m = altitude_m;
-        Ok(f)
-    }
-}
-
-/// `t_h` hours after `t0`, to the millisecond.
-fn after_hours(t0: DateTime<Utc>, t_h: f64) -> DateTime<Utc> {
-    t0 + Duration::milliseconds((t_h * 3.6e6).round() as i64)
-}
-
-impl SourceForecasts {
-    /// The source as issued by `t_h` hours after take-off.
-    fn issued_by(&self, t_h: f64) -> Arc<dyn WeatherSource> {
-        let every = self.forecast_every_h;
-        let issue = after_hours(self.takeoff, (t_h / every).floor() * every);
-        weather::reissue(&self.source, issue)
-    }
-}
-
-impl Forecasts for SourceForecasts {
-    fn reference_time(&self, t_h: f64) -> Option<DateTime<Utc>> {
-        self.issued_by(t_h).info().reference_time
-    }
-
-    fn grid(&self, t_h: f64) -> Result<PlanningGrid, FlightError> {
-        let t = after_hours(self.takeoff, t_h);
-        let src = self.issued_by(t_h);
-        PlanningGrid::build(
-            &self.layout,
-            self.params.clone(),
-            src.as_ref(),
-            src.product_at(t),
-            false,
-        )
-        .map_err(|err| FlightError::Grid {
-            origin: self.origin.clone(),
-            err,
-        })
-    }
 }
 
 /// Why the flight stopped.
@@ -307,44 +139,6 @@ pub struct Flight<'a> {
     /// no feasible plan was left.
     blocked_steps: usize,
     end: Option<End>,
-}
-
-/// A sudden hazard and what the flight knows of it.
-#[derive(Debug, Clone)]
-struct Tracked {
-    hazard: Hazard,
-    /// What the UAV makes of it, from when it senses it (`sensing`).
-    sensed: Option<Sensed>,
-    /// The UAV has sensed it (the ground station knows of it).
-    known: bool,
-    /// The current plan accounts for it.
-    acknowledged: bool,
-    /// Closest approach of the track to its centre while it existed (km).
-    closest_km: Option<f64>,
-    entered_core: bool,
-}
-
-impl Tracked {
-    fn new(hazard: Hazard) -> Tracked {
-        Tracked {
-            hazard,
-            sensed: None,
-            known: false,
-            acknowledged: false,
-            closest_km: None,
-            entered_core: false,
-        }
-    }
-
-    /// Known to the UAV and there now.
-    fn known_at(&self, t_h: f64) -> bool {
-        self.known && self.hazard.active(t_h)
-    }
-
-    /// The hazard as the UAV senses it, once it has.
-    fn seen(&self) -> Option<&Hazard> {
-        self.sensed.as_ref().map(|s| &s.hazard)
-    }
 }
 
 /// Samples per move when checking distances to hazards.
@@ -973,26 +767,5 @@ impl<'a> Flight<'a> {
                 None => "in flight".into(),
             },
         }
-    }
-}
-
-/// The forces of the potential field at `here` (lat, lon), in the local
-/// east-north plane: the attraction (27) k_att d toward the destination,
-/// and the sum over the hazards' centres of the repulsion (25) k_rep / d^2
-/// pointing away from each.
-pub fn forces(params: &FlightParams, here: (f64, f64), dest: (f64, f64), centres: &[(f64, f64)]) -> Forces {
-    let (lat, lon) = here;
-    let attraction = plane::offset_km(lat, lon, dest.0, dest.1) * params.k_att;
-    let mut repulsion = Vec2::zeros();
-    for &(hl, ho) in centres {
-        let away = plane::offset_km(hl, ho, lat, lon);
-        let d = away.norm().max(MIN_REPULSION_DISTANCE_KM);
-        let mag = params.k_rep / (d * d);
-        repulsion += away * mag / d;
-    }
-    Forces {
-        attraction,
-        repulsion,
-        resultant: attraction + repulsion,
     }
 }

@@ -134,6 +134,44 @@ pub fn in_range(params: &FlightParams, here: (f64, f64), h: &Hazard, t_h: f64) -
     haversine_km(here.0, here.1, hl, ho) < h.radius_km + range
 }
 
+/// A sudden hazard and what the flight knows of it.
+#[derive(Debug, Clone)]
+pub(super) struct Tracked {
+    pub(super) hazard: Hazard,
+    /// What the UAV makes of it, from when it senses it (`sensing`).
+    pub(super) sensed: Option<Sensed>,
+    /// The UAV has sensed it (the ground station knows of it).
+    pub(super) known: bool,
+    /// The current plan accounts for it.
+    pub(super) acknowledged: bool,
+    /// Closest approach of the track to its centre while it existed (km).
+    pub(super) closest_km: Option<f64>,
+    pub(super) entered_core: bool,
+}
+
+impl Tracked {
+    pub(super) fn new(hazard: Hazard) -> Tracked {
+        Tracked {
+            hazard,
+            sensed: None,
+            known: false,
+            acknowledged: false,
+            closest_km: None,
+            entered_core: false,
+        }
+    }
+
+    /// Known to the UAV and there now.
+    pub(super) fn known_at(&self, t_h: f64) -> bool {
+        self.known && self.hazard.active(t_h)
+    }
+
+    /// The hazard as the UAV senses it, once it has.
+    pub(super) fn seen(&self) -> Option<&Hazard> {
+        self.sensed.as_ref().map(|s| &s.hazard)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
