@@ -129,7 +129,10 @@ fn tab_moves_the_cursor_by_a_glyph_block_and_by_ten() {
     assert_eq!(rt.app.cursor, Some((r0, c0 + 1)));
     let text = run_script(&mut rt, "tab\n");
     let k = geom.k;
-    assert!(text.contains(&format!("the cursor keys move a glyph ({k}x{k} cells)")), "{text}");
+    assert!(
+        text.contains(&format!("the cursor keys move a glyph ({k}x{k} cells)")),
+        "{text}"
+    );
     let text = run_script(&mut rt, "right\nk\n");
     assert_eq!(rt.app.cursor, Some((r0 + geom.k, c0 + 1 + geom.k)), "{text}");
     run_script(&mut rt, "tab\nright\n");
