@@ -139,17 +139,17 @@ pub(super) fn to_go_avoiding(
         let p = grid.step(cell, r)?;
         grid.edge(p, m).map(|_| p)
     };
-    // Bit `cell * n + m`: some edge arrives at cell by move m.
-    let mut has_in = vec![0u64; (n_cells * n).div_ceil(64)];
+    // has_in[cell * n + m]: some edge arrives at cell by move m (a byte a
+    // state: a bitset saves 7 bytes a state but made the search 4-8 % slower).
+    let mut has_in = vec![false; n_cells * n];
     for cell in 0..n_cells {
         for m in 0..n {
             if let Some(e) = grid.edge(cell, m) {
-                let s = e.to as usize * n + m;
-                has_in[s / 64] |= 1 << (s % 64);
+                has_in[e.to as usize * n + m] = true;
             }
         }
     }
-    let arrives = |s: usize| has_in[s / 64] & (1 << (s % 64)) != 0;
+    let arrives = |s: usize| has_in[s];
     let mut val = vec![f64::INFINITY; n_cells * n];
     // The queue holds about the search front; it grows when it needs to.
     let mut heap = BinaryHeap::with_capacity(4 * (grid.rows + grid.cols) * n);

@@ -112,12 +112,12 @@ impl Shape {
         F64 * self.states()
     }
 
-    /// A backward state search while it runs: the values, the in-edge bits
-    /// and the queue (its peak length is about the search front, a few
+    /// A backward state search while it runs: the values, the in-edge flags
+    /// (a byte a state) and the queue (its peak length is about the search front, a few
     /// times the grid's perimeter in states; a quarter of the states is
     /// allowed, which is far above what the shipped missions reach).
     fn search(&self) -> u64 {
-        self.per_state() + self.states().div_ceil(8) + QUEUED * (self.states() / 4).max(1024)
+        self.per_state() + self.states() + QUEUED * (self.states() / 4).max(1024)
     }
 }
 
