@@ -17,7 +17,11 @@ use wxplan::ui::Theme;
 
 fn runtime(dir: &Path) -> Runtime {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/classroom.toml");
-    let mission = Mission::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    runtime_of(Mission::load(&path).unwrap_or_else(|e| panic!("{e}")), dir)
+}
+
+/// The console on `mission`'s real stack, exporting into `dir`.
+fn runtime_of(mission: Mission, dir: &Path) -> Runtime {
     let engine = Engine::for_mission(&mission).unwrap_or_else(|e| panic!("{e}"));
     let config = Config::default();
     let p = Prepared {
@@ -114,21 +118,8 @@ fn w_takes_home_elevation_from_the_weather_as_export_does() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/gfs-2011-01-15-china.toml");
     let mut mission = Mission::load(&path).unwrap_or_else(|e| panic!("{e}"));
     mission.export.altitude = wxplan::export::AltitudeRef::Relative;
-    let engine = Engine::for_mission(&mission).unwrap_or_else(|e| panic!("{e}"));
     let source = wxplan::world::open_weather(&mission).unwrap_or_else(|e| panic!("{e}"));
-    let config = Config::default();
-    let p = Prepared {
-        mission: mission.clone(),
-        settings: config.settings.clone(),
-        config,
-        theme: Theme {
-            ascii: false,
-            color: true,
-        },
-        seed: 1,
-    };
-    let mut rt = tui::runtime(&p, engine, (100, 30), true);
-    rt.set_export_dir(&dir);
+    let mut rt = runtime_of(mission, &dir);
     run_script(&mut rt, "wait-done\nw\n");
     let msg = rt.app.message.clone().expect("a message");
     let best = rt.app.run.best.clone().expect("a plan");
