@@ -13,39 +13,14 @@
 use wxplan::flight::{Events, Flight, Forces, Hazard, Reason, SourceForecasts};
 use wxplan::mission::Mission;
 
+mod flight_support;
+
+use flight_support::K_ATT;
+
 const R: f64 = 6371.0;
-const K_ATT: f64 = 0.5;
-const K_REP: f64 = 1.0e7;
 
 fn mission() -> Mission {
-    let text = format!(
-        r#"
-name = "known-values"
-[route]
-start = {{ name = "S", lat = 45.0, lon = 100.0 }}
-dest = {{ name = "D", lat = 45.0, lon = 110.0 }}
-altitude_m = 6000.0
-takeoff = 2020-05-26T00:00:00Z
-[grid]
-lat_min = 40.0
-lat_max = 50.0
-lon_min = 98.0
-lon_max = 112.0
-resolution_deg = 0.5
-exempt_endpoints = true
-[weather]
-source = "synthetic"
-seed = 2020
-[iiwd]
-n_iwd = 10
-i_max = 20
-[flight]
-k_att = {K_ATT}
-k_rep = {K_REP}
-replan_i_max = 10
-"#
-    );
-    Mission::parse(&text, "known-values.toml").expect("mission")
+    flight_support::mission("known-values", "")
 }
 
 fn hazard(lat: f64, lon: f64) -> Hazard {

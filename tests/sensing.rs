@@ -12,38 +12,12 @@ use wxplan::geo::plane;
 use wxplan::grid::haversine_km;
 use wxplan::mission::Mission;
 
-const K_REP: f64 = 1.0e7;
+mod flight_support;
+
+use flight_support::K_REP;
 
 fn mission(flight_extra: &str) -> Mission {
-    let text = format!(
-        r#"
-name = "sensing"
-[route]
-start = {{ name = "S", lat = 45.0, lon = 100.0 }}
-dest = {{ name = "D", lat = 45.0, lon = 110.0 }}
-altitude_m = 6000.0
-takeoff = 2020-05-26T00:00:00Z
-[grid]
-lat_min = 40.0
-lat_max = 50.0
-lon_min = 98.0
-lon_max = 112.0
-resolution_deg = 0.5
-exempt_endpoints = true
-[weather]
-source = "synthetic"
-seed = 2020
-[iiwd]
-n_iwd = 10
-i_max = 20
-[flight]
-k_att = 0.5
-k_rep = {K_REP}
-replan_i_max = 10
-{flight_extra}
-"#
-    );
-    Mission::parse(&text, "sensing.toml").expect("mission")
+    flight_support::mission("sensing", flight_extra)
 }
 
 fn hazard(lat: f64, lon: f64, radius_km: f64, core_km: f64) -> Hazard {

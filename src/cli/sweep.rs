@@ -77,21 +77,19 @@ pub struct MergeArgs {
     pub force: bool,
 }
 
+/// "wrote A, B, C": the files a sweep, a shard or a merge wrote.
+fn wrote(files: &[PathBuf]) -> String {
+    let names: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
+    format!("wrote {}", names.join(", "))
+}
+
 /// Prints the summary and the files written, as a single run does.
 fn print_done(rows: &[sweep::SweepRow], opts: &SweepOptions, files: &[PathBuf]) -> anyhow::Result<()> {
     let mut out = String::new();
     for l in sweep::summary(rows, opts) {
         say!(out, "{l}");
     }
-    say!(
-        out,
-        "wrote {}",
-        files
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
+    say!(out, "{}", wrote(files));
     super::print_out(&out)
 }
 
@@ -189,14 +187,6 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
         all.len(),
         shard.n
     );
-    say!(
-        out,
-        "wrote {}",
-        files
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
+    say!(out, "{}", wrote(&files));
     super::print_out(&out)
 }
