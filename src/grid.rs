@@ -90,6 +90,28 @@ pub struct Edge {
     pub h_km: f64,
 }
 
+/// What the grid stores of an edge; `ground_kmh == 0` is no edge (an edge's
+/// ground speed is positive).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct EdgeSlot {
+    dist_km: f64,
+    ground_kmh: f64,
+}
+
+impl EdgeSlot {
+    const NONE: EdgeSlot = EdgeSlot {
+        dist_km: 0.0,
+        ground_kmh: 0.0,
+    };
+
+    fn of(e: Option<Edge>) -> EdgeSlot {
+        e.map_or(EdgeSlot::NONE, |e| EdgeSlot {
+            dist_km: e.dist_km,
+            ground_kmh: e.ground_kmh,
+        })
+    }
+}
+
 /// The UAV limits and graph options a grid is built with.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GridParams {
@@ -209,7 +231,15 @@ pub struct PlanningGrid {
     /// The UAV is already at the start (a replan in flight): the start cell
     /// may be left even if it is blocked now.
     pub in_flight: bool,
-    edges: Vec<Option<Edge>>,
+    /// The stored part of each (cell, move) edge, `n_cells * n_moves` of
+    /// them: 16 bytes where an `Option<Edge>` takes 48 (issue 12's
+    /// footprint). The rest of an [`Edge`] is recomputed, bit for bit as it
+    /// was built: the target from the move, the time as length over ground
+    /// speed, the difficulty from the target's factor.
+    edges: Vec<EdgeSlot>,
+    /// Per cell, the factor of formula (17) its risk gives a move into it:
+    /// h = factor * d ([`meteo::difficulty_factor`]).
+    h_factor: Vec<f64>,
     /// turn_ok[m_in * n + m_out]; row n (m_in = n) is the start's.
     turn_ok: Vec<bool>,
 }
@@ -317,6 +347,10 @@ impl PlanningGrid {
                 col: start.1,
             });
         }
+        // A caller's cells may come with spare capacity (pushed one by one);
+        // the grid lives for the whole run.
+        let mut cells = cells;
+        cells.shrink_to_fit();
         let mut g = PlanningGrid {
             rows,
             cols,
@@ -330,6 +364,7 @@ impl PlanningGrid {
             initial_dir: None,
             in_flight: false,
             edges: Vec::new(),
+            h_factor: Vec::new(),
             turn_ok: Vec::new(),
         };
         for (which, idx) in [("route.start", g.start), ("route.dest", g.dest)] {
@@ -352,10 +387,11 @@ impl PlanningGrid {
     /// Recomputes the edge table and the turn table.
     fn rebuild(&mut self) {
         let n = self.moves.len();
+        self.h_factor = self.cells.iter().map(|c| meteo::difficulty_factor(c.risk)).collect();
         let mut edges = Vec::with_capacity(self.rows * self.cols * n);
         for idx in 0..self.rows * self.cols {
             for m in 0..n {
-                edges.push(self.compute_edge(idx, m));
+                edges.push(EdgeSlot::of(self.compute_edge(idx, m)));
             }
         }
         self.edges = edges;
@@ -420,12 +456,12 @@ impl PlanningGrid {
         let n = self.moves.len();
         let (r, c) = ((idx / self.cols) as i64, (idx % self.cols) as i64);
         for m in 0..n {
-            self.edges[idx * n + m] = self.compute_edge(idx, m);
+            self.edges[idx * n + m] = EdgeSlot::of(self.compute_edge(idx, m));
             let (dr, dc) = self.moves[m];
             let (sr, sc) = (r - i64::from(dr), c - i64::from(dc));
             if sr >= 0 && sc >= 0 && (sr as usize) < self.rows && (sc as usize) < self.cols {
                 let src = sr as usize * self.cols + sc as usize;
-                self.edges[src * n + m] = self.compute_edge(src, m);
+                self.edges[src * n + m] = EdgeSlot::of(self.compute_edge(src, m));
             }
         }
     }
@@ -472,14 +508,12 @@ impl PlanningGrid {
         if ground_kmh.is_nan() || ground_kmh <= 0.0 {
             return None;
         }
-        let dest_risk = self.cells[to].risk;
-        let h_km = meteo::difficulty(dist_km, if dest_risk.is_finite() { dest_risk } else { 0.0 });
         Some(Edge {
             to: to as u32,
             dist_km,
             ground_kmh,
             time_h: dist_km / ground_kmh,
-            h_km,
+            h_km: meteo::difficulty(dist_km, self.cells[to].risk),
         })
     }
 
@@ -503,8 +537,21 @@ impl PlanningGrid {
 
     /// The edge of move `m` out of cell `idx`, if it is one.
     #[inline]
-    pub fn edge(&self, idx: usize, m: usize) -> Option<&Edge> {
-        self.edges[idx * self.moves.len() + m].as_ref()
+    pub fn edge(&self, idx: usize, m: usize) -> Option<Edge> {
+        let s = self.edges[idx * self.moves.len() + m];
+        if s.ground_kmh <= 0.0 {
+            return None;
+        }
+        // An edge's target is on the grid (it was checked when built).
+        let (dr, dc) = self.moves[m];
+        let to = (idx as i64 + i64::from(dr) * self.cols as i64 + i64::from(dc)) as usize;
+        Some(Edge {
+            to: to as u32,
+            dist_km: s.dist_km,
+            ground_kmh: s.ground_kmh,
+            time_h: s.dist_km / s.ground_kmh,
+            h_km: self.h_factor[to] * s.dist_km,
+        })
     }
 
     /// Whether move `m_out` may follow `m_in` (`None`: the first move).
@@ -512,6 +559,19 @@ impl PlanningGrid {
     pub fn turn_ok(&self, m_in: Option<usize>, m_out: usize) -> bool {
         let n = self.moves.len();
         self.turn_ok[m_in.unwrap_or(n) * n + m_out]
+    }
+
+    /// The bytes the grid holds on the heap (its vectors' capacities), for
+    /// the memory figures of issue 12: about 210 a cell with 8 moves.
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.lat.capacity() * size_of::<f64>()
+            + self.lon.capacity() * size_of::<f64>()
+            + self.cells.capacity() * size_of::<Cell>()
+            + self.moves.capacity() * size_of::<(i32, i32)>()
+            + self.edges.capacity() * size_of::<EdgeSlot>()
+            + self.h_factor.capacity() * size_of::<f64>()
+            + self.turn_ok.capacity()
     }
 
     /// Number of moves in the move set.

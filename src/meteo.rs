@@ -122,10 +122,17 @@ pub fn risk_degree(ic: f64, dor: u8, reading: RiskReading) -> f64 {
 
 /// Difficulty h of a move, formula (17): `[1 + exp(-1/D)] d`; D = 0 gives d.
 pub fn difficulty(d_km: f64, risk: f64) -> f64 {
-    if risk <= 0.0 {
-        d_km
+    difficulty_factor(risk) * d_km
+}
+
+/// The factor `1 + exp(-1/D)` of formula (17) for the risk D of the cell a
+/// move enters: 1 where D is 0 (or unknown: a cell with no data). The grid
+/// keeps it per cell, so that an edge's difficulty is one product.
+pub fn difficulty_factor(risk: f64) -> f64 {
+    if risk.is_finite() && risk > 0.0 {
+        1.0 + (-1.0 / risk).exp()
     } else {
-        (1.0 + (-1.0 / risk).exp()) * d_km
+        1.0
     }
 }
 

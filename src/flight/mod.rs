@@ -452,7 +452,7 @@ impl<'a> Flight<'a> {
     /// weather closed it, the move flown anyway (`raw`).
     fn flyable_move(&self, m: usize) -> Option<(Edge, bool)> {
         match self.grid.edge(self.cell, m) {
-            Some(e) => Some((*e, false)),
+            Some(e) => Some((e, false)),
             None => self.grid.raw_edge(self.cell, m).map(|e| (e, true)),
         }
     }

@@ -49,3 +49,39 @@ fn hazard_removes_the_edges_into_a_cell() {
     g.set_hazard(mid, false);
     assert!((0..25).any(|s| (0..8).any(|m| g.edge(s, m).map(|e| e.to as usize) == Some(mid))));
 }
+
+/// The edge table keeps 16 bytes of each edge and recomputes the rest; what
+/// it gives must be what building the edge gives, bit for bit, hazards and
+/// blocked cells included.
+#[test]
+fn stored_edges_are_the_built_edges_bit_for_bit() {
+    for (seed, moves) in [(7, 8), (8, 16)] {
+        let mut g = testgrid::random(seed, 9, 11, 0.3, testgrid::params(45.0, 4000.0, moves)).expect("grid");
+        g.set_hazard(40, true);
+        let mut edges = 0;
+        for idx in 0..g.n_cells() {
+            for m in 0..g.n_moves() {
+                let built = g.compute_edge(idx, m);
+                assert_eq!(g.edge(idx, m), built, "cell {idx} move {m}");
+                if let Some(e) = built {
+                    assert_eq!(e.time_h.to_bits(), (e.dist_km / e.ground_kmh).to_bits());
+                    let risk = g.cells[e.to as usize].risk;
+                    let h = crate::meteo::difficulty(e.dist_km, if risk.is_finite() { risk } else { 0.0 });
+                    assert_eq!(e.h_km.to_bits(), h.to_bits(), "cell {idx} move {m}");
+                    edges += 1;
+                }
+            }
+        }
+        assert!(edges > g.n_cells(), "{edges} edges: the grid is too blocked to test");
+    }
+}
+
+/// Issue 12's footprint: a cell's values (72 bytes), its moves' stored
+/// edges (16 bytes each) and its difficulty factor; no `Option<Edge>`
+/// (48 bytes a move) per cell any more.
+#[test]
+fn a_cell_costs_about_210_bytes_with_8_moves() {
+    let g = testgrid::random(3, 60, 80, 0.1, testgrid::params(45.0, 4000.0, 8)).expect("grid");
+    let per_cell = g.heap_bytes() as f64 / g.n_cells() as f64;
+    assert!((200.0..216.0).contains(&per_cell), "{per_cell:.1} bytes a cell");
+}

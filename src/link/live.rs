@@ -115,7 +115,7 @@ pub fn to_go(grid: &PlanningGrid, plan: &[usize], lat: f64, lon: f64) -> Option<
         let (a, b) = (w[0], w[1]);
         let edge = grid
             .move_between(a, b)
-            .and_then(|m| grid.edge(a, m).copied().or_else(|| grid.raw_edge(a, m)));
+            .and_then(|m| grid.edge(a, m).or_else(|| grid.raw_edge(a, m)));
         match edge {
             Some(e) => {
                 km += e.dist_km;

@@ -181,7 +181,7 @@ pub(super) fn to_go_avoiding(
             continue;
         }
         let Some(e) = grid.edge(p, m) else { continue };
-        let cand = key + w(e);
+        let cand = key + w(&e);
         for m_in in 0..n {
             let ps = p * n + m_in;
             if arrives(ps) && grid.turn_ok(Some(m_in), m) && cand < val[ps] {
@@ -199,7 +199,7 @@ pub(super) fn to_go_avoiding(
             continue;
         }
         if let Some(e) = grid.edge(grid.start, m) {
-            at_start = at_start.min(w(e) + val[e.to as usize * n + m]);
+            at_start = at_start.min(w(&e) + val[e.to as usize * n + m]);
         }
     }
     Some(ToGo {

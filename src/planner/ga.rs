@@ -198,10 +198,10 @@ impl<'g> Ops<'g> {
             let (la, lo) = g.latlon(cur);
             let here = haversine_km(la, lo, tla, tlo);
             for m in 0..g.n_moves() {
-                let Some(e) = g.edge(cur, m) else { continue };
                 if !g.turn_ok(prev, m) {
                     continue;
                 }
+                let Some(e) = g.edge(cur, m) else { continue };
                 let to = e.to as usize;
                 if to == target {
                     if out_move.is_some_and(|o| !g.turn_ok(Some(m), o)) {
@@ -214,7 +214,7 @@ impl<'g> Ops<'g> {
                 let progress = ((here - haversine_km(la2, lo2, tla, tlo)) / e.dist_km).min(1.0);
                 let w = (beta * (progress - 1.0)).exp() / e.h_km;
                 total += w;
-                self.cand.push(Step { m, edge: *e });
+                self.cand.push(Step { m, edge: e });
                 self.weights.push(w);
             }
             if self.cand.is_empty() {

@@ -113,13 +113,13 @@ fn follow(grid: &PlanningGrid, to_go: &ToGo, w: impl Fn(&Edge) -> f64) -> Option
     // no state repeats; the cap only guards degenerate zero-length edges.
     let cap = grid.n_cells() * n + 1;
     while cell != grid.dest {
-        let mut best: Option<(f64, usize, &Edge)> = None;
+        let mut best: Option<(f64, usize, Edge)> = None;
         for m in 0..n {
             if !grid.turn_ok(m_in, m) {
                 continue;
             }
             let Some(e) = grid.edge(cell, m) else { continue };
-            let v = w(e) + to_go.per_state[e.to as usize * n + m];
+            let v = w(&e) + to_go.per_state[e.to as usize * n + m];
             if v.is_finite() && best.is_none_or(|(bv, _, _)| v < bv) {
                 best = Some((v, m, e));
             }

@@ -173,10 +173,11 @@ impl Moves {
         out.clear();
         let mut ex = Excluded::default();
         for m in 0..self.n_moves {
-            let Some(e) = grid.edge(cur, m) else { continue };
+            // The turn first: it is a table look-up and rules out most moves.
             if !grid.turn_ok(prev_move, m) {
                 continue;
             }
+            let Some(e) = grid.edge(cur, m) else { continue };
             let to = e.to as usize;
             if visited(to) {
                 ex.by_visit = true;
@@ -190,7 +191,7 @@ impl Moves {
                 ex.by_range = true;
                 continue;
             }
-            out.push(Step { m, edge: *e });
+            out.push(Step { m, edge: e });
         }
         ex
     }

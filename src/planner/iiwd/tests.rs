@@ -71,7 +71,7 @@ fn centre_step(p: &IiwdParams, soils: [(usize, f64); 3]) -> Vec<(usize, f64)> {
         soil[centre * g.n_moves() + m] = x;
     }
     let mut drop = WaterDrop::at_start(&g, p, 4);
-    let e = *g.edge(g.start, E).expect("edge");
+    let e = g.edge(g.start, E).expect("edge");
     drop.flow(p, E, &e, &mut 1000.0);
     assert_eq!(drop.cur, centre);
     for m in [E, NE, SE] {
@@ -125,7 +125,7 @@ fn a_move_updates_velocity_and_soils_by_formulas_19_to_23() {
     let g = calm(3, 3, (1, 0), (1, 2), &[4]);
     let p = IiwdParams::default();
     let mut drop = WaterDrop::at_start(&g, &p, 4);
-    let e = *g.edge(g.start, E).expect("edge");
+    let e = g.edge(g.start, E).expect("edge");
     assert!((e.h_km - 27.986038).abs() < 1e-6, "{e:?}");
     let mut edge_soil = 2.0;
     drop.flow(&p, E, &e, &mut edge_soil);
@@ -144,7 +144,7 @@ fn a_move_updates_velocity_and_soils_by_formulas_19_to_23() {
     assert!((drop.dist_km - 27.798732).abs() < 1e-6 && (drop.time_h - 0.2316561).abs() < 1e-7);
     // A second move, NE from the centre with soil 1000: velocity
     // + 1 / (0.01 + 1e6), delta = 1 / (0.01 + (39.31328 / 120)^2) = 8.523060.
-    let e = *g.edge(4, NE).expect("edge");
+    let e = g.edge(4, NE).expect("edge");
     let mut edge_soil = 1000.0;
     drop.flow(&p, NE, &e, &mut edge_soil);
     assert!((drop.velocity - 120.2493776).abs() < 1e-7, "{}", drop.velocity);
