@@ -233,24 +233,24 @@ pub fn check(what: impl Into<String>, estimate: u64, mission: &Mission) -> Resul
     }
 }
 
-/// The memory of `plan --algo ALGO`: the grid it plans on (built already,
-/// counted exactly), the run, then the exact optimum for the gap while the
-/// planner keeps what it retains.
+/// The memory of `plan --algo ALGO` on top of the grid it plans on (built
+/// already: `PlanningGrid::heap_bytes`, about 210 bytes a cell): the run,
+/// then the exact optimum for the gap while the planner keeps what it
+/// retains.
 pub fn plan_bytes(algo: Algorithm, mission: &Mission, grid: &PlanningGrid) -> u64 {
     let shape = Shape::of(grid);
     let run = estimate(algo, mission, shape);
-    let work = if algo == Algorithm::Optimal {
+    if algo == Algorithm::Optimal {
         run.peak
     } else {
         let opt = estimate(Algorithm::Optimal, mission, shape);
         run.peak.max(run.retained + opt.peak)
-    };
-    grid.heap_bytes() as u64 + work
+    }
 }
 
 /// The memory of a comparison of `algos` (the optimum always runs) on
-/// `threads` workers: the grid they share and the largest runs, as many as
-/// run at once.
+/// `threads` workers: the largest runs, as many as run at once (on top of
+/// the grid they share).
 pub fn compare_bytes(algos: &[Algorithm], threads: usize, mission: &Mission, grid: &PlanningGrid) -> u64 {
     let shape = Shape::of(grid);
     let mut runs: Vec<u64> = algos
@@ -259,7 +259,7 @@ pub fn compare_bytes(algos: &[Algorithm], threads: usize, mission: &Mission, gri
         .map(|&a| estimate(a, mission, shape).peak)
         .collect();
     runs.sort_unstable_by(|a, b| b.cmp(a));
-    grid.heap_bytes() as u64 + runs.iter().take(threads.max(1)).sum::<u64>()
+    runs.iter().take(threads.max(1)).sum()
 }
 
 /// Refuses `plan --algo ALGO` on `grid` above the mission's budget.
