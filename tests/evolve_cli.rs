@@ -292,3 +292,24 @@ fn a_horizon_shorter_than_the_flight_is_refused_with_the_figures() {
     );
     assert_eq!(err.lines().count(), 1, "{err}");
 }
+
+/// A flight replans on each product frozen, at one altitude, whatever the
+/// mission's 4D settings: `fly` says so in one line rather than silently.
+#[test]
+fn fly_says_that_its_replans_do_not_evolve() {
+    let ev = mission("fly-evolving", "", "", "[planning]\nweather = \"evolving\"\n");
+    let ev = ev.to_str().expect("utf-8 path");
+    let (code, out, err) = wxplan(&["fly", ev]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("reached the destination"), "{out}");
+    let notes: Vec<&str> = err.lines().filter(|l| l.contains("note:")).collect();
+    assert_eq!(notes.len(), 1, "{err}");
+    assert!(
+        notes[0].contains("frozen") && notes[0].contains("not yet to flight replans"),
+        "{err}"
+    );
+    let frozen = mission("fly-frozen", "", "", "");
+    let (code, _, err) = wxplan(&["fly", frozen.to_str().expect("utf-8 path")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("note:"), "{err}");
+}

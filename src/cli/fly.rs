@@ -31,6 +31,15 @@ pub fn run_fly(args: &FlyArgs) -> anyhow::Result<bool> {
         Some(p) => Events::load(p, mission.grid_bounds())?,
         None => Events::default(),
     };
+    if crate::evolve::active(&mission) {
+        // Said, not refused: the flight is what it always was, and the
+        // operator should know that the mission's 4D settings do not reach it.
+        eprintln!(
+            "wxplan: {}: note: the flight replans on each forecast product frozen at its valid time, at route.altitude_m; \
+             planning.weather = \"evolving\" and route.levels_m apply to `plan` and the console's plan, not yet to flight replans",
+            args.mission.display()
+        );
+    }
     let forecasts = SourceForecasts::new(&mission)?;
     let flight = Flight::new(&mission, &forecasts, &events, args.seed)?;
     let report = flight.run();
