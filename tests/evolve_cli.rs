@@ -293,23 +293,42 @@ fn a_horizon_shorter_than_the_flight_is_refused_with_the_figures() {
     assert_eq!(err.lines().count(), 1, "{err}");
 }
 
-/// A flight replans on each product frozen, at one altitude, whatever the
-/// mission's 4D settings: `fly` says so in one line rather than silently.
+/// A flight on evolving weather plans (before take-off and at every new
+/// product) on the issued product's own evolution, and says so per replan;
+/// a flight with levels to choose says in one line that it stays at its
+/// altitude; a frozen mission's replans are frozen.
 #[test]
-fn fly_says_that_its_replans_do_not_evolve() {
+fn fly_replans_on_the_evolving_weather_and_says_so() {
     let ev = mission("fly-evolving", "", "", "[planning]\nweather = \"evolving\"\n");
     let ev = ev.to_str().expect("utf-8 path");
-    let (code, out, err) = wxplan(&["fly", ev]);
+    let (code, out, err) = wxplan(&["fly", ev, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("note:"), "{err}");
+    let v: Value = serde_json::from_str(&out).expect("JSON");
+    assert_eq!(v["reached"], Value::Bool(true), "{out}");
+    let replans = v["replans"].as_array().expect("replans");
+    assert!(!replans.is_empty(), "{out}");
+    for r in replans {
+        assert_eq!(r["evolving"], Value::Bool(r["found"] == Value::Bool(true)), "{r}");
+    }
+    let frozen = mission("fly-frozen", "", "", "");
+    let (code, out, err) = wxplan(&["fly", frozen.to_str().expect("utf-8 path"), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("note:"), "{err}");
+    let v: Value = serde_json::from_str(&out).expect("JSON");
+    let replans = v["replans"].as_array().expect("replans");
+    assert!(!replans.is_empty(), "{out}");
+    assert!(replans.iter().all(|r| r["evolving"] == Value::Bool(false)), "{out}");
+    let lv = mission(
+        "fly-levels",
+        "levels_m = [4500.0, 6000.0, 7500.0]",
+        "climb_rate_ms = 5.0",
+        "",
+    );
+    let (code, out, err) = wxplan(&["fly", lv.to_str().expect("utf-8 path")]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("reached the destination"), "{out}");
     let notes: Vec<&str> = err.lines().filter(|l| l.contains("note:")).collect();
     assert_eq!(notes.len(), 1, "{err}");
-    assert!(
-        notes[0].contains("frozen") && notes[0].contains("not yet to flight replans"),
-        "{err}"
-    );
-    let frozen = mission("fly-frozen", "", "", "");
-    let (code, _, err) = wxplan(&["fly", frozen.to_str().expect("utf-8 path")]);
-    assert_eq!(code, 0, "{err}");
-    assert!(!err.contains("note:"), "{err}");
+    assert!(notes[0].contains("stays at route.altitude_m (6000 m)"), "{err}");
 }

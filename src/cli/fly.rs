@@ -31,13 +31,13 @@ pub fn run_fly(args: &FlyArgs) -> anyhow::Result<bool> {
         Some(p) => Events::load(p, mission.grid_bounds())?,
         None => Events::default(),
     };
-    if crate::evolve::active(&mission) {
-        // Said, not refused: the flight is what it always was, and the
-        // operator should know that the mission's 4D settings do not reach it.
+    if mission.route.levels_m.is_some() {
+        // Said, not refused: the operator should know that the level choice
+        // does not reach the flight.
         eprintln!(
-            "wxplan: {}: note: the flight replans on each forecast product frozen at its valid time, at route.altitude_m; \
-             planning.weather = \"evolving\" and route.levels_m apply to `plan` and the console's plan, not yet to flight replans",
-            args.mission.display()
+            "wxplan: {}: note: the flight stays at route.altitude_m ({:.0} m); route.levels_m applies to `plan` and the console's plan, not yet to flight replans",
+            args.mission.display(),
+            mission.route.altitude_m
         );
     }
     let forecasts = SourceForecasts::new(&mission)?;
@@ -79,7 +79,11 @@ pub fn run_fly(args: &FlyArgs) -> anyhow::Result<bool> {
                 r.lat,
                 r.lon,
                 serde_json::to_value(r.reason)?.as_str().unwrap_or("?"),
-                if r.found { "new plan" } else { "no feasible path" },
+                match (r.found, r.evolving) {
+                    (true, true) => "new plan on the evolving weather",
+                    (true, false) => "new plan",
+                    (false, _) => "no feasible path",
+                },
                 r.iterations,
                 r.elapsed_ms
             )?;

@@ -15,6 +15,13 @@ pub trait Forecasts {
     fn reference_time(&self, _t_h: f64) -> Option<DateTime<Utc>> {
         None
     }
+
+    /// The whole source as issued by `t_h` (every valid time of its own
+    /// evolution), for planning on the evolving weather; `None` when the
+    /// forecasts are single grids only.
+    fn issued(&self, _t_h: f64) -> Option<Arc<dyn WeatherSource>> {
+        None
+    }
 }
 
 /// Forecasts from the mission's weather source, reissued at each product
@@ -80,6 +87,10 @@ impl SourceForecasts {
 impl Forecasts for SourceForecasts {
     fn reference_time(&self, t_h: f64) -> Option<DateTime<Utc>> {
         self.issued_by(t_h).info().reference_time
+    }
+
+    fn issued(&self, t_h: f64) -> Option<Arc<dyn WeatherSource>> {
+        Some(self.issued_by(t_h))
     }
 
     fn grid(&self, t_h: f64) -> Result<PlanningGrid, FlightError> {

@@ -39,6 +39,7 @@ use std::time::Instant;
 use chrono::{DateTime, Duration, Utc};
 use serde::Serialize;
 
+use crate::evolve::WeatherMode;
 use crate::geo::plane::{self, Vec2};
 use crate::grid::{Edge, GridError, GridParams, Layout, PlanningGrid, haversine_km};
 use crate::mission::{FlightParams, Mission};
@@ -93,6 +94,15 @@ pub enum FlightError {
     NoPathBeforeTakeoff { origin: String },
 }
 
+/// What one planning run gave the flight.
+struct PlanFound {
+    /// The feasible path found, if any.
+    path: Option<Vec<usize>>,
+    iterations: usize,
+    /// Planned on the evolving weather.
+    evolving: bool,
+}
+
 /// Why the flight stopped.
 #[derive(Debug, Clone, PartialEq)]
 pub enum End {
@@ -106,6 +116,10 @@ pub struct Flight<'a> {
     params: FlightParams,
     forecasts: &'a dyn Forecasts,
     iiwd: Iiwd,
+    /// With evolving weather (`planning.weather = "evolving"`), the mission
+    /// the time-dependent graph is built from (at the flight's altitude, one
+    /// level): plans are made on the issued product's own evolution.
+    evolving: Option<Mission>,
     seed: u64,
     hazards: Vec<Tracked>,
     extra_forecasts: Vec<f64>,
@@ -191,12 +205,19 @@ impl<'a> Flight<'a> {
         if mission.flight.replan_i_max > 0 {
             iiwd_params.i_max = mission.flight.replan_i_max;
         }
+        let evolving = (mission.planning.weather == WeatherMode::Evolving).then(|| {
+            let mut m = mission.clone();
+            m.route.levels_m = None;
+            m.route.altitude_m = grid.params.altitude_m;
+            m
+        });
         let mut extra: Vec<f64> = events.forecast_h.clone();
         extra.sort_by(f64::total_cmp);
         let mut f = Flight {
             params: mission.flight.clone(),
             forecasts,
             iiwd: Iiwd::new(mission.iiwd.clone()),
+            evolving,
             seed,
             hazards: events.hazard.iter().cloned().map(Tracked::new).collect(),
             extra_forecasts: extra,
@@ -226,13 +247,12 @@ impl<'a> Flight<'a> {
         f.sense_new();
         // The static plan before take-off, with the paper's I_max.
         let g = f.planning_grid(false);
-        let out = f.iiwd.plan(&g, seed, &mut RunCtl::default());
-        let Some(best) = out.best.filter(|b| b.eval.feasible()) else {
+        let Some(path) = f.plan_on(&g, seed).path else {
             return Err(FlightError::NoPathBeforeTakeoff {
                 origin: mission.origin(),
             });
         };
-        f.set_plan(best.path);
+        f.set_plan(path);
         f.iiwd.params = iiwd_params;
         let (lat, lon) = f.grid.latlon(f.cell);
         f.track.push(TrackPoint {
@@ -397,6 +417,42 @@ impl<'a> Flight<'a> {
         g
     }
 
+    /// Plans on `g` (the grid in force, the UAV at its start): on the
+    /// evolving weather when the mission asks for it and the issued product
+    /// covers the rest of the flight, else on the product frozen.
+    fn plan_on(&mut self, g: &PlanningGrid, seed: u64) -> PlanFound {
+        if let Some(p) = self.plan_evolving(g, seed) {
+            return p;
+        }
+        let out = self.iiwd.plan(g, seed, &mut RunCtl::default());
+        PlanFound {
+            path: out.best.filter(|b| b.eval.feasible()).map(|b| b.path),
+            iterations: out.iterations,
+            evolving: false,
+        }
+    }
+
+    /// IIWD on the time-dependent graph of the product issued by now, from
+    /// now to its last valid time (issue 15: a flight replans on each new
+    /// product with its own evolution). `None` when the mission plans
+    /// frozen, the forecasts have no source to evolve, the graph cannot be
+    /// built (a horizon shorter than the rest of the flight) or it has no
+    /// feasible path: the frozen plan is tried then.
+    fn plan_evolving(&self, g: &PlanningGrid, seed: u64) -> Option<PlanFound> {
+        let m = self.evolving.as_ref()?;
+        let source = self.forecasts.issued(self.t_h)?;
+        let grids = crate::evolve::build::Grids::new(Arc::new(world::MissionWorld::new(m.clone(), source)));
+        let products = crate::evolve::build::products(m, &grids.valid_times()).ok()?;
+        let graph = crate::evolve::build::graph(&grids, g, &products, self.t_h).ok()?;
+        let run = crate::evolve::iiwd::Iiwd4::new(self.iiwd.params.clone()).plan(&graph, seed, &mut RunCtl::default());
+        let path = run.best.filter(|p| p.eval.feasible())?.cells();
+        Some(PlanFound {
+            path: Some(path),
+            iterations: run.outcome.iterations,
+            evolving: true,
+        })
+    }
+
     fn set_plan(&mut self, path: Vec<usize>) {
         self.plans.push((self.t_h, path.clone()));
         self.plan = path;
@@ -408,6 +464,7 @@ impl<'a> Flight<'a> {
         let seed = self.seed.wrapping_add(1 + self.replans.len() as u64);
         let mut iterations = 0;
         let mut found = None;
+        let mut evolving = false;
         let near_hazard = self.hazards.iter().any(|t| t.known_at(self.t_h));
         for tight in [false, true] {
             if tight && !near_hazard {
@@ -420,9 +477,10 @@ impl<'a> Flight<'a> {
                 let s = s.to_vec();
                 self.iiwd.warm_start(s);
             }
-            let out = self.iiwd.plan(&g, seed, &mut RunCtl::default());
+            let out = self.plan_on(&g, seed);
             iterations += out.iterations;
-            found = out.best.filter(|b| b.eval.feasible());
+            evolving = out.evolving;
+            found = out.path;
             if found.is_some() {
                 break;
             }
@@ -435,11 +493,12 @@ impl<'a> Flight<'a> {
             lon,
             reason,
             found: ok,
+            evolving,
             iterations,
             elapsed_ms: t0.elapsed().as_secs_f64() * 1e3,
         });
-        if let Some(b) = found {
-            self.set_plan(b.path);
+        if let Some(path) = found {
+            self.set_plan(path);
             let t_h = self.t_h;
             for t in &mut self.hazards {
                 t.acknowledged = t.known_at(t_h);

@@ -20,6 +20,10 @@ pub struct Replan {
     /// Whether IIWD found a feasible path (if not, the UAV keeps its plan or
     /// keeps steering by the field, and asks again later).
     pub found: bool,
+    /// Whether the plan was made on the evolving weather (the issued
+    /// product's own forecasts from now on, `planning.weather =
+    /// "evolving"`) rather than on the product frozen at its valid time.
+    pub evolving: bool,
     pub iterations: usize,
     pub elapsed_ms: f64,
 }
