@@ -15,17 +15,25 @@
 //!    fastest of its ground speeds over the horizon (and the climb time when
 //!    it changes level), over cells free in at least one product: for every
 //!    state a least time to go that holds at every time. The same search on
-//!    lengths gives the least length to go (for C3).
-//! 2. **Forward time-dependent Dijkstra** over states (cell, level, incoming
+//!    lengths gives the least length to go (for C3). It runs over moves
+//!    (a state's cost is the least over the moves its turn limit allows, set
+//!    when the first of them is taken from the queue), with a radix heap.
+//! 2. **Forward time-dependent search** over states (cell, level, incoming
 //!    move, changes so far) on a relaxation whose arrival functions are
 //!    non-decreasing: waiting is allowed, so a move's arrival is the earliest
 //!    over departures at or after the time the state is reached
 //!    ([`TimeGraph::earliest`]); the start cell is never re-entered; the
-//!    range and repeated cells are ignored. A state reached with more changes
-//!    than one already settled at the same (cell, level, move) is dominated.
-//!    The first destination state settled gives a lower bound on the
-//!    optimum, and its walk. If the walk, flown exactly (no waits), is
-//!    feasible and arrives at the bound, it is the optimum.
+//!    range and repeated cells are ignored. It is A*: states are taken in
+//!    order of arrival plus the time to go of step 1, a consistent bound
+//!    (every relaxed move takes at least its bound-graph time, since the
+//!    ground speed between products is never above the fastest of them), so
+//!    the order among states of one (cell, level, move) is by arrival, as
+//!    in Dijkstra, and states the bound says cannot reach the destination
+//!    are never queued. A state reached with more changes than one already
+//!    settled at the same (cell, level, move) is dominated. The first
+//!    destination state settled gives a lower bound on the optimum, and its
+//!    walk. If the walk, flown exactly (no waits), is feasible and arrives
+//!    at the bound, it is the optimum.
 //! 3. **Branch and bound** otherwise (the walk waits somewhere, repeats a
 //!    cell or breaks C3): a depth-first search over simple paths with the
 //!    exact travel times and windows, children tried in order of `arrival +
@@ -89,6 +97,67 @@ impl Result4 {
     }
 }
 
+/// A monotone priority queue (a radix heap) for the backward search, whose
+/// keys never fall below the last one taken (Dijkstra on non-negative
+/// weights): non-negative finite keys compare as their bit patterns, and an
+/// entry sits in the bucket of the highest bit in which it differs from the
+/// last key taken, so it moves down at most 64 times. Equal keys come out in
+/// no particular order (the costs do not depend on it).
+struct RadixHeap {
+    last: u64,
+    buckets: [Vec<(u64, u32)>; 65],
+    len: usize,
+}
+
+impl RadixHeap {
+    fn new() -> RadixHeap {
+        RadixHeap {
+            last: 0,
+            buckets: std::array::from_fn(|_| Vec::new()),
+            len: 0,
+        }
+    }
+
+    #[inline]
+    fn bucket(&self, bits: u64) -> usize {
+        (64 - (bits ^ self.last).leading_zeros()) as usize
+    }
+
+    /// Queues `state` at `key` (finite, at least the last key taken).
+    #[inline]
+    fn push(&mut self, key: f64, state: u32) {
+        debug_assert!(key >= 0.0 && key.is_finite());
+        let bits = key.to_bits();
+        debug_assert!(bits >= self.last);
+        let b = self.bucket(bits);
+        self.buckets[b].push((bits, state));
+        self.len += 1;
+    }
+
+    /// The entry of least key.
+    fn pop(&mut self) -> Option<(f64, u32)> {
+        if self.len == 0 {
+            return None;
+        }
+        if self.buckets[0].is_empty() {
+            let i = (1..65).find(|&i| !self.buckets[i].is_empty())?;
+            let moved = std::mem::take(&mut self.buckets[i]);
+            self.last = moved.iter().map(|e| e.0).min().unwrap_or(self.last);
+            for &(bits, state) in &moved {
+                let b = self.bucket(bits);
+                self.buckets[b].push((bits, state));
+            }
+            // Keep the bucket's capacity for the entries still to come.
+            let mut moved = moved;
+            moved.clear();
+            self.buckets[i] = moved;
+        }
+        let (bits, state) = self.buckets[0].pop()?;
+        self.len -= 1;
+        Some((f64::from_bits(bits), state))
+    }
+}
+
 /// A least cost to go per state (cell, level, incoming move), indexed
 /// `(cell * L + level) * n + m`.
 #[derive(Debug, Clone)]
@@ -143,68 +212,83 @@ pub fn to_go(g: &TimeGraph, weight: Weight, ctl: &RunCtl<'_>) -> Option<ToGo4> {
         .iter()
         .map(|&(dr, dc)| g.moves.iter().position(|&x| x == (-dr, -dc)).unwrap_or(usize::MAX))
         .collect();
-    let mut has_in = vec![false; cells * nl * n];
-    for cell in 0..cells {
-        for l1 in 0..nl {
-            for m in 0..n {
-                for l2 in g.level_options(l1) {
-                    if let Some((to, _, _)) = bound_edge(g, l1, cell, m, l2) {
-                        has_in[idx(to, l2, m)] = true;
-                    }
-                }
-            }
-        }
-    }
+    // Dijkstra over moves: `edge[e]` for e = (cell, l1, m) is the least
+    // cost to go through move m out of (cell, l1), to any level; a state's
+    // cost is the least over the moves its turn limit allows, so it is set
+    // (final) when the first of them leaves the heap. Each state is then
+    // expanded once, each move queued at most once per level it ends at. A
+    // state no move of the bound graph enters keeps an infinite cost.
+    const UNSEEN: u8 = 0;
+    const SET: u8 = 1;
+    const NO_WAY_IN: u8 = 2;
     let mut val = vec![f64::INFINITY; cells * nl * n];
-    let mut heap = BinaryHeap::with_capacity(4 * cells * nl);
-    for l in 0..nl {
-        for m in 0..n {
-            let s = idx(g.dest, l, m);
-            if has_in[s] {
-                val[s] = 0.0;
-                heap.push(Queued {
-                    key: 0.0,
-                    state: s as u32,
-                });
-            }
-        }
-    }
+    let mut mark = vec![UNSEEN; cells * nl * n];
+    let mut edge = vec![f64::INFINITY; cells * nl * n];
+    let mut edge_done = vec![false; cells * nl * n];
+    let mut heap = RadixHeap::new();
     let mut settled = 0u64;
-    while let Some(Queued { key, state }) = heap.pop() {
-        let s = state as usize;
-        if key > val[s] {
-            continue;
-        }
-        settled += 1;
-        if settled.is_multiple_of(CANCEL_EVERY * 16) && ctl.cancelled() {
-            return None;
-        }
+    // Queues the moves into state `s` (cost `key` to go) from its
+    // predecessor cell; whether any move of the bound graph enters `s`.
+    let expand = |s: usize, key: f64, edge: &mut [f64], edge_done: &[bool], heap: &mut RadixHeap| {
         let (cell, l2, m) = (s / (nl * n), (s / n) % nl, s % n);
         if rev[m] == usize::MAX {
-            continue;
+            return false;
         }
-        let Some(p) = g.step(cell, rev[m]) else { continue };
-        if p == g.start || p == g.dest {
-            continue;
-        }
+        let Some(p) = g.step(cell, rev[m]) else { return false };
+        let queue = p != g.start && p != g.dest;
+        let mut way_in = false;
         for l1 in g.level_options(l2) {
-            if l1 != l2 && g.spec.max_changes == 0 {
-                continue;
-            }
             let Some((to, d, t)) = bound_edge(g, l1, p, m, l2) else {
                 continue;
             };
             debug_assert_eq!(to, cell);
+            way_in = true;
+            if !queue || (l1 != l2 && g.spec.max_changes == 0) {
+                continue;
+            }
             let cand = key + w(d, t);
-            for m_in in 0..n {
-                let ps = idx(p, l1, m_in);
-                if has_in[ps] && g.turn_ok(Some(m_in), m) && cand < val[ps] {
-                    val[ps] = cand;
-                    heap.push(Queued {
-                        key: cand,
-                        state: ps as u32,
-                    });
+            let e = idx(p, l1, m);
+            if !edge_done[e] && cand < edge[e] {
+                edge[e] = cand;
+                heap.push(cand, e as u32);
+            }
+        }
+        way_in
+    };
+    for l in 0..nl {
+        for m in 0..n {
+            let s = idx(g.dest, l, m);
+            if expand(s, 0.0, &mut edge, &edge_done, &mut heap) {
+                val[s] = 0.0;
+                mark[s] = SET;
+                settled += 1;
+            } else {
+                mark[s] = NO_WAY_IN;
+            }
+        }
+    }
+    while let Some((key, state)) = heap.pop() {
+        let e = state as usize;
+        if edge_done[e] {
+            continue;
+        }
+        edge_done[e] = true;
+        let m = e % n;
+        let base = e - m;
+        for m_in in 0..n {
+            let s = base + m_in;
+            if mark[s] != UNSEEN || !g.turn_ok(Some(m_in), m) {
+                continue;
+            }
+            if expand(s, key, &mut edge, &edge_done, &mut heap) {
+                val[s] = key;
+                mark[s] = SET;
+                settled += 1;
+                if settled.is_multiple_of(CANCEL_EVERY * 16) && ctl.cancelled() {
+                    return None;
                 }
+            } else {
+                mark[s] = NO_WAY_IN;
             }
         }
     }
@@ -239,7 +323,7 @@ struct Relaxed {
 
 /// The forward time-dependent Dijkstra on the waiting relaxation; `None`
 /// inside when the destination is unreachable, outer `None` when cancelled.
-fn forward(g: &TimeGraph, ctl: &RunCtl<'_>, work: &mut u64) -> Option<Option<Relaxed>> {
+fn forward(g: &TimeGraph, time: &ToGo4, ctl: &RunCtl<'_>, work: &mut u64) -> Option<Option<Relaxed>> {
     let n = g.n_moves;
     let nl = g.n_levels();
     let nc = if nl == 1 { 1 } else { g.spec.max_changes + 1 };
@@ -255,16 +339,17 @@ fn forward(g: &TimeGraph, ctl: &RunCtl<'_>, work: &mut u64) -> Option<Option<Rel
     let mut heap = BinaryHeap::new();
     tau[start_state] = g.spec.depart_h;
     heap.push(Queued {
-        key: g.spec.depart_h,
+        key: g.spec.depart_h + time.at_start,
         state: start_state as u32,
     });
     let mut steps = 0u64;
     let mut found = None;
-    while let Some(Queued { key: t, state }) = heap.pop() {
+    while let Some(Queued { state, .. }) = heap.pop() {
         let s = state as usize;
-        if settled[s] || t > tau[s] {
+        if settled[s] {
             continue;
         }
+        let t = tau[s];
         settled[s] = true;
         steps += 1;
         if steps.is_multiple_of(CANCEL_EVERY) && ctl.cancelled() {
@@ -303,6 +388,10 @@ fn forward(g: &TimeGraph, ctl: &RunCtl<'_>, work: &mut u64) -> Option<Option<Rel
                 if usize::from(min_c[key2]) <= c2 {
                     continue;
                 }
+                let h = time.per_state[key2];
+                if !h.is_finite() {
+                    continue;
+                }
                 let Some(a) = g.earliest(l, cell, m, l2, t) else {
                     continue;
                 };
@@ -311,7 +400,7 @@ fn forward(g: &TimeGraph, ctl: &RunCtl<'_>, work: &mut u64) -> Option<Option<Rel
                     tau[s2] = a;
                     pred[s2] = s as u32;
                     heap.push(Queued {
-                        key: a,
+                        key: a + h,
                         state: s2 as u32,
                     });
                 }
@@ -597,7 +686,7 @@ pub fn solve(g: &TimeGraph, params: &OptimalParams, ctl: &mut RunCtl<'_>) -> Res
         return finish(out, ctl);
     }
     out.lower_bound_h = time.at_start;
-    let Some(relaxed) = forward(g, ctl, &mut out.work) else {
+    let Some(relaxed) = forward(g, &time, ctl, &mut out.work) else {
         return cancelled(out, ctl);
     };
     let Some(relaxed) = relaxed else {
