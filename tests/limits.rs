@@ -235,3 +235,88 @@ fn at_the_grid_cap_the_default_budget_admits_every_planner_with_eight_moves() {
     };
     assert!(limits::estimate(Algorithm::Optimal, &m, wide).peak > limits::budget_bytes(&m));
 }
+
+/// A mission on evolving weather, over `levels` when given.
+fn evolving(mut m: Mission, levels: Option<Vec<f64>>) -> Mission {
+    m.planning.weather = wxplan::evolve::WeatherMode::Evolving;
+    m.route.levels_m = levels;
+    m
+}
+
+#[test]
+fn the_4d_estimate_bounds_what_the_time_dependent_planners_allocate() {
+    for (name, levels) in [
+        ("classroom.toml", None),
+        ("classroom.toml", Some(vec![4500.0, 6000.0, 7500.0])),
+        ("kmg-dlc.toml", Some(vec![5250.0, 6000.0, 6750.0])),
+    ] {
+        let s = setup(name);
+        let mut m = evolving(s.mission.clone(), levels.clone());
+        m.iiwd.i_max = 3;
+        let source = wxplan::world::open_weather(&m).unwrap_or_else(|e| panic!("{e:#}"));
+        let products = wxplan::evolve::build::products(&m, source.valid_times()).unwrap_or_else(|e| panic!("{e}"));
+        let shape = limits::Shape4::of(&m, &s.grid, products.len());
+        drop(source);
+        for algo in [Algorithm::Optimal, Algorithm::Iiwd, Algorithm::IiwdPaper] {
+            let est = limits::plan4_bytes(algo, &m, shape);
+            // Each planner opens the weather and builds every grid itself.
+            let (out, peak) = peak_of(|| run(algo.planner(&m).as_mut(), &s.grid, 1));
+            assert!(
+                out.best.is_some() || algo != Algorithm::Optimal,
+                "{name}: {}",
+                out.variant
+            );
+            drop(out);
+            println!(
+                "{name} {levels:?} {}: measured {peak} B, estimated {est} B ({} products)",
+                algo.name(),
+                products.len()
+            );
+            assert!(peak <= est, "{name} {levels:?} {}: {peak} > {est}", algo.name());
+        }
+    }
+}
+
+#[test]
+fn a_big_level_mission_is_refused_before_it_plans_in_one_line() {
+    // KMG-DLC over five levels at 0.1 degree: within the default budget on
+    // the 2D estimate (the grid at take-off), far above it on the 4D one.
+    let extra = "[planning]\nweather = \"evolving\"\n";
+    let text = std::fs::read_to_string(mission_dir().join("kmg-dlc.toml")).expect("mission");
+    let text = text
+        .replace(
+            "takeoff = 2020-05-26T00:00:00Z",
+            "takeoff = 2020-05-26T00:00:00Z\nlevels_m = [4500.0, 5250.0, 6000.0, 6750.0, 7500.0]",
+        )
+        .replace("resolution_deg = 0.25", "resolution_deg = 0.1");
+    let dir = std::env::temp_dir().join(format!("wxplan-limits-levels-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join("kmg-dlc-levels.toml");
+    std::fs::write(&path, format!("{text}\n{extra}")).expect("write mission");
+    let p = path.to_string_lossy().into_owned();
+    let s = Setup::load(&path).unwrap_or_else(|e| panic!("{e:#}"));
+    assert!(limits::check_plan(Algorithm::Optimal, &s.mission, &s.grid).is_ok());
+    let products = wxplan::evolve::build::products(&s.mission, s.source.valid_times()).expect("products");
+    let shape = limits::Shape4::of(&s.mission, &s.grid, products.len());
+    assert_eq!((shape.levels, shape.changes), (5, 5));
+    let est = limits::plan4_bytes(Algorithm::Optimal, &s.mission, shape);
+    assert!(est > limits::budget_bytes(&s.mission), "{est}");
+    for algo in ["optimal", "iiwd"] {
+        let (code, out, err) = wxplan(&["plan", &p, "--algo", algo, "--json"]);
+        assert_eq!(code, 2, "{algo}: {err}");
+        assert!(out.is_empty(), "{algo}: {out}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.starts_with(&format!(
+                "wxplan: {p}: plan --algo {algo} over 5 level(s) and {} product(s) would need about ",
+                products.len()
+            )),
+            "{err}"
+        );
+        assert!(
+            err.contains("above the limit of 2.00 GiB ([limits] memory_mb = 2048)"),
+            "{err}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}

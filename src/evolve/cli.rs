@@ -129,6 +129,11 @@ pub fn run_plan(args: &PlanArgs, setup: Setup) -> anyhow::Result<bool> {
     let m = setup.mission.clone();
     let grids = Grids::new(Arc::new(MissionWorld::new(m.clone(), setup.source.clone())));
     let base = &setup.grid;
+    // The memory of the whole run, over every product it may use, refused
+    // above the budget before any grid of another product is built.
+    let n_products = build::products(&m, &grids.valid_times()).map_err(|e| anyhow!(e))?.len();
+    crate::planner::limits::check_plan4(args.algo, &m, base, n_products)
+        .map_err(|e| anyhow::Error::new(e).context(m.origin()))?;
     let t0 = Instant::now();
     let mut ctl = RunCtl::default();
     // The exact optimum: the answer for `optimal`, the yardstick otherwise.

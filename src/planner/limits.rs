@@ -10,6 +10,13 @@
 //! [`check`] refuses a run whose estimate exceeds the budget, `[limits]
 //! memory_mb` (default 2048), before anything is allocated.
 //!
+//! On the time-dependent graph (evolving weather or flight levels,
+//! [`check_plan4`]) the estimate adds the grids of every (level, product)
+//! and the graph built from them, the exact 4D search (its forward states
+//! carry the change count), and IIWD's soil per level option; it counts
+//! every product from take-off, since the optimum's horizon may grow to the
+//! last, and is refused in the same line before any other grid is built.
+//!
 //! The estimate is an upper bound for the normal course of a run: the exact
 //! optimum is counted with every stage of its branch and bound (most runs
 //! use one array of the five); Q-learning's table with the turn limit's
@@ -190,6 +197,132 @@ fn iiwd(p: &IiwdParams, s: Shape) -> Estimate {
         peak: 2 * s.per_state() + to_go + F64 * s.cells + visits + paths,
         retained: s.per_state(),
     }
+}
+
+/// The shape of a time-dependent graph ([`crate::evolve::TimeGraph`]): the
+/// grid's, its flight levels and products, and the change counts the exact
+/// search tells apart (`max_level_changes + 1` over levels, 1 at one level).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shape4 {
+    pub plane: Shape,
+    pub levels: u64,
+    pub products: u64,
+    pub changes: u64,
+}
+
+impl Shape4 {
+    /// The shape of a mission's graph over `products` products on `grid`.
+    pub fn of(mission: &Mission, grid: &PlanningGrid, products: usize) -> Shape4 {
+        let levels = crate::evolve::levels(mission).0.len().max(1) as u64;
+        Shape4 {
+            plane: Shape::of(grid),
+            levels,
+            products: products.max(1) as u64,
+            changes: if levels > 1 {
+                mission.route.max_level_changes as u64 + 1
+            } else {
+                1
+            },
+        }
+    }
+
+    /// States (cell, level, incoming move) of the backward search.
+    fn states(&self) -> u64 {
+        self.plane.states() * self.levels
+    }
+
+    /// The planning grids of every (level, product) the graph is built
+    /// from, each as it is stored: cells and edges.
+    fn grids(&self) -> u64 {
+        let cell = std::mem::size_of::<crate::grid::Cell>() as u64;
+        let edge = std::mem::size_of::<Option<crate::grid::Edge>>() as u64;
+        let one = self.plane.cells * cell + self.plane.states() * edge + F64 * (self.plane.rows + self.plane.cols);
+        self.levels * self.products * one
+    }
+
+    /// The graph's arrays: per (level, cell, move, product) a ground speed;
+    /// per (level, cell, product) the window index, the blocking reason and
+    /// the risk; per (level, cell, move) the fastest speed; per (cell, move)
+    /// the cell reached, the length and (while it is built) the heading.
+    fn graph(&self) -> u64 {
+        let blocked = std::mem::size_of::<Option<crate::meteo::Infeasible>>() as u64;
+        let (lc, p) = (self.levels * self.plane.cells, self.products);
+        F64 * self.states() * p
+            + lc * p * (2 + blocked + F64)
+            + F64 * self.states()
+            + lc
+            + self.plane.states() * (4 + 2 * F64)
+    }
+
+    /// One backward search while it runs: cost, mark, move cost and move
+    /// flag per state, and the radix heap (the allowance of the 2D search's
+    /// queue, twice for the buckets' spare capacity).
+    fn backward(&self) -> u64 {
+        let s = self.states();
+        s * (F64 + 1 + F64 + 1) + 2 * QUEUED * (s / 4).max(1024)
+    }
+
+    /// The forward search: arrival, predecessor and settled flag per state
+    /// with its change count, the fewest changes per state, and its queue.
+    fn forward(&self) -> u64 {
+        let s = self.states() * self.changes + 1;
+        s * (F64 + 4 + 1) + self.states() + QUEUED * (s / 4).max(1024)
+    }
+
+    /// The exact 4D search: both bounds kept (time, then length) and at its
+    /// peak the forward search or the second backward search or the branch
+    /// and bound's stack (counted together: an upper bound).
+    fn optimum(&self) -> u64 {
+        let stack = self.plane.depth_max * (32 + self.plane.moves * 3 * 32);
+        2 * F64 * self.states() + self.forward() + self.backward() + stack + self.plane.cells
+    }
+
+    /// IIWD on the graph: soil per move and level option, both bounds (one
+    /// kept while the other runs), the drops' marks and paths.
+    fn iiwd(&self, p: &IiwdParams) -> u64 {
+        let soil = F64 * self.states() * 3;
+        let bounds = F64 * self.states() + self.backward();
+        let drops = p.n_iwd as u64 * (self.plane.cells + 24 * (self.plane.step_max(p.step_max) + 1));
+        soil + bounds + drops + 16 * (self.plane.step_max(p.step_max) + 1)
+    }
+}
+
+/// The estimated working memory (bytes) of `plan --algo ALGO` on the
+/// time-dependent graph (evolving weather or flight levels): the grids of
+/// every (level, product) and the graph, the exact optimum (it always runs
+/// first, as the answer or the yardstick), then, while that graph is kept,
+/// IIWD on a second graph or a 2D planner's run on the grid at take-off and
+/// its path flown on a second graph.
+pub fn plan4_bytes(algo: Algorithm, mission: &Mission, shape: Shape4) -> u64 {
+    let built = shape.grids() + shape.graph();
+    let then = match algo {
+        Algorithm::Optimal => 0,
+        Algorithm::Iiwd => shape.graph() + shape.iiwd(&mission.iiwd),
+        Algorithm::IiwdPaper => shape.graph() + shape.iiwd(&mission.iiwd.literal()),
+        other => shape.graph() + estimate(other, mission, shape.plane).peak,
+    };
+    built + shape.optimum().max(then)
+}
+
+/// Refuses `plan --algo ALGO` on the time-dependent graph of `products`
+/// products above the mission's budget.
+pub fn check_plan4(
+    algo: Algorithm,
+    mission: &Mission,
+    grid: &PlanningGrid,
+    products: usize,
+) -> Result<u64, OverBudget> {
+    let shape = Shape4::of(mission, grid, products);
+    check(
+        format!(
+            "plan --algo {} over {} level(s) and {} product(s)",
+            algo.name(),
+            shape.levels,
+            shape.products
+        ),
+        plan4_bytes(algo, mission, shape),
+        mission,
+    )
 }
 
 /// A run refused for its memory.
