@@ -131,16 +131,16 @@ fn plan_json_on_evolving_weather_and_levels_carries_times_and_levels() {
     assert!(products.len() >= 2, "a flight of hours crosses products: {products:?}");
     // The frozen plan of another heuristic, flown on the same weather: never
     // faster than the 4D optimum when it is feasible.
-    let (_, out, _) = wxplan(&["plan", ev, "--json", "--algo", "aco", "--iterations", "20"]);
-    let aco: Value = serde_json::from_str(&out).expect("JSON");
+    let (_, out, _) = wxplan(&["plan", ev, "--json", "--algo", "ga", "--iterations", "20"]);
+    let ga: Value = serde_json::from_str(&out).expect("JSON");
     assert!(
-        aco["planned_on"].as_str().is_some_and(|s| s.starts_with("frozen")),
+        ga["planned_on"].as_str().is_some_and(|s| s.starts_with("frozen")),
         "{}",
-        aco["planned_on"]
+        ga["planned_on"]
     );
-    if aco["feasible"] == Value::Bool(true) {
+    if ga["feasible"] == Value::Bool(true) {
         let (a, o) = (
-            aco["metrics"]["flight_time_h"].as_f64(),
+            ga["metrics"]["flight_time_h"].as_f64(),
             v["metrics"]["flight_time_h"].as_f64(),
         );
         assert!(a >= o.map(|o| o - 1e-9), "{a:?} {o:?}");
@@ -165,6 +165,13 @@ fn plan_json_on_evolving_weather_and_levels_carries_times_and_levels() {
     let iiwd = json(&["plan", lv, "--json", "--algo", "iiwd", "--iterations", "10"]);
     check_points(&iiwd, &[4500.0, 6000.0, 7500.0]);
     assert!(iiwd["metrics"]["flight_time_h"].as_f64() >= t3.map(|t| t - 1e-9));
+    // ACO plans on the time-dependent graph too, over the levels.
+    for (mission, levels, optimum) in [(ev, &[6000.0][..], t1), (lv, &[4500.0, 6000.0, 7500.0][..], t3)] {
+        let aco = json(&["plan", mission, "--json", "--algo", "aco", "--iterations", "20"]);
+        assert_eq!(aco["planned_on"], "time-dependent graph", "{}", aco["planned_on"]);
+        check_points(&aco, levels);
+        assert!(aco["metrics"]["flight_time_h"].as_f64() >= optimum.map(|t| t - 1e-9));
+    }
 }
 
 #[test]

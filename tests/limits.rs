@@ -257,7 +257,13 @@ fn the_4d_estimate_bounds_what_the_time_dependent_planners_allocate() {
         let products = wxplan::evolve::build::products(&m, source.valid_times()).unwrap_or_else(|e| panic!("{e}"));
         let shape = limits::Shape4::of(&m, &s.grid, products.len());
         drop(source);
-        for algo in [Algorithm::Optimal, Algorithm::Iiwd, Algorithm::IiwdPaper] {
+        m.aco.iterations = 3;
+        for algo in [
+            Algorithm::Optimal,
+            Algorithm::Iiwd,
+            Algorithm::IiwdPaper,
+            Algorithm::Aco,
+        ] {
             let est = limits::plan4_bytes(algo, &m, shape);
             // Each planner opens the weather and builds every grid itself.
             let (out, peak) = peak_of(|| run(algo.planner(&m).as_mut(), &s.grid, 1));

@@ -4,8 +4,9 @@
 //! level `level_m`, and the products the flight used).
 //!
 //! `plan --algo optimal` searches the time-dependent graph exactly. IIWD
-//! runs on the time-dependent graph too ([`super::iiwd`]). The other
-//! heuristics (ACO, GA, Q-learning) plan on the product in force at
+//! and ACO run on the time-dependent graph too ([`super::iiwd`],
+//! [`super::aco`]). The other heuristics (GA, Q-learning) plan on the
+//! product in force at
 //! take-off at the start level, as today (the frozen plan), and their path is
 //! then flown on the time-dependent graph: the report's numbers are what
 //! the aircraft would take on the evolving weather, and `planned_on` says
@@ -156,6 +157,13 @@ pub fn run_plan(args: &PlanArgs, setup: Setup) -> anyhow::Result<bool> {
                 m.iiwd.clone()
             };
             let r = super::iiwd::Iiwd4::new(params).plan(&g, args.seed, &mut ctl);
+            let ms = t1.elapsed().as_secs_f64() * 1e3;
+            (r.outcome, r.best, g, "time-dependent graph", ms)
+        }
+        Algorithm::Aco => {
+            let g = full_graph(&grids, base)?;
+            let t1 = Instant::now();
+            let r = super::aco::Aco4::new(m.aco.clone()).plan(&g, args.seed, &mut ctl);
             let ms = t1.elapsed().as_secs_f64() * 1e3;
             (r.outcome, r.best, g, "time-dependent graph", ms)
         }

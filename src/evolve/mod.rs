@@ -15,6 +15,7 @@
 //!   -> optimal4d::solve -> Plan4 (cell, level, t_h per point)
 //! ```
 
+pub mod aco;
 pub mod build;
 pub mod cli;
 pub mod config;

@@ -287,18 +287,31 @@ impl Shape4 {
     }
 }
 
+impl Shape4 {
+    /// ACO on the graph: pheromone per move and level option, both bounds
+    /// kept (the second computed while the first is), an ant's marks and
+    /// walk, the iteration's and the best walk.
+    fn aco(&self, p: &crate::mission::AcoParams) -> u64 {
+        let tau = F64 * self.states() * 3;
+        let bounds = F64 * self.states() + self.backward();
+        let walk = 3 * 24 * (self.plane.step_max(p.step_max) + 1);
+        tau + bounds + self.plane.cells + walk
+    }
+}
+
 /// The estimated working memory (bytes) of `plan --algo ALGO` on the
 /// time-dependent graph (evolving weather or flight levels): the grids of
 /// every (level, product) and the graph, the exact optimum (it always runs
 /// first, as the answer or the yardstick), then, while that graph is kept,
-/// IIWD on a second graph or a 2D planner's run on the grid at take-off and
-/// its path flown on a second graph.
+/// IIWD or ACO on a second graph, or a 2D planner's run on the grid at
+/// take-off and its path flown on a second graph.
 pub fn plan4_bytes(algo: Algorithm, mission: &Mission, shape: Shape4) -> u64 {
     let built = shape.grids() + shape.graph();
     let then = match algo {
         Algorithm::Optimal => 0,
         Algorithm::Iiwd => shape.graph() + shape.iiwd(&mission.iiwd),
         Algorithm::IiwdPaper => shape.graph() + shape.iiwd(&mission.iiwd.literal()),
+        Algorithm::Aco => shape.graph() + shape.aco(&mission.aco),
         other => shape.graph() + estimate(other, mission, shape.plane).peak,
     };
     built + shape.optimum().max(then)

@@ -227,6 +227,9 @@ impl Algorithm {
                 Box::new(optimal4d::Optimal4d::new(mission.clone()))
             }
             Algorithm::Optimal => Box::new(optimal::Optimal::new(mission.optimal.clone())),
+            Algorithm::Aco if crate::evolve::active(mission) => {
+                Box::new(crate::evolve::aco::Aco4Planner::new(mission.clone()))
+            }
             Algorithm::Aco => Box::new(aco::Aco::new(mission.aco.clone())),
             Algorithm::Ga => Box::new(ga::Ga::new(mission.ga.clone())),
             Algorithm::Qlearn => Box::new(qlearn::Qlearn::new(mission.qlearn.clone(), qlearn::Reward::Paper)),

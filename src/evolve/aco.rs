@@ -1,0 +1,400 @@
+//! ACO on the time-dependent graph ([`TimeGraph`]): evolving weather, flight
+//! levels, or both.
+//!
+//! The static MAX-MIN ant system ([`crate::planner::aco`]) with the same
+//! parameters, on the graph IIWD's 4D drops flow on ([`super::iiwd`]):
+//!
+//! - An ant carries its clock: it leaves the start at the departure time and
+//!   each move takes its exact time at the ant's departure from its cell
+//!   ([`TimeGraph::arrive`]); a move is a candidate only when it is a move
+//!   at that time (ground speed, horizon, feasibility windows), within the
+//!   turn limit, to a cell the ant has not visited, within the change limit,
+//!   and with the destination still in range by the least length to go.
+//! - Pheromone lies on the edges of the level graph: (cell, level, move,
+//!   level reached).
+//! - P ~ tau^alpha * eta^beta * goal with eta = 1 / (the move's time at its
+//!   departure) (the risk is a metric only on this graph, so it does not
+//!   weight eta as it does in the static ACO), and the goal term of IIWD's
+//!   4D drops: along the least time to go (`goal = path`), the great-circle
+//!   decrease per km (`great-circle`), or 1 (`none`).
+//! - Evaporation, the best ant's deposit q * T_lb / T (T its flight time,
+//!   T_lb the least time to go at the start) and the bounds [tau_min,
+//!   tau_max] as in the static ACO.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::graph::TimeGraph;
+use super::iiwd::Run4;
+use super::path::{Plan4, evaluate};
+use crate::grid::haversine_km;
+use crate::mission::{AcoParams, Deposit, GoalMeasure};
+use crate::planner::optimal4d::{self, Weight};
+use crate::planner::{Fates, Found, Outcome, Progress, RunCtl, Status};
+
+/// ACO on a [`TimeGraph`].
+pub struct Aco4 {
+    pub params: AcoParams,
+}
+
+/// An ant's walk: its path, the pheromone edges it used and its arrival.
+#[derive(Debug, Clone)]
+struct Walk {
+    path: Vec<(usize, usize)>,
+    edges: Vec<usize>,
+    t: f64,
+}
+
+/// A candidate move.
+#[derive(Debug, Clone, Copy)]
+struct Cand {
+    m: usize,
+    to: usize,
+    l2: usize,
+    t2: f64,
+    edge: usize,
+    weight: f64,
+}
+
+impl Aco4 {
+    pub fn new(params: AcoParams) -> Aco4 {
+        Aco4 { params }
+    }
+
+    pub fn variant(&self) -> String {
+        let p = &self.params;
+        let dep = match p.deposit {
+            Deposit::IterationBest => "iteration-best",
+            Deposit::BestSoFar => "best-so-far",
+        };
+        let goal = match p.goal {
+            GoalMeasure::Path => format!("goal time-to-go beta {}", p.goal_beta),
+            GoalMeasure::GreatCircle => format!("great-circle goal beta {}", p.goal_beta),
+            GoalMeasure::None => "no goal term".into(),
+        };
+        format!(
+            "4d, {} ants, alpha {}, beta {}, {goal}, rho {}, {dep} deposit",
+            p.n_ants, p.alpha, p.beta, p.rho
+        )
+    }
+
+    /// Pheromone index of the move from (cell, l1) by m to l2.
+    fn edge(g: &TimeGraph, l1: usize, cell: usize, m: usize, l2: usize) -> usize {
+        let dl = l2 + 1 - l1; // 0 down, 1 level, 2 up
+        ((l1 * g.n_cells() + cell) * g.n_moves + m) * 3 + dl
+    }
+
+    /// Runs on `g` with `seed`.
+    pub fn plan(&self, g: &TimeGraph, seed: u64, ctl: &mut RunCtl<'_>) -> Run4 {
+        let p = self.params.clone();
+        let n = g.n_moves;
+        let nl = g.n_levels();
+        let none = |status: Status| Run4 {
+            outcome: Outcome {
+                algorithm: "aco",
+                variant: self.variant(),
+                best: None,
+                status,
+                iterations: 0,
+                last_fates: Fates::default(),
+                work: 0,
+                proven_optimal: false,
+            },
+            best: None,
+        };
+        let (Some(time_go), Some(len_go)) = (
+            optimal4d::to_go(g, Weight::Time, ctl),
+            optimal4d::to_go(g, Weight::Length, ctl),
+        ) else {
+            return none(Status::Cancelled);
+        };
+        let t_lb = time_go.at_start;
+        let state = |cell: usize, l: usize, m: usize| (cell * nl + l) * n + m;
+        let (dla, dlo) = g.latlon(g.dest);
+        let gc = |c: usize| {
+            let (la, lo) = g.latlon(c);
+            haversine_km(la, lo, dla, dlo)
+        };
+        let step_max = if p.step_max == 0 {
+            4 * (g.rows + g.cols)
+        } else {
+            p.step_max
+        };
+        let mut tau = vec![p.tau_init.clamp(p.tau_min, p.tau_max); nl * g.n_cells() * n * 3];
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut visited = vec![false; g.n_cells()];
+        let mut cand: Vec<Cand> = Vec::new();
+        let mut best: Option<(Walk, usize)> = None;
+        let mut status = Status::Done;
+        let mut iterations = 0;
+        let mut last_fates = Fates::default();
+        for it in 1..=p.iterations {
+            if ctl.cancelled() {
+                status = Status::Cancelled;
+                break;
+            }
+            let mut fates = Fates::default();
+            let mut ib: Option<Walk> = None;
+            for _ in 0..p.n_ants {
+                visited.iter_mut().for_each(|x| *x = false);
+                visited[g.start] = true;
+                let (mut cell, mut level, mut changes) = (g.start, g.spec.start_level, 0usize);
+                let (mut t, mut dist, mut prev) = (g.spec.depart_h, 0.0, None::<usize>);
+                let mut walk = Walk {
+                    path: vec![(cell, level)],
+                    edges: Vec::new(),
+                    t,
+                };
+                let mut arrived = false;
+                let mut steps = 0;
+                loop {
+                    if steps >= step_max {
+                        fates.step_max += 1;
+                        break;
+                    }
+                    steps += 1;
+                    let (mut saw_visited, mut saw_range) = (false, false);
+                    cand.clear();
+                    let here_go = match prev {
+                        None => time_go.at_start,
+                        Some(m) => time_go.per_state[state(cell, level, m)],
+                    };
+                    for m in 0..n {
+                        if !g.turn_ok(prev, m) || !g.long_enough(cell, m) {
+                            continue;
+                        }
+                        let Some(to) = g.step(cell, m) else { continue };
+                        if visited[to] {
+                            saw_visited = true;
+                            continue;
+                        }
+                        let d2 = dist + g.dist_km(cell, m);
+                        for l2 in g.level_options(level) {
+                            if changes + usize::from(l2 != level) > g.spec.max_changes {
+                                continue;
+                            }
+                            let rest = if to == g.dest {
+                                0.0
+                            } else {
+                                len_go.per_state[state(to, l2, m)]
+                            };
+                            if d2 + rest > g.l_max_km {
+                                saw_range = true;
+                                continue;
+                            }
+                            let Some(t2) = g.arrive(level, cell, m, l2, t) else {
+                                continue;
+                            };
+                            let dt = (t2 - t).max(1e-12);
+                            let eta = 1.0 / dt;
+                            let goal = match p.goal {
+                                GoalMeasure::Path => {
+                                    let there = if to == g.dest {
+                                        0.0
+                                    } else {
+                                        time_go.per_state[state(to, l2, m)]
+                                    };
+                                    (p.goal_beta * ((here_go - there) / dt - 1.0)).exp()
+                                }
+                                GoalMeasure::GreatCircle => {
+                                    let prog = gc(cell) - gc(to);
+                                    (p.goal_beta * (prog / g.dist_km(cell, m) - 1.0)).exp()
+                                }
+                                GoalMeasure::None => 1.0,
+                            };
+                            let edge = Self::edge(g, level, cell, m, l2);
+                            let ph = if p.alpha == 1.0 {
+                                tau[edge]
+                            } else {
+                                tau[edge].powf(p.alpha)
+                            };
+                            let e = if p.beta == 1.0 { eta } else { eta.powf(p.beta) };
+                            let w = ph * e * goal;
+                            if !(w.is_finite() && w > 0.0) {
+                                continue;
+                            }
+                            cand.push(Cand {
+                                m,
+                                to,
+                                l2,
+                                t2,
+                                edge,
+                                weight: w,
+                            });
+                        }
+                    }
+                    if cand.is_empty() {
+                        if saw_visited {
+                            fates.revisit += 1;
+                        } else if saw_range {
+                            fates.range += 1;
+                        } else {
+                            fates.dead_end += 1;
+                        }
+                        break;
+                    }
+                    let total: f64 = cand.iter().map(|c| c.weight).sum();
+                    let mut r = rng.random::<f64>() * total;
+                    let mut pick = cand.len() - 1;
+                    for (i, c) in cand.iter().enumerate() {
+                        if r < c.weight {
+                            pick = i;
+                            break;
+                        }
+                        r -= c.weight;
+                    }
+                    let c = cand[pick];
+                    dist += g.dist_km(cell, c.m);
+                    changes += usize::from(c.l2 != level);
+                    t = c.t2;
+                    prev = Some(c.m);
+                    cell = c.to;
+                    level = c.l2;
+                    walk.path.push((cell, level));
+                    walk.edges.push(c.edge);
+                    visited[cell] = true;
+                    if cell == g.dest {
+                        arrived = true;
+                        fates.arrived += 1;
+                        break;
+                    }
+                }
+                walk.t = t;
+                if arrived && ib.as_ref().is_none_or(|b| walk.t < b.t) {
+                    ib = Some(walk);
+                }
+            }
+            let it_found = ib.as_ref().map(|w| Found {
+                path: w.path.iter().map(|x| x.0).collect(),
+                eval: evaluate(g, &w.path).1.as_evaluation(),
+                iteration: it,
+            });
+            if let Some(w) = &ib
+                && best.as_ref().is_none_or(|(b, _)| w.t < b.t)
+            {
+                best = Some((w.clone(), it));
+            }
+            // Evaporation, then the best ant's deposit, then the bounds.
+            let keep = 1.0 - p.rho;
+            for x in tau.iter_mut() {
+                *x *= keep;
+            }
+            let depositor = match p.deposit {
+                Deposit::IterationBest => ib.as_ref(),
+                Deposit::BestSoFar => best.as_ref().map(|b| &b.0),
+            };
+            if let Some(w) = depositor {
+                let amount = p.q * t_lb / (w.t - g.spec.depart_h).max(1e-12);
+                for &e in &w.edges {
+                    tau[e] += amount;
+                }
+            }
+            for x in tau.iter_mut() {
+                *x = x.clamp(p.tau_min, p.tau_max);
+            }
+            iterations = it;
+            last_fates = fates;
+            let best_found = best.as_ref().map(|(w, i)| Found {
+                path: w.path.iter().map(|x| x.0).collect(),
+                eval: evaluate(g, &w.path).1.as_evaluation(),
+                iteration: *i,
+            });
+            ctl.report(&Progress {
+                iteration: it,
+                total: p.iterations,
+                best: best_found.as_ref(),
+                iteration_best: it_found.as_ref(),
+                fates,
+                distinct: 0,
+                soil: None,
+                visits: None,
+            });
+        }
+        let plan = best.map(|(w, it)| {
+            let (points, eval) = evaluate(g, &w.path);
+            (
+                Plan4 {
+                    path: w.path,
+                    points,
+                    eval,
+                },
+                it,
+            )
+        });
+        let found = plan.as_ref().map(|(pl, it)| Found {
+            path: pl.cells(),
+            eval: pl.eval.as_evaluation(),
+            iteration: *it,
+        });
+        let status = if found.is_none() && status == Status::Done {
+            Status::NoFeasiblePath
+        } else {
+            status
+        };
+        Run4 {
+            outcome: Outcome {
+                algorithm: "aco",
+                variant: self.variant(),
+                best: found,
+                status,
+                iterations,
+                last_fates,
+                work: (iterations * p.n_ants) as u64,
+                proven_optimal: false,
+            },
+            best: plan.map(|x| x.0),
+        }
+    }
+}
+
+/// ACO on the mission's time-dependent graph behind the planner trait, with
+/// the grid it is given as the base (endpoints, hazards, flight state). The
+/// mission's weather is opened on the first run and kept.
+pub struct Aco4Planner {
+    mission: crate::mission::Mission,
+    grids: Option<std::sync::Arc<super::build::Grids>>,
+}
+
+impl Aco4Planner {
+    pub fn new(mission: crate::mission::Mission) -> Aco4Planner {
+        Aco4Planner { mission, grids: None }
+    }
+}
+
+impl crate::planner::Planner for Aco4Planner {
+    fn name(&self) -> &'static str {
+        "aco"
+    }
+
+    fn plan(&mut self, grid: &crate::grid::PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
+        let aco = Aco4::new(self.mission.aco.clone());
+        let failed = |e: String| Outcome {
+            algorithm: "aco",
+            variant: format!("error: {e}"),
+            best: None,
+            status: Status::NoFeasiblePath,
+            iterations: 0,
+            last_fates: Fates::default(),
+            work: 0,
+            proven_optimal: false,
+        };
+        let grids = match &self.grids {
+            Some(g) => g.clone(),
+            None => match super::build::Grids::open(&self.mission) {
+                Ok(g) => {
+                    let g = std::sync::Arc::new(g);
+                    self.grids = Some(g.clone());
+                    g
+                }
+                Err(e) => return failed(format!("{e:#}")),
+            },
+        };
+        let m = grids.mission();
+        let graph = super::build::products(m, &grids.valid_times())
+            .and_then(|all| super::build::graph(&grids, grid, &all, 0.0));
+        match graph {
+            Ok(g) => aco.plan(&g, seed, ctl).outcome,
+            Err(e) => failed(e),
+        }
+    }
+}
