@@ -4,8 +4,9 @@
 //! level `level_m`, and the products the flight used).
 //!
 //! `plan --algo optimal` searches the time-dependent graph exactly. IIWD
-//! runs on the time-dependent graph too ([`super::iiwd`]). The other
-//! heuristics (ACO, GA, Q-learning) plan on the product in force at
+//! and ACO run on the time-dependent graph too ([`super::iiwd`],
+//! [`super::aco`]). The other heuristics (GA, Q-learning) plan on the
+//! product in force at
 //! take-off at the start level, as today (the frozen plan), and their path is
 //! then flown on the time-dependent graph: the report's numbers are what
 //! the aircraft would take on the evolving weather, and `planned_on` says
@@ -129,6 +130,11 @@ pub fn run_plan(args: &PlanArgs, setup: Setup) -> anyhow::Result<bool> {
     let m = setup.mission.clone();
     let grids = Grids::new(Arc::new(MissionWorld::new(m.clone(), setup.source.clone())));
     let base = &setup.grid;
+    // The memory of the whole run, over every product it may use, refused
+    // above the budget before any grid of another product is built.
+    let n_products = build::products(&m, &grids.valid_times()).map_err(|e| anyhow!(e))?.len();
+    crate::planner::limits::check_plan4(args.algo, &m, base, n_products)
+        .map_err(|e| anyhow::Error::new(e).context(m.origin()))?;
     let t0 = Instant::now();
     let mut ctl = RunCtl::default();
     // The exact optimum: the answer for `optimal`, the yardstick otherwise.
@@ -151,6 +157,13 @@ pub fn run_plan(args: &PlanArgs, setup: Setup) -> anyhow::Result<bool> {
                 m.iiwd.clone()
             };
             let r = super::iiwd::Iiwd4::new(params).plan(&g, args.seed, &mut ctl);
+            let ms = t1.elapsed().as_secs_f64() * 1e3;
+            (r.outcome, r.best, g, "time-dependent graph", ms)
+        }
+        Algorithm::Aco => {
+            let g = full_graph(&grids, base)?;
+            let t1 = Instant::now();
+            let r = super::aco::Aco4::new(m.aco.clone()).plan(&g, args.seed, &mut ctl);
             let ms = t1.elapsed().as_secs_f64() * 1e3;
             (r.outcome, r.best, g, "time-dependent graph", ms)
         }
