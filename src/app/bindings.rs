@@ -314,11 +314,17 @@ impl Keymap {
     /// The hints of a view: in fly mode the flight's keys first, then `f`
     /// (which releases a forecast in flight), the layer, the inspector and
     /// the console's; otherwise every group but the flight's, whose only
-    /// hint is the key that starts a flight. `fly_paused`: the flight's
-    /// key says it resumes.
-    pub fn hints_for(&self, flying: bool, fly_paused: bool) -> Vec<(String, &'static str)> {
+    /// hint is the key that starts a flight. In a simulated flight `p`
+    /// pauses (or resumes) it; in a live flight the vehicle flies by itself,
+    /// so the keys that pause or speed up the simulation do not show, and
+    /// `P` (leave) and `u` (upload) do.
+    pub fn hints_for(&self, view: HintView) -> Vec<(String, &'static str)> {
+        let flying = view != HintView::Planning;
+        let live = view == HintView::Live;
         let shown = |b: &&Binding| {
-            if flying {
+            if live && matches!(b.command, Command::Fly | Command::TimeSlower | Command::TimeFaster) {
+                false
+            } else if flying {
                 matches!(b.group, Group::Flight | Group::Console)
                     || matches!(
                         b.command,
@@ -340,14 +346,28 @@ impl Keymap {
             .filter_map(|b| {
                 let word = match b.command {
                     Command::NextForecast if flying => "release",
-                    Command::Fly if flying && fly_paused => "resume",
+                    Command::Fly if view == HintView::FlightPaused => "resume",
                     Command::Fly if flying => "pause",
+                    Command::LeaveFly if live => "leave",
+                    Command::Upload if live => "upload",
                     _ => b.hint?,
                 };
                 Some((b.keys.first()?.to_string(), word))
             })
             .collect()
     }
+}
+
+/// Which view the status-line hints are for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HintView {
+    Planning,
+    /// A simulated flight, running.
+    Flight,
+    /// A simulated flight, paused.
+    FlightPaused,
+    /// A live flight: the vehicle on the link is the UAV.
+    Live,
 }
 
 /// The key list of the README's "Console" section, from a keymap: one
@@ -421,27 +441,36 @@ mod tests {
     #[test]
     fn hints_follow_the_view() {
         let km = Keymap::default();
-        let words = |flying| {
-            km.hints_for(flying, false)
+        let words = |view| {
+            km.hints_for(view)
                 .into_iter()
                 .map(|(k, w)| format!("{k} {w}"))
                 .collect::<Vec<_>>()
         };
-        let planning = words(false);
+        let planning = words(HintView::Planning);
         assert!(planning.contains(&"p fly".to_string()), "{planning:?}");
         assert!(planning.contains(&"f forecast".to_string()));
         assert!(!planning.iter().any(|h| h.starts_with("H ") || h.starts_with("> ")));
-        let flying = words(true);
+        let flying = words(HintView::Flight);
         // The flight's keys come first, and f releases a forecast.
         assert_eq!(&flying[..4], ["p pause", "> time", "H hazard", "f release"]);
         assert!(!flying.iter().any(|h| h.starts_with("x ") || h.starts_with("space ")));
         assert!(flying.contains(&"? help".to_string()) && flying.contains(&"q quit".to_string()));
         let paused: Vec<String> = km
-            .hints_for(true, true)
+            .hints_for(HintView::FlightPaused)
             .into_iter()
             .map(|(k, w)| format!("{k} {w}"))
             .collect();
         assert_eq!(paused[0], "p resume");
+        // Live: the vehicle flies by itself; nothing pauses or speeds it up.
+        let live = words(HintView::Live);
+        assert_eq!(&live[..4], ["P leave", "H hazard", "u upload", "f release"], "{live:?}");
+        assert!(
+            !live
+                .iter()
+                .any(|h| h.starts_with("p ") || h.starts_with("> ") || h.starts_with("< ")),
+            "{live:?}"
+        );
     }
 
     #[test]

@@ -448,7 +448,10 @@ fn q_asks_while_a_flight_is_in_the_air_and_space_pauses_the_flight() {
     assert_eq!(flight_cmds(&fx), vec![(id, FlyCmd::SetPaused(true))]);
     assert!(a.fly.as_ref().is_some_and(|f| f.paused));
     let km = Keymap::default();
-    assert_eq!(km.hints_for(true, true)[0].1, "resume");
+    assert_eq!(
+        km.hints_for(crate::app::bindings::HintView::FlightPaused)[0].1,
+        "resume"
+    );
     press(&mut a, "space");
     assert!(a.fly.as_ref().is_some_and(|f| !f.paused));
     // n in the air does not talk about the planner's run.
@@ -554,4 +557,45 @@ fn without_a_link_p_flies_the_simulated_uav() {
     let fx = press(&mut a, "p");
     assert!(fx.iter().any(|e| matches!(e, Effect::StartFlight(r) if !r.live)));
     assert!(vehicle_fixes(&fx).is_empty());
+}
+
+/// The screen's text, a line a row.
+fn screen(a: &App, w: u16, h: u16) -> String {
+    let area = ratatui::layout::Rect::new(0, 0, w, h);
+    let mut buf = ratatui::buffer::Buffer::empty(area);
+    crate::ui::draw(a, &Keymap::default(), &crate::ui::Theme::default(), area, &mut buf);
+    (0..h)
+        .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn a_live_flight_shows_the_vehicles_glyph_and_only_keys_that_act() {
+    let mut a = ready();
+    a.link = Some(link::LinkView::new("udpout:127.0.0.1:14550"));
+    update(&mut a, vehicle_at(32.0, 104.0, 1_000));
+    press(&mut a, "p");
+    let id = flight_id(&a);
+    update(&mut a, Action::FlightProgress(snap(id, 1.0, 5, None)));
+    for (w, h) in [(80, 24), (160, 48)] {
+        let text = screen(&a, w, h);
+        let (vehicle, _) = crate::ui::link::vehicle_glyphs(&crate::ui::Theme::default());
+        assert!(text.contains(&format!("{vehicle}UAV")), "{text}");
+        assert!(!text.contains("✈"), "{text}");
+        let hints = text.lines().last().unwrap_or_default();
+        for gone in [" p pause", " p resume", " > time", " < time"] {
+            assert!(!hints.contains(gone), "{gone} in {hints}");
+        }
+        assert!(hints.contains(" P leave") && hints.contains(" H hazard"), "{hints}");
+    }
+    // Without a link the simulated UAV keeps its glyph and its keys.
+    let mut a = ready();
+    press(&mut a, "p");
+    let id = flight_id(&a);
+    update(&mut a, Action::FlightProgress(snap(id, 1.0, 5, None)));
+    let text = screen(&a, 80, 24);
+    assert!(text.contains("✈UAV"), "{text}");
+    let hints = text.lines().last().unwrap_or_default();
+    assert!(hints.contains(" p pause") && hints.contains(" > time"), "{hints}");
 }

@@ -236,7 +236,10 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
             }
         }
         zone = zones(s, grid);
-        uav = (s.cell < n).then_some(s.cell);
+        // In a live flight the vehicle's own glyph marks the UAV (drawn
+        // over the map where the link places it), never a second one.
+        let live = app.fly.as_ref().is_some_and(|f| f.live);
+        uav = (s.cell < n && !live).then_some(s.cell);
         let core = |(bx, by): (usize, usize)| {
             geom.cells_of(bx, by)
                 .any(|(r, c)| zone[r * grid.cols + c] == Zone::Core)
@@ -293,8 +296,16 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
 /// Fly mode's legend: the flight's glyphs, then the layer's.
 pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
     let g = glyphs(theme);
+    // In a live flight the vehicle on the link is the UAV (its glyph is
+    // drawn over the flight's cell; see `super::link::draw_vehicle`).
+    let live = app.fly.as_ref().is_some_and(|f| f.live);
+    let uav = if live {
+        (format!("{}UAV", super::link::vehicle_glyphs(theme).0), Role::Strong)
+    } else {
+        (format!("{}UAV", g.uav), Role::Uav)
+    };
     let mut v = vec![
-        (format!("{}UAV", g.uav), Role::Uav),
+        uav,
         (format!("{}flown", g.track), Role::Path),
         (format!("{}plan", g.plan), Role::Good),
         (format!("{}old", g.old_plan), Role::Dim),

@@ -7,7 +7,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph, Widget, Wrap};
 
 use super::theme::{Role, Theme};
-use crate::app::bindings::Group;
+use crate::app::bindings::{Group, HintView};
 use chrono::{DateTime, Utc};
 
 use crate::app::{App, Command, Keymap, RunState};
@@ -313,8 +313,13 @@ pub fn render_message_or_hints(app: &App, keymap: &Keymap, theme: &Theme, area: 
         (Some(m), _) => Line::from(Span::styled(format!(" {m}"), theme.style(Role::Warn))),
         (None, RunState::Failed(m)) => Line::from(Span::styled(format!(" error: {m}"), theme.style(Role::Bad))),
         _ => {
-            let fly_paused = app.fly.as_ref().is_some_and(|f| f.paused && !f.ended());
-            return render_hints_for(keymap, app.flying(), fly_paused, theme, area, buf);
+            let view = match &app.fly {
+                None => HintView::Planning,
+                Some(f) if f.live && !f.ended() => HintView::Live,
+                Some(f) if f.paused && !f.ended() => HintView::FlightPaused,
+                Some(_) => HintView::Flight,
+            };
+            return render_hints_for(keymap, view, theme, area, buf);
         }
     };
     Paragraph::new(super::fit_line(line, usize::from(area.width), theme)).render(area, buf);
@@ -322,13 +327,13 @@ pub fn render_message_or_hints(app: &App, keymap: &Keymap, theme: &Theme, area: 
 
 /// Key hints from the binding table: help and quit first, then the rest.
 pub fn render_hints(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    render_hints_for(keymap, false, false, theme, area, buf);
+    render_hints_for(keymap, HintView::Planning, theme, area, buf);
 }
 
 /// The hints of the planning view or of fly mode: help, quit and the
 /// flight's key first, then the rest in table order.
-pub fn render_hints_for(keymap: &Keymap, flying: bool, fly_paused: bool, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let mut hints = keymap.hints_for(flying, fly_paused);
+pub fn render_hints_for(keymap: &Keymap, view: HintView, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let mut hints = keymap.hints_for(view);
     let fly_key = keymap.first_key(Command::Fly).map(|k| k.to_string());
     hints.sort_by_key(|(k, w)| {
         if *w == "help" {
