@@ -115,8 +115,9 @@ pub const ASCII: Glyphs = Glyphs {
     ok: "Y",
     fail: "!",
     sep: "|",
-    point: "*",
-    hline: "-",
+    // The chart's marks: not `*` (the best path) nor `-` (a box's side).
+    point: "\"",
+    hline: "_",
 };
 
 impl Theme {
@@ -336,6 +337,9 @@ mod colour_tests {
             (g.fail, "constraint broken"),
             ("V", "vehicle"),
             (",", "vehicle track"),
+            // The convergence chart's marks.
+            (g.point, "chart: best time per iteration"),
+            (g.hline, "chart: the optimum's level"),
         ];
         for (k, s) in g.shades.iter().enumerate() {
             glyphs.push((s, ["clear", "low", "mid", "high", "blocked"][k]));
