@@ -625,3 +625,15 @@ fn tui_events_drive_a_scripted_flight_and_bad_files_are_one_line_errors() {
     assert!(te.contains("hazard 1 (cb): core_km"), "{te}");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn quit_confirmation_snapshots() {
+    for (w, h) in [(80, 24), (160, 48)] {
+        let mut rt = hazards_demo((w, h), false);
+        let text = run_script(&mut rt, "p\nwait-avoid\nq\n");
+        assert!(!rt.app.quit, "q in the air asks first");
+        assert_eq!(rt.app.mode, wxplan::app::Mode::ConfirmQuit);
+        assert!(text.contains("Quit now?") && text.contains("quit? "), "{text}");
+        insta::assert_snapshot!(format!("fly_confirm_quit_{w}x{h}"), text);
+    }
+}
