@@ -80,6 +80,55 @@ fn classroom_ascii() {
     }
 }
 
+/// The 20 x 32 classroom fills a 120 x 40 screen's map pane: each grid
+/// cell takes a patch of terminal cells at the map's two-columns-a-row
+/// aspect; the path's marks stay one a cell, and the cursor and the
+/// inspector still go a grid cell at a time.
+#[test]
+fn classroom_scaled_up_at_120x40() {
+    let (w, h) = (120, 40);
+    let mut rt = classroom_runtime((w, h), false);
+    let text = run_script(&mut rt, "wait-iter 20\n");
+    let area = ratatui::layout::Rect::new(0, 0, w, h);
+    let mut buf = ratatui::buffer::Buffer::empty(area);
+    let geom = wxplan::ui::draw(&rt.app, &rt.keymap, &rt.theme, area, &mut buf).expect("a map");
+    let grid = rt.app.grid.clone().expect("a grid");
+    assert_eq!((geom.k, geom.disp_cols, geom.disp_rows), (1, grid.cols, grid.rows));
+    assert!(geom.scaled_up(), "{geom:?}");
+    // Bigger than the 64 x 20 of one glyph pair a cell, in both axes.
+    assert!(
+        geom.width() > 2 * grid.cols as u16 && geom.height() > grid.rows as u16,
+        "{geom:?}"
+    );
+    assert_path_glyphs(&rt, w, h);
+    insta::assert_snapshot!("classroom_main_120x40", text);
+
+    // The cursor moves a grid cell; its reverse video covers the patch.
+    let (r0, c0) = rt.app.cursor.expect("a cursor");
+    let text = run_script(&mut rt, "right\ni\n");
+    assert_eq!(rt.app.cursor, Some((r0, c0 + 1)));
+    assert!(text.contains(&format!("r{r0} c{}", c0 + 1)), "{text}");
+    let mut buf = ratatui::buffer::Buffer::empty(area);
+    let geom = wxplan::ui::draw(&rt.app, &rt.keymap, &rt.theme, area, &mut buf).expect("a map");
+    let reversed = |x: u16, y: u16| {
+        buf[(x, y)]
+            .style()
+            .add_modifier
+            .contains(ratatui::style::Modifier::REVERSED)
+    };
+    let block = geom.block_of(r0, c0 + 1);
+    let mut patch = 0;
+    for y in geom.y0..geom.y0 + geom.height() {
+        for x in geom.x0..geom.x0 + geom.width() {
+            let on = geom.block_at(x, y) == Some(block);
+            assert_eq!(reversed(x, y), on, "({x}, {y})");
+            patch += usize::from(on);
+        }
+    }
+    assert!(patch > 2, "the cursor's patch is {patch} cells");
+    insta::assert_snapshot!("classroom_inspector_120x40", text);
+}
+
 #[test]
 fn classroom_is_the_same_for_the_same_seed() {
     let script = "wait-iter 10\nl\nwait-iter 20\n";
@@ -105,7 +154,7 @@ fn the_soil_layer_grades_the_real_run_in_every_shade() {
     let map: String = text
         .lines()
         .skip(usize::from(geom.y0))
-        .take(geom.disp_rows)
+        .take(usize::from(geom.height()))
         .map(|l| {
             l.chars()
                 .skip(usize::from(geom.x0))

@@ -5,7 +5,15 @@
 //! North is up: grid row 0 (the southernmost) is the bottom line. When the
 //! grid is larger than the pane, each terminal cell stands for a k x k block
 //! of grid cells and shows the block's worst value; when there is room, each
-//! block takes two terminal columns, which keeps cells about square.
+//! block takes two terminal columns, which keeps cells about square. A grid
+//! smaller than the pane is scaled up at that aspect (two columns to a row)
+//! to fill it: each grid cell takes a patch of terminal cells (the patches
+//! of a row differ by a cell at most), a shade fills the patch (an arrow or
+//! a digit shows once) and
+//! what lies over the layer (paths, endpoints, hazards, the UAV) is drawn
+//! once, at the patch's anchor ([`MapGeom::screen_pos`]), so a path reads
+//! as a line of marks as at full scale. The cursor still moves by grid
+//! cells and covers the whole patch.
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -23,7 +31,7 @@ pub struct MapGeom {
     pub cols: usize,
     /// Grid cells per terminal cell along each axis.
     pub k: usize,
-    /// Two terminal columns per block.
+    /// Two terminal columns (or more, scaled up) per block.
     pub wide: bool,
     /// Blocks across and down.
     pub disp_cols: usize,
@@ -31,10 +39,16 @@ pub struct MapGeom {
     /// Top-left terminal cell of the drawing.
     pub x0: u16,
     pub y0: u16,
+    /// Terminal columns and rows the drawing takes: `2 disp_cols` (wide) or
+    /// `disp_cols` by `disp_rows`, or more when scaled up.
+    pub draw_w: u16,
+    pub draw_h: u16,
 }
 
 impl MapGeom {
-    /// The finest scale at which a rows x cols grid fits `area`, centred.
+    /// The finest scale at which a rows x cols grid fits `area`, centred;
+    /// a grid smaller than `area` is scaled up to fill it at the aspect of
+    /// the wide layout.
     pub fn fit(rows: usize, cols: usize, area: Rect) -> Option<MapGeom> {
         let (w, h) = (usize::from(area.width), usize::from(area.height));
         if w == 0 || h == 0 || rows == 0 || cols == 0 {
@@ -45,7 +59,16 @@ impl MapGeom {
             let (dc, dr) = (cols.div_ceil(k), rows.div_ceil(k));
             let wide = 2 * dc <= w && dr <= h;
             if wide || (dc <= w && dr <= h) {
-                let width = if wide { 2 * dc } else { dc };
+                let (mut draw_w, mut draw_h) = (if wide { 2 * dc } else { dc }, dr);
+                if wide && k == 1 {
+                    // Scaled up: the tallest drawing whose width at two
+                    // columns a row still fits.
+                    let up_h = h.min(w * dr / (2 * dc));
+                    let up_w = ((2 * dc * up_h) as f64 / dr as f64).round() as usize;
+                    if up_h > dr && up_w > 2 * dc && up_w <= w {
+                        (draw_w, draw_h) = (up_w, up_h);
+                    }
+                }
                 return Some(MapGeom {
                     rows,
                     cols,
@@ -53,8 +76,10 @@ impl MapGeom {
                     wide,
                     disp_cols: dc,
                     disp_rows: dr,
-                    x0: area.x + ((w - width) / 2) as u16,
-                    y0: area.y + ((h - dr) / 2) as u16,
+                    x0: area.x + ((w - draw_w) / 2) as u16,
+                    y0: area.y + ((h - draw_h) / 2) as u16,
+                    draw_w: draw_w as u16,
+                    draw_h: draw_h as u16,
                 });
             }
             k += 1;
@@ -63,7 +88,31 @@ impl MapGeom {
 
     /// Terminal columns the drawing takes.
     pub fn width(&self) -> u16 {
-        (if self.wide { 2 * self.disp_cols } else { self.disp_cols }) as u16
+        self.draw_w
+    }
+
+    /// Terminal rows the drawing takes.
+    pub fn height(&self) -> u16 {
+        self.draw_h
+    }
+
+    /// Whether a grid cell takes more than its one glyph (two columns
+    /// when wide) on the screen.
+    pub fn scaled_up(&self) -> bool {
+        usize::from(self.draw_h) > self.disp_rows
+    }
+
+    /// The terminal columns of block column `bx`, from the drawing's left
+    /// edge: (first, how many).
+    pub fn col_span(&self, bx: usize) -> (u16, u16) {
+        let at = |b: usize| (b * usize::from(self.draw_w) / self.disp_cols) as u16;
+        (at(bx), at(bx + 1) - at(bx))
+    }
+
+    /// The terminal rows of block row `by`, from the drawing's top edge.
+    pub fn row_span(&self, by: usize) -> (u16, u16) {
+        let at = |b: usize| (b * usize::from(self.draw_h) / self.disp_rows) as u16;
+        (at(by), at(by + 1) - at(by))
     }
 
     /// The block (across, down) holding grid cell (row, col).
@@ -71,12 +120,38 @@ impl MapGeom {
         (col / self.k, (self.rows - 1 - row) / self.k)
     }
 
-    /// The terminal cell where grid cell (row, col) is drawn (the first of
-    /// the two columns in wide mode).
+    /// The terminal cell of block (bx, by) where what lies over the layer
+    /// is drawn: its first column (the first of the two in wide mode; in a
+    /// patch scaled up, the even column nearest its middle) on its middle
+    /// row.
+    pub fn anchor(&self, bx: usize, by: usize) -> (u16, u16) {
+        let ((cx, cw), (ry, rh)) = (self.col_span(bx), self.row_span(by));
+        let dx = (cw.saturating_sub(1) / 2) & !1;
+        (self.x0 + cx + dx, self.y0 + ry + rh.saturating_sub(1) / 2)
+    }
+
+    /// The terminal cell where grid cell (row, col) is drawn: its block's
+    /// anchor.
     pub fn screen_pos(&self, row: usize, col: usize) -> (u16, u16) {
         let (bx, by) = self.block_of(row, col);
-        let step = if self.wide { 2 } else { 1 };
-        (self.x0 + (bx * step) as u16, self.y0 + by as u16)
+        self.anchor(bx, by)
+    }
+
+    /// The block shown at terminal cell (x, y), if the drawing covers it.
+    pub fn block_at(&self, x: u16, y: u16) -> Option<(usize, usize)> {
+        let (dx, dy) = (x.checked_sub(self.x0)?, y.checked_sub(self.y0)?);
+        if dx >= self.draw_w || dy >= self.draw_h {
+            return None;
+        }
+        let bx = (0..self.disp_cols).find(|&b| {
+            let (c, n) = self.col_span(b);
+            dx >= c && dx < c + n
+        })?;
+        let by = (0..self.disp_rows).find(|&b| {
+            let (r, n) = self.row_span(b);
+            dy >= r && dy < r + n
+        })?;
+        Some((bx, by))
     }
 
     /// The grid cells of a block.
@@ -295,11 +370,19 @@ pub fn draw_blocks(
             let (glyph, role) = overlay(&block).unwrap_or((base, layer_role));
             let cursor = app.cursor.is_some_and(|rc| cells.contains(&rc));
             let with_cursor = |s: Style| if cursor { s.patch(theme.style(Role::Cursor)) } else { s };
-            let step = if geom.wide { 2 } else { 1 };
-            let (x, y) = (geom.x0 + (bx * step) as u16, geom.y0 + by as u16);
-            put(buf, x, y, glyph, with_cursor(theme.style(role)));
-            if geom.wide {
-                put(buf, x + 1, y, base2, with_cursor(theme.style(layer_role)));
+            // The patch: the overlay (or the layer's glyph) at the anchor,
+            // the layer's second glyph elsewhere (a shade fills the patch;
+            // an arrow or a digit shows once).
+            let ((cx, cw), (ry, rh)) = (geom.col_span(bx), geom.row_span(by));
+            let anchor = geom.anchor(bx, by);
+            for y in geom.y0 + ry..geom.y0 + ry + rh {
+                for x in geom.x0 + cx..geom.x0 + cx + cw {
+                    if (x, y) == anchor {
+                        put(buf, x, y, glyph, with_cursor(theme.style(role)));
+                    } else {
+                        put(buf, x, y, base2, with_cursor(theme.style(layer_role)));
+                    }
+                }
             }
         }
     }
@@ -424,13 +507,54 @@ mod tests {
         let a = Rect::new(0, 0, 44, 20);
         let g = MapGeom::fit(20, 30, a).expect("fits");
         assert_eq!((g.k, g.wide, g.disp_cols, g.disp_rows), (1, false, 30, 20));
-        let g = MapGeom::fit(20, 30, Rect::new(0, 0, 100, 40)).expect("fits");
+        let g = MapGeom::fit(20, 30, Rect::new(0, 0, 60, 40)).expect("fits");
         assert_eq!((g.k, g.wide), (1, true));
         assert_eq!(g.width(), 60);
-        assert_eq!((g.x0, g.y0), (20, 10));
+        assert_eq!((g.x0, g.y0), (0, 10));
         let g = MapGeom::fit(81, 102, a).expect("fits");
         assert_eq!((g.k, g.wide, g.disp_cols, g.disp_rows), (5, true, 21, 17));
         assert_eq!(MapGeom::fit(10, 10, Rect::new(0, 0, 0, 5)), None);
+    }
+
+    #[test]
+    fn a_small_grid_is_scaled_up_at_the_wide_aspect_and_patches_tile_the_drawing() {
+        // The classroom's 20 x 32 grid in the map of a 120 x 40 screen.
+        let a = Rect::new(0, 1, 83, 35);
+        let g = MapGeom::fit(20, 32, a).expect("fits");
+        assert_eq!((g.k, g.wide, g.disp_cols, g.disp_rows), (1, true, 32, 20));
+        assert!(g.scaled_up(), "{g:?}");
+        assert!(g.width() > 64 && g.height() > 20, "{g:?}");
+        assert!(g.width() <= a.width && g.height() <= a.height);
+        // Two columns a row, as at full scale, within a column's rounding.
+        let aspect = f64::from(g.width()) / f64::from(g.height());
+        assert!(
+            (aspect - 2.0 * 32.0 / 20.0).abs() * f64::from(g.height()) <= 1.0,
+            "{g:?}"
+        );
+        // Every terminal cell of the drawing belongs to one block, each
+        // block's anchor is its own, and patches differ by a cell at most.
+        let mut per_block = vec![0usize; 32 * 20];
+        for y in g.y0..g.y0 + g.height() {
+            for x in g.x0..g.x0 + g.width() {
+                let (bx, by) = g.block_at(x, y).expect("covered");
+                per_block[by * 32 + bx] += 1;
+            }
+        }
+        assert!(per_block.iter().all(|&n| n >= 2));
+        let (lo, hi) = (0..32)
+            .map(|b| g.col_span(b).1)
+            .fold((u16::MAX, 0), |(l, h), n| (l.min(n), h.max(n)));
+        assert!(hi - lo <= 1, "{lo} {hi}");
+        for r in 0..20 {
+            for c in 0..32 {
+                let (x, y) = g.screen_pos(r, c);
+                assert_eq!(g.block_at(x, y), Some(g.block_of(r, c)));
+            }
+        }
+        assert_eq!(g.block_at(g.x0 + g.width(), g.y0), None);
+        // Not scaled up where the grid just fits.
+        let g = MapGeom::fit(20, 30, Rect::new(0, 0, 60, 20)).expect("fits");
+        assert!(!g.scaled_up() && g.width() == 60 && g.height() == 20);
     }
 
     #[test]

@@ -107,9 +107,19 @@ pub fn layout(app: &App, area: Rect) -> Panes {
             area.width - RIGHT_MIN_W - 1,
             main.height.saturating_sub(MAP_CHROME_H),
         );
-        let map_w = MapGeom::fit(rows, cols, avail)
-            .map_or(avail.width, |g| g.width())
-            .max(30);
+        // A grid scaled up to fill the map leaves the right column a third
+        // of the screen (its lines are cut narrower than that).
+        let fit = MapGeom::fit(rows, cols, avail).map(|g| {
+            let third = Rect {
+                width: area.width.saturating_sub(RIGHT_MIN_W.max(area.width / 3) + 1),
+                ..avail
+            };
+            match MapGeom::fit(rows, cols, third) {
+                Some(t) if g.scaled_up() => t,
+                _ => g,
+            }
+        });
+        let map_w = fit.map_or(avail.width, |g| g.width()).max(30);
         let right_w = (area.width.saturating_sub(map_w + 1)).clamp(RIGHT_MIN_W, RIGHT_MAX_W);
         let right;
         [p.map, _, right] = main.layout(&Layout::horizontal([Fill(1), Length(1), Length(right_w)]));
