@@ -181,8 +181,13 @@ fn the_drops_layer_shows_where_the_iterations_drops_went() {
         let text = run_script(&mut rt, "wait-iter 20\nspace\nl\nl\nl\nl\nl\n");
         assert_eq!(rt.app.layer, wxplan::app::Layer::Drops);
         assert!(text.starts_with(" drops "), "{text}");
-        // Its legend when the map pane has room for it beside the overlays'.
-        assert!(w < 160 || text.contains("drops passed"), "{text}");
+        // Its legend, whole: in full where the map pane has room, else short.
+        let legend = if w < 160 {
+            "drops ·0 ░▒▓ █most"
+        } else {
+            "drops passed ·none ░▒▓quartiles █most"
+        };
+        assert!(text.contains(legend), "{text}");
         insta::assert_snapshot!(format!("classroom_drops_{w}x{h}"), text);
         let grid = rt.app.grid.clone().expect("a grid");
         let d = rt.app.run.drops.clone().expect("drops from IIWD");
@@ -204,6 +209,20 @@ fn the_drops_layer_shows_where_the_iterations_drops_went() {
         run_script(&mut rt, "n\nwait-iter 21\n");
         assert_eq!(rt.app.run.iteration, before + 1);
         assert_eq!(rt.app.run.drops.as_ref().map(|d| d.counts[grid.start]), Some(n_iwd));
+        // The inspector counts the drops that passed the cursor's cell, its
+        // line first on the drops layer (at 80x24 the inspector is short).
+        let d = rt.app.run.drops.clone().expect("drops");
+        let mut seen = Vec::new();
+        for keys in ["i\n", "right\n", "right\n", "down\n"] {
+            let text = run_script(&mut rt, keys);
+            let (r, c) = rt.app.cursor.expect("a cursor");
+            let n = d.counts[r * grid.cols + c];
+            let want = format!("drops    {n} of {n_iwd}  this iteration");
+            assert!(text.contains(&want), "{want}:\n{text}");
+            seen.push(n);
+        }
+        assert!(seen.iter().any(|&n| n != seen[0]) || seen[0] > 0, "{seen:?}");
+        run_script(&mut rt, "i\n");
     }
 }
 

@@ -498,6 +498,26 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
     out
 }
 
+/// A shorter legend of the layers whose full one is long (soil and drops:
+/// `drops ·0 ░▒▓ █most`), for a narrow map pane; `None` for the others.
+pub fn legend_short(app: &App, theme: &Theme) -> Option<Vec<(String, Role)>> {
+    let s = &theme.glyphs().shades;
+    let name = match app.layer {
+        Layer::Soil if app.run.soil.is_some() => "soil",
+        Layer::Drops if app.run.drops.is_some() => "drops",
+        _ => return None,
+    };
+    let mut out = legend(app, theme);
+    out.truncate(4);
+    out.extend([
+        (name.to_string(), Role::Label),
+        (format!("{}0", s[0]), Role::Clear),
+        (format!("{}{}{}", s[1], s[2], s[3]), Role::Good),
+        (format!("{}most", s[4]), Role::Strong),
+    ]);
+    Some(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -119,7 +119,13 @@ pub fn layout(app: &App, area: Rect) -> Panes {
                 _ => g,
             }
         });
-        let map_w = fit.map_or(avail.width, |g| g.width()).max(30);
+        // A layer with a short legend (soil, drops) gets the width it
+        // needs on one line, where the right column keeps its least width.
+        let legend_w = legend_choices(app, &Theme::default())
+            .get(1)
+            .map_or(0, |c| legend_width(c))
+            .min(usize::from(avail.width)) as u16;
+        let map_w = fit.map_or(avail.width, |g| g.width()).max(30).max(legend_w);
         let right_w = (area.width.saturating_sub(map_w + 1)).clamp(RIGHT_MIN_W, RIGHT_MAX_W);
         let right;
         [p.map, _, right] = main.layout(&Layout::horizontal([Fill(1), Length(1), Length(right_w)]));
@@ -155,6 +161,55 @@ fn legend_items(app: &App, theme: &Theme) -> Vec<(String, Role)> {
     }
 }
 
+/// The legends of the view, longest first: the full one, then a short one
+/// where the layer has it.
+fn legend_choices(app: &App, theme: &Theme) -> Vec<Vec<(String, Role)>> {
+    let mut v = vec![legend_items(app, theme)];
+    if !app.flying()
+        && let Some(s) = map::legend_short(app, theme)
+    {
+        v.push(s);
+    }
+    v
+}
+
+/// Columns a legend takes on one line.
+fn legend_width(items: &[(String, Role)]) -> usize {
+    items
+        .iter()
+        .map(|(t, _)| t.chars().count() + 1)
+        .sum::<usize>()
+        .saturating_sub(1)
+}
+
+/// Whether every item of a legend fits in `rows` lines of `width`.
+fn legend_fits(items: &[(String, Role)], width: usize, rows: usize) -> bool {
+    let (mut lines, mut used) = (1usize, 0usize);
+    for (t, _) in items {
+        let n = t.chars().count();
+        if n > width {
+            return false;
+        }
+        if used > 0 && used + 1 + n > width {
+            lines += 1;
+            used = n;
+        } else {
+            used += n + usize::from(used > 0);
+        }
+    }
+    lines <= rows
+}
+
+/// The legend's lines for `rows` lines of `width`: the first legend of the
+/// view that fits whole, else the full one with what fits.
+fn legend_for(app: &App, theme: &Theme, width: usize, rows: usize) -> Vec<Line<'static>> {
+    let mut choices = legend_choices(app, theme);
+    let pick = choices.iter().position(|c| legend_fits(c, width, rows)).unwrap_or(0);
+    let mut lines = legend_lines(choices.swap_remove(pick), theme, width);
+    lines.truncate(rows);
+    lines
+}
+
 /// The legend in lines of at most `width` columns, whole items only: one
 /// line when they fit, else two (items that fit neither are left out).
 fn legend_lines(items: Vec<(String, Role)>, theme: &Theme, width: usize) -> Vec<Line<'static>> {
@@ -185,7 +240,8 @@ fn legend_lines(items: Vec<(String, Role)>, theme: &Theme, width: usize) -> Vec<
 /// Rows the legend takes in a map pane: two when its items need them and
 /// the map keeps its scale with a row less, else one.
 fn legend_height(app: &App, theme: &Theme, pane: Rect) -> u16 {
-    if legend_lines(legend_items(app, theme), theme, usize::from(pane.width)).len() < 2 {
+    let w = usize::from(pane.width);
+    if legend_choices(app, theme).iter().any(|c| legend_fits(c, w, 1)) {
         return 1;
     }
     let Some(g) = app.map_grid() else {
@@ -250,8 +306,7 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
     }
     Paragraph::new(fit_line(Line::from(title), usize::from(title_row.width), theme)).render(title_row, buf);
     // Whole legend items only, on one line or two.
-    let mut lines = legend_lines(legend_items(app, theme), theme, usize::from(pane.width));
-    lines.truncate(usize::from(legend_row.height));
+    let lines = legend_for(app, theme, usize::from(pane.width), usize::from(legend_row.height));
     Paragraph::new(lines).render(legend_row, buf);
     geom
 }

@@ -10,11 +10,11 @@ use super::theme::{Role, Theme};
 use crate::app::bindings::{Group, HintView};
 use chrono::{DateTime, Utc};
 
-use crate::app::{App, Command, Keymap, RunState};
+use crate::app::{App, Command, Keymap, Layer, RunState};
 use crate::meteo;
 
 /// Lines the inspector needs inside its border.
-pub const INSPECTOR_LINES: u16 = 8;
+pub const INSPECTOR_LINES: u16 = 9;
 
 fn label(theme: &Theme, text: &str) -> Span<'static> {
     Span::styled(format!("{text:<9}"), theme.style(Role::Label))
@@ -125,9 +125,12 @@ pub fn inspector_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
             theme.style(Role::Dim),
         ),
     ]));
+    // The soil's and the drops' lines: the shown layer's first, under the
+    // cell's (a short inspector keeps what the map shows), else last.
+    let mut soil = None;
     if let Some(s) = app.run.soil.as_ref().filter(|s| s.outgoing.len() == grid.n_cells()) {
         let e = s.erosion[idx];
-        lines.push(Line::from(vec![
+        soil = Some(Line::from(vec![
             label(theme, "soil out"),
             val(theme, num(f64::from(s.outgoing[idx]), 0)),
             Span::styled(
@@ -140,6 +143,30 @@ pub fn inspector_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
             ),
         ]));
     }
+    // Every drop leaves the start: its count is the iteration's drops.
+    let drops = app
+        .run
+        .drops
+        .as_ref()
+        .filter(|d| d.counts.len() == grid.n_cells())
+        .map(|d| {
+            Line::from(vec![
+                label(theme, "drops"),
+                val(theme, format!("{} of {}", d.counts[idx], d.counts[grid.start])),
+                Span::styled("  this iteration", theme.style(Role::Dim)),
+            ])
+        });
+    let (first, last) = match app.layer {
+        Layer::Drops => (drops, soil),
+        _ => (soil, drops),
+    };
+    let shown = matches!(app.layer, Layer::Soil | Layer::Drops);
+    match first {
+        Some(l) if shown => lines.insert(1, l),
+        Some(l) => lines.push(l),
+        None => {}
+    }
+    lines.extend(last);
     lines
 }
 
