@@ -65,6 +65,8 @@ fn classroom_main_screen() {
         let text = run_script(&mut rt, "wait-iter 20\n");
         assert!(text.contains("classroom"), "{text}");
         assert_path_glyphs(&rt, w, h);
+        // At 80x24 the frame would cost the map its scale: it gives way.
+        assert_eq!(w > 80, text.contains("N-") && text.contains(" km"), "{text}");
         insta::assert_snapshot!(format!("classroom_main_{w}x{h}"), text);
     }
 }
@@ -101,6 +103,11 @@ fn classroom_scaled_up_at_120x40() {
         "{geom:?}"
     );
     assert_path_glyphs(&rt, w, h);
+    // Framed: latitude ticks left of the map, longitude ticks and a scale
+    // bar under it.
+    for want in ["48N-", "44N-", "|92E", "|100E", "0 km"] {
+        assert!(text.contains(want), "{want}:\n{text}");
+    }
     insta::assert_snapshot!("classroom_main_120x40", text);
 
     // The cursor moves a grid cell; its reverse video covers the patch.

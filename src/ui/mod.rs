@@ -24,6 +24,7 @@
 
 pub mod compare;
 pub mod fly;
+pub mod frame;
 pub mod link;
 pub mod map;
 pub mod metrics;
@@ -109,26 +110,43 @@ pub fn layout(app: &App, area: Rect) -> Panes {
         );
         // A grid scaled up to fill the map leaves the right column a third
         // of the screen (its lines are cut narrower than that).
-        let fit = MapGeom::fit(rows, cols, avail).map(|g| {
-            let third = Rect {
-                width: area.width.saturating_sub(RIGHT_MIN_W.max(area.width / 3) + 1),
-                ..avail
-            };
-            match MapGeom::fit(rows, cols, third) {
-                Some(t) if g.scaled_up() => t,
-                _ => g,
-            }
-        });
+        let third = Rect {
+            width: area.width.saturating_sub(RIGHT_MIN_W.max(area.width / 3) + 1),
+            ..avail
+        };
+        let full = MapGeom::fit(rows, cols, avail);
+        let scaled_up = full.is_some_and(|g| g.scaled_up());
+        let limit = if scaled_up { third.width } else { avail.width };
+        let fit = if scaled_up {
+            MapGeom::fit(rows, cols, third).or(full)
+        } else {
+            full
+        };
         // A layer with a short legend (soil, drops) gets the width it
         // needs on one line, where the right column keeps its least width.
         let legend_w = legend_choices(app, &Theme::default())
             .get(1)
             .map_or(0, |c| legend_width(c))
             .min(usize::from(avail.width)) as u16;
-        let map_w = fit.map_or(avail.width, |g| g.width()).max(30).max(legend_w);
-        let right_w = (area.width.saturating_sub(map_w + 1)).clamp(RIGHT_MIN_W, RIGHT_MAX_W);
+        let mut map_w = fit.map_or(avail.width, |g| g.width()).max(30).max(legend_w);
+        // And the frame's gutter (latitude labels) where that still leaves
+        // the right column its least width.
+        let split = |map_w: u16| {
+            let right_w = (area.width.saturating_sub(map_w + 1)).clamp(RIGHT_MIN_W, RIGHT_MAX_W);
+            let [map, _, right] = main.layout(&Layout::horizontal([Fill(1), Length(1), Length(right_w)]));
+            (map, right)
+        };
+        if let Some(g) = app.map_grid() {
+            let with = map_w + frame::gutter_for(g);
+            // Only where the frame is then drawn.
+            let (pane, _) = split(with);
+            let drawing = map_rows(pane, legend_height(app, &Theme::default(), pane))[1];
+            if with <= limit && frame::frame(g, drawing).is_some() {
+                map_w = with;
+            }
+        }
         let right;
-        [p.map, _, right] = main.layout(&Layout::horizontal([Fill(1), Length(1), Length(right_w)]));
+        (p.map, right) = split(map_w);
         split_right(app, right, &mut p);
     } else {
         let box_h = if app.inspector {
@@ -265,9 +283,13 @@ pub fn map_block(app: &App, theme: &Theme, size: (u16, u16)) -> usize {
     MapGeom::fit(g.rows, g.cols, drawing).map_or(1, |m| m.k)
 }
 
-/// The drawing area of the map inside its pane.
+/// The drawing area of the map inside its pane (inside its frame when the
+/// frame is drawn).
 pub fn map_area(app: &App, theme: &Theme, pane: Rect) -> Rect {
-    map_rows(pane, legend_height(app, theme, pane))[1]
+    let area = map_rows(pane, legend_height(app, theme, pane))[1];
+    app.map_grid()
+        .and_then(|g| frame::frame(g, area))
+        .map_or(area, |f| f.inner)
 }
 
 fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Option<MapGeom> {
@@ -275,11 +297,16 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
         return None;
     }
     let [title_row, drawing, legend_row] = map_rows(pane, legend_height(app, theme, pane));
+    let framed = app.map_grid().and_then(|g| frame::frame(g, drawing));
+    let inner = framed.map_or(drawing, |f| f.inner);
     let geom = if app.flying() {
-        fly::render_fly_map(app, theme, drawing, buf)
+        fly::render_fly_map(app, theme, inner, buf)
     } else {
-        map::render_map(app, theme, drawing, buf)
+        map::render_map(app, theme, inner, buf)
     };
+    if let (Some(_), Some(g), Some(grid)) = (framed, &geom, app.map_grid()) {
+        frame::draw(grid, g, theme, buf);
+    }
     let mut title = vec![Span::styled(
         format!(" {} ", app.layer.name()),
         theme.style(Role::Title),
