@@ -598,3 +598,49 @@ fn start_rate_in_the_config_caps_the_first_run() {
         .to_string();
     assert!(err.contains("c.toml") && err.contains("start_rate"), "{err}");
 }
+
+/// The console's loop draws a key's effect at once: the frame-rate cap
+/// paces the workers' progress, not the operator's keys. With a cap of an
+/// hour, a key after the first frame must be drawn before the loop ends
+/// (the watchdog only bounds a failure; a pass never waits for it).
+#[test]
+fn a_key_is_drawn_at_once_not_at_the_frame_caps_next_slot() {
+    use wxplan::tui::Msg;
+    let mut rt = fixture_runtime(20, 30, (80, 24), false);
+    let tx = rt.sender();
+    let watchdog = tx.clone();
+    std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_secs(60));
+        let _ = watchdog.send(Msg::Signal("the watchdog".into()));
+    });
+    let mut frames = 0;
+    let mut layer_drawn = None;
+    wxplan::tui::frame_loop(
+        &mut rt,
+        std::time::Duration::from_secs(3600),
+        || Ok(()),
+        |rt| {
+            frames += 1;
+            match frames {
+                1 => {
+                    let _ = tx.send(Msg::Key(Key::char('l')));
+                }
+                2 => {
+                    layer_drawn = Some(rt.app.layer);
+                    let _ = tx.send(Msg::Signal("the test".into()));
+                }
+                _ => {}
+            }
+            Ok(())
+        },
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(rt.stopped_by.as_deref(), Some("the test"), "the key's frame never came");
+    assert_eq!(frames, 2);
+    assert_eq!(
+        layer_drawn,
+        Some(Layer::Icing),
+        "the second frame shows the key's effect"
+    );
+    rt.shutdown();
+}

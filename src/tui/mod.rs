@@ -259,44 +259,31 @@ fn interactive(rt: &mut Runtime, settings: &Settings) -> anyhow::Result<()> {
     let stop = Arc::new(AtomicBool::new(false));
     terminal::spawn_input(rt.sender(), stop.clone());
     terminal::spawn_signals(rt.sender()).context("cannot install the signal handlers")?;
-    let result = (|| -> anyhow::Result<()> {
-        let mut dirty = true;
-        let mut next_frame = Instant::now();
-        loop {
-            let timeout = if dirty {
-                next_frame.saturating_duration_since(Instant::now())
-            } else {
-                Duration::from_secs(3600)
-            };
-            if rt.recv_timeout(timeout) == Recv::Closed {
-                break;
-            }
-            rt.drain();
-            if rt.app.quit {
-                break;
-            }
-            if std::mem::take(&mut rt.suspend) {
-                terminal::suspend().context("cannot suspend the console")?;
-                // Back from `fg`: the whole screen again.
+    let resumed = std::cell::Cell::new(false);
+    let result = frame_loop(
+        rt,
+        period,
+        || {
+            terminal::suspend().context("cannot suspend the console")?;
+            resumed.set(true);
+            Ok(())
+        },
+        |rt| {
+            // Back from `fg`: the whole screen again.
+            if resumed.replace(false) {
                 term.clear()?;
-                dirty = true;
             }
-            dirty |= rt.take_dirty();
-            if dirty && Instant::now() >= next_frame {
-                execute!(term.backend_mut(), BeginSynchronizedUpdate)?;
-                let drawn = term
-                    .draw(|f| {
-                        ui::draw(&rt.app, &rt.keymap, &rt.theme, f.area(), f.buffer_mut());
-                    })
-                    .map(|frame| (frame.area.width, frame.area.height));
-                execute!(term.backend_mut(), EndSynchronizedUpdate)?;
-                rt.size = drawn?;
-                dirty = false;
-                next_frame = Instant::now() + period;
-            }
-        }
-        Ok(())
-    })();
+            execute!(std::io::stdout(), BeginSynchronizedUpdate)?;
+            let drawn = term
+                .draw(|f| {
+                    ui::draw(&rt.app, &rt.keymap, &rt.theme, f.area(), f.buffer_mut());
+                })
+                .map(|frame| (frame.area.width, frame.area.height));
+            execute!(std::io::stdout(), EndSynchronizedUpdate)?;
+            rt.size = drawn?;
+            Ok(())
+        },
+    );
     stop.store(true, Ordering::Relaxed);
     rt.shutdown();
     drop(term);
@@ -305,6 +292,50 @@ fn interactive(rt: &mut Runtime, settings: &Settings) -> anyhow::Result<()> {
     result?;
     if let Some(sig) = &rt.stopped_by {
         return Err(Stopped { signal: sig.clone() }.into());
+    }
+    Ok(())
+}
+
+/// The console's main loop, apart from the terminal: waits for messages
+/// (no wake-up while nothing happens), handles them, and calls `draw` when
+/// the screen changed: at once after a key, else at most once a `period`
+/// (the frame-rate cap, which paces the workers' progress), until
+/// the console quits or its channel closes. `suspend` runs after `ctrl+z`.
+/// The terminal loop and the latency benchmark (`examples/latency.rs`)
+/// both run it.
+pub fn frame_loop(
+    rt: &mut Runtime,
+    period: Duration,
+    mut suspend: impl FnMut() -> anyhow::Result<()>,
+    mut draw: impl FnMut(&mut Runtime) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let mut dirty = true;
+    let mut next_frame = Instant::now();
+    loop {
+        let timeout = if dirty {
+            next_frame.saturating_duration_since(Instant::now())
+        } else {
+            Duration::from_secs(3600)
+        };
+        if rt.recv_timeout(timeout) == Recv::Closed {
+            break;
+        }
+        rt.drain();
+        if rt.app.quit {
+            break;
+        }
+        if std::mem::take(&mut rt.suspend) {
+            suspend()?;
+            dirty = true;
+        }
+        dirty |= rt.take_dirty();
+        // A key is answered at once; the cap paces what the workers report.
+        let keyed = rt.take_keyed();
+        if dirty && (keyed || Instant::now() >= next_frame) {
+            draw(rt)?;
+            dirty = false;
+            next_frame = Instant::now() + period;
+        }
     }
     Ok(())
 }

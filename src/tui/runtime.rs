@@ -65,6 +65,9 @@ pub struct Runtime {
     /// The screen size exports are rendered at.
     pub size: (u16, u16),
     dirty: bool,
+    /// A key came in since the last frame: it is drawn at once, not at
+    /// the frame-rate cap's next slot.
+    keyed: bool,
     /// Set when a signal stopped the console.
     pub stopped_by: Option<String>,
     /// The vehicle link, with `--link` (src/tui/link.rs).
@@ -119,6 +122,7 @@ impl Runtime {
             export_dir: export_dir.to_path_buf(),
             size,
             dirty: true,
+            keyed: false,
             stopped_by: None,
             link: None,
             deadline: None,
@@ -151,6 +155,11 @@ impl Runtime {
     /// Whether something changed since the last call.
     pub fn take_dirty(&mut self) -> bool {
         std::mem::take(&mut self.dirty)
+    }
+
+    /// Whether a key came in since the last call.
+    pub fn take_keyed(&mut self) -> bool {
+        std::mem::take(&mut self.keyed)
     }
 
     pub fn handle(&mut self, msg: Msg) {
@@ -195,6 +204,7 @@ impl Runtime {
     /// A key through the keymap into the reducer.
     pub fn key(&mut self, key: Key) {
         self.dirty = true;
+        self.keyed = true;
         // The cursor's glyph step follows the map as it is drawn now.
         self.app.map_block = ui::map_block(&self.app, &self.theme, self.size);
         if let Some(a) = self.keymap.lookup(self.app.mode, key) {
