@@ -599,3 +599,49 @@ fn a_live_flight_shows_the_vehicles_glyph_and_only_keys_that_act() {
     let hints = text.lines().last().unwrap_or_default();
     assert!(hints.contains(" p pause") && hints.contains(" > time"), "{hints}");
 }
+
+#[test]
+fn the_flight_log_keeps_a_space_after_a_long_hazard_name() {
+    let mut a = ready();
+    press(&mut a, "p");
+    let id = flight_id(&a);
+    let mut s = snap(id, 1.0, 5, None);
+    let g = grid();
+    let (lat, lon) = g.latlon(7);
+    for name in ["x r12 c11", "cell A"] {
+        s.hazards.push(Hazard {
+            name: name.into(),
+            lat,
+            lon,
+            radius_km: 50.0,
+            core_km: 20.0,
+            appears_h: 0.0,
+            lasts_h: None,
+            drift_kmh: None,
+        });
+        s.report.hazards.push(crate::flight::HazardReport {
+            name: name.into(),
+            lat,
+            lon,
+            radius_km: 50.0,
+            core_km: 20.0,
+            min_distance_km: Some(25.0),
+            entered_core: false,
+            sensed: None,
+        });
+    }
+    update(&mut a, Action::FlightProgress(s));
+    let theme = crate::ui::Theme::default();
+    let text: Vec<String> = crate::ui::fly::log_lines(&a, &theme, 40, 6)
+        .iter()
+        .map(|l| l.spans.iter().map(|s| s.content.as_ref()).collect())
+        .collect();
+    assert!(
+        text.iter().any(|l| l == " X x r12 c11 closest 25 km, core 20"),
+        "{text:?}"
+    );
+    assert!(
+        text.iter().any(|l| l == " X cell A  closest 25 km, core 20"),
+        "{text:?}"
+    );
+}

@@ -536,8 +536,15 @@ pub fn log_lines(app: &App, theme: &Theme, width: usize, height: usize) -> Vec<L
                 (false, Some(d)) => (format!("closest {d:.0} km, core {:.0}", r.core_km), Role::Good),
                 (false, None) => ("not met".to_string(), Role::Dim),
             };
+            // Names pad to 8 columns; a longer one (the operator's
+            // `x r12 c11`) keeps a space before its figures.
+            let name = if r.name.chars().count() >= 8 {
+                format!("{} ", r.name)
+            } else {
+                format!("{:<8}", r.name)
+            };
             Line::from(vec![
-                Span::styled(format!(" {} {:<8}", g.core, r.name), theme.style(Role::Hazard)),
+                Span::styled(format!(" {} {name}", g.core), theme.style(Role::Hazard)),
                 Span::styled(text, theme.style(role)),
             ])
         })
