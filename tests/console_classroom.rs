@@ -65,6 +65,8 @@ fn classroom_main_screen() {
         let text = run_script(&mut rt, "wait-iter 20\n");
         assert!(text.contains("classroom"), "{text}");
         assert_path_glyphs(&rt, w, h);
+        // At 80x24 the frame would cost the map its scale: it gives way.
+        assert_eq!(w > 80, text.contains("N-") && text.contains(" km"), "{text}");
         insta::assert_snapshot!(format!("classroom_main_{w}x{h}"), text);
     }
 }
@@ -78,6 +80,60 @@ fn classroom_ascii() {
         assert_path_glyphs(&rt, w, h);
         insta::assert_snapshot!(format!("classroom_ascii_{w}x{h}"), text);
     }
+}
+
+/// The 20 x 32 classroom fills a 120 x 40 screen's map pane: each grid
+/// cell takes a patch of terminal cells at the map's two-columns-a-row
+/// aspect; the path's marks stay one a cell, and the cursor and the
+/// inspector still go a grid cell at a time.
+#[test]
+fn classroom_scaled_up_at_120x40() {
+    let (w, h) = (120, 40);
+    let mut rt = classroom_runtime((w, h), false);
+    let text = run_script(&mut rt, "wait-iter 20\n");
+    let area = ratatui::layout::Rect::new(0, 0, w, h);
+    let mut buf = ratatui::buffer::Buffer::empty(area);
+    let geom = wxplan::ui::draw(&rt.app, &rt.keymap, &rt.theme, area, &mut buf).expect("a map");
+    let grid = rt.app.grid.clone().expect("a grid");
+    assert_eq!((geom.k, geom.disp_cols, geom.disp_rows), (1, grid.cols, grid.rows));
+    assert!(geom.scaled_up(), "{geom:?}");
+    // Bigger than the 64 x 20 of one glyph pair a cell, in both axes.
+    assert!(
+        geom.width() > 2 * grid.cols as u16 && geom.height() > grid.rows as u16,
+        "{geom:?}"
+    );
+    assert_path_glyphs(&rt, w, h);
+    // Framed: latitude ticks left of the map, longitude ticks and a scale
+    // bar under it.
+    for want in ["48N-", "44N-", "|92E", "|100E", "0 km"] {
+        assert!(text.contains(want), "{want}:\n{text}");
+    }
+    insta::assert_snapshot!("classroom_main_120x40", text);
+
+    // The cursor moves a grid cell; its reverse video covers the patch.
+    let (r0, c0) = rt.app.cursor.expect("a cursor");
+    let text = run_script(&mut rt, "right\ni\n");
+    assert_eq!(rt.app.cursor, Some((r0, c0 + 1)));
+    assert!(text.contains(&format!("r{r0} c{}", c0 + 1)), "{text}");
+    let mut buf = ratatui::buffer::Buffer::empty(area);
+    let geom = wxplan::ui::draw(&rt.app, &rt.keymap, &rt.theme, area, &mut buf).expect("a map");
+    let reversed = |x: u16, y: u16| {
+        buf[(x, y)]
+            .style()
+            .add_modifier
+            .contains(ratatui::style::Modifier::REVERSED)
+    };
+    let block = geom.block_of(r0, c0 + 1);
+    let mut patch = 0;
+    for y in geom.y0..geom.y0 + geom.height() {
+        for x in geom.x0..geom.x0 + geom.width() {
+            let on = geom.block_at(x, y) == Some(block);
+            assert_eq!(reversed(x, y), on, "({x}, {y})");
+            patch += usize::from(on);
+        }
+    }
+    assert!(patch > 2, "the cursor's patch is {patch} cells");
+    insta::assert_snapshot!("classroom_inspector_120x40", text);
 }
 
 #[test]
@@ -105,7 +161,7 @@ fn the_soil_layer_grades_the_real_run_in_every_shade() {
     let map: String = text
         .lines()
         .skip(usize::from(geom.y0))
-        .take(geom.disp_rows)
+        .take(usize::from(geom.height()))
         .map(|l| {
             l.chars()
                 .skip(usize::from(geom.x0))
@@ -132,8 +188,13 @@ fn the_drops_layer_shows_where_the_iterations_drops_went() {
         let text = run_script(&mut rt, "wait-iter 20\nspace\nl\nl\nl\nl\nl\n");
         assert_eq!(rt.app.layer, wxplan::app::Layer::Drops);
         assert!(text.starts_with(" drops "), "{text}");
-        // Its legend when the map pane has room for it beside the overlays'.
-        assert!(w < 160 || text.contains("drops passed"), "{text}");
+        // Its legend, whole: in full where the map pane has room, else short.
+        let legend = if w < 160 {
+            "drops ·0 ░▒▓ █most"
+        } else {
+            "drops passed ·none ░▒▓quartiles █most"
+        };
+        assert!(text.contains(legend), "{text}");
         insta::assert_snapshot!(format!("classroom_drops_{w}x{h}"), text);
         let grid = rt.app.grid.clone().expect("a grid");
         let d = rt.app.run.drops.clone().expect("drops from IIWD");
@@ -155,6 +216,20 @@ fn the_drops_layer_shows_where_the_iterations_drops_went() {
         run_script(&mut rt, "n\nwait-iter 21\n");
         assert_eq!(rt.app.run.iteration, before + 1);
         assert_eq!(rt.app.run.drops.as_ref().map(|d| d.counts[grid.start]), Some(n_iwd));
+        // The inspector counts the drops that passed the cursor's cell, its
+        // line first on the drops layer (at 80x24 the inspector is short).
+        let d = rt.app.run.drops.clone().expect("drops");
+        let mut seen = Vec::new();
+        for keys in ["i\n", "right\n", "right\n", "down\n"] {
+            let text = run_script(&mut rt, keys);
+            let (r, c) = rt.app.cursor.expect("a cursor");
+            let n = d.counts[r * grid.cols + c];
+            let want = format!("drops    {n} of {n_iwd}  this iteration");
+            assert!(text.contains(&want), "{want}:\n{text}");
+            seen.push(n);
+        }
+        assert!(seen.iter().any(|&n| n != seen[0]) || seen[0] > 0, "{seen:?}");
+        run_script(&mut rt, "i\n");
     }
 }
 

@@ -24,6 +24,7 @@
 
 pub mod compare;
 pub mod fly;
+pub mod frame;
 pub mod link;
 pub mod map;
 pub mod metrics;
@@ -107,12 +108,45 @@ pub fn layout(app: &App, area: Rect) -> Panes {
             area.width - RIGHT_MIN_W - 1,
             main.height.saturating_sub(MAP_CHROME_H),
         );
-        let map_w = MapGeom::fit(rows, cols, avail)
-            .map_or(avail.width, |g| g.width())
-            .max(30);
-        let right_w = (area.width.saturating_sub(map_w + 1)).clamp(RIGHT_MIN_W, RIGHT_MAX_W);
+        // A grid scaled up to fill the map leaves the right column a third
+        // of the screen (its lines are cut narrower than that).
+        let third = Rect {
+            width: area.width.saturating_sub(RIGHT_MIN_W.max(area.width / 3) + 1),
+            ..avail
+        };
+        let full = MapGeom::fit(rows, cols, avail);
+        let scaled_up = full.is_some_and(|g| g.scaled_up());
+        let limit = if scaled_up { third.width } else { avail.width };
+        let fit = if scaled_up {
+            MapGeom::fit(rows, cols, third).or(full)
+        } else {
+            full
+        };
+        // A layer with a short legend (soil, drops) gets the width it
+        // needs on one line, where the right column keeps its least width.
+        let legend_w = legend_choices(app, &Theme::default())
+            .get(1)
+            .map_or(0, |c| legend_width(c))
+            .min(usize::from(avail.width)) as u16;
+        let mut map_w = fit.map_or(avail.width, |g| g.width()).max(30).max(legend_w);
+        // And the frame's gutter (latitude labels) where that still leaves
+        // the right column its least width.
+        let split = |map_w: u16| {
+            let right_w = (area.width.saturating_sub(map_w + 1)).clamp(RIGHT_MIN_W, RIGHT_MAX_W);
+            let [map, _, right] = main.layout(&Layout::horizontal([Fill(1), Length(1), Length(right_w)]));
+            (map, right)
+        };
+        if let Some(g) = app.map_grid() {
+            let with = map_w + frame::gutter_for(g);
+            // Only where the frame is then drawn.
+            let (pane, _) = split(with);
+            let drawing = map_rows(pane, legend_height(app, &Theme::default(), pane))[1];
+            if with <= limit && frame::frame(g, drawing).is_some() {
+                map_w = with;
+            }
+        }
         let right;
-        [p.map, _, right] = main.layout(&Layout::horizontal([Fill(1), Length(1), Length(right_w)]));
+        (p.map, right) = split(map_w);
         split_right(app, right, &mut p);
     } else {
         let box_h = if app.inspector {
@@ -145,6 +179,55 @@ fn legend_items(app: &App, theme: &Theme) -> Vec<(String, Role)> {
     }
 }
 
+/// The legends of the view, longest first: the full one, then a short one
+/// where the layer has it.
+fn legend_choices(app: &App, theme: &Theme) -> Vec<Vec<(String, Role)>> {
+    let mut v = vec![legend_items(app, theme)];
+    if !app.flying()
+        && let Some(s) = map::legend_short(app, theme)
+    {
+        v.push(s);
+    }
+    v
+}
+
+/// Columns a legend takes on one line.
+fn legend_width(items: &[(String, Role)]) -> usize {
+    items
+        .iter()
+        .map(|(t, _)| t.chars().count() + 1)
+        .sum::<usize>()
+        .saturating_sub(1)
+}
+
+/// Whether every item of a legend fits in `rows` lines of `width`.
+fn legend_fits(items: &[(String, Role)], width: usize, rows: usize) -> bool {
+    let (mut lines, mut used) = (1usize, 0usize);
+    for (t, _) in items {
+        let n = t.chars().count();
+        if n > width {
+            return false;
+        }
+        if used > 0 && used + 1 + n > width {
+            lines += 1;
+            used = n;
+        } else {
+            used += n + usize::from(used > 0);
+        }
+    }
+    lines <= rows
+}
+
+/// The legend's lines for `rows` lines of `width`: the first legend of the
+/// view that fits whole, else the full one with what fits.
+fn legend_for(app: &App, theme: &Theme, width: usize, rows: usize) -> Vec<Line<'static>> {
+    let mut choices = legend_choices(app, theme);
+    let pick = choices.iter().position(|c| legend_fits(c, width, rows)).unwrap_or(0);
+    let mut lines = legend_lines(choices.swap_remove(pick), theme, width);
+    lines.truncate(rows);
+    lines
+}
+
 /// The legend in lines of at most `width` columns, whole items only: one
 /// line when they fit, else two (items that fit neither are left out).
 fn legend_lines(items: Vec<(String, Role)>, theme: &Theme, width: usize) -> Vec<Line<'static>> {
@@ -175,7 +258,8 @@ fn legend_lines(items: Vec<(String, Role)>, theme: &Theme, width: usize) -> Vec<
 /// Rows the legend takes in a map pane: two when its items need them and
 /// the map keeps its scale with a row less, else one.
 fn legend_height(app: &App, theme: &Theme, pane: Rect) -> u16 {
-    if legend_lines(legend_items(app, theme), theme, usize::from(pane.width)).len() < 2 {
+    let w = usize::from(pane.width);
+    if legend_choices(app, theme).iter().any(|c| legend_fits(c, w, 1)) {
         return 1;
     }
     let Some(g) = app.map_grid() else {
@@ -199,9 +283,13 @@ pub fn map_block(app: &App, theme: &Theme, size: (u16, u16)) -> usize {
     MapGeom::fit(g.rows, g.cols, drawing).map_or(1, |m| m.k)
 }
 
-/// The drawing area of the map inside its pane.
+/// The drawing area of the map inside its pane (inside its frame when the
+/// frame is drawn).
 pub fn map_area(app: &App, theme: &Theme, pane: Rect) -> Rect {
-    map_rows(pane, legend_height(app, theme, pane))[1]
+    let area = map_rows(pane, legend_height(app, theme, pane))[1];
+    app.map_grid()
+        .and_then(|g| frame::frame(g, area))
+        .map_or(area, |f| f.inner)
 }
 
 fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Option<MapGeom> {
@@ -209,11 +297,16 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
         return None;
     }
     let [title_row, drawing, legend_row] = map_rows(pane, legend_height(app, theme, pane));
+    let framed = app.map_grid().and_then(|g| frame::frame(g, drawing));
+    let inner = framed.map_or(drawing, |f| f.inner);
     let geom = if app.flying() {
-        fly::render_fly_map(app, theme, drawing, buf)
+        fly::render_fly_map(app, theme, inner, buf)
     } else {
-        map::render_map(app, theme, drawing, buf)
+        map::render_map(app, theme, inner, buf)
     };
+    if let (Some(_), Some(g), Some(grid)) = (framed, &geom, app.map_grid()) {
+        frame::draw(grid, g, theme, buf);
+    }
     let mut title = vec![Span::styled(
         format!(" {} ", app.layer.name()),
         theme.style(Role::Title),
@@ -240,8 +333,7 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
     }
     Paragraph::new(fit_line(Line::from(title), usize::from(title_row.width), theme)).render(title_row, buf);
     // Whole legend items only, on one line or two.
-    let mut lines = legend_lines(legend_items(app, theme), theme, usize::from(pane.width));
-    lines.truncate(usize::from(legend_row.height));
+    let lines = legend_for(app, theme, usize::from(pane.width), usize::from(legend_row.height));
     Paragraph::new(lines).render(legend_row, buf);
     geom
 }

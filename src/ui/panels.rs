@@ -7,14 +7,14 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph, Widget, Wrap};
 
 use super::theme::{Role, Theme};
-use crate::app::bindings::Group;
+use crate::app::bindings::{Group, HintView};
 use chrono::{DateTime, Utc};
 
-use crate::app::{App, Command, Keymap, RunState};
+use crate::app::{App, Command, Keymap, Layer, RunState};
 use crate::meteo;
 
 /// Lines the inspector needs inside its border.
-pub const INSPECTOR_LINES: u16 = 8;
+pub const INSPECTOR_LINES: u16 = 9;
 
 fn label(theme: &Theme, text: &str) -> Span<'static> {
     Span::styled(format!("{text:<9}"), theme.style(Role::Label))
@@ -125,9 +125,12 @@ pub fn inspector_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
             theme.style(Role::Dim),
         ),
     ]));
+    // The soil's and the drops' lines: the shown layer's first, under the
+    // cell's (a short inspector keeps what the map shows), else last.
+    let mut soil = None;
     if let Some(s) = app.run.soil.as_ref().filter(|s| s.outgoing.len() == grid.n_cells()) {
         let e = s.erosion[idx];
-        lines.push(Line::from(vec![
+        soil = Some(Line::from(vec![
             label(theme, "soil out"),
             val(theme, num(f64::from(s.outgoing[idx]), 0)),
             Span::styled(
@@ -140,6 +143,30 @@ pub fn inspector_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
             ),
         ]));
     }
+    // Every drop leaves the start: its count is the iteration's drops.
+    let drops = app
+        .run
+        .drops
+        .as_ref()
+        .filter(|d| d.counts.len() == grid.n_cells())
+        .map(|d| {
+            Line::from(vec![
+                label(theme, "drops"),
+                val(theme, format!("{} of {}", d.counts[idx], d.counts[grid.start])),
+                Span::styled("  this iteration", theme.style(Role::Dim)),
+            ])
+        });
+    let (first, last) = match app.layer {
+        Layer::Drops => (drops, soil),
+        _ => (soil, drops),
+    };
+    let shown = matches!(app.layer, Layer::Soil | Layer::Drops);
+    match first {
+        Some(l) if shown => lines.insert(1, l),
+        Some(l) => lines.push(l),
+        None => {}
+    }
+    lines.extend(last);
     lines
 }
 
@@ -313,8 +340,13 @@ pub fn render_message_or_hints(app: &App, keymap: &Keymap, theme: &Theme, area: 
         (Some(m), _) => Line::from(Span::styled(format!(" {m}"), theme.style(Role::Warn))),
         (None, RunState::Failed(m)) => Line::from(Span::styled(format!(" error: {m}"), theme.style(Role::Bad))),
         _ => {
-            let fly_paused = app.fly.as_ref().is_some_and(|f| f.paused && !f.ended());
-            return render_hints_for(keymap, app.flying(), fly_paused, theme, area, buf);
+            let view = match &app.fly {
+                None => HintView::Planning,
+                Some(f) if f.live && !f.ended() => HintView::Live,
+                Some(f) if f.paused && !f.ended() => HintView::FlightPaused,
+                Some(_) => HintView::Flight,
+            };
+            return render_hints_for(keymap, view, theme, area, buf);
         }
     };
     Paragraph::new(super::fit_line(line, usize::from(area.width), theme)).render(area, buf);
@@ -322,13 +354,13 @@ pub fn render_message_or_hints(app: &App, keymap: &Keymap, theme: &Theme, area: 
 
 /// Key hints from the binding table: help and quit first, then the rest.
 pub fn render_hints(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    render_hints_for(keymap, false, false, theme, area, buf);
+    render_hints_for(keymap, HintView::Planning, theme, area, buf);
 }
 
 /// The hints of the planning view or of fly mode: help, quit and the
 /// flight's key first, then the rest in table order.
-pub fn render_hints_for(keymap: &Keymap, flying: bool, fly_paused: bool, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let mut hints = keymap.hints_for(flying, fly_paused);
+pub fn render_hints_for(keymap: &Keymap, view: HintView, theme: &Theme, area: Rect, buf: &mut Buffer) {
+    let mut hints = keymap.hints_for(view);
     let fly_key = keymap.first_key(Command::Fly).map(|k| k.to_string());
     hints.sort_by_key(|(k, w)| {
         if *w == "help" {
