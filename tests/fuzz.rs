@@ -488,3 +488,69 @@ fn campaigns_are_reproducible() {
     assert_eq!(seen_a, seen_b);
     assert!(seen_a.iter().any(|x| x != b"abc"), "mutations change the input");
 }
+
+/// Writes the seed corpora of the coverage-guided targets
+/// (`fuzz/libfuzzer`, see `fuzz/README.md`) from the same seeds and
+/// generators as the campaigns above, under `fuzz/libfuzzer/seeds/TARGET/`
+/// (`grib2-real/` holds the large real fields, a campaign of its own).
+/// Every seed is checked to be one the parser accepts, so a seed corpus of
+/// refused inputs fails here. Run with
+/// `cargo test --test fuzz -- --ignored write_libfuzzer_seeds`.
+#[test]
+#[ignore = "writes files: the seed corpora for cargo-fuzz"]
+fn write_libfuzzer_seeds() {
+    let out = root().join("fuzz/libfuzzer/seeds");
+    let write = |target: &str, seeds: &[Vec<u8>], accepts: &dyn Fn(&[u8]) -> bool| {
+        let dir = out.join(target);
+        std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        let mut accepted = 0;
+        for (n, s) in seeds.iter().enumerate() {
+            let p = dir.join(format!("seed-{n:03}"));
+            std::fs::write(&p, s).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            accepted += usize::from(accepts(s));
+        }
+        println!(
+            "{target}: {} seeds ({accepted} accepted) in {}",
+            seeds.len(),
+            dir.display()
+        );
+        assert!(accepted > 0, "no {target} seed is accepted by its parser");
+    };
+    let text = |b: &[u8]| std::str::from_utf8(b).map(str::to_owned).unwrap_or_default();
+    let mut missions = read_seeds(&mission_files(|n| {
+        n.ends_with(".toml") && !n.contains("hazards") && !n.contains("forecasts")
+    }));
+    missions.extend(read_seeds(&[root().join("docs/limits-cap.toml")]));
+    write("mission", &missions, &|b| Mission::parse(&text(b), "m.toml").is_ok());
+    let bounds = Mission::load(&root().join("missions/kmg-dlc.toml"))
+        .expect("shipped mission")
+        .grid_bounds();
+    let events = read_seeds(&mission_files(|n| n.contains("hazards") || n.contains("forecasts")));
+    write("events", &events, &|b| {
+        Events::parse(&text(b), "e.toml", bounds).is_ok()
+    });
+    write("console_config", &config_seeds(), &|b| {
+        Config::parse(&text(b), "c.toml").is_ok()
+    });
+    let mut scripts = script_seeds();
+    let items = text(&scripts[0]);
+    scripts.extend(items.lines().map(|l| format!("{l}\n").into_bytes()));
+    write("key_script", &scripts, &|b| Script::parse(&text(b), "k.keys").is_ok());
+    let mut gribs = grib_seeds();
+    let mut rng = Rng::new(seed(5));
+    gribs.extend((0..40).map(|_| generate_grib(&mut rng)));
+    write("grib2", &gribs, &|b| run_grib(b));
+    if let Some(d) = data_dir() {
+        let real: Vec<Vec<u8>> = [
+            "gfs.complex.grib2",
+            "gfs.png.grib2",
+            "gfs.jpeg.grib2",
+            "jma-meps-20190605-pall.grib2",
+        ]
+        .iter()
+        .filter_map(|f| std::fs::read(d.join(f)).ok())
+        .map(|b| first_message(&b))
+        .collect();
+        write("grib2-real", &real, &|b| run_grib(b));
+    }
+}
