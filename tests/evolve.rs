@@ -12,6 +12,7 @@ use chrono::Duration;
 use proptest::prelude::*;
 
 use wxplan::evolve::aco::Aco4;
+use wxplan::evolve::ga::Ga4;
 use wxplan::evolve::iiwd::Iiwd4;
 use wxplan::evolve::{GraphSpec, TimeGraph, evaluate};
 use wxplan::grid::{Cell, GridParams, PlanningGrid};
@@ -421,6 +422,67 @@ fn aco_on_the_time_dependent_graph_is_feasible_and_never_beats_the_optimum() {
     }
 }
 
+/// GA on the time-dependent graph, at one level and over three: its paths
+/// are feasible on the graph (windows at their own times, turn, changes,
+/// range), repeat with the seed, never arrive before the optimum, and reach
+/// it on some cases.
+#[test]
+fn ga_on_the_time_dependent_graph_is_feasible_and_never_beats_the_optimum() {
+    let mut m = small().ga;
+    m.generations = 30;
+    for levels in [&[6000.0][..], &[3000.0, 4500.0, 6000.0][..]] {
+        let (mut found, mut at_optimum, mut changed) = (0, 0, 0);
+        for seed in 0..30u64 {
+            let Some(tiny) = Tiny::new(5000 + seed, 5, 5, if seed % 2 == 0 { 8 } else { 16 }, levels, 0.2) else {
+                continue;
+            };
+            let mut g = tiny.graph();
+            g.spec.start_level = levels.len() / 2;
+            let opt = solve(&g);
+            let r = Ga4::new(m.clone()).plan(&g, seed, &mut RunCtl::default());
+            let again = Ga4::new(m.clone()).plan(&g, seed, &mut RunCtl::default());
+            assert_eq!(
+                r.best.as_ref().map(|p| &p.path),
+                again.best.as_ref().map(|p| &p.path),
+                "seed {seed}"
+            );
+            let Some(p) = r.best else {
+                assert_eq!(r.outcome.status, wxplan::planner::Status::NoFeasiblePath);
+                continue;
+            };
+            found += 1;
+            assert!(p.eval.feasible(), "seed {seed}: {:?}", p.eval);
+            assert_eq!(evaluate(&g, &p.path).1, p.eval, "seed {seed}");
+            assert!(p.eval.level_changes <= g.spec.max_changes, "seed {seed}");
+            let b = opt
+                .best
+                .as_ref()
+                .map(|o| o.eval.arrival_h)
+                .expect("an optimum where GA found a path");
+            assert!(
+                p.eval.arrival_h >= b - 1e-9 * b.max(1.0),
+                "seed {seed}: {} < {b}",
+                p.eval.arrival_h
+            );
+            if p.eval.arrival_h <= b + 1e-9 * b.max(1.0) {
+                at_optimum += 1;
+            }
+            if p.eval.level_changes > 0 {
+                changed += 1;
+            }
+        }
+        eprintln!(
+            "{} levels: found {found}, at the optimum {at_optimum}, with changes {changed}",
+            levels.len()
+        );
+        assert!(found >= 15, "{levels:?}: {found}");
+        assert!(at_optimum >= 5, "{levels:?}: {at_optimum}");
+        if levels.len() > 1 {
+            assert!(changed >= 1, "{levels:?}: {changed}");
+        }
+    }
+}
+
 /// A mission whose heuristics run small budgets.
 fn small() -> Mission {
     let mut m = Mission::default();
@@ -440,8 +502,8 @@ proptest! {
 
     /// Every heuristic plans on the weather at take-off (the frozen plan);
     /// flown on the evolving weather, a feasible plan never arrives before
-    /// the 4D optimum. Nor does IIWD on the time-dependent graph, nor a
-    /// random simple walk.
+    /// the 4D optimum. Nor do IIWD, ACO and GA on the time-dependent graph,
+    /// nor a random simple walk.
     #[test]
     fn no_heuristic_beats_the_4d_optimum(seed in 0u64..1_000_000, sixteen in any::<bool>()) {
         let moves = if sixteen { 16 } else { 8 };
@@ -475,6 +537,13 @@ proptest! {
             prop_assert!(p.eval.feasible(), "aco 4d returned an infeasible path: {:?}", p.eval);
             let b = best.unwrap_or(f64::NEG_INFINITY);
             prop_assert!(p.eval.arrival_h >= b - 1e-9 * b.abs().max(1.0), "aco 4d: {} before the optimum {:?}", p.eval.arrival_h, best);
+        }
+        // GA on the time-dependent graph.
+        let r = Ga4::new(m.ga.clone()).plan(&g, seed, &mut RunCtl::default());
+        if let Some(p) = r.best {
+            prop_assert!(p.eval.feasible(), "ga 4d returned an infeasible path: {:?}", p.eval);
+            let b = best.unwrap_or(f64::NEG_INFINITY);
+            prop_assert!(p.eval.arrival_h >= b - 1e-9 * b.abs().max(1.0), "ga 4d: {} before the optimum {:?}", p.eval.arrival_h, best);
         }
         let mut rng = Rng(seed ^ 0xABCD);
         for i in 0..200 {

@@ -131,16 +131,16 @@ fn plan_json_on_evolving_weather_and_levels_carries_times_and_levels() {
     assert!(products.len() >= 2, "a flight of hours crosses products: {products:?}");
     // The frozen plan of another heuristic, flown on the same weather: never
     // faster than the 4D optimum when it is feasible.
-    let (_, out, _) = wxplan(&["plan", ev, "--json", "--algo", "ga", "--iterations", "20"]);
-    let ga: Value = serde_json::from_str(&out).expect("JSON");
+    let (_, out, _) = wxplan(&["plan", ev, "--json", "--algo", "qlearn", "--iterations", "20"]);
+    let ql: Value = serde_json::from_str(&out).expect("JSON");
     assert!(
-        ga["planned_on"].as_str().is_some_and(|s| s.starts_with("frozen")),
+        ql["planned_on"].as_str().is_some_and(|s| s.starts_with("frozen")),
         "{}",
-        ga["planned_on"]
+        ql["planned_on"]
     );
-    if ga["feasible"] == Value::Bool(true) {
+    if ql["feasible"] == Value::Bool(true) {
         let (a, o) = (
-            ga["metrics"]["flight_time_h"].as_f64(),
+            ql["metrics"]["flight_time_h"].as_f64(),
             v["metrics"]["flight_time_h"].as_f64(),
         );
         assert!(a >= o.map(|o| o - 1e-9), "{a:?} {o:?}");
@@ -165,12 +165,19 @@ fn plan_json_on_evolving_weather_and_levels_carries_times_and_levels() {
     let iiwd = json(&["plan", lv, "--json", "--algo", "iiwd", "--iterations", "10"]);
     check_points(&iiwd, &[4500.0, 6000.0, 7500.0]);
     assert!(iiwd["metrics"]["flight_time_h"].as_f64() >= t3.map(|t| t - 1e-9));
-    // ACO plans on the time-dependent graph too, over the levels.
-    for (mission, levels, optimum) in [(ev, &[6000.0][..], t1), (lv, &[4500.0, 6000.0, 7500.0][..], t3)] {
-        let aco = json(&["plan", mission, "--json", "--algo", "aco", "--iterations", "20"]);
-        assert_eq!(aco["planned_on"], "time-dependent graph", "{}", aco["planned_on"]);
-        check_points(&aco, levels);
-        assert!(aco["metrics"]["flight_time_h"].as_f64() >= optimum.map(|t| t - 1e-9));
+    // ACO and GA plan on the time-dependent graph too, over the levels.
+    for algo in ["aco", "ga"] {
+        for (mission, levels, optimum) in [(ev, &[6000.0][..], t1), (lv, &[4500.0, 6000.0, 7500.0][..], t3)] {
+            let h = json(&["plan", mission, "--json", "--algo", algo, "--iterations", "20"]);
+            assert_eq!(h["planned_on"], "time-dependent graph", "{algo}: {}", h["planned_on"]);
+            assert_eq!(h["algorithm"], algo, "{}", h["algorithm"]);
+            check_points(&h, levels);
+            assert!(
+                h["metrics"]["flight_time_h"].as_f64() >= optimum.map(|t| t - 1e-9),
+                "{algo}: {} before the optimum {optimum:?}",
+                h["metrics"]["flight_time_h"]
+            );
+        }
     }
 }
 

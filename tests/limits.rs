@@ -258,11 +258,13 @@ fn the_4d_estimate_bounds_what_the_time_dependent_planners_allocate() {
         let shape = limits::Shape4::of(&m, &s.grid, products.len());
         drop(source);
         m.aco.iterations = 3;
+        m.ga.generations = 3;
         for algo in [
             Algorithm::Optimal,
             Algorithm::Iiwd,
             Algorithm::IiwdPaper,
             Algorithm::Aco,
+            Algorithm::Ga,
         ] {
             let est = limits::plan4_bytes(algo, &m, shape);
             // Each planner opens the weather and builds every grid itself.

@@ -3,11 +3,11 @@
 //! evolving or level mode (every path point with its arrival time `t_h` and
 //! level `level_m`, and the products the flight used).
 //!
-//! `plan --algo optimal` searches the time-dependent graph exactly. IIWD
-//! and ACO run on the time-dependent graph too ([`super::iiwd`],
-//! [`super::aco`]). The other heuristics (GA, Q-learning) plan on the
-//! product in force at
-//! take-off at the start level, as today (the frozen plan), and their path is
+//! `plan --algo optimal` searches the time-dependent graph exactly. IIWD,
+//! ACO and GA run on the time-dependent graph too ([`super::iiwd`],
+//! [`super::aco`], [`super::ga`]). Q-learning plans on the product in
+//! force at
+//! take-off at the start level, as today (the frozen plan), and its path is
 //! then flown on the time-dependent graph: the report's numbers are what
 //! the aircraft would take on the evolving weather, and `planned_on` says
 //! so.
@@ -164,6 +164,13 @@ pub fn run_plan(args: &PlanArgs, setup: Setup) -> anyhow::Result<bool> {
             let g = full_graph(&grids, base)?;
             let t1 = Instant::now();
             let r = super::aco::Aco4::new(m.aco.clone()).plan(&g, args.seed, &mut ctl);
+            let ms = t1.elapsed().as_secs_f64() * 1e3;
+            (r.outcome, r.best, g, "time-dependent graph", ms)
+        }
+        Algorithm::Ga => {
+            let g = full_graph(&grids, base)?;
+            let t1 = Instant::now();
+            let r = super::ga::Ga4::new(m.ga.clone()).plan(&g, args.seed, &mut ctl);
             let ms = t1.elapsed().as_secs_f64() * 1e3;
             (r.outcome, r.best, g, "time-dependent graph", ms)
         }

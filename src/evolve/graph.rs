@@ -622,4 +622,4 @@ impl TimeGraph {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

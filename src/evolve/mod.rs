@@ -19,6 +19,7 @@ pub mod aco;
 pub mod build;
 pub mod cli;
 pub mod config;
+pub mod ga;
 pub mod graph;
 pub mod iiwd;
 pub mod path;

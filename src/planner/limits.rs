@@ -297,13 +297,28 @@ impl Shape4 {
         let walk = 3 * 24 * (self.plane.step_max(p.step_max) + 1);
         tau + bounds + self.plane.cells + walk
     }
+
+    /// GA on the graph: both bounds kept (the second computed while the
+    /// first is), the walks' marks and candidates, and two populations (the
+    /// current and the next) plus the best, each individual a path of at
+    /// most Step_max + 1 points with per point the (cell, level), the move
+    /// in, the time and the length flown (40 bytes), and an evaluation's
+    /// points beside it (24 bytes a point).
+    fn ga(&self, p: &crate::mission::GaParams) -> u64 {
+        let bounds = F64 * self.states() + self.backward();
+        let points = self.plane.step_max(p.step_max) + 1;
+        let individual = 64 + (40 + 24) * points;
+        let pops = (2 * p.population as u64 + 3) * individual;
+        let scratch = 4 * self.plane.cells + 40 * 3 * self.plane.moves + F64 * self.plane.cells;
+        bounds + pops + scratch
+    }
 }
 
 /// The estimated working memory (bytes) of `plan --algo ALGO` on the
 /// time-dependent graph (evolving weather or flight levels): the grids of
 /// every (level, product) and the graph, the exact optimum (it always runs
 /// first, as the answer or the yardstick), then, while that graph is kept,
-/// IIWD or ACO on a second graph, or a 2D planner's run on the grid at
+/// IIWD, ACO or GA on a second graph, or a 2D planner's run on the grid at
 /// take-off and its path flown on a second graph.
 pub fn plan4_bytes(algo: Algorithm, mission: &Mission, shape: Shape4) -> u64 {
     let built = shape.grids() + shape.graph();
@@ -312,6 +327,7 @@ pub fn plan4_bytes(algo: Algorithm, mission: &Mission, shape: Shape4) -> u64 {
         Algorithm::Iiwd => shape.graph() + shape.iiwd(&mission.iiwd),
         Algorithm::IiwdPaper => shape.graph() + shape.iiwd(&mission.iiwd.literal()),
         Algorithm::Aco => shape.graph() + shape.aco(&mission.aco),
+        Algorithm::Ga => shape.graph() + shape.ga(&mission.ga),
         other => shape.graph() + estimate(other, mission, shape.plane).peak,
     };
     built + shape.optimum().max(then)

@@ -231,6 +231,9 @@ impl Algorithm {
                 Box::new(crate::evolve::aco::Aco4Planner::new(mission.clone()))
             }
             Algorithm::Aco => Box::new(aco::Aco::new(mission.aco.clone())),
+            Algorithm::Ga if crate::evolve::active(mission) => {
+                Box::new(crate::evolve::ga::Ga4Planner::new(mission.clone()))
+            }
             Algorithm::Ga => Box::new(ga::Ga::new(mission.ga.clone())),
             Algorithm::Qlearn => Box::new(qlearn::Qlearn::new(mission.qlearn.clone(), qlearn::Reward::Paper)),
             Algorithm::QlearnTime => Box::new(qlearn::Qlearn::new(mission.qlearn.clone(), qlearn::Reward::Time)),
