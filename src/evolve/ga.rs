@@ -142,6 +142,8 @@ struct Ops<'g> {
     len_go: &'g ToGo4,
     /// Marks of the cells a walk may not enter (stamped).
     used: Vec<u32>,
+    /// Position of each marked cell in the second parent (crossover).
+    pos: Vec<u32>,
     stamp: u32,
     cand: Vec<Cand>,
 }
@@ -315,12 +317,20 @@ impl<'g> Ops<'g> {
     /// Two children of `a` and `b` (copies when no junction works).
     fn crossover(&mut self, rng: &mut ChaCha8Rng, a: &Individual, b: &Individual) -> (Individual, Individual) {
         // Points shared by both, inner to both paths: (index in a, in b).
-        let mut shared = Vec::new();
-        for (i, pa) in a.path.iter().enumerate().take(a.path.len() - 1).skip(1) {
-            if let Some(j) = (1..b.path.len() - 1).find(|&j| b.path[j] == *pa) {
-                shared.push((i, j));
-            }
+        // A path passes a cell once, so b's position of each cell is kept
+        // in the marks' stamp and `pos`.
+        self.clear();
+        let last_b = b.path.len() - 1;
+        for (j, &(c, _)) in b.path.iter().enumerate().take(last_b).skip(1) {
+            self.mark(c);
+            self.pos[c] = j as u32;
         }
+        let last_a = a.path.len() - 1;
+        let shared: Vec<(usize, usize)> = (1..last_a)
+            .filter(|&i| self.marked(a.path[i].0))
+            .map(|i| (i, self.pos[a.path[i].0] as usize))
+            .filter(|&(i, j)| a.path[i].1 == b.path[j].1)
+            .collect();
         let child = |ops: &mut Self, rng: &mut ChaCha8Rng, first: &Individual, second: &Individual, flip: bool| {
             for _ in 0..CROSSOVER_TRIES.min(shared.len()) {
                 let (i, j) = shared[rng.random_range(0..shared.len())];
@@ -458,6 +468,7 @@ impl Ga4 {
             time_go: &time_go,
             len_go: &len_go,
             used: vec![0; g.n_cells()],
+            pos: vec![0; g.n_cells()],
             stamp: 0,
             cand: Vec::with_capacity(3 * g.n_moves),
         };
@@ -704,6 +715,7 @@ mod tests {
                 time_go: &time_go,
                 len_go: &len_go,
                 used: vec![0; g.n_cells()],
+                pos: vec![0; g.n_cells()],
                 stamp: 0,
                 cand: Vec::new(),
             };

@@ -299,17 +299,17 @@ impl Shape4 {
     }
 
     /// GA on the graph: both bounds kept (the second computed while the
-    /// first is), the walks' marks and candidates, and two populations (the
-    /// current and the next) plus the best, each individual a path of at
-    /// most Step_max + 1 points with per point the (cell, level), the move
-    /// in, the time and the length flown (40 bytes), and an evaluation's
-    /// points beside it (24 bytes a point).
+    /// first is), the operators' marks, positions and candidates, and two
+    /// populations (the current and the next) plus the best, each
+    /// individual a path of at most Step_max + 1 points with per point the
+    /// (cell, level), the move in, the time and the length flown (40
+    /// bytes), and an evaluation's points beside it (24 bytes a point).
     fn ga(&self, p: &crate::mission::GaParams) -> u64 {
         let bounds = F64 * self.states() + self.backward();
         let points = self.plane.step_max(p.step_max) + 1;
         let individual = 64 + (40 + 24) * points;
         let pops = (2 * p.population as u64 + 3) * individual;
-        let scratch = 4 * self.plane.cells + 40 * 3 * self.plane.moves + F64 * self.plane.cells;
+        let scratch = 8 * self.plane.cells + 40 * 3 * self.plane.moves + F64 * self.plane.cells;
         bounds + pops + scratch
     }
 }
