@@ -575,13 +575,22 @@ fn a_live_flight_shows_the_vehicles_glyph_and_only_keys_that_act() {
     let mut a = ready();
     a.link = Some(link::LinkView::new("udpout:127.0.0.1:14550"));
     update(&mut a, vehicle_at(32.0, 104.0, 1_000));
+    let (vehicle, track) = crate::ui::link::vehicle_glyphs(&crate::ui::Theme::default());
+    // Planning: the vehicle and its track are in the legend as on the map.
+    for (w, h) in [(80, 24), (160, 48)] {
+        let text = screen(&a, w, h);
+        assert!(text.contains(&format!("{vehicle}vehicle")), "{text}");
+        assert!(text.contains(&format!("{track}track")), "{text}");
+    }
     press(&mut a, "p");
     let id = flight_id(&a);
     update(&mut a, Action::FlightProgress(snap(id, 1.0, 5, None)));
     for (w, h) in [(80, 24), (160, 48)] {
         let text = screen(&a, w, h);
-        let (vehicle, _) = crate::ui::link::vehicle_glyphs(&crate::ui::Theme::default());
         assert!(text.contains(&format!("{vehicle}UAV")), "{text}");
+        // The flight's track is the vehicle's: the link's is not drawn over it.
+        assert!(!text.contains(track), "{text}");
+        assert!(text.contains("no-fly"), "{text}");
         assert!(!text.contains("✈"), "{text}");
         let hints = text.lines().last().unwrap_or_default();
         for gone in [" p pause", " p resume", " > time", " < time"] {

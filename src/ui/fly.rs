@@ -299,13 +299,21 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
     // In a live flight the vehicle on the link is the UAV (its glyph is
     // drawn over the flight's cell; see `super::link::draw_vehicle`).
     let live = app.fly.as_ref().is_some_and(|f| f.live);
-    let uav = if live {
-        (format!("{}UAV", super::link::vehicle_glyphs(theme).0), Role::Strong)
+    let (vehicle, track) = super::link::vehicle_glyphs(theme);
+    let mut v = if live {
+        // The flight's track is the vehicle's (the link's is not drawn).
+        vec![(format!("{vehicle}UAV"), Role::Strong)]
+    } else if app.link.is_some() {
+        // A link's vehicle beside the simulated UAV.
+        vec![
+            (format!("{}UAV", g.uav), Role::Uav),
+            (format!("{vehicle}vehicle"), Role::Strong),
+            (format!("{track}link"), Role::Strong),
+        ]
     } else {
-        (format!("{}UAV", g.uav), Role::Uav)
+        vec![(format!("{}UAV", g.uav), Role::Uav)]
     };
-    let mut v = vec![
-        uav,
+    v.extend([
         (format!("{}flown", g.track), Role::Path),
         (format!("{}plan", g.plan), Role::Good),
         (format!("{}old", g.old_plan), Role::Dim),
@@ -315,7 +323,7 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
         (format!("{}att", g.attraction[0]), Role::Good),
         (format!("{}rep", g.repulsion[0]), Role::Repulsion),
         (format!("{}F", g.resultant[0]), Role::Strong),
-    ];
+    ]);
     // The layer's own items, without the planning overlays (the
     // operator's hazards are flown as cores, X).
     let planning = map::legend(app, theme);

@@ -40,7 +40,10 @@ pub fn draw_vehicle(app: &App, theme: &Theme, geom: &MapGeom, buf: &mut Buffer) 
             b.set_symbol(glyph).set_style(theme.style(role));
         }
     };
-    for &(lat, lon) in &s.track {
+    // In a live flight the flight's own track (●flown) is the vehicle's:
+    // the link's would only cover it.
+    let live = app.fly.as_ref().is_some_and(|f| f.live);
+    for &(lat, lon) in s.track.iter().filter(|_| !live) {
         if let Some(cell) = grid.nearest_cell(lat, lon) {
             put(buf, cell, track, Role::Strong);
         }

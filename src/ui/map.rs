@@ -487,14 +487,28 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
             }
         }
     };
-    // The overlays first: they are on the map whatever the layer.
+    let mut out = overlays(app, theme);
+    out.append(&mut v);
+    out
+}
+
+/// The overlays' items, first in the planning legend: they are on the map
+/// whatever the layer (with a link, the vehicle and its track; in flight
+/// the fly legend says those).
+fn overlays(app: &App, theme: &Theme) -> Vec<(String, Role)> {
+    let g = theme.glyphs();
+    let item = |glyph: &str, text: &str, role: Role| (format!("{glyph}{text}"), role);
     let mut out = vec![
         item(g.path, "best", Role::Path),
         item(g.optimum, "opt", Role::Optimum),
         item(g.both, "both", Role::Path),
         item(g.hazard, "hazard", Role::Hazard),
     ];
-    out.append(&mut v);
+    if app.link.is_some() && !app.flying() {
+        let (vehicle, track) = super::link::vehicle_glyphs(theme);
+        out.push(item(vehicle, "vehicle", Role::Strong));
+        out.push(item(track, "track", Role::Strong));
+    }
     out
 }
 
@@ -507,8 +521,7 @@ pub fn legend_short(app: &App, theme: &Theme) -> Option<Vec<(String, Role)>> {
         Layer::Drops if app.run.drops.is_some() => "drops",
         _ => return None,
     };
-    let mut out = legend(app, theme);
-    out.truncate(4);
+    let mut out = overlays(app, theme);
     out.extend([
         (name.to_string(), Role::Label),
         (format!("{}0", s[0]), Role::Clear),
