@@ -5,9 +5,16 @@
 //! The graphs are built once outside the timed loop (their grids come from
 //! the world's cache); `build/...` times the graph's construction from cached
 //! grids alone.
+//!
+//! Then `paired`: each 4D and 3D solve followed by a frozen solve, 21
+//! pairs, so that a shared machine's load falls on both alike; the medians
+//! and the median of the per-pair ratios are printed against the issue's
+//! floors (4D within 3x, 3D over five levels within 10x of the frozen
+//! optimum).
 
 use std::path::Path;
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use wxplan::evolve::build::{self, Grids};
@@ -37,6 +44,7 @@ fn evolve(c: &mut Criterion) {
             .join("kmg-dlc.toml"),
     )
     .unwrap_or_else(|e| panic!("{e:#}"));
+    let mut paired = Vec::new();
     group.bench_function("frozen-optimum/kmg-dlc", |b| {
         b.iter(|| run(Algorithm::Optimal.planner(&s.mission).as_mut(), &s.grid, 0))
     });
@@ -65,8 +73,48 @@ fn evolve(c: &mut Criterion) {
         group.bench_function(format!("build/{name}"), |b| {
             b.iter(|| build::graph(&grids, &base, &products, 0.0).map(|g| g.n_cells()))
         });
+        paired.push((name, m, g));
     }
     group.finish();
+
+    let time = |f: &mut dyn FnMut()| {
+        let t0 = Instant::now();
+        f();
+        t0.elapsed()
+    };
+    for (name, m, g) in &paired {
+        let (mut td, mut frozen, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..21 {
+            let a = time(&mut || {
+                std::hint::black_box(optimal4d::solve(g, &m.optimal, &mut RunCtl::default()));
+            });
+            let f = time(&mut || {
+                std::hint::black_box(run(Algorithm::Optimal.planner(&s.mission).as_mut(), &s.grid, 0));
+            });
+            td.push(a.as_secs_f64() * 1e3);
+            frozen.push(f.as_secs_f64() * 1e3);
+            ratio.push(a.as_secs_f64() / f.as_secs_f64().max(Duration::from_nanos(1).as_secs_f64()));
+        }
+        let floor = if name.starts_with("3d") { 10.0 } else { 3.0 };
+        eprintln!(
+            "evolve/paired {name} (21 pairs): {:.2} ms against the frozen optimum's {:.2} ms; median ratio {:.2}x (floor {floor}x)",
+            median(&mut td),
+            median(&mut frozen),
+            median(&mut ratio)
+        );
+    }
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
 }
 
 criterion_group!(benches, evolve);
