@@ -111,6 +111,7 @@ impl Planner for Standin {
                     fates.arrived += 1;
                     if best.as_ref().is_none_or(|b| time < b.eval.metrics.flight_time_h) {
                         best = Some(Found {
+                            timing: None,
                             eval: grid.evaluate(&path),
                             path,
                             iteration: it,

@@ -79,6 +79,8 @@ pub enum Effect {
     },
     /// Cancel the current flight.
     StopFlight,
+    /// Build the grid of the product the map shows (`t` / `T`).
+    LoadView(GridKey),
     /// The vehicle link's (src/app/link.rs).
     Link(link::LinkEffect),
     Quit,
@@ -123,6 +125,11 @@ pub enum Action {
     OptimumFailed {
         key: GridKey,
         message: String,
+    },
+    /// The grid of the product the map shows (`t` / `T`), or why none.
+    ViewReady {
+        key: GridKey,
+        grid: Result<Arc<PlanningGrid>, String>,
     },
     /// The comparison of a grid: runs done, the table, or why it failed.
     CompareProgress {

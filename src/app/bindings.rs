@@ -62,6 +62,8 @@ commands! {
     CursorRight = "cursor_right", ["right"], Map, "cursor east", None;
     CursorStep = "cursor_step", ["tab"], Map, "cursor step cell/glyph/x10", None;
     Inspector = "inspector", ["i", "enter"], Map, "inspector on/off", Some("inspect");
+    TimeForward = "time_forward", ["t"], Map, "map: next product (4D plan)", None;
+    TimeBack = "time_back", ["T"], Map, "map: prev. product (4D plan)", None;
     Hazard = "hazard", ["x"], Scenario, "hazard at cursor, replan", Some("hazard");
     NextForecast = "next_forecast", ["f"], Scenario, "next valid time, replan", Some("forecast");
     PrevForecast = "prev_forecast", ["F"], Scenario, "prev. valid time, replan", None;

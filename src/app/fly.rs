@@ -234,7 +234,11 @@ impl App {
     pub fn map_grid(&self) -> Option<&Arc<PlanningGrid>> {
         match self.flight() {
             Some(s) => Some(&s.grid),
-            None => self.grid.as_ref(),
+            None => self
+                .time_view
+                .as_ref()
+                .and_then(|v| v.grid.as_ref())
+                .or(self.grid.as_ref()),
         }
     }
 

@@ -21,6 +21,7 @@ pub mod soil;
 #[cfg(test)]
 mod tests;
 pub mod text;
+mod timeview;
 pub mod write_plan;
 
 use std::collections::BTreeSet;
@@ -33,6 +34,7 @@ pub use action::{Action, Effect, ExportError, RunRequest, Snapshot};
 pub use bindings::{Command, KeyAction, Keymap, Mode};
 pub use fly::{FlightRequest, FlightSnapshot, Fly, FlyCmd, VehicleFix};
 pub use run::{Optimum, OptimumState, Run, RunReason, RunState};
+pub use timeview::TimeView;
 
 use crate::grid::PlanningGrid;
 use crate::mission::Mission;
@@ -163,6 +165,8 @@ pub struct App {
     next_flight_id: u64,
     /// The vehicle link, with `--link`.
     pub link: Option<link::LinkView>,
+    /// The product the map shows when `t` / `T` chose one (4D plans).
+    pub time_view: Option<TimeView>,
 }
 
 impl App {
@@ -205,6 +209,7 @@ impl App {
             fly_radius: fly::DEFAULT_RADIUS,
             next_flight_id: 1,
             link: None,
+            time_view: None,
         };
         let effects = app.start_run(RunReason::Start);
         (app, effects)
@@ -308,6 +313,8 @@ impl App {
         self.next_run_id += 1;
         self.run = Run::new(id, reason, self.algorithm, self.seed);
         self.paused = false;
+        // A new run shows take-off's product again.
+        self.time_view = None;
         vec![Effect::StartRun(RunRequest {
             run_id: id,
             product: self.product,
@@ -479,6 +486,8 @@ impl App {
                 self.altitude_m = alt;
                 self.start_run(RunReason::Level)
             }
+            Command::TimeForward => self.step_time(true),
+            Command::TimeBack => self.step_time(false),
             Command::Compare => compare::open(self),
             Command::Export => vec![Effect::Export],
             Command::Upload => self.upload_command(),
@@ -614,6 +623,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             if app.optimum.key.as_ref() == Some(&key) {
                 app.optimum.state = optimum_state(&outcome);
             }
+            vec![]
+        }
+        Action::ViewReady { key, grid } => {
+            app.view_ready(key, grid);
             vec![]
         }
         Action::OptimumFailed { key, message } => {

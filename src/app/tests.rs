@@ -73,6 +73,7 @@ fn snapshot(run_id: u64, iteration: usize, path: Vec<usize>) -> Snapshot {
         iteration,
         total: 500,
         best: Some(Found {
+            timing: None,
             path,
             eval: Evaluation::default(),
             iteration,
@@ -281,6 +282,7 @@ fn outcome(path: Option<Vec<usize>>) -> Outcome {
         algorithm: "optimal",
         variant: "v".into(),
         best: path.map(|p| Found {
+            timing: None,
             path: p,
             eval: Evaluation::default(),
             iteration: 0,

@@ -264,10 +264,14 @@ impl Aco4 {
                     ib = Some(walk);
                 }
             }
-            let it_found = ib.as_ref().map(|w| Found {
-                path: w.path.iter().map(|x| x.0).collect(),
-                eval: evaluate(g, &w.path).1.as_evaluation(),
-                iteration: it,
+            let it_found = ib.as_ref().map(|w| {
+                let (points, ev) = evaluate(g, &w.path);
+                Found {
+                    path: w.path.iter().map(|x| x.0).collect(),
+                    eval: ev.as_evaluation(),
+                    iteration: it,
+                    timing: Some(points),
+                }
             });
             if let Some(w) = &ib
                 && best.as_ref().is_none_or(|(b, _)| w.t < b.t)
@@ -294,10 +298,14 @@ impl Aco4 {
             }
             iterations = it;
             last_fates = fates;
-            let best_found = best.as_ref().map(|(w, i)| Found {
-                path: w.path.iter().map(|x| x.0).collect(),
-                eval: evaluate(g, &w.path).1.as_evaluation(),
-                iteration: *i,
+            let best_found = best.as_ref().map(|(w, i)| {
+                let (points, ev) = evaluate(g, &w.path);
+                Found {
+                    path: w.path.iter().map(|x| x.0).collect(),
+                    eval: ev.as_evaluation(),
+                    iteration: *i,
+                    timing: Some(points),
+                }
             });
             ctl.report(&Progress {
                 iteration: it,
@@ -322,6 +330,7 @@ impl Aco4 {
             )
         });
         let found = plan.as_ref().map(|(pl, it)| Found {
+            timing: Some(pl.points.clone()),
             path: pl.cells(),
             eval: pl.eval.as_evaluation(),
             iteration: *it,

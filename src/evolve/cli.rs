@@ -108,6 +108,7 @@ fn flown(outcome: &Outcome, g: &TimeGraph, level: usize) -> (Outcome, Option<Pla
     let path: Vec<(usize, usize)> = f.path.iter().map(|&c| (c, level)).collect();
     let (points, eval) = evaluate(g, &path);
     out.best = Some(Found {
+        timing: Some(points.clone()),
         path: f.path.clone(),
         eval: eval.as_evaluation(),
         iteration: f.iteration,

@@ -352,8 +352,9 @@ impl Iiwd4 {
                 if best.as_ref().is_none_or(|b| d.t < b.0) {
                     best = Some((d.t, d.path.clone(), it));
                 }
-                let (_, ev) = evaluate(g, &d.path);
+                let (points, ev) = evaluate(g, &d.path);
                 it_found = Some(Found {
+                    timing: Some(points),
                     path: d.path.iter().map(|x| x.0).collect(),
                     eval: ev.as_evaluation(),
                     iteration: it,
@@ -361,10 +362,14 @@ impl Iiwd4 {
             }
             iterations = it;
             last_fates = fates;
-            let best_found = best.as_ref().map(|(_, path, i)| Found {
-                path: path.iter().map(|x| x.0).collect(),
-                eval: evaluate(g, path).1.as_evaluation(),
-                iteration: *i,
+            let best_found = best.as_ref().map(|(_, path, i)| {
+                let (points, ev) = evaluate(g, path);
+                Found {
+                    path: path.iter().map(|x| x.0).collect(),
+                    eval: ev.as_evaluation(),
+                    iteration: *i,
+                    timing: Some(points),
+                }
             });
             ctl.report(&Progress {
                 iteration: it,
@@ -382,6 +387,7 @@ impl Iiwd4 {
             (Plan4 { path, points, eval }, it)
         });
         let found = plan.as_ref().map(|(pl, it)| Found {
+            timing: Some(pl.points.clone()),
             path: pl.cells(),
             eval: pl.eval.as_evaluation(),
             iteration: *it,

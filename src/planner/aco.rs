@@ -123,6 +123,7 @@ impl Planner for Aco {
             }
             let distinct = walk::count_distinct(hashes);
             let it_best = ib.as_ref().map(|w| Found {
+                timing: None,
                 path: w.path.clone(),
                 eval: grid.evaluate(&w.path),
                 iteration: it,

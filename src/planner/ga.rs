@@ -261,6 +261,7 @@ fn tournament<'a>(rng: &mut ChaCha8Rng, pop: &'a [Individual], size: usize) -> &
 
 fn found(grid: &PlanningGrid, x: &Individual, iteration: usize) -> Found {
     Found {
+        timing: None,
         path: x.path.clone(),
         eval: grid.evaluate(&x.path),
         iteration,

@@ -437,6 +437,7 @@ impl Planner for Iiwd {
                 let d = &colony.drops[k];
                 global_update(&p, grid, &mut soil, &d.path, d.soil);
                 Found {
+                    timing: None,
                     path: d.path.clone(),
                     eval: grid.evaluate(&d.path),
                     iteration: it,

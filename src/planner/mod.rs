@@ -29,6 +29,10 @@ pub struct Found {
     pub eval: Evaluation,
     /// The iteration that found it (1-based; 0 for non-iterative planners).
     pub iteration: usize,
+    /// On the time-dependent graph (evolving weather, flight levels): each
+    /// point's level and arrival time as flown (as far as the aircraft
+    /// gets); `None` for plans on one frozen grid.
+    pub timing: Option<Vec<crate::evolve::Point4>>,
 }
 
 /// How the members of one iteration ended (drops for IIWD).

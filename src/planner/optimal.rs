@@ -358,6 +358,7 @@ impl<'g> BranchAndBound<'g> {
         let eval = self.grid.evaluate(&path);
         self.best_time = time_h;
         let found = Found {
+            timing: None,
             path,
             eval,
             iteration: 0,
@@ -484,6 +485,7 @@ impl Optimal {
         if walk.simple && walk.dist_km <= l_max {
             let eval = grid.evaluate(&walk.path);
             out.best = Some(Found {
+                timing: None,
                 path: walk.path,
                 eval,
                 iteration: 0,

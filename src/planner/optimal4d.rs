@@ -84,6 +84,7 @@ impl Result4 {
             algorithm: "optimal",
             variant: self.variant.clone(),
             best: self.best.as_ref().map(|p| Found {
+                timing: Some(p.points.clone()),
                 path: p.cells(),
                 eval: p.eval.as_evaluation(),
                 iteration: 0,
@@ -613,6 +614,7 @@ fn plan_of(g: &TimeGraph, path: Vec<(usize, usize)>) -> Plan4 {
 
 fn report(ctl: &mut RunCtl<'_>, best: Option<&Plan4>) {
     let found = best.map(|p| Found {
+        timing: Some(p.points.clone()),
         path: p.cells(),
         eval: p.eval.as_evaluation(),
         iteration: 0,

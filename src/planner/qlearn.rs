@@ -351,6 +351,7 @@ impl Planner for Qlearn {
             fates.add(fate);
             // The policy's path now: the run's result so far.
             best = path.map(|path| Found {
+                timing: None,
                 eval: grid.evaluate(&path),
                 path,
                 iteration: it,

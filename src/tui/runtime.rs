@@ -60,6 +60,8 @@ pub struct Runtime {
     flight_slot: Arc<Slot<FlightSnapshot>>,
     flight: Option<FlightJob>,
     compare: Option<Job<()>>,
+    /// Builds the grid of the product the map shows (`t` / `T`).
+    view: Option<Job<()>>,
     scripted: bool,
     export_dir: PathBuf,
     /// The screen size exports are rendered at.
@@ -118,6 +120,7 @@ impl Runtime {
             flight_slot: Arc::new(Slot::new(|| Msg::FlightWake)),
             flight: None,
             compare: None,
+            view: None,
             scripted,
             export_dir: export_dir.to_path_buf(),
             size,
@@ -252,6 +255,10 @@ impl Runtime {
                 let name = self.app.mission.name.clone();
                 let job = super::compare::spawn_compare(key, grid, runs, name, &self.engine, self.tx.clone());
                 self.compare = Some(job);
+            }
+            Effect::LoadView(key) => {
+                replace(&mut self.view, None);
+                self.view = Some(worker::spawn_view(key, &self.engine, self.tx.clone()));
             }
             Effect::Export => {
                 let r = self.export();
@@ -405,6 +412,7 @@ impl Runtime {
                 self.optimum.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
                 self.flight.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
                 self.compare.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
+                self.view.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
             ];
             if gates.contains(&Some(false)) {
                 self.drain();
@@ -422,6 +430,7 @@ impl Runtime {
         replace(&mut self.optimum, None);
         replace(&mut self.flight, None);
         replace(&mut self.compare, None);
+        replace(&mut self.view, None);
     }
 
     /// Scripted runs: steps the flight until `done` holds of its latest

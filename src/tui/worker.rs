@@ -257,6 +257,30 @@ pub fn spawn_optimum(key: GridKey, grid: Arc<PlanningGrid>, engine: &Engine, tx:
     job
 }
 
+/// Builds the grid the map shows at another product (`t` / `T`); the
+/// world caches it, so stepping back and forth builds each once.
+pub fn spawn_view(key: GridKey, engine: &Engine, tx: Sender<Msg>) -> Job<()> {
+    let job = Job::new(0, ());
+    let world = engine.world.clone();
+    let (k2, tx2) = (key.clone(), tx.clone());
+    spawn(
+        "view",
+        &job.gate,
+        move || {
+            let altitude_m = key.altitude_dm as f64 / 10.0;
+            let grid = world.grid(key.product, altitude_m, &key.hazards);
+            let _ = tx.send(Msg::Action(Action::ViewReady { key, grid }));
+        },
+        move |m| {
+            let _ = tx2.send(Msg::Action(Action::ViewReady {
+                key: k2.clone(),
+                grid: Err(format!("the grid's builder panicked: {m}")),
+            }));
+        },
+    );
+    job
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -297,6 +297,8 @@ pub(crate) fn layer_glyph(
 /// Per-cell marks of the overlays.
 struct Marks {
     path: Vec<bool>,
+    /// The arrival band of the best path's points (4D plans).
+    arrival: Vec<Option<usize>>,
     optimum: Vec<bool>,
     hazard: Vec<bool>,
 }
@@ -305,12 +307,18 @@ fn marks(app: &App, grid: &PlanningGrid) -> Marks {
     let n = grid.n_cells();
     let mut m = Marks {
         path: vec![false; n],
+        arrival: vec![None; n],
         optimum: vec![false; n],
         hazard: vec![false; n],
     };
     if let Some(b) = &app.run.best {
         for &i in b.path.iter().filter(|&&i| i < n) {
             m.path[i] = true;
+        }
+        for (i, k) in app.arrival_bands(b).unwrap_or_default() {
+            if i < n {
+                m.arrival[i] = Some(k);
+            }
         }
     }
     if app.show_optimum
@@ -390,10 +398,22 @@ pub fn draw_blocks(
 
 /// Draws the map of `app.grid` into `area`; returns the geometry it chose.
 pub fn render_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) -> Option<MapGeom> {
-    let grid = app.grid.as_deref()?;
+    let grid = app.map_grid()?.as_ref();
     let geom = MapGeom::fit(grid.rows, grid.cols, area)?;
     let g = theme.glyphs();
     let m = marks(app, grid);
+    let shown = app.time_view.as_ref().map_or(0, |v| v.index);
+    // A 4D plan's points by arrival: the earliest band in the block.
+    let path_role = |b: &Block<'_>| {
+        b.cells
+            .iter()
+            .filter_map(|&(r, c)| m.arrival.get(r * grid.cols + c).copied().flatten())
+            .min()
+            .map_or(Role::Path, |k| Role::Arrival {
+                band: u8::try_from(k).unwrap_or(u8::MAX),
+                shown: k == shown,
+            })
+    };
     draw_blocks(app, grid, &geom, theme, buf, |b| {
         if b.has(grid, grid.start) {
             Some((g.start, Role::Endpoint))
@@ -401,8 +421,8 @@ pub fn render_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) -> Opt
             Some((g.dest, Role::Endpoint))
         } else {
             match (b.any(grid, &m.path), b.any(grid, &m.optimum)) {
-                (true, true) => Some((g.both, Role::Path)),
-                (true, false) => Some((g.path, Role::Path)),
+                (true, true) => Some((g.both, path_role(b))),
+                (true, false) => Some((g.path, path_role(b))),
                 (false, true) => Some((g.optimum, Role::Optimum)),
                 (false, false) if b.any(grid, &m.hazard) => Some((g.hazard, Role::Hazard)),
                 _ => None,
@@ -494,7 +514,32 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
         item(g.both, "both", Role::Path),
         item(g.hazard, "hazard", Role::Hazard),
     ];
+    out.append(&mut arrival_legend(app, theme));
     out.append(&mut v);
+    out
+}
+
+/// The best path's arrival bands (4D plans): `arr` and, per product the
+/// plan uses, the hour after take-off from which it is in force, in its
+/// band's colour (the shown product's underlined); empty otherwise.
+fn arrival_legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
+    let Some(bands) = app.run.best.as_ref().and_then(|b| app.arrival_bands(b)) else {
+        return vec![];
+    };
+    let products = app.plan_products();
+    let last = bands.iter().map(|b| b.1).max().unwrap_or(0);
+    let shown = app.time_view.as_ref().map_or(0, |v| v.index);
+    let g = theme.glyphs();
+    let mut out = vec![("arr".to_string(), Role::Label)];
+    for (k, p) in products.iter().enumerate().take(last + 1) {
+        out.push((
+            format!("{}{:.0}h", g.path, p.1.max(0.0)),
+            Role::Arrival {
+                band: u8::try_from(k).unwrap_or(u8::MAX),
+                shown: k == shown,
+            },
+        ));
+    }
     out
 }
 
@@ -508,7 +553,8 @@ pub fn legend_short(app: &App, theme: &Theme) -> Option<Vec<(String, Role)>> {
         _ => return None,
     };
     let mut out = legend(app, theme);
-    out.truncate(4);
+    let arrival = arrival_legend(app, theme).len();
+    out.truncate(4 + arrival);
     out.extend([
         (name.to_string(), Role::Label),
         (format!("{}0", s[0]), Role::Clear),

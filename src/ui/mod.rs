@@ -311,6 +311,9 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
         format!(" {} ", app.layer.name()),
         theme.style(Role::Title),
     )];
+    if let Some(t) = map_time(app) {
+        title.push(Span::styled(t, theme.style(Role::Strong)));
+    }
     if let Some((r, c)) = app.cursor {
         title.push(Span::styled(format!(" cursor r{r} c{c}"), theme.style(Role::Label)));
         let step = app.cursor_step.cells(app.map_block);
@@ -336,6 +339,25 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
     let lines = legend_for(app, theme, usize::from(pane.width), usize::from(legend_row.height));
     Paragraph::new(lines).render(legend_row, buf);
     geom
+}
+
+/// Which product the map shows, for a 4D plan: ` 05-27 09:00Z +3h` (its
+/// valid time and hours after take-off); `None` for a frozen plan and in
+/// flight.
+fn map_time(app: &App) -> Option<String> {
+    if app.flying() {
+        return None;
+    }
+    let products = app.plan_products();
+    if products.len() < 2 {
+        return None;
+    }
+    let (product, hours) = match &app.time_view {
+        Some(v) => (v.product, v.hours),
+        None => products[0],
+    };
+    let when = app.valid_times.get(product).map(|t| crate::app::text::utc_short(*t))?;
+    Some(format!(" {when} {hours:+.0}h"))
 }
 
 /// Draws the whole screen; returns the map's geometry when a map was drawn.

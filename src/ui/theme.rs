@@ -46,7 +46,22 @@ pub enum Role {
     Uav,
     /// The repulsion arrows: not the cores' colour.
     Repulsion,
+    /// A point of a 4D plan's path, by the product in force at its arrival
+    /// (`band`, from take-off's); `shown` when the map shows that product.
+    Arrival {
+        band: u8,
+        shown: bool,
+    },
 }
+
+/// The arrival bands' colours, from take-off on (repeating past the last).
+pub const ARRIVAL_COLORS: [Color; 5] = [
+    Color::LightCyan,
+    Color::LightBlue,
+    Color::White,
+    Color::Cyan,
+    Color::Blue,
+];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Theme {
@@ -168,6 +183,8 @@ impl Theme {
                 }
                 Role::Cursor | Role::Status => s.add_modifier(Modifier::REVERSED),
                 Role::Uav => s.add_modifier(Modifier::BOLD | Modifier::UNDERLINED),
+                Role::Arrival { shown: true, .. } => s.add_modifier(Modifier::BOLD | Modifier::UNDERLINED),
+                Role::Arrival { .. } => s.add_modifier(Modifier::BOLD),
                 _ => s,
             };
         }
@@ -193,6 +210,12 @@ impl Theme {
             Role::Warn => s.fg(Color::Yellow).add_modifier(Modifier::BOLD),
             Role::Uav => s.fg(Color::White).bg(Color::Blue).add_modifier(Modifier::BOLD),
             Role::Repulsion => s.fg(Color::LightBlue).add_modifier(Modifier::BOLD),
+            Role::Arrival { band, shown } => {
+                let s = s
+                    .fg(ARRIVAL_COLORS[usize::from(band) % ARRIVAL_COLORS.len()])
+                    .add_modifier(Modifier::BOLD);
+                if shown { s.add_modifier(Modifier::UNDERLINED) } else { s }
+            }
         }
     }
 }

@@ -201,6 +201,7 @@ pub fn greedy_path(grid: &PlanningGrid) -> Option<Vec<usize>> {
 
 fn found(grid: &PlanningGrid, path: Vec<usize>, iteration: usize) -> Found {
     Found {
+        timing: None,
         eval: grid.evaluate(&path),
         path,
         iteration,
