@@ -167,3 +167,85 @@ fn a_frozen_plan_has_one_product_and_t_says_so() {
     assert!(text.contains("the plan is frozen: one product"), "{text}");
     assert!(!map_title(&text).contains("+0h"), "{text}");
 }
+
+/// The evolving mission with three levels to choose from.
+fn levels_mission() -> String {
+    EVOLVING.replace(
+        "altitude_m = 6000.0",
+        "altitude_m = 6000.0\nlevels_m = [4500.0, 6000.0, 7500.0]\nmax_level_changes = 2",
+    )
+}
+
+/// The profile pane's inside, as the screen shows it.
+fn profile_inner(rt: &Runtime, w: u16, h: u16) -> Rect {
+    let panes = ui::layout(&rt.app, Rect::new(0, 0, w, h));
+    let c = panes.chart;
+    Rect::new(c.x + 1, c.y + 1, c.width - 2, c.height - 2)
+}
+
+#[test]
+fn the_profile_shows_risk_at_each_level_with_the_planned_level_through_it() {
+    for (w, h) in [(80, 24), (160, 48)] {
+        let mut rt = runtime(&levels_mission(), (w, h));
+        let text = run_script(&mut rt, "wait-done\nV\n");
+        let p = rt.app.profile.as_ref().expect("the profile is on");
+        let grids = p.grids.as_ref().expect("the levels' grids are built");
+        assert_eq!(grids.len(), 3);
+        for (g, z) in grids.iter().zip([4500.0, 6000.0, 7500.0]) {
+            assert_eq!(g.params.altitude_m, z);
+        }
+        assert!(text.contains("profile"), "{text}");
+        insta::assert_snapshot!(format!("evolve_profile_{w}x{h}"), text);
+        // Each column: the path glyph on the planned level's row alone.
+        let best = rt.app.run.best.as_ref().expect("a plan");
+        let timing = best.timing.as_ref().expect("times and levels");
+        let area = Rect::new(0, 0, w, h);
+        let mut buf = Buffer::empty(area);
+        ui::draw(&rt.app, &rt.keymap, &rt.theme, area, &mut buf);
+        let inner = profile_inner(&rt, w, h);
+        let g = rt.theme.glyphs();
+        let labels: Vec<String> = (0..3)
+            .map(|r| {
+                (0..5)
+                    .map(|x| buf[(inner.x + x, inner.y + r)].symbol().to_string())
+                    .collect()
+            })
+            .collect();
+        assert_eq!(labels, [" 7500", " 6000", " 4500"]);
+        let cols = usize::from(inner.width - 6).min(timing.len() * 4);
+        for x in 0..cols {
+            let i = ui::profile::point_of_column(x, cols, timing.len());
+            let on: Vec<u16> = (0..3)
+                .filter(|&r| buf[(inner.x + 6 + x as u16, inner.y + r)].symbol() == g.path)
+                .collect();
+            assert_eq!(
+                on,
+                vec![2 - timing[i].level as u16],
+                "column {x}, point {i}: {:?}",
+                timing[i]
+            );
+        }
+        // t: the profile follows the product the map shows.
+        run_script(&mut rt, "t\n");
+        let v = rt.app.time_view.as_ref().expect("a time view");
+        let p = rt.app.profile.as_ref().expect("still on");
+        assert!(p.keys.iter().all(|k| k.product == v.product), "{:?}", p.keys);
+        assert!(
+            p.grids
+                .as_ref()
+                .is_some_and(|g| g.iter().all(|g| g.params.valid_time == rt.app.valid_times[v.product]))
+        );
+        // V again: off, the chart is back.
+        let text = run_script(&mut rt, "V\n");
+        assert!(rt.app.profile.is_none());
+        assert!(!text.contains(" profile"), "{text}");
+    }
+}
+
+#[test]
+fn one_flight_level_has_no_profile_and_shift_v_says_so() {
+    let mut rt = runtime(EVOLVING, (80, 24));
+    let text = run_script(&mut rt, "wait-done\nV\n");
+    assert!(rt.app.profile.is_none());
+    assert!(text.contains("one flight level (6000 m): [route] levels_m"), "{text}");
+}

@@ -81,6 +81,8 @@ pub enum Effect {
     StopFlight,
     /// Build the grid of the product the map shows (`t` / `T`).
     LoadView(GridKey),
+    /// Build the grids of the profile's levels (`V`).
+    LoadProfile(Vec<GridKey>),
     /// The vehicle link's (src/app/link.rs).
     Link(link::LinkEffect),
     Quit,
@@ -130,6 +132,11 @@ pub enum Action {
     ViewReady {
         key: GridKey,
         grid: Result<Arc<PlanningGrid>, String>,
+    },
+    /// The grids of the profile's levels, or why none.
+    ProfileReady {
+        keys: Vec<GridKey>,
+        grids: Result<Vec<Arc<PlanningGrid>>, String>,
     },
     /// The comparison of a grid: runs done, the table, or why it failed.
     CompareProgress {

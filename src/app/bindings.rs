@@ -64,6 +64,7 @@ commands! {
     Inspector = "inspector", ["i", "enter"], Map, "inspector on/off", Some("inspect");
     TimeForward = "time_forward", ["t"], Map, "map: next product (4D plan)", None;
     TimeBack = "time_back", ["T"], Map, "map: prev. product (4D plan)", None;
+    Profile = "profile", ["V"], Map, "vertical profile (levels)", None;
     Hazard = "hazard", ["x"], Scenario, "hazard at cursor, replan", Some("hazard");
     NextForecast = "next_forecast", ["f"], Scenario, "next valid time, replan", Some("forecast");
     PrevForecast = "prev_forecast", ["F"], Scenario, "prev. valid time, replan", None;

@@ -16,6 +16,7 @@ pub mod fly;
 mod fly_tests;
 pub mod keys;
 pub mod link;
+mod profile;
 mod run;
 pub mod soil;
 #[cfg(test)]
@@ -33,6 +34,7 @@ use chrono::{DateTime, Utc};
 pub use action::{Action, Effect, ExportError, RunRequest, Snapshot};
 pub use bindings::{Command, KeyAction, Keymap, Mode};
 pub use fly::{FlightRequest, FlightSnapshot, Fly, FlyCmd, VehicleFix};
+pub use profile::Profile;
 pub use run::{Optimum, OptimumState, Run, RunReason, RunState};
 pub use timeview::TimeView;
 
@@ -167,6 +169,8 @@ pub struct App {
     pub link: Option<link::LinkView>,
     /// The product the map shows when `t` / `T` chose one (4D plans).
     pub time_view: Option<TimeView>,
+    /// The vertical profile pane (`V`), when on.
+    pub profile: Option<Profile>,
 }
 
 impl App {
@@ -210,6 +214,7 @@ impl App {
             next_flight_id: 1,
             link: None,
             time_view: None,
+            profile: None,
         };
         let effects = app.start_run(RunReason::Start);
         (app, effects)
@@ -315,17 +320,22 @@ impl App {
         self.paused = false;
         // A new run shows take-off's product again.
         self.time_view = None;
-        vec![Effect::StartRun(RunRequest {
-            run_id: id,
-            product: self.product,
-            altitude_m: self.altitude_m,
-            hazards: self.hazards.iter().copied().collect(),
-            algorithm: self.algorithm,
-            seed: self.seed,
-            paused: false,
-            rate: self.rate_cap(),
-            soil_init: self.mission.iiwd.soil_init,
-        })]
+        let mut fx = self.reload_profile();
+        fx.insert(
+            0,
+            Effect::StartRun(RunRequest {
+                run_id: id,
+                product: self.product,
+                altitude_m: self.altitude_m,
+                hazards: self.hazards.iter().copied().collect(),
+                algorithm: self.algorithm,
+                seed: self.seed,
+                paused: false,
+                rate: self.rate_cap(),
+                soil_init: self.mission.iiwd.soil_init,
+            }),
+        );
+        fx
     }
 
     fn move_cursor(&mut self, drow: i64, dcol: i64) {
@@ -486,8 +496,12 @@ impl App {
                 self.altitude_m = alt;
                 self.start_run(RunReason::Level)
             }
-            Command::TimeForward => self.step_time(true),
-            Command::TimeBack => self.step_time(false),
+            Command::TimeForward | Command::TimeBack => {
+                let mut fx = self.step_time(cmd == Command::TimeForward);
+                fx.extend(self.reload_profile());
+                fx
+            }
+            Command::Profile => self.toggle_profile(),
             Command::Compare => compare::open(self),
             Command::Export => vec![Effect::Export],
             Command::Upload => self.upload_command(),
@@ -627,6 +641,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
         }
         Action::ViewReady { key, grid } => {
             app.view_ready(key, grid);
+            vec![]
+        }
+        Action::ProfileReady { keys, grids } => {
+            app.profile_ready(keys, grids);
             vec![]
         }
         Action::OptimumFailed { key, message } => {

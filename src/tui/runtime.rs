@@ -62,6 +62,8 @@ pub struct Runtime {
     compare: Option<Job<()>>,
     /// Builds the grid of the product the map shows (`t` / `T`).
     view: Option<Job<()>>,
+    /// Builds the grids of the profile's levels (`V`).
+    profile: Option<Job<()>>,
     scripted: bool,
     export_dir: PathBuf,
     /// The screen size exports are rendered at.
@@ -121,6 +123,7 @@ impl Runtime {
             flight: None,
             compare: None,
             view: None,
+            profile: None,
             scripted,
             export_dir: export_dir.to_path_buf(),
             size,
@@ -199,7 +202,9 @@ impl Runtime {
 
     /// The link's jump limit follows the grid in force.
     fn follow_grid(&mut self) {
-        if let (Some(side), Some(g)) = (self.link.as_mut(), self.app.map_grid()) {
+        // The grid planned or flown on, not another product the map shows.
+        let grid = self.app.flight().map(|s| &s.grid).or(self.app.grid.as_ref());
+        if let (Some(side), Some(g)) = (self.link.as_mut(), grid) {
             side.follow_grid(g);
         }
     }
@@ -259,6 +264,10 @@ impl Runtime {
             Effect::LoadView(key) => {
                 replace(&mut self.view, None);
                 self.view = Some(worker::spawn_view(key, &self.engine, self.tx.clone()));
+            }
+            Effect::LoadProfile(keys) => {
+                replace(&mut self.profile, None);
+                self.profile = Some(worker::spawn_profile(keys, &self.engine, self.tx.clone()));
             }
             Effect::Export => {
                 let r = self.export();
@@ -413,6 +422,7 @@ impl Runtime {
                 self.flight.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
                 self.compare.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
                 self.view.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
+                self.profile.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
             ];
             if gates.contains(&Some(false)) {
                 self.drain();
@@ -431,6 +441,7 @@ impl Runtime {
         replace(&mut self.flight, None);
         replace(&mut self.compare, None);
         replace(&mut self.view, None);
+        replace(&mut self.profile, None);
     }
 
     /// Scripted runs: steps the flight until `done` holds of its latest

@@ -281,6 +281,31 @@ pub fn spawn_view(key: GridKey, engine: &Engine, tx: Sender<Msg>) -> Job<()> {
     job
 }
 
+/// Builds the grids of the profile's levels (`V`), in order.
+pub fn spawn_profile(keys: Vec<GridKey>, engine: &Engine, tx: Sender<Msg>) -> Job<()> {
+    let job = Job::new(0, ());
+    let world = engine.world.clone();
+    let (k2, tx2) = (keys.clone(), tx.clone());
+    spawn(
+        "profile",
+        &job.gate,
+        move || {
+            let grids = keys
+                .iter()
+                .map(|k| world.grid(k.product, k.altitude_dm as f64 / 10.0, &k.hazards))
+                .collect::<Result<Vec<_>, String>>();
+            let _ = tx.send(Msg::Action(Action::ProfileReady { keys, grids }));
+        },
+        move |m| {
+            let _ = tx2.send(Msg::Action(Action::ProfileReady {
+                keys: k2.clone(),
+                grids: Err(format!("the grids' builder panicked: {m}")),
+            }));
+        },
+    );
+    job
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

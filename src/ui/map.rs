@@ -166,7 +166,7 @@ impl MapGeom {
 }
 
 /// Shade classes of the risk-like layers (index into `Glyphs::shades`).
-fn risk_class(cell: &Cell) -> Option<usize> {
+pub(crate) fn risk_class(cell: &Cell) -> Option<usize> {
     if cell.ic.is_nan() || cell.risk.is_nan() {
         return None;
     }
@@ -193,7 +193,7 @@ fn icing_class(cell: &Cell) -> Option<usize> {
     })
 }
 
-fn shade_role(class: usize) -> Role {
+pub(crate) fn shade_role(class: usize) -> Role {
     [Role::Clear, Role::Low, Role::Mid, Role::High, Role::Blocked][class.min(4)]
 }
 

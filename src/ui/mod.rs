@@ -29,6 +29,7 @@ pub mod link;
 pub mod map;
 pub mod metrics;
 pub mod panels;
+pub mod profile;
 pub mod theme;
 
 use ratatui::buffer::Buffer;
@@ -344,7 +345,7 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
 /// Which product the map shows, for a 4D plan: ` 05-27 09:00Z +3h` (its
 /// valid time and hours after take-off); `None` for a frozen plan and in
 /// flight.
-fn map_time(app: &App) -> Option<String> {
+pub(crate) fn map_time(app: &App) -> Option<String> {
     if app.flying() {
         return None;
     }
@@ -385,6 +386,8 @@ pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buf
     if !p.chart.is_empty() {
         if app.flying() {
             fly::render_fly_log(app, theme, p.chart, buf);
+        } else if app.profile.is_some() {
+            profile::render_profile(app, theme, p.chart, buf);
         } else {
             metrics::render_chart(app, theme, p.chart, buf);
         }
