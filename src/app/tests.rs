@@ -533,3 +533,100 @@ fn the_optimal_algorithm_fills_the_optimum_itself() {
     );
     assert_eq!(a.optimum_found().map(|f| f.path.len()), Some(2));
 }
+
+/// `t` / `T` on a 4D plan: the map's product steps through those the best
+/// path flies through, the view's grid lands only for its key, and a
+/// frozen plan's `t` asks for nothing.
+#[test]
+fn t_steps_the_map_through_the_flown_products_and_drops_stale_grids() {
+    // Frozen: one product, nothing asked.
+    let mut a = ready();
+    assert!(press(&mut a, "t").is_empty());
+    assert!(
+        a.message
+            .as_deref()
+            .is_some_and(|m| m.contains("the plan is frozen: one product"))
+    );
+    assert!(a.time_view.is_none());
+    // Evolving, four products 3 h apart from take-off.
+    let t0 = crate::mission::default_takeoff();
+    let times = (0..4).map(|i| t0 + Duration::hours(3 * i)).collect();
+    let mut m = Mission::default();
+    m.planning.weather = crate::evolve::WeatherMode::Evolving;
+    let (mut a, _) = App::new(m, times, 42, 1000.0);
+    let id = a.run.id;
+    update(
+        &mut a,
+        Action::GridReady {
+            run_id: id,
+            grid: grid(),
+        },
+    );
+    // No plan yet: nothing to step through.
+    assert!(press(&mut a, "t").is_empty());
+    let mut s = snapshot(id, 3, vec![9, 10, 11, 12]);
+    let times_h = [0.0, 1.5, 3.5, 4.5];
+    if let Some(b) = s.best.as_mut() {
+        b.timing = Some(
+            b.path
+                .iter()
+                .zip(times_h)
+                .map(|(&cell, t_h)| crate::evolve::Point4 { cell, level: 0, t_h })
+                .collect(),
+        );
+    }
+    update(&mut a, Action::Progress(Box::new(s)));
+    // Bands: 0 h and 1.5 h in the first product, 3.5 h and 4.5 h in the second.
+    let bands = a.run.best.as_ref().and_then(|b| a.arrival_bands(b));
+    assert_eq!(bands, Some(vec![(9, 0), (10, 0), (11, 1), (12, 1)]));
+    let load = |fx: &[Effect]| match fx {
+        [Effect::LoadView(k)] => Some(k.clone()),
+        _ => None,
+    };
+    let k1 = load(&press(&mut a, "t")).expect("asks for the 03 h grid");
+    assert_eq!(k1.product, 1);
+    // Its grid is not there yet: the map keeps the run's.
+    assert!(
+        a.map_grid()
+            .is_some_and(|g| Arc::ptr_eq(g, a.grid.as_ref().expect("grid")))
+    );
+    // A grid for another key is dropped.
+    let other = grid();
+    let stale = GridKey::new(3, 6000.0, []);
+    update(
+        &mut a,
+        Action::ViewReady {
+            key: stale,
+            grid: Ok(other.clone()),
+        },
+    );
+    assert!(a.time_view.as_ref().is_some_and(|v| v.grid.is_none()));
+    update(
+        &mut a,
+        Action::ViewReady {
+            key: k1.clone(),
+            grid: Ok(other.clone()),
+        },
+    );
+    assert!(a.map_grid().is_some_and(|g| Arc::ptr_eq(g, &other)));
+    // The flight ends at 4.5 h: the 06 h product is the last it touches.
+    let k2 = load(&press(&mut a, "t")).expect("asks for the 06 h grid");
+    assert_eq!(k2.product, 2);
+    assert!(press(&mut a, "t").is_empty());
+    assert!(
+        a.message
+            .as_deref()
+            .is_some_and(|m| m.contains("the last product the plan uses (3 of 3)"))
+    );
+    // A failed grid says why and shows the run's again.
+    update(
+        &mut a,
+        Action::ViewReady {
+            key: k2,
+            grid: Err("no data".into()),
+        },
+    );
+    assert!(a.time_view.is_none());
+    assert!(a.message.as_deref().is_some_and(|m| m.contains("no data")));
+    assert!(press(&mut a, "T").is_empty(), "at take-off's product already");
+}
