@@ -16,11 +16,13 @@ pub mod fly;
 mod fly_tests;
 pub mod keys;
 pub mod link;
+mod profile;
 mod run;
 pub mod soil;
 #[cfg(test)]
 mod tests;
 pub mod text;
+mod timeview;
 pub mod write_plan;
 
 use std::collections::BTreeSet;
@@ -32,7 +34,9 @@ use chrono::{DateTime, Utc};
 pub use action::{Action, Effect, ExportError, RunRequest, Snapshot};
 pub use bindings::{Command, KeyAction, Keymap, Mode};
 pub use fly::{FlightRequest, FlightSnapshot, Fly, FlyCmd, VehicleFix};
+pub use profile::Profile;
 pub use run::{Optimum, OptimumState, Run, RunReason, RunState};
+pub use timeview::TimeView;
 
 use crate::grid::PlanningGrid;
 use crate::mission::Mission;
@@ -163,6 +167,10 @@ pub struct App {
     next_flight_id: u64,
     /// The vehicle link, with `--link`.
     pub link: Option<link::LinkView>,
+    /// The product the map shows when `t` / `T` chose one (4D plans).
+    pub time_view: Option<TimeView>,
+    /// The vertical profile pane (`V`), when on.
+    pub profile: Option<Profile>,
 }
 
 impl App {
@@ -205,6 +213,8 @@ impl App {
             fly_radius: fly::DEFAULT_RADIUS,
             next_flight_id: 1,
             link: None,
+            time_view: None,
+            profile: None,
         };
         let effects = app.start_run(RunReason::Start);
         (app, effects)
@@ -308,17 +318,24 @@ impl App {
         self.next_run_id += 1;
         self.run = Run::new(id, reason, self.algorithm, self.seed);
         self.paused = false;
-        vec![Effect::StartRun(RunRequest {
-            run_id: id,
-            product: self.product,
-            altitude_m: self.altitude_m,
-            hazards: self.hazards.iter().copied().collect(),
-            algorithm: self.algorithm,
-            seed: self.seed,
-            paused: false,
-            rate: self.rate_cap(),
-            soil_init: self.mission.iiwd.soil_init,
-        })]
+        // A new run shows take-off's product again.
+        self.time_view = None;
+        let mut fx = self.reload_profile();
+        fx.insert(
+            0,
+            Effect::StartRun(RunRequest {
+                run_id: id,
+                product: self.product,
+                altitude_m: self.altitude_m,
+                hazards: self.hazards.iter().copied().collect(),
+                algorithm: self.algorithm,
+                seed: self.seed,
+                paused: false,
+                rate: self.rate_cap(),
+                soil_init: self.mission.iiwd.soil_init,
+            }),
+        );
+        fx
     }
 
     fn move_cursor(&mut self, drow: i64, dcol: i64) {
@@ -479,6 +496,12 @@ impl App {
                 self.altitude_m = alt;
                 self.start_run(RunReason::Level)
             }
+            Command::TimeForward | Command::TimeBack => {
+                let mut fx = self.step_time(cmd == Command::TimeForward);
+                fx.extend(self.reload_profile());
+                fx
+            }
+            Command::Profile => self.toggle_profile(),
             Command::Compare => compare::open(self),
             Command::Export => vec![Effect::Export],
             Command::Upload => self.upload_command(),
@@ -614,6 +637,14 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             if app.optimum.key.as_ref() == Some(&key) {
                 app.optimum.state = optimum_state(&outcome);
             }
+            vec![]
+        }
+        Action::ViewReady { key, grid } => {
+            app.view_ready(key, grid);
+            vec![]
+        }
+        Action::ProfileReady { keys, grids } => {
+            app.profile_ready(keys, grids);
             vec![]
         }
         Action::OptimumFailed { key, message } => {

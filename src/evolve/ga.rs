@@ -402,10 +402,12 @@ fn tournament<'a>(rng: &mut ChaCha8Rng, pop: &'a [Individual], size: usize) -> &
 }
 
 fn found(g: &TimeGraph, x: &Individual, iteration: usize) -> Found {
+    let (points, eval) = evaluate(g, &x.path);
     Found {
         path: x.path.iter().map(|p| p.0).collect(),
-        eval: evaluate(g, &x.path).1.as_evaluation(),
+        eval: eval.as_evaluation(),
         iteration,
+        timing: Some(points),
     }
 }
 
@@ -584,6 +586,7 @@ impl Ga4 {
             path: pl.cells(),
             eval: pl.eval.as_evaluation(),
             iteration: *it,
+            timing: Some(pl.points.clone()),
         });
         let status = status.or_no_path(&found);
         let work = walks + (iterations * p.population) as u64;

@@ -60,6 +60,10 @@ pub struct Runtime {
     flight_slot: Arc<Slot<FlightSnapshot>>,
     flight: Option<FlightJob>,
     compare: Option<Job<()>>,
+    /// Builds the grid of the product the map shows (`t` / `T`).
+    view: Option<Job<()>>,
+    /// Builds the grids of the profile's levels (`V`).
+    profile: Option<Job<()>>,
     scripted: bool,
     export_dir: PathBuf,
     /// The screen size exports are rendered at.
@@ -118,6 +122,8 @@ impl Runtime {
             flight_slot: Arc::new(Slot::new(|| Msg::FlightWake)),
             flight: None,
             compare: None,
+            view: None,
+            profile: None,
             scripted,
             export_dir: export_dir.to_path_buf(),
             size,
@@ -196,7 +202,9 @@ impl Runtime {
 
     /// The link's jump limit follows the grid in force.
     fn follow_grid(&mut self) {
-        if let (Some(side), Some(g)) = (self.link.as_mut(), self.app.map_grid()) {
+        // The grid planned or flown on, not another product the map shows.
+        let grid = self.app.flight().map(|s| &s.grid).or(self.app.grid.as_ref());
+        if let (Some(side), Some(g)) = (self.link.as_mut(), grid) {
             side.follow_grid(g);
         }
     }
@@ -252,6 +260,14 @@ impl Runtime {
                 let name = self.app.mission.name.clone();
                 let job = super::compare::spawn_compare(key, grid, runs, name, &self.engine, self.tx.clone());
                 self.compare = Some(job);
+            }
+            Effect::LoadView(key) => {
+                replace(&mut self.view, None);
+                self.view = Some(worker::spawn_view(key, &self.engine, self.tx.clone()));
+            }
+            Effect::LoadProfile(keys) => {
+                replace(&mut self.profile, None);
+                self.profile = Some(worker::spawn_profile(keys, &self.engine, self.tx.clone()));
             }
             Effect::Export => {
                 let r = self.export();
@@ -405,6 +421,8 @@ impl Runtime {
                 self.optimum.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
                 self.flight.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
                 self.compare.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
+                self.view.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
+                self.profile.as_ref().map(|j| j.gate.wait_idle_until(deadline)),
             ];
             if gates.contains(&Some(false)) {
                 self.drain();
@@ -422,6 +440,8 @@ impl Runtime {
         replace(&mut self.optimum, None);
         replace(&mut self.flight, None);
         replace(&mut self.compare, None);
+        replace(&mut self.view, None);
+        replace(&mut self.profile, None);
     }
 
     /// Scripted runs: steps the flight until `done` holds of its latest

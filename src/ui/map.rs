@@ -166,7 +166,7 @@ impl MapGeom {
 }
 
 /// Shade classes of the risk-like layers (index into `Glyphs::shades`).
-fn risk_class(cell: &Cell) -> Option<usize> {
+pub(crate) fn risk_class(cell: &Cell) -> Option<usize> {
     if cell.ic.is_nan() || cell.risk.is_nan() {
         return None;
     }
@@ -193,7 +193,7 @@ fn icing_class(cell: &Cell) -> Option<usize> {
     })
 }
 
-fn shade_role(class: usize) -> Role {
+pub(crate) fn shade_role(class: usize) -> Role {
     [Role::Clear, Role::Low, Role::Mid, Role::High, Role::Blocked][class.min(4)]
 }
 
@@ -297,6 +297,8 @@ pub(crate) fn layer_glyph(
 /// Per-cell marks of the overlays.
 struct Marks {
     path: Vec<bool>,
+    /// The arrival band of the best path's points (4D plans).
+    arrival: Vec<Option<usize>>,
     optimum: Vec<bool>,
     hazard: Vec<bool>,
 }
@@ -305,12 +307,18 @@ fn marks(app: &App, grid: &PlanningGrid) -> Marks {
     let n = grid.n_cells();
     let mut m = Marks {
         path: vec![false; n],
+        arrival: vec![None; n],
         optimum: vec![false; n],
         hazard: vec![false; n],
     };
     if let Some(b) = &app.run.best {
         for &i in b.path.iter().filter(|&&i| i < n) {
             m.path[i] = true;
+        }
+        for (i, k) in app.arrival_bands(b).unwrap_or_default() {
+            if i < n {
+                m.arrival[i] = Some(k);
+            }
         }
     }
     if app.show_optimum
@@ -390,10 +398,22 @@ pub fn draw_blocks(
 
 /// Draws the map of `app.grid` into `area`; returns the geometry it chose.
 pub fn render_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) -> Option<MapGeom> {
-    let grid = app.grid.as_deref()?;
+    let grid = app.map_grid()?.as_ref();
     let geom = MapGeom::fit(grid.rows, grid.cols, area)?;
     let g = theme.glyphs();
     let m = marks(app, grid);
+    let shown = app.time_view.as_ref().map_or(0, |v| v.index);
+    // A 4D plan's points by arrival: the earliest band in the block.
+    let path_role = |b: &Block<'_>| {
+        b.cells
+            .iter()
+            .filter_map(|&(r, c)| m.arrival.get(r * grid.cols + c).copied().flatten())
+            .min()
+            .map_or(Role::Path, |k| Role::Arrival {
+                band: u8::try_from(k).unwrap_or(u8::MAX),
+                shown: k == shown,
+            })
+    };
     draw_blocks(app, grid, &geom, theme, buf, |b| {
         if b.has(grid, grid.start) {
             Some((g.start, Role::Endpoint))
@@ -401,8 +421,8 @@ pub fn render_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) -> Opt
             Some((g.dest, Role::Endpoint))
         } else {
             match (b.any(grid, &m.path), b.any(grid, &m.optimum)) {
-                (true, true) => Some((g.both, Role::Path)),
-                (true, false) => Some((g.path, Role::Path)),
+                (true, true) => Some((g.both, path_role(b))),
+                (true, false) => Some((g.path, path_role(b))),
                 (false, true) => Some((g.optimum, Role::Optimum)),
                 (false, false) if b.any(grid, &m.hazard) => Some((g.hazard, Role::Hazard)),
                 _ => None,
@@ -493,8 +513,8 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
 }
 
 /// The overlays' items, first in the planning legend: they are on the map
-/// whatever the layer (with a link, the vehicle and its track; in flight
-/// the fly legend says those).
+/// whatever the layer (with a link, the vehicle and its track, which in
+/// flight the fly legend says; for a 4D plan, its arrival bands).
 fn overlays(app: &App, theme: &Theme) -> Vec<(String, Role)> {
     let g = theme.glyphs();
     let item = |glyph: &str, text: &str, role: Role| (format!("{glyph}{text}"), role);
@@ -508,6 +528,31 @@ fn overlays(app: &App, theme: &Theme) -> Vec<(String, Role)> {
         let (vehicle, track) = super::link::vehicle_glyphs(theme);
         out.push(item(vehicle, "vehicle", Role::Strong));
         out.push(item(track, "track", Role::Strong));
+    }
+    out.append(&mut arrival_legend(app, theme));
+    out
+}
+
+/// The best path's arrival bands (4D plans): `arr` and, per product the
+/// plan uses, the hour after take-off from which it is in force, in its
+/// band's colour (the shown product's underlined); empty otherwise.
+fn arrival_legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
+    let Some(bands) = app.run.best.as_ref().and_then(|b| app.arrival_bands(b)) else {
+        return vec![];
+    };
+    let products = app.plan_products();
+    let last = bands.iter().map(|b| b.1).max().unwrap_or(0);
+    let shown = app.time_view.as_ref().map_or(0, |v| v.index);
+    let g = theme.glyphs();
+    let mut out = vec![("arr".to_string(), Role::Label)];
+    for (k, p) in products.iter().enumerate().take(last + 1) {
+        out.push((
+            format!("{}{:.0}h", g.path, p.1.max(0.0)),
+            Role::Arrival {
+                band: u8::try_from(k).unwrap_or(u8::MAX),
+                shown: k == shown,
+            },
+        ));
     }
     out
 }

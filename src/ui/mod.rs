@@ -29,6 +29,7 @@ pub mod link;
 pub mod map;
 pub mod metrics;
 pub mod panels;
+pub mod profile;
 pub mod theme;
 
 use ratatui::buffer::Buffer;
@@ -311,6 +312,9 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
         format!(" {} ", app.layer.name()),
         theme.style(Role::Title),
     )];
+    if let Some(t) = map_time(app) {
+        title.push(Span::styled(t, theme.style(Role::Strong)));
+    }
     if let Some((r, c)) = app.cursor {
         title.push(Span::styled(format!(" cursor r{r} c{c}"), theme.style(Role::Label)));
         let step = app.cursor_step.cells(app.map_block);
@@ -338,6 +342,25 @@ fn render_map_pane(app: &App, theme: &Theme, pane: Rect, buf: &mut Buffer) -> Op
     geom
 }
 
+/// Which product the map shows, for a 4D plan: ` 05-27 09:00Z +3h` (its
+/// valid time and hours after take-off); `None` for a frozen plan and in
+/// flight.
+pub(crate) fn map_time(app: &App) -> Option<String> {
+    if app.flying() {
+        return None;
+    }
+    let products = app.plan_products();
+    if products.len() < 2 {
+        return None;
+    }
+    let (product, hours) = match &app.time_view {
+        Some(v) => (v.product, v.hours),
+        None => products[0],
+    };
+    let when = app.valid_times.get(product).map(|t| crate::app::text::utc_short(*t))?;
+    Some(format!(" {when} {hours:+.0}h"))
+}
+
 /// Draws the whole screen; returns the map's geometry when a map was drawn.
 pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer) -> Option<MapGeom> {
     if area.width < MIN_SIZE.0 || area.height < MIN_SIZE.1 {
@@ -363,6 +386,8 @@ pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buf
     if !p.chart.is_empty() {
         if app.flying() {
             fly::render_fly_log(app, theme, p.chart, buf);
+        } else if app.profile.is_some() {
+            profile::render_profile(app, theme, p.chart, buf);
         } else {
             metrics::render_chart(app, theme, p.chart, buf);
         }
