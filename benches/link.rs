@@ -260,7 +260,11 @@ fn bench_link(c: &mut Criterion) {
     g.finish();
 
     // Alternated pairs: both halves of a pair meet the same machine load.
-    let pairs = 15;
+    // WXPLAN_LINK_PAIRS=N runs more pairs (and prints the ratios in order).
+    let pairs: usize = std::env::var("WXPLAN_LINK_PAIRS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(15);
     let (mut alone, mut with, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
     for k in 0..pairs {
         let (a, w) = if k % 2 == 0 {
@@ -275,11 +279,25 @@ fn bench_link(c: &mut Criterion) {
         with.push(w);
         ratio.push(w / a);
     }
+    if pairs != 15 {
+        let line: Vec<String> = ratio.iter().map(|r| format!("{r:.3}")).collect();
+        eprintln!("link_telemetry/paired ratios in order: {}", line.join(" "));
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let (aa, aw, ar) = (mean(&alone), mean(&with), mean(&ratio));
     let (ma, mw, mr) = (median(&mut alone), median(&mut with), median(&mut ratio));
     eprintln!(
         "link_telemetry/paired ({pairs} pairs, alternated): per iteration alone {ma:.3} ms, \
          with 50 Hz telemetry {mw:.3} ms; median ratio {mr:.4} ({:+.2} %; floor: under +2 %)",
         (mr - 1.0) * 100.0
+    );
+    // Criterion's figures are means; a few slow runs (four threads on a
+    // 2-core machine) move a mean where they leave a median.
+    eprintln!(
+        "link_telemetry/paired means: alone {aa:.3} ms, with 50 Hz telemetry {aw:.3} ms; mean ratio {ar:.4} ({:+.2} %); slowest with the link {:.3} ms, alone {:.3} ms",
+        (ar - 1.0) * 100.0,
+        with.last().copied().unwrap_or(f64::NAN),
+        alone.last().copied().unwrap_or(f64::NAN)
     );
 }
 
