@@ -270,3 +270,70 @@ fn the_classroom_walkthrough_replays() {
     assert!(!rt.app.hazards.is_empty(), "part 4 placed a hazard");
     assert!(!rt.app.flying(), "part 5 went back to planning");
 }
+
+/// `mouse = true`: a left click on the map puts the cursor on the cell
+/// drawn there (every cell of the scaled-up classroom at 120x40, and at
+/// 80x24 where it is drawn a glyph a cell); a click off the map, or under
+/// the help, leaves the cursor where it was. The config key parses.
+#[test]
+fn a_click_on_the_map_puts_the_cursor_on_that_cell() {
+    use ratatui::buffer::Buffer;
+    use ratatui::layout::Rect;
+    use wxplan::tui::Msg;
+    let c = Config::parse("mouse = true\n", "console.toml").unwrap_or_else(|e| panic!("{e}"));
+    assert!(c.settings.mouse);
+    assert!(
+        !Config::default().settings.mouse,
+        "off by default: copy and paste over SSH"
+    );
+    for (w, h) in [(120, 40), (80, 24)] {
+        let mut rt = classroom_runtime((w, h), false);
+        run_script(&mut rt, "wait-iter 1\n");
+        let area = Rect::new(0, 0, w, h);
+        let mut buf = Buffer::empty(area);
+        let geom = wxplan::ui::draw(&rt.app, &rt.keymap, &rt.theme, area, &mut buf).expect("the map is drawn");
+        let (rows, cols) = (geom.rows, geom.cols);
+        let mut clicked = 0;
+        for row in (0..rows).step_by(3) {
+            for col in (0..cols).step_by(5) {
+                let (x, y) = geom.screen_pos(row, col);
+                rt.handle(Msg::Click {
+                    x,
+                    y,
+                    width: w,
+                    height: h,
+                });
+                let got = rt.app.cursor.expect("a cursor after a click");
+                assert_eq!(
+                    geom.block_of(got.0, got.1),
+                    geom.block_of(row, col),
+                    "{w}x{h}: clicked r{row} c{col}"
+                );
+                if geom.k == 1 {
+                    assert_eq!(got, (row, col), "{w}x{h}");
+                }
+                clicked += 1;
+            }
+        }
+        assert!(clicked > 20, "{clicked}");
+        let before = rt.app.cursor;
+        // The status line is not the map.
+        rt.handle(Msg::Click {
+            x: 1,
+            y: h - 2,
+            width: w,
+            height: h,
+        });
+        assert_eq!(rt.app.cursor, before);
+        // Under the help nothing is clicked.
+        run_script(&mut rt, "?\n");
+        let (x, y) = geom.screen_pos(0, 0);
+        rt.handle(Msg::Click {
+            x,
+            y,
+            width: w,
+            height: h,
+        });
+        assert_eq!(rt.app.cursor, before, "{w}x{h}");
+    }
+}

@@ -106,6 +106,11 @@ pub enum Action {
     QuitNow,
     /// "No" to the quit question.
     StayOpen,
+    /// A click on the map (`mouse = true`): the cursor to grid cell (row, col).
+    CursorTo {
+        row: usize,
+        col: usize,
+    },
     /// The grid of a run is built.
     GridReady {
         run_id: u64,

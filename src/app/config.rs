@@ -84,6 +84,9 @@ pub struct Settings {
     /// class through the algorithm (`[` / `]` change it); the cap used is the
     /// nearest of theirs at or below. Default none: full speed.
     pub start_rate: Option<f64>,
+    /// A left click on the map puts the cursor on the cell (mouse capture
+    /// on). Default false, so that text can be selected and copied over SSH.
+    pub mouse: bool,
 }
 
 impl Default for Settings {
@@ -95,6 +98,7 @@ impl Default for Settings {
             level_step_m: 1000.0,
             export_dir: PathBuf::from("."),
             start_rate: None,
+            mouse: false,
         }
     }
 }
@@ -122,10 +126,11 @@ pub struct Config {
 }
 
 /// The top-level keys, in the order the errors list them.
-const FIELDS: [&str; 7] = [
+const FIELDS: [&str; 8] = [
     "max_fps",
     "ascii",
     "color",
+    "mouse",
     "level_step_m",
     "export_dir",
     "start_rate",
@@ -274,6 +279,7 @@ impl Config {
                 }
                 "ascii" => settings.ascii = src.boolean(&name, v)?,
                 "color" => settings.color = src.boolean(&name, v)?,
+                "mouse" => settings.mouse = src.boolean(&name, v)?,
                 "level_step_m" => {
                     settings.level_step_m =
                         src.number_in(&name, v, |x| (50.0..=5000.0).contains(&x), "a step in 50..5000 m")?;
@@ -425,7 +431,7 @@ mod tests {
     #[test]
     fn every_field_reads_in_snake_case() {
         let c = Config::parse(
-            "max_fps = 20\nascii = true\ncolor = false\nlevel_step_m = 500\nexport_dir = \"out\"\nstart_rate = 5.0\n",
+            "max_fps = 20\nascii = true\ncolor = false\nlevel_step_m = 500\nexport_dir = \"out\"\nstart_rate = 5.0\nmouse = true\n",
             "c.toml",
         )
         .expect("valid");
@@ -438,6 +444,7 @@ mod tests {
                 level_step_m: 500.0,
                 export_dir: PathBuf::from("out"),
                 start_rate: Some(5.0),
+                mouse: true,
             }
         );
         assert!(c.warnings.is_empty(), "{:?}", c.warnings);

@@ -570,6 +570,15 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             app.quit = true;
             vec![Effect::Quit]
         }
+        Action::CursorTo { row, col } => {
+            if let Some(g) = app.map_grid()
+                && row < g.rows
+                && col < g.cols
+            {
+                app.cursor = Some((row, col));
+            }
+            vec![]
+        }
         Action::StayOpen => {
             app.mode = Mode::Normal;
             app.message = Some("not quitting".into());

@@ -255,7 +255,7 @@ fn read_script(path: &Path) -> anyhow::Result<script::Script> {
 /// The terminal loop.
 fn interactive(rt: &mut Runtime, settings: &Settings) -> anyhow::Result<()> {
     let period = settings.frame_period();
-    let (mut term, guard) = terminal::enter().context("cannot set up the terminal")?;
+    let (mut term, guard) = terminal::enter(settings.mouse).context("cannot set up the terminal")?;
     let stop = Arc::new(AtomicBool::new(false));
     terminal::spawn_input(rt.sender(), stop.clone());
     terminal::spawn_signals(rt.sender()).context("cannot install the signal handlers")?;

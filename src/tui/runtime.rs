@@ -36,6 +36,14 @@ pub enum Msg {
     Link(crate::link::LinkEvent),
     /// `ctrl+z` in raw mode: suspend as terminal programs do.
     Suspend,
+    /// A left click at terminal cell (x, y) of a `width` x `height` screen
+    /// (`mouse = true`).
+    Click {
+        x: u16,
+        y: u16,
+        width: u16,
+        height: u16,
+    },
 }
 
 /// Whether a message came in.
@@ -187,6 +195,12 @@ impl Runtime {
                 }
             }
             Msg::Suspend => self.suspend = true,
+            Msg::Click { x, y, width, height } => {
+                let area = ratatui::layout::Rect::new(0, 0, width, height);
+                if let Some((row, col)) = crate::ui::cell_at(&self.app, &self.keymap, &self.theme, area, x, y) {
+                    self.dispatch(Action::CursorTo { row, col });
+                }
+            }
             Msg::Signal(name) => {
                 self.stopped_by = Some(name.clone());
                 self.dispatch(Action::Stop(format!("stopped by {name}")));

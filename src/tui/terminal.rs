@@ -5,7 +5,8 @@
 //! restores on every return path, the panic hook before the panic message
 //! prints (except for worker threads, whose panics go on screen), and the
 //! signal thread turns SIGTERM, SIGHUP, SIGINT and SIGQUIT into a clean stop.
-//! No mouse capture, so text can be selected and copied.
+//! No mouse capture unless the config asks (`mouse = true`), so text can be
+//! selected and copied.
 
 use std::io::{self, Stdout, Write, stdout};
 use std::sync::Once;
@@ -14,7 +15,10 @@ use std::sync::mpsc::Sender;
 use std::thread;
 use std::time::Duration;
 
-use crossterm::event::{self, Event, KeyEvent, KeyEventKind, KeyModifiers};
+use crossterm::event::{
+    self, DisableMouseCapture, EnableMouseCapture, Event, KeyEvent, KeyEventKind, KeyModifiers, MouseButton,
+    MouseEventKind,
+};
 use crossterm::terminal::{self, EnterAlternateScreen, LeaveAlternateScreen};
 use crossterm::{cursor, execute};
 use ratatui::Terminal;
@@ -25,6 +29,8 @@ use super::runtime::Msg;
 use crate::app::keys::{Key, KeyCode};
 
 static ACTIVE: AtomicBool = AtomicBool::new(false);
+/// Mouse capture asked for (`mouse = true`): on while the terminal is ours.
+static MOUSE: AtomicBool = AtomicBool::new(false);
 static HOOK: Once = Once::new();
 
 pub type Term = Terminal<CrosstermBackend<Stdout>>;
@@ -32,6 +38,9 @@ pub type Term = Terminal<CrosstermBackend<Stdout>>;
 /// Restores the terminal if [`enter`] changed it.
 pub fn restore() {
     if ACTIVE.swap(false, Ordering::SeqCst) {
+        if MOUSE.load(Ordering::SeqCst) {
+            let _ = execute!(stdout(), DisableMouseCapture);
+        }
         let _ = terminal::disable_raw_mode();
         let _ = execute!(stdout(), LeaveAlternateScreen, cursor::Show);
     }
@@ -64,13 +73,18 @@ fn install_panic_hook() {
     });
 }
 
-/// Enters raw mode and the alternate screen.
-pub fn enter() -> io::Result<(Term, Guard)> {
+/// Enters raw mode and the alternate screen (with mouse capture when
+/// `mouse`).
+pub fn enter(mouse: bool) -> io::Result<(Term, Guard)> {
     install_panic_hook();
     terminal::enable_raw_mode()?;
     ACTIVE.store(true, Ordering::SeqCst);
+    MOUSE.store(mouse, Ordering::SeqCst);
     let guard = Guard(());
     execute!(stdout(), EnterAlternateScreen, cursor::Hide)?;
+    if mouse {
+        execute!(stdout(), EnableMouseCapture)?;
+    }
     let term = Terminal::new(CrosstermBackend::new(stdout()))?;
     Ok((term, guard))
 }
@@ -118,6 +132,9 @@ pub fn suspend() -> io::Result<()> {
     terminal::enable_raw_mode()?;
     ACTIVE.store(true, Ordering::SeqCst);
     execute!(stdout(), EnterAlternateScreen, cursor::Hide)?;
+    if MOUSE.load(Ordering::SeqCst) {
+        execute!(stdout(), EnableMouseCapture)?;
+    }
     Ok(())
 }
 
@@ -141,6 +158,14 @@ pub fn spawn_input(tx: Sender<Msg>, stop: std::sync::Arc<AtomicBool>) {
                             other => other.map(Msg::Key),
                         },
                         Ok(Event::Resize(..)) => Some(Msg::Resize),
+                        Ok(Event::Mouse(m)) if m.kind == MouseEventKind::Down(MouseButton::Left) => {
+                            terminal::size().ok().map(|(width, height)| Msg::Click {
+                                x: m.column,
+                                y: m.row,
+                                width,
+                                height,
+                            })
+                        }
                         Ok(_) => None,
                         Err(_) => break,
                     };

@@ -407,6 +407,24 @@ pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buf
     geom
 }
 
+/// The grid cell (row, col) the map shows at terminal cell (x, y) of a
+/// screen of `area`, if it shows one there: the main view only (an overlay
+/// covers the map). The screen is drawn into a scratch buffer, so the cell
+/// is the one drawn there whatever the layout; in a block of k x k cells,
+/// its middle one.
+pub fn cell_at(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, x: u16, y: u16) -> Option<(usize, usize)> {
+    if app.mode != Mode::Normal {
+        return None;
+    }
+    let mut buf = Buffer::empty(area);
+    let geom = draw(app, keymap, theme, area, &mut buf)?;
+    let (bx, by) = geom.block_at(x, y)?;
+    let mid = (geom.k - 1) / 2;
+    let col = (bx * geom.k + mid).min(geom.cols.checked_sub(1)?);
+    let north = (by * geom.k + mid).min(geom.rows.checked_sub(1)?);
+    Some((geom.rows - 1 - north, col))
+}
+
 /// A `w` x `h` box centred in `area` (clipped to it); an odd cell left
 /// over goes to the right and below.
 pub fn centered(area: Rect, w: u16, h: u16) -> Rect {
