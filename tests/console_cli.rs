@@ -167,3 +167,25 @@ fn the_console_flags_work_without_the_tui_word_and_bad_scripts_fail() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// `wxplan` with no mission, run where there is no missions/ folder (an
+/// installed binary over SSH), plans the default mission built in.
+#[test]
+fn the_default_mission_is_built_in() {
+    let d = temp_dir("built-in");
+    let k = d.join("done.keys");
+    std::fs::write(&k, "wait-iter 2\nscreen\n").expect("write");
+    let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
+        .args(["--keys", k.to_str().expect("utf-8")])
+        .current_dir(&d)
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("runs");
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(out.status.success(), "{stderr}");
+    assert!(stdout.contains("KMG-DLC"), "{stdout}");
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -47,6 +47,10 @@ use crate::ui::{self, Theme};
 /// The mission `wxplan` opens with no arguments.
 pub const DEFAULT_MISSION: &str = "missions/kmg-dlc.toml";
 
+/// The default mission as built into the binary (synthetic weather, no
+/// files of its own), for `wxplan` run outside the repository.
+const DEFAULT_MISSION_TEXT: &str = include_str!("../../missions/kmg-dlc.toml");
+
 /// The planner seed when none is given.
 pub const DEFAULT_SEED: u64 = 1;
 
@@ -56,7 +60,8 @@ pub const DEFAULT_SCRIPT_SIZE: (u16, u16) = (80, 24);
 /// `wxplan tui`: the console.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct TuiArgs {
-    /// The mission file (TOML) [default: missions/kmg-dlc.toml].
+    /// The mission file (TOML) [default: missions/kmg-dlc.toml, or the copy
+    /// built into the binary when there is no such file].
     pub mission: Option<PathBuf>,
     /// Replay a key script headlessly and print the final screen as text.
     #[arg(long, value_name = "FILE")]
@@ -139,8 +144,16 @@ pub fn prepare(args: &TuiArgs) -> anyhow::Result<Prepared> {
     for w in &config.warnings {
         eprintln!("{w}");
     }
-    let path = args.mission.clone().unwrap_or_else(|| PathBuf::from(DEFAULT_MISSION));
-    let mission = Mission::load(&path)?;
+    let mission = match &args.mission {
+        Some(path) => Mission::load(path)?,
+        // The file where there is one (the repository's, which may have
+        // been edited), else the copy built in.
+        None if Path::new(DEFAULT_MISSION).exists() => Mission::load(Path::new(DEFAULT_MISSION))?,
+        None => Mission::parse(
+            DEFAULT_MISSION_TEXT,
+            "the built-in default mission (missions/kmg-dlc.toml)",
+        )?,
+    };
     let settings = config.settings.clone();
     let theme = Theme::new(args.ascii || settings.ascii, settings.color);
     Ok(Prepared {
