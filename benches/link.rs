@@ -15,7 +15,10 @@
 //!
 //! Then `paired`: alone and with the link, alternated run by run (so that
 //! the load of a shared machine falls on both alike), the medians and the
-//! median of the per-pair ratios printed. Floor: under 2 %.
+//! median of the per-pair ratios printed. Floor: under 2 %. Last
+//! `long-lived`: the console's case, one link up for every run, the
+//! vehicle streaming during one run and sending heartbeats only during the
+//! next, alternated.
 //!
 //! Run: `cargo bench --bench link`.
 
@@ -77,6 +80,9 @@ fn per_iter((t, it): (Duration, usize)) -> Duration {
 /// reading it, all running until finished.
 struct Telemetry {
     stop: Arc<AtomicBool>,
+    /// While raised the vehicle sends its heartbeat only (the link stays
+    /// connected, with no telemetry to take).
+    quiet: Arc<AtomicBool>,
     vehicle: Option<JoinHandle<u64>>,
     consumer: Option<JoinHandle<(u64, u64)>>,
 }
@@ -133,6 +139,8 @@ impl Telemetry {
             Err(e) => panic!("no GCS heartbeat: {e}"),
         };
         let s = stop.clone();
+        let quiet = Arc::new(AtomicBool::new(false));
+        let q = quiet.clone();
         let vehicle = std::thread::spawn(move || {
             let mut enc = Encoder::new(1, 1);
             let period = Duration::from_secs_f64(1.0 / RATE_HZ);
@@ -154,6 +162,12 @@ impl Telemetry {
                         system_status: MavState::MAV_STATE_ACTIVE,
                         mavlink_version: 3,
                     }));
+                }
+                if q.load(Ordering::Relaxed) {
+                    k += 1;
+                    next += period;
+                    std::thread::sleep(next.saturating_duration_since(Instant::now()));
+                    continue;
                 }
                 if k.is_multiple_of(25) {
                     send(&MavMessage::SYS_STATUS(SYS_STATUS_DATA {
@@ -196,6 +210,7 @@ impl Telemetry {
         }
         Telemetry {
             stop,
+            quiet,
             vehicle: Some(vehicle),
             consumer: Some(consumer),
         }
@@ -298,6 +313,47 @@ fn bench_link(c: &mut Criterion) {
         (ar - 1.0) * 100.0,
         with.last().copied().unwrap_or(f64::NAN),
         alone.last().copied().unwrap_or(f64::NAN)
+    );
+    long_lived(&mission, &grid);
+}
+
+/// The console's own case: one link for the whole session. The same link
+/// stays up while IIWD runs, the vehicle streaming 50 Hz telemetry during
+/// one run and sending its heartbeat only during the next, alternated.
+fn long_lived(mission: &Mission, grid: &PlanningGrid) {
+    let (lat, lon) = grid.latlon(grid.start);
+    let tel = Telemetry::start(lat, lon);
+    let pairs = 21;
+    let (mut quiet, mut streaming, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+    let run = |q: bool| {
+        tel.quiet.store(q, Ordering::Relaxed);
+        // Let the change reach the link before the run starts.
+        std::thread::sleep(Duration::from_millis(100));
+        per_iter(run_once(mission, grid, 1)).as_secs_f64() * 1e3
+    };
+    for k in 0..pairs {
+        let (q, w) = if k % 2 == 0 {
+            let q = run(true);
+            (q, run(false))
+        } else {
+            let w = run(false);
+            (run(true), w)
+        };
+        quiet.push(q);
+        streaming.push(w);
+        ratio.push(w / q);
+    }
+    let (sent, seen, positions) = tel.finish();
+    assert!(sent > 0 && seen > 0 && positions > 0, "no telemetry flowed");
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let ar = mean(&ratio);
+    let (mq, mw, mr) = (median(&mut quiet), median(&mut streaming), median(&mut ratio));
+    eprintln!(
+        "link_telemetry/long-lived ({pairs} pairs on one link, streaming and heartbeat only alternated): \
+         per iteration quiet {mq:.3} ms, streaming 50 Hz {mw:.3} ms; median ratio {mr:.4} ({:+.2} %), \
+         mean ratio {ar:.4} ({:+.2} %; floor: under +2 %)",
+        (mr - 1.0) * 100.0,
+        (ar - 1.0) * 100.0
     );
 }
 
