@@ -360,13 +360,14 @@ impl Aco4 {
 /// the grid it is given as the base (endpoints, hazards, flight state). The
 /// mission's weather is opened on the first run and kept.
 pub struct Aco4Planner {
-    mission: crate::mission::Mission,
-    grids: Option<std::sync::Arc<super::build::Grids>>,
+    graphs: super::build::MissionGraphs,
 }
 
 impl Aco4Planner {
     pub fn new(mission: crate::mission::Mission) -> Aco4Planner {
-        Aco4Planner { mission, grids: None }
+        Aco4Planner {
+            graphs: super::build::MissionGraphs::new(mission),
+        }
     }
 }
 
@@ -376,7 +377,7 @@ impl crate::planner::Planner for Aco4Planner {
     }
 
     fn plan(&mut self, grid: &crate::grid::PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
-        let aco = Aco4::new(self.mission.aco.clone());
+        let aco = Aco4::new(self.graphs.mission().aco.clone());
         let failed = |e: String| Outcome {
             algorithm: "aco",
             variant: format!("error: {e}"),
@@ -387,21 +388,7 @@ impl crate::planner::Planner for Aco4Planner {
             work: 0,
             proven_optimal: false,
         };
-        let grids = match &self.grids {
-            Some(g) => g.clone(),
-            None => match super::build::Grids::open(&self.mission) {
-                Ok(g) => {
-                    let g = std::sync::Arc::new(g);
-                    self.grids = Some(g.clone());
-                    g
-                }
-                Err(e) => return failed(format!("{e:#}")),
-            },
-        };
-        let m = grids.mission();
-        let graph = super::build::products(m, &grids.valid_times())
-            .and_then(|all| super::build::graph(&grids, grid, &all, 0.0));
-        match graph {
+        match self.graphs.graph(grid) {
             Ok(g) => aco.plan(&g, seed, ctl).outcome,
             Err(e) => failed(e),
         }

@@ -155,6 +155,39 @@ pub fn graph(
     TimeGraph::from_grids(base, &refs, spec).map_err(|e| format!("{}: {e}", m.origin()))
 }
 
+/// A mission's time-dependent graph as the 4D heuristics behind the planner
+/// trait build it: the weather opened on the first run and kept, the graph
+/// over every product from take-off with the base grid's endpoints, hazards
+/// and flight state.
+pub struct MissionGraphs {
+    mission: Mission,
+    grids: Option<Arc<Grids>>,
+}
+
+impl MissionGraphs {
+    pub fn new(mission: Mission) -> MissionGraphs {
+        MissionGraphs { mission, grids: None }
+    }
+
+    pub fn mission(&self) -> &Mission {
+        &self.mission
+    }
+
+    /// The graph on `base`, departing at take-off; the error is one line.
+    pub fn graph(&mut self, base: &PlanningGrid) -> Result<TimeGraph, String> {
+        let grids = match &self.grids {
+            Some(g) => g.clone(),
+            None => {
+                let g = Arc::new(Grids::open(&self.mission).map_err(|e| format!("{e:#}"))?);
+                self.grids = Some(g.clone());
+                g
+            }
+        };
+        let all = products(grids.mission(), &grids.valid_times())?;
+        graph(&grids, base, &all, 0.0)
+    }
+}
+
 /// The exact optimum of a mission on its time-dependent graph, with the
 /// graph it was found on. Evolving weather is searched over a horizon that
 /// grows (doubling) until a path is found or every product is in: a path

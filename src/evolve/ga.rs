@@ -601,13 +601,14 @@ impl Ga4 {
 /// the grid it is given as the base (endpoints, hazards, flight state). The
 /// mission's weather is opened on the first run and kept.
 pub struct Ga4Planner {
-    mission: crate::mission::Mission,
-    grids: Option<std::sync::Arc<super::build::Grids>>,
+    graphs: super::build::MissionGraphs,
 }
 
 impl Ga4Planner {
     pub fn new(mission: crate::mission::Mission) -> Ga4Planner {
-        Ga4Planner { mission, grids: None }
+        Ga4Planner {
+            graphs: super::build::MissionGraphs::new(mission),
+        }
     }
 }
 
@@ -617,7 +618,7 @@ impl crate::planner::Planner for Ga4Planner {
     }
 
     fn plan(&mut self, grid: &crate::grid::PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
-        let ga = Ga4::new(self.mission.ga.clone());
+        let ga = Ga4::new(self.graphs.mission().ga.clone());
         let failed = |e: String| Outcome {
             algorithm: "ga",
             variant: format!("error: {e}"),
@@ -628,21 +629,7 @@ impl crate::planner::Planner for Ga4Planner {
             work: 0,
             proven_optimal: false,
         };
-        let grids = match &self.grids {
-            Some(g) => g.clone(),
-            None => match super::build::Grids::open(&self.mission) {
-                Ok(g) => {
-                    let g = std::sync::Arc::new(g);
-                    self.grids = Some(g.clone());
-                    g
-                }
-                Err(e) => return failed(format!("{e:#}")),
-            },
-        };
-        let m = grids.mission();
-        let graph = super::build::products(m, &grids.valid_times())
-            .and_then(|all| super::build::graph(&grids, grid, &all, 0.0));
-        match graph {
+        match self.graphs.graph(grid) {
             Ok(g) => ga.plan(&g, seed, ctl).outcome,
             Err(e) => failed(e),
         }

@@ -433,13 +433,14 @@ impl Iiwd4 {
 /// with the grid it is given as the base (endpoints, hazards, flight
 /// state). The mission's weather is opened on the first run and kept.
 pub struct Iiwd4Planner {
-    mission: crate::mission::Mission,
-    grids: Option<std::sync::Arc<super::build::Grids>>,
+    graphs: super::build::MissionGraphs,
 }
 
 impl Iiwd4Planner {
     pub fn new(mission: crate::mission::Mission) -> Iiwd4Planner {
-        Iiwd4Planner { mission, grids: None }
+        Iiwd4Planner {
+            graphs: super::build::MissionGraphs::new(mission),
+        }
     }
 }
 
@@ -449,27 +450,13 @@ impl crate::planner::Planner for Iiwd4Planner {
     }
 
     fn plan(&mut self, grid: &crate::grid::PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
-        let iiwd = Iiwd4::new(self.mission.iiwd.clone());
+        let iiwd = Iiwd4::new(self.graphs.mission().iiwd.clone());
         let failed = |e: String| {
             let mut r = iiwd.none(Status::NoFeasiblePath, 0, Fates::default());
             r.outcome.variant = format!("error: {e}");
             r.outcome
         };
-        let grids = match &self.grids {
-            Some(g) => g.clone(),
-            None => match super::build::Grids::open(&self.mission) {
-                Ok(g) => {
-                    let g = std::sync::Arc::new(g);
-                    self.grids = Some(g.clone());
-                    g
-                }
-                Err(e) => return failed(format!("{e:#}")),
-            },
-        };
-        let m = grids.mission();
-        let graph = super::build::products(m, &grids.valid_times())
-            .and_then(|all| super::build::graph(&grids, grid, &all, 0.0));
-        match graph {
+        match self.graphs.graph(grid) {
             Ok(g) => iiwd.plan(&g, seed, ctl).outcome,
             Err(e) => failed(e),
         }
