@@ -72,6 +72,12 @@ pub trait World: Send + Sync {
         None
     }
 
+    /// The mission the grids are built for, if there is one (a test's
+    /// fixture has none).
+    fn mission(&self) -> Option<&Mission> {
+        None
+    }
+
     /// The grid a run plans on: the weather's at a product and altitude,
     /// with the operator's hazards (cell indices; those off the grid are
     /// ignored) closed.
@@ -197,6 +203,10 @@ impl World for MissionWorld {
         Some(self.source.clone())
     }
 
+    fn mission(&self) -> Option<&Mission> {
+        Some(&self.mission)
+    }
+
     fn weather_grid(&self, product: usize, altitude_m: f64) -> Result<Arc<PlanningGrid>, String> {
         let key = GridKey::new(product, altitude_m, []);
         if let Some(g) = lock(&self.cache).get(&key) {
@@ -225,6 +235,41 @@ impl Engine {
             world: Arc::new(MissionWorld::new(mission.clone(), source)),
             planners,
         })
+    }
+
+    /// Refuses a run of `algo` on `grid` that `plan` would refuse for its
+    /// memory (the estimate before anything is allocated; the message says
+    /// which limit and how to raise it). A world without a mission is not
+    /// checked.
+    pub fn check_memory(&self, algo: Algorithm, grid: &PlanningGrid) -> Result<(), String> {
+        let Some(m) = self.world.mission() else {
+            return Ok(());
+        };
+        // Products the run may fly through; where they cannot be listed the
+        // planner itself says why.
+        let products = if crate::evolve::active(m) {
+            crate::evolve::build::products(m, &self.world.valid_times()).map_or(1, |p| p.len())
+        } else {
+            1
+        };
+        crate::planner::limits::check_run(algo, m, grid, products)
+            .map(|_| ())
+            .map_err(|e| e.short(&m.origin()))
+    }
+
+    /// Refuses the console's comparison that `compare` would refuse for its
+    /// memory, as [`Engine::check_memory`] does a run.
+    pub fn check_compare_memory(
+        &self,
+        opts: &crate::compare::CompareOptions,
+        grid: &PlanningGrid,
+    ) -> Result<(), String> {
+        let Some(m) = self.world.mission() else {
+            return Ok(());
+        };
+        crate::planner::limits::check_compare(&opts.algorithms, opts.runs, opts.threads, m, grid)
+            .map(|_| ())
+            .map_err(|e| e.short(&m.origin()))
     }
 }
 

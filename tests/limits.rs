@@ -328,3 +328,95 @@ fn a_big_level_mission_is_refused_before_it_plans_in_one_line() {
     }
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// A scripted console on `mission` with the real weather and planners.
+fn console(mission: Mission) -> wxplan::tui::Runtime {
+    use wxplan::app::config::Config;
+    let engine = wxplan::tui::Engine::for_mission(&mission).unwrap_or_else(|e| panic!("{e:#}"));
+    let config = Config::default();
+    let p = wxplan::tui::Prepared {
+        mission,
+        settings: config.settings.clone(),
+        config,
+        theme: wxplan::ui::Theme {
+            ascii: false,
+            color: true,
+        },
+        seed: 1,
+    };
+    wxplan::tui::runtime(&p, engine, (120, 40), true)
+}
+
+fn script(rt: &mut wxplan::tui::Runtime, text: &str) -> String {
+    let s = wxplan::tui::script::Script::parse(text, "test.keys").unwrap_or_else(|e| panic!("{e}"));
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    // No test may depend on the machine's speed: an hour is no bound.
+    let hour = std::time::Duration::from_secs(3600);
+    wxplan::tui::script::run(rt, &s, "test.keys", hour, &mut out, &mut err).unwrap_or_else(|e| panic!("{e}"));
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// The console refuses what `plan` and `compare` refuse: above the budget
+/// the run, the optimum beside it and the `c` comparison fail before they
+/// allocate, each with the one-line message naming the mission file and
+/// the limit (the run's on screen); within the budget the same mission
+/// plans. Frozen weather (the 2D estimate) and evolving weather (the
+/// time-dependent graph's).
+#[test]
+fn the_console_refuses_what_plan_refuses() {
+    use wxplan::app::RunState;
+    use wxplan::app::compare::CompareState;
+    const EVOLVING: &str = "[planning]\nweather = \"evolving\"\n";
+    for (weather, products) in [
+        ("", "the iiwd run needs about"),
+        (EVOLVING, "the iiwd run over 1 level(s) and "),
+    ] {
+        let path = mission_with(
+            "kmg-dlc.toml",
+            &format!("{weather}[limits]\nmemory_mb = 1\n"),
+            "console",
+        );
+        let p = path.to_string_lossy().into_owned();
+        let mut rt = console(Mission::load(&path).unwrap_or_else(|e| panic!("{e}")));
+        let text = script(&mut rt, "wait-done\nc\nwait-done\n");
+        let RunState::Failed(m) = &rt.app.run.state else {
+            panic!("{weather}: the run was not refused: {:?}", rt.app.run.state);
+        };
+        assert!(m.starts_with(products), "{m}");
+        assert!(
+            m.contains(&format!("of memory, over [limits] memory_mb = 1 of {p}; raise it")),
+            "{m}"
+        );
+        assert!(
+            rt.app.run.best.is_none() && rt.app.run.iteration == 0,
+            "{weather}: it ran"
+        );
+        assert!(text.contains("error: "), "{text}");
+        let wxplan::app::OptimumState::Failed(m) = &rt.app.optimum.state else {
+            panic!("{weather}: the optimum was not refused: {:?}", rt.app.optimum.state);
+        };
+        assert!(m.contains("the optimal run") && m.contains("memory_mb = 1"), "{m}");
+        let CompareState::Failed(m) = &rt.app.compare.state else {
+            panic!("{weather}: the comparison was not refused: {:?}", rt.app.compare.state);
+        };
+        assert!(
+            m.contains("worker threads needs about") && m.contains("memory_mb = 1"),
+            "{m}"
+        );
+        let _ = std::fs::remove_dir_all(path.parent().expect("a folder"));
+        // Within the budget the same mission plans.
+        let ok = mission_with(
+            "kmg-dlc.toml",
+            &format!("{weather}[limits]\nmemory_mb = 2048\n"),
+            "console-ok",
+        );
+        let mut rt = console(Mission::load(&ok).unwrap_or_else(|e| panic!("{e}")));
+        script(&mut rt, "wait-done\n");
+        assert!(
+            matches!(rt.app.run.state, RunState::Done(_)) && rt.app.run.best.is_some(),
+            "{weather}: {:?}",
+            rt.app.run.state
+        );
+        let _ = std::fs::remove_dir_all(ok.parent().expect("a folder"));
+    }
+}

@@ -354,6 +354,31 @@ pub fn check_plan4(
     )
 }
 
+/// Refuses a console run of `algo` on `grid` above the mission's budget,
+/// at the figures `plan` refuses at: [`plan_bytes`], or on evolving weather
+/// or flight levels [`plan4_bytes`] over `products` products.
+pub fn check_run(algo: Algorithm, mission: &Mission, grid: &PlanningGrid, products: usize) -> Result<u64, OverBudget> {
+    if crate::evolve::active(mission) {
+        let shape = Shape4::of(mission, grid, products);
+        check(
+            format!(
+                "the {} run over {} level(s) and {} product(s)",
+                algo.name(),
+                shape.levels,
+                shape.products
+            ),
+            plan4_bytes(algo, mission, shape),
+            mission,
+        )
+    } else {
+        check(
+            format!("the {} run", algo.name()),
+            plan_bytes(algo, mission, grid),
+            mission,
+        )
+    }
+}
+
 /// A run refused for its memory.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
@@ -366,6 +391,21 @@ pub struct OverBudget {
     pub what: String,
     pub estimate: u64,
     pub limit_mb: u64,
+}
+
+impl OverBudget {
+    /// The refusal in the console's one line, what was refused and the
+    /// limit first (the end is cut on a narrow terminal): `the iiwd run
+    /// needs about 3 MiB of memory, over [limits] memory_mb = 1 of m.toml;
+    /// raise it or use a coarser grid`.
+    pub fn short(&self, origin: &str) -> String {
+        format!(
+            "{} needs about {} of memory, over [limits] memory_mb = {} of {origin}; raise it or use a coarser grid",
+            self.what,
+            mib(self.estimate),
+            self.limit_mb
+        )
+    }
 }
 
 fn mib(bytes: u64) -> String {

@@ -24,7 +24,7 @@ pub fn spawn_compare(
 ) -> Job<()> {
     let job = Job::new(0, ());
     let cancel = job.cancel.clone();
-    let planners = engine.planners.clone();
+    let engine = engine.clone();
     let (k2, tx2) = (key.clone(), tx.clone());
     spawn(
         "compare",
@@ -34,6 +34,10 @@ pub fn spawn_compare(
                 runs,
                 ..CompareOptions::default()
             };
+            if let Err(message) = engine.check_compare_memory(&opts, &grid) {
+                let _ = tx.send(Msg::Action(Action::CompareFailed { key, message }));
+                return;
+            }
             let progress = {
                 let (key, tx) = (key.clone(), tx.clone());
                 move |done: usize, total: usize| {
@@ -44,7 +48,7 @@ pub fn spawn_compare(
                     }));
                 }
             };
-            let factory = |a| planners(a);
+            let factory = |a| (engine.planners)(a);
             let r = compare::compare(&mission, &grid, &factory, &opts, Some(&cancel), Some(&progress));
             if cancel.load(Ordering::Relaxed) {
                 return;

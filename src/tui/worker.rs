@@ -162,6 +162,12 @@ fn run_body(
         run_id,
         grid: grid.clone(),
     }));
+    // What `plan` refuses for its memory, the console refuses too, before
+    // the planner allocates anything.
+    if let Err(message) = engine.check_memory(req.algorithm, &grid) {
+        let _ = tx.send(Msg::Action(Action::Failed { run_id, message }));
+        return;
+    }
     let pace = !scripted;
     let mut last = None;
     if !pass(&gate, 0, pace, &mut last, || {}) {
@@ -228,13 +234,17 @@ fn run_body(
 pub fn spawn_optimum(key: GridKey, grid: Arc<PlanningGrid>, engine: &Engine, tx: Sender<Msg>) -> Job<()> {
     let job = Job::new(0, ());
     let cancel = job.cancel.clone();
-    let planners = engine.planners.clone();
+    let engine = engine.clone();
     let (k2, tx2) = (key.clone(), tx.clone());
     spawn(
         "optimum",
         &job.gate,
         move || {
-            let mut planner = planners(Algorithm::Optimal);
+            if let Err(message) = engine.check_memory(Algorithm::Optimal, &grid) {
+                let _ = tx.send(Msg::Action(Action::OptimumFailed { key, message }));
+                return;
+            }
+            let mut planner = (engine.planners)(Algorithm::Optimal);
             let mut ctl = RunCtl {
                 cancel: Some(&cancel),
                 on_progress: None,
