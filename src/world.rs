@@ -245,13 +245,7 @@ impl Engine {
         let Some(m) = self.world.mission() else {
             return Ok(());
         };
-        // Products the run may fly through; where they cannot be listed the
-        // planner itself says why.
-        let products = if crate::evolve::active(m) {
-            crate::evolve::build::products(m, &self.world.valid_times()).map_or(1, |p| p.len())
-        } else {
-            1
-        };
+        let products = crate::evolve::build::product_count(m, &self.world.valid_times());
         crate::planner::limits::check_run(algo, m, grid, products)
             .map(|_| ())
             .map_err(|e| e.short(&m.origin()))
@@ -267,7 +261,8 @@ impl Engine {
         let Some(m) = self.world.mission() else {
             return Ok(());
         };
-        crate::planner::limits::check_compare(&opts.algorithms, opts.runs, opts.threads, m, grid)
+        let products = crate::evolve::build::product_count(m, &self.world.valid_times());
+        crate::planner::limits::check_compare(&opts.algorithms, opts.runs, opts.threads, m, grid, products)
             .map(|_| ())
             .map_err(|e| e.short(&m.origin()))
     }

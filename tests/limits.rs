@@ -420,3 +420,39 @@ fn the_console_refuses_what_plan_refuses() {
         let _ = std::fs::remove_dir_all(ok.parent().expect("a folder"));
     }
 }
+
+/// On evolving weather `compare` runs the planners on the time-dependent
+/// graph, and is estimated as `plan` estimates them there: a budget that
+/// holds the 2D runs many times over but not two 4D runs at once refuses
+/// it.
+#[test]
+fn compare_on_evolving_weather_is_estimated_on_the_time_dependent_graph() {
+    let path = mission_with(
+        "kmg-dlc.toml",
+        "[planning]\nweather = \"evolving\"\n[limits]\nmemory_mb = 400\n",
+        "compare4",
+    );
+    let s = Setup::load(&path).unwrap_or_else(|e| panic!("{e:#}"));
+    let products = wxplan::evolve::build::product_count(&s.mission, s.source.valid_times());
+    assert!(products > 1, "{products}");
+    let algos = [Algorithm::Iiwd, Algorithm::Aco, Algorithm::Ga];
+    let shape = limits::Shape4::of(&s.mission, &s.grid, products);
+    let mut four: Vec<u64> = algos
+        .iter()
+        .chain([&Algorithm::Optimal])
+        .map(|&a| limits::plan4_bytes(a, &s.mission, shape))
+        .collect();
+    four.sort_unstable_by(|a, b| b.cmp(a));
+    let need = limits::compare_bytes(&algos, 2, &s.mission, &s.grid, products);
+    assert_eq!(need, four[0] + four[1]);
+    // The 2D figure fits the budget; the 4D one does not, and one run does.
+    assert!(limits::compare_bytes(&algos, 2, &s.mission, &s.grid, 1) < need);
+    let budget = limits::budget_bytes(&s.mission);
+    assert!(four[0] < budget && need > budget, "{four:?} {need} {budget}");
+    let p = path.to_string_lossy().into_owned();
+    let (code, out, err) = wxplan(&["compare", &p, "--runs", "1", "--threads", "2", "--algos", "iiwd,aco,ga"]);
+    assert_eq!(code, 2, "{out}{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("compare on 2 worker threads would need about"), "{err}");
+    let _ = std::fs::remove_dir_all(path.parent().expect("a folder"));
+}

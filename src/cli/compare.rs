@@ -51,7 +51,8 @@ pub fn run_compare(args: &CompareArgs) -> anyhow::Result<()> {
         first_seed: 1,
     };
     let m = &setup.mission;
-    crate::planner::limits::check_compare(&opts.algorithms, opts.runs, opts.threads, m, &setup.grid)
+    let products = crate::evolve::build::product_count(m, setup.source.valid_times());
+    crate::planner::limits::check_compare(&opts.algorithms, opts.runs, opts.threads, m, &setup.grid, products)
         .map_err(|e| anyhow::Error::new(e).context(m.origin()))?;
     let factory = |a: Algorithm| a.planner(m);
     let report = compare::compare(&m.name, &setup.grid, &factory, &opts, None, None)?;

@@ -81,6 +81,17 @@ pub fn hours(a: DateTime<Utc>, b: DateTime<Utc>) -> f64 {
     (b - a).num_milliseconds() as f64 / 3.6e6
 }
 
+/// How many products a run of `m` may fly through, for the memory
+/// estimates: [`products`]' count on evolving weather or flight levels, else
+/// (or where they cannot be listed, which the planner itself reports) 1.
+pub fn product_count(m: &Mission, valid_times: &[DateTime<Utc>]) -> usize {
+    if crate::evolve::active(m) {
+        products(m, valid_times).map_or(1, |p| p.len())
+    } else {
+        1
+    }
+}
+
 /// The products a mission plans on, as (source index, hours after
 /// take-off): frozen, the one in force at take-off; evolving, every one from
 /// it to the last. Errors name the field.

@@ -452,13 +452,25 @@ pub fn plan_bytes(algo: Algorithm, mission: &Mission, grid: &PlanningGrid) -> u6
 
 /// The memory of a comparison of `algos` (the optimum always runs) on
 /// `threads` workers: the largest runs, as many as run at once (on top of
-/// the grid they share).
-pub fn compare_bytes(algos: &[Algorithm], threads: usize, mission: &Mission, grid: &PlanningGrid) -> u64 {
+/// the grid they share). On evolving weather or flight levels each run is
+/// a planner on the time-dependent graph of `products` products, estimated
+/// as `plan` estimates it ([`plan4_bytes`]).
+pub fn compare_bytes(
+    algos: &[Algorithm],
+    threads: usize,
+    mission: &Mission,
+    grid: &PlanningGrid,
+    products: usize,
+) -> u64 {
     let shape = Shape::of(grid);
+    let four = crate::evolve::active(mission).then(|| Shape4::of(mission, grid, products));
     let mut runs: Vec<u64> = algos
         .iter()
         .chain(std::iter::once(&Algorithm::Optimal))
-        .map(|&a| estimate(a, mission, shape).peak)
+        .map(|&a| match four {
+            Some(s4) => plan4_bytes(a, mission, s4),
+            None => estimate(a, mission, shape).peak,
+        })
         .collect();
     runs.sort_unstable_by(|a, b| b.cmp(a));
     runs.iter().take(threads.max(1)).sum()
@@ -474,13 +486,15 @@ pub fn check_plan(algo: Algorithm, mission: &Mission, grid: &PlanningGrid) -> Re
 }
 
 /// Refuses a comparison of `algos` with `runs` runs each on `threads`
-/// workers (0: one per core) above the mission's budget.
+/// workers (0: one per core) above the mission's budget (`products`: see
+/// [`compare_bytes`]).
 pub fn check_compare(
     algos: &[Algorithm],
     runs: usize,
     threads: usize,
     mission: &Mission,
     grid: &PlanningGrid,
+    products: usize,
 ) -> Result<u64, OverBudget> {
     let threads = if threads == 0 {
         std::thread::available_parallelism().map_or(1, usize::from)
@@ -488,7 +502,7 @@ pub fn check_compare(
         threads
     };
     let jobs = algos.len() * runs + 1;
-    let need = compare_bytes(algos, threads.min(jobs), mission, grid);
+    let need = compare_bytes(algos, threads.min(jobs), mission, grid, products);
     check(
         format!("compare on {} worker threads", threads.min(jobs)),
         need,
