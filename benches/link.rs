@@ -67,24 +67,28 @@ fn setup() -> Setup {
 /// One IIWD run: (time from the first iteration's report to the end,
 /// iterations in between).
 fn run_once(mission: &Mission, grid: &PlanningGrid, seed: u64) -> (Duration, usize) {
+    let (marks, end, iterations) = run_marked(mission, grid, seed);
+    match marks.first() {
+        Some(t) => (end.duration_since(*t), iterations.saturating_sub(1)),
+        None => (Duration::ZERO, 0),
+    }
+}
+
+/// One IIWD run: the time of each iteration's report, the end, and the
+/// iterations run.
+fn run_marked(mission: &Mission, grid: &PlanningGrid, seed: u64) -> (Vec<Instant>, Instant, usize) {
     let mut p = Algorithm::Iiwd.planner(mission);
-    let first: std::cell::Cell<Option<Instant>> = std::cell::Cell::new(None);
+    let marks = std::cell::RefCell::new(Vec::with_capacity(mission.iiwd.i_max + 1));
     let o = {
         let mut ctl = RunCtl {
             cancel: None,
             on_progress: Some(Box::new(|_p: &wxplan::planner::Progress<'_>| {
-                if first.get().is_none() {
-                    first.set(Some(Instant::now()));
-                }
+                marks.borrow_mut().push(Instant::now());
             })),
         };
         p.plan(grid, seed, &mut ctl)
     };
-    let end = Instant::now();
-    match first.get() {
-        Some(t) => (end.duration_since(t), o.iterations.saturating_sub(1)),
-        None => (Duration::ZERO, 0),
-    }
+    (marks.into_inner(), Instant::now(), o.iterations)
 }
 
 /// Keeps the core busy for `d`, so that the run that follows starts at full
@@ -401,9 +405,18 @@ fn summary(form: &str, (a_name, a): (&str, &[f64]), (b_name, b): (&str, &[f64]),
     );
 }
 
-/// CPU time (ns) and involuntary context switches of this process's
-/// threads, by thread id, with their names (`/proc/self/task`).
-fn threads() -> Vec<(u64, String, u64, u64)> {
+/// One thread of this process (`/proc/self/task`).
+struct ThreadStat {
+    tid: u64,
+    name: String,
+    /// CPU time so far.
+    cpu_ns: u64,
+    /// Involuntary context switches so far (times taken off its core).
+    preempted: u64,
+}
+
+/// This process's threads.
+fn threads() -> Vec<ThreadStat> {
     let mut out = Vec::new();
     let Ok(dir) = std::fs::read_dir("/proc/self/task") else {
         return out;
@@ -423,7 +436,12 @@ fn threads() -> Vec<(u64, String, u64, u64)> {
             .find_map(|l| l.strip_prefix("nonvoluntary_ctxt_switches:"))
             .and_then(|v| v.trim().parse().ok())
             .unwrap_or(0);
-        out.push((tid, read("comm").trim().to_string(), ns, preempted));
+        out.push(ThreadStat {
+            tid,
+            name: read("comm").trim().to_string(),
+            cpu_ns: ns,
+            preempted,
+        });
     }
     out
 }
@@ -466,19 +484,18 @@ struct Cost {
 }
 
 impl Cost {
-    fn add(&mut self, me: u64, before: &[(u64, String, u64, u64)], after: &[(u64, String, u64, u64)], wall: Duration) {
+    fn add(&mut self, me: u64, before: &[ThreadStat], after: &[ThreadStat], wall: Duration) {
         self.wall_s += wall.as_secs_f64();
-        for (tid, name, ns, pre) in after {
+        for t in after {
             let (ns0, pre0) = before
                 .iter()
-                .find(|b| b.0 == *tid)
-                .map(|b| (b.2, b.3))
-                .unwrap_or((0, 0));
-            if *tid == me {
-                self.planner_ns += ns.saturating_sub(ns0);
-                self.preempted += pre.saturating_sub(pre0);
+                .find(|b| b.tid == t.tid)
+                .map_or((0, 0), |b| (b.cpu_ns, b.preempted));
+            if t.tid == me {
+                self.planner_ns += t.cpu_ns.saturating_sub(ns0);
+                self.preempted += t.preempted.saturating_sub(pre0);
             } else {
-                *self.others.entry(name.clone()).or_default() += ns.saturating_sub(ns0);
+                *self.others.entry(t.name.clone()).or_default() += t.cpu_ns.saturating_sub(ns0);
             }
         }
     }
@@ -582,21 +599,10 @@ fn sequence(mission: &Mission, grid: &PlanningGrid, seq: &str) {
             }
             _ => continue,
         };
-        let mut p = Algorithm::Iiwd.planner(mission);
-        let marks = std::cell::RefCell::new(Vec::new());
-        {
-            let mut ctl = RunCtl {
-                cancel: None,
-                on_progress: Some(Box::new(|_p: &wxplan::planner::Progress<'_>| {
-                    marks.borrow_mut().push(Instant::now());
-                })),
-            };
-            p.plan(grid, 1, &mut ctl);
-        }
+        let (m, _, _) = run_marked(mission, grid, 1);
         if let Some(t) = tel {
             let _ = t.finish();
         }
-        let m = marks.into_inner();
         if m.len() < 5 {
             continue;
         }

@@ -242,13 +242,7 @@ impl Engine {
     /// which limit and how to raise it). A world without a mission is not
     /// checked.
     pub fn check_memory(&self, algo: Algorithm, grid: &PlanningGrid) -> Result<(), String> {
-        let Some(m) = self.world.mission() else {
-            return Ok(());
-        };
-        let products = crate::evolve::build::product_count(m, &self.world.valid_times());
-        crate::planner::limits::check_run(algo, m, grid, products)
-            .map(|_| ())
-            .map_err(|e| e.short(&m.origin()))
+        self.within_budget(|m, products| crate::planner::limits::check_run(algo, m, grid, products))
     }
 
     /// Refuses the console's comparison that `compare` would refuse for its
@@ -258,13 +252,22 @@ impl Engine {
         opts: &crate::compare::CompareOptions,
         grid: &PlanningGrid,
     ) -> Result<(), String> {
+        self.within_budget(|m, products| {
+            crate::planner::limits::check_compare(&opts.algorithms, opts.runs, opts.threads, m, grid, products)
+        })
+    }
+
+    /// Runs a budget check on the world's mission and the number of products
+    /// a run may fly through; its refusal in the console's short form.
+    fn within_budget(
+        &self,
+        check: impl FnOnce(&Mission, usize) -> Result<u64, crate::planner::limits::OverBudget>,
+    ) -> Result<(), String> {
         let Some(m) = self.world.mission() else {
             return Ok(());
         };
         let products = crate::evolve::build::product_count(m, &self.world.valid_times());
-        crate::planner::limits::check_compare(&opts.algorithms, opts.runs, opts.threads, m, grid, products)
-            .map(|_| ())
-            .map_err(|e| e.short(&m.origin()))
+        check(m, products).map(|_| ()).map_err(|e| e.short(&m.origin()))
     }
 }
 

@@ -6,13 +6,12 @@
 
 mod common;
 
-use common::{assert_path_glyphs, fixture_runtime, run_script};
+use common::{assert_path_glyphs, fixture_runtime, mission_runtime, run_script};
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
-use wxplan::app::config::Config;
 use wxplan::mission::Mission;
-use wxplan::tui::{self, Engine, Prepared, Runtime};
-use wxplan::ui::{self, Theme, theme::ARRIVAL_COLORS};
+use wxplan::tui::Runtime;
+use wxplan::ui::{self, theme::ARRIVAL_COLORS};
 
 /// About 940 km at 120 km/h airspeed, taking off on a product: 5-6 h over
 /// the synthetic products of 00, 03 and 06Z.
@@ -37,19 +36,7 @@ weather = "evolving"
 
 fn runtime(text: &str, size: (u16, u16)) -> Runtime {
     let mission = Mission::parse(text, "evolving.toml").unwrap_or_else(|e| panic!("{e}"));
-    let engine = Engine::for_mission(&mission).unwrap_or_else(|e| panic!("{e}"));
-    let config = Config::default();
-    let p = Prepared {
-        mission,
-        settings: config.settings.clone(),
-        config,
-        theme: Theme {
-            ascii: false,
-            color: true,
-        },
-        seed: 1,
-    };
-    tui::runtime(&p, engine, size, true)
+    mission_runtime(mission, size)
 }
 
 fn map_title(text: &str) -> &str {

@@ -8,6 +8,10 @@ use std::cell::Cell;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+mod common;
+
+use common::{mission_runtime, run_script};
+
 use wxplan::mission::Mission;
 use wxplan::planner::limits::{self, COUNT_MAXIMA, Shape};
 use wxplan::planner::{Algorithm, run};
@@ -329,33 +333,6 @@ fn a_big_level_mission_is_refused_before_it_plans_in_one_line() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
-/// A scripted console on `mission` with the real weather and planners.
-fn console(mission: Mission) -> wxplan::tui::Runtime {
-    use wxplan::app::config::Config;
-    let engine = wxplan::tui::Engine::for_mission(&mission).unwrap_or_else(|e| panic!("{e:#}"));
-    let config = Config::default();
-    let p = wxplan::tui::Prepared {
-        mission,
-        settings: config.settings.clone(),
-        config,
-        theme: wxplan::ui::Theme {
-            ascii: false,
-            color: true,
-        },
-        seed: 1,
-    };
-    wxplan::tui::runtime(&p, engine, (120, 40), true)
-}
-
-fn script(rt: &mut wxplan::tui::Runtime, text: &str) -> String {
-    let s = wxplan::tui::script::Script::parse(text, "test.keys").unwrap_or_else(|e| panic!("{e}"));
-    let (mut out, mut err) = (Vec::new(), Vec::new());
-    // No test may depend on the machine's speed: an hour is no bound.
-    let hour = std::time::Duration::from_secs(3600);
-    wxplan::tui::script::run(rt, &s, "test.keys", hour, &mut out, &mut err).unwrap_or_else(|e| panic!("{e}"));
-    String::from_utf8_lossy(&out).into_owned()
-}
-
 /// The console refuses what `plan` and `compare` refuse: above the budget
 /// the run, the optimum beside it and the `c` comparison fail before they
 /// allocate, each with the one-line message naming the mission file and
@@ -377,8 +354,8 @@ fn the_console_refuses_what_plan_refuses() {
             "console",
         );
         let p = path.to_string_lossy().into_owned();
-        let mut rt = console(Mission::load(&path).unwrap_or_else(|e| panic!("{e}")));
-        let text = script(&mut rt, "wait-done\nc\nwait-done\n");
+        let mut rt = mission_runtime(Mission::load(&path).unwrap_or_else(|e| panic!("{e}")), (120, 40));
+        let text = run_script(&mut rt, "wait-done\nc\nwait-done\n");
         let RunState::Failed(m) = &rt.app.run.state else {
             panic!("{weather}: the run was not refused: {:?}", rt.app.run.state);
         };
@@ -410,8 +387,8 @@ fn the_console_refuses_what_plan_refuses() {
             &format!("{weather}[limits]\nmemory_mb = 2048\n"),
             "console-ok",
         );
-        let mut rt = console(Mission::load(&ok).unwrap_or_else(|e| panic!("{e}")));
-        script(&mut rt, "wait-done\n");
+        let mut rt = mission_runtime(Mission::load(&ok).unwrap_or_else(|e| panic!("{e}")), (120, 40));
+        run_script(&mut rt, "wait-done\n");
         assert!(
             matches!(rt.app.run.state, RunState::Done(_)) && rt.app.run.best.is_some(),
             "{weather}: {:?}",

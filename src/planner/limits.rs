@@ -341,42 +341,39 @@ pub fn check_plan4(
     grid: &PlanningGrid,
     products: usize,
 ) -> Result<u64, OverBudget> {
-    let shape = Shape4::of(mission, grid, products);
-    check(
-        format!(
-            "plan --algo {} over {} level(s) and {} product(s)",
-            algo.name(),
-            shape.levels,
-            shape.products
-        ),
-        plan4_bytes(algo, mission, shape),
-        mission,
-    )
+    check4(&format!("plan --algo {}", algo.name()), algo, mission, grid, products)
 }
 
 /// Refuses a console run of `algo` on `grid` above the mission's budget,
 /// at the figures `plan` refuses at: [`plan_bytes`], or on evolving weather
 /// or flight levels [`plan4_bytes`] over `products` products.
 pub fn check_run(algo: Algorithm, mission: &Mission, grid: &PlanningGrid, products: usize) -> Result<u64, OverBudget> {
+    let name = format!("the {} run", algo.name());
     if crate::evolve::active(mission) {
-        let shape = Shape4::of(mission, grid, products);
-        check(
-            format!(
-                "the {} run over {} level(s) and {} product(s)",
-                algo.name(),
-                shape.levels,
-                shape.products
-            ),
-            plan4_bytes(algo, mission, shape),
-            mission,
-        )
+        check4(&name, algo, mission, grid, products)
     } else {
-        check(
-            format!("the {} run", algo.name()),
-            plan_bytes(algo, mission, grid),
-            mission,
-        )
+        check(name, plan_bytes(algo, mission, grid), mission)
     }
+}
+
+/// [`plan4_bytes`] checked, the run named `name` with its levels and
+/// products.
+fn check4(
+    name: &str,
+    algo: Algorithm,
+    mission: &Mission,
+    grid: &PlanningGrid,
+    products: usize,
+) -> Result<u64, OverBudget> {
+    let shape = Shape4::of(mission, grid, products);
+    check(
+        format!(
+            "{name} over {} level(s) and {} product(s)",
+            shape.levels, shape.products
+        ),
+        plan4_bytes(algo, mission, shape),
+        mission,
+    )
 }
 
 /// A run refused for its memory.

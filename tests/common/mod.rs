@@ -321,6 +321,27 @@ pub fn test_planners(iterations: usize) -> PlannerFactory {
 
 pub const FIXTURE_MISSION: &str = "name = \"fixture\"\n[iiwd]\ni_max = 20\n";
 
+/// A scripted runtime on `mission` with its real weather and planners
+/// (seed 1, colour glyphs).
+pub fn mission_runtime(mission: Mission, size: (u16, u16)) -> Runtime {
+    let engine = match Engine::for_mission(&mission) {
+        Ok(e) => e,
+        Err(e) => panic!("{e:#}"),
+    };
+    let config = Config::default();
+    let p = Prepared {
+        mission,
+        settings: config.settings.clone(),
+        config,
+        theme: Theme {
+            ascii: false,
+            color: true,
+        },
+        seed: 1,
+    };
+    tui::runtime(&p, engine, size, true)
+}
+
 /// A scripted runtime on the fixture.
 pub fn fixture_runtime(rows: usize, cols: usize, size: (u16, u16), ascii: bool) -> Runtime {
     fixture_runtime_with(rows, cols, size, ascii, test_planners(20))
