@@ -18,9 +18,9 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use wxplan::evolve::build::{self, Grids};
-use wxplan::evolve::config::WeatherMode;
+use wxplan::evolve::optimal4d;
 use wxplan::mission::Mission;
-use wxplan::planner::optimal4d;
+use wxplan::mission::planning::WeatherMode;
 use wxplan::planner::{Algorithm, RunCtl, run};
 use wxplan::report::Setup;
 use wxplan::world::MissionWorld;

@@ -21,9 +21,9 @@ use std::time::Instant;
 
 use chrono::Duration;
 use wxplan::evolve::build::{self, Grids};
-use wxplan::evolve::config::WeatherMode;
 use wxplan::evolve::path::evaluate_at_level;
 use wxplan::mission::Mission;
+use wxplan::mission::planning::WeatherMode;
 use wxplan::planner::{Algorithm, RunCtl, run};
 use wxplan::world::MissionWorld;
 

@@ -821,5 +821,7 @@ fn nearest(lat: &[f64], lon: &[f64], which: &'static str, (la, lo): (f64, f64)) 
 #[cfg(test)]
 pub(crate) mod testgrid;
 
+pub mod vehicle;
+
 #[cfg(test)]
 mod tests;

@@ -210,6 +210,15 @@ pub fn feasibility(ic: f64, dor: u8) -> Option<Infeasible> {
     }
 }
 
+/// Relative humidity (%) from specific humidity (kg/kg), temperature (K)
+/// and pressure (hPa), over water (Bolton 1980), clamped to 0..100.
+pub fn rh_from_q(q: f64, t_k: f64, p_hpa: f64) -> f64 {
+    let e = q * p_hpa / (0.622 + 0.378 * q);
+    let tc = t_k - T0_K;
+    let es = 6.112 * (17.67 * tc / (tc + 243.5)).exp();
+    (100.0 * e / es).clamp(0.0, 100.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use anyhow::Context;
 use serde::Serialize;
 
+pub use crate::geo::LatLon;
 use crate::grid::{Constraints, Metrics, PlanningGrid};
 use crate::mission::Mission;
 use crate::planner::{Fates, Outcome, Status};
@@ -61,12 +62,6 @@ pub struct RowCol {
 pub struct PathPoint {
     pub row: usize,
     pub col: usize,
-    pub lat: f64,
-    pub lon: f64,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct LatLon {
     pub lat: f64,
     pub lon: f64,
 }

@@ -226,16 +226,8 @@ pub struct Engine {
 }
 
 impl Engine {
-    /// The mission's weather and the real planners.
-    pub fn for_mission(mission: &Mission) -> anyhow::Result<Engine> {
-        let source = open_weather(mission)?;
-        let m = mission.clone();
-        let planners: PlannerFactory = Arc::new(move |a: Algorithm| a.planner(&m));
-        Ok(Engine {
-            world: Arc::new(MissionWorld::new(mission.clone(), source)),
-            planners,
-        })
-    }
+    // `Engine::for_mission`, the mission's weather with the real planners
+    // (2D and on the time-dependent graph), is in `crate::evolve::planners`.
 
     /// Refuses a run of `algo` on `grid` that `plan` would refuse for its
     /// memory (the estimate before anything is allocated; the message says
@@ -249,11 +241,13 @@ impl Engine {
     /// memory, as [`Engine::check_memory`] does a run.
     pub fn check_compare_memory(
         &self,
-        opts: &crate::compare::CompareOptions,
+        algorithms: &[Algorithm],
+        runs: usize,
+        threads: usize,
         grid: &PlanningGrid,
     ) -> Result<(), String> {
         self.within_budget(|m, products| {
-            crate::planner::limits::check_compare(&opts.algorithms, opts.runs, opts.threads, m, grid, products)
+            crate::planner::limits::check_compare(algorithms, runs, threads, m, grid, products)
         })
     }
 
@@ -266,7 +260,7 @@ impl Engine {
         let Some(m) = self.world.mission() else {
             return Ok(());
         };
-        let products = crate::evolve::build::product_count(m, &self.world.valid_times());
+        let products = crate::mission::planning::product_count(m, &self.world.valid_times());
         check(m, products).map(|_| ()).map_err(|e| e.short(&m.origin()))
     }
 }

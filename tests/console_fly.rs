@@ -498,7 +498,7 @@ fn the_flight_pane_shows_distance_to_go_and_the_eta() {
     let text = run_script(&mut rt, "p\nwait-steps 2\np\n");
     let s = flight(&rt);
     let (lat, lon) = s.grid.latlon(s.cell);
-    let want = wxplan::link::live::to_go(&s.grid, &s.remaining, lat, lon).expect("a plan to go");
+    let want = wxplan::grid::vehicle::to_go(&s.grid, &s.remaining, lat, lon).expect("a plan to go");
     assert!(want.km > 100.0, "{want:?}");
     assert!(
         text.contains(&format!("to go       {:.0} km  {:.2} h", want.km, want.hours)),

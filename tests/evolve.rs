@@ -14,11 +14,11 @@ use proptest::prelude::*;
 use wxplan::evolve::aco::Aco4;
 use wxplan::evolve::ga::Ga4;
 use wxplan::evolve::iiwd::Iiwd4;
+use wxplan::evolve::optimal4d;
 use wxplan::evolve::{GraphSpec, TimeGraph, evaluate};
 use wxplan::grid::{Cell, GridParams, PlanningGrid};
 use wxplan::meteo::{RiskReading, WindModel};
 use wxplan::mission::{Mission, OptimalParams};
-use wxplan::planner::optimal4d;
 use wxplan::planner::{Algorithm, RunCtl, run};
 
 /// A small deterministic generator (splitmix64), so the grids need no

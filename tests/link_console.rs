@@ -22,8 +22,8 @@ use wxplan::app::keys::Key;
 use wxplan::app::link::LinkAction;
 use wxplan::app::link::UploadPhase;
 use wxplan::app::{Action, Mode};
+use wxplan::grid::vehicle::Placement;
 use wxplan::link::codec::Encoder;
-use wxplan::link::live::Placement;
 use wxplan::link::{Connection, LinkState};
 use wxplan::tui::script::{Item, run_item};
 use wxplan::tui::{self, Engine, Runtime, TuiArgs};
@@ -373,7 +373,7 @@ fn position_heading(lat: f64, lon: f64, heading_deg: f64, time_boot_ms: u32) -> 
 #[test]
 fn in_fly_mode_the_vehicle_replaces_the_uav_and_replans_start_from_its_cell() {
     use wxplan::flight::Reason;
-    use wxplan::link::live;
+    use wxplan::grid::vehicle;
 
     let mut v = FakeVehicle::new(1);
     let mut rt = console(&v);
@@ -417,7 +417,7 @@ fn in_fly_mode_the_vehicle_replaces_the_uav_and_replans_start_from_its_cell() {
     let r = s.report.replans.last().expect("a replan");
     assert_eq!(r.reason, Reason::OffPlan);
     assert_eq!((r.lat, r.lon), grid.latlon(cell));
-    let east = live::incoming_move(&s.grid, cell, 90.0);
+    let east = vehicle::incoming_move(&s.grid, cell, 90.0);
     let first = s.grid.move_between(s.remaining[0], s.remaining[1]).expect("a move");
     assert!(
         s.grid.turn_ok(east, first),
@@ -459,7 +459,7 @@ fn in_fly_mode_the_vehicle_replaces_the_uav_and_replans_start_from_its_cell() {
     let plan = s.remaining.clone();
     let g = s.grid.clone();
     let to = plan[3];
-    let hdg = live::move_bearing_deg(&g, plan[2], g.move_between(plan[2], plan[3]).expect("a move"));
+    let hdg = vehicle::move_bearing_deg(&g, plan[2], g.move_between(plan[2], plan[3]).expect("a move"));
     let (la, lo) = g.latlon(to);
     // At 100 km/h, a speed any aircraft here may fly.
     let km = wxplan::grid::haversine_km(lat, lon, la, lo);
@@ -487,13 +487,13 @@ fn in_fly_mode_the_vehicle_replaces_the_uav_and_replans_start_from_its_cell() {
     assert_eq!(r.reason, Reason::Forecast);
     assert_eq!((r.lat, r.lon), g.latlon(to));
     assert_eq!(s.remaining[0], to);
-    let incoming = live::incoming_move(&s.grid, to, hdg);
+    let incoming = vehicle::incoming_move(&s.grid, to, hdg);
     let first = s.grid.move_between(s.remaining[0], s.remaining[1]).expect("a move");
     assert!(s.grid.turn_ok(incoming, first));
 
     // A jump no aircraft could fly: refused against twice the airspeed plus
     // the strongest wind of the grid in force, and the UAV stays.
-    let limit = wxplan::link::jump_limit_kmh(rt.app.mission.uav.airspeed_kmh, live::max_wind_kmh(&s.grid));
+    let limit = wxplan::link::jump_limit_kmh(rt.app.mission.uav.airspeed_kmh, vehicle::max_wind_kmh(&s.grid));
     let (la, lo) = s.grid.latlon(s.remaining[1]);
     v.send(&position_heading(la + 5.0, lo, hdg, boot + 1_000));
     sync(&mut rt, "a jump", |s| s.jump.is_some());

@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 use super::{App, Effect, Mode};
 use crate::cli::upload::route_items;
 use crate::export;
-use crate::link::live::{self, Placement, ToGo};
+use crate::grid::vehicle::{self, Placement, ToGo};
 use crate::link::{Connection, LinkState, UploadItem};
 
 /// The link's state as last copied, with the ages the copy was taken at
@@ -148,14 +148,14 @@ impl App {
     /// Where the vehicle is on the map in force, if it has a position.
     pub fn vehicle_placement(&self) -> Option<Placement> {
         let fix = self.link.as_ref()?.state()?.position?;
-        Some(live::place(self.map_grid()?, fix.lat, fix.lon))
+        Some(vehicle::place(self.map_grid()?, fix.lat, fix.lon))
     }
 
     /// Distance and time to go along the plan in force, from the vehicle.
     pub fn vehicle_to_go(&self) -> Option<ToGo> {
         let fix = self.link.as_ref()?.state()?.position?;
         let (grid, path) = self.plan_in_force()?;
-        live::to_go(grid, path, fix.lat, fix.lon)
+        vehicle::to_go(grid, path, fix.lat, fix.lon)
     }
 
     /// Whether the vehicle flies an accepted upload that is not the plan in force.

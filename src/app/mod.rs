@@ -12,8 +12,6 @@ pub mod bindings;
 pub mod compare;
 pub mod config;
 pub mod fly;
-#[cfg(test)]
-mod fly_tests;
 pub mod keys;
 pub mod link;
 mod profile;

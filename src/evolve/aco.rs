@@ -27,9 +27,9 @@ use rand_chacha::ChaCha8Rng;
 use super::graph::TimeGraph;
 use super::iiwd::Run4;
 use super::path::{Plan4, evaluate};
+use crate::evolve::optimal4d::{self, Weight};
 use crate::grid::haversine_km;
 use crate::mission::{AcoParams, Deposit, GoalMeasure};
-use crate::planner::optimal4d::{self, Weight};
 use crate::planner::{Fates, Found, Outcome, Progress, RunCtl, Status};
 
 /// ACO on a [`TimeGraph`].

@@ -7,12 +7,12 @@ use std::sync::{Arc, Mutex};
 
 use chrono::{DateTime, Utc};
 
-use super::config::{self, WeatherMode};
 use super::graph::{GraphSpec, TimeGraph};
+use crate::evolve::optimal4d::{self, Result4, Weight};
 use crate::grid::PlanningGrid;
 use crate::mission::Mission;
+use crate::mission::planning::{self, WeatherMode};
 use crate::planner::RunCtl;
-use crate::planner::optimal4d::{self, Result4, Weight};
 use crate::weather::WeatherSource;
 use crate::world::{self, GridKey, MissionWorld, World};
 
@@ -76,60 +76,7 @@ impl Grids {
     }
 }
 
-/// Hours from `a` to `b`.
-pub fn hours(a: DateTime<Utc>, b: DateTime<Utc>) -> f64 {
-    (b - a).num_milliseconds() as f64 / 3.6e6
-}
-
-/// How many products a run of `m` may fly through, for the memory
-/// estimates: [`products`]' count on evolving weather or flight levels, else
-/// (or where they cannot be listed, which the planner itself reports) 1.
-pub fn product_count(m: &Mission, valid_times: &[DateTime<Utc>]) -> usize {
-    if crate::evolve::active(m) {
-        products(m, valid_times).map_or(1, |p| p.len())
-    } else {
-        1
-    }
-}
-
-/// The products a mission plans on, as (source index, hours after
-/// take-off): frozen, the one in force at take-off; evolving, every one from
-/// it to the last. Errors name the field.
-pub fn products(m: &Mission, valid_times: &[DateTime<Utc>]) -> Result<Vec<(usize, f64)>, String> {
-    let takeoff = m.route.takeoff;
-    let origin = m.origin();
-    let Some(k0) = valid_times.iter().rposition(|t| *t <= takeoff) else {
-        return match m.planning.weather {
-            WeatherMode::Frozen => Ok(vec![(0, hours(takeoff, valid_times[0]).min(0.0))]),
-            WeatherMode::Evolving => Err(format!(
-                "{origin}: route.takeoff: evolving weather needs a product valid at or before take-off ({}), the first is valid {}",
-                takeoff.to_rfc3339(),
-                valid_times.first().map(|t| t.to_rfc3339()).unwrap_or_default()
-            )),
-        };
-    };
-    match m.planning.weather {
-        WeatherMode::Frozen => Ok(vec![(k0, hours(takeoff, valid_times[k0]))]),
-        WeatherMode::Evolving => {
-            if valid_times.len() < 2 {
-                return Err(format!(
-                    "{origin}: planning.weather: evolving needs at least two products; the weather has one valid time ({})",
-                    valid_times.first().map(|t| t.to_rfc3339()).unwrap_or_default()
-                ));
-            }
-            if k0 + 1 >= valid_times.len() {
-                return Err(format!(
-                    "{origin}: planning.weather: evolving needs at least two products from the one in force at take-off; the last product ({}) is valid before take-off ({})",
-                    valid_times[k0].to_rfc3339(),
-                    takeoff.to_rfc3339()
-                ));
-            }
-            Ok((k0..valid_times.len())
-                .map(|k| (k, hours(takeoff, valid_times[k])))
-                .collect())
-        }
-    }
-}
+pub use crate::mission::planning::{hours, product_count, products};
 
 /// The graph of a mission over `products` (from [`products`]), with the
 /// base grid's endpoints, hazards and flight state; departing `depart_h`
@@ -141,7 +88,7 @@ pub fn graph(
     depart_h: f64,
 ) -> Result<TimeGraph, String> {
     let m = grids.mission();
-    let (levels, start_level) = config::levels(m);
+    let (levels, start_level) = planning::levels(m);
     let vt = grids.valid_times();
     let mut rows = Vec::with_capacity(levels.len());
     for &z in &levels {

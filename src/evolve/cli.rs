@@ -22,12 +22,12 @@ use chrono::{DateTime, Utc};
 use serde_json::{Value, json};
 
 use super::build::{self, Grids};
-use super::config::WeatherMode;
 use super::graph::TimeGraph;
 use super::path::{Plan4, evaluate};
 use crate::cli::plan::PlanArgs;
+use crate::evolve::optimal4d::Result4;
 use crate::mission::Mission;
-use crate::planner::optimal4d::Result4;
+use crate::mission::planning::WeatherMode;
 use crate::planner::{Algorithm, Found, Outcome, RunCtl, Status, run};
 use crate::report::{PlanReport, Setup};
 use crate::world::{self, MissionWorld};

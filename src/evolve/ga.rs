@@ -47,9 +47,9 @@ use rand_chacha::ChaCha8Rng;
 use super::graph::TimeGraph;
 use super::iiwd::Run4;
 use super::path::{Plan4, evaluate};
+use crate::evolve::optimal4d::{self, ToGo4, Weight};
 use crate::grid::haversine_km;
 use crate::mission::GaParams;
-use crate::planner::optimal4d::{self, ToGo4, Weight};
 use crate::planner::{Fates, Found, Outcome, Progress, RunCtl, Status};
 
 /// Junctions tried per child.

@@ -29,7 +29,7 @@
 //! - **Risk.** The risk degree of a point is the risk interpolated linearly
 //!   at its arrival time (a metric only; it is not optimised).
 //!
-//! The exact optimum ([`crate::planner::optimal4d`]) also needs a relaxation
+//! The exact optimum ([`crate::evolve::optimal4d`]) also needs a relaxation
 //! whose arrival functions are non-decreasing: [`TimeGraph::earliest`] is the
 //! earliest arrival over departures at or after t (waiting allowed).
 

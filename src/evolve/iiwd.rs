@@ -28,9 +28,9 @@ use rand_chacha::ChaCha8Rng;
 
 use super::graph::TimeGraph;
 use super::path::{Plan4, evaluate};
+use crate::evolve::optimal4d::{self, ToGo4, Weight};
 use crate::grid::haversine_km;
 use crate::mission::{GlobalUpdate, GoalMeasure, IiwdParams, Prune, Selection};
-use crate::planner::optimal4d::{self, ToGo4, Weight};
 use crate::planner::{Fates, Found, Outcome, Progress, RunCtl, Status};
 
 /// The result of a heuristic on the time-dependent graph.

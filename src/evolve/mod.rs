@@ -6,7 +6,7 @@
 //! time-dependent planning graph of a mission ([`TimeGraph`]: products in
 //! time, flight levels, exact travel times and feasibility windows),
 //! evaluates paths on it ([`path`]) and drives the exact optimum
-//! ([`crate::planner::optimal4d`]) over the forecast horizon ([`build`]).
+//! ([`crate::evolve::optimal4d`]) over the forecast horizon ([`build`]).
 //!
 //! ```text
 //! Mission [planning] weather, [route] levels_m
@@ -18,12 +18,13 @@
 pub mod aco;
 pub mod build;
 pub mod cli;
-pub mod config;
 pub mod ga;
 pub mod graph;
 pub mod iiwd;
+pub mod optimal4d;
 pub mod path;
+pub mod planners;
 
-pub use config::{PlanningParams, WeatherMode, active, levels};
+pub use crate::mission::planning::{PlanningParams, WeatherMode, active, levels};
 pub use graph::{GraphSpec, TimeGraph};
 pub use path::{Eval4, Plan4, Point4, evaluate};

@@ -13,14 +13,7 @@ use crate::meteo::Infeasible;
 
 use super::graph::TimeGraph;
 
-/// One point of a path: a cell at a level, reached at a time.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Point4 {
-    pub cell: usize,
-    pub level: usize,
-    /// Arrival time, hours after take-off.
-    pub t_h: f64,
-}
+pub use crate::planner::Point4;
 
 /// A path's metrics and constraints on the time-dependent graph.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

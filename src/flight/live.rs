@@ -2,7 +2,7 @@
 //!
 //! The flight no longer moves itself ([`Flight::step`]); the caller reports
 //! where the vehicle is: its cell on the grid in force, the incoming move
-//! nearest its heading ([`crate::link::live::incoming_move`]) and the time
+//! nearest its heading ([`crate::grid::vehicle::incoming_move`]) and the time
 //! since take-off. [`Flight::observe`] takes such a fix and replans for the
 //! same reasons as the simulation (a new product, a hazard sensed and then
 //! passed or cleared, the replan request of formulas 25-27, a stall), and

@@ -11,6 +11,13 @@ pub mod sphere;
 pub use plane::{Vec2, angle_deg, heading};
 pub use sphere::{EARTH_RADIUS_KM, haversine_km};
 
+/// A point in degrees (`plan --json` writes it as `{"lat", "lon"}`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LatLon {
+    pub lat: f64,
+    pub lon: f64,
+}
+
 /// A geographic box in degrees: latitudes south to north, longitudes west to
 /// east.
 #[derive(Debug, Clone, Copy, PartialEq)]

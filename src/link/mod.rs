@@ -21,7 +21,6 @@
 
 pub mod addr;
 pub mod codec;
-pub mod live;
 pub mod mission;
 pub mod modes;
 mod task;

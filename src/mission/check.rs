@@ -99,7 +99,7 @@ impl Mission {
         }
         self.validate_baselines(&bad)?;
         self.validate_counts(&bad)?;
-        crate::evolve::config::validate(self).map_err(|(f, msg)| bad(&f, msg))?;
+        super::planning::validate(self).map_err(|(f, msg)| bad(&f, msg))?;
         if self.weather.source == SourceKind::Grib && self.weather.files.is_empty() {
             return Err(bad(
                 "weather.files",
@@ -350,14 +350,14 @@ impl Mission {
     /// Each planner count within its documented maximum, and the budget.
     fn validate_counts(&self, bad: &dyn Fn(&str, String) -> MissionError) -> Result<(), MissionError> {
         for (field, v) in self.planner_counts() {
-            if let Some(max) = crate::planner::limits::count_max(field)
+            if let Some(max) = super::limits::count_max(field)
                 && v > max
             {
                 return Err(bad(field, format!("expected at most {max}, got {v}")));
             }
         }
         let mb = self.limits.memory_mb;
-        let max = crate::planner::limits::MAX_MEMORY_MB;
+        let max = super::limits::MAX_MEMORY_MB;
         if !(1..=max).contains(&mb) {
             return Err(bad(
                 "limits.memory_mb",

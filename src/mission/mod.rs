@@ -14,8 +14,11 @@ use chrono::{DateTime, Utc};
 use serde::{Deserialize, Serialize};
 
 mod check;
+pub mod export;
+pub mod limits;
 mod plain;
 mod planners;
+pub mod planning;
 
 use plain::*;
 pub use planners::{
@@ -47,9 +50,9 @@ pub struct Mission {
     pub smoothing: SmoothingParams,
     pub flight: FlightParams,
     /// Exports: firmware, altitude reference, waypoint limits.
-    pub export: crate::export::ExportParams,
+    pub export: export::ExportParams,
     /// `[planning]`: frozen or evolving weather (see `evolve`).
-    pub planning: crate::evolve::PlanningParams,
+    pub planning: planning::PlanningParams,
     /// Where the file was read from; paths in the mission are relative to it.
     #[serde(skip)]
     pub source_path: Option<PathBuf>,
@@ -252,7 +255,7 @@ pub struct Limits {
 impl Default for Limits {
     fn default() -> Self {
         Limits {
-            memory_mb: crate::planner::limits::DEFAULT_MEMORY_MB,
+            memory_mb: limits::DEFAULT_MEMORY_MB,
         }
     }
 }

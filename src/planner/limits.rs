@@ -27,36 +27,7 @@ use crate::mission::{IiwdParams, Mission, Prune};
 
 use super::Algorithm;
 
-/// The default memory budget of a run (MiB).
-pub const DEFAULT_MEMORY_MB: u64 = 2048;
-/// The largest memory budget a mission may set (MiB): 1 TiB.
-pub const MAX_MEMORY_MB: u64 = 1 << 20;
-
-/// The largest value of each count a mission may set, by its field (the
-/// README's "Limits" section lists the same).
-pub const COUNT_MAXIMA: [(&str, u64); 16] = [
-    ("iiwd.n_iwd", 1_000),
-    ("iiwd.i_max", 100_000),
-    ("iiwd.step_max", 1_000_000),
-    ("optimal.max_expansions", 10_000_000_000),
-    ("aco.n_ants", 1_000),
-    ("aco.iterations", 100_000),
-    ("aco.step_max", 1_000_000),
-    ("ga.population", 10_000),
-    ("ga.generations", 100_000),
-    ("ga.tournament", 1_000),
-    ("ga.segment_max", 1_000),
-    ("ga.init_tries", 1_000),
-    ("ga.step_max", 1_000_000),
-    ("qlearn.episodes", 100_000_000),
-    ("qlearn.batch", 10_000_000),
-    ("qlearn.max_steps", 1_000_000),
-];
-
-/// The maximum of a count (`None` for a field without one).
-pub fn count_max(field: &str) -> Option<u64> {
-    COUNT_MAXIMA.iter().find(|(f, _)| *f == field).map(|&(_, m)| m)
-}
+pub use crate::mission::limits::{COUNT_MAXIMA, DEFAULT_MEMORY_MB, MAX_MEMORY_MB, count_max};
 
 /// Bytes of one f64 per state.
 const F64: u64 = 8;
@@ -213,7 +184,7 @@ pub struct Shape4 {
 impl Shape4 {
     /// The shape of a mission's graph over `products` products on `grid`.
     pub fn of(mission: &Mission, grid: &PlanningGrid, products: usize) -> Shape4 {
-        let levels = crate::evolve::levels(mission).0.len().max(1) as u64;
+        let levels = crate::mission::planning::levels(mission).0.len().max(1) as u64;
         Shape4 {
             plane: Shape::of(grid),
             levels,
@@ -349,7 +320,7 @@ pub fn check_plan4(
 /// or flight levels [`plan4_bytes`] over `products` products.
 pub fn check_run(algo: Algorithm, mission: &Mission, grid: &PlanningGrid, products: usize) -> Result<u64, OverBudget> {
     let name = format!("the {} run", algo.name());
-    if crate::evolve::active(mission) {
+    if crate::mission::planning::active(mission) {
         check4(&name, algo, mission, grid, products)
     } else {
         check(name, plan_bytes(algo, mission, grid), mission)
@@ -460,7 +431,7 @@ pub fn compare_bytes(
     products: usize,
 ) -> u64 {
     let shape = Shape::of(grid);
-    let four = crate::evolve::active(mission).then(|| Shape4::of(mission, grid, products));
+    let four = crate::mission::planning::active(mission).then(|| Shape4::of(mission, grid, products));
     let mut runs: Vec<u64> = algos
         .iter()
         .chain(std::iter::once(&Algorithm::Optimal))

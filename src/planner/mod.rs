@@ -12,14 +12,23 @@ pub mod ga;
 pub mod iiwd;
 pub mod limits;
 pub mod optimal;
-pub mod optimal4d;
 pub mod qlearn;
 pub mod walk;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::grid::{Evaluation, PlanningGrid};
-use crate::mission::Mission;
+
+/// One point of a path on the time-dependent graph (evolving weather,
+/// flight levels): a cell at a level (an index into the mission's levels),
+/// reached at a time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point4 {
+    pub cell: usize,
+    pub level: usize,
+    /// Arrival time, hours after take-off.
+    pub t_h: f64,
+}
 
 /// A path found by a planner, with its evaluation.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,7 +41,7 @@ pub struct Found {
     /// On the time-dependent graph (evolving weather, flight levels): each
     /// point's level and arrival time as flown (as far as the aircraft
     /// gets); `None` for plans on one frozen grid.
-    pub timing: Option<Vec<crate::evolve::Point4>>,
+    pub timing: Option<Vec<Point4>>,
 }
 
 /// How the members of one iteration ended (drops for IIWD).
@@ -220,35 +229,9 @@ impl Algorithm {
         Algorithm::ALL.into_iter().find(|a| a.name() == name)
     }
 
-    /// A planner of this kind with the mission's parameters.
-    pub fn planner(self, mission: &Mission) -> Box<dyn Planner> {
-        match self {
-            Algorithm::Iiwd if crate::evolve::active(mission) => {
-                Box::new(crate::evolve::iiwd::Iiwd4Planner::new(mission.clone()))
-            }
-            Algorithm::Iiwd => Box::new(iiwd::Iiwd::new(mission.iiwd.clone())),
-            Algorithm::Optimal if crate::evolve::active(mission) => {
-                Box::new(optimal4d::Optimal4d::new(mission.clone()))
-            }
-            Algorithm::Optimal => Box::new(optimal::Optimal::new(mission.optimal.clone())),
-            Algorithm::Aco if crate::evolve::active(mission) => {
-                Box::new(crate::evolve::aco::Aco4Planner::new(mission.clone()))
-            }
-            Algorithm::Aco => Box::new(aco::Aco::new(mission.aco.clone())),
-            Algorithm::Ga if crate::evolve::active(mission) => {
-                Box::new(crate::evolve::ga::Ga4Planner::new(mission.clone()))
-            }
-            Algorithm::Ga => Box::new(ga::Ga::new(mission.ga.clone())),
-            Algorithm::Qlearn => Box::new(qlearn::Qlearn::new(mission.qlearn.clone(), qlearn::Reward::Paper)),
-            Algorithm::QlearnTime => Box::new(qlearn::Qlearn::new(mission.qlearn.clone(), qlearn::Reward::Time)),
-            Algorithm::IiwdPaper if crate::evolve::active(mission) => {
-                let mut m = mission.clone();
-                m.iiwd = m.iiwd.literal();
-                Box::new(crate::evolve::iiwd::Iiwd4Planner::new(m))
-            }
-            Algorithm::IiwdPaper => Box::new(iiwd::Iiwd::new(mission.iiwd.literal())),
-        }
-    }
+    // `Algorithm::planner`, the factory that also builds the planners of
+    // the time-dependent graph, is in `crate::evolve::planners`, the layer
+    // that knows both.
 }
 
 /// Runs a planner to the end without progress reports.

@@ -43,12 +43,12 @@ pub mod waypoints;
 
 use serde::Serialize;
 
+use crate::geo::LatLon;
 use crate::geo::sphere::{
     EARTH_RADIUS_KM, bearing_change_deg, bearing_to_theta, final_bearing_deg, haversine_km, initial_bearing_deg,
 };
 use crate::grid::{Metrics, PlanningGrid};
 use crate::meteo;
-use crate::report::LatLon;
 use crate::smooth;
 pub use clear::Obstacles;
 

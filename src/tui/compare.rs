@@ -34,7 +34,7 @@ pub fn spawn_compare(
                 runs,
                 ..CompareOptions::default()
             };
-            if let Err(message) = engine.check_compare_memory(&opts, &grid) {
+            if let Err(message) = engine.check_compare_memory(&opts.algorithms, opts.runs, opts.threads, &grid) {
                 let _ = tx.send(Msg::Action(Action::CompareFailed { key, message }));
                 return;
             }

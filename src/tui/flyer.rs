@@ -29,7 +29,7 @@ use crate::app::fly::placement_refusal;
 use crate::app::{Action, FlightRequest, FlightSnapshot, FlyCmd, VehicleFix};
 use crate::flight::{Events, Flight, SourceForecasts};
 use crate::grid::PlanningGrid;
-use crate::link::live::{self, Placement};
+use crate::grid::vehicle::{self, Placement};
 use crate::mission::Mission;
 use crate::weather::WeatherSource;
 use crate::world;
@@ -357,12 +357,12 @@ impl Live {
     /// Moves `flight` to the vehicle's fix; a notice when it cannot.
     fn follow(&mut self, flight: &mut Flight<'_>, fix: VehicleFix) -> Option<String> {
         let t_h = self.t_h(fix.time_boot_ms, flight.t_h());
-        match live::place(flight.grid(), fix.lat, fix.lon) {
+        match vehicle::place(flight.grid(), fix.lat, fix.lon) {
             Placement::OnMap { cell } => {
                 self.off_map = false;
                 let incoming = fix
                     .heading_deg
-                    .and_then(|h| live::incoming_move(flight.grid(), cell, h));
+                    .and_then(|h| vehicle::incoming_move(flight.grid(), cell, h));
                 let at = Some((fix.lat, fix.lon));
                 if self.joined {
                     flight.observe(cell, at, incoming, t_h);

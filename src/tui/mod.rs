@@ -250,7 +250,7 @@ pub fn start_link(args: &TuiArgs, mission: &Mission, rt: &mut Runtime) -> anyhow
         .app
         .grid
         .as_deref()
-        .map_or(link::WIND_BEFORE_GRID_KMH, crate::link::live::max_wind_kmh);
+        .map_or(link::WIND_BEFORE_GRID_KMH, crate::grid::vehicle::max_wind_kmh);
     let side = link::LinkSide::start(parsed, args.target_system, mission, wind, rt.sender())?;
     rt.app.link = Some(crate::app::link::LinkView::new(addr));
     rt.dispatch(crate::app::Action::Link(crate::app::link::LinkAction::State(Box::new(

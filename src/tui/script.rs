@@ -28,8 +28,11 @@ use std::io::Write;
 use std::time::{Duration, Instant};
 
 use super::runtime::{Runtime, TIMED_OUT};
+use crate::app::Action;
 use crate::app::keys::Key;
+use crate::app::link::LinkAction;
 use crate::app::text::excerpt;
+use crate::link::LinkState;
 
 /// How long a script may run when `--timeout` does not say.
 pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(60);
@@ -142,6 +145,85 @@ impl Script {
 pub enum Problem {
     Warn(String),
     Fail(String),
+}
+
+/// How long `wait-link` waits for a vehicle before it warns.
+pub const WAIT_LINK: Duration = Duration::from_secs(30);
+/// How long `wait-upload` waits for the vehicle's answer before it warns
+/// (the protocol's own timeouts end an upload well before).
+pub const WAIT_UPLOAD: Duration = Duration::from_secs(120);
+
+// The link waits of a script, as methods of the runtime they drive.
+impl Runtime {
+    /// `wait-link`: until a vehicle is connected, then its state on screen.
+    /// An error with no link, or when the script's time runs out first; a
+    /// warning when no vehicle is heard within [`WAIT_LINK`].
+    pub fn wait_link(&mut self) -> Option<Problem> {
+        self.settle();
+        let Some(side) = &self.link else {
+            return Some(Problem::Fail("wait-link: no vehicle link (--link ADDR)".into()));
+        };
+        let left = self.time_left();
+        let bound = left.map_or(WAIT_LINK, |l| l.min(WAIT_LINK));
+        let r = side.wait_connected(bound);
+        let snap = side.snapshot();
+        self.dispatch(Action::Link(LinkAction::State(Box::new(snap))));
+        self.settle();
+        match r {
+            Ok(_) => None,
+            Err(_) if left.is_some_and(|l| l < WAIT_LINK) => Some(Problem::Fail(format!("wait-link: {TIMED_OUT}"))),
+            Err(s) => Some(Problem::Warn(format!(
+                "wait-link: no heartbeat from a vehicle on {} within {} s{}",
+                s.addr,
+                WAIT_LINK.as_secs(),
+                s.transport_error.map(|e| format!(" ({e})")).unwrap_or_default()
+            ))),
+        }
+    }
+
+    /// `wait-upload`: until the upload under way has its answer (the link
+    /// gives up by itself after its retries), then the result on screen.
+    /// An error with no link or no upload (as a flight wait with no
+    /// flight), or when the script's time runs out first.
+    pub fn wait_upload(&mut self) -> Option<Problem> {
+        use crate::app::link::UploadPhase;
+        self.settle();
+        let Some(side) = &self.link else {
+            return Some(Problem::Fail("wait-upload: no vehicle link (--link ADDR)".into()));
+        };
+        let id = match self.app.link.as_ref().and_then(|l| l.upload.clone()) {
+            Some(UploadPhase::Sending { id, .. }) => id,
+            // Already answered.
+            Some(_) => return None,
+            None => return Some(Problem::Fail("wait-upload: no upload (u, then y)".into())),
+        };
+        let done = |s: &LinkState| s.closed || s.upload.as_ref().is_some_and(|u| u.id == id && u.result.is_some());
+        // The protocol's own timeouts end an upload; this bound only stops a hang.
+        let bound = self.time_left().map_or(WAIT_UPLOAD, |l| l.min(WAIT_UPLOAD));
+        let r = side.link().wait_until(bound, done);
+        // The finishing event precedes the state that shows it: handle it.
+        loop {
+            self.settle();
+            let sending = matches!(
+                self.app.link.as_ref().and_then(|l| l.upload.as_ref()),
+                Some(UploadPhase::Sending { .. })
+            );
+            if !sending || r.is_err() {
+                break;
+            }
+            if self.recv_timeout(Duration::from_secs(5)) != super::Recv::Got {
+                break;
+            }
+        }
+        match r {
+            Ok(_) => None,
+            Err(_) if bound < WAIT_UPLOAD => Some(Problem::Fail(format!("wait-upload: {TIMED_OUT}"))),
+            Err(_) => Some(Problem::Warn(format!(
+                "wait-upload: no answer within {} s",
+                WAIT_UPLOAD.as_secs()
+            ))),
+        }
+    }
 }
 
 fn timed_out(rt: &Runtime, what: &str) -> Problem {

@@ -299,7 +299,7 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
     // In a live flight the vehicle on the link is the UAV (its glyph is
     // drawn over the flight's cell; see `super::link::draw_vehicle`).
     let live = app.fly.as_ref().is_some_and(|f| f.live);
-    let (vehicle, track) = super::link::vehicle_glyphs(theme);
+    let (vehicle, track) = theme.vehicle_glyphs();
     let mut v = if live {
         // The flight's track is the vehicle's (the link's is not drawn).
         vec![(format!("{vehicle}UAV"), Role::Strong)]
@@ -395,7 +395,7 @@ fn to_go_lines(app: &App, s: &FlightSnapshot, theme: &Theme) -> Vec<Line<'static
     let (go, eta_label, eta) = match &s.end {
         Some(End::Reached) => (vec![value(theme, "0 km".into())], "arrived", at(s.t_h)),
         Some(End::Abandoned(_)) => (vec![dim(theme, "-".into())], "ETA", "-".into()),
-        None => match crate::link::live::to_go(&s.grid, &s.remaining, lat, lon) {
+        None => match crate::grid::vehicle::to_go(&s.grid, &s.remaining, lat, lon) {
             Some(t) => (
                 vec![
                     value(theme, format!("{:.0} km", t.km)),

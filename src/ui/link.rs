@@ -13,13 +13,8 @@ use super::map::MapGeom;
 use super::theme::{Role, Theme};
 use crate::app::App;
 use crate::app::link::{LinkView, UploadPhase};
+use crate::grid::vehicle::{Placement, angle_between_deg};
 use crate::link::Connection;
-use crate::link::live::{Placement, angle_between_deg};
-
-/// The vehicle's glyph and its track's, apart from the simulated UAV's.
-pub fn vehicle_glyphs(theme: &Theme) -> (&'static str, &'static str) {
-    if theme.ascii { ("V", ",") } else { ("▲", "∙") }
-}
 
 /// Lines of the link pane, borders excluded.
 pub const LINK_LINES: u16 = 6;
@@ -32,7 +27,7 @@ pub fn draw_vehicle(app: &App, theme: &Theme, geom: &MapGeom, buf: &mut Buffer) 
     let Some(s) = l.state() else {
         return;
     };
-    let (vehicle, track) = vehicle_glyphs(theme);
+    let (vehicle, track) = theme.vehicle_glyphs();
     let put = |buf: &mut Buffer, cell: usize, glyph: &str, role: Role| {
         let (r, c) = grid.rc(cell);
         let (x, y) = geom.screen_pos(r, c);

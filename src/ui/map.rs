@@ -525,7 +525,7 @@ fn overlays(app: &App, theme: &Theme) -> Vec<(String, Role)> {
         item(g.hazard, "hazard", Role::Hazard),
     ];
     if app.link.is_some() && !app.flying() {
-        let (vehicle, track) = super::link::vehicle_glyphs(theme);
+        let (vehicle, track) = theme.vehicle_glyphs();
         out.push(item(vehicle, "vehicle", Role::Strong));
         out.push(item(track, "track", Role::Strong));
     }

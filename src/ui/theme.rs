@@ -136,6 +136,12 @@ pub const ASCII: Glyphs = Glyphs {
 };
 
 impl Theme {
+    /// The link's vehicle glyph and its track's, apart from the simulated
+    /// UAV's.
+    pub fn vehicle_glyphs(&self) -> (&'static str, &'static str) {
+        if self.ascii { ("V", ",") } else { ("▲", "∙") }
+    }
+
     /// The theme for the flags and the environment (`NO_COLOR` set and not
     /// empty turns colour off).
     pub fn new(ascii: bool, color: bool) -> Theme {

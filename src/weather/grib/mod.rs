@@ -43,8 +43,10 @@ mod check;
 mod grid;
 mod inventory;
 mod message;
+mod product;
 mod source;
 
+pub use crate::meteo::rh_from_q;
 pub use check::{MAX_FILE_POINTS, MAX_KEPT_BYTES};
 pub use grid::LatLonGrid;
 pub use inventory::{
@@ -52,7 +54,7 @@ pub use inventory::{
     point_values_bytes, read_fields,
 };
 pub use message::FieldInfo;
-pub use source::{GribSource, rh_from_q};
+pub use source::GribSource;
 
 /// Standard gravity (m s-2): geopotential / G0 = geopotential height (gpm).
 pub const G0: f64 = 9.80665;

@@ -9,10 +9,11 @@ use chrono::{DateTime, SecondsFormat, Utc};
 
 use super::super::{Column, LevelValues, SourceInfo, WeatherSource};
 use super::grid::LatLonGrid;
-use super::inventory::completeness;
 use super::message::{DecodeWhat, Decoded, Raw, read_bytes, read_messages};
+use super::product::completeness;
 use super::{GribError, Need, Var, trim_num};
 use crate::geo::Bounds;
+use crate::meteo::rh_from_q;
 
 /// A decoded field on one of the source's grids.
 struct Field {
@@ -289,15 +290,6 @@ fn assemble_named(names: &[String], raws: Vec<(String, Raw)>, region: Option<Bou
         products,
         grids,
     })
-}
-
-/// Relative humidity (%) from specific humidity (kg/kg), temperature (K)
-/// and pressure (hPa), over water (Bolton 1980), clamped to 0..100.
-pub fn rh_from_q(q: f64, t_k: f64, p_hpa: f64) -> f64 {
-    let e = q * p_hpa / (0.622 + 0.378 * q);
-    let tc = t_k - crate::meteo::T0_K;
-    let es = 6.112 * (17.67 * tc / (tc + 243.5)).exp();
-    (100.0 * e / es).clamp(0.0, 100.0)
 }
 
 impl WeatherSource for GribSource {

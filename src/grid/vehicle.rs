@@ -4,8 +4,8 @@
 //! to go along the plan in force. Pure functions of the grid and a fix: no
 //! terminal, no link, no clock.
 
+use super::PlanningGrid;
 use crate::geo::haversine_km;
-use crate::grid::PlanningGrid;
 
 /// Where a position lies relative to the grid.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,6 +1,8 @@
 //! Reducer tests: keys through the keymap into `update`, asserting on state
 //! and effects. No threads, no terminal.
 
+mod fly;
+
 use std::sync::Arc;
 
 use chrono::{Duration, Utc};

@@ -5,9 +5,9 @@ use std::sync::Arc;
 
 use chrono::{Duration, Utc};
 
-use super::fly::{CORE_FRACTION, DEFAULT_RADIUS, DEFAULT_SPEED, HAZARD_RADII_KM, SPEEDS_H_PER_S};
-use super::keys::Key;
-use super::*;
+use crate::app::fly::{CORE_FRACTION, DEFAULT_RADIUS, DEFAULT_SPEED, HAZARD_RADII_KM, SPEEDS_H_PER_S};
+use crate::app::keys::Key;
+use crate::app::*;
 use crate::flight::{End, FlightReport, FlownMetrics, Forces, Hazard, Mode as FlightMode};
 use crate::geo::Vec2;
 use crate::grid::{Cell, GridParams, PlanningGrid, haversine_km};
@@ -575,7 +575,7 @@ fn a_live_flight_shows_the_vehicles_glyph_and_only_keys_that_act() {
     let mut a = ready();
     a.link = Some(link::LinkView::new("udpout:127.0.0.1:14550"));
     update(&mut a, vehicle_at(32.0, 104.0, 1_000));
-    let (vehicle, track) = crate::ui::link::vehicle_glyphs(&crate::ui::Theme::default());
+    let (vehicle, track) = crate::ui::Theme::default().vehicle_glyphs();
     // Planning: the vehicle and its track are in the legend as on the map.
     for (w, h) in [(80, 24), (160, 48)] {
         let text = screen(&a, w, h);

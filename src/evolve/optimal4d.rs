@@ -1,6 +1,6 @@
 //! The exact minimum-time simple path on the time-dependent graph
 //! ([`crate::evolve::TimeGraph`]): evolving weather (4D), flight levels
-//! (3D), or both, in the spirit of the static optimum ([`super::optimal`]).
+//! (3D), or both, in the spirit of the static optimum ([`crate::planner::optimal`]).
 //!
 //! The problem: from the start (at the start level, at the departure time)
 //! to the destination (at any level) by moves of the graph, flown on
@@ -50,11 +50,11 @@
 
 use std::collections::BinaryHeap;
 
-use super::bounds::Queued;
-use super::{Fates, Found, Outcome, Progress, RunCtl, Status};
-use crate::evolve::path::{Plan4, evaluate};
-use crate::evolve::{Eval4, TimeGraph};
+use super::path::{Plan4, evaluate};
+use super::{Eval4, TimeGraph};
 use crate::mission::OptimalParams;
+use crate::planner::bounds::Queued;
+use crate::planner::{Fates, Found, Outcome, Progress, RunCtl, Status};
 
 /// Relative slack on bounds (rounding of sums taken in different orders).
 const REL_EPS: f64 = 1e-12;
@@ -755,64 +755,4 @@ pub fn solve(g: &TimeGraph, params: &OptimalParams, ctl: &mut RunCtl<'_>) -> Res
     }
     out.best = best;
     finish(out, ctl)
-}
-
-/// The 4D optimum behind the planner trait: it plans on the mission's
-/// time-dependent graph, with the grid it is given as the base (endpoints,
-/// hazards, flight state). The mission's weather is opened on the first run
-/// and kept.
-pub struct Optimal4d {
-    mission: crate::mission::Mission,
-    grids: Option<std::sync::Arc<crate::evolve::build::Grids>>,
-}
-
-impl Optimal4d {
-    pub fn new(mission: crate::mission::Mission) -> Optimal4d {
-        Optimal4d { mission, grids: None }
-    }
-
-    /// Plans on grids already open (the console's world).
-    pub fn with_grids(
-        mission: crate::mission::Mission,
-        grids: std::sync::Arc<crate::evolve::build::Grids>,
-    ) -> Optimal4d {
-        Optimal4d {
-            mission,
-            grids: Some(grids),
-        }
-    }
-}
-
-impl super::Planner for Optimal4d {
-    fn name(&self) -> &'static str {
-        "optimal"
-    }
-
-    fn plan(&mut self, grid: &crate::grid::PlanningGrid, _seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
-        let failed = |e: String| Outcome {
-            algorithm: "optimal",
-            variant: format!("error: {e}"),
-            best: None,
-            status: Status::NoFeasiblePath,
-            iterations: 1,
-            last_fates: Fates::default(),
-            work: 0,
-            proven_optimal: false,
-        };
-        let grids = match &self.grids {
-            Some(g) => g.clone(),
-            None => match crate::evolve::build::Grids::open(&self.mission) {
-                Ok(g) => {
-                    let g = std::sync::Arc::new(g);
-                    self.grids = Some(g.clone());
-                    g
-                }
-                Err(e) => return failed(format!("{e:#}")),
-            },
-        };
-        match crate::evolve::build::optimum(&grids, grid, 0.0, ctl) {
-            Ok((r, _)) => r.outcome(),
-            Err(e) => failed(e),
-        }
-    }
 }

@@ -2,9 +2,10 @@
 //! levels_m` and `max_level_changes`, `[uav] climb_rate_ms`, and their
 //! validation (called from the mission's own).
 
+use chrono::{DateTime, Utc};
 use serde::{Deserialize, Serialize};
 
-use crate::mission::Mission;
+use super::Mission;
 
 /// The most level changes a mission may allow (the exact search keeps one
 /// state per change count).
@@ -103,5 +104,60 @@ pub fn levels(m: &Mission) -> (Vec<f64>, usize) {
             (l.clone(), start)
         }
         _ => (vec![m.route.altitude_m], 0),
+    }
+}
+
+/// Hours from `a` to `b`.
+pub fn hours(a: DateTime<Utc>, b: DateTime<Utc>) -> f64 {
+    (b - a).num_milliseconds() as f64 / 3.6e6
+}
+
+/// How many products a run of `m` may fly through, for the memory
+/// estimates: [`products`]' count on evolving weather or flight levels, else
+/// (or where they cannot be listed, which the planner itself reports) 1.
+pub fn product_count(m: &Mission, valid_times: &[DateTime<Utc>]) -> usize {
+    if active(m) {
+        products(m, valid_times).map_or(1, |p| p.len())
+    } else {
+        1
+    }
+}
+
+/// The products a mission plans on, as (source index, hours after
+/// take-off): frozen, the one in force at take-off; evolving, every one from
+/// it to the last. Errors name the field.
+pub fn products(m: &Mission, valid_times: &[DateTime<Utc>]) -> Result<Vec<(usize, f64)>, String> {
+    let takeoff = m.route.takeoff;
+    let origin = m.origin();
+    let Some(k0) = valid_times.iter().rposition(|t| *t <= takeoff) else {
+        return match m.planning.weather {
+            WeatherMode::Frozen => Ok(vec![(0, hours(takeoff, valid_times[0]).min(0.0))]),
+            WeatherMode::Evolving => Err(format!(
+                "{origin}: route.takeoff: evolving weather needs a product valid at or before take-off ({}), the first is valid {}",
+                takeoff.to_rfc3339(),
+                valid_times.first().map(|t| t.to_rfc3339()).unwrap_or_default()
+            )),
+        };
+    };
+    match m.planning.weather {
+        WeatherMode::Frozen => Ok(vec![(k0, hours(takeoff, valid_times[k0]))]),
+        WeatherMode::Evolving => {
+            if valid_times.len() < 2 {
+                return Err(format!(
+                    "{origin}: planning.weather: evolving needs at least two products; the weather has one valid time ({})",
+                    valid_times.first().map(|t| t.to_rfc3339()).unwrap_or_default()
+                ));
+            }
+            if k0 + 1 >= valid_times.len() {
+                return Err(format!(
+                    "{origin}: planning.weather: evolving needs at least two products from the one in force at take-off; the last product ({}) is valid before take-off ({})",
+                    valid_times[k0].to_rfc3339(),
+                    takeoff.to_rfc3339()
+                ));
+            }
+            Ok((k0..valid_times.len())
+                .map(|k| (k, hours(takeoff, valid_times[k])))
+                .collect())
+        }
     }
 }
