@@ -1,4 +1,4 @@
-//! The layers' walls, kept by a test: inside the crate, imports go down the
+//! The layers' walls, kept by a test: inside each crate, imports go down the
 //! layers only, and no modules import each other in a cycle (neither
 //! top-level modules nor files within one).
 //!
@@ -6,18 +6,25 @@
 //! crate::…`, `use super::…` and `use self::…` (braces expanded) and every
 //! inline `crate::…` and `super::…` path, outside `#[cfg(test)]` items and
 //! test files, resolved to the longest module it names. A failure names the
-//! file, the line and the path that crosses the wall. The layers, bottom to
-//! top, are [`LAYERS`]; `docs/architecture.md` draws them.
+//! file, the line and the path that crosses the wall. Each crate of the
+//! workspace is read with its own layers ([`CRATES`]); between crates the
+//! compiler keeps the walls, and this test checks that each crate's
+//! manifest names only the crates below it. `docs/architecture.md` draws
+//! them.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-/// The layers of `src/`, bottom to top: a module may import its own layer
-/// (without a cycle) and the layers below it, never one above.
-const LAYERS: &[(&str, &[&str])] = &[
+/// The layers of the core crate (`crates/core/src`), bottom to top: a
+/// module may import its own layer (without a cycle) and the layers below
+/// it, never one above.
+/// Layers, bottom to top: each a name and its top-level modules.
+type Layers = &'static [(&'static str, &'static [&'static str])];
+
+const CORE: Layers = &[
     ("leaves", &["geo", "meteo", "files", "plain"]),
     ("mission schema", &["mission"]),
-    ("weather sources and the vehicle link", &["weather", "link"]),
+    ("weather sources", &["weather"]),
     ("planning grid", &["grid"]),
     ("planner contract, 2D planners, smoothing", &["planner", "smooth"]),
     ("world", &["world"]),
@@ -28,10 +35,31 @@ const LAYERS: &[(&str, &[&str])] = &[
             "route", "report", "export", "compare", "sweep", "shard", "flight", "engine",
         ],
     ),
+];
+
+/// The vehicle link (`crates/link/src`): one layer, no cycle.
+const LINK: Layers = &[(
+    "the vehicle link",
+    &["addr", "codec", "items", "mission", "modes", "task", "telemetry"],
+)];
+
+/// The console (`crates/console/src`).
+const CONSOLE: Layers = &[
     ("console state", &["app"]),
     ("console views", &["ui"]),
     ("console runtime", &["tui"]),
-    ("command line", &["cli"]),
+];
+
+/// The binary's command line (`src`).
+const BINARY: Layers = &[("command line", &["cli"])];
+
+/// Each crate's sources with its layers, bottom crate first; a crate may
+/// depend only on crates before it (the compiler keeps the rest).
+const CRATES: &[(&str, &str, Layers)] = &[
+    ("wxplan-core", "crates/core", CORE),
+    ("wxplan-link", "crates/link", LINK),
+    ("wxplan-console", "crates/console", CONSOLE),
+    ("wxplan", ".", BINARY),
 ];
 
 /// One import: where it is written and what it names.
@@ -365,7 +393,7 @@ fn check(files: &[(String, String)], layers: &[(&str, &[&str])]) -> Vec<String> 
             && rank(m).is_none()
         {
             problems.push(format!(
-                "src/{f}: module `{m}` has no layer: add it to LAYERS (tests/layers.rs) and to docs/architecture.md"
+                "src/{f}: module `{m}` has no layer: add it to its crate's layers (tests/layers.rs) and to docs/architecture.md"
             ));
         }
         for imp in imports(f, &me, src) {
@@ -515,20 +543,64 @@ fn sources(dir: &Path) -> Vec<(String, String)> {
 
 #[test]
 fn imports_go_down_the_layers_and_close_no_cycle() {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let files = sources(&src);
-    assert!(
-        files.len() > 50,
-        "read only {} files from {}",
-        files.len(),
-        src.display()
-    );
-    let problems = check(&files, LAYERS);
+    let top = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut problems = Vec::new();
+    for (name, dir, layers) in CRATES {
+        let src = top.join(dir).join("src");
+        let files = sources(&src);
+        assert!(
+            files.len() >= 2,
+            "{name}: read only {} files from {}",
+            files.len(),
+            src.display()
+        );
+        problems.extend(check(&files, layers).into_iter().map(|p| format!("{dir}/{p}")));
+    }
     assert!(
         problems.is_empty(),
         "the layers' walls are crossed:\n{}",
         problems.join("\n")
     );
+}
+
+/// The `wxplan-*` crates a manifest's `[dependencies]` name.
+fn crate_deps(manifest: &str) -> Vec<String> {
+    let mut in_deps = false;
+    let mut out = Vec::new();
+    for line in manifest.lines().map(str::trim) {
+        if line.starts_with('[') {
+            in_deps = line == "[dependencies]" || line.ends_with(".dependencies]");
+            continue;
+        }
+        if in_deps && let Some(name) = line.split(['.', ' ', '=']).next().filter(|n| n.starts_with("wxplan-")) {
+            out.push(name.to_string());
+        }
+    }
+    out
+}
+
+#[test]
+fn each_crate_depends_only_on_the_crates_below_it() {
+    let top = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (k, (name, dir, _)) in CRATES.iter().enumerate() {
+        let path = top.join(dir).join("Cargo.toml");
+        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let below: Vec<&str> = CRATES[..k].iter().map(|c| c.0).collect();
+        let deps = crate_deps(&text);
+        assert!(
+            k == 0 || !deps.is_empty(),
+            "{name}: no wxplan crate found in {}",
+            path.display()
+        );
+        for dep in deps {
+            assert!(
+                below.contains(&dep.as_str()),
+                "{name} depends on {dep}, which is not below it ({below:?})"
+            );
+        }
+    }
+    let sample = "[dependencies]\nwxplan-core.workspace = true\nserde = \"1\"\n[dev-dependencies]\nwxplan-x = 1\n";
+    assert_eq!(crate_deps(sample), ["wxplan-core"]);
 }
 
 fn tree(files: &[(&str, &str)]) -> Vec<(String, String)> {
@@ -542,7 +614,7 @@ fn an_upward_import_is_named_with_its_line() {
         ("geo/mod.rs", "//! leaf\n\nuse crate::grid::PlanningGrid;\n"),
         ("grid.rs", "use crate::geo::haversine_km;\n"),
     ]);
-    let p = check(&files, LAYERS);
+    let p = check(&files, CORE);
     assert!(
         p.iter()
             .any(|l| l.starts_with("src/geo/mod.rs:3: `grid::PlanningGrid` goes up from `geo` (leaves) to `grid`")),
@@ -558,17 +630,17 @@ fn inline_paths_braces_and_super_count_and_tests_and_comments_do_not() {
         (
             "grid/vehicle.rs",
             "use super::{Cell, super::planner::{self, Found}};\n\
-             // use crate::cli::Args;\n\
-             const S: &str = \"crate::cli::x\";\n\
+             // use crate::flight::Args;\n\
+             const S: &str = \"crate::flight::x\";\n\
              fn f() { let c = '\"'; crate::world::open(); }\n\
-             #[cfg(test)]\nmod tests {\n    use crate::tui::Runtime;\n}\n",
+             #[cfg(test)]\nmod tests {\n    use crate::evolve::Runtime;\n}\n",
         ),
         ("planner/mod.rs", ""),
         ("world.rs", ""),
-        ("cli/mod.rs", ""),
-        ("tui/mod.rs", ""),
+        ("flight/mod.rs", ""),
+        ("evolve/mod.rs", ""),
     ]);
-    let p = check(&files, LAYERS);
+    let p = check(&files, CORE);
     let up: Vec<&String> = p.iter().filter(|l| l.contains("goes up")).collect();
     assert_eq!(up.len(), 2, "{p:#?}");
     assert!(
@@ -579,7 +651,10 @@ fn inline_paths_braces_and_super_count_and_tests_and_comments_do_not() {
         up.iter().any(|l| l.starts_with("src/grid/vehicle.rs:4: `world::open`")),
         "{p:#?}"
     );
-    assert!(!p.iter().any(|l| l.contains("cli") || l.contains("tui")), "{p:#?}");
+    assert!(
+        !p.iter().any(|l| l.contains("flight") || l.contains("evolve")),
+        "{p:#?}"
+    );
 }
 
 #[test]
@@ -592,7 +667,7 @@ fn a_cycle_within_one_layer_is_named_edge_by_edge() {
         ("ui/link.rs", "use super::map::MapGeom;\n"),
         ("ui/map.rs", "use super::link::glyphs;\n"),
     ]);
-    let p = check(&files, LAYERS);
+    let p = check(&files, CORE);
     assert!(
         p.iter()
             .any(|l| l == "src/report.rs:3: `export::Plan` closes a cycle between modules export, report"),
@@ -603,7 +678,7 @@ fn a_cycle_within_one_layer_is_named_edge_by_edge() {
             .any(|l| l == "src/ui/map.rs:1: `ui::link::glyphs` closes a cycle between files ui::link, ui::map"),
         "{p:#?}"
     );
-    let unknown = check(&tree(&[("gadgets.rs", "")]), LAYERS);
+    let unknown = check(&tree(&[("gadgets.rs", "")]), CORE);
     assert!(
         unknown.iter().any(|l| l.contains("module `gadgets` has no layer")),
         "{unknown:#?}"

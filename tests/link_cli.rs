@@ -7,8 +7,8 @@ use std::process::Command;
 
 use link_support::*;
 use mavlink::dialects::common::*;
-use wxplan::cli::upload::route_items;
 use wxplan::link::Autopilot;
+use wxplan::link::items::route_items;
 use wxplan::planner::{Algorithm, run};
 use wxplan::report::Setup;
 

@@ -6,7 +6,7 @@ use std::path::Path;
 use wxplan::app::Keymap;
 use wxplan::app::bindings::markdown_keys;
 
-const BEGIN: &str = "<!-- keys: generated from src/app/bindings.rs (tests/readme.rs checks it) -->";
+const BEGIN: &str = "<!-- keys: generated from crates/console/src/app/bindings.rs (tests/readme.rs checks it) -->";
 const END: &str = "<!-- /keys -->";
 
 fn readme() -> String {

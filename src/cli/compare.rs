@@ -18,7 +18,7 @@ pub struct CompareArgs {
     pub runs: usize,
     /// Algorithms to compare, separated by commas
     /// [default: iiwd,aco,ga,qlearn,qlearn-time,optimal].
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(long, value_parser = super::algo::parser(), value_delimiter = ',')]
     pub algos: Vec<Algorithm>,
     /// Worker threads (0: one per core). The numbers do not depend on it;
     /// only the wall times do.

@@ -20,7 +20,7 @@ pub struct ExportArgs {
     #[arg(long)]
     pub format: String,
     /// The planning algorithm.
-    #[arg(long, value_enum, default_value_t = Algorithm::Iiwd)]
+    #[arg(long, value_parser = super::algo::parser(), default_value = "iiwd")]
     pub algo: Algorithm,
     /// Seed of the planner's random choices.
     #[arg(long, default_value_t = 1)]

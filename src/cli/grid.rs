@@ -27,7 +27,7 @@ pub struct GridArgs {
 pub fn run_grid(args: &GridArgs) -> anyhow::Result<()> {
     let setup = match (&args.valid, args.altitude) {
         (None, None) => Setup::load(&args.mission)?,
-        (valid, altitude) => crate::evolve::cli::grid_setup(&args.mission, valid.as_deref(), altitude)?,
+        (valid, altitude) => super::plan::grid_setup(&args.mission, valid.as_deref(), altitude)?,
     };
     if args.json {
         let mut json = serde_json::to_string(&GridReport::new(&setup))?;

@@ -32,7 +32,7 @@ pub struct SweepArgs {
     #[arg(long, default_value = "2020-05-26..2020-06-04")]
     pub days: String,
     /// The planning algorithm.
-    #[arg(long, value_enum, default_value_t = Algorithm::Iiwd)]
+    #[arg(long, value_parser = super::algo::parser(), default_value = "iiwd")]
     pub algo: Algorithm,
     /// Seed of the planner's random choices.
     #[arg(long, default_value_t = 1)]

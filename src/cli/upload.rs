@@ -9,7 +9,8 @@ use anyhow::bail;
 use clap::Args;
 
 use crate::export;
-use crate::link::{AltFrame, Autopilot, Link, LinkAddr, LinkConfig, UploadItem};
+use crate::link::items::route_items;
+use crate::link::{Link, LinkAddr, LinkConfig};
 use crate::planner::{Algorithm, run};
 use crate::report::Setup;
 
@@ -22,7 +23,7 @@ pub struct UploadArgs {
     #[arg(long, value_name = "ADDR")]
     pub link: String,
     /// The planning algorithm.
-    #[arg(long, value_enum, default_value_t = Algorithm::Iiwd)]
+    #[arg(long, value_parser = super::algo::parser(), default_value = "iiwd")]
     pub algo: Algorithm,
     /// Seed of the planner's random choices.
     #[arg(long, default_value_t = 1)]
@@ -33,30 +34,6 @@ pub struct UploadArgs {
     /// Upload to this system id only (default: the first vehicle heard).
     #[arg(long, value_name = "N")]
     pub target_system: Option<u8>,
-}
-
-/// The mission items of an exported plan, line for line as its WPL file
-/// has them: for ArduPilot line 0, the home position (AMSL; ArduPilot
-/// keeps item 0 for home), then the route's waypoints at the plan's item
-/// altitude (AMSL, or relative to home as the mission's `[export]` says);
-/// for other autopilots the waypoints alone.
-pub fn route_items(plan: &export::Plan, autopilot: Autopilot) -> Vec<UploadItem> {
-    let (alt, relative) = export::item_altitude(plan);
-    let frame = if relative {
-        AltFrame::RelativeHome
-    } else {
-        AltFrame::Amsl
-    };
-    let home = UploadItem::new(plan.home.0, export::wrap_lon(plan.home.1), plan.home.2, AltFrame::Amsl);
-    let waypoints = plan
-        .waypoints
-        .items
-        .iter()
-        .map(|w| UploadItem::new(w.lat, export::wrap_lon(w.lon), alt, frame));
-    match autopilot {
-        Autopilot::ArduPilot => std::iter::once(home).chain(waypoints).collect(),
-        _ => waypoints.collect(),
-    }
 }
 
 /// Runs the command; `Ok(false)` when there is no plan to upload.

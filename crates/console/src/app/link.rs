@@ -1,0 +1,306 @@
+//! The vehicle link as the console's state sees it (no I/O): a copy of the
+//! link's state taken by the runtime, the upload prompt, the upload's
+//! progress and result, and which plan the vehicle holds.
+//!
+//! `u` builds the route's waypoints of the plan in force (in fly mode the
+//! flight's remaining plan from the UAV's cell, else the current best
+//! path; the route and waypoints `w` writes, [`App::plan_to_write`]) and
+//! their mission items as `wxplan upload` sends them (for ArduPilot home
+//! first), and opens a prompt with the waypoint count and the first and
+//! last waypoint;
+//! only `y` or `enter` there sends them ([`LinkEffect::Upload`]), any other
+//! key cancels. After an accepted upload, a plan in force that differs from
+//! the one uploaded is said: the vehicle holds an older plan, `u` uploads.
+
+use std::time::{Duration, Instant};
+
+use super::{App, Effect, Mode};
+use wxplan_core::export;
+use wxplan_core::grid::vehicle::{self, Placement, ToGo};
+use wxplan_link::items::route_items;
+use wxplan_link::{Connection, LinkState, UploadItem};
+
+/// The link's state as last copied, with the ages the copy was taken at
+/// (so the views stay pure functions of the app).
+#[derive(Debug, Clone)]
+pub struct LinkSnapshot {
+    pub state: LinkState,
+    /// Seconds since the last message from the vehicle, and since its last
+    /// heartbeat, when the copy was taken.
+    pub message_age_s: Option<f64>,
+    pub heartbeat_age_s: Option<f64>,
+    /// Seconds since the last refused position.
+    pub jump_age_s: Option<f64>,
+}
+
+impl LinkSnapshot {
+    /// A copy of `state` with its ages at `now`.
+    pub fn at(state: LinkState, now: Instant) -> LinkSnapshot {
+        let secs = |d: Option<Duration>| d.map(|d| d.as_secs_f64());
+        LinkSnapshot {
+            message_age_s: secs(state.message_age(now)),
+            heartbeat_age_s: secs(state.heartbeat_age(now)),
+            jump_age_s: state
+                .jump
+                .as_ref()
+                .map(|j| now.saturating_duration_since(j.received).as_secs_f64()),
+            state,
+        }
+    }
+}
+
+/// What the prompt offers to send.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UploadPrompt {
+    /// The mission items, as the vehicle gets them.
+    pub items: Vec<UploadItem>,
+    /// The route's waypoints (lat, lon, altitude in m AMSL).
+    pub waypoints: Vec<(f64, f64, f64)>,
+    /// The items begin with home (ArduPilot keeps item 0 for it).
+    pub home_first: bool,
+    /// The planned grid path the items come from.
+    pub path: Vec<usize>,
+}
+
+/// An upload under way or finished.
+#[derive(Debug, Clone, PartialEq)]
+pub enum UploadPhase {
+    Sending { id: u64, sent: usize, total: usize },
+    Accepted { count: usize, resent: u32 },
+    Failed(String),
+}
+
+/// The console's side of the link.
+#[derive(Debug, Clone)]
+pub struct LinkView {
+    /// The address as given (`udpin:127.0.0.1:14550`).
+    pub addr: String,
+    pub snap: Option<LinkSnapshot>,
+    pub prompt: Option<UploadPrompt>,
+    pub upload: Option<UploadPhase>,
+    /// The path of the last accepted upload.
+    pub uploaded: Option<Vec<usize>>,
+    /// The path of the upload under way.
+    sending: Option<Vec<usize>>,
+}
+
+impl LinkView {
+    pub fn new(addr: &str) -> LinkView {
+        LinkView {
+            addr: addr.to_string(),
+            snap: None,
+            prompt: None,
+            upload: None,
+            uploaded: None,
+            sending: None,
+        }
+    }
+
+    pub fn state(&self) -> Option<&LinkState> {
+        self.snap.as_ref().map(|s| &s.state)
+    }
+
+    pub fn connection(&self) -> Connection {
+        self.state().map_or(Connection::Waiting, |s| s.connection)
+    }
+}
+
+/// What the link side asks the runtime for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LinkEffect {
+    Upload(Vec<UploadItem>),
+}
+
+/// What reaches the app from the link side.
+#[derive(Debug, Clone)]
+pub enum LinkAction {
+    /// A fresh copy of the link's state.
+    State(Box<LinkSnapshot>),
+    /// The runtime started the upload under this id.
+    UploadStarted {
+        id: u64,
+        total: usize,
+    },
+    UploadProgress {
+        id: u64,
+        sent: usize,
+        total: usize,
+    },
+    UploadFinished {
+        id: u64,
+        result: Result<(usize, u32), String>,
+    },
+    /// The prompt's answer.
+    Confirm(bool),
+}
+
+impl App {
+    /// The grid and the path of the plan in force: in fly mode the
+    /// flight's remaining plan, else the current run's best path.
+    pub fn plan_in_force(&self) -> Option<(&wxplan_core::grid::PlanningGrid, &[usize])> {
+        match self.flight() {
+            Some(s) => Some((s.grid.as_ref(), s.remaining.as_slice())),
+            None => Some((self.grid.as_deref()?, self.run.best.as_ref()?.path.as_slice())),
+        }
+        .filter(|(_, p)| p.len() >= 2)
+    }
+
+    /// Where the vehicle is on the map in force, if it has a position.
+    pub fn vehicle_placement(&self) -> Option<Placement> {
+        let fix = self.link.as_ref()?.state()?.position?;
+        Some(vehicle::place(self.map_grid()?, fix.lat, fix.lon))
+    }
+
+    /// Distance and time to go along the plan in force, from the vehicle.
+    pub fn vehicle_to_go(&self) -> Option<ToGo> {
+        let fix = self.link.as_ref()?.state()?.position?;
+        let (grid, path) = self.plan_in_force()?;
+        vehicle::to_go(grid, path, fix.lat, fix.lon)
+    }
+
+    /// Whether the vehicle flies an accepted upload that is not the plan in force.
+    pub fn vehicle_plan_is_older(&self) -> bool {
+        let Some(up) = self.link.as_ref().and_then(|l| l.uploaded.as_ref()) else {
+            return false;
+        };
+        self.plan_in_force().is_some_and(|(_, p)| p != up.as_slice())
+    }
+
+    /// `u`: the prompt, or why there is none.
+    pub(super) fn upload_command(&mut self) -> Vec<Effect> {
+        let why = match &self.link {
+            None => Some("no vehicle link: start the console with --link ADDR".to_string()),
+            Some(l) if matches!(l.upload, Some(UploadPhase::Sending { .. })) => {
+                Some("an upload is under way".to_string())
+            }
+            Some(l) => match l.state() {
+                Some(s) if s.connected() => None,
+                Some(s) if s.connection == Connection::Lost => Some("the vehicle link is lost: nothing sent".into()),
+                _ => Some(format!("no vehicle on {} yet: nothing sent", l.addr)),
+            },
+        };
+        if let Some(why) = why {
+            self.message = Some(why);
+            return vec![];
+        }
+        let autopilot = self
+            .link
+            .as_ref()
+            .and_then(|l| l.state()?.vehicle.as_ref().map(|v| v.autopilot))
+            .unwrap_or(wxplan_link::Autopilot::Other(0));
+        let prompt = match self.upload_prompt(autopilot) {
+            Ok(p) => p,
+            Err(e) => {
+                self.message = Some(format!("nothing to upload: {e}"));
+                return vec![];
+            }
+        };
+        if let Some(l) = self.link.as_mut() {
+            l.prompt = Some(prompt);
+        }
+        self.mode = Mode::Confirm;
+        vec![]
+    }
+
+    /// The route's waypoints of the plan in force and their mission items
+    /// for `autopilot`, or why there are none (one line).
+    pub fn upload_prompt(&self, autopilot: wxplan_link::Autopilot) -> Result<UploadPrompt, String> {
+        let p = self.plan_to_write()?;
+        let m = &self.mission;
+        let src = export::Source {
+            name: &m.name,
+            description: &m.description,
+            algorithm: p.algorithm,
+            seed: p.seed,
+            takeoff: p.departure,
+            params: &m.export,
+            source_elevation_m: None,
+        };
+        let plan = export::plan(&p.grid, &p.path, &src, false).map_err(|e| e.to_string())?;
+        let amsl = plan.home.2;
+        let waypoints = plan.waypoints.items.iter().map(|w| (w.lat, w.lon, amsl)).collect();
+        let items = route_items(&plan, autopilot);
+        Ok(UploadPrompt {
+            home_first: items.len() > plan.waypoints.items.len(),
+            items,
+            waypoints,
+            path: p.path,
+        })
+    }
+
+    pub(super) fn link_action(&mut self, a: LinkAction) -> Vec<Effect> {
+        let Some(l) = self.link.as_mut() else {
+            return vec![];
+        };
+        match a {
+            LinkAction::State(s) => {
+                let was = l.connection();
+                l.snap = Some(*s);
+                let now = l.connection();
+                if was != now {
+                    self.message = Some(match now {
+                        Connection::Connected if was == Connection::Lost => "vehicle link regained".into(),
+                        Connection::Connected => match l.state().and_then(|s| s.vehicle.as_ref()) {
+                            Some(v) => format!(
+                                "vehicle connected: system {} ({} {})",
+                                v.system_id,
+                                v.autopilot.name(),
+                                v.kind
+                            ),
+                            None => "vehicle connected".into(),
+                        },
+                        Connection::Lost => "vehicle link LOST: no heartbeat for 3 s".into(),
+                        Connection::Waiting => String::new(),
+                    });
+                }
+                // A live flight follows the vehicle.
+                return self.forward_fix().into_iter().collect();
+            }
+            LinkAction::Confirm(yes) => {
+                self.mode = Mode::Normal;
+                let Some(p) = l.prompt.take() else {
+                    return vec![];
+                };
+                if !yes {
+                    self.message = Some("upload cancelled: nothing sent".into());
+                    return vec![];
+                }
+                let n = p.items.len();
+                l.sending = Some(p.path);
+                l.upload = Some(UploadPhase::Sending {
+                    id: 0,
+                    sent: 0,
+                    total: n,
+                });
+                self.message = Some(format!("uploading {n} mission items to the vehicle"));
+                return vec![Effect::Link(LinkEffect::Upload(p.items))];
+            }
+            LinkAction::UploadStarted { id, total } => {
+                l.upload = Some(UploadPhase::Sending { id, sent: 0, total });
+            }
+            LinkAction::UploadProgress { id, sent, total } => {
+                if matches!(l.upload, Some(UploadPhase::Sending { id: i, .. }) if i == id) {
+                    l.upload = Some(UploadPhase::Sending { id, sent, total });
+                }
+            }
+            LinkAction::UploadFinished { id, result } => {
+                if !matches!(l.upload, Some(UploadPhase::Sending { id: i, .. }) if i == id) {
+                    return vec![];
+                }
+                match result {
+                    Ok((count, resent)) => {
+                        l.uploaded = l.sending.take();
+                        l.upload = Some(UploadPhase::Accepted { count, resent });
+                        self.message = Some(format!("upload accepted by the vehicle: {count} mission items"));
+                    }
+                    Err(e) => {
+                        l.sending = None;
+                        self.message = Some(format!("upload failed: {e}"));
+                        l.upload = Some(UploadPhase::Failed(e));
+                    }
+                }
+            }
+        }
+        vec![]
+    }
+}
