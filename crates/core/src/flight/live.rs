@@ -296,7 +296,7 @@ mod tests {
     use crate::mission::Mission;
 
     fn mission() -> Mission {
-        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/kmg-dlc.toml");
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../missions/kmg-dlc.toml");
         match Mission::load(&p) {
             Ok(m) => m,
             Err(e) => panic!("{e}"),
