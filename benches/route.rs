@@ -36,6 +36,7 @@ fn bench(c: &mut Criterion) {
             altitude_amsl_m: s.grid.params.altitude_m,
             relative_to_home_m: None,
             takeoff: s.mission.route.takeoff,
+            profile: None,
         };
         let r = route::build(&s.grid, &path);
         let w = waypoints::reduce(&s.grid, &r, &opts).expect("waypoints");

@@ -384,6 +384,18 @@ impl PlanningGrid {
         Ok(g)
     }
 
+    /// The grid with its cells replaced (the same layout, one cell per
+    /// index), its edge tables rebuilt from them: a flown plan's grid whose
+    /// cells come from the level and product each stretch flies.
+    pub fn with_cells(&self, cells: Vec<Cell>) -> PlanningGrid {
+        let mut g = self.clone();
+        if cells.len() == g.cells.len() {
+            g.cells = cells;
+            g.rebuild();
+        }
+        g
+    }
+
     /// Recomputes the edge table and the turn table.
     fn rebuild(&mut self) {
         let n = self.moves.len();

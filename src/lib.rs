@@ -23,6 +23,7 @@
 pub mod app;
 pub mod cli;
 pub mod compare;
+pub mod engine;
 pub mod evolve;
 pub mod export;
 pub mod files;

@@ -15,8 +15,7 @@
 use std::time::{Duration, Instant};
 
 use super::{App, Effect, Mode};
-use crate::cli::upload::route_items;
-use crate::export;
+use crate::export::route_items;
 use crate::link::live::{self, Placement, ToGo};
 use crate::link::{Connection, LinkState, UploadItem};
 
@@ -205,20 +204,8 @@ impl App {
     /// The route's waypoints of the plan in force and their mission items
     /// for `autopilot`, or why there are none (one line).
     pub fn upload_prompt(&self, autopilot: crate::link::Autopilot) -> Result<UploadPrompt, String> {
-        let p = self.plan_to_write()?;
-        let m = &self.mission;
-        let src = export::Source {
-            name: &m.name,
-            description: &m.description,
-            algorithm: p.algorithm,
-            seed: p.seed,
-            takeoff: p.departure,
-            params: &m.export,
-            source_elevation_m: None,
-        };
-        let plan = export::plan(&p.grid, &p.path, &src, false).map_err(|e| e.to_string())?;
-        let amsl = plan.home.2;
-        let waypoints = plan.waypoints.items.iter().map(|w| (w.lat, w.lon, amsl)).collect();
+        let (p, plan) = self.made_plan(false, None)?;
+        let waypoints = plan.waypoints.items.iter().map(|w| (w.lat, w.lon, w.amsl_m)).collect();
         let items = route_items(&plan, autopilot);
         Ok(UploadPrompt {
             home_first: items.len() > plan.waypoints.items.len(),

@@ -171,6 +171,9 @@ pub struct App {
     pub time_view: Option<TimeView>,
     /// The vertical profile pane (`V`), when on.
     pub profile: Option<Profile>,
+    /// The world the runs plan in, for the grids a plan on the
+    /// time-dependent graph meets along its levels and times (`w`, `u`).
+    pub world: Option<write_plan::WorldRef>,
 }
 
 impl App {
@@ -215,6 +218,7 @@ impl App {
             link: None,
             time_view: None,
             profile: None,
+            world: None,
         };
         let effects = app.start_run(RunReason::Start);
         (app, effects)

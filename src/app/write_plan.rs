@@ -1,5 +1,6 @@
 //! `w`: the plan in force written in every export format (QGC `.plan`,
-//! WPL, GeoJSON, KML) through [`crate::export::write_current`].
+//! WPL, GeoJSON, KML), made by the pipeline's [`crate::engine::flight_of`]
+//! (a plan on the time-dependent graph at its levels, with its times).
 //!
 //! Which plan: in fly mode the flight's remaining plan, from the UAV's cell,
 //! on the grid of the product in force, departing at the simulated time
@@ -15,9 +16,22 @@ use std::sync::Arc;
 use chrono::{DateTime, Duration, Utc};
 
 use super::App;
+use crate::engine::{self, FlightOf};
+use crate::evolve::Point4;
 use crate::export;
 use crate::grid::PlanningGrid;
 use crate::weather::WeatherSource;
+use crate::world::World;
+
+/// The world the console plans in (the runtime's), as the app holds it.
+#[derive(Clone)]
+pub struct WorldRef(pub Arc<dyn World>);
+
+impl std::fmt::Debug for WorldRef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("WorldRef")
+    }
+}
 
 /// The plan `w` writes.
 #[derive(Debug, Clone)]
@@ -28,6 +42,9 @@ pub struct PlanToWrite {
     pub algorithm: &'static str,
     pub seed: u64,
     pub departure: DateTime<Utc>,
+    /// Each point's level and time, for a run's plan on the time-dependent
+    /// graph (none in fly mode: the flight's plan in force is frozen).
+    pub timing: Option<Vec<Point4>>,
 }
 
 impl App {
@@ -49,6 +66,7 @@ impl App {
                 algorithm: "flight",
                 seed: self.seed,
                 departure: self.mission.route.takeoff + Duration::milliseconds((s.t_h * 3.6e6).round() as i64),
+                timing: None,
             });
         }
         let (Some(grid), Some(best)) = (&self.grid, &self.run.best) else {
@@ -63,7 +81,33 @@ impl App {
             algorithm: self.run.algorithm.name(),
             seed: self.run.seed,
             departure: self.mission.route.takeoff.max(grid.params.valid_time),
+            timing: best.timing.clone(),
         })
+    }
+
+    /// The plan in force made into its route and waypoints by the pipeline,
+    /// with `ground_m` as home's elevation; the error is one line.
+    pub fn made_plan(&self, fence: bool, ground_m: Option<f64>) -> Result<(PlanToWrite, export::Plan), String> {
+        let p = self.plan_to_write()?;
+        let grid_at = |k: usize, z: f64| match &self.world {
+            Some(w) => w.0.weather_grid(k, z),
+            None => Err("no weather to fly the plan's levels and times in".to_string()),
+        };
+        let flight = engine::flight_of(&FlightOf {
+            mission: &self.mission,
+            grid_at: &grid_at,
+            valid_times: &self.valid_times,
+            base: &p.grid,
+            path: &p.path,
+            timing: p.timing.as_deref(),
+            algorithm: p.algorithm,
+            seed: p.seed,
+            departure: p.departure,
+            ground_m,
+            fence,
+        });
+        let plan = flight.export.map_err(|e| e.to_string())?;
+        Ok((p, plan))
     }
 }
 
@@ -78,17 +122,8 @@ pub fn write(app: &App, folder: &Path, source: Option<&dyn WeatherSource>) -> Re
         let (lat, lon) = p.grid.latlon(home);
         s.column(s.product_at(p.grid.params.valid_time), lat, lon).surface_m
     });
-    export::write_current(&export::Current {
-        mission: &app.mission,
-        grid: &p.grid,
-        path: &p.path,
-        algorithm: p.algorithm,
-        seed: p.seed,
-        departure: p.departure,
-        ground_m,
-        folder,
-    })
-    .map_err(|e| e.to_string())
+    let (p, plan) = app.made_plan(true, ground_m)?;
+    export::write_named(&plan, &app.mission, p.algorithm, p.seed, folder).map_err(|e| e.to_string())
 }
 
 /// The status line after `w`.

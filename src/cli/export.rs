@@ -1,5 +1,6 @@
-//! `wxplan export MISSION --format F`: plan, build the route and its
-//! waypoints, and write them in a format a ground station loads.
+//! `wxplan export MISSION --format F`: plan through [`crate::engine`] (the
+//! route and its waypoints at the plan's levels and times) and write them
+//! in a format a ground station loads.
 
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -7,9 +8,10 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::plan::prepare;
+use crate::engine::{self, Request};
 use crate::export::{self, Format};
 use crate::files::write;
-use crate::planner::{Algorithm, run};
+use crate::planner::Algorithm;
 use crate::report::Setup;
 
 #[derive(Debug, Args)]
@@ -52,18 +54,25 @@ pub fn run_export(args: &ExportArgs) -> anyhow::Result<bool> {
     }
     let mut setup = Setup::load(&args.mission)?;
     prepare(&mut setup, args.algo, args.iterations)?;
-    let mut planner = args.algo.planner(&setup.mission);
-    let outcome = run(planner.as_mut(), &setup.grid, args.seed);
-    let Some(found) = outcome.best.as_ref().filter(|f| f.eval.feasible()) else {
+    let req = Request {
+        algo: args.algo,
+        seed: args.seed,
+        optimum: false,
+        fence: args.fence,
+    };
+    let planned = engine::plan(&setup, &req)?;
+    let feasible = planned.feasible().is_some();
+    let (true, Some(flight)) = (feasible, planned.flight) else {
         eprintln!(
             "wxplan: {}: {} found no feasible path with seed {}; nothing written",
             args.mission.display(),
-            outcome.algorithm,
+            planned.outcome.algorithm,
             args.seed
         );
         return Ok(false);
     };
-    let plan = export::from_setup(&setup, &found.path, outcome.algorithm, args.seed, args.fence)
+    let plan = flight
+        .export
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.mission.display()))?;
     let text = export::render(format, &plan);
     match &args.output {

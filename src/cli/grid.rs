@@ -2,11 +2,15 @@
 //! take-off time.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
+use anyhow::{anyhow, bail};
+use chrono::{DateTime, Utc};
 use clap::Args;
 
+use crate::mission::Mission;
 use crate::report::{GridReport, Setup};
+use crate::world;
 
 #[derive(Debug, Args)]
 pub struct GridArgs {
@@ -24,10 +28,50 @@ pub struct GridArgs {
     pub altitude: Option<f64>,
 }
 
+/// The setup of `grid --valid TIME --altitude M`: the mission's grid at the
+/// product valid at TIME (the one in force at take-off without it) and at
+/// M metres (the mission's altitude without it).
+pub fn grid_setup(path: &Path, valid: Option<&str>, altitude_m: Option<f64>) -> anyhow::Result<Setup> {
+    let mut mission = Mission::load(path)?;
+    let origin = mission.origin();
+    if let Some(a) = altitude_m {
+        if !(a.is_finite() && (0.0..=20000.0).contains(&a)) {
+            bail!("--altitude: expected an altitude in 0..20000 m, got {a}");
+        }
+        mission.route.altitude_m = a;
+    }
+    let source = world::open_weather(&mission)?;
+    let product = match valid {
+        None => source.product_at(mission.route.takeoff),
+        Some(text) => {
+            let t = DateTime::parse_from_rfc3339(text)
+                .map(|t| t.with_timezone(&Utc))
+                .map_err(|e| anyhow!("--valid: expected a time such as 2020-05-26T03:00:00Z, got {text:?} ({e})"))?;
+            let times = source.valid_times();
+            times.iter().position(|v| *v == t).ok_or_else(|| {
+                let list: Vec<String> = times.iter().map(|v| v.format("%Y-%m-%dT%H:%MZ").to_string()).collect();
+                anyhow!(
+                    "{origin}: --valid {}: no product is valid then; the weather's valid times are {}",
+                    t.format("%Y-%m-%dT%H:%MZ"),
+                    list.join(", ")
+                )
+            })?
+        }
+    };
+    let grid = world::build_grid(&mission, source.as_ref(), product, mission.route.altitude_m, true)
+        .map_err(|e| anyhow!("{origin}: {e}"))?;
+    Ok(Setup {
+        mission,
+        source,
+        product,
+        grid,
+    })
+}
+
 pub fn run_grid(args: &GridArgs) -> anyhow::Result<()> {
     let setup = match (&args.valid, args.altitude) {
         (None, None) => Setup::load(&args.mission)?,
-        (valid, altitude) => crate::evolve::cli::grid_setup(&args.mission, valid.as_deref(), altitude)?,
+        (valid, altitude) => grid_setup(&args.mission, valid.as_deref(), altitude)?,
     };
     if args.json {
         let mut json = serde_json::to_string(&GridReport::new(&setup))?;

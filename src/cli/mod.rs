@@ -9,7 +9,6 @@ macro_rules! say {
         let _ = writeln!($out, $($t)*);
     }};
 }
-pub(crate) use say;
 
 pub mod algo;
 pub mod compare;

@@ -1,15 +1,19 @@
-//! `wxplan plan MISSION`: one plan, as a table or as JSON.
+//! `wxplan plan MISSION`: one plan through [`crate::engine`], as a table or
+//! as JSON (on the time-dependent graph every path point with its arrival
+//! time `t_h` and level `level_m`, and the products the flight used).
 
 use std::path::PathBuf;
-use std::time::Instant;
 
+use chrono::Duration;
 use clap::Args;
+use serde_json::{Value, json};
 
-use crate::export;
-use crate::planner::{Algorithm, Outcome, Status, run};
+use crate::engine::{self, Planned, Request, Timed};
+use crate::evolve::WeatherMode;
+use crate::mission::Mission;
+use crate::planner::{Algorithm, Outcome, Status};
 use crate::report::{PlanReport, Setup};
-use crate::route::{self, Route};
-use crate::smooth;
+use crate::route::Route;
 
 #[derive(Debug, Args)]
 pub struct PlanArgs {
@@ -30,27 +34,10 @@ pub struct PlanArgs {
     pub json: bool,
 }
 
-/// Readies a loaded mission for one planner run: `--iterations` (the
-/// algorithm's own count: IIWD's and the optimum's `i_max`, ACO's
-/// iterations, GA's generations, Q-learning's batches) and the memory
-/// estimate of [`crate::planner::limits::check_plan`], refused above the
-/// budget. `plan`, `export` and `upload` share it.
+/// Readies a loaded mission for one planner run ([`engine::prepare`]);
+/// `plan`, `export` and `upload` share it.
 pub(crate) fn prepare(setup: &mut Setup, algo: Algorithm, iterations: Option<usize>) -> anyhow::Result<()> {
-    if let Some(n) = iterations {
-        if n == 0 {
-            anyhow::bail!("--iterations: expected at least 1");
-        }
-        let m = &mut setup.mission;
-        match algo {
-            Algorithm::Iiwd | Algorithm::IiwdPaper | Algorithm::Optimal => m.iiwd.i_max = n,
-            Algorithm::Aco => m.aco.iterations = n,
-            Algorithm::Ga => m.ga.generations = n,
-            Algorithm::Qlearn | Algorithm::QlearnTime => m.qlearn.episodes = n.saturating_mul(m.qlearn.batch),
-        }
-    }
-    crate::planner::limits::check_plan(algo, &setup.mission, &setup.grid)
-        .map_err(|e| anyhow::Error::new(e).context(setup.mission.origin()))?;
-    Ok(())
+    engine::prepare(setup, algo, iterations)
 }
 
 /// Runs the command; `Ok(false)` when no feasible path was found (the
@@ -58,31 +45,19 @@ pub(crate) fn prepare(setup: &mut Setup, algo: Algorithm, iterations: Option<usi
 pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
     let mut setup = Setup::load(&args.mission)?;
     prepare(&mut setup, args.algo, args.iterations)?;
-    if crate::evolve::active(&setup.mission) {
-        return crate::evolve::cli::run_plan(args, setup);
-    }
-    let mut planner = args.algo.planner(&setup.mission);
-    let t0 = Instant::now();
-    let outcome = run(planner.as_mut(), &setup.grid, args.seed);
-    let elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
-    let optimum = if args.algo == Algorithm::Optimal {
-        outcome.clone()
-    } else {
-        run(Algorithm::Optimal.planner(&setup.mission).as_mut(), &setup.grid, 0)
+    let req = Request {
+        algo: args.algo,
+        seed: args.seed,
+        optimum: true,
+        fence: false,
     };
-    let optimum_h = match (&optimum.best, optimum.proven_optimal) {
-        (Some(f), true) => Some(f.eval.metrics.flight_time_h),
-        _ => None,
-    };
-    let path = outcome.best.as_ref().map(|f| f.path.as_slice()).unwrap_or(&[]);
-    let smoothed = smooth::smooth(&setup.grid, path, setup.mission.smoothing.samples_per_segment);
-    let report = PlanReport::new(&setup, args.seed, &outcome, &smoothed, elapsed_ms, optimum_h);
-    let flown = (!path.is_empty()).then(|| {
-        let r = route::build(&setup.grid, path);
-        let w = export::from_setup_with_route(&setup, path, r.clone(), outcome.algorithm, args.seed, false)
-            .map(|p| p.waypoints)
-            .map_err(|e| e.to_string());
-        (r, w)
+    let planned = engine::plan(&setup, &req)?;
+    let report = planned.report(&setup, args.seed);
+    let flown = planned.flight.as_ref().map(|f| {
+        (
+            &f.route,
+            f.export.as_ref().map(|p| &p.waypoints).map_err(|e| e.to_string()),
+        )
     });
     if args.json {
         let with = WithRoute {
@@ -90,40 +65,143 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
             route: flown.as_ref().map(|(r, _)| RouteJson::new(r)),
             waypoints: flown.as_ref().map(|(_, w)| match w {
                 Ok(w) => serde_json::to_value(w).unwrap_or_default(),
-                Err(e) => serde_json::json!({ "error": e }),
+                Err(e) => json!({ "error": e }),
             }),
         };
-        super::print_out(&format!("{}\n", serde_json::to_string_pretty(&with)?))?;
+        let text = match &planned.timed {
+            None => serde_json::to_string_pretty(&with)?,
+            Some(t) => serde_json::to_string_pretty(&timed_json(&setup.mission, &with, t)?)?,
+        };
+        super::print_out(&format!("{text}\n"))?;
     } else {
         let mut out = String::new();
-        print_table(&mut out, &setup, &report, &outcome, &optimum);
+        match &planned.timed {
+            None => print_table(&mut out, &setup, &report, &planned),
+            Some(t) => print_table4(&mut out, &setup.mission, &report, t, planned.optimum_h),
+        }
         if let Some((r, w)) = &flown {
             print_route(&mut out, &setup, r, w);
         }
         super::print_out(&out)?;
     }
     if !report.feasible {
-        let why = match outcome.status {
-            Status::NoFeasiblePath if args.algo == Algorithm::Optimal => {
-                "no feasible path: none satisfies C1-C5 (proven by the exact search)".to_string()
-            }
-            Status::NoFeasiblePath => format!(
-                "{} found no feasible path in {} iterations{}",
-                outcome.algorithm,
-                outcome.iterations,
-                match optimum.status {
-                    Status::NoFeasiblePath => "; none exists (proven by the exact search)",
-                    _ => "",
-                }
-            ),
-            _ => format!(
-                "{} ended with {:?} and no feasible path",
-                outcome.algorithm, outcome.status
-            ),
-        };
-        eprintln!("wxplan: {}: {why}", args.mission.display());
+        eprintln!("wxplan: {}: {}", args.mission.display(), why_not(args.algo, &planned));
     }
     Ok(report.feasible)
+}
+
+/// Why a run ended without a feasible path (one line).
+fn why_not(algo: Algorithm, planned: &Planned) -> String {
+    let outcome = &planned.outcome;
+    if let Some(t) = &planned.timed {
+        return match (&t.plan, outcome.status) {
+            (Some(p), _) if p.eval.window_breaks > 0 => format!(
+                "{} planned a path that crosses {} closed feasibility window(s) on the evolving weather",
+                outcome.algorithm, p.eval.window_breaks
+            ),
+            (Some(p), _) if !p.eval.connected => format!(
+                "{}'s path cannot be flown on the evolving weather (ground speed or horizon)",
+                outcome.algorithm
+            ),
+            (_, Status::NoFeasiblePath) if algo == Algorithm::Optimal => {
+                "no feasible path: none satisfies C1-C5 and the feasibility windows (proven by the exact search)".into()
+            }
+            (_, s) => format!("{} ended with {s:?} and no feasible path", outcome.algorithm),
+        };
+    }
+    match outcome.status {
+        Status::NoFeasiblePath if algo == Algorithm::Optimal => {
+            "no feasible path: none satisfies C1-C5 (proven by the exact search)".to_string()
+        }
+        Status::NoFeasiblePath => format!(
+            "{} found no feasible path in {} iterations{}",
+            outcome.algorithm,
+            outcome.iterations,
+            match planned.optimum.as_ref().map(|o| o.status) {
+                Some(Status::NoFeasiblePath) => "; none exists (proven by the exact search)",
+                _ => "",
+            }
+        ),
+        _ => format!(
+            "{} ended with {:?} and no feasible path",
+            outcome.algorithm, outcome.status
+        ),
+    }
+}
+
+fn mode_name(m: &Mission) -> &'static str {
+    match m.planning.weather {
+        WeatherMode::Frozen => "frozen",
+        WeatherMode::Evolving => "evolving",
+    }
+}
+
+/// `plan --json` on the time-dependent graph: the report, route and
+/// waypoints, every path point with its arrival time (`t_h`, `eta`) and
+/// level (`level_m`), and the products the flight used.
+fn timed_json(m: &Mission, with: &WithRoute<'_>, t: &Timed) -> anyhow::Result<Value> {
+    let mut v = serde_json::to_value(with)?;
+    if let (Some(p), Some(points)) = (&t.plan, v.get_mut("path").and_then(Value::as_array_mut)) {
+        for (pt, p4) in points.iter_mut().zip(&p.points) {
+            if let Some(o) = pt.as_object_mut() {
+                let eta = m.route.takeoff + Duration::milliseconds((p4.t_h * 3.6e6).round() as i64);
+                o.insert("t_h".into(), json!(p4.t_h));
+                o.insert("eta".into(), json!(eta.to_rfc3339()));
+                o.insert("level_m".into(), json!(t.levels_m.get(p4.level)));
+            }
+        }
+    }
+    if let Some(o) = v.as_object_mut() {
+        o.insert("weather".into(), json!(mode_name(m)));
+        o.insert("planned_on".into(), json!(t.planned_on));
+        o.insert("levels_m".into(), json!(t.levels_m));
+        o.insert("products".into(), serde_json::to_value(&t.products)?);
+        if let Some(p) = &t.plan {
+            o.insert("arrival_h".into(), json!(p.eval.arrival_h));
+            o.insert("window_breaks".into(), json!(p.eval.window_breaks));
+            o.insert("level_changes".into(), json!(p.eval.level_changes));
+        }
+    }
+    Ok(v)
+}
+
+fn print_table4(out: &mut String, m: &Mission, r: &PlanReport, t: &Timed, optimum_h: Option<f64>) {
+    say!(
+        out,
+        "{}: {} weather over {} product(s), levels {:?} m, take-off {}",
+        m.name,
+        mode_name(m),
+        t.n_products,
+        t.levels_m,
+        m.route.takeoff.format("%Y-%m-%d %H:%MZ")
+    );
+    say!(
+        out,
+        "algorithm         {} ({}), seed {}",
+        r.algorithm,
+        r.variant,
+        r.seed
+    );
+    say!(out, "planned on        {}", t.planned_on);
+    match &t.plan {
+        None => say!(out, "result            no path ({:?})", r.status),
+        Some(p) => {
+            say!(out, "distance          {:.2} km", p.eval.metrics.distance_km);
+            say!(out, "flight time       {:.3} h", p.eval.metrics.flight_time_h);
+            say!(out, "risk degree       {:.3}", p.eval.metrics.risk_degree);
+            say!(out, "window breaks     {}", p.eval.window_breaks);
+            say!(out, "level changes     {}", p.eval.level_changes);
+            say!(
+                out,
+                "feasible          {}",
+                if p.eval.feasible() { "yes" } else { "NO" }
+            );
+        }
+    }
+    match optimum_h {
+        Some(o) => say!(out, "optimum           {o:.3} h"),
+        None => say!(out, "optimum           unknown"),
+    }
 }
 
 /// `plan --json`: the report's keys, then `route` and `waypoints`.
@@ -174,7 +252,7 @@ impl<'a> RouteJson<'a> {
     }
 }
 
-fn print_route(out: &mut String, setup: &Setup, r: &Route, w: &Result<crate::route::waypoints::Waypoints, String>) {
+fn print_route(out: &mut String, setup: &Setup, r: &Route, w: &Result<&crate::route::waypoints::Waypoints, String>) {
     let m = &r.metrics;
     say!(
         out,
@@ -221,7 +299,8 @@ fn yes(b: bool) -> &'static str {
     if b { "ok" } else { "VIOLATED" }
 }
 
-fn print_table(out: &mut String, setup: &Setup, r: &PlanReport, outcome: &Outcome, optimum: &Outcome) {
+fn print_table(out: &mut String, setup: &Setup, r: &PlanReport, planned: &Planned) {
+    let outcome: &Outcome = &planned.outcome;
     let m = &setup.mission;
     let g = &setup.grid;
     say!(
@@ -285,8 +364,13 @@ fn print_table(out: &mut String, setup: &Setup, r: &PlanReport, outcome: &Outcom
     }
     say!(out, "iterations        {}", r.iterations);
     say!(out, "elapsed           {:.1} ms", r.elapsed_ms);
-    let optimum_h = optimum.best.as_ref().map(|f| f.eval.metrics.flight_time_h);
-    match (r.gap_to_optimum, optimum.status) {
+    let optimum_h = planned
+        .optimum
+        .as_ref()
+        .and_then(|o| o.best.as_ref())
+        .map(|f| f.eval.metrics.flight_time_h);
+    let status = planned.optimum.as_ref().map_or(Status::Done, |o| o.status);
+    match (r.gap_to_optimum, status) {
         (Some(_), _) if outcome.algorithm == "optimal" => say!(out, "gap to optimum    0 (this is the proven optimum)"),
         (Some(gap), _) => say!(
             out,

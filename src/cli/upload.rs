@@ -8,9 +8,9 @@ use std::time::{Duration, Instant};
 use anyhow::bail;
 use clap::Args;
 
-use crate::export;
-use crate::link::{AltFrame, Autopilot, Link, LinkAddr, LinkConfig, UploadItem};
-use crate::planner::{Algorithm, run};
+use crate::engine::{self, Request};
+use crate::link::{Link, LinkAddr, LinkConfig};
+use crate::planner::Algorithm;
 use crate::report::Setup;
 
 #[derive(Debug, Args)]
@@ -35,29 +35,9 @@ pub struct UploadArgs {
     pub target_system: Option<u8>,
 }
 
-/// The mission items of an exported plan, line for line as its WPL file
-/// has them: for ArduPilot line 0, the home position (AMSL; ArduPilot
-/// keeps item 0 for home), then the route's waypoints at the plan's item
-/// altitude (AMSL, or relative to home as the mission's `[export]` says);
-/// for other autopilots the waypoints alone.
-pub fn route_items(plan: &export::Plan, autopilot: Autopilot) -> Vec<UploadItem> {
-    let (alt, relative) = export::item_altitude(plan);
-    let frame = if relative {
-        AltFrame::RelativeHome
-    } else {
-        AltFrame::Amsl
-    };
-    let home = UploadItem::new(plan.home.0, export::wrap_lon(plan.home.1), plan.home.2, AltFrame::Amsl);
-    let waypoints = plan
-        .waypoints
-        .items
-        .iter()
-        .map(|w| UploadItem::new(w.lat, export::wrap_lon(w.lon), alt, frame));
-    match autopilot {
-        Autopilot::ArduPilot => std::iter::once(home).chain(waypoints).collect(),
-        _ => waypoints.collect(),
-    }
-}
+/// The mission items of a plan, now made by the export code (kept here for
+/// the callers that named it so).
+pub use crate::export::route_items;
 
 /// Runs the command; `Ok(false)` when there is no plan to upload.
 pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
@@ -71,18 +51,25 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
     let deadline = Instant::now() + Duration::from_secs_f64(args.timeout);
     let mut setup = Setup::load(&args.mission)?;
     super::plan::prepare(&mut setup, args.algo, None)?;
-    let mut planner = args.algo.planner(&setup.mission);
-    let outcome = run(planner.as_mut(), &setup.grid, args.seed);
-    let Some(best) = outcome.best.as_ref().filter(|f| f.eval.feasible()) else {
+    let req = Request {
+        algo: args.algo,
+        seed: args.seed,
+        optimum: false,
+        fence: false,
+    };
+    let planned = engine::plan(&setup, &req)?;
+    let feasible = planned.feasible().is_some();
+    let (true, Some(flight)) = (feasible, planned.flight) else {
         eprintln!(
             "wxplan: {}: {} found no feasible path (seed {}): nothing to upload",
             args.mission.display(),
-            outcome.algorithm,
+            planned.outcome.algorithm,
             args.seed
         );
         return Ok(false);
     };
-    let plan = export::from_setup(&setup, &best.path, outcome.algorithm, args.seed, false)
+    let plan = flight
+        .export
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.mission.display()))?;
 
     let m = &setup.mission;

@@ -17,7 +17,6 @@
 
 pub mod aco;
 pub mod build;
-pub mod cli;
 pub mod config;
 pub mod ga;
 pub mod graph;

@@ -32,7 +32,7 @@ pub fn render(plan: &Plan) -> String {
             "type": "Feature",
             "geometry": {
                 "type": "LineString",
-                "coordinates": plan.route.points.iter().map(|p| pos(p.lat, p.lon, alt)).collect::<Vec<_>>(),
+                "coordinates": plan.route.points.iter().zip(&plan.route_alt_m).map(|(p, &a)| pos(p.lat, p.lon, a)).collect::<Vec<_>>(),
             },
             "properties": {
                 "kind": "route",
@@ -47,7 +47,7 @@ pub fn render(plan: &Plan) -> String {
             "type": "Feature",
             "geometry": {
                 "type": "LineString",
-                "coordinates": plan.grid_path.iter().map(|&(la, lo)| pos(la, lo, alt)).collect::<Vec<_>>(),
+                "coordinates": plan.grid_path.iter().zip(&plan.grid_path_alt_m).map(|(&(la, lo), &a)| pos(la, lo, a)).collect::<Vec<_>>(),
             },
             "properties": {
                 "kind": "grid-path",
@@ -59,7 +59,7 @@ pub fn render(plan: &Plan) -> String {
     for w in &plan.waypoints.items {
         features.push(json!({
             "type": "Feature",
-            "geometry": { "type": "Point", "coordinates": pos(w.lat, w.lon, alt) },
+            "geometry": { "type": "Point", "coordinates": pos(w.lat, w.lon, w.amsl_m) },
             "properties": {
                 "kind": "waypoint",
                 "name": format!("WP{}", w.seq),
@@ -67,7 +67,7 @@ pub fn render(plan: &Plan) -> String {
                 "eta": w.eta.to_rfc3339(),
                 "eta_h": w.eta_h,
                 "ground_speed_kmh": w.ground_speed_kmh,
-                "alt_m": alt,
+                "alt_m": w.amsl_m,
                 "leg_km": w.leg_km,
                 "turn_deg": w.turn_deg,
             },

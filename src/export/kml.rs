@@ -17,8 +17,13 @@ fn esc(s: &str) -> String {
 }
 
 fn coords(pts: impl Iterator<Item = (f64, f64)>, alt: Option<f64>) -> String {
+    coords_at(pts.map(|(la, lo)| (la, lo, alt)))
+}
+
+/// Coordinates with an altitude per point (none for a column's outline).
+fn coords_at(pts: impl Iterator<Item = (f64, f64, Option<f64>)>) -> String {
     let mut s = String::new();
-    for (la, lo) in pts {
+    for (la, lo, alt) in pts {
         if !s.is_empty() {
             s.push(' ');
         }
@@ -36,7 +41,6 @@ fn coords(pts: impl Iterator<Item = (f64, f64)>, alt: Option<f64>) -> String {
 
 /// The KML text.
 pub fn render(plan: &Plan) -> String {
-    let alt = plan.home.2;
     let mut s = String::new();
     s.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     s.push_str("<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n");
@@ -59,12 +63,23 @@ pub fn render(plan: &Plan) -> String {
     let _ = writeln!(
         s,
         "<Placemark><name>Route</name><styleUrl>#route</styleUrl><LineString><altitudeMode>absolute</altitudeMode><coordinates>{}</coordinates></LineString></Placemark>",
-        coords(plan.route.points.iter().map(|p| (p.lat, p.lon)), Some(alt))
+        coords_at(
+            plan.route
+                .points
+                .iter()
+                .zip(&plan.route_alt_m)
+                .map(|(p, &a)| (p.lat, p.lon, Some(a)))
+        )
     );
     let _ = writeln!(
         s,
         "<Placemark><name>Grid path</name><styleUrl>#grid-path</styleUrl><LineString><altitudeMode>absolute</altitudeMode><coordinates>{}</coordinates></LineString></Placemark>",
-        coords(plan.grid_path.iter().copied(), Some(alt))
+        coords_at(
+            plan.grid_path
+                .iter()
+                .zip(&plan.grid_path_alt_m)
+                .map(|(&(la, lo), &a)| (la, lo, Some(a)))
+        )
     );
     s.push_str("<Folder>\n<name>Waypoints</name>\n");
     for w in &plan.waypoints.items {
@@ -75,9 +90,9 @@ pub fn render(plan: &Plan) -> String {
             w.eta.format("%Y-%m-%d %H:%MZ"),
             w.eta_h,
             w.ground_speed_kmh,
-            alt,
+            w.amsl_m,
             w.eta.to_rfc3339_opts(chrono::SecondsFormat::Secs, true),
-            coords(std::iter::once((w.lat, w.lon)), Some(alt))
+            coords(std::iter::once((w.lat, w.lon)), Some(w.amsl_m))
         );
     }
     s.push_str("</Folder>\n");

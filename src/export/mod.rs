@@ -10,13 +10,18 @@
 //!
 //! Every export carries waypoints only as what an autopilot flies; the route
 //! and the grid path go into the GIS formats for display. Altitudes are
-//! metres above mean sea level (the mission's altitude: geopotential metres,
-//! within a few metres of AMSL at these heights), or relative to home where
-//! the mission's `[export]` section asks (`.plan` and WPL only; KML and
-//! GeoJSON always carry AMSL).
+//! metres above mean sea level (the altitude the plan flies each waypoint
+//! at: the mission's altitude, or on flight levels the level of that part
+//! of the plan; geopotential metres, within a few metres of AMSL at these
+//! heights), or relative to home where the mission's `[export]` section
+//! asks (`.plan` and WPL only; KML and GeoJSON always carry AMSL). The
+//! times of arrival are the plan's: counted along the legs for a plan on
+//! one frozen grid, the time-dependent graph's for a plan made on it.
+//! [`items`] turns a plan into the mission items an autopilot is sent.
 
 pub mod fence;
 pub mod geojson;
+pub mod items;
 pub mod kml;
 pub mod qgc;
 pub mod wpl;
@@ -29,9 +34,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::files::write;
 use crate::grid::PlanningGrid;
-use crate::route::waypoints::{self, WaypointOptions, Waypoints};
+use crate::route::waypoints::{self, Profile, WaypointOptions, Waypoints};
 use crate::route::{self, Route};
 use fence::Region;
+pub use items::route_items;
 
 /// The mission's `[export]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -188,9 +194,13 @@ pub struct Plan {
     pub airspeed_kmh: f64,
     pub params: ExportParams,
     pub route: Route,
+    /// The altitude (m AMSL) the plan flies at each route point.
+    pub route_alt_m: Vec<f64>,
     pub waypoints: Waypoints,
     /// The grid path's cell centres (lat, lon).
     pub grid_path: Vec<(f64, f64)>,
+    /// The altitude (m AMSL) the plan flies at each grid path point.
+    pub grid_path_alt_m: Vec<f64>,
     /// Blocked regions near the route (with `--fence`).
     pub fence: Option<Vec<Region>>,
 }
@@ -214,6 +224,10 @@ pub enum ExportError {
     Waypoints(#[from] waypoints::WaypointError),
     #[error("{0}")]
     Write(#[from] write::WriteError),
+    /// A plan on the time-dependent graph whose levels and times cannot be
+    /// carried into waypoints.
+    #[error("{0}")]
+    Flown(String),
 }
 
 /// Builds the route and the waypoints of `path` on `g` and everything the
@@ -231,17 +245,56 @@ pub fn plan_with_route(
     src: &Source<'_>,
     fence: bool,
 ) -> Result<Plan, ExportError> {
+    plan_flown(g, path, route, None, src, fence)
+}
+
+/// What a plan on the time-dependent graph adds to its export: per route
+/// point the altitude and time ([`Profile`]), and per grid path point the
+/// altitude flown.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Flown {
+    pub profile: Profile,
+    pub path_alt_m: Vec<f64>,
+}
+
+/// As [`plan_with_route`], for a plan that flies levels and times of its
+/// own (`flown`; `None`: the grid's altitude throughout, times along the
+/// legs). `src.takeoff` is the time of the plan's first point.
+pub fn plan_flown(
+    g: &PlanningGrid,
+    path: &[usize],
+    route: Route,
+    flown: Option<Flown>,
+    src: &Source<'_>,
+    fence: bool,
+) -> Result<Plan, ExportError> {
     let p = src.params;
+    if path.is_empty() {
+        return Err(ExportError::Waypoints(waypoints::WaypointError::NotFlyable(
+            "there is no plan to export".into(),
+        )));
+    }
     let home_elevation_m = p.home_elevation_m.or(src.source_elevation_m).unwrap_or(0.0);
+    let alt = g.params.altitude_m;
+    let (profile, path_alt) = match flown {
+        Some(f) => (Some(f.profile), Some(f.path_alt_m)),
+        None => (None, None),
+    };
+    let route_alt_m = match &profile {
+        Some(pr) => pr.alt_amsl_m.clone(),
+        None => vec![alt; route.points.len()],
+    };
     let opts = WaypointOptions {
         max_waypoints: p.max_waypoints,
         tolerance_km: p.tolerance_km,
-        altitude_amsl_m: g.params.altitude_m,
+        altitude_amsl_m: alt,
         relative_to_home_m: (p.altitude == AltitudeRef::Relative).then_some(home_elevation_m),
         takeoff: src.takeoff,
+        profile,
     };
     let waypoints = waypoints::reduce(g, &route, &opts)?;
     let (hl, ho) = g.latlon(path[0]);
+    let grid_path_alt_m = path_alt.unwrap_or_else(|| vec![alt; path.len()]);
     Ok(Plan {
         name: src.name.to_string(),
         description: src.description.to_string(),
@@ -254,8 +307,10 @@ pub fn plan_with_route(
         params: p.clone(),
         fence: fence.then(|| fence::regions(g, &route, p.fence_near_cells)),
         route,
+        route_alt_m,
         waypoints,
         grid_path: path.iter().map(|&i| g.latlon(i)).collect(),
+        grid_path_alt_m,
     })
 }
 
@@ -290,13 +345,10 @@ pub fn wrap_lon(lon: f64) -> f64 {
     if l == -180.0 && lon > 0.0 { 180.0 } else { l }
 }
 
-/// The altitude (m) the `.plan` and WPL items carry, and whether it is
-/// relative to home.
-pub fn item_altitude(plan: &Plan) -> (f64, bool) {
-    match plan.params.altitude {
-        AltitudeRef::Amsl => (plan.home.2, false),
-        AltitudeRef::Relative => (plan.home.2 - plan.home_elevation_m, true),
-    }
+/// Whether the `.plan` and WPL items (each at its waypoint's `alt_m`)
+/// carry altitudes relative to home.
+pub fn relative_items(plan: &Plan) -> bool {
+    plan.params.altitude == AltitudeRef::Relative
 }
 
 /// The plan of `path` on a loaded mission's grid, with the mission's export
@@ -381,12 +433,25 @@ pub fn write_current(c: &Current<'_>) -> Result<Vec<PathBuf>, ExportError> {
         )));
     }
     let plan = plan(c.grid, c.path, &src, true)?;
-    let dir = c.folder;
+    write_named(&plan, mission, c.algorithm, c.seed, c.folder)
+}
+
+/// Writes a made plan in every format into `folder` (made if missing)
+/// under a new name `<mission>-<algorithm>-seed<N>[-k]`, as
+/// [`write_current`] does; nothing is overwritten.
+pub fn write_named(
+    plan: &Plan,
+    mission: &crate::mission::Mission,
+    algorithm: &str,
+    seed: u64,
+    folder: &Path,
+) -> Result<Vec<PathBuf>, ExportError> {
+    let dir = folder;
     std::fs::create_dir_all(dir).map_err(|err| write::WriteError::Io {
         path: dir.display().to_string(),
         err,
     })?;
-    let stem: String = format!("{}-{}-seed{}", mission.name, c.algorithm, c.seed)
+    let stem: String = format!("{}-{}-seed{}", mission.name, algorithm, seed)
         .chars()
         .map(|ch| {
             if ch.is_ascii_alphanumeric() || ch == '-' || ch == '_' {
@@ -396,5 +461,5 @@ pub fn write_current(c: &Current<'_>) -> Result<Vec<PathBuf>, ExportError> {
             }
         })
         .collect();
-    write_all(dir, &stem, &plan)
+    write_all(dir, &stem, plan)
 }

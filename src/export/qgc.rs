@@ -27,11 +27,11 @@
 use serde_json::{Value, json};
 
 use super::fence::ring_contains;
-use super::{Plan, item_altitude, wrap_lon};
+use super::{Plan, relative_items, wrap_lon};
 
 /// The `.plan` JSON text.
 pub fn render(plan: &Plan) -> String {
-    let (alt, relative) = item_altitude(plan);
+    let relative = relative_items(plan);
     let (frame, mode) = if relative { (3, 1) } else { (0, 2) };
     let items: Vec<Value> = plan
         .waypoints
@@ -45,10 +45,10 @@ pub fn render(plan: &Plan) -> String {
                 "frame": frame,
                 "autoContinue": true,
                 "doJumpId": k + 1,
-                "params": [0, 0, 0, 0, round7(w.lat), round7(wrap_lon(w.lon)), round2(alt)],
-                "Altitude": round2(alt),
+                "params": [0, 0, 0, 0, round7(w.lat), round7(wrap_lon(w.lon)), round2(w.alt_m)],
+                "Altitude": round2(w.alt_m),
                 "AltitudeMode": mode,
-                "AMSLAltAboveTerrain": round2(plan.home.2),
+                "AMSLAltAboveTerrain": round2(w.amsl_m),
             })
         })
         .collect();

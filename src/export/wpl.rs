@@ -7,11 +7,11 @@
 //! Line 0 is the home position (frame 0, AMSL); the waypoints follow as
 //! MAV_CMD_NAV_WAYPOINT (16) in frame 0 (AMSL) or 3 (relative to home).
 
-use super::{Plan, item_altitude, wrap_lon};
+use super::{Plan, relative_items, wrap_lon};
 
 /// The WPL text.
 pub fn render(plan: &Plan) -> String {
-    let (alt, relative) = item_altitude(plan);
+    let relative = relative_items(plan);
     let frame = if relative { 3 } else { 0 };
     let mut s = String::from("QGC WPL 110\n");
     let line = |s: &mut String, seq: usize, current: u8, frame: u8, lat: f64, lon: f64, alt: f64| {
@@ -34,7 +34,7 @@ pub fn render(plan: &Plan) -> String {
     };
     line(&mut s, 0, 1, 0, plan.home.0, plan.home.1, plan.home.2);
     for (k, w) in plan.waypoints.items.iter().enumerate() {
-        line(&mut s, k + 1, 0, frame, w.lat, w.lon, alt);
+        line(&mut s, k + 1, 0, frame, w.lat, w.lon, w.alt_m);
     }
     s
 }

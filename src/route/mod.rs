@@ -39,6 +39,7 @@
 //! degree are computed on the curve; see [`Route::metrics`].
 
 pub mod clear;
+pub mod profile;
 pub mod waypoints;
 
 use serde::Serialize;

@@ -62,6 +62,7 @@ fn options(g: &PlanningGrid) -> WaypointOptions {
         altitude_amsl_m: g.params.altitude_m,
         relative_to_home_m: None,
         takeoff: g.params.valid_time,
+        profile: None,
     }
 }
 

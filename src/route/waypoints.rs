@@ -16,6 +16,14 @@
 //! farthest leg first and backs up when a choice leaves no way on, then
 //! drops any waypoint whose neighbours can be joined directly: the count is
 //! small, not proven minimal. More than the maximum is refused.
+//!
+//! A plan made on the time-dependent graph (evolving weather, flight
+//! levels) gives the route a [`Profile`]: each route point's altitude and
+//! planned time, and the route points that must be waypoints (both ends of
+//! every level change, so that the climb or descent is flown over the move
+//! the plan made it on). Waypoints then carry the profile's altitude and
+//! time of arrival; without a profile every waypoint flies the one
+//! altitude and its time is counted along the legs.
 
 use std::collections::HashSet;
 
@@ -44,6 +52,21 @@ pub struct WaypointOptions {
     pub relative_to_home_m: Option<f64>,
     /// Take-off time: the first waypoint's time of arrival.
     pub takeoff: DateTime<Utc>,
+    /// The plan's altitude and time per route point, when it has them.
+    pub profile: Option<Profile>,
+}
+
+/// What a plan on the time-dependent graph decided along its route, one
+/// entry per route point.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Profile {
+    /// Altitude (m AMSL) the plan flies at each route point.
+    pub alt_amsl_m: Vec<f64>,
+    /// The plan's time at each route point, hours after take-off.
+    pub t_h: Vec<f64>,
+    /// Route points that must be waypoints (ascending): both ends of each
+    /// level change.
+    pub forced: Vec<usize>,
 }
 
 /// One waypoint.
@@ -56,6 +79,9 @@ pub struct Waypoint {
     /// Altitude (m): above mean sea level, or above home (see
     /// [`Waypoints::altitude_reference`]).
     pub alt_m: f64,
+    /// The same altitude above mean sea level (what KML and GeoJSON carry).
+    #[serde(skip)]
+    pub amsl_m: f64,
     /// Planned time of arrival.
     pub eta: DateTime<Utc>,
     /// Hours after take-off.
@@ -108,6 +134,10 @@ struct Search<'a> {
     tol: f64,
     reach: Vec<Option<(usize, usize)>>,
     dead: HashSet<(usize, usize)>,
+    /// The route point the current piece of the search ends at.
+    end: usize,
+    /// Route points that must stay waypoints.
+    forced: HashSet<usize>,
 }
 
 /// Reduces `route` to waypoints.
@@ -136,6 +166,22 @@ pub fn reduce(g: &PlanningGrid, route: &Route, opts: &WaypointOptions) -> Result
     if n < 2 {
         return Err(no_fit());
     }
+    // The pieces between the points that must be waypoints (the whole route
+    // without a profile).
+    let mut stops: Vec<usize> = vec![0];
+    if let Some(p) = &opts.profile {
+        if p.alt_amsl_m.len() != n || p.t_h.len() != n {
+            return Err(WaypointError::NotFlyable(format!(
+                "the plan's profile has {} altitudes and {} times for {n} route points",
+                p.alt_amsl_m.len(),
+                p.t_h.len()
+            )));
+        }
+        stops.extend(p.forced.iter().copied().filter(|&i| i > 0 && i + 1 < n));
+        stops.sort_unstable();
+        stops.dedup();
+    }
+    stops.push(n - 1);
     let mut s = Search {
         g,
         frame,
@@ -144,9 +190,33 @@ pub fn reduce(g: &PlanningGrid, route: &Route, opts: &WaypointOptions) -> Result
         tol,
         reach: vec![None; n],
         dead: HashSet::new(),
+        end: n - 1,
+        forced: stops.iter().copied().collect(),
     };
-    let mut chosen = s.search(None, 0).ok_or_else(no_fit)?;
-    chosen.reverse();
+    let mut chosen: Vec<usize> = Vec::new();
+    for w in stops.windows(2) {
+        s.end = w[1];
+        s.reach.iter_mut().for_each(|r| *r = None);
+        s.dead.clear();
+        let prev = chosen.len().checked_sub(2).map(|k| chosen[k]);
+        let mut part = s.search(prev, w[0]).ok_or_else(|| {
+            if stops.len() > 2 {
+                WaypointError::NotFlyable(format!(
+                    "no waypoints fit the stretch from route point {} to {} that a level change must begin and end ({})",
+                    w[0],
+                    w[1],
+                    no_fit()
+                ))
+            } else {
+                no_fit()
+            }
+        })?;
+        part.reverse();
+        if !chosen.is_empty() {
+            part.remove(0);
+        }
+        chosen.extend(part);
+    }
     s.prune(&mut chosen);
     if chosen.len() > opts.max_waypoints {
         return Err(WaypointError::TooMany {
@@ -159,7 +229,7 @@ pub fn reduce(g: &PlanningGrid, route: &Route, opts: &WaypointOptions) -> Result
 
 impl Search<'_> {
     fn last(&self) -> usize {
-        self.ll.len() - 1
+        self.end
     }
 
     fn dist(&self, i: usize, j: usize) -> f64 {
@@ -286,6 +356,10 @@ impl Search<'_> {
     fn prune(&self, w: &mut Vec<usize>) {
         let mut k = 1;
         while k + 1 < w.len() {
+            if self.forced.contains(&w[k]) {
+                k += 1;
+                continue;
+            }
             let (a, c) = (w[k - 1], w[k + 1]);
             let ok = self.dist(a, c) >= self.g.params.p_min_km
                 && self.leg_ok(a, c)
@@ -312,9 +386,14 @@ impl Search<'_> {
     }
 
     fn describe(&self, w: &[usize], opts: &WaypointOptions, tol: f64) -> Waypoints {
-        let alt = match opts.relative_to_home_m {
-            Some(home) => opts.altitude_amsl_m - home,
-            None => opts.altitude_amsl_m,
+        let above = |amsl: f64| match opts.relative_to_home_m {
+            Some(home) => amsl - home,
+            None => amsl,
+        };
+        let alt = above(opts.altitude_amsl_m);
+        let t0 = match (&opts.profile, w.first()) {
+            (Some(p), Some(&i)) => p.t_h[i],
+            _ => 0.0,
         };
         let mut items = Vec::with_capacity(w.len());
         let mut all: Vec<(f64, f64)> = Vec::new();
@@ -340,14 +419,20 @@ impl Search<'_> {
             } else {
                 0.0
             };
-            let eta = opts.takeoff + Duration::milliseconds((t_h * 3.6e6).round() as i64);
+            // A plan's own time and altitude where it has them.
+            let (alt_m, amsl_m, eta_h) = match &opts.profile {
+                Some(p) => (above(p.alt_amsl_m[i]), p.alt_amsl_m[i], p.t_h[i] - t0),
+                None => (alt, opts.altitude_amsl_m, t_h),
+            };
+            let eta = opts.takeoff + Duration::milliseconds((eta_h * 3.6e6).round() as i64);
             items.push(Waypoint {
                 seq: k,
                 lat,
                 lon,
-                alt_m: alt,
+                alt_m,
+                amsl_m,
                 eta,
-                eta_h: t_h,
+                eta_h,
                 ground_speed_kmh: speed,
                 leg_km,
                 turn_deg,

@@ -111,6 +111,8 @@ impl Runtime {
         scripted: bool,
     ) -> Runtime {
         let (tx, rx) = mpsc::channel();
+        let mut app = app;
+        app.world = Some(crate::app::write_plan::WorldRef(engine.world.clone()));
         let flight_setup = Arc::new(FlightSetup {
             mission: app.mission.clone(),
             events: Events::default(),
