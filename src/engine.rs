@@ -213,9 +213,7 @@ fn plan_timed(setup: &Setup, req: &Request) -> anyhow::Result<Planned> {
             let r = match req.algo {
                 Algorithm::Aco => crate::evolve::aco::Aco4::new(m.aco.clone()).plan(&g, req.seed, &mut ctl),
                 Algorithm::Ga => crate::evolve::ga::Ga4::new(m.ga.clone()).plan(&g, req.seed, &mut ctl),
-                Algorithm::IiwdPaper => {
-                    crate::evolve::iiwd::Iiwd4::new(m.iiwd.literal()).plan(&g, req.seed, &mut ctl)
-                }
+                Algorithm::IiwdPaper => crate::evolve::iiwd::Iiwd4::new(m.iiwd.literal()).plan(&g, req.seed, &mut ctl),
                 _ => crate::evolve::iiwd::Iiwd4::new(m.iiwd.clone()).plan(&g, req.seed, &mut ctl),
             };
             let ms = t1.elapsed().as_secs_f64() * 1e3;
@@ -466,7 +464,10 @@ fn timed_grid(f: &FlightOf<'_>, timing: &[Point4]) -> Result<(PlanningGrid, Vec<
         over_move.push(gs);
     }
     let refs: Vec<&PlanningGrid> = at_point.iter().map(|g| g.as_ref()).collect();
-    let moves: Vec<Vec<&PlanningGrid>> = over_move.iter().map(|v| v.iter().map(|g| g.as_ref()).collect()).collect();
+    let moves: Vec<Vec<&PlanningGrid>> = over_move
+        .iter()
+        .map(|v| v.iter().map(|g| g.as_ref()).collect())
+        .collect();
     let grid = profile::flown_grid(f.base, path, &refs, &moves);
     let points = timing
         .iter()

@@ -107,7 +107,9 @@ fn check_waypoints(v: &Value) -> Vec<(f64, DateTime<Utc>)> {
             .iter()
             .map(|&k| pts[k].2)
             .collect();
-        let (lo, hi) = around.iter().fold((f64::MAX, f64::MIN), |(a, b), &l| (a.min(l), b.max(l)));
+        let (lo, hi) = around
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &l| (a.min(l), b.max(l)));
         assert!(
             (lo - 1e-6..=hi + 1e-6).contains(&alt),
             "waypoint {} at {alt} m, the plan flies {around:?} there",
@@ -121,7 +123,10 @@ fn check_waypoints(v: &Value) -> Vec<(f64, DateTime<Utc>)> {
     let flown: Vec<f64> = pts.iter().map(|p| p.2).collect();
     for l in &flown {
         assert!(LEVELS.contains(l), "{l}");
-        assert!(out.iter().any(|w| w.0 == *l), "no waypoint at {l} m, which the plan flies");
+        assert!(
+            out.iter().any(|w| w.0 == *l),
+            "no waypoint at {l} m, which the plan flies"
+        );
     }
     assert!(out.windows(2).all(|w| w[1].1 > w[0].1), "times increase");
     assert_eq!(out[0].1, takeoff);

@@ -59,7 +59,7 @@ pub fn flown_grid(
         let best = (0..path.len()).map(d).min().unwrap_or(0);
         nearest.clear();
         nearest.extend((0..path.len()).filter(|&k| d(k) == best));
-        let mut cell = at_point[nearest[0]].cells[idx].clone();
+        let mut cell = at_point[nearest[0]].cells[idx];
         let grids = nearest.iter().flat_map(|&k| {
             let before = k.checked_sub(1).and_then(|j| over_move.get(j));
             let after = over_move.get(k);
@@ -126,7 +126,10 @@ pub fn profile(g: &PlanningGrid, route: &Route, points: &[TimedPoint]) -> Profil
             None => a,
         }
     };
-    let mut alt: Vec<f64> = at.iter().map(|&(s, f)| value(s, f, &|p: &TimedPoint| p.alt_m)).collect();
+    let mut alt: Vec<f64> = at
+        .iter()
+        .map(|&(s, f)| value(s, f, &|p: &TimedPoint| p.alt_m))
+        .collect();
     let mut t: Vec<f64> = at.iter().map(|&(s, f)| value(s, f, &|p: &TimedPoint| p.t_h)).collect();
     let (first, last) = (points[0], points[points.len() - 1]);
     alt[0] = first.alt_m;
