@@ -18,6 +18,8 @@ use serde_json::Value;
 use link_support::{Answer, serve};
 
 const LEVELS: [f64; 3] = [4500.0, 6000.0, 7500.0];
+/// The levels of the frozen JGN-FOC case.
+const LOW_LEVELS: [f64; 3] = [4000.0, 5000.0, 6000.0];
 
 fn wxplan(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
@@ -86,7 +88,7 @@ fn path_points(v: &Value) -> Vec<(f64, f64, f64, f64)> {
 /// the plan flies there (between the two levels inside a level change),
 /// every level the plan flies at some waypoint, the times from take-off to
 /// the plan's arrival (to the second), increasing.
-fn check_waypoints(v: &Value) -> Vec<(f64, DateTime<Utc>)> {
+fn check_waypoints(v: &Value, levels: &[f64]) -> Vec<(f64, DateTime<Utc>)> {
     assert_eq!(v["feasible"], Value::Bool(true), "{}", v["status"]);
     let pts = path_points(v);
     let wps = v["waypoints"]["items"]
@@ -122,7 +124,7 @@ fn check_waypoints(v: &Value) -> Vec<(f64, DateTime<Utc>)> {
     }
     let flown: Vec<f64> = pts.iter().map(|p| p.2).collect();
     for l in &flown {
-        assert!(LEVELS.contains(l), "{l}");
+        assert!(levels.contains(l), "{l}");
         assert!(
             out.iter().any(|w| w.0 == *l),
             "no waypoint at {l} m, which the plan flies"
@@ -197,7 +199,7 @@ fn check_mission(weather: &str) {
     let m = levels_mission(&dir, weather);
     let v = json(&["plan", &m, "--json", "--algo", "optimal"]);
     assert_eq!(v["weather"], weather);
-    let want = check_waypoints(&v);
+    let want = check_waypoints(&v, &LEVELS);
     let levels: Vec<f64> = path_points(&v).iter().map(|p| p.2).collect();
     eprintln!(
         "{weather}: {} path points, levels flown {:?}, {} waypoints at {:?}, arrival {} h",
@@ -245,4 +247,50 @@ fn a_3d_plan_exports_and_uploads_at_its_levels_and_times_on_evolving_weather() {
 #[test]
 fn a_3d_plan_exports_and_uploads_at_its_levels_and_times_on_frozen_weather() {
     check_mission("frozen");
+}
+
+/// JGN-FOC over 4000/5000/6000 m from its 6000 m on frozen weather: the
+/// 3D optimum's route, checked at the one altitude of the mission as the
+/// export did, meets a cell blocked there (the export refused it: "the grid
+/// path's move into row 21, col 89 itself crosses a blocked cell"); checked
+/// at the levels the plan flies it is clear, and the plan exports at them.
+#[test]
+fn the_frozen_3d_optimum_exports_where_the_missions_own_altitude_is_blocked() {
+    let dir = scratch("jgn-frozen");
+    let base =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/jgn-foc.toml")).expect("mission");
+    let alt = "altitude_m = 6000.0\n";
+    assert!(base.contains(alt));
+    let text = base.replacen(
+        alt,
+        &format!("{alt}levels_m = [4000.0, 5000.0, 6000.0]\nmax_level_changes = 4\n"),
+        1,
+    );
+    let p = dir.join("jgn-levels.toml");
+    std::fs::write(&p, text).expect("write mission");
+    let m = p.display().to_string();
+
+    let mut setup = wxplan::report::Setup::load(&p).expect("mission");
+    wxplan::engine::prepare(&mut setup, wxplan::planner::Algorithm::Optimal, None).expect("budget");
+    let req = wxplan::engine::Request {
+        algo: wxplan::planner::Algorithm::Optimal,
+        seed: 1,
+        optimum: false,
+        fence: false,
+    };
+    let planned = wxplan::engine::plan(&setup, &req).expect("plan");
+    let found = planned.feasible().expect("a feasible 3D optimum");
+    assert!(planned.outcome.proven_optimal);
+    let at_one_altitude = wxplan::route::build(&setup.grid, &found.path);
+    assert!(
+        !at_one_altitude.flyable(),
+        "the case needs a route blocked at the mission's altitude"
+    );
+    let flight = planned.flight.as_ref().expect("a route");
+    assert!(flight.route.flyable(), "{:?}", flight.route.fallback);
+
+    let v = json(&["plan", &m, "--json", "--algo", "optimal"]);
+    let want = check_waypoints(&v, &LOW_LEVELS);
+    let wpl = wpl_altitudes(&exported(&m, "wpl", &dir));
+    assert_eq!(wpl, want.iter().map(|w| round2(w.0)).collect::<Vec<_>>());
 }
