@@ -280,6 +280,11 @@ pub fn plan_flown(
         Some(f) => (Some(f.profile), Some(f.path_alt_m)),
         None => (None, None),
     };
+    // Home at the altitude the plan starts at.
+    let home_alt = profile
+        .as_ref()
+        .and_then(|pr| pr.alt_amsl_m.first().copied())
+        .unwrap_or(alt);
     let route_alt_m = match &profile {
         Some(pr) => pr.alt_amsl_m.clone(),
         None => vec![alt; route.points.len()],
@@ -301,7 +306,7 @@ pub fn plan_flown(
         algorithm: src.algorithm.to_string(),
         seed: src.seed,
         takeoff: src.takeoff,
-        home: (hl, ho, g.params.altitude_m),
+        home: (hl, ho, home_alt),
         home_elevation_m,
         airspeed_kmh: g.params.airspeed_kmh,
         params: p.clone(),
