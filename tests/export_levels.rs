@@ -1,6 +1,6 @@
 //! A plan over flight levels leaves the program at its levels and times:
-//! `export` of a 3D plan (KMG-DLC over the levels 4500/6000/7500 m, frozen
-//! and evolving weather) writes each waypoint at the level the plan flies it
+//! `export` of a 3D plan (KMG-DLC over the flight-level study's levels
+//! 4500-7500 m of docs/evolve-study.md, frozen and evolving weather) writes each waypoint at the level the plan flies it
 //! there and with the plan's times of arrival to the second; the WPL, the
 //! `.plan` and the GeoJSON read back agree waypoint for waypoint with
 //! `plan --json`; `upload` sends those altitudes to a (fake) vehicle; the
@@ -17,7 +17,8 @@ use serde_json::Value;
 
 use link_support::{Answer, serve};
 
-const LEVELS: [f64; 3] = [4500.0, 6000.0, 7500.0];
+/// The flight-level study's levels (docs/evolve-study.md).
+const LEVELS: [f64; 5] = [4500.0, 5250.0, 6000.0, 6750.0, 7500.0];
 /// The levels of the frozen JGN-FOC case.
 const LOW_LEVELS: [f64; 3] = [4000.0, 5000.0, 6000.0];
 
@@ -41,7 +42,8 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// KMG-DLC over three levels (start 6000 m, at most 4 changes), on
+/// KMG-DLC over the study's five levels (start 6000 m, climb 5 m/s, at
+/// most 4 changes), on
 /// `weather` ("frozen" or "evolving").
 fn levels_mission(dir: &Path, weather: &str) -> String {
     let base =
@@ -50,7 +52,7 @@ fn levels_mission(dir: &Path, weather: &str) -> String {
     assert!(base.contains(takeoff));
     let text = base.replacen(
         takeoff,
-        &format!("{takeoff}levels_m = [4500.0, 6000.0, 7500.0]\nmax_level_changes = 4\n"),
+        &format!("{takeoff}levels_m = [4500.0, 5250.0, 6000.0, 6750.0, 7500.0]\nmax_level_changes = 4\n"),
         1,
     );
     let p = dir.join(format!("levels-{weather}.toml"));
