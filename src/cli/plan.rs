@@ -81,6 +81,9 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
         }
         if let Some((r, w)) = &flown {
             print_route(&mut out, &setup, r, w);
+            if let (Some(_), Ok(w)) = (&planned.timed, w) {
+                print_timed_waypoints(&mut out, w);
+            }
         }
         super::print_out(&out)?;
     }
@@ -292,6 +295,22 @@ fn print_route(out: &mut String, setup: &Setup, r: &Route, w: &Result<&crate::ro
             w.metrics.flight_time_h
         ),
         Err(e) => say!(out, "waypoints         none: {e}"),
+    }
+}
+
+/// A timed plan's waypoints: the altitudes they fly and the last one's
+/// time of arrival (the plan's, on the time-dependent graph).
+fn print_timed_waypoints(out: &mut String, w: &crate::route::waypoints::Waypoints) {
+    let mut alts: Vec<f64> = w.items.iter().map(|i| i.amsl_m).collect();
+    alts.dedup();
+    if let Some(last) = w.items.last() {
+        say!(
+            out,
+            "waypoints fly     {:?} m AMSL in turn; last ETA {} ({:.3} h, the plan's)",
+            alts,
+            last.eta.format("%Y-%m-%d %H:%M:%SZ"),
+            last.eta_h
+        );
     }
 }
 
