@@ -8,10 +8,9 @@ use std::time::{Duration, Instant};
 use anyhow::bail;
 use clap::Args;
 
-use crate::export;
-use crate::link::items::route_items;
+use crate::engine::{self, Request};
 use crate::link::{Link, LinkAddr, LinkConfig};
-use crate::planner::{Algorithm, run};
+use crate::planner::Algorithm;
 use crate::report::Setup;
 
 #[derive(Debug, Args)]
@@ -36,6 +35,8 @@ pub struct UploadArgs {
     pub target_system: Option<u8>,
 }
 
+use crate::link::items::route_items;
+
 /// Runs the command; `Ok(false)` when there is no plan to upload.
 pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
     let addr: LinkAddr = args.link.parse()?;
@@ -48,18 +49,25 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
     let deadline = Instant::now() + Duration::from_secs_f64(args.timeout);
     let mut setup = Setup::load(&args.mission)?;
     super::plan::prepare(&mut setup, args.algo, None)?;
-    let mut planner = args.algo.planner(&setup.mission);
-    let outcome = run(planner.as_mut(), &setup.grid, args.seed);
-    let Some(best) = outcome.best.as_ref().filter(|f| f.eval.feasible()) else {
+    let req = Request {
+        algo: args.algo,
+        seed: args.seed,
+        optimum: false,
+        fence: false,
+    };
+    let planned = engine::plan(&setup, &req)?;
+    let feasible = planned.feasible().is_some();
+    let (true, Some(flight)) = (feasible, planned.flight) else {
         eprintln!(
             "wxplan: {}: {} found no feasible path (seed {}): nothing to upload",
             args.mission.display(),
-            outcome.algorithm,
+            planned.outcome.algorithm,
             args.seed
         );
         return Ok(false);
     };
-    let plan = export::from_setup(&setup, &best.path, outcome.algorithm, args.seed, false)
+    let plan = flight
+        .export
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.mission.display()))?;
 
     let m = &setup.mission;

@@ -25,6 +25,7 @@
 //! ```
 
 pub mod compare;
+pub mod engine;
 pub mod evolve;
 pub mod export;
 pub mod files;

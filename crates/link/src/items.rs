@@ -9,12 +9,11 @@ use crate::{AltFrame, Autopilot, UploadItem};
 
 /// The mission items of an exported plan, line for line as its WPL file
 /// has them: for ArduPilot line 0, the home position (AMSL; ArduPilot
-/// keeps item 0 for home), then the route's waypoints at the plan's item
-/// altitude (AMSL, or relative to home as the mission's `[export]` says);
-/// for other autopilots the waypoints alone.
+/// keeps item 0 for home), then the route's waypoints, each at the altitude
+/// the plan flies it (AMSL, or relative to home as the mission's `[export]`
+/// says); for other autopilots the waypoints alone.
 pub fn route_items(plan: &export::Plan, autopilot: Autopilot) -> Vec<UploadItem> {
-    let (alt, relative) = export::item_altitude(plan);
-    let frame = if relative {
+    let frame = if export::relative_items(plan) {
         AltFrame::RelativeHome
     } else {
         AltFrame::Amsl
@@ -24,7 +23,7 @@ pub fn route_items(plan: &export::Plan, autopilot: Autopilot) -> Vec<UploadItem>
         .waypoints
         .items
         .iter()
-        .map(|w| UploadItem::new(w.lat, export::wrap_lon(w.lon), alt, frame));
+        .map(|w| UploadItem::new(w.lat, export::wrap_lon(w.lon), w.alt_m, frame));
     match autopilot {
         Autopilot::ArduPilot => std::iter::once(home).chain(waypoints).collect(),
         _ => waypoints.collect(),
