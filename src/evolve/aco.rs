@@ -12,24 +12,33 @@
 //!   and with the destination still in range by the least length to go.
 //! - Pheromone lies on the edges of the level graph: (cell, level, move,
 //!   level reached).
-//! - P ~ tau^alpha * eta^beta * goal with eta = 1 / (the move's time at its
-//!   departure) (the risk is a metric only on this graph, so it does not
-//!   weight eta as it does in the static ACO), and the goal term of IIWD's
-//!   4D drops: along the least time to go (`goal = path`), the great-circle
+//! - P ~ tau^alpha * eta^beta * goal with the static ACO's eta
+//!   ([`aco::eta`]) = 1 / (h / vg): h of formula (17) at the risk of the
+//!   destination cell at the level reached and the move's arrival time, vg
+//!   the move's effective ground speed (its length over its exact time, the
+//!   climb included), so eta = 1 / ([1 + exp(-1/D)] times the move's time);
+//!   and the goal term of IIWD's 4D drops: along the least time to go
+//!   (`goal = path`, `goal_bound = time`, the default: the 4D optimum's
+//!   exact bound) or the least length to go (`goal_bound = length`, as the
+//!   static ACO: no reading of the optimum's bound), the great-circle
 //!   decrease per km (`great-circle`), or 1 (`none`).
-//! - Evaporation, the best ant's deposit q * T_lb / T (T its flight time,
-//!   T_lb the least time to go at the start) and the bounds [tau_min,
-//!   tau_max] as in the static ACO.
+//! - Evaporation, the best ant's deposit q * T_lb / T (T its flight time;
+//!   T_lb the least time to go at the start, or with `goal_bound = length`
+//!   the least length to go over the graph's fastest ground speed, so that
+//!   variant reads no time bound at all) and the bounds [tau_min, tau_max]
+//!   as in the static ACO.
 
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::graph::TimeGraph;
-use super::iiwd::Run4;
+use super::iiwd::{Run4, goal_along, goal_bound_label};
 use super::path::{Plan4, evaluate};
 use crate::grid::haversine_km;
-use crate::mission::{AcoParams, Deposit, GoalMeasure};
+use crate::mission::{AcoParams, Deposit, GoalBound, GoalMeasure};
+use crate::planner::aco;
 use crate::planner::optimal4d::{self, Weight};
+use crate::planner::walk::roulette;
 use crate::planner::{Fates, Found, Outcome, Progress, RunCtl, Status};
 
 /// ACO on a [`TimeGraph`].
@@ -68,12 +77,12 @@ impl Aco4 {
             Deposit::BestSoFar => "best-so-far",
         };
         let goal = match p.goal {
-            GoalMeasure::Path => format!("goal time-to-go beta {}", p.goal_beta),
+            GoalMeasure::Path => format!("{} beta {}", goal_bound_label(p.goal_bound), p.goal_beta),
             GoalMeasure::GreatCircle => format!("great-circle goal beta {}", p.goal_beta),
             GoalMeasure::None => "no goal term".into(),
         };
         format!(
-            "4d, {} ants, alpha {}, beta {}, {goal}, rho {}, {dep} deposit",
+            "4d, {} ants, alpha {}, beta {} on 1/(h/vg), {goal}, rho {}, {dep} deposit",
             p.n_ants, p.alpha, p.beta, p.rho
         )
     }
@@ -102,13 +111,21 @@ impl Aco4 {
             },
             best: None,
         };
-        let (Some(time_go), Some(len_go)) = (
-            optimal4d::to_go(g, Weight::Time, ctl),
-            optimal4d::to_go(g, Weight::Length, ctl),
-        ) else {
+        let Some(len_go) = optimal4d::to_go(g, Weight::Length, ctl) else {
             return none(Status::Cancelled);
         };
-        let t_lb = time_go.at_start;
+        let time_go = match p.goal_bound {
+            GoalBound::Time => match optimal4d::to_go(g, Weight::Time, ctl) {
+                Some(t) => Some(t),
+                None => return none(Status::Cancelled),
+            },
+            GoalBound::Length => None,
+        };
+        // The goal term's bound, and T_lb of the deposit.
+        let (goal_go, t_lb) = match &time_go {
+            Some(tg) => (tg, tg.at_start),
+            None => (&len_go, len_go.at_start / fastest_kmh(g)),
+        };
         let state = |cell: usize, l: usize, m: usize| (cell * nl + l) * n + m;
         let (dla, dlo) = g.latlon(g.dest);
         let gc = |c: usize| {
@@ -156,8 +173,8 @@ impl Aco4 {
                     let (mut saw_visited, mut saw_range) = (false, false);
                     cand.clear();
                     let here_go = match prev {
-                        None => time_go.at_start,
-                        Some(m) => time_go.per_state[state(cell, level, m)],
+                        None => goal_go.at_start,
+                        Some(m) => goal_go.per_state[state(cell, level, m)],
                     };
                     for m in 0..n {
                         if !g.turn_ok(prev, m) || !g.long_enough(cell, m) {
@@ -168,7 +185,8 @@ impl Aco4 {
                             saw_visited = true;
                             continue;
                         }
-                        let d2 = dist + g.dist_km(cell, m);
+                        let step_km = g.dist_km(cell, m);
+                        let d2 = dist + step_km;
                         for l2 in g.level_options(level) {
                             if changes + usize::from(l2 != level) > g.spec.max_changes {
                                 continue;
@@ -186,15 +204,19 @@ impl Aco4 {
                                 continue;
                             };
                             let dt = (t2 - t).max(1e-12);
-                            let eta = 1.0 / dt;
+                            // The static ACO's eta: h (17) at the risk of the
+                            // destination when the move arrives, over the
+                            // move's effective ground speed.
+                            let h_km = crate::meteo::difficulty(step_km, g.risk_at(l2, to, t2));
+                            let eta = aco::eta(h_km, step_km / dt);
                             let goal = match p.goal {
                                 GoalMeasure::Path => {
                                     let there = if to == g.dest {
                                         0.0
                                     } else {
-                                        time_go.per_state[state(to, l2, m)]
+                                        goal_go.per_state[state(to, l2, m)]
                                     };
-                                    (p.goal_beta * ((here_go - there) / dt - 1.0)).exp()
+                                    goal_along(p.goal_bound, p.goal_beta, here_go, there, dt, step_km)
                                 }
                                 GoalMeasure::GreatCircle => {
                                     let prog = gc(cell) - gc(to);
@@ -234,16 +256,7 @@ impl Aco4 {
                         break;
                     }
                     let total: f64 = cand.iter().map(|c| c.weight).sum();
-                    let mut r = rng.random::<f64>() * total;
-                    let mut pick = cand.len() - 1;
-                    for (i, c) in cand.iter().enumerate() {
-                        if r < c.weight {
-                            pick = i;
-                            break;
-                        }
-                        r -= c.weight;
-                    }
-                    let c = cand[pick];
+                    let c = cand[roulette(&mut rng, cand.iter().map(|c| c.weight), total, cand.len())];
                     dist += g.dist_km(cell, c.m);
                     changes += usize::from(c.l2 != level);
                     t = c.t2;
@@ -354,6 +367,20 @@ impl Aco4 {
             best: plan.map(|x| x.0),
         }
     }
+}
+
+/// The fastest ground speed of any move on the graph (km/h; 1 if none is
+/// known), for a lower bound on time from a length.
+fn fastest_kmh(g: &TimeGraph) -> f64 {
+    let mut v = f64::NAN;
+    for l in 0..g.n_levels() {
+        for cell in 0..g.n_cells() {
+            for m in 0..g.n_moves {
+                v = v.max(g.fastest_kmh(l, cell, m));
+            }
+        }
+    }
+    if v.is_finite() && v > 0.0 { v } else { 1.0 }
 }
 
 /// ACO on the mission's time-dependent graph behind the planner trait, with

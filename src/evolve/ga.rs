@@ -16,10 +16,14 @@
 //!   clock as ACO's ants do: a move is a candidate only when it is a move at
 //!   the walk's departure from its cell ([`TimeGraph::arrive`]), within the
 //!   turn and change limits, to a cell not visited, with the destination in
-//!   range by the least length to go. P ~ goal / dt with dt the move's time
-//!   at departure and the goal term exp(`init_beta` (decrease of the least
-//!   time to go / dt - 1)) (the static GA's walks use the length to go and
-//!   IIWD's h; on this graph the time is what is known per move). A walk
+//!   range by the least length to go. P ~ goal / h, as the static GA's
+//!   walks: h of formula (17) at the risk of the destination cell at the
+//!   level reached and the move's arrival time, and the goal term
+//!   exp(`init_beta` (decrease of the least time to go / dt - 1)) with dt
+//!   the move's time at departure (`goal_bound = time`, the default: the 4D
+//!   optimum's exact bound), or exp(`init_beta` (decrease of the least
+//!   length to go / move length - 1)) (`goal_bound = length`, as the static
+//!   GA: no reading of the optimum's bound). A walk
 //!   that does not arrive is retried up to `init_tries` times; if fewer
 //!   arrive, the ones that did fill the population; if none do, the run ends
 //!   with no feasible path.
@@ -45,10 +49,10 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::graph::TimeGraph;
-use super::iiwd::Run4;
+use super::iiwd::{Run4, bound_weight, goal_along, goal_bound_label};
 use super::path::{Plan4, evaluate};
 use crate::grid::haversine_km;
-use crate::mission::GaParams;
+use crate::mission::{GaParams, GoalBound};
 use crate::planner::optimal4d::{self, ToGo4, Weight};
 use crate::planner::{Fates, Found, Outcome, Progress, RunCtl, Status};
 
@@ -138,7 +142,9 @@ struct Cand {
 struct Ops<'g> {
     g: &'g TimeGraph,
     p: &'g GaParams,
-    time_go: &'g ToGo4,
+    /// The goal term's bound: the least time to go (the 4D optimum's exact
+    /// bound) or length to go, as `goal_bound` says.
+    goal_go: &'g ToGo4,
     len_go: &'g ToGo4,
     /// Marks of the cells a walk may not enter (stamped).
     used: Vec<u32>,
@@ -197,8 +203,8 @@ impl<'g> Ops<'g> {
         for _ in 0..steps {
             self.cand.clear();
             let here_go = match prev {
-                None => self.time_go.at_start,
-                Some(m) => self.time_go.per_state[self.state(cell, level, m)],
+                None => self.goal_go.at_start,
+                Some(m) => self.goal_go.per_state[self.state(cell, level, m)],
             };
             let here_gc = gc(cell);
             let mut total = 0.0;
@@ -241,16 +247,18 @@ impl<'g> Ops<'g> {
                             let there = if c2 == g.dest {
                                 0.0
                             } else {
-                                self.time_go.per_state[self.state(c2, l2, m)]
+                                self.goal_go.per_state[self.state(c2, l2, m)]
                             };
-                            (beta * ((here_go - there) / dt - 1.0)).exp()
+                            goal_along(self.p.goal_bound, beta, here_go, there, dt, g.dist_km(cell, m))
                         }
                         Toward::Point { .. } => {
                             let progress = ((here_gc - gc(c2)) / g.dist_km(cell, m)).min(1.0);
                             (beta * (progress - 1.0)).exp()
                         }
                     };
-                    let w = goal / dt;
+                    // The static GA's walk weight: goal / h, h of (17) at
+                    // the risk of the destination when the move arrives.
+                    let w = goal / crate::meteo::difficulty(g.dist_km(cell, m), g.risk_at(l2, c2, t2));
                     if !(w.is_finite() && w > 0.0) {
                         continue;
                     }
@@ -427,8 +435,13 @@ impl Ga4 {
     pub fn variant(&self) -> String {
         let p = &self.params;
         format!(
-            "4d, population {}, crossover {}, mutation {}, tournament {}, elite {}",
-            p.population, p.crossover_rate, p.mutation_rate, p.tournament, p.elite
+            "4d, population {}, crossover {}, mutation {}, tournament {}, elite {}, walks by {} over h",
+            p.population,
+            p.crossover_rate,
+            p.mutation_rate,
+            p.tournament,
+            p.elite,
+            goal_bound_label(p.goal_bound)
         )
     }
 
@@ -452,11 +465,15 @@ impl Ga4 {
         if ctl.cancelled() {
             return none(Status::Cancelled);
         }
-        let (Some(time_go), Some(len_go)) = (
-            optimal4d::to_go(g, Weight::Time, ctl),
-            optimal4d::to_go(g, Weight::Length, ctl),
-        ) else {
+        let Some(len_go) = optimal4d::to_go(g, Weight::Length, ctl) else {
             return none(Status::Cancelled);
+        };
+        let time_go = match p.goal_bound {
+            GoalBound::Time => match optimal4d::to_go(g, bound_weight(p.goal_bound), ctl) {
+                Some(t) => Some(t),
+                None => return none(Status::Cancelled),
+            },
+            GoalBound::Length => None,
         };
         let step_max = if p.step_max == 0 {
             4 * (g.rows + g.cols)
@@ -467,7 +484,7 @@ impl Ga4 {
         let mut ops = Ops {
             g,
             p: &p,
-            time_go: &time_go,
+            goal_go: time_go.as_ref().unwrap_or(&len_go),
             len_go: &len_go,
             used: vec![0; g.n_cells()],
             pos: vec![0; g.n_cells()],
@@ -702,7 +719,7 @@ mod tests {
             let mut ops = Ops {
                 g: &g,
                 p: &p,
-                time_go: &time_go,
+                goal_go: &time_go,
                 len_go: &len_go,
                 used: vec![0; g.n_cells()],
                 pos: vec![0; g.n_cells()],

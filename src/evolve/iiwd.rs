@@ -2,7 +2,8 @@
 //! flight levels, or both.
 //!
 //! The drops are the static IIWD's ([`crate::planner::iiwd`]), moving in
-//! lockstep, with the same parameters and formulas (15)-(24); what changes
+//! lockstep, with the same parameters and the same formulas (15)-(24), from
+//! the one module that writes them ([`crate::planner::iwd`]); what changes
 //! is the graph they flow on:
 //!
 //! - A drop carries its clock: it leaves the start at the departure time and
@@ -13,24 +14,34 @@
 //!   limit, and through the range test of `prune`.
 //! - Soil lies on the edges of the level graph: (cell, level, move, level
 //!   reached).
-//! - The time of (22) is the move's time at its departure, and the inverse
-//!   desirability 1/h of (15) becomes 1 / that time (`selection = literal`:
-//!   the time itself).
-//! - The goal term along the least *time* to go (`goal = path`):
+//! - h of (17) takes the risk D of the move's destination cell at the level
+//!   reached and the move's arrival time ([`TimeGraph::risk_at`], the risk
+//!   the path's metric counts there), so the desirability of (15) is 1/h
+//!   (`selection = inverse`) or h (`literal`) as on the frozen grid; vg of
+//!   (22) is the move's effective ground speed, its length over its exact
+//!   time (for a level change that time includes the climb), so the time of
+//!   (22), h / vg, is [1 + exp(-1/D)] times the move's time.
+//! - The goal term (`goal = path`) along the least *time* to go
+//!   (`goal_bound = time`, the default: the 4D optimum's exact bound):
 //!   exp(beta (decrease of the time-to-go bound / move time - 1)), 1 for a
-//!   move along the bound's fastest route at the bound's speed; with
-//!   `goal = great-circle` the decrease of the great-circle distance per km
-//!   flown, as in the static IIWD; `none`, 1.
+//!   move along the bound's fastest route at the bound's speed; or along the
+//!   least *length* to go (`goal_bound = length`, as the frozen grid's
+//!   IIWD: no reading of the optimum's bound): exp(beta (decrease of the
+//!   length to go / move length - 1)); with `goal = great-circle` the
+//!   decrease of the great-circle distance per km flown, as in the static
+//!   IIWD; `none`, 1. The variant string says which.
 //! - The iteration-best drop (earliest arrival) gets the global update (24).
 
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::graph::TimeGraph;
 use super::path::{Plan4, evaluate};
 use crate::grid::haversine_km;
-use crate::mission::{GlobalUpdate, GoalMeasure, IiwdParams, Prune, Selection};
+use crate::mission::{GoalBound, GoalMeasure, IiwdParams, Prune};
+use crate::planner::iwd;
 use crate::planner::optimal4d::{self, ToGo4, Weight};
+use crate::planner::walk::roulette;
 use crate::planner::{Fates, Found, Outcome, Progress, RunCtl, Status};
 
 /// The result of a heuristic on the time-dependent graph.
@@ -82,7 +93,164 @@ struct Cand {
     l2: usize,
     t2: f64,
     edge: usize,
+    /// h of (17) at the risk of the destination when the move arrives.
+    h_km: f64,
+    /// The move's effective ground speed (km/h): length over time.
+    ground_kmh: f64,
+    /// The static part of (15): desirability times the goal term.
     weight: f64,
+}
+
+/// The goal term of a 4D/3D heuristic with `goal = path`: exp(beta
+/// (decrease of the bound to go / the move's cost - 1)), where the bound and
+/// the cost are the time (`goal_bound = time`, the 4D optimum's exact
+/// bound, per the move's time) or the length (`goal_bound = length`, per
+/// the move's length, as on the frozen grid). 1 for a move along the
+/// bound's best route at the bound's rate.
+pub(crate) fn goal_along(bound: GoalBound, beta: f64, here: f64, there: f64, dt_h: f64, dist_km: f64) -> f64 {
+    let cost = match bound {
+        GoalBound::Time => dt_h,
+        GoalBound::Length => dist_km,
+    };
+    (beta * ((here - there) / cost - 1.0)).exp()
+}
+
+/// The words a variant string uses for a goal term along a bound.
+pub(crate) fn goal_bound_label(bound: GoalBound) -> &'static str {
+    match bound {
+        GoalBound::Time => "goal time-to-go (the 4D optimum's exact bound)",
+        GoalBound::Length => "goal length-to-go (no exact time bound)",
+    }
+}
+
+/// Which weight the goal term's bound is.
+pub(crate) fn bound_weight(bound: GoalBound) -> Weight {
+    match bound {
+        GoalBound::Time => Weight::Time,
+        GoalBound::Length => Weight::Length,
+    }
+}
+
+/// What a drop's moves are drawn with: the graph, the parameters and the
+/// bounds to go the run computed.
+struct Field<'a> {
+    g: &'a TimeGraph,
+    p: &'a IiwdParams,
+    /// The goal term's bound (`goal = path`).
+    goal_go: Option<&'a ToGo4>,
+    /// The least length to go (`prune = exact`).
+    len_go: Option<&'a ToGo4>,
+}
+
+impl Field<'_> {
+    fn state(&self, cell: usize, l: usize, m: usize) -> usize {
+        (cell * self.g.n_levels() + l) * self.g.n_moves + m
+    }
+
+    fn gc(&self, c: usize) -> f64 {
+        let (dla, dlo) = self.g.latlon(self.g.dest);
+        let (la, lo) = self.g.latlon(c);
+        haversine_km(la, lo, dla, dlo)
+    }
+
+    /// The candidate moves of drop `d` (`visited` its cells) with the
+    /// static part of (15) each, into `cand`; the drop's fate when there
+    /// are none.
+    fn candidates(&self, d: &Drop4, visited: &[bool], cand: &mut Vec<Cand>) -> Option<Fate> {
+        let (g, p) = (self.g, self.p);
+        let (mut saw_visited, mut saw_range) = (false, false);
+        cand.clear();
+        let here_go = self.goal_go.map(|tg| match d.prev_move {
+            None => tg.at_start,
+            Some(m) => tg.per_state[self.state(d.cell, d.level, m)],
+        });
+        for m in 0..g.n_moves {
+            if !g.turn_ok(d.prev_move, m) || !g.long_enough(d.cell, m) {
+                continue;
+            }
+            let Some(to) = g.step(d.cell, m) else { continue };
+            if visited[to] {
+                saw_visited = true;
+                continue;
+            }
+            let dist = g.dist_km(d.cell, m);
+            let d2 = d.dist_km + dist;
+            for l2 in g.level_options(d.level) {
+                if d.changes + usize::from(l2 != d.level) > g.spec.max_changes {
+                    continue;
+                }
+                let rest = match p.prune {
+                    Prune::Exact if to == g.dest => 0.0,
+                    Prune::Exact => self.len_go.map_or(0.0, |lg| lg.per_state[self.state(to, l2, m)]),
+                    Prune::GreatCircle => self.gc(to),
+                    Prune::None => 0.0,
+                };
+                if d2 + rest > g.l_max_km {
+                    saw_range = true;
+                    continue;
+                }
+                let Some(t2) = g.arrive(d.level, d.cell, m, l2, d.t) else {
+                    continue;
+                };
+                let dt = (t2 - d.t).max(1e-12);
+                // (17) at the risk of the destination when the move arrives.
+                let h_km = iwd::difficulty(dist, g.risk_at(l2, to, t2));
+                let goal = match (p.goal, here_go, self.goal_go) {
+                    (GoalMeasure::Path, Some(h), Some(tg)) => {
+                        let there = if to == g.dest {
+                            0.0
+                        } else {
+                            tg.per_state[self.state(to, l2, m)]
+                        };
+                        goal_along(p.goal_bound, p.goal_beta, h, there, dt, dist)
+                    }
+                    (GoalMeasure::GreatCircle, _, _) => {
+                        let prog = self.gc(d.cell) - self.gc(to);
+                        (p.goal_beta * (prog / dist - 1.0)).exp()
+                    }
+                    _ => 1.0,
+                };
+                let w = iwd::desirability(p.selection, h_km) * goal;
+                if !(w.is_finite() && w > 0.0) {
+                    continue;
+                }
+                cand.push(Cand {
+                    m,
+                    to,
+                    l2,
+                    t2,
+                    edge: Iiwd4::edge(g, d.level, d.cell, m, l2),
+                    h_km,
+                    ground_kmh: dist / dt,
+                    weight: w,
+                });
+            }
+        }
+        if !cand.is_empty() {
+            None
+        } else if saw_visited {
+            Some(Fate::Revisit)
+        } else if saw_range {
+            Some(Fate::Range)
+        } else {
+            Some(Fate::DeadEnd)
+        }
+    }
+}
+
+/// The unnormalised probabilities (15)-(16) of the candidates, in order,
+/// into `out`; returns their sum.
+fn selection_weights(p: &IiwdParams, soil: &[f64], cand: &[Cand], out: &mut Vec<f64>) -> f64 {
+    let min_soil = cand.iter().map(|c| soil[c.edge]).fold(f64::INFINITY, f64::min);
+    let shift = iwd::soil_shift(min_soil);
+    out.clear();
+    let mut total = 0.0;
+    for c in cand {
+        let w = c.weight * iwd::soil_factor(p, soil[c.edge], shift);
+        total += w;
+        out.push(w);
+    }
+    total
 }
 
 impl Iiwd4 {
@@ -93,7 +261,7 @@ impl Iiwd4 {
     pub fn variant(&self) -> String {
         let p = &self.params;
         let goal = match p.goal {
-            GoalMeasure::Path => "goal time-to-go",
+            GoalMeasure::Path => goal_bound_label(p.goal_bound),
             GoalMeasure::GreatCircle => "goal great-circle",
             GoalMeasure::None => "no goal",
         };
@@ -102,7 +270,11 @@ impl Iiwd4 {
             Prune::GreatCircle => "prune great-circle",
             Prune::None => "prune none",
         };
-        format!("4d, preset {}, {goal}, {prune}", p.preset.name())
+        let sel = match p.selection {
+            crate::mission::Selection::Inverse => "1/h",
+            crate::mission::Selection::Literal => "h",
+        };
+        format!("4d, preset {}, {goal}, {prune}, {sel}", p.preset.name())
     }
 
     /// Soil index of the move from (cell, l1) by m to l2.
@@ -111,41 +283,26 @@ impl Iiwd4 {
         ((l1 * g.n_cells() + cell) * g.n_moves + m) * 3 + dl
     }
 
-    /// Runs on `g` with `seed`.
-    pub fn plan(&self, g: &TimeGraph, seed: u64, ctl: &mut RunCtl<'_>) -> Run4 {
-        let p = self.params.clone();
-        let n = g.n_moves;
-        let nl = g.n_levels();
-        let n_edges = g.n_levels() * g.n_cells() * n * 3;
-        let mut soil = vec![p.soil_init; n_edges];
-        let need_time = p.goal == GoalMeasure::Path;
-        let need_len = p.prune == Prune::Exact;
-        let time_go: Option<ToGo4> = if need_time {
-            optimal4d::to_go(g, Weight::Time, ctl)
+    /// The bounds to go a run needs: the goal term's and the exact filter's
+    /// (`None` when cancelled).
+    #[allow(clippy::type_complexity)]
+    fn bounds(&self, g: &TimeGraph, ctl: &RunCtl<'_>) -> Option<(Option<ToGo4>, Option<ToGo4>)> {
+        let p = &self.params;
+        let goal_go = if p.goal == GoalMeasure::Path {
+            Some(optimal4d::to_go(g, bound_weight(p.goal_bound), ctl)?)
         } else {
             None
         };
-        let len_go: Option<ToGo4> = if need_len {
-            optimal4d::to_go(g, Weight::Length, ctl)
+        let len_go = if p.prune == Prune::Exact {
+            Some(optimal4d::to_go(g, Weight::Length, ctl)?)
         } else {
             None
         };
-        if (need_time && time_go.is_none()) || (need_len && len_go.is_none()) {
-            return self.none(Status::Cancelled, 0, Fates::default());
-        }
-        let state = |cell: usize, l: usize, m: usize| (cell * nl + l) * n + m;
-        let (dla, dlo) = g.latlon(g.dest);
-        let gc = |c: usize| {
-            let (la, lo) = g.latlon(c);
-            haversine_km(la, lo, dla, dlo)
-        };
-        let step_max = if p.step_max == 0 {
-            4 * (g.rows + g.cols)
-        } else {
-            p.step_max
-        };
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let fresh = Drop4 {
+        Some((goal_go, len_go))
+    }
+
+    fn fresh(&self, g: &TimeGraph) -> Drop4 {
+        Drop4 {
             cell: g.start,
             level: g.spec.start_level,
             prev_move: None,
@@ -153,14 +310,61 @@ impl Iiwd4 {
             t: g.spec.depart_h,
             dist_km: 0.0,
             path: vec![(g.start, g.spec.start_level)],
-            velocity: p.v_ini,
-            soil: p.soil_iwd_init,
+            velocity: self.params.v_ini,
+            soil: self.params.soil_iwd_init,
             edges: Vec::new(),
             fate: None,
+        }
+    }
+
+    /// The probabilities (15)-(16) of a fresh drop's first moves, as
+    /// (move, level reached, probability), with soil `soil_init` on every
+    /// edge, from the same pieces a run draws with.
+    #[cfg(test)]
+    fn first_step_probabilities(&self, g: &TimeGraph) -> Vec<(usize, usize, f64)> {
+        let ctl = RunCtl::default();
+        let (goal_go, len_go) = self.bounds(g, &ctl).expect("not cancelled");
+        let field = Field {
+            g,
+            p: &self.params,
+            goal_go: goal_go.as_ref(),
+            len_go: len_go.as_ref(),
         };
+        let mut visited = vec![false; g.n_cells()];
+        visited[g.start] = true;
+        let mut cand = Vec::new();
+        field.candidates(&self.fresh(g), &visited, &mut cand);
+        let soil = vec![self.params.soil_init; g.n_levels() * g.n_cells() * g.n_moves * 3];
+        let mut w = Vec::new();
+        let total = selection_weights(&self.params, &soil, &cand, &mut w);
+        cand.iter().zip(w).map(|(c, x)| (c.m, c.l2, x / total)).collect()
+    }
+
+    /// Runs on `g` with `seed`.
+    pub fn plan(&self, g: &TimeGraph, seed: u64, ctl: &mut RunCtl<'_>) -> Run4 {
+        let p = self.params.clone();
+        let n_edges = g.n_levels() * g.n_cells() * g.n_moves * 3;
+        let mut soil = vec![p.soil_init; n_edges];
+        let Some((goal_go, len_go)) = self.bounds(g, ctl) else {
+            return self.none(Status::Cancelled, 0, Fates::default());
+        };
+        let field = Field {
+            g,
+            p: &p,
+            goal_go: goal_go.as_ref(),
+            len_go: len_go.as_ref(),
+        };
+        let step_max = if p.step_max == 0 {
+            4 * (g.rows + g.cols)
+        } else {
+            p.step_max
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let fresh = self.fresh(g);
         let mut drops = vec![fresh.clone(); p.n_iwd];
         let mut visited = vec![vec![false; g.n_cells()]; p.n_iwd];
         let mut cand: Vec<Cand> = Vec::new();
+        let mut probs: Vec<f64> = Vec::new();
         let mut best_t = vec![f64::INFINITY; p.n_iwd];
         // (arrival, path, iteration) of the best drop so far.
         let mut best: Option<Best> = None;
@@ -184,117 +388,18 @@ impl Iiwd4 {
                         continue;
                     }
                     flowing = true;
-                    let d = &drops[k];
-                    let (mut saw_visited, mut saw_range) = (false, false);
-                    cand.clear();
-                    let here_go = time_go.as_ref().map(|tg| match d.prev_move {
-                        None => tg.at_start,
-                        Some(m) => tg.per_state[state(d.cell, d.level, m)],
-                    });
-                    for m in 0..n {
-                        if !g.turn_ok(d.prev_move, m) || !g.long_enough(d.cell, m) {
-                            continue;
-                        }
-                        let Some(to) = g.step(d.cell, m) else { continue };
-                        if visited[k][to] {
-                            saw_visited = true;
-                            continue;
-                        }
-                        let d2 = d.dist_km + g.dist_km(d.cell, m);
-                        for l2 in g.level_options(d.level) {
-                            if d.changes + usize::from(l2 != d.level) > g.spec.max_changes {
-                                continue;
-                            }
-                            let rest = match p.prune {
-                                Prune::Exact if to == g.dest => 0.0,
-                                Prune::Exact => len_go.as_ref().map_or(0.0, |lg| lg.per_state[state(to, l2, m)]),
-                                Prune::GreatCircle => gc(to),
-                                Prune::None => 0.0,
-                            };
-                            if d2 + rest > g.l_max_km {
-                                saw_range = true;
-                                continue;
-                            }
-                            let Some(t2) = g.arrive(d.level, d.cell, m, l2, d.t) else {
-                                continue;
-                            };
-                            let dt = (t2 - d.t).max(1e-12);
-                            let desirability = match p.selection {
-                                Selection::Inverse => 1.0 / dt,
-                                Selection::Literal => dt,
-                            };
-                            let goal = match (p.goal, here_go, time_go.as_ref()) {
-                                (GoalMeasure::Path, Some(h), Some(tg)) => {
-                                    let there = if to == g.dest {
-                                        0.0
-                                    } else {
-                                        tg.per_state[state(to, l2, m)]
-                                    };
-                                    (p.goal_beta * ((h - there) / dt - 1.0)).exp()
-                                }
-                                (GoalMeasure::GreatCircle, _, _) => {
-                                    let prog = gc(d.cell) - gc(to);
-                                    (p.goal_beta * (prog / g.dist_km(d.cell, m) - 1.0)).exp()
-                                }
-                                _ => 1.0,
-                            };
-                            let w = desirability * goal;
-                            if !(w.is_finite() && w > 0.0) {
-                                continue;
-                            }
-                            cand.push(Cand {
-                                m,
-                                to,
-                                l2,
-                                t2,
-                                edge: Self::edge(g, d.level, d.cell, m, l2),
-                                weight: w,
-                            });
-                        }
-                    }
-                    let d = &mut drops[k];
-                    if cand.is_empty() {
-                        d.fate = Some(if saw_visited {
-                            Fate::Revisit
-                        } else if saw_range {
-                            Fate::Range
-                        } else {
-                            Fate::DeadEnd
-                        });
+                    if let Some(fate) = field.candidates(&drops[k], &visited[k], &mut cand) {
+                        drops[k].fate = Some(fate);
                         continue;
                     }
-                    // (16): shift by the least soil when it is negative; (15).
-                    let min_soil = cand.iter().map(|c| soil[c.edge]).fold(f64::INFINITY, f64::min);
-                    let shift = if min_soil < 0.0 { min_soil } else { 0.0 };
-                    let mut total = 0.0;
-                    for c in cand.iter_mut() {
-                        let f = if p.use_soil {
-                            1.0 / (p.epsilon + (soil[c.edge] - shift))
-                        } else {
-                            1.0
-                        };
-                        c.weight *= f;
-                        total += c.weight;
-                    }
-                    let mut r = rng.random::<f64>() * total;
-                    let mut pick = cand.len() - 1;
-                    for (i, c) in cand.iter().enumerate() {
-                        if r < c.weight {
-                            pick = i;
-                            break;
-                        }
-                        r -= c.weight;
-                    }
-                    let c = cand[pick];
-                    let s = soil[c.edge];
-                    // (19)
-                    d.velocity += p.a_v / (p.b_v + p.c_v * s * s);
-                    // (22) on the move's time at its departure, then (21)
-                    let time = c.t2 - d.t;
-                    let delta = p.a_s / (p.b_s + p.c_s * time * time);
-                    // (20), (23)
-                    soil[c.edge] = (1.0 - p.rho_n) * s - p.rho_n * delta;
-                    d.soil += delta;
+                    let total = selection_weights(&p, &soil, &cand, &mut probs);
+                    let c = cand[roulette(&mut rng, probs.iter().copied(), total, cand.len())];
+                    let d = &mut drops[k];
+                    // (19)-(23) with h (17) and the effective speed (22).
+                    let f = iwd::flow(&p, d.velocity, d.soil, soil[c.edge], c.h_km, c.ground_kmh);
+                    d.velocity = f.velocity;
+                    d.soil = f.drop_soil;
+                    soil[c.edge] = f.edge_soil;
                     d.dist_km += g.dist_km(d.cell, c.m);
                     d.changes += usize::from(c.l2 != d.level);
                     d.t = c.t2;
@@ -338,16 +443,8 @@ impl Iiwd4 {
             if let Some(k) = it_best {
                 let d = &drops[k];
                 // (24) on the iteration-best drop's edges.
-                let n_ib = d.path.len() as f64;
                 for &e in &d.edges {
-                    soil[e] = match p.global_update {
-                        GlobalUpdate::Paper => {
-                            let nn = p.n_iwd as f64;
-                            let scale = if p.n_iwd > 1 { 2.0 / (nn * (nn - 1.0)) } else { 1.0 };
-                            (1.0 - p.rho) * soil[e] + p.rho * scale * d.soil
-                        }
-                        GlobalUpdate::Shah2009 => (1.0 + p.rho) * soil[e] - p.rho * d.soil / (n_ib - 1.0).max(1.0),
-                    };
+                    soil[e] = iwd::global_soil(&p, soil[e], d.soil, d.path.len());
                 }
                 if best.as_ref().is_none_or(|b| d.t < b.0) {
                     best = Some((d.t, d.path.clone(), it));
@@ -462,3 +559,6 @@ impl crate::planner::Planner for Iiwd4Planner {
         }
     }
 }
+
+#[cfg(test)]
+mod tests;

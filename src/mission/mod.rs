@@ -19,8 +19,8 @@ mod planners;
 
 use plain::*;
 pub use planners::{
-    AcoParams, Deposit, GaParams, GlobalUpdate, GoalMeasure, IiwdParams, OptimalParams, Preset, Prune, QlearnParams,
-    Selection,
+    AcoParams, Deposit, GaParams, GlobalUpdate, GoalBound, GoalMeasure, IiwdParams, OptimalParams, Preset, Prune,
+    QlearnParams, Selection,
 };
 
 use crate::geo::Bounds;

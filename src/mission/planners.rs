@@ -36,6 +36,20 @@ pub enum GoalMeasure {
     None,
 }
 
+/// What a 4D/3D heuristic's goal term along the graph (`goal = "path"`, and
+/// GA's walks) measures progress on; the frozen grid's planners always use
+/// the length.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GoalBound {
+    /// The least time to go: the 4D optimum's exact bound (default).
+    #[default]
+    Time,
+    /// The least length to go, as on the frozen grid: no reading of the
+    /// optimum's bound, so a comparison measures the algorithm.
+    Length,
+}
+
 /// Which IIWD a mission starts from; the mission's own keys override it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -143,6 +157,8 @@ iiwd_params! {
     /// `great-circle` (straight-line distance, blind to obstacles) or
     /// `none` (no goal-directed term, paper).
     goal: GoalMeasure,
+    /// On the time-dependent graph: `time` or `length` ([`GoalBound`]).
+    goal_bound: GoalBound,
     /// The range test of the candidate moves: `exact` (wxplan),
     /// `great-circle` or `none` (the distance flown so far, paper).
     prune: Prune,
@@ -177,6 +193,7 @@ impl IiwdParams {
             selection: Selection::Inverse,
             goal_beta: 8.0,
             goal: GoalMeasure::Path,
+            goal_bound: GoalBound::Time,
             prune: Prune::Exact,
             step_max: 0,
             use_soil: true,
@@ -265,6 +282,8 @@ pub struct AcoParams {
     /// How progress toward the destination is measured, as IIWD's `goal`.
     /// Default `path`.
     pub goal: GoalMeasure,
+    /// On the time-dependent graph: `time` or `length` ([`GoalBound`]).
+    pub goal_bound: GoalBound,
     /// Evaporation rate per iteration, 0..1. Default 0.1.
     pub rho: f64,
     /// Deposit scale: the depositing ant adds q * T_lb / T on each edge of
@@ -292,6 +311,7 @@ impl Default for AcoParams {
             beta: 2.0,
             goal_beta: 8.0,
             goal: GoalMeasure::Path,
+            goal_bound: GoalBound::Time,
             rho: 0.1,
             q: 1.0,
             tau_init: 1.0,
@@ -327,6 +347,8 @@ pub struct GaParams {
     pub init_beta: f64,
     /// Walks tried per individual of the first population. Default 20.
     pub init_tries: usize,
+    /// On the time-dependent graph: `time` or `length` ([`GoalBound`]).
+    pub goal_bound: GoalBound,
     /// Most moves of a walk of the first population; 0 picks 4 (rows + cols).
     pub step_max: usize,
 }
@@ -343,6 +365,7 @@ impl Default for GaParams {
             segment_max: 8,
             init_beta: 8.0,
             init_tries: 20,
+            goal_bound: GoalBound::Time,
             step_max: 0,
         }
     }

@@ -57,6 +57,15 @@ impl Aco {
     }
 }
 
+/// The desirability eta of a move: 1 / (h / vg), its flight time weighted
+/// by risk as formula (17) weights its length (`h_km` of (17), `ground_kmh`
+/// the move's ground speed). The 4D/3D ACO ([`crate::evolve::aco`]) calls
+/// it too.
+#[inline]
+pub(crate) fn eta(h_km: f64, ground_kmh: f64) -> f64 {
+    ground_kmh / h_km
+}
+
 impl Planner for Aco {
     fn name(&self) -> &'static str {
         "aco"
@@ -74,7 +83,7 @@ impl Planner for Aco {
         for cell in 0..grid.n_cells() {
             for m in 0..n {
                 if let Some(e) = grid.edge(cell, m) {
-                    let eta = e.ground_kmh / e.h_km;
+                    let eta = eta(e.h_km, e.ground_kmh);
                     fixed[cell * n + m] *= if p.beta == 1.0 { eta } else { eta.powf(p.beta) };
                 }
             }

@@ -1,4 +1,6 @@
-//! Improved intelligent water drops (IIWD), the paper's formulas (15)-(24).
+//! Improved intelligent water drops (IIWD), the paper's formulas (15)-(24),
+//! on the frozen grid. The formulas themselves are written once, in
+//! [`super::iwd`], which the 4D/3D IIWD ([`crate::evolve::iiwd`]) calls too.
 //!
 //! Each iteration releases `n_iwd` drops at the start. As Algorithm 1 of the
 //! paper does, the drops move in lockstep: at every step each drop still
@@ -42,6 +44,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::bounds::{self, ToGo};
+use super::iwd;
 use super::walk::{self, Fate, Moves, Step, VisitCounts, Visits, roulette};
 use super::{Fates, Found, Outcome, Planner, Progress, RunCtl, Status};
 use crate::grid::{Edge, PlanningGrid};
@@ -176,16 +179,11 @@ impl WaterDrop {
     /// Moves along `e` (move `m`), updating the drop's velocity (19), the
     /// edge's soil `edge_soil` (20)-(22) and the drop's soil (23).
     pub fn flow(&mut self, p: &IiwdParams, m: usize, e: &Edge, edge_soil: &mut f64) {
-        let s = *edge_soil;
-        // (19)
-        self.velocity += p.a_v / (p.b_v + p.c_v * s * s);
-        // (22), in hours, then (21)
-        let t = e.h_km / e.ground_kmh;
-        let delta = p.a_s / (p.b_s + p.c_s * t * t);
-        // (20)
-        *edge_soil = (1.0 - p.rho_n) * s - p.rho_n * delta;
-        // (23)
-        self.soil += delta;
+        // (19)-(23) with h (17) of the edge and its ground speed (22).
+        let f = iwd::flow(p, self.velocity, self.soil, *edge_soil, e.h_km, e.ground_kmh);
+        self.velocity = f.velocity;
+        *edge_soil = f.edge_soil;
+        self.soil = f.drop_soil;
         self.dist_km += e.dist_km;
         self.time_h += e.time_h;
         self.prev_move = Some(m);
@@ -200,7 +198,7 @@ fn uses_exact_search(p: &IiwdParams) -> bool {
     p.prune == Prune::Exact || p.goal == GoalMeasure::Path
 }
 
-/// The unnormalised probabilities of formulas (15)-(16) for the candidate
+/// The unnormalised probabilities of formulas (15)-(16) ([`iwd`]) for the candidate
 /// moves `cand` out of `cell`, in candidate order, into `out`; returns their
 /// sum. `weight` is the static part per directed edge ([`static_weights`]).
 pub(crate) fn selection_weights(
@@ -216,43 +214,28 @@ pub(crate) fn selection_weights(
         .iter()
         .map(|c| soil[cell * n_moves + c.m])
         .fold(f64::INFINITY, f64::min);
-    // (16): shift by the least soil when it is negative.
-    let shift = if min_soil < 0.0 { min_soil } else { 0.0 };
+    let shift = iwd::soil_shift(min_soil);
     let mut total = 0.0;
     out.clear();
     for c in cand {
         let ei = cell * n_moves + c.m;
-        // (15): f = 1 / (epsilon + g(soil)).
-        let f = if p.use_soil {
-            1.0 / (p.epsilon + (soil[ei] - shift))
-        } else {
-            1.0
-        };
-        let w = f * weight[ei];
+        let w = iwd::soil_factor(p, soil[ei], shift) * weight[ei];
         total += w;
         out.push(w);
     }
     total
 }
 
-/// The global soil update (24) on the edges of `path` (the iteration-best
+/// The global soil update (24) ([`iwd::global_soil`]) on the edges of `path` (the iteration-best
 /// drop's, which carried `drop_soil`), in the `paper` or `shah2009` form.
 pub(crate) fn global_update(p: &IiwdParams, grid: &PlanningGrid, soil: &mut [f64], path: &[usize], drop_soil: f64) {
     let n_moves = grid.n_moves();
-    let n_ib = path.len() as f64;
     for w in path.windows(2) {
         let Some(m) = grid.move_between(w[0], w[1]) else {
             continue;
         };
         let ei = w[0] * n_moves + m;
-        soil[ei] = match p.global_update {
-            GlobalUpdate::Paper => {
-                let n = p.n_iwd as f64;
-                let scale = if p.n_iwd > 1 { 2.0 / (n * (n - 1.0)) } else { 1.0 };
-                (1.0 - p.rho) * soil[ei] + p.rho * scale * drop_soil
-            }
-            GlobalUpdate::Shah2009 => (1.0 + p.rho) * soil[ei] - p.rho * drop_soil / (n_ib - 1.0).max(1.0),
-        };
+        soil[ei] = iwd::global_soil(p, soil[ei], drop_soil, path.len());
     }
 }
 
@@ -487,11 +470,7 @@ pub(crate) fn static_weights(grid: &PlanningGrid, p: &IiwdParams, go: Option<&To
     for cell in 0..grid.n_cells() {
         for m in 0..n {
             let Some(e) = grid.edge(cell, m) else { continue };
-            let desirability = match p.selection {
-                Selection::Inverse => 1.0 / e.h_km,
-                Selection::Literal => e.h_km,
-            };
-            w[cell * n + m] *= desirability;
+            w[cell * n + m] *= iwd::desirability(p.selection, e.h_km);
         }
     }
     w

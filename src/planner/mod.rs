@@ -10,6 +10,7 @@ pub mod aco;
 pub mod bounds;
 pub mod ga;
 pub mod iiwd;
+pub mod iwd;
 pub mod limits;
 pub mod optimal;
 pub mod optimal4d;
