@@ -38,7 +38,7 @@ use rand_chacha::ChaCha8Rng;
 use super::graph::TimeGraph;
 use super::path::{Plan4, evaluate};
 use crate::grid::haversine_km;
-use crate::mission::{GoalBound, GoalMeasure, IiwdParams, Prune};
+use crate::mission::{GoalBound, GoalMeasure, IiwdParams, Prune, Selection};
 use crate::planner::iwd;
 use crate::planner::optimal4d::{self, ToGo4, Weight};
 use crate::planner::walk::roulette;
@@ -271,8 +271,8 @@ impl Iiwd4 {
             Prune::None => "prune none",
         };
         let sel = match p.selection {
-            crate::mission::Selection::Inverse => "1/h",
-            crate::mission::Selection::Literal => "h",
+            Selection::Inverse => "1/h",
+            Selection::Literal => "h",
         };
         format!("4d, preset {}, {goal}, {prune}, {sel}", p.preset.name())
     }
