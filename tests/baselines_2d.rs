@@ -143,7 +143,7 @@ fn the_2d_planners_reproduce_the_recorded_subset() {
 }
 
 #[test]
-#[ignore = "every recorded run: several minutes of CPU; run with --ignored"]
+#[ignore = "every recorded run: about 45 s of CPU in the test profile; run with --ignored"]
 fn the_2d_planners_reproduce_every_recorded_run() {
     let (checked, bad) = check(|_| true);
     assert!(bad.is_empty(), "{} of {checked} differ:\n{}", bad.len(), bad.join("\n"));
