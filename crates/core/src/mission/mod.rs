@@ -22,8 +22,8 @@ pub mod planning;
 
 use plain::*;
 pub use planners::{
-    AcoParams, Deposit, GaParams, GlobalUpdate, GoalMeasure, IiwdParams, OptimalParams, Preset, Prune, QlearnParams,
-    Selection,
+    AcoParams, Deposit, GaParams, GlobalUpdate, GoalBound, GoalMeasure, IiwdParams, OptimalParams, Preset, Prune,
+    QlearnParams, Selection,
 };
 
 use crate::geo::Bounds;
