@@ -301,6 +301,11 @@ fn a_horizon_shorter_than_the_flight_is_refused_with_the_figures() {
         Err(e) => e,
     };
     assert!(
+        matches!(err, build::BuildError::HorizonTooShort { left_h, .. } if (left_h - 6.0).abs() < 1e-9),
+        "{err:?}"
+    );
+    let err = err.to_string();
+    assert!(
         err.contains("forecast horizon is shorter than the flight") && err.contains("6.0 h"),
         "{err}"
     );

@@ -21,6 +21,7 @@ use wxplan::mission::Mission;
 use wxplan::planner::{Algorithm, Fates, Found, Outcome, Planner, Progress, RunCtl, Status};
 use wxplan::tui::{self, Engine, PlannerFactory, Prepared, Runtime, World};
 use wxplan::ui::{self, MapGeom, Theme};
+use wxplan::world::WorldError;
 
 pub fn t0() -> DateTime<Utc> {
     DateTime::parse_from_rfc3339("2020-05-26T00:00:00Z")
@@ -111,11 +112,11 @@ impl World for FixtureWorld {
             .collect()
     }
 
-    fn weather_grid(&self, product: usize, _altitude_m: f64) -> Result<Arc<PlanningGrid>, String> {
-        self.grids
-            .get(product)
-            .cloned()
-            .ok_or_else(|| format!("no product {product}"))
+    fn weather_grid(&self, product: usize, _altitude_m: f64) -> Result<Arc<PlanningGrid>, WorldError> {
+        self.grids.get(product).cloned().ok_or(WorldError::NoProduct {
+            product,
+            count: self.grids.len(),
+        })
     }
 }
 

@@ -335,7 +335,7 @@ fn products_used(g: &TimeGraph, plan: Option<&Plan4>) -> Vec<ProductUsed> {
 }
 
 /// The grid of a weather product (source index) at an altitude.
-pub type GridAt<'a> = dyn Fn(usize, f64) -> Result<Arc<PlanningGrid>, String> + 'a;
+pub type GridAt<'a> = dyn Fn(usize, f64) -> Result<Arc<PlanningGrid>, crate::world::WorldError> + 'a;
 
 /// What [`flight_of`] turns into a route and its waypoints.
 pub struct FlightOf<'a> {
@@ -422,7 +422,7 @@ fn timed_grid(f: &FlightOf<'_>, timing: &[Point4]) -> Result<(PlanningGrid, Vec<
         ));
     }
     let (levels, _) = crate::evolve::levels(m);
-    let products = build::products(m, f.valid_times)?;
+    let products = build::products(m, f.valid_times).map_err(|e| e.to_string())?;
     let frozen = m.planning.weather == crate::evolve::WeatherMode::Frozen;
     let at = |t: f64| products.partition_point(|p| p.1 <= t).saturating_sub(1);
     let until = |t: f64| {
@@ -440,7 +440,7 @@ fn timed_grid(f: &FlightOf<'_>, timing: &[Point4]) -> Result<(PlanningGrid, Vec<
         let z = *levels
             .get(l)
             .ok_or_else(|| format!("the plan flies level {l}, the mission has {}", levels.len()))?;
-        let g = (f.grid_at)(products[k].0, z)?;
+        let g = (f.grid_at)(products[k].0, z).map_err(|e| e.to_string())?;
         if g.n_cells() != f.base.n_cells() {
             return Err("the weather's grids do not match the plan's grid".into());
         }

@@ -114,7 +114,9 @@ fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) ->
     // The weather is the forecast issued at this day's take-off.
     let grid = world::open_weather_at(mission, takeoff, alt)
         .map_err(|e| format!("{e:#}"))
-        .and_then(|source| world::mission_grid(mission, source.as_ref(), source.product_at(takeoff), alt));
+        .and_then(|source| {
+            world::mission_grid(mission, source.as_ref(), source.product_at(takeoff), alt).map_err(|e| e.to_string())
+        });
     let g = match grid {
         Ok(g) => g,
         Err(note) => {

@@ -52,6 +52,24 @@ impl GridKey {
     }
 }
 
+/// Why a world has no grid at a product and altitude.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum WorldError {
+    /// The grid cannot be built; `origin` names the mission file.
+    #[error("{origin}: {error}")]
+    Grid {
+        origin: String,
+        #[source]
+        error: GridError,
+    },
+    /// The world holds no such product.
+    #[error("no product {product}: the weather has {count}")]
+    NoProduct { product: usize, count: usize },
+    /// There is no weather to build grids from (a console without a world).
+    #[error("no weather to fly the plan's levels and times in")]
+    NoWeather,
+}
+
 /// Where grids come from: the mission's weather, or a test's fixture.
 pub trait World: Send + Sync {
     /// Valid times of the forecast products.
@@ -59,7 +77,7 @@ pub trait World: Send + Sync {
 
     /// The grid of the weather alone at a product and altitude, before
     /// operator hazards.
-    fn weather_grid(&self, product: usize, altitude_m: f64) -> Result<Arc<PlanningGrid>, String>;
+    fn weather_grid(&self, product: usize, altitude_m: f64) -> Result<Arc<PlanningGrid>, WorldError>;
 
     /// What the weather source says about itself, if there is one.
     fn info(&self) -> Option<SourceInfo> {
@@ -81,7 +99,7 @@ pub trait World: Send + Sync {
     /// The grid a run plans on: the weather's at a product and altitude,
     /// with the operator's hazards (cell indices; those off the grid are
     /// ignored) closed.
-    fn grid(&self, product: usize, altitude_m: f64, hazards: &[usize]) -> Result<Arc<PlanningGrid>, String> {
+    fn grid(&self, product: usize, altitude_m: f64, hazards: &[usize]) -> Result<Arc<PlanningGrid>, WorldError> {
         let base = self.weather_grid(product, altitude_m)?;
         if hazards.is_empty() {
             return Ok(base);
@@ -157,8 +175,11 @@ pub fn mission_grid(
     source: &dyn WeatherSource,
     product: usize,
     altitude_m: f64,
-) -> Result<PlanningGrid, String> {
-    build_grid(mission, source, product, altitude_m, true).map_err(|e| format!("{}: {e}", mission.origin()))
+) -> Result<PlanningGrid, WorldError> {
+    build_grid(mission, source, product, altitude_m, true).map_err(|error| WorldError::Grid {
+        origin: mission.origin(),
+        error,
+    })
 }
 
 /// The grids of a mission under its weather source, cached.
@@ -207,7 +228,7 @@ impl World for MissionWorld {
         Some(&self.mission)
     }
 
-    fn weather_grid(&self, product: usize, altitude_m: f64) -> Result<Arc<PlanningGrid>, String> {
+    fn weather_grid(&self, product: usize, altitude_m: f64) -> Result<Arc<PlanningGrid>, WorldError> {
         let key = GridKey::new(product, altitude_m, []);
         if let Some(g) = lock(&self.cache).get(&key) {
             return Ok(g.clone());
@@ -216,6 +237,16 @@ impl World for MissionWorld {
         lock(&self.cache).insert(key, g.clone());
         Ok(g)
     }
+}
+
+/// A run the memory budget refuses, said as the console says it (the
+/// short form of [`crate::planner::limits::OverBudget`]: what and the limit
+/// first, naming the mission file).
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{}", .over.short(.origin))]
+pub struct MemoryRefusal {
+    pub origin: String,
+    pub over: crate::planner::limits::OverBudget,
 }
 
 /// What the console plans with.
@@ -233,7 +264,7 @@ impl Engine {
     /// memory (the estimate before anything is allocated; the message says
     /// which limit and how to raise it). A world without a mission is not
     /// checked.
-    pub fn check_memory(&self, algo: Algorithm, grid: &PlanningGrid) -> Result<(), String> {
+    pub fn check_memory(&self, algo: Algorithm, grid: &PlanningGrid) -> Result<(), MemoryRefusal> {
         self.within_budget(|m, products| crate::planner::limits::check_run(algo, m, grid, products))
     }
 
@@ -245,7 +276,7 @@ impl Engine {
         runs: usize,
         threads: usize,
         grid: &PlanningGrid,
-    ) -> Result<(), String> {
+    ) -> Result<(), MemoryRefusal> {
         self.within_budget(|m, products| {
             crate::planner::limits::check_compare(algorithms, runs, threads, m, grid, products)
         })
@@ -256,12 +287,15 @@ impl Engine {
     fn within_budget(
         &self,
         check: impl FnOnce(&Mission, usize) -> Result<u64, crate::planner::limits::OverBudget>,
-    ) -> Result<(), String> {
+    ) -> Result<(), MemoryRefusal> {
         let Some(m) = self.world.mission() else {
             return Ok(());
         };
         let products = crate::mission::planning::product_count(m, &self.world.valid_times());
-        check(m, products).map(|_| ()).map_err(|e| e.short(&m.origin()))
+        check(m, products).map(|_| ()).map_err(|over| MemoryRefusal {
+            origin: m.origin(),
+            over,
+        })
     }
 }
 

@@ -91,7 +91,7 @@ impl App {
         let p = self.plan_to_write()?;
         let grid_at = |k: usize, z: f64| match &self.world {
             Some(w) => w.0.weather_grid(k, z),
-            None => Err("no weather to fly the plan's levels and times in".to_string()),
+            None => Err(wxplan_core::world::WorldError::NoWeather),
         };
         let flight = engine::flight_of(&FlightOf {
             mission: &self.mission,

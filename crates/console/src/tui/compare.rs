@@ -34,7 +34,8 @@ pub fn spawn_compare(
                 runs,
                 ..CompareOptions::default()
             };
-            if let Err(message) = engine.check_compare_memory(&opts.algorithms, opts.runs, opts.threads, &grid) {
+            if let Err(e) = engine.check_compare_memory(&opts.algorithms, opts.runs, opts.threads, &grid) {
+                let message = e.to_string();
                 let _ = tx.send(Msg::Action(Action::CompareFailed { key, message }));
                 return;
             }

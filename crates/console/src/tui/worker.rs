@@ -153,7 +153,8 @@ fn run_body(
     let run_id = req.run_id;
     let grid = match engine.world.grid(req.product, req.altitude_m, &req.hazards) {
         Ok(g) => g,
-        Err(message) => {
+        Err(e) => {
+            let message = e.to_string();
             let _ = tx.send(Msg::Action(Action::Failed { run_id, message }));
             return;
         }
@@ -164,7 +165,8 @@ fn run_body(
     }));
     // What `plan` refuses for its memory, the console refuses too, before
     // the planner allocates anything.
-    if let Err(message) = engine.check_memory(req.algorithm, &grid) {
+    if let Err(e) = engine.check_memory(req.algorithm, &grid) {
+        let message = e.to_string();
         let _ = tx.send(Msg::Action(Action::Failed { run_id, message }));
         return;
     }
@@ -240,7 +242,8 @@ pub fn spawn_optimum(key: GridKey, grid: Arc<PlanningGrid>, engine: &Engine, tx:
         "optimum",
         &job.gate,
         move || {
-            if let Err(message) = engine.check_memory(Algorithm::Optimal, &grid) {
+            if let Err(e) = engine.check_memory(Algorithm::Optimal, &grid) {
+                let message = e.to_string();
                 let _ = tx.send(Msg::Action(Action::OptimumFailed { key, message }));
                 return;
             }
@@ -278,7 +281,10 @@ pub fn spawn_view(key: GridKey, engine: &Engine, tx: Sender<Msg>) -> Job<()> {
         &job.gate,
         move || {
             let altitude_m = key.altitude_dm as f64 / 10.0;
-            let grid = world.grid(key.product, altitude_m, &key.hazards);
+            // The console shows the reason as it is said.
+            let grid = world
+                .grid(key.product, altitude_m, &key.hazards)
+                .map_err(|e| e.to_string());
             let _ = tx.send(Msg::Action(Action::ViewReady { key, grid }));
         },
         move |m| {
@@ -303,7 +309,8 @@ pub fn spawn_profile(keys: Vec<GridKey>, engine: &Engine, tx: Sender<Msg>) -> Jo
             let grids = keys
                 .iter()
                 .map(|k| world.grid(k.product, k.altitude_dm as f64 / 10.0, &k.hazards))
-                .collect::<Result<Vec<_>, String>>();
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| e.to_string());
             let _ = tx.send(Msg::Action(Action::ProfileReady { keys, grids }));
         },
         move |m| {

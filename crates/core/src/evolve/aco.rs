@@ -417,7 +417,7 @@ impl crate::planner::Planner for Aco4Planner {
         };
         match self.graphs.graph(grid) {
             Ok(g) => aco.plan(&g, seed, ctl).outcome,
-            Err(e) => failed(e),
+            Err(e) => failed(e.to_string()),
         }
     }
 }

@@ -7,6 +7,7 @@ use std::sync::{Arc, Mutex};
 
 use chrono::{DateTime, Utc};
 
+use super::graph::GraphError;
 use super::graph::{GraphSpec, TimeGraph};
 use crate::evolve::optimal4d::{self, Result4, Weight};
 use crate::grid::PlanningGrid;
@@ -14,7 +15,7 @@ use crate::mission::Mission;
 use crate::mission::planning::{self, WeatherMode};
 use crate::planner::RunCtl;
 use crate::weather::WeatherSource;
-use crate::world::{self, GridKey, MissionWorld, World};
+use crate::world::{self, GridKey, MissionWorld, World, WorldError};
 
 /// The grids of a mission's products at any level: the world's (cached),
 /// and where the world refuses one because an endpoint is blocked in that
@@ -56,7 +57,7 @@ impl Grids {
     }
 
     /// The grid of a product at an altitude.
-    pub fn grid(&self, product: usize, altitude_m: f64) -> Result<Arc<PlanningGrid>, String> {
+    pub fn grid(&self, product: usize, altitude_m: f64) -> Result<Arc<PlanningGrid>, WorldError> {
         match self.world.weather_grid(product, altitude_m) {
             Ok(g) => Ok(g),
             Err(checked) => {
@@ -76,7 +77,39 @@ impl Grids {
     }
 }
 
-pub use crate::mission::planning::{hours, product_count, products};
+pub use crate::mission::planning::{ProductsError, hours, product_count, products};
+
+/// Why a mission's time-dependent graph (or its optimum) cannot be had; each
+/// says it in one line naming the mission file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BuildError {
+    /// The mission's weather could not be opened (its error, rendered with
+    /// its causes).
+    #[error("{0}")]
+    Open(String),
+    #[error(transparent)]
+    Products(#[from] ProductsError),
+    #[error(transparent)]
+    World(#[from] WorldError),
+    /// The grids do not make a graph.
+    #[error("{origin}: {error}")]
+    Graph {
+        origin: String,
+        #[source]
+        error: GraphError,
+    },
+    /// Even the fastest winds cannot bring the flight in before the last
+    /// product.
+    #[error(
+        "{origin}: planning.weather: the forecast horizon is shorter than the flight: the last product ({last}) is valid {left_h:.1} h after departure, but the flight takes at least {bound_h:.1} h even at the fastest winds (evolving weather is not extrapolated)"
+    )]
+    HorizonTooShort {
+        origin: String,
+        last: String,
+        left_h: f64,
+        bound_h: f64,
+    },
+}
 
 /// The graph of a mission over `products` (from [`products`]), with the
 /// base grid's endpoints, hazards and flight state; departing `depart_h`
@@ -86,7 +119,7 @@ pub fn graph(
     base: &PlanningGrid,
     products: &[(usize, f64)],
     depart_h: f64,
-) -> Result<TimeGraph, String> {
+) -> Result<TimeGraph, BuildError> {
     let m = grids.mission();
     let (levels, start_level) = planning::levels(m);
     let vt = grids.valid_times();
@@ -110,7 +143,10 @@ pub fn graph(
         max_changes: m.route.max_level_changes,
         depart_h,
     };
-    TimeGraph::from_grids(base, &refs, spec).map_err(|e| format!("{}: {e}", m.origin()))
+    TimeGraph::from_grids(base, &refs, spec).map_err(|error| BuildError::Graph {
+        origin: m.origin(),
+        error,
+    })
 }
 
 /// A mission's time-dependent graph as the 4D heuristics behind the planner
@@ -132,11 +168,11 @@ impl MissionGraphs {
     }
 
     /// The graph on `base`, departing at take-off; the error is one line.
-    pub fn graph(&mut self, base: &PlanningGrid) -> Result<TimeGraph, String> {
+    pub fn graph(&mut self, base: &PlanningGrid) -> Result<TimeGraph, BuildError> {
         let grids = match &self.grids {
             Some(g) => g.clone(),
             None => {
-                let g = Arc::new(Grids::open(&self.mission).map_err(|e| format!("{e:#}"))?);
+                let g = Arc::new(Grids::open(&self.mission).map_err(|e| BuildError::Open(format!("{e:#}")))?);
                 self.grids = Some(g.clone());
                 g
             }
@@ -157,7 +193,7 @@ pub fn optimum(
     base: &PlanningGrid,
     depart_h: f64,
     ctl: &mut RunCtl<'_>,
-) -> Result<(Result4, TimeGraph), String> {
+) -> Result<(Result4, TimeGraph), BuildError> {
     let m = grids.mission();
     let all = products(m, &grids.valid_times())?;
     if m.planning.weather == WeatherMode::Frozen {
@@ -192,18 +228,19 @@ pub fn optimum(
 
 /// The horizon error, when even the fastest winds cannot bring the flight in
 /// before the last product.
-fn too_short(m: &Mission, g: &TimeGraph, ctl: &RunCtl<'_>) -> Result<(), String> {
+fn too_short(m: &Mission, g: &TimeGraph, ctl: &RunCtl<'_>) -> Result<(), BuildError> {
     let Some(bound) = optimal4d::to_go(g, Weight::Time, ctl) else {
         return Ok(());
     };
     let left = g.horizon_h() - g.spec.depart_h;
     if bound.at_start.is_finite() && bound.at_start > left {
         let last = g.spec.valid_times.last().map(|t| t.to_rfc3339()).unwrap_or_default();
-        return Err(format!(
-            "{}: planning.weather: the forecast horizon is shorter than the flight: the last product ({last}) is valid {left:.1} h after departure, but the flight takes at least {:.1} h even at the fastest winds (evolving weather is not extrapolated)",
-            m.origin(),
-            bound.at_start
-        ));
+        return Err(BuildError::HorizonTooShort {
+            origin: m.origin(),
+            last,
+            left_h: left,
+            bound_h: bound.at_start,
+        });
     }
     Ok(())
 }

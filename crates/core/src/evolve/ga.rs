@@ -648,7 +648,7 @@ impl crate::planner::Planner for Ga4Planner {
         };
         match self.graphs.graph(grid) {
             Ok(g) => ga.plan(&g, seed, ctl).outcome,
-            Err(e) => failed(e),
+            Err(e) => failed(e.to_string()),
         }
     }
 }

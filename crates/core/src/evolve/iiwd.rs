@@ -555,7 +555,7 @@ impl crate::planner::Planner for Iiwd4Planner {
         };
         match self.graphs.graph(grid) {
             Ok(g) => iiwd.plan(&g, seed, ctl).outcome,
-            Err(e) => failed(e),
+            Err(e) => failed(e.to_string()),
         }
     }
 }

@@ -106,7 +106,7 @@ impl crate::planner::Planner for Optimal4d {
         };
         match super::build::optimum(&grids, grid, 0.0, ctl) {
             Ok((r, _)) => r.outcome(),
-            Err(e) => failed(e),
+            Err(e) => failed(e.to_string()),
         }
     }
 }

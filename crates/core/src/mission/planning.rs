@@ -123,37 +123,64 @@ pub fn product_count(m: &Mission, valid_times: &[DateTime<Utc>]) -> usize {
     }
 }
 
+/// Why a mission's products cannot be listed; each names the mission file
+/// and the field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ProductsError {
+    #[error(
+        "{origin}: route.takeoff: evolving weather needs a product valid at or before take-off ({takeoff}), the first is valid {first}"
+    )]
+    NoneBeforeTakeoff {
+        origin: String,
+        takeoff: String,
+        first: String,
+    },
+    #[error(
+        "{origin}: planning.weather: evolving needs at least two products; the weather has one valid time ({valid})"
+    )]
+    OneProduct { origin: String, valid: String },
+    #[error(
+        "{origin}: planning.weather: evolving needs at least two products from the one in force at take-off; the last product ({last}) is valid before take-off ({takeoff})"
+    )]
+    LastBeforeTakeoff {
+        origin: String,
+        last: String,
+        takeoff: String,
+    },
+}
+
 /// The products a mission plans on, as (source index, hours after
 /// take-off): frozen, the one in force at take-off; evolving, every one from
-/// it to the last. Errors name the field.
-pub fn products(m: &Mission, valid_times: &[DateTime<Utc>]) -> Result<Vec<(usize, f64)>, String> {
+/// it to the last.
+pub fn products(m: &Mission, valid_times: &[DateTime<Utc>]) -> Result<Vec<(usize, f64)>, ProductsError> {
     let takeoff = m.route.takeoff;
     let origin = m.origin();
+    let first = || valid_times.first().map(|t| t.to_rfc3339()).unwrap_or_default();
     let Some(k0) = valid_times.iter().rposition(|t| *t <= takeoff) else {
         return match m.planning.weather {
-            WeatherMode::Frozen => Ok(vec![(0, hours(takeoff, valid_times[0]).min(0.0))]),
-            WeatherMode::Evolving => Err(format!(
-                "{origin}: route.takeoff: evolving weather needs a product valid at or before take-off ({}), the first is valid {}",
-                takeoff.to_rfc3339(),
-                valid_times.first().map(|t| t.to_rfc3339()).unwrap_or_default()
-            )),
+            WeatherMode::Frozen => Ok(vec![(
+                0,
+                valid_times.first().map_or(0.0, |&t| hours(takeoff, t).min(0.0)),
+            )]),
+            WeatherMode::Evolving => Err(ProductsError::NoneBeforeTakeoff {
+                origin,
+                takeoff: takeoff.to_rfc3339(),
+                first: first(),
+            }),
         };
     };
     match m.planning.weather {
         WeatherMode::Frozen => Ok(vec![(k0, hours(takeoff, valid_times[k0]))]),
         WeatherMode::Evolving => {
             if valid_times.len() < 2 {
-                return Err(format!(
-                    "{origin}: planning.weather: evolving needs at least two products; the weather has one valid time ({})",
-                    valid_times.first().map(|t| t.to_rfc3339()).unwrap_or_default()
-                ));
+                return Err(ProductsError::OneProduct { origin, valid: first() });
             }
             if k0 + 1 >= valid_times.len() {
-                return Err(format!(
-                    "{origin}: planning.weather: evolving needs at least two products from the one in force at take-off; the last product ({}) is valid before take-off ({})",
-                    valid_times[k0].to_rfc3339(),
-                    takeoff.to_rfc3339()
-                ));
+                return Err(ProductsError::LastBeforeTakeoff {
+                    origin,
+                    last: valid_times[k0].to_rfc3339(),
+                    takeoff: takeoff.to_rfc3339(),
+                });
             }
             Ok((k0..valid_times.len())
                 .map(|k| (k, hours(takeoff, valid_times[k])))
