@@ -614,45 +614,6 @@ impl Ga4 {
     }
 }
 
-/// GA on the mission's time-dependent graph behind the planner trait, with
-/// the grid it is given as the base (endpoints, hazards, flight state). The
-/// mission's weather is opened on the first run and kept.
-pub struct Ga4Planner {
-    graphs: super::build::MissionGraphs,
-}
-
-impl Ga4Planner {
-    pub fn new(mission: crate::mission::Mission) -> Ga4Planner {
-        Ga4Planner {
-            graphs: super::build::MissionGraphs::new(mission),
-        }
-    }
-}
-
-impl crate::planner::Planner for Ga4Planner {
-    fn name(&self) -> &'static str {
-        "ga"
-    }
-
-    fn plan(&mut self, grid: &crate::grid::PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
-        let ga = Ga4::new(self.graphs.mission().ga.clone());
-        let failed = |e: String| Outcome {
-            algorithm: "ga",
-            variant: format!("error: {e}"),
-            best: None,
-            status: Status::NoFeasiblePath,
-            iterations: 0,
-            last_fates: Fates::default(),
-            work: 0,
-            proven_optimal: false,
-        };
-        match self.graphs.graph(grid) {
-            Ok(g) => ga.plan(&g, seed, ctl).outcome,
-            Err(e) => failed(e.to_string()),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

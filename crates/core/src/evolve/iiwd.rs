@@ -526,39 +526,5 @@ impl Iiwd4 {
     }
 }
 
-/// IIWD on the mission's time-dependent graph behind the planner trait,
-/// with the grid it is given as the base (endpoints, hazards, flight
-/// state). The mission's weather is opened on the first run and kept.
-pub struct Iiwd4Planner {
-    graphs: super::build::MissionGraphs,
-}
-
-impl Iiwd4Planner {
-    pub fn new(mission: crate::mission::Mission) -> Iiwd4Planner {
-        Iiwd4Planner {
-            graphs: super::build::MissionGraphs::new(mission),
-        }
-    }
-}
-
-impl crate::planner::Planner for Iiwd4Planner {
-    fn name(&self) -> &'static str {
-        "iiwd"
-    }
-
-    fn plan(&mut self, grid: &crate::grid::PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
-        let iiwd = Iiwd4::new(self.graphs.mission().iiwd.clone());
-        let failed = |e: String| {
-            let mut r = iiwd.none(Status::NoFeasiblePath, 0, Fates::default());
-            r.outcome.variant = format!("error: {e}");
-            r.outcome
-        };
-        match self.graphs.graph(grid) {
-            Ok(g) => iiwd.plan(&g, seed, ctl).outcome,
-            Err(e) => failed(e.to_string()),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests;
