@@ -197,47 +197,13 @@ pub fn compare(
     }
     let total = jobs.len();
     let done = AtomicUsize::new(0);
-    let run_job = |&(algo, seed): &(Algorithm, u64)| -> Option<(RunRecord, Option<OptimumSummary>)> {
-        if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-            return None;
-        }
-        let mut planner = planners(algo);
-        let t0 = Instant::now();
-        let out = planner.plan(
-            grid,
-            seed,
-            &mut RunCtl {
-                cancel,
-                on_progress: None,
-            },
-        );
-        let wall_ms = t0.elapsed().as_secs_f64() * 1e3;
-        if out.status == Status::Cancelled {
-            return None;
-        }
-        let feasible = out.best.as_ref().is_some_and(|f| f.eval.feasible());
-        let metrics = out.best.as_ref().filter(|f| f.eval.feasible()).map(|f| f.eval.metrics);
-        let summary = match (out.status, out.proven_optimal, metrics) {
-            _ if algo != Algorithm::Optimal => None,
-            (_, true, Some(m)) => Some(OptimumSummary::Proven(m)),
-            (Status::EffortLimit { lower_bound_h }, _, best) => Some(OptimumSummary::Bounded { best, lower_bound_h }),
-            _ => Some(OptimumSummary::NoFeasiblePath),
-        };
+    let run_job = |&(algo, seed): &(Algorithm, u64)| {
+        let r = run_one(algo, seed, grid, planners, cancel)?;
         let n = done.fetch_add(1, Ordering::Relaxed) + 1;
         if let Some(f) = on_run {
             f(n, total);
         }
-        Some((
-            RunRecord {
-                algorithm: algo,
-                seed,
-                feasible,
-                metrics,
-                status: out.status,
-                wall_ms,
-            },
-            summary,
-        ))
+        Some(r)
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
@@ -262,28 +228,7 @@ pub fn compare(
         records.pop();
     }
     let opt_h = optimum.time_h();
-    let algorithms = algos
-        .iter()
-        .map(|&a| {
-            let runs: Vec<&RunRecord> = records.iter().filter(|r| r.algorithm == a).collect();
-            let ok: Vec<Metrics> = runs.iter().filter_map(|r| r.metrics).collect();
-            let col = |f: fn(&Metrics) -> f64| Stat::of(&ok.iter().map(f).collect::<Vec<_>>());
-            let gaps: Vec<f64> = match opt_h {
-                Some(o) if o > 0.0 => ok.iter().map(|m| m.flight_time_h / o - 1.0).collect(),
-                _ => Vec::new(),
-            };
-            AlgorithmRow {
-                algorithm: a.name().to_string(),
-                feasible_runs: ok.len(),
-                distance_km: col(|m| m.distance_km),
-                flight_time_h: col(|m| m.flight_time_h),
-                avg_speed_kmh: col(|m| m.avg_speed_kmh),
-                risk_degree: col(|m| m.risk_degree),
-                wall_ms: Stat::of(&runs.iter().map(|r| r.wall_ms).collect::<Vec<_>>()),
-                gap_to_optimum: Stat::of(&gaps),
-            }
-        })
-        .collect();
+    let algorithms = algos.iter().map(|&a| algorithm_row(a, &records, opt_h)).collect();
     Ok(CompareReport {
         mission: mission.to_string(),
         runs: opts.runs,
@@ -291,6 +236,73 @@ pub fn compare(
         optimum,
         records,
     })
+}
+
+/// One run of a comparison: its record, and for the optimum what it proved;
+/// `None` when cancelled.
+fn run_one(
+    algo: Algorithm,
+    seed: u64,
+    grid: &PlanningGrid,
+    planners: &Factory<'_>,
+    cancel: Option<&AtomicBool>,
+) -> Option<(RunRecord, Option<OptimumSummary>)> {
+    if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+        return None;
+    }
+    let mut planner = planners(algo);
+    let t0 = Instant::now();
+    let out = planner.plan(
+        grid,
+        seed,
+        &mut RunCtl {
+            cancel,
+            on_progress: None,
+        },
+    );
+    let wall_ms = t0.elapsed().as_secs_f64() * 1e3;
+    if out.status == Status::Cancelled {
+        return None;
+    }
+    let feasible = out.best.as_ref().is_some_and(|f| f.eval.feasible());
+    let metrics = out.best.as_ref().filter(|f| f.eval.feasible()).map(|f| f.eval.metrics);
+    let summary = match (out.status, out.proven_optimal, metrics) {
+        _ if algo != Algorithm::Optimal => None,
+        (_, true, Some(m)) => Some(OptimumSummary::Proven(m)),
+        (Status::EffortLimit { lower_bound_h }, _, best) => Some(OptimumSummary::Bounded { best, lower_bound_h }),
+        _ => Some(OptimumSummary::NoFeasiblePath),
+    };
+    let record = RunRecord {
+        algorithm: algo,
+        seed,
+        feasible,
+        metrics,
+        status: out.status,
+        wall_ms,
+    };
+    Some((record, summary))
+}
+
+/// The row of one algorithm: its runs' statistics and gaps to the optimum
+/// (`opt_h`, when proven or bounded).
+fn algorithm_row(a: Algorithm, records: &[RunRecord], opt_h: Option<f64>) -> AlgorithmRow {
+    let runs: Vec<&RunRecord> = records.iter().filter(|r| r.algorithm == a).collect();
+    let ok: Vec<Metrics> = runs.iter().filter_map(|r| r.metrics).collect();
+    let col = |f: fn(&Metrics) -> f64| Stat::of(&ok.iter().map(f).collect::<Vec<_>>());
+    let gaps: Vec<f64> = match opt_h {
+        Some(o) if o > 0.0 => ok.iter().map(|m| m.flight_time_h / o - 1.0).collect(),
+        _ => Vec::new(),
+    };
+    AlgorithmRow {
+        algorithm: a.name().to_string(),
+        feasible_runs: ok.len(),
+        distance_km: col(|m| m.distance_km),
+        flight_time_h: col(|m| m.flight_time_h),
+        avg_speed_kmh: col(|m| m.avg_speed_kmh),
+        risk_degree: col(|m| m.risk_degree),
+        wall_ms: Stat::of(&runs.iter().map(|r| r.wall_ms).collect::<Vec<_>>()),
+        gap_to_optimum: Stat::of(&gaps),
+    }
 }
 
 /// `mean ± sd` with `prec` decimals, or `-` when there is no value.

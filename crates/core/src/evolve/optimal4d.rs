@@ -410,22 +410,31 @@ fn forward(g: &TimeGraph, time: &ToGo4, ctl: &RunCtl<'_>, work: &mut u64) -> Opt
     }
     *work += steps;
     let Some(end) = found else { return Some(None) };
+    Some(Some(Relaxed {
+        arrival_h: tau[end],
+        walk: walk_back(g, &pred, end, nc),
+    }))
+}
+
+/// The relaxation's walk to state `end`, as (cell, level) from the start,
+/// read back through `pred` (the start state is the last, `pred.len() - 1`;
+/// states are ((cell * levels + level) * moves + move) * nc + changes).
+fn walk_back(g: &TimeGraph, pred: &[u32], end: usize, nc: usize) -> Vec<(usize, usize)> {
+    let (n, nl) = (g.n_moves, g.n_levels());
+    let start_state = pred.len() - 1;
     let mut walk = Vec::new();
     let mut s = end;
     while s != start_state {
         let key = s / nc;
         walk.push((key / (nl * n), (key / n) % nl));
         s = pred[s] as usize;
-        if walk.len() > n_states {
+        if walk.len() > start_state {
             break;
         }
     }
     walk.push((g.start, g.spec.start_level));
     walk.reverse();
-    Some(Some(Relaxed {
-        arrival_h: tau[end],
-        walk,
-    }))
+    walk
 }
 
 /// A node of the branch and bound on its stack.
