@@ -75,12 +75,11 @@
 //! or before the issue time are the analysis (no error). Forecasts issued a
 //! few hours apart therefore disagree a little, more at long leads.
 //!
-//! Why one file of about 1,050 lines: it is one model. The column at a point
-//! (`Synthetic::column_at`) reads nearly every parameter the seed draws
-//! (`Params`) and the state they give at a time (`State`); split apart,
-//! each half would be read with the other open and their private fields
-//! would have to be opened to the rest of `weather`. The tests are in
-//! `synthetic/tests.rs`.
+//! Layout: this file holds the parameters the seed draws (`Params`) and
+//! the state they give at a time (`State`); `synthetic/column.rs` evaluates
+//! them at a point (`Synthetic::column_at`), one step per feature. The
+//! column reads the private fields of both, which a child module may. The
+//! tests are in `synthetic/tests.rs`.
 
 use std::f64::consts::{PI, SQRT_2, TAU};
 
@@ -90,6 +89,9 @@ use rand_chacha::ChaCha8Rng;
 
 use super::{Column, LevelValues, SourceInfo, WeatherSource};
 use crate::meteo::{G, KAPPA, R_DRY};
+
+mod column;
+use column::{LevelConst, level_constants};
 
 /// Pressure levels of the synthetic products (hPa), bottom up.
 pub const LEVELS_HPA: [f64; 10] = [1000.0, 925.0, 850.0, 700.0, 600.0, 500.0, 400.0, 300.0, 250.0, 200.0];
@@ -184,237 +186,6 @@ impl Synthetic {
     pub fn issue_time(&self) -> DateTime<Utc> {
         self.issue
     }
-
-    fn column_at(&self, s: &State, lat_deg: f64, lon_deg: f64) -> Column {
-        let p = &self.p;
-        let lat_deg = lat_deg.clamp(-89.5, 89.5);
-        let phi = lat_deg.to_radians();
-        let lam = lon_deg.to_radians();
-        let (sin_phi, cos_phi) = phi.sin_cos();
-        let f = 2.0 * OMEGA * sin_phi;
-
-        // Zonal-mean temperature and its thermal wind.
-        let phi_a = (phi * phi + PHI_C * PHI_C).sqrt();
-        let th = ((phi_a - s.zone_lat) / p.zone_width).tanh();
-        let s_zone = 0.5 * (1.0 + th);
-        let ds_zone = 0.5 * (1.0 - th * th) / p.zone_width;
-        let sin2 = sin_phi * sin_phi;
-        let t_ref = p.t_trop - p.dt_zone * s_zone - p.polar * sin2 * sin2;
-        // (d phi_a / d phi) / f, finite at the equator.
-        let dphia_over_f = if phi.abs() < 1e-9 {
-            1.0 / (2.0 * OMEGA * phi_a)
-        } else {
-            phi / (phi_a * f)
-        };
-        // (dT/dphi) / f of the reference temperature and of the lapse rate.
-        let tq = -p.dt_zone * ds_zone * dphia_over_f - p.polar * 4.0 * sin2 * cos_phi / (2.0 * OMEGA);
-        let gq = p.dlapse * ds_zone * dphia_over_f;
-        let thermal_wind = G / (T_MEAN * EARTH_RADIUS_M);
-        let lat_a_deg = phi_a.to_degrees();
-        let u_sfc = -4.0 + 3.0 * (1.0 + ((lat_a_deg - 18.0) / 5.0).tanh());
-
-        // Local lapse rate.
-        let mut n_lapse = 0.0;
-        for (m, ph) in p.lapse_modes.iter().zip(&s.lapse) {
-            n_lapse += m.value(lam, phi, *ph);
-        }
-        let lapse = p.lapse_trop + p.dlapse * s_zone + p.lapse_noise * n_lapse * norm(N_LAPSE);
-
-        // Synoptic waves: psi = A(z*) sum a E(phi) C(phi) cos(theta + tilt z*).
-        let d1 = phi - s.track_lat;
-        let d2 = phi + s.track_lat;
-        let w2 = p.track_width * p.track_width;
-        let g1 = (-d1 * d1 / w2).exp();
-        let g2 = (-d2 * d2 / w2).exp();
-        let gsum = g1 + g2;
-        let dg = -2.0 * (d1 * g1 + d2 * g2) / w2;
-        let env = cos_phi * gsum;
-        let denv = -sin_phi * gsum + cos_phi * dg;
-        let (mut pc, mut ps, mut pc_l, mut ps_l, mut pc_p, mut ps_p) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-        for (k, w) in p.syn.iter().enumerate() {
-            let (st, ct) = (w.m * lam + s.syn_phase[k]).sin_cos();
-            let (sc, cc) = (w.n * phi + w.gamma).sin_cos();
-            let a = s.syn_amp[k];
-            let aec = a * env * cc;
-            let dphi = a * (denv * cc - env * w.n * sc);
-            pc += aec * ct;
-            ps += aec * st;
-            pc_l -= aec * w.m * st;
-            ps_l += aec * w.m * ct;
-            pc_p += dphi * ct;
-            ps_p += dphi * st;
-        }
-
-        // Subtropical high.
-        let dl_h = wrap_deg(lon_deg - s.wpsh_lon).to_radians();
-        let xh = dl_h * s.wpsh_coslat / p.wpsh.w_lon;
-        let yh = (phi - s.wpsh_lat) / p.wpsh.w_lat;
-        let hn = (-(xh * xh + yh * yh)).exp();
-        let psi_h = s.wpsh_amp * hn;
-        let psi_h_l = psi_h * (-2.0 * xh * s.wpsh_coslat / p.wpsh.w_lon);
-        let psi_h_p = psi_h * (-2.0 * yh / p.wpsh.w_lat);
-
-        // Surface pressure from the geostrophic streamfunction at z* = 0,
-        // and the thermal-wind temperature anomaly at the surface.
-        let psi_0 = p.wave_a0 * pc + p.wpsh.a0 * psi_h;
-        let p_s = P_SFC_MEAN + RHO_SFC * f * psi_0 / 100.0;
-        let tw_fac = f * T_MEAN / G;
-        let tw_sfc = tw_fac * (p.wave_a1 * pc - p.wave_a0 * p.tilt * ps + p.wpsh.a1 * psi_h);
-
-        // Moisture.
-        let mut n_moist = 0.0;
-        for (m, ph) in p.moist.iter().zip(&s.moist) {
-            n_moist += m.value(lam, phi, *ph);
-        }
-        n_moist *= norm(N_MOIST);
-        let me = &p.meiyu;
-        let dl_m = wrap_deg(lon_deg - me.lon_c);
-        let axis = s.meiyu_lat + me.slope * dl_m + me.meander_amp * (me.meander_m * lam + s.meiyu_meander).sin();
-        let across = (lat_deg - axis) / me.width;
-        let along = 0.7 + 0.3 * (me.along_m * lam + s.meiyu_along).cos();
-        let band_env = (-(dl_m / me.half_width).powi(2)).exp();
-        let m_f = me.intensity * band_env * (-across * across).exp() * along * (1.0 - 0.8 * hn);
-        let m_n = logistic((n_moist - p.moist_threshold) / 0.35) * (1.0 - 0.6 * hn);
-        let m_low0 = 1.0 - (1.0 - m_f) * (1.0 - m_n);
-
-        // Diurnal cycle by local solar time: 1 at 14:30, 0 at 02:30.
-        let lst = s.hour_utc + lon_deg / 15.0;
-        let day = (0.5 * (1.0 + (TAU * (lst - 14.5) / 24.0).cos())).powi(3);
-
-        // Deep convective cells.
-        let mut n_cell = 0.0;
-        for (m, ph) in p.cell.iter().zip(&s.cell) {
-            n_cell += m.value(lam, phi, *ph);
-        }
-        n_cell *= norm(N_CELL);
-        // Cells trigger more easily in moist air in the afternoon, hardly at
-        // night, in dry air or under the subtropical high.
-        let trigger = p.cell_threshold + 0.8 * (1.0 - day) + 0.8 * (1.0 - m_low0) + 1.0 * hn;
-        let s_c = logistic((n_cell - trigger) / 0.45);
-        let m_c = 0.95 * s_c;
-        let m_low = 1.0 - (1.0 - m_low0) * (1.0 - m_c);
-
-        let rh0 = soft_clamp(62.0 + 7.0 * n_moist - 20.0 * hn, 20.0, 92.0);
-
-        // The dry boundary layer: heated from the ground by day (depth in
-        // km), deeper where the air is dry, shallow under clouds and rain.
-        let mut n_bl = 0.0;
-        for (m, ph) in p.bl.iter().zip(&s.bl) {
-            n_bl += m.value(lam, phi, *ph);
-        }
-        n_bl *= norm(N_BL);
-        let h_day = soft_clamp(p.bl_depth + 0.7 * n_bl + 3.0 * (0.6 - rh0 / 100.0), 0.6, 4.8);
-        let h = 1000.0 * (0.2 + (h_day - 0.2) * day * (1.0 - 0.7 * m_low));
-        let excess = 1e-3 * (0.25 + 0.35 * day);
-        let warm_total = ((GAMMA_DRY + excess - lapse) * h).max(0.0);
-        let warm_sfc = soft_min(warm_total, 8.0);
-        let cool_top = warm_total - warm_sfc;
-        let cap = 500.0 + 0.25 * h;
-        let noct = 3.5 * (1.0 - day).powi(3) * (1.0 - 0.6 * m_low);
-        // Moist convection: from cloud base (900 m) to a top that rises with
-        // the moisture and the cells (to about 4 km), night and day.
-        let moist_top = 1000.0 * soft_max8(m_low0 * m_low0.sqrt() * (4.0 + 0.6 * day), 3.5 * s_c);
-        let moist_thick = (moist_top - MOIST_BASE).max(0.0);
-        let moist_excess = 1e-3 * (0.3 + 0.3 * m_low0 + 0.4 * s_c);
-        let moist_layer = Layer {
-            bottom: MOIST_BASE,
-            top: MOIST_BASE + moist_thick,
-            warm: ((GAMMA_DRY + moist_excess - lapse) * moist_thick).max(0.0),
-            ramp_below: MOIST_BASE - 100.0,
-            ramp_above: 1000.0,
-        };
-
-        // Forecast wind error: a non-divergent streamfunction cos(phi) sum cos(..).
-        let (mut pe_l, mut pe_p) = (0.0, 0.0);
-        if s.perr_amp > 0.0 {
-            let (mut sum_c, mut sum_ml, mut sum_np) = (0.0, 0.0, 0.0);
-            for (m, ph) in p.perr.iter().zip(&s.perr) {
-                let (sn, cs) = (m.m * lam + m.n * phi + ph).sin_cos();
-                sum_c += cs;
-                sum_ml -= m.m * sn;
-                sum_np -= m.n * sn;
-            }
-            let a = s.perr_amp * norm(N_PERR);
-            pe_l = a * cos_phi * sum_ml;
-            pe_p = a * (-sin_phi * sum_c + cos_phi * sum_np);
-        }
-        let terr = if s.terr_amp > 0.0 {
-            let mut e = 0.0;
-            for (m, ph) in p.terr.iter().zip(&s.terr) {
-                e += m.value(lam, phi, *ph);
-            }
-            s.terr_amp * e * norm(N_TERR)
-        } else {
-            0.0
-        };
-
-        // A deep cell's elevated dry-adiabatic layer, from z_b to z_t.
-        // Stronger cells reach higher: its middle rises from 3.2 km to about
-        // 7 km and its depth grows to 3 km with the cell's strength.
-        let cell_mid = 3200.0 + s_c * (p.cell_mid - 3200.0);
-        let cell_thick = 3000.0 * s_c.sqrt();
-        let cell_layer = Layer {
-            bottom: cell_mid - 0.5 * cell_thick,
-            top: cell_mid + 0.5 * cell_thick,
-            warm: ((GAMMA_DRY + 0.7e-3 - lapse) * cell_thick).max(0.0),
-            ramp_below: CELL_RAMP,
-            ramp_above: CELL_RAMP,
-        };
-        let top_c = cell_layer.top + 1000.0;
-        let prof = Profile {
-            t_ref: t_ref + terr,
-            lapse,
-            h,
-            warm_total,
-            warm_sfc,
-            cool_top,
-            cap,
-            noct,
-            moist: moist_layer,
-            cell: cell_layer,
-        };
-        let top_n = 2500.0 + 6000.0 * m_n;
-
-        // March up the levels with the hypsometric equation.
-        let mut levels = Vec::with_capacity(N_LEVELS);
-        let mut z_prev = 0.0;
-        let mut t_prev = tropopause_floor(prof.t_at(0.0) + tw_sfc);
-        for (k, lc) in self.levels.iter().enumerate() {
-            let ln = if k == 0 { (p_s / lc.p).ln() } else { lc.ln_below };
-            let tw = tw_fac
-                * (lc.da * (lc.cos * pc - lc.sin * ps) - lc.a * p.tilt * (lc.sin * pc + lc.cos * ps) + lc.dah * psi_h);
-            let mut z = z_prev + R_OVER_G * t_prev * ln;
-            let mut t = t_prev;
-            for _ in 0..2 {
-                t = tropopause_floor(prof.t_at(z) + tw);
-                z = z_prev + R_OVER_G * 0.5 * (t_prev + t) * ln;
-            }
-            let rh_b = rh0 * (-z / p.rh_scale).exp();
-            let v_f = step_down((z - me.top) / 1000.0);
-            let v_n = step_down((z - top_n) / 1000.0);
-            let v_c = step_down((z - top_c) / 1000.0);
-            let moist = 1.0 - (1.0 - m_f * v_f) * (1.0 - m_n * v_n) * (1.0 - m_c * v_c);
-            let rh = rh_b + (100.0 - rh_b) * moist;
-            let zs = lc.zs;
-            let u_mean = u_sfc - thermal_wind * (tq * zs - 0.5 * gq * zs * zs);
-            let psi_l = lc.a * (lc.cos * pc_l - lc.sin * ps_l + pe_l) + lc.ah * psi_h_l;
-            let psi_p = lc.a * (lc.cos * pc_p - lc.sin * ps_p + pe_p) + lc.ah * psi_h_p;
-            levels.push(LevelValues {
-                p_hpa: lc.p,
-                gh_m: z,
-                t_k: t,
-                rh_pct: rh,
-                u_ms: u_mean - psi_p / EARTH_RADIUS_M,
-                v_ms: psi_l / (EARTH_RADIUS_M * cos_phi),
-            });
-            z_prev = z;
-            t_prev = t;
-        }
-        Column {
-            levels,
-            surface_m: None,
-        }
-    }
 }
 
 impl WeatherSource for Synthetic {
@@ -453,121 +224,6 @@ impl WeatherSource for Synthetic {
             None => Column::default(),
         }
     }
-}
-
-/// The temperature profile of a column as a function of height, before the
-/// thermal-wind anomaly of the waves (which belongs to pressure levels).
-struct Profile {
-    t_ref: f64,
-    /// Background lapse rate (K/m).
-    lapse: f64,
-    /// Convective layer depth (m).
-    h: f64,
-    /// Warming the convective lapse rate needs over the layer (K).
-    warm_total: f64,
-    /// The part of it that warms the ground (K).
-    warm_sfc: f64,
-    /// The rest, which cools the top of the layer (K).
-    cool_top: f64,
-    /// Depth of the stable cap above the layer (m).
-    cap: f64,
-    /// Nocturnal cooling at the ground (K).
-    noct: f64,
-    /// The moist convective layer above cloud base.
-    moist: Layer,
-    /// A deep cell's elevated layer.
-    cell: Layer,
-}
-
-/// An elevated convective layer: between `bottom` and `top` the lapse rate
-/// is slightly super-adiabatic, its bottom `warm / 2` warmer and its top
-/// `warm / 2` colder than the background (heat is moved up, not added);
-/// stable ramps below and above bring the anomaly back to zero.
-struct Layer {
-    bottom: f64,
-    top: f64,
-    warm: f64,
-    ramp_below: f64,
-    ramp_above: f64,
-}
-
-impl Layer {
-    #[inline]
-    fn anomaly(&self, z: f64) -> f64 {
-        if self.warm <= 0.0 {
-            return 0.0;
-        }
-        let half = 0.5 * self.warm;
-        let (zb, zt) = (self.bottom, self.top);
-        if z >= zb - self.ramp_below && z < zb {
-            half * (z - (zb - self.ramp_below)) / self.ramp_below
-        } else if z >= zb && z < zt {
-            half - self.warm * (z - zb) / (zt - zb)
-        } else if z >= zt && z < zt + self.ramp_above {
-            -half * (1.0 - (z - zt) / self.ramp_above)
-        } else {
-            0.0
-        }
-    }
-}
-
-/// Depth of the stable ramps below and above a deep cell's layer (m).
-const CELL_RAMP: f64 = 1200.0;
-/// Cloud base of the moist convective layer (m).
-const MOIST_BASE: f64 = 900.0;
-
-impl Profile {
-    fn t_at(&self, z: f64) -> f64 {
-        let mut t = self.t_ref - self.lapse * z;
-        if z < self.h {
-            t += self.warm_sfc - self.warm_total * z / self.h;
-        } else if z < self.h + self.cap {
-            t -= self.cool_top * (1.0 - (z - self.h) / self.cap);
-        }
-        if z < 500.0 {
-            t -= self.noct * (1.0 - z / 500.0);
-        }
-        t + self.moist.anomaly(z) + self.cell.anomaly(z)
-    }
-}
-
-/// Per-level constants of the wave structure in log-pressure height.
-#[derive(Clone, Copy, Default)]
-struct LevelConst {
-    p: f64,
-    /// ln(p_below / p) from the level below (0 for the lowest).
-    ln_below: f64,
-    /// Log-pressure height H ln(1000 / p) (m).
-    zs: f64,
-    /// Wave amplitude factor A(z*) and its derivative (1/m).
-    a: f64,
-    da: f64,
-    /// cos and sin of the westward tilt phase at z*.
-    cos: f64,
-    sin: f64,
-    /// Subtropical high amplitude factor and derivative.
-    ah: f64,
-    dah: f64,
-}
-
-fn level_constants(p: &Params) -> [LevelConst; N_LEVELS] {
-    let mut out = [LevelConst::default(); N_LEVELS];
-    for (k, (lc, &pr)) in out.iter_mut().zip(LEVELS_HPA.iter()).enumerate() {
-        let zs = H_SCALE * (1000.0 / pr).ln();
-        let (sin, cos) = (p.tilt * zs).sin_cos();
-        *lc = LevelConst {
-            p: pr,
-            ln_below: if k == 0 { 0.0 } else { (LEVELS_HPA[k - 1] / pr).ln() },
-            zs,
-            a: p.wave_a0 + p.wave_a1 * zs,
-            da: p.wave_a1,
-            cos,
-            sin,
-            ah: p.wpsh.a0 + p.wpsh.a1 * zs,
-            dah: p.wpsh.a1,
-        };
-    }
-    out
 }
 
 /// A smooth random process of the issue time, of unit variance, that
@@ -654,6 +310,41 @@ struct SynWave {
     err_amp: ErrProc,
 }
 
+impl SynWave {
+    /// A long wave (zonal wavenumber 5-8) or a short one (9-13).
+    fn draw(rng: &mut ChaCha8Rng, long: bool) -> SynWave {
+        let deg = PI / 180.0;
+        let m = if long {
+            rng.random_range(5..=8)
+        } else {
+            rng.random_range(9..=13)
+        };
+        let m = f64::from(m);
+        let vhat = if long {
+            rng.random_range(6.0..10.0)
+        } else {
+            rng.random_range(3.5..6.0)
+        };
+        let c = if long {
+            rng.random_range(4.0..9.0)
+        } else {
+            rng.random_range(8.0..14.0)
+        };
+        SynWave {
+            m,
+            n: rng.random_range(-6.0..6.0),
+            gamma: rng.random_range(0.0..TAU),
+            psi: vhat * EARTH_RADIUS_M * REF_COS / m,
+            omega: c * m / (EARTH_RADIUS_M * (40.0 * deg).cos()) * 3600.0,
+            phase0: rng.random_range(0.0..TAU),
+            nu: TAU / rng.random_range(48.0..120.0),
+            chi: rng.random_range(0.0..TAU),
+            err_phase: ErrProc::draw(rng),
+            err_amp: ErrProc::draw(rng),
+        }
+    }
+}
+
 struct Wpsh {
     lon0: f64,
     lat0: f64,
@@ -670,6 +361,28 @@ struct Wpsh {
     err_lon: ErrProc,
     err_lat: ErrProc,
     err_amp: ErrProc,
+}
+
+impl Wpsh {
+    fn draw(rng: &mut ChaCha8Rng) -> Wpsh {
+        let deg = PI / 180.0;
+        Wpsh {
+            lon0: rng.random_range(127.0..137.0),
+            lat0: rng.random_range(19.5..22.5),
+            lon_osc: rng.random_range(2.0..5.0),
+            lon_rate: TAU / rng.random_range(96.0..168.0),
+            lon_chi: rng.random_range(0.0..TAU),
+            lat_drift: rng.random_range(0.0..0.2) / 24.0,
+            psi: rng.random_range(5.0..9.0) * (8.0 * deg * EARTH_RADIUS_M) / 0.858,
+            w_lon: rng.random_range(16.0..24.0) * deg,
+            w_lat: rng.random_range(7.0..9.0) * deg,
+            a0: 0.6,
+            a1: 0.4 / 6000.0,
+            err_lon: ErrProc::draw(rng),
+            err_lat: ErrProc::draw(rng),
+            err_amp: ErrProc::draw(rng),
+        }
+    }
 }
 
 struct Meiyu {
@@ -692,6 +405,38 @@ struct Meiyu {
     err_lat: ErrProc,
     err_meander: ErrProc,
     err_along: ErrProc,
+}
+
+impl Meiyu {
+    fn draw(rng: &mut ChaCha8Rng) -> Meiyu {
+        let deg = PI / 180.0;
+        let mut meiyu = Meiyu {
+            lon_c: rng.random_range(111.0..119.0),
+            half_width: rng.random_range(28.0..36.0),
+            lat0: rng.random_range(25.5..28.5),
+            slope: rng.random_range(0.1..0.22),
+            drift: rng.random_range(0.05..0.25) / 24.0,
+            meander_amp: rng.random_range(0.7..1.7),
+            meander_m: f64::from(rng.random_range(14..=22)),
+            meander_omega: 0.0,
+            meander_chi: rng.random_range(0.0..TAU),
+            along_m: f64::from(rng.random_range(24..=36)),
+            along_omega: 0.0,
+            along_chi: rng.random_range(0.0..TAU),
+            width: rng.random_range(1.8..2.6),
+            intensity: rng.random_range(0.92..0.98),
+            top: rng.random_range(8000.0..10_000.0),
+            err_lat: ErrProc::draw(rng),
+            err_meander: ErrProc::draw(rng),
+            err_along: ErrProc::draw(rng),
+        };
+        // Meander and rain segments travel east at 6-12 m/s along 28N.
+        let lat_band = 28.0 * deg;
+        meiyu.meander_omega =
+            rng.random_range(6.0..10.0) * meiyu.meander_m / (EARTH_RADIUS_M * lat_band.cos()) * 3600.0;
+        meiyu.along_omega = rng.random_range(8.0..12.0) * meiyu.along_m / (EARTH_RADIUS_M * lat_band.cos()) * 3600.0;
+        meiyu
+    }
 }
 
 /// Every random parameter of the atmosphere, drawn once per seed.
@@ -781,82 +526,15 @@ impl Params {
 
         let mut syn = [SynWave::default(); N_SYN];
         for (k, w) in syn.iter_mut().enumerate() {
-            let long = k < 3;
-            let m = if long {
-                rng.random_range(5..=8)
-            } else {
-                rng.random_range(9..=13)
-            };
-            let m = f64::from(m);
-            let vhat = if long {
-                rng.random_range(6.0..10.0)
-            } else {
-                rng.random_range(3.5..6.0)
-            };
-            let c = if long {
-                rng.random_range(4.0..9.0)
-            } else {
-                rng.random_range(8.0..14.0)
-            };
-            *w = SynWave {
-                m,
-                n: rng.random_range(-6.0..6.0),
-                gamma: rng.random_range(0.0..TAU),
-                psi: vhat * EARTH_RADIUS_M * REF_COS / m,
-                omega: c * m / (EARTH_RADIUS_M * (40.0 * deg).cos()) * 3600.0,
-                phase0: rng.random_range(0.0..TAU),
-                nu: TAU / rng.random_range(48.0..120.0),
-                chi: rng.random_range(0.0..TAU),
-                err_phase: ErrProc::draw(rng),
-                err_amp: ErrProc::draw(rng),
-            };
+            // The first three are the long waves.
+            *w = SynWave::draw(rng, k < 3);
         }
         let track_offset = rng.random_range(3.0..7.0) * deg;
         let track_width = rng.random_range(12.0..16.0) * deg;
         let tilt = rng.random_range(0.6..1.0) * (PI / 2.0) / 10_000.0;
 
-        let wpsh = Wpsh {
-            lon0: rng.random_range(127.0..137.0),
-            lat0: rng.random_range(19.5..22.5),
-            lon_osc: rng.random_range(2.0..5.0),
-            lon_rate: TAU / rng.random_range(96.0..168.0),
-            lon_chi: rng.random_range(0.0..TAU),
-            lat_drift: rng.random_range(0.0..0.2) / 24.0,
-            psi: rng.random_range(5.0..9.0) * (8.0 * deg * EARTH_RADIUS_M) / 0.858,
-            w_lon: rng.random_range(16.0..24.0) * deg,
-            w_lat: rng.random_range(7.0..9.0) * deg,
-            a0: 0.6,
-            a1: 0.4 / 6000.0,
-            err_lon: ErrProc::draw(rng),
-            err_lat: ErrProc::draw(rng),
-            err_amp: ErrProc::draw(rng),
-        };
-        let meiyu = Meiyu {
-            lon_c: rng.random_range(111.0..119.0),
-            half_width: rng.random_range(28.0..36.0),
-            lat0: rng.random_range(25.5..28.5),
-            slope: rng.random_range(0.1..0.22),
-            drift: rng.random_range(0.05..0.25) / 24.0,
-            meander_amp: rng.random_range(0.7..1.7),
-            meander_m: f64::from(rng.random_range(14..=22)),
-            meander_omega: 0.0,
-            meander_chi: rng.random_range(0.0..TAU),
-            along_m: f64::from(rng.random_range(24..=36)),
-            along_omega: 0.0,
-            along_chi: rng.random_range(0.0..TAU),
-            width: rng.random_range(1.8..2.6),
-            intensity: rng.random_range(0.92..0.98),
-            top: rng.random_range(8000.0..10_000.0),
-            err_lat: ErrProc::draw(rng),
-            err_meander: ErrProc::draw(rng),
-            err_along: ErrProc::draw(rng),
-        };
-        // Meander and rain segments travel east at 6-12 m/s along 28N.
-        let lat_band = 28.0 * deg;
-        let mut meiyu = meiyu;
-        meiyu.meander_omega =
-            rng.random_range(6.0..10.0) * meiyu.meander_m / (EARTH_RADIUS_M * lat_band.cos()) * 3600.0;
-        meiyu.along_omega = rng.random_range(8.0..12.0) * meiyu.along_m / (EARTH_RADIUS_M * lat_band.cos()) * 3600.0;
+        let wpsh = Wpsh::draw(rng);
+        let meiyu = Meiyu::draw(rng);
 
         let moist = modes::<N_MOIST>(rng, (900.0, 2200.0), (6.0, 10.0), (-2.0, 2.0));
         let moist_threshold = rng.random_range(1.15..1.35);
