@@ -9,6 +9,7 @@
 
 mod action;
 pub mod bindings;
+mod command;
 pub mod compare;
 pub mod config;
 pub mod fly;
@@ -351,95 +352,26 @@ impl App {
             return fx;
         }
         match cmd {
-            Command::Quit => {
-                if let Some(what) = self.busy() {
-                    self.mode = Mode::ConfirmQuit;
-                    self.message = Some(format!("{what}: quit? y quits, any other key goes on"));
-                    return vec![];
-                }
-                self.quit = true;
-                vec![Effect::Quit]
-            }
+            Command::Quit => self.quit_command(),
             Command::Help => {
                 self.mode = Mode::Help;
                 vec![]
             }
-            Command::Pause => {
-                if !self.running() {
-                    self.message = Some("the run has ended; r restarts it".into());
-                    return vec![];
-                }
-                self.paused = !self.paused;
-                vec![Effect::SetPaused(self.paused)]
-            }
-            Command::Step => {
-                if !self.running() {
-                    self.message = Some("the run has ended; r restarts it".into());
-                    vec![]
-                } else if !self.paused {
-                    self.message = Some("n steps while paused; space pauses".into());
-                    vec![]
-                } else {
-                    vec![Effect::Step]
-                }
-            }
-            Command::Slower => {
-                if self.rate == Some(0) {
-                    self.message = Some(format!("already at the slowest cap, {}/s (] is faster)", RATES[0]));
-                    return vec![];
-                }
-                self.rate = match self.rate {
-                    None => Some(RATES.len() - 1),
-                    Some(i) => Some(i.saturating_sub(1)),
-                };
-                self.message = Some(self.rate_message());
-                vec![Effect::SetRate(self.rate_cap())]
-            }
-            Command::Faster => {
-                if self.rate.is_none() {
-                    self.message = Some("already at full speed: no cap ([ sets one)".into());
-                    return vec![];
-                }
-                self.rate = match self.rate {
-                    Some(i) if i + 1 < RATES.len() => Some(i + 1),
-                    _ => None,
-                };
-                self.message = Some(self.rate_message());
-                vec![Effect::SetRate(self.rate_cap())]
-            }
+            Command::Pause => self.toggle_pause(),
+            Command::Step => self.step_command(),
+            Command::Slower => self.slower(),
+            Command::Faster => self.faster(),
             Command::Restart => {
                 self.seed = self.seed.wrapping_add(1);
                 self.start_run(RunReason::Restart)
             }
-            Command::CycleAlgorithm => {
-                let all = Algorithm::ALL;
-                let i = all.iter().position(|a| *a == self.algorithm).unwrap_or(0);
-                self.algorithm = all[(i + 1) % all.len()];
-                self.start_run(RunReason::Algorithm)
-            }
+            Command::CycleAlgorithm => self.cycle_algorithm(),
             Command::CycleLayer => {
                 self.layer = self.layer.next();
                 vec![]
             }
-            Command::ToggleOptimum => {
-                self.show_optimum = !self.show_optimum;
-                self.message = Some(if self.show_optimum {
-                    "optimum's path shown".into()
-                } else {
-                    "optimum's path hidden (o shows it)".into()
-                });
-                vec![]
-            }
-            Command::CursorStep => {
-                self.cursor_step = self.cursor_step.next();
-                let k = self.map_block.max(1);
-                self.message = Some(match self.cursor_step {
-                    CursorStep::Cell => "the cursor keys move a cell".into(),
-                    CursorStep::Glyph => format!("the cursor keys move a glyph ({k}x{k} cells)"),
-                    CursorStep::TenGlyphs => format!("the cursor keys move ten glyphs ({} cells)", 10 * k),
-                });
-                vec![]
-            }
+            Command::ToggleOptimum => self.toggle_optimum(),
+            Command::CursorStep => self.cycle_cursor_step(),
             Command::CursorLeft => {
                 self.move_cursor(0, -1);
                 vec![]
@@ -461,39 +393,8 @@ impl App {
                 vec![]
             }
             Command::Hazard => self.toggle_hazard(),
-            Command::NextForecast | Command::PrevForecast => {
-                let next = cmd == Command::NextForecast;
-                let last = self.valid_times.len().saturating_sub(1);
-                if (next && self.product >= last) || (!next && self.product == 0) {
-                    let when = self
-                        .valid_time()
-                        .map_or_else(String::new, |t| format!("valid {}, ", text::utc(t)));
-                    self.message = Some(if self.valid_times.len() == 1 {
-                        format!("the weather source holds one forecast product ({when}1 of 1)")
-                    } else {
-                        format!(
-                            "this is the {} forecast product ({when}{} of {})",
-                            if next { "last" } else { "first" },
-                            self.product + 1,
-                            self.valid_times.len()
-                        )
-                    });
-                    return vec![];
-                }
-                self.product = if next { self.product + 1 } else { self.product - 1 };
-                self.start_run(RunReason::Forecast)
-            }
-            Command::LevelUp | Command::LevelDown => {
-                let sign = if cmd == Command::LevelUp { 1.0 } else { -1.0 };
-                let alt = self.altitude_m + sign * self.level_step_m;
-                let (lo, hi) = ALTITUDE_RANGE_M;
-                if !(lo..=hi).contains(&alt) {
-                    self.message = Some(format!("flight levels go from {lo:.0} to {hi:.0} m"));
-                    return vec![];
-                }
-                self.altitude_m = alt;
-                self.start_run(RunReason::Level)
-            }
+            Command::NextForecast | Command::PrevForecast => self.step_forecast(cmd == Command::NextForecast),
+            Command::LevelUp | Command::LevelDown => self.step_level(cmd == Command::LevelUp),
             Command::TimeForward | Command::TimeBack => {
                 let mut fx = self.step_time(cmd == Command::TimeForward);
                 fx.extend(self.reload_profile());
@@ -582,62 +483,17 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             app.message = Some("not quitting".into());
             vec![]
         }
-        Action::GridReady { run_id, grid } => {
-            if run_id != app.run.id {
-                return vec![];
-            }
-            let (rows, cols) = (grid.rows, grid.cols);
-            app.cursor = Some(match app.cursor {
-                Some((r, c)) => (r.min(rows - 1), c.min(cols - 1)),
-                None => grid.rc(grid.start),
-            });
-            let key = GridKey::new(app.product, app.altitude_m, app.hazards.iter().copied());
-            app.run.grid_key = Some(key.clone());
-            app.grid = Some(grid.clone());
-            if app.optimum.key.as_ref() == Some(&key) {
-                return vec![];
-            }
-            app.optimum.key = Some(key.clone());
-            if app.run.algorithm == Algorithm::Optimal {
-                // This run is the optimum; it lands in `optimum` when it ends.
-                app.optimum.state = OptimumState::Computing;
-                vec![]
-            } else {
-                app.optimum.state = OptimumState::Computing;
-                vec![Effect::StartOptimum { key, grid }]
-            }
-        }
+        Action::GridReady { run_id, grid } => app.grid_ready(run_id, grid),
         Action::Progress(s) => {
             app.accept_snapshot(*s);
             vec![]
         }
         Action::Finished { run_id, outcome } => {
-            if run_id != app.run.id || !app.running() {
-                return vec![];
-            }
-            let o = *outcome;
-            let r = &mut app.run;
-            r.state = RunState::Done(o.status);
-            r.best = o.best.clone();
-            r.iteration = r.iteration.max(o.iterations);
-            r.fates = o.last_fates;
-            r.variant = (!o.variant.is_empty()).then(|| o.variant.clone());
-            r.proven_optimal = o.proven_optimal;
-            app.paused = false;
-            if r.algorithm == Algorithm::Optimal && app.optimum.key == r.grid_key {
-                app.optimum.state = optimum_state(&o);
-            }
+            app.run_finished(run_id, *outcome);
             vec![]
         }
         Action::Failed { run_id, message } => {
-            if run_id == app.run.id {
-                app.run.state = RunState::Failed(message);
-                app.paused = false;
-                if app.run.grid_key.is_none() {
-                    // No grid of its own: the last run's would be stale.
-                    app.grid = None;
-                }
-            }
+            app.run_failed(run_id, message);
             vec![]
         }
         Action::OptimumDone { key, outcome } => {
