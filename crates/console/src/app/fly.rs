@@ -368,58 +368,10 @@ impl App {
                 );
                 vec![]
             }
-            Command::Fly => match &mut self.fly {
-                None => self.start_flight(),
-                Some(f) if f.ended() => self.start_flight(),
-                Some(f) => {
-                    f.paused = !f.paused;
-                    vec![Effect::Flight {
-                        run_id: f.id,
-                        cmd: FlyCmd::SetPaused(f.paused),
-                    }]
-                }
-            },
-            Command::LeaveFly => {
-                if self.fly.take().is_none() {
-                    self.message = Some("not flying: p starts a flight".into());
-                    return Some(vec![]);
-                }
-                self.message = Some(if self.running() && self.paused {
-                    "back to planning; the planner is paused (space resumes it)".into()
-                } else {
-                    "back to planning".into()
-                });
-                vec![Effect::StopFlight]
-            }
-            Command::TimeSlower | Command::TimeFaster => {
-                self.fly_speed = if cmd == Command::TimeFaster {
-                    (self.fly_speed + 1).min(SPEEDS_H_PER_S.len() - 1)
-                } else {
-                    self.fly_speed.saturating_sub(1)
-                };
-                let speed = self.speed_h_per_s();
-                self.message = Some(format!("time x{speed} h/s (simulated hours per second)"));
-                match &self.fly {
-                    Some(f) => vec![Effect::Flight {
-                        run_id: f.id,
-                        cmd: FlyCmd::SetSpeed(speed),
-                    }],
-                    None => vec![],
-                }
-            }
-            Command::RadiusDown | Command::RadiusUp => {
-                self.fly_radius = if cmd == Command::RadiusUp {
-                    (self.fly_radius + 1).min(HAZARD_RADII_KM.len() - 1)
-                } else {
-                    self.fly_radius.saturating_sub(1)
-                };
-                let r = self.hazard_radius_km();
-                self.message = Some(format!(
-                    "sudden hazards: radius {r:.0} km, core {:.0} km",
-                    r * CORE_FRACTION
-                ));
-                vec![]
-            }
+            Command::Fly => self.fly_key(),
+            Command::LeaveFly => self.leave_fly(),
+            Command::TimeSlower | Command::TimeFaster => self.step_fly_speed(cmd == Command::TimeFaster),
+            Command::RadiusDown | Command::RadiusUp => self.step_hazard_radius(cmd == Command::RadiusUp),
             Command::SuddenHazard => match &self.fly {
                 None => {
                     self.message = Some(Refusal::NotFlying.to_string());
@@ -432,41 +384,12 @@ impl App {
                 Some(_) => self.place_hazard(),
             },
             // In the air, space pauses the flight as p does.
-            Command::Pause if self.fly.is_some() => match &mut self.fly {
-                Some(f) if !f.ended() => {
-                    f.paused = !f.paused;
-                    self.message = Some(if f.paused {
-                        "flight paused (space or p resumes it)".into()
-                    } else {
-                        "flight resumed".into()
-                    });
-                    vec![Effect::Flight {
-                        run_id: f.id,
-                        cmd: FlyCmd::SetPaused(f.paused),
-                    }]
-                }
-                _ => {
-                    self.message = Some("the flight has ended: p flies again, P leaves fly mode".into());
-                    vec![]
-                }
-            },
+            Command::Pause if self.fly.is_some() => self.pause_flight(),
             Command::Step | Command::Slower | Command::Faster if self.fly.is_some() => {
                 self.message = Some("in fly mode: < > set the time speed-up; P leaves it to step the planner".into());
                 vec![]
             }
-            Command::NextForecast if self.fly.is_some() => match &self.fly {
-                Some(f) if !f.ended() => {
-                    self.message = Some("next forecast released: the UAV replans at its next step".into());
-                    vec![Effect::Flight {
-                        run_id: f.id,
-                        cmd: FlyCmd::ReleaseForecast,
-                    }]
-                }
-                _ => {
-                    self.message = Some("the flight has ended: p flies again, P leaves fly mode".into());
-                    vec![]
-                }
-            },
+            Command::NextForecast if self.fly.is_some() => self.release_forecast(),
             Command::Hazard
             | Command::PrevForecast
             | Command::LevelUp
@@ -481,6 +404,103 @@ impl App {
             _ => return None,
         };
         Some(fx)
+    }
+
+    /// p: start a flight (or a new one after the last ended), or pause and
+    /// resume the one in the air.
+    fn fly_key(&mut self) -> Vec<Effect> {
+        match &mut self.fly {
+            None => self.start_flight(),
+            Some(f) if f.ended() => self.start_flight(),
+            Some(f) => {
+                f.paused = !f.paused;
+                vec![Effect::Flight {
+                    run_id: f.id,
+                    cmd: FlyCmd::SetPaused(f.paused),
+                }]
+            }
+        }
+    }
+
+    fn leave_fly(&mut self) -> Vec<Effect> {
+        if self.fly.take().is_none() {
+            self.message = Some("not flying: p starts a flight".into());
+            return vec![];
+        }
+        self.message = Some(if self.running() && self.paused {
+            "back to planning; the planner is paused (space resumes it)".into()
+        } else {
+            "back to planning".into()
+        });
+        vec![Effect::StopFlight]
+    }
+
+    fn step_fly_speed(&mut self, faster: bool) -> Vec<Effect> {
+        self.fly_speed = if faster {
+            (self.fly_speed + 1).min(SPEEDS_H_PER_S.len() - 1)
+        } else {
+            self.fly_speed.saturating_sub(1)
+        };
+        let speed = self.speed_h_per_s();
+        self.message = Some(format!("time x{speed} h/s (simulated hours per second)"));
+        match &self.fly {
+            Some(f) => vec![Effect::Flight {
+                run_id: f.id,
+                cmd: FlyCmd::SetSpeed(speed),
+            }],
+            None => vec![],
+        }
+    }
+
+    fn step_hazard_radius(&mut self, up: bool) -> Vec<Effect> {
+        self.fly_radius = if up {
+            (self.fly_radius + 1).min(HAZARD_RADII_KM.len() - 1)
+        } else {
+            self.fly_radius.saturating_sub(1)
+        };
+        let r = self.hazard_radius_km();
+        self.message = Some(format!(
+            "sudden hazards: radius {r:.0} km, core {:.0} km",
+            r * CORE_FRACTION
+        ));
+        vec![]
+    }
+
+    fn pause_flight(&mut self) -> Vec<Effect> {
+        match &mut self.fly {
+            Some(f) if !f.ended() => {
+                f.paused = !f.paused;
+                self.message = Some(if f.paused {
+                    "flight paused (space or p resumes it)".into()
+                } else {
+                    "flight resumed".into()
+                });
+                vec![Effect::Flight {
+                    run_id: f.id,
+                    cmd: FlyCmd::SetPaused(f.paused),
+                }]
+            }
+            _ => {
+                self.message = Some("the flight has ended: p flies again, P leaves fly mode".into());
+                vec![]
+            }
+        }
+    }
+
+    fn release_forecast(&mut self) -> Vec<Effect> {
+        match &self.fly {
+            Some(f) if !f.ended() => {
+                self.message = Some("next forecast released: the UAV replans at its next step".into());
+                vec![Effect::Flight {
+                    run_id: f.id,
+                    cmd: FlyCmd::ReleaseForecast,
+                }]
+            }
+            _ => {
+                self.message = Some("the flight has ended: p flies again, P leaves fly mode".into());
+                vec![]
+            }
+        }
     }
 
     pub(super) fn accept_flight(&mut self, s: FlightSnapshot) {

@@ -206,43 +206,21 @@ fn fly(
             flight.add_hazard(h.clone());
         }
     }
-    let mut cells = vec![flight.cell()];
-    let mut grid = Arc::new(flight.grid().clone());
-    let mut print = fingerprint(&grid);
-    let mut steps = 0usize;
-    let snapshot = |flight: &Flight<'_>, cells: &[usize], grid: &Arc<PlanningGrid>, steps: usize| FlightSnapshot {
-        run_id,
-        steps,
-        t_h: flight.t_h(),
-        mode: flight.mode(),
-        cell: flight.cell(),
-        cells: cells.to_vec(),
-        remaining: flight.remaining_plan().to_vec(),
-        plans: flight.plans.clone(),
-        forces: flight.forces(),
-        hazards: flight.hazards(),
-        grid: grid.clone(),
-        reference_time: flight.reference_time(),
-        report: flight.report(),
-        end: flight.end().cloned(),
-    };
-    let mut clock = Live::default();
-    // Unpublished changes, and when the last publication was.
-    let mut dirty = true;
-    let mut last_pub: Option<Instant> = None;
+    let mut w = Worker::new(run_id, req.live, flight, tx, slot);
     let mut last_step: Option<(Instant, f64)> = None;
     loop {
         // When unpublished changes are due; cleared once they are out, so
         // a flight resumed in the same hold does not publish them twice.
-        let publish_at = Cell::new(dirty.then(|| last_pub.map_or_else(Instant::now, |t| t + PUBLISH_PERIOD)));
+        let publish_at = Cell::new(
+            w.dirty
+                .then(|| w.last_pub.map_or_else(Instant::now, |t| t + PUBLISH_PERIOD)),
+        );
         // Before it holds, the flight shows what it holds at.
         let next = gate.hold(
             |c, now| c.decide(scripted, last_step, publish_at.get(), now),
             || {
-                if dirty {
-                    slot.publish(snapshot(&flight, &cells, &grid, steps), tx);
-                    dirty = false;
-                    last_pub = Some(Instant::now());
+                if w.dirty {
+                    w.publish();
                     publish_at.set(None);
                 }
             },
@@ -251,81 +229,156 @@ fn fly(
             return;
         };
         match next {
-            Next::Publish => {
-                slot.publish(snapshot(&flight, &cells, &grid, steps), tx);
-                dirty = false;
-                last_pub = Some(Instant::now());
-            }
+            Next::Publish => w.publish(),
             Next::Cmds(cmds) => {
-                let others = cmds.iter().any(|c| !matches!(c, FlyCmd::Vehicle(_)));
-                for cmd in cmds {
-                    match cmd {
-                        FlyCmd::AddHazard(mut h) => {
-                            h.appears_h = flight.t_h();
-                            match placement_refusal(flight.grid(), flight.cell(), &h) {
-                                Some(why) => {
-                                    let _ = tx.send(Msg::Action(Action::FlightNotice {
-                                        run_id,
-                                        message: format!("{} not placed: {why}", h.name),
-                                    }));
-                                }
-                                None => flight.add_hazard(h),
-                            }
-                        }
-                        FlyCmd::ReleaseForecast => flight.release_forecast(),
-                        FlyCmd::SetPaused(_) | FlyCmd::SetSpeed(_) => {}
-                        FlyCmd::Vehicle(fix) => {
-                            steps += 1;
-                            let joined = clock.joined;
-                            if let Some(m) = clock.follow(&mut flight, fix) {
-                                let _ = tx.send(Msg::Action(Action::FlightNotice { run_id, message: m }));
-                            }
-                            if clock.joined && !joined {
-                                // The flown cells start at the vehicle.
-                                cells = vec![flight.cell()];
-                            }
-                        }
-                    }
-                }
-                if req.live && others {
-                    // A hazard placed, or a product released, acts at once.
-                    let (cell, incoming, t_h) = (flight.cell(), flight.incoming(), flight.t_h());
-                    flight.observe(cell, None, incoming, t_h);
-                }
-                if flight.track().len() > cells.len() {
-                    cells.push(flight.cell());
-                }
-                let p = fingerprint(flight.grid());
-                if p != print {
-                    print = p;
-                    grid = Arc::new(flight.grid().clone());
-                }
+                w.apply(cmds);
                 // Shown at once, not at the next step.
-                slot.publish(snapshot(&flight, &cells, &grid, steps), tx);
-                dirty = false;
-                last_pub = Some(Instant::now());
+                w.publish();
             }
             Next::Step => {
                 let t0 = Instant::now();
-                let before = flight.t_h();
-                let going = flight.step();
-                steps += 1;
-                if flight.track().len() > cells.len() {
-                    cells.push(flight.cell());
-                }
-                let p = fingerprint(flight.grid());
-                if p != print {
-                    print = p;
-                    grid = Arc::new(flight.grid().clone());
-                }
-                dirty = true;
-                last_step = Some((t0, flight.t_h() - before));
+                let before = w.flight.t_h();
+                let going = w.step();
+                last_step = Some((t0, w.flight.t_h() - before));
                 if !going {
-                    slot.publish(snapshot(&flight, &cells, &grid, steps), tx);
+                    w.publish();
                     return;
                 }
             }
         }
+    }
+}
+
+/// The flight worker's state between holds: the flight, what it has shown
+/// of it, and where it publishes.
+struct Worker<'a> {
+    run_id: u64,
+    live: bool,
+    flight: Flight<'a>,
+    tx: &'a Sender<Msg>,
+    slot: &'a Slot<FlightSnapshot>,
+    /// The flown cells.
+    cells: Vec<usize>,
+    /// The grid last shown, and its weather's fingerprint.
+    grid: Arc<PlanningGrid>,
+    print: u64,
+    steps: usize,
+    clock: Live,
+    /// Unpublished changes, and when the last publication was.
+    dirty: bool,
+    last_pub: Option<Instant>,
+}
+
+impl<'a> Worker<'a> {
+    fn new(run_id: u64, live: bool, flight: Flight<'a>, tx: &'a Sender<Msg>, slot: &'a Slot<FlightSnapshot>) -> Self {
+        let cells = vec![flight.cell()];
+        let grid = Arc::new(flight.grid().clone());
+        let print = fingerprint(&grid);
+        Worker {
+            run_id,
+            live,
+            flight,
+            tx,
+            slot,
+            cells,
+            grid,
+            print,
+            steps: 0,
+            clock: Live::default(),
+            dirty: true,
+            last_pub: None,
+        }
+    }
+
+    fn snapshot(&self) -> FlightSnapshot {
+        let flight = &self.flight;
+        FlightSnapshot {
+            run_id: self.run_id,
+            steps: self.steps,
+            t_h: flight.t_h(),
+            mode: flight.mode(),
+            cell: flight.cell(),
+            cells: self.cells.to_vec(),
+            remaining: flight.remaining_plan().to_vec(),
+            plans: flight.plans.clone(),
+            forces: flight.forces(),
+            hazards: flight.hazards(),
+            grid: self.grid.clone(),
+            reference_time: flight.reference_time(),
+            report: flight.report(),
+            end: flight.end().cloned(),
+        }
+    }
+
+    fn publish(&mut self) {
+        self.slot.publish(self.snapshot(), self.tx);
+        self.dirty = false;
+        self.last_pub = Some(Instant::now());
+    }
+
+    fn notice(&self, message: String) {
+        let _ = self.tx.send(Msg::Action(Action::FlightNotice {
+            run_id: self.run_id,
+            message,
+        }));
+    }
+
+    /// After the flight moved: its new cell, and its grid if the weather changed.
+    fn track(&mut self) {
+        if self.flight.track().len() > self.cells.len() {
+            self.cells.push(self.flight.cell());
+        }
+        let p = fingerprint(self.flight.grid());
+        if p != self.print {
+            self.print = p;
+            self.grid = Arc::new(self.flight.grid().clone());
+        }
+    }
+
+    /// One step of the flight; false when it has ended.
+    fn step(&mut self) -> bool {
+        let going = self.flight.step();
+        self.steps += 1;
+        self.track();
+        self.dirty = true;
+        going
+    }
+
+    /// The console's commands, in order: sudden hazards, early forecasts
+    /// and (live) the vehicle's fixes.
+    fn apply(&mut self, cmds: Vec<FlyCmd>) {
+        let others = cmds.iter().any(|c| !matches!(c, FlyCmd::Vehicle(_)));
+        for cmd in cmds {
+            match cmd {
+                FlyCmd::AddHazard(mut h) => {
+                    h.appears_h = self.flight.t_h();
+                    match placement_refusal(self.flight.grid(), self.flight.cell(), &h) {
+                        Some(why) => self.notice(format!("{} not placed: {why}", h.name)),
+                        None => self.flight.add_hazard(h),
+                    }
+                }
+                FlyCmd::ReleaseForecast => self.flight.release_forecast(),
+                FlyCmd::SetPaused(_) | FlyCmd::SetSpeed(_) => {}
+                FlyCmd::Vehicle(fix) => {
+                    self.steps += 1;
+                    let joined = self.clock.joined;
+                    if let Some(m) = self.clock.follow(&mut self.flight, fix) {
+                        self.notice(m);
+                    }
+                    if self.clock.joined && !joined {
+                        // The flown cells start at the vehicle.
+                        self.cells = vec![self.flight.cell()];
+                    }
+                }
+            }
+        }
+        if self.live && others {
+            // A hazard placed, or a product released, acts at once.
+            let flight = &mut self.flight;
+            let (cell, incoming, t_h) = (flight.cell(), flight.incoming(), flight.t_h());
+            flight.observe(cell, None, incoming, t_h);
+        }
+        self.track();
     }
 }
 
