@@ -4,6 +4,33 @@
 
 use super::*;
 
+/// Makes the error for a field from what was wrong with it.
+type Bad<'a> = &'a dyn Fn(&str, String) -> MissionError;
+
+fn at_least(bad: Bad, field: &str, v: usize, min: usize, what: &str) -> Result<(), MissionError> {
+    if v >= min {
+        Ok(())
+    } else {
+        Err(bad(field, format!("expected at least {min} {what}, got {v}")))
+    }
+}
+
+fn non_negative(bad: Bad, field: &str, v: f64) -> Result<(), MissionError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(bad(field, format!("expected a non-negative number, got {v}")))
+    }
+}
+
+fn unit(bad: Bad, field: &str, v: f64) -> Result<(), MissionError> {
+    if v.is_finite() && (0.0..=1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err(bad(field, format!("expected a number in 0..1, got {v}")))
+    }
+}
+
 impl Mission {
     pub(super) fn validate(&self, origin: &str) -> Result<(), MissionError> {
         let bad = |field: &str, message: String| MissionError::Invalid {
@@ -11,13 +38,29 @@ impl Mission {
             field: field.to_string(),
             message: crate::plain::short_numbers(&crate::plain::escape(&message)),
         };
-        let positive = |field: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(bad(field, format!("expected a positive number, got {v}")))
-            }
-        };
+        self.validate_route(&bad)?;
+        self.validate_grid(&bad)?;
+        if self.grid.moves != 8 && self.grid.moves != 16 {
+            return Err(bad("grid.moves", format!("expected 8 or 16, got {}", self.grid.moves)));
+        }
+        self.validate_uav(&bad)?;
+        self.validate_iiwd(&bad)?;
+        self.validate_baselines(&bad)?;
+        self.validate_counts(&bad)?;
+        super::planning::validate(self).map_err(|(f, msg)| bad(&f, msg))?;
+        if self.weather.source == SourceKind::Grib && self.weather.files.is_empty() {
+            return Err(bad(
+                "weather.files",
+                "expected at least one GRIB2 file for source = \"grib\"".into(),
+            ));
+        }
+        self.validate_flight(&bad)?;
+        self.export.validate().map_err(|(field, message)| bad(field, message))?;
+        Ok(())
+    }
+
+    /// The `[route]` section: the ends on the globe, the altitude in range.
+    fn validate_route(&self, bad: Bad) -> Result<(), MissionError> {
         for (field, p) in [("route.start", &self.route.start), ("route.dest", &self.route.dest)] {
             if !(p.lat.is_finite() && (-90.0..=90.0).contains(&p.lat)) {
                 return Err(bad(
@@ -38,10 +81,18 @@ impl Mission {
                 format!("expected an altitude in 0..20000 m, got {}", self.route.altitude_m),
             ));
         }
-        self.validate_grid(&bad)?;
-        if self.grid.moves != 8 && self.grid.moves != 16 {
-            return Err(bad("grid.moves", format!("expected 8 or 16, got {}", self.grid.moves)));
-        }
+        Ok(())
+    }
+
+    /// The `[uav]` section.
+    fn validate_uav(&self, bad: Bad) -> Result<(), MissionError> {
+        let positive = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(field, format!("expected a positive number, got {v}")))
+            }
+        };
         positive("uav.airspeed_kmh", self.uav.airspeed_kmh)?;
         if !(self.uav.p_min_km.is_finite() && self.uav.p_min_km >= 0.0) {
             return Err(bad(
@@ -56,6 +107,12 @@ impl Mission {
             ));
         }
         positive("uav.l_max_km", self.uav.l_max_km)?;
+        Ok(())
+    }
+
+    /// The `[iiwd]` section: counts of at least 1, rates in 0..1, the
+    /// coefficients of formulas (19) and (21) non-negative and not both 0.
+    fn validate_iiwd(&self, bad: Bad) -> Result<(), MissionError> {
         let p = &self.iiwd;
         if p.n_iwd == 0 {
             return Err(bad("iiwd.n_iwd", "expected at least 1 drop".into()));
@@ -97,15 +154,11 @@ impl Mission {
         if !(p.soil_init.is_finite() && p.v_ini.is_finite() && p.soil_iwd_init.is_finite()) {
             return Err(bad("iiwd.soil_init", "expected finite numbers".into()));
         }
-        self.validate_baselines(&bad)?;
-        self.validate_counts(&bad)?;
-        super::planning::validate(self).map_err(|(f, msg)| bad(&f, msg))?;
-        if self.weather.source == SourceKind::Grib && self.weather.files.is_empty() {
-            return Err(bad(
-                "weather.files",
-                "expected at least one GRIB2 file for source = \"grib\"".into(),
-            ));
-        }
+        Ok(())
+    }
+
+    /// The `[flight]` section, and the smoothing's sample count.
+    fn validate_flight(&self, bad: Bad) -> Result<(), MissionError> {
         let f = &self.flight;
         if !(f.forecast_every_h.is_finite() && f.forecast_every_h > 0.0) {
             return Err(bad(
@@ -153,14 +206,13 @@ impl Mission {
                 return Err(bad(field, format!("expected a count in {min}..{max}, got {v}")));
             }
         }
-        self.export.validate().map_err(|(field, message)| bad(field, message))?;
         Ok(())
     }
 
     /// The `[grid]` section: every number finite and in range, so the grid
     /// it spans is one the planner can build (at most 2000 cells a side is
     /// checked when it is built).
-    fn validate_grid(&self, bad: &dyn Fn(&str, String) -> MissionError) -> Result<(), MissionError> {
+    fn validate_grid(&self, bad: Bad) -> Result<(), MissionError> {
         let g = &self.grid;
         let (lo, hi) = RESOLUTION_RANGE_DEG;
         if !(g.resolution_deg.is_finite() && (lo..=hi).contains(&g.resolution_deg)) {
@@ -212,40 +264,25 @@ impl Mission {
     }
 
     /// The `[aco]`, `[ga]` and `[qlearn]` sections.
-    fn validate_baselines(&self, bad: &dyn Fn(&str, String) -> MissionError) -> Result<(), MissionError> {
-        let at_least = |field: &str, v: usize, min: usize, what: &str| {
-            if v >= min {
-                Ok(())
-            } else {
-                Err(bad(field, format!("expected at least {min} {what}, got {v}")))
-            }
-        };
-        let non_negative = |field: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(bad(field, format!("expected a non-negative number, got {v}")))
-            }
-        };
-        let unit = |field: &str, v: f64| {
-            if v.is_finite() && (0.0..=1.0).contains(&v) {
-                Ok(())
-            } else {
-                Err(bad(field, format!("expected a number in 0..1, got {v}")))
-            }
-        };
+    fn validate_baselines(&self, bad: Bad) -> Result<(), MissionError> {
+        self.validate_aco(bad)?;
+        self.validate_ga(bad)?;
+        self.validate_qlearn(bad)
+    }
+
+    fn validate_aco(&self, bad: Bad) -> Result<(), MissionError> {
         let a = &self.aco;
-        at_least("aco.n_ants", a.n_ants, 1, "ant")?;
-        at_least("aco.iterations", a.iterations, 1, "iteration")?;
+        at_least(bad, "aco.n_ants", a.n_ants, 1, "ant")?;
+        at_least(bad, "aco.iterations", a.iterations, 1, "iteration")?;
         for (field, v) in [
             ("aco.alpha", a.alpha),
             ("aco.beta", a.beta),
             ("aco.goal_beta", a.goal_beta),
             ("aco.q", a.q),
         ] {
-            non_negative(field, v)?;
+            non_negative(bad, field, v)?;
         }
-        unit("aco.rho", a.rho)?;
+        unit(bad, "aco.rho", a.rho)?;
         for (field, v) in [
             ("aco.tau_init", a.tau_init),
             ("aco.tau_min", a.tau_min),
@@ -261,31 +298,39 @@ impl Mission {
                 format!("expected at most tau_max ({}), got {}", a.tau_max, a.tau_min),
             ));
         }
+        Ok(())
+    }
+
+    fn validate_ga(&self, bad: Bad) -> Result<(), MissionError> {
         let g = &self.ga;
-        at_least("ga.population", g.population, 2, "individuals")?;
-        at_least("ga.generations", g.generations, 1, "generation")?;
-        at_least("ga.tournament", g.tournament, 1, "individual")?;
-        at_least("ga.segment_max", g.segment_max, 2, "moves")?;
-        at_least("ga.init_tries", g.init_tries, 1, "walk")?;
+        at_least(bad, "ga.population", g.population, 2, "individuals")?;
+        at_least(bad, "ga.generations", g.generations, 1, "generation")?;
+        at_least(bad, "ga.tournament", g.tournament, 1, "individual")?;
+        at_least(bad, "ga.segment_max", g.segment_max, 2, "moves")?;
+        at_least(bad, "ga.init_tries", g.init_tries, 1, "walk")?;
         if g.elite >= g.population {
             return Err(bad(
                 "ga.elite",
                 format!("expected fewer than the population ({}), got {}", g.population, g.elite),
             ));
         }
-        unit("ga.crossover_rate", g.crossover_rate)?;
-        unit("ga.mutation_rate", g.mutation_rate)?;
-        non_negative("ga.init_beta", g.init_beta)?;
+        unit(bad, "ga.crossover_rate", g.crossover_rate)?;
+        unit(bad, "ga.mutation_rate", g.mutation_rate)?;
+        non_negative(bad, "ga.init_beta", g.init_beta)?;
+        Ok(())
+    }
+
+    fn validate_qlearn(&self, bad: Bad) -> Result<(), MissionError> {
         let q = &self.qlearn;
-        at_least("qlearn.episodes", q.episodes, 1, "episode")?;
-        at_least("qlearn.batch", q.batch, 1, "episode")?;
-        unit("qlearn.alpha", q.alpha)?;
+        at_least(bad, "qlearn.episodes", q.episodes, 1, "episode")?;
+        at_least(bad, "qlearn.batch", q.batch, 1, "episode")?;
+        unit(bad, "qlearn.alpha", q.alpha)?;
         if q.alpha == 0.0 {
             return Err(bad("qlearn.alpha", "expected a learning rate above 0".into()));
         }
-        unit("qlearn.epsilon", q.epsilon)?;
-        unit("qlearn.time_gamma", q.time_gamma)?;
-        unit("qlearn.random_start_share", q.random_start_share)?;
+        unit(bad, "qlearn.epsilon", q.epsilon)?;
+        unit(bad, "qlearn.time_gamma", q.time_gamma)?;
+        unit(bad, "qlearn.random_start_share", q.random_start_share)?;
         if !(q.gamma.is_finite() && (0.0..1.0).contains(&q.gamma)) {
             return Err(bad(
                 "qlearn.gamma",
@@ -348,7 +393,7 @@ impl Mission {
     }
 
     /// Each planner count within its documented maximum, and the budget.
-    fn validate_counts(&self, bad: &dyn Fn(&str, String) -> MissionError) -> Result<(), MissionError> {
+    fn validate_counts(&self, bad: Bad) -> Result<(), MissionError> {
         for (field, v) in self.planner_counts() {
             if let Some(max) = super::limits::count_max(field)
                 && v > max
