@@ -153,9 +153,55 @@ pub(super) fn assemble(names: &[String], raws: Vec<Raw>) -> Result<GribSource, G
 /// field to `region` when given.
 fn assemble_named(names: &[String], raws: Vec<(String, Raw)>, region: Option<Bounds>) -> Result<GribSource, GribError> {
     let all = names.join(", ");
-    // First: refuse needed fields the source cannot place or decode.
-    // (valid time, quantity) -> (reference time, field)
-    type Pool = BTreeMap<(DateTime<Utc>, Need), (Option<DateTime<Utc>>, Decoded)>;
+    let (pool, refs) = pool_fields(raws)?;
+    // Products: valid times with pressure-level fields.
+    let mut by_time: BTreeMap<DateTime<Utc>, BTreeMap<Need, Decoded>> = BTreeMap::new();
+    for ((vt, need), (_, d)) in pool {
+        by_time.entry(vt).or_default().insert(need, d);
+    }
+    by_time.retain(|_, m| m.keys().any(|n| matches!(n, Need::Level(..))));
+    if by_time.is_empty() {
+        return Err(GribError::Missing {
+            path: all,
+            detail: "no temperature, humidity, wind or geopotential height on pressure levels (expected gh, t, r or q, u and v on isobaric surfaces)".into(),
+        });
+    }
+    let mut grids: Vec<LatLonGrid> = Vec::new();
+    let mut times = Vec::new();
+    let mut products = Vec::new();
+    for (vt, fields) in by_time {
+        if let Some(b) = region {
+            for d in fields.values() {
+                if !d.file_grid.covers(b) {
+                    return Err(GribError::NotCovered {
+                        path: all,
+                        file_box: d.file_grid.box_text(),
+                        mission_box: b.to_string(),
+                    });
+                }
+            }
+        }
+        let usable_hpa = plannable_levels(&all, vt, &fields)?;
+        times.push(vt);
+        products.push(product(fields, &usable_hpa, &mut grids));
+    }
+    Ok(GribSource {
+        files: names.to_vec(),
+        centre: String::new(),
+        reference_time: refs.iter().next_back().copied(),
+        times,
+        products,
+        grids,
+    })
+}
+
+/// The needed fields by (valid time, quantity), each with its reference time.
+type Pool = BTreeMap<(DateTime<Utc>, Need), (Option<DateTime<Utc>>, Decoded)>;
+
+/// The needed fields of the files, and their reference times. Refuses
+/// needed fields the source cannot place or decode; of duplicates the
+/// latest reference time wins, else the first seen.
+fn pool_fields(raws: Vec<(String, Raw)>) -> Result<(Pool, BTreeSet<DateTime<Utc>>), GribError> {
     let mut pool = Pool::new();
     let mut refs = BTreeSet::new();
     for (file, raw) in raws {
@@ -181,7 +227,6 @@ fn assemble_named(names: &[String], raws: Vec<(String, Raw)>, region: Option<Bou
             refs.insert(r);
         }
         let key = (vt, need);
-        // Duplicates: the latest reference time wins, else the first seen.
         let replace = match pool.get(&key) {
             None => true,
             Some((r, _)) => raw.info.reference_time > *r,
@@ -190,106 +235,81 @@ fn assemble_named(names: &[String], raws: Vec<(String, Raw)>, region: Option<Bou
             pool.insert(key, (raw.info.reference_time, decoded));
         }
     }
-    // Products: valid times with pressure-level fields.
-    let mut by_time: BTreeMap<DateTime<Utc>, BTreeMap<Need, Decoded>> = BTreeMap::new();
-    for ((vt, need), (_, d)) in pool {
-        by_time.entry(vt).or_default().insert(need, d);
+    Ok((pool, refs))
+}
+
+/// The levels of valid time `vt` that hold all five quantities; an error
+/// naming what is missing unless planning has at least two.
+fn plannable_levels(all: &str, vt: DateTime<Utc>, fields: &BTreeMap<Need, Decoded>) -> Result<Vec<f64>, GribError> {
+    let needs: BTreeSet<Need> = fields.keys().copied().collect();
+    let check = completeness(vt, &needs);
+    if check.plannable() {
+        return Ok(check.usable_hpa);
     }
-    by_time.retain(|_, m| m.keys().any(|n| matches!(n, Need::Level(..))));
-    if by_time.is_empty() {
-        return Err(GribError::Missing {
-            path: all,
-            detail: "no temperature, humidity, wind or geopotential height on pressure levels (expected gh, t, r or q, u and v on isobaric surfaces)".into(),
+    Err(GribError::Missing {
+        path: all.to_string(),
+        detail: format!(
+            "valid {}: missing {}; planning needs gh, t, r (or q), u and v together on at least 2 pressure levels{}",
+            vt.to_rfc3339_opts(SecondsFormat::Secs, true),
+            check.missing_text(),
+            if check.usable_hpa.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    " (complete only at {} hPa)",
+                    check
+                        .usable_hpa
+                        .iter()
+                        .map(|h| trim_num(*h))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            }
+        ),
+    })
+}
+
+/// One product from its fields: the usable levels (humidity as RH where
+/// given, else as q) and the surface fields. Each field refers to its grid
+/// in `grids`, added there when new; the values were cropped to the region
+/// as they were decoded.
+fn product(mut fields: BTreeMap<Need, Decoded>, usable_hpa: &[f64], grids: &mut Vec<LatLonGrid>) -> Product {
+    let mut field = |d: Decoded| -> Field {
+        let (g, values) = (d.grid, d.values);
+        let k = match grids.iter().position(|x| *x == g) {
+            Some(k) => k,
+            None => {
+                grids.push(g);
+                grids.len() - 1
+            }
+        };
+        Field { grid: k, values }
+    };
+    let mut levels = Vec::new();
+    for &p_hpa in usable_hpa {
+        let pa = (p_hpa * 100.0).round() as i64;
+        let mut take = |v: Var| fields.remove(&Need::Level(v, pa));
+        let (Some(gh), Some(t), Some(u), Some(v)) = (take(Var::Gh), take(Var::T), take(Var::U), take(Var::V)) else {
+            continue;
+        };
+        let (rh, q) = (take(Var::Rh), take(Var::Q));
+        let hum = match (rh, q) {
+            (Some(rh), _) => Humidity::Rh(field(rh)),
+            (None, Some(q)) => Humidity::Q(field(q)),
+            (None, None) => continue,
+        };
+        levels.push(Level {
+            p_hpa,
+            gh: field(gh),
+            t: field(t),
+            hum,
+            u: field(u),
+            v: field(v),
         });
     }
-    let mut grids: Vec<LatLonGrid> = Vec::new();
-    let mut times = Vec::new();
-    let mut products = Vec::new();
-    for (vt, mut fields) in by_time {
-        if let Some(b) = region {
-            for d in fields.values() {
-                if !d.file_grid.covers(b) {
-                    return Err(GribError::NotCovered {
-                        path: all,
-                        file_box: d.file_grid.box_text(),
-                        mission_box: b.to_string(),
-                    });
-                }
-            }
-        }
-        let needs: BTreeSet<Need> = fields.keys().copied().collect();
-        let check = completeness(vt, &needs);
-        if !check.plannable() {
-            return Err(GribError::Missing {
-                path: all,
-                detail: format!(
-                    "valid {}: missing {}; planning needs gh, t, r (or q), u and v together on at least 2 pressure levels{}",
-                    vt.to_rfc3339_opts(SecondsFormat::Secs, true),
-                    check.missing_text(),
-                    if check.usable_hpa.is_empty() {
-                        String::new()
-                    } else {
-                        format!(
-                            " (complete only at {} hPa)",
-                            check
-                                .usable_hpa
-                                .iter()
-                                .map(|h| trim_num(*h))
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        )
-                    }
-                ),
-            });
-        }
-        // The values were cropped to the region as they were decoded.
-        let mut field = |d: Decoded| -> Field {
-            let (g, values) = (d.grid, d.values);
-            let k = match grids.iter().position(|x| *x == g) {
-                Some(k) => k,
-                None => {
-                    grids.push(g);
-                    grids.len() - 1
-                }
-            };
-            Field { grid: k, values }
-        };
-        let mut levels = Vec::new();
-        for &p_hpa in &check.usable_hpa {
-            let pa = (p_hpa * 100.0).round() as i64;
-            let mut take = |v: Var| fields.remove(&Need::Level(v, pa));
-            let (Some(gh), Some(t), Some(u), Some(v)) = (take(Var::Gh), take(Var::T), take(Var::U), take(Var::V))
-            else {
-                continue;
-            };
-            let (rh, q) = (take(Var::Rh), take(Var::Q));
-            let hum = match (rh, q) {
-                (Some(rh), _) => Humidity::Rh(field(rh)),
-                (None, Some(q)) => Humidity::Q(field(q)),
-                (None, None) => continue,
-            };
-            levels.push(Level {
-                p_hpa,
-                gh: field(gh),
-                t: field(t),
-                hum,
-                u: field(u),
-                v: field(v),
-            });
-        }
-        let ps = fields.remove(&Need::SurfacePressure).map(&mut field);
-        let zs = fields.remove(&Need::SurfaceHeight).map(&mut field);
-        times.push(vt);
-        products.push(Product { levels, ps, zs });
-    }
-    Ok(GribSource {
-        files: names.to_vec(),
-        centre: String::new(),
-        reference_time: refs.iter().next_back().copied(),
-        times,
-        products,
-        grids,
-    })
+    let ps = fields.remove(&Need::SurfacePressure).map(&mut field);
+    let zs = fields.remove(&Need::SurfaceHeight).map(&mut field);
+    Product { levels, ps, zs }
 }
 
 impl WeatherSource for GribSource {
