@@ -145,25 +145,7 @@ pub(super) struct Framed {
 /// sections, end marker) and returns the GRIB2 messages' spans.
 fn frame_messages(name: &str, bytes: &[u8]) -> Result<Vec<Framed>, GribError> {
     let corrupt = |detail: String| GribError::corrupt(name, detail);
-    let find = |from: usize| {
-        bytes
-            .get(from..)
-            .and_then(|b| b.windows(4).position(|w| w == b"GRIB"))
-            .map(|p| p + from)
-    };
-    // A message starts with "GRIB", two reserved bytes, the discipline and
-    // the edition (1 or 2); "GRIB" anywhere else (in a text file, say) is
-    // not one.
-    let mut first = None;
-    let mut from = 0;
-    while let Some(p) = find(from) {
-        if matches!(bytes.get(p + 7), Some(1 | 2)) {
-            first = Some(p);
-            break;
-        }
-        from = p + 1;
-    }
-    let Some(first) = first else {
+    let Some(first) = first_message(bytes) else {
         return Err(GribError::NotGrib {
             path: name.to_string(),
             len: bytes.len(),
@@ -171,7 +153,7 @@ fn frame_messages(name: &str, bytes: &[u8]) -> Result<Vec<Framed>, GribError> {
     };
     let mut spans = Vec::new();
     let mut pos = first;
-    while let Some(start) = find(pos) {
+    while let Some(start) = find_grib(bytes, pos) {
         let n = spans.len() + 1;
         let Some(&edition) = bytes.get(start + 7) else {
             if spans.is_empty() {
@@ -206,66 +188,96 @@ fn frame_messages(name: &str, bytes: &[u8]) -> Result<Vec<Framed>, GribError> {
                 "message {n} at byte {start} does not end with 7777 after its declared {total} bytes"
             )));
         }
-        // Walk the sections; each section 7 closes a submessage made of the
-        // latest sections 3 to 6.
-        let mut s = start + 16;
-        let mut last = 0u8;
-        let mut subs = Vec::new();
-        let mut current: [Option<(usize, usize)>; 8] = [None; 8];
-        while s < end - 4 {
-            let Some(h) = bytes.get(s..s + 5) else {
-                return Err(corrupt(format!(
-                    "message {n}: section header at byte {s} runs past the message end"
-                )));
-            };
-            let len = u32::from_be_bytes([h[0], h[1], h[2], h[3]]) as usize;
-            let num = h[4];
-            if len < 5 || s + len > end - 4 {
-                return Err(corrupt(format!(
-                    "message {n}: section {num} at byte {s} declares {len} bytes, past the message end at byte {end}"
-                )));
-            }
-            if !(1..=7).contains(&num) {
-                return Err(corrupt(format!(
-                    "message {n}: byte {s} holds section number {num}, expected 1..7"
-                )));
-            }
-            if last == 0 && num != 1 {
-                return Err(corrupt(format!("message {n}: the first section is {num}, expected 1")));
-            }
-            let min = MIN_SECTION_LEN[usize::from(num)];
-            if len < min {
-                return Err(corrupt(format!(
-                    "message {n}: section {num} at byte {s} has {len} bytes, fewer than the {min} every section {num} has"
-                )));
-            }
-            current[usize::from(num)] = Some((s, s + len));
-            if num == 7 {
-                let (Some(s3), Some(s4), Some(s5), Some(s6)) = (current[3], current[4], current[5], current[6]) else {
-                    return Err(corrupt(format!(
-                        "message {n}: section 7 at byte {s} without a grid, product, packing or bitmap section before it"
-                    )));
-                };
-                subs.push(SubSections {
-                    s3,
-                    s4,
-                    s5,
-                    s6,
-                    s7: (s, s + len),
-                });
-            }
-            last = num;
-            s += len;
-        }
-        if last != 7 {
-            return Err(corrupt(format!(
-                "message {n}: it ends after section {last}, expected section 7"
-            )));
-        }
+        let subs = walk_sections(name, bytes, n, start, end)?;
         spans.push(Framed { start, end, subs });
         pos = end;
     }
     Ok(spans)
+}
+
+/// Where "GRIB" next occurs at or after `from`.
+fn find_grib(bytes: &[u8], from: usize) -> Option<usize> {
+    bytes
+        .get(from..)
+        .and_then(|b| b.windows(4).position(|w| w == b"GRIB"))
+        .map(|p| p + from)
+}
+
+/// Where the first message starts. A message starts with "GRIB", two
+/// reserved bytes, the discipline and the edition (1 or 2); "GRIB"
+/// anywhere else (in a text file, say) is not one.
+fn first_message(bytes: &[u8]) -> Option<usize> {
+    let mut from = 0;
+    while let Some(p) = find_grib(bytes, from) {
+        if matches!(bytes.get(p + 7), Some(1 | 2)) {
+            return Some(p);
+        }
+        from = p + 1;
+    }
+    None
+}
+
+/// The submessages of message `n`, which spans `start..end` of the bytes
+/// (its 16-byte indicator and its "7777" included).
+fn walk_sections(name: &str, bytes: &[u8], n: usize, start: usize, end: usize) -> Result<Vec<SubSections>, GribError> {
+    let corrupt = |detail: String| GribError::corrupt(name, detail);
+    // Walk the sections; each section 7 closes a submessage made of the
+    // latest sections 3 to 6.
+    let mut s = start + 16;
+    let mut last = 0u8;
+    let mut subs = Vec::new();
+    let mut current: [Option<(usize, usize)>; 8] = [None; 8];
+    while s < end - 4 {
+        let Some(h) = bytes.get(s..s + 5) else {
+            return Err(corrupt(format!(
+                "message {n}: section header at byte {s} runs past the message end"
+            )));
+        };
+        let len = u32::from_be_bytes([h[0], h[1], h[2], h[3]]) as usize;
+        let num = h[4];
+        if len < 5 || s + len > end - 4 {
+            return Err(corrupt(format!(
+                "message {n}: section {num} at byte {s} declares {len} bytes, past the message end at byte {end}"
+            )));
+        }
+        if !(1..=7).contains(&num) {
+            return Err(corrupt(format!(
+                "message {n}: byte {s} holds section number {num}, expected 1..7"
+            )));
+        }
+        if last == 0 && num != 1 {
+            return Err(corrupt(format!("message {n}: the first section is {num}, expected 1")));
+        }
+        let min = MIN_SECTION_LEN[usize::from(num)];
+        if len < min {
+            return Err(corrupt(format!(
+                "message {n}: section {num} at byte {s} has {len} bytes, fewer than the {min} every section {num} has"
+            )));
+        }
+        current[usize::from(num)] = Some((s, s + len));
+        if num == 7 {
+            let (Some(s3), Some(s4), Some(s5), Some(s6)) = (current[3], current[4], current[5], current[6]) else {
+                return Err(corrupt(format!(
+                    "message {n}: section 7 at byte {s} without a grid, product, packing or bitmap section before it"
+                )));
+            };
+            subs.push(SubSections {
+                s3,
+                s4,
+                s5,
+                s6,
+                s7: (s, s + len),
+            });
+        }
+        last = num;
+        s += len;
+    }
+    if last != 7 {
+        return Err(corrupt(format!(
+            "message {n}: it ends after section {last}, expected section 7"
+        )));
+    }
+    Ok(subs)
 }
 
 /// Reads every message of the bytes; decodes those `what` asks for.
