@@ -292,110 +292,21 @@ pub fn merge(dirs: &[PathBuf]) -> anyhow::Result<Merged> {
     }
     let (first_path, first) = &files[0];
     let id = first.sweep.clone();
-    let n = id.shards;
-    if n == 0 || n > MAX_SHARDS {
-        anyhow::bail!(
-            "{}: sweep.shards = {n}, expected 1..={MAX_SHARDS}",
-            first_path.display()
-        );
-    }
-    let algorithm = Algorithm::from_name(&id.algorithm).ok_or_else(|| {
-        anyhow::anyhow!(
-            "{}: sweep.algorithm `{}` is not an algorithm this wxplan knows",
-            first_path.display(),
-            id.algorithm
-        )
-    })?;
+    let (n, algorithm) = sweep_of(first_path, &id)?;
     let jobs = id.altitudes_m.len() * id.days.len();
     let mut by_k: BTreeMap<usize, &Path> = BTreeMap::new();
     let mut rows: Vec<Option<SweepRow>> = vec![None; jobs];
     for (path, f) in &files {
-        if f.sweep != id {
-            anyhow::bail!(
-                "{} and {} are slices of different sweeps ({}); expected shards of one `sweep --shard K/N` run",
-                first_path.display(),
-                path.display(),
-                difference(&id, &f.sweep)
-            );
-        }
-        let shard = Shard { k: f.shard, n };
-        if f.shard == 0 || f.shard > n {
-            anyhow::bail!("{}: shard {} of {n}, expected 1..={n}", path.display(), f.shard);
-        }
-        if let Some(other) = by_k.insert(f.shard, path) {
-            anyhow::bail!(
-                "shard {}/{n} given twice: {} and {}",
-                f.shard,
-                other.display(),
-                path.display()
-            );
-        }
-        let expected = (0..jobs).filter(|&i| shard.owns(i)).count();
-        if f.rows.len() != expected {
-            anyhow::bail!(
-                "{}: {} rows, expected {expected} for shard {}/{n} of {jobs} plans",
-                path.display(),
-                f.rows.len(),
-                f.shard
-            );
-        }
+        let shard = check_slice(first_path, &id, path, f, jobs, &mut by_k)?;
         for r in &f.rows {
-            let (alt, day) = match (
-                id.altitudes_m.get(r.index / id.days.len().max(1)),
-                id.days.get(r.index % id.days.len().max(1)),
-            ) {
-                (Some(a), Some(d)) if r.index < jobs && shard.owns(r.index) => (a.0, *d),
-                _ => anyhow::bail!(
-                    "{}: row {} does not belong to shard {}/{n} of {jobs} plans",
-                    path.display(),
-                    r.index,
-                    f.shard
-                ),
-            };
-            if (r.altitude_m.0, r.day) != (alt, day) {
-                anyhow::bail!(
-                    "{}: row {} is {} m on {}, expected {alt} m on {day}",
-                    path.display(),
-                    r.index,
-                    r.altitude_m.0,
-                    r.day
-                );
-            }
+            let row = place_row(path, r, &id, shard, jobs, algorithm)?;
             if rows[r.index].is_some() {
                 anyhow::bail!("{}: row {} twice", path.display(), r.index);
             }
-            rows[r.index] = Some(SweepRow {
-                altitude_m: alt,
-                day,
-                takeoff: r.takeoff.clone(),
-                valid_time: r.valid_time.clone(),
-                algorithm,
-                seed: id.seed,
-                status: r.status.clone(),
-                metrics: r.metrics.as_ref().map(|m| Metrics {
-                    distance_km: m.distance_km.0,
-                    flight_time_h: m.flight_time_h.0,
-                    avg_speed_kmh: m.avg_speed_kmh.0,
-                    risk_degree: m.risk_degree.0,
-                }),
-                optimum_h: r.optimum_h.map(|x| x.0),
-                blocked_frac: r.blocked_frac.map(|x| x.0),
-                note: r.note.clone(),
-            });
+            rows[r.index] = Some(row);
         }
     }
-    let missing: Vec<String> = (1..=n)
-        .filter(|k| !by_k.contains_key(k))
-        .map(|k| k.to_string())
-        .collect();
-    if !missing.is_empty() {
-        anyhow::bail!(
-            "sweep merge: shard{} {} of {n} missing (given: {})",
-            if missing.len() == 1 { "" } else { "s" },
-            missing.join(", "),
-            by_k.keys().map(|k| k.to_string()).collect::<Vec<_>>().join(", ")
-        );
-    }
+    check_all_present(n, &by_k)?;
     // Every shard present with its expected rows, each row once: all are here.
     let rows: Vec<SweepRow> = rows.into_iter().flatten().collect();
     if rows.len() != jobs {
@@ -412,6 +323,139 @@ pub fn merge(dirs: &[PathBuf]) -> anyhow::Result<Merged> {
         },
         rows,
     })
+}
+
+/// The number of shards and the algorithm of the sweep the first shard
+/// (read from `first_path`) names.
+fn sweep_of(first_path: &Path, id: &SweepId) -> anyhow::Result<(usize, Algorithm)> {
+    let n = id.shards;
+    if n == 0 || n > MAX_SHARDS {
+        anyhow::bail!(
+            "{}: sweep.shards = {n}, expected 1..={MAX_SHARDS}",
+            first_path.display()
+        );
+    }
+    let algorithm = Algorithm::from_name(&id.algorithm).ok_or_else(|| {
+        anyhow::anyhow!(
+            "{}: sweep.algorithm `{}` is not an algorithm this wxplan knows",
+            first_path.display(),
+            id.algorithm
+        )
+    })?;
+    Ok((n, algorithm))
+}
+
+/// Checks that shard file `f` (read from `path`) is a slice of sweep `id`
+/// not seen before (`by_k`, where it is recorded) with the rows its slice
+/// of the `jobs` plans has; its shard.
+fn check_slice<'a>(
+    first_path: &Path,
+    id: &SweepId,
+    path: &'a Path,
+    f: &ShardFile,
+    jobs: usize,
+    by_k: &mut BTreeMap<usize, &'a Path>,
+) -> anyhow::Result<Shard> {
+    let n = id.shards;
+    if f.sweep != *id {
+        anyhow::bail!(
+            "{} and {} are slices of different sweeps ({}); expected shards of one `sweep --shard K/N` run",
+            first_path.display(),
+            path.display(),
+            difference(id, &f.sweep)
+        );
+    }
+    let shard = Shard { k: f.shard, n };
+    if f.shard == 0 || f.shard > n {
+        anyhow::bail!("{}: shard {} of {n}, expected 1..={n}", path.display(), f.shard);
+    }
+    if let Some(other) = by_k.insert(f.shard, path) {
+        anyhow::bail!(
+            "shard {}/{n} given twice: {} and {}",
+            f.shard,
+            other.display(),
+            path.display()
+        );
+    }
+    let expected = (0..jobs).filter(|&i| shard.owns(i)).count();
+    if f.rows.len() != expected {
+        anyhow::bail!(
+            "{}: {} rows, expected {expected} for shard {}/{n} of {jobs} plans",
+            path.display(),
+            f.rows.len(),
+            f.shard
+        );
+    }
+    Ok(shard)
+}
+
+/// Row `r` of `shard` as a sweep row, checked to be one of the shard's
+/// plans, at the altitude and on the day the sweep gives that plan.
+fn place_row(
+    path: &Path,
+    r: &ShardRow,
+    id: &SweepId,
+    shard: Shard,
+    jobs: usize,
+    algorithm: Algorithm,
+) -> anyhow::Result<SweepRow> {
+    let n = shard.n;
+    let (alt, day) = match (
+        id.altitudes_m.get(r.index / id.days.len().max(1)),
+        id.days.get(r.index % id.days.len().max(1)),
+    ) {
+        (Some(a), Some(d)) if r.index < jobs && shard.owns(r.index) => (a.0, *d),
+        _ => anyhow::bail!(
+            "{}: row {} does not belong to shard {}/{n} of {jobs} plans",
+            path.display(),
+            r.index,
+            shard.k
+        ),
+    };
+    if (r.altitude_m.0, r.day) != (alt, day) {
+        anyhow::bail!(
+            "{}: row {} is {} m on {}, expected {alt} m on {day}",
+            path.display(),
+            r.index,
+            r.altitude_m.0,
+            r.day
+        );
+    }
+    Ok(SweepRow {
+        altitude_m: alt,
+        day,
+        takeoff: r.takeoff.clone(),
+        valid_time: r.valid_time.clone(),
+        algorithm,
+        seed: id.seed,
+        status: r.status.clone(),
+        metrics: r.metrics.as_ref().map(|m| Metrics {
+            distance_km: m.distance_km.0,
+            flight_time_h: m.flight_time_h.0,
+            avg_speed_kmh: m.avg_speed_kmh.0,
+            risk_degree: m.risk_degree.0,
+        }),
+        optimum_h: r.optimum_h.map(|x| x.0),
+        blocked_frac: r.blocked_frac.map(|x| x.0),
+        note: r.note.clone(),
+    })
+}
+
+/// Checks that every shard 1..=n was given.
+fn check_all_present(n: usize, by_k: &BTreeMap<usize, &Path>) -> anyhow::Result<()> {
+    let missing: Vec<String> = (1..=n)
+        .filter(|k| !by_k.contains_key(k))
+        .map(|k| k.to_string())
+        .collect();
+    if !missing.is_empty() {
+        anyhow::bail!(
+            "sweep merge: shard{} {} of {n} missing (given: {})",
+            if missing.len() == 1 { "" } else { "s" },
+            missing.join(", "),
+            by_k.keys().map(|k| k.to_string()).collect::<Vec<_>>().join(", ")
+        );
+    }
+    Ok(())
 }
 
 /// What differs between two sweeps, in words.
