@@ -274,6 +274,72 @@ struct BranchAndBound<'g> {
 }
 
 impl<'g> BranchAndBound<'g> {
+    /// A search with the plain bounds, limited to `max_expansions`.
+    fn new(grid: &'g PlanningGrid, time: &'g ToGo, dist: &'g ToGo, l_max_slack: f64, max_expansions: u64) -> Self {
+        BranchAndBound {
+            grid,
+            time,
+            dist,
+            range: None,
+            refine: false,
+            refined: Vec::new(),
+            refine_settled: 0,
+            root_bound: time.at_start,
+            l_max_slack,
+            max_expansions,
+            expansions: 0,
+            frames: Vec::with_capacity(256),
+            children: Vec::with_capacity(256 * grid.n_moves()),
+            visited: vec![false; grid.n_cells()],
+            best_time: f64::INFINITY,
+            best: None,
+        }
+    }
+
+    /// Most searches end quickly with the plain bounds. One that does not
+    /// restarts, keeping its incumbent, with stronger bounds: when C3
+    /// binds, a Lagrangian bound on time and length together; then
+    /// bounds that avoid the path's own cells for the nodes near the root.
+    /// The stronger bounds' work goes to `out.work`, their names to
+    /// `out.variant`.
+    fn staged(&mut self, ctl: &mut RunCtl<'_>, stages: Stages, walk: &StateWalk, out: &mut Outcome) -> BbEnd {
+        let grid = self.grid;
+        let total = self.max_expansions;
+        let c3_binds = walk.dist_km > grid.params.l_max_km;
+        let mut stage = if c3_binds { 0 } else { 1 };
+        loop {
+            self.max_expansions = match stage {
+                0 => stages.range_after,
+                1 => stages.refine_after,
+                _ => total,
+            }
+            .min(total);
+            match self.run(ctl) {
+                BbEnd::Limit { lower_bound_h } if self.expansions < total => {
+                    self.root_bound = self.root_bound.max(lower_bound_h);
+                    stage += 1;
+                    if stage == 1
+                        && let Some(short) = follow(grid, self.dist, |e| e.dist_km)
+                    {
+                        let Some(range) = range_bound(grid, walk, &short, ctl, &mut out.work) else {
+                            break BbEnd::Cancelled;
+                        };
+                        if let Some(r) = &range {
+                            self.root_bound = self.root_bound.max(r.at_start);
+                            out.variant.push_str(RANGE_BOUND);
+                        }
+                        self.range = range;
+                    }
+                    if stage == 2 {
+                        self.refine = true;
+                        out.variant.push_str(REFINED);
+                    }
+                }
+                other => break other,
+            }
+        }
+    }
+
     fn cutoff(&self) -> f64 {
         if self.best_time.is_finite() {
             self.best_time * (1.0 - REL_EPS)
@@ -509,62 +575,8 @@ impl Optimal {
             // Even the shortest walk is longer than L_max.
             return finish(out, ctl);
         }
-        let total = self.params.max_expansions;
-        let mut bb = BranchAndBound {
-            grid,
-            time: &time,
-            dist: &dist,
-            range: None,
-            refine: false,
-            refined: Vec::new(),
-            refine_settled: 0,
-            root_bound: time.at_start,
-            l_max_slack,
-            max_expansions: total,
-            expansions: 0,
-            frames: Vec::with_capacity(256),
-            children: Vec::with_capacity(256 * grid.n_moves()),
-            visited: vec![false; grid.n_cells()],
-            best_time: f64::INFINITY,
-            best: None,
-        };
-        // Most searches end quickly with the plain bounds. One that does not
-        // restarts, keeping its incumbent, with stronger bounds: when C3
-        // binds, a Lagrangian bound on time and length together; then
-        // bounds that avoid the path's own cells for the nodes near the root.
-        let c3_binds = walk.dist_km > l_max;
-        let mut stage = if c3_binds { 0 } else { 1 };
-        let end = loop {
-            bb.max_expansions = match stage {
-                0 => stages.range_after,
-                1 => stages.refine_after,
-                _ => total,
-            }
-            .min(total);
-            match bb.run(ctl) {
-                BbEnd::Limit { lower_bound_h } if bb.expansions < total => {
-                    bb.root_bound = bb.root_bound.max(lower_bound_h);
-                    stage += 1;
-                    if stage == 1
-                        && let Some(short) = follow(grid, &dist, |e| e.dist_km)
-                    {
-                        let Some(range) = range_bound(grid, &walk, &short, ctl, &mut out.work) else {
-                            break BbEnd::Cancelled;
-                        };
-                        if let Some(r) = &range {
-                            bb.root_bound = bb.root_bound.max(r.at_start);
-                            out.variant.push_str(RANGE_BOUND);
-                        }
-                        bb.range = range;
-                    }
-                    if stage == 2 {
-                        bb.refine = true;
-                        out.variant.push_str(REFINED);
-                    }
-                }
-                other => break other,
-            }
-        };
+        let mut bb = BranchAndBound::new(grid, &time, &dist, l_max_slack, self.params.max_expansions);
+        let end = bb.staged(ctl, stages, &walk, &mut out);
         out.work += bb.expansions + bb.refine_settled;
         out.best = bb.best.take();
         match end {
