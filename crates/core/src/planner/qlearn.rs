@@ -260,6 +260,74 @@ fn argmax(rng: &mut ChaCha8Rng, values: impl Iterator<Item = f64>) -> usize {
     best
 }
 
+/// What the episodes of a run share: the grid and its moves, the
+/// parameters, the discount, the exploring starts, the step limit, and two
+/// buffers of actions (so an episode allocates nothing).
+struct Training<'a> {
+    grid: &'a PlanningGrid,
+    moves: &'a Moves,
+    p: &'a QlearnParams,
+    gamma: f64,
+    starts: Vec<u32>,
+    max_steps: usize,
+    acts: Vec<usize>,
+    next_acts: Vec<usize>,
+}
+
+impl Qlearn {
+    /// One episode: from an exploring start (or the start), epsilon-greedy
+    /// moves, each applying the one-step Q-learning update, until the walk
+    /// ends, revisits a cell or runs out of steps.
+    fn episode(&self, tr: &mut Training<'_>, t: &mut Table, visited: &mut Visited, rng: &mut ChaCha8Rng) {
+        let (p, n) = (tr.p, tr.grid.n_moves());
+        let (mut cell, mut m_in) = if !tr.starts.is_empty() && rng.random::<f64>() < p.random_start_share {
+            (
+                tr.starts[rng.random_range(0..tr.starts.len())] as usize,
+                rng.random_range(0..n),
+            )
+        } else {
+            (tr.grid.start, n)
+        };
+        visited.clear();
+        visited.insert(cell);
+        for _ in 0..tr.max_steps {
+            actions(tr.grid, cell, m_in, &mut tr.acts);
+            if tr.acts.is_empty() {
+                break;
+            }
+            let s = t.state(cell, m_in);
+            let a = if rng.random::<f64>() < p.epsilon {
+                tr.acts[rng.random_range(0..tr.acts.len())]
+            } else {
+                tr.acts[argmax(rng, tr.acts.iter().map(|&a| t.at(s, a)))]
+            };
+            let (r, next) = self.transition(tr.grid, tr.moves, cell, a);
+            let target = match next {
+                None => r,
+                Some(to) => {
+                    let s2 = t.state(to, a);
+                    actions(tr.grid, to, a, &mut tr.next_acts);
+                    let v = tr
+                        .next_acts
+                        .iter()
+                        .map(|&a2| t.at(s2, a2))
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    r + tr.gamma * if v.is_finite() { v } else { p.reward_infeasible }
+                }
+            };
+            let qi = t.index(s, a);
+            t.q[qi] += p.alpha * (target - t.q[qi]);
+            let Some(to) = next else { break };
+            if visited.contains(to) {
+                break;
+            }
+            visited.insert(to);
+            cell = to;
+            m_in = a;
+        }
+    }
+}
+
 impl Planner for Qlearn {
     fn name(&self) -> &'static str {
         match self.reward {
@@ -277,17 +345,23 @@ impl Planner for Qlearn {
             Reward::Time => p.time_gamma,
         };
         let mut t = Table::new(grid);
-        // Cells an exploring start may begin at: those with an edge out.
-        let starts: Vec<u32> = (0..grid.n_cells())
-            .filter(|&c| c != grid.dest && (0..n).any(|m| grid.edge(c, m).is_some()))
-            .map(|c| c as u32)
-            .collect();
-        let max_steps = walk::step_max(grid, p.max_steps);
+        let mut tr = Training {
+            grid,
+            moves: &moves,
+            p: &p,
+            gamma,
+            // Cells an exploring start may begin at: those with an edge out.
+            starts: (0..grid.n_cells())
+                .filter(|&c| c != grid.dest && (0..n).any(|m| grid.edge(c, m).is_some()))
+                .map(|c| c as u32)
+                .collect(),
+            max_steps: walk::step_max(grid, p.max_steps),
+            acts: Vec::with_capacity(n),
+            next_acts: Vec::with_capacity(n),
+        };
         let batches = p.episodes.div_ceil(p.batch);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut visited = Visited::new(grid.n_cells());
-        let mut acts: Vec<usize> = Vec::with_capacity(n);
-        let mut next_acts: Vec<usize> = Vec::with_capacity(n);
         let mut best: Option<Found> = None;
         let mut status = Status::Done;
         let mut iterations = 0;
@@ -300,50 +374,7 @@ impl Planner for Qlearn {
             }
             let in_batch = p.batch.min(p.episodes - done_episodes);
             for _ in 0..in_batch {
-                let (mut cell, mut m_in) = if !starts.is_empty() && rng.random::<f64>() < p.random_start_share {
-                    (
-                        starts[rng.random_range(0..starts.len())] as usize,
-                        rng.random_range(0..n),
-                    )
-                } else {
-                    (grid.start, n)
-                };
-                visited.clear();
-                visited.insert(cell);
-                for _ in 0..max_steps {
-                    actions(grid, cell, m_in, &mut acts);
-                    if acts.is_empty() {
-                        break;
-                    }
-                    let s = t.state(cell, m_in);
-                    let a = if rng.random::<f64>() < p.epsilon {
-                        acts[rng.random_range(0..acts.len())]
-                    } else {
-                        acts[argmax(&mut rng, acts.iter().map(|&a| t.at(s, a)))]
-                    };
-                    let (r, next) = self.transition(grid, &moves, cell, a);
-                    let target = match next {
-                        None => r,
-                        Some(to) => {
-                            let s2 = t.state(to, a);
-                            actions(grid, to, a, &mut next_acts);
-                            let v = next_acts
-                                .iter()
-                                .map(|&a2| t.at(s2, a2))
-                                .fold(f64::NEG_INFINITY, f64::max);
-                            r + gamma * if v.is_finite() { v } else { p.reward_infeasible }
-                        }
-                    };
-                    let qi = t.index(s, a);
-                    t.q[qi] += p.alpha * (target - t.q[qi]);
-                    let Some(to) = next else { break };
-                    if visited.contains(to) {
-                        break;
-                    }
-                    visited.insert(to);
-                    cell = to;
-                    m_in = a;
-                }
+                self.episode(&mut tr, &mut t, &mut visited, &mut rng);
             }
             done_episodes += in_batch;
             let (path, fate) = self.greedy(grid, &moves, &t, &mut visited, &mut rng);
