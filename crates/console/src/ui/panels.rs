@@ -11,6 +11,7 @@ use crate::app::bindings::{Group, HintView};
 use chrono::{DateTime, Utc};
 
 use crate::app::{App, Command, Keymap, Layer, RunState};
+use wxplan_core::grid::{Cell, PlanningGrid};
 use wxplan_core::meteo;
 
 /// Lines the inspector needs inside its border.
@@ -45,11 +46,36 @@ pub fn inspector_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
     let Some(cell) = grid.cells.get(idx) else {
         return vec![];
     };
+    let mut lines = weather_lines(grid, cell, (row, col), theme);
+    lines.push(feasible_line(app, cell, idx, theme));
+    lines.extend(plan_lines(app, grid, idx, theme));
+    // The soil's and the drops' lines: the shown layer's first, under the
+    // cell's (a short inspector keeps what the map shows), else last.
+    let soil = soil_line(app, grid, idx, theme);
+    let drops = drops_line(app, grid, idx, theme);
+    let (first, last) = match app.layer {
+        Layer::Drops => (drops, soil),
+        _ => (soil, drops),
+    };
+    let shown = matches!(app.layer, Layer::Soil | Layer::Drops);
+    match first {
+        Some(l) if shown => lines.insert(1, l),
+        Some(l) => lines.push(l),
+        None => {}
+    }
+    lines.extend(last);
+    lines
+}
+
+/// The cell's place and weather: where it is, T and RH, the wind, Ic, Ri,
+/// DoR and the risk D.
+fn weather_lines(grid: &PlanningGrid, cell: &Cell, (row, col): (usize, usize), theme: &Theme) -> Vec<Line<'static>> {
+    let idx = row * grid.cols + col;
     let deg = if theme.ascii { " C" } else { " °C" };
     let (lat, lon) = grid.latlon(idx);
     let ns = if lat >= 0.0 { 'N' } else { 'S' };
     let ew = if lon >= 0.0 { 'E' } else { 'W' };
-    let mut lines = vec![
+    vec![
         Line::from(vec![
             label(theme, "cell"),
             val(theme, format!("r{row} c{col}")),
@@ -84,20 +110,28 @@ pub fn inspector_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
             Span::styled("  D ", theme.style(Role::Label)),
             val(theme, num(cell.risk, 2)),
         ]),
-    ];
+    ]
+}
+
+/// Whether the cell is feasible, and why not (an operator's hazard first).
+fn feasible_line(app: &App, cell: &Cell, idx: usize, theme: &Theme) -> Line<'static> {
     let hazard = app.hazards.contains(&idx);
     let why = if hazard {
         Some(meteo::Infeasible::Hazard.describe())
     } else {
         cell.blocked.map(|b| b.describe())
     };
-    lines.push(Line::from(vec![
+    Line::from(vec![
         label(theme, "feasible"),
         match why {
             None => Span::styled("yes", theme.style(Role::Good)),
             Some(w) => Span::styled(format!("no: {w}"), theme.style(Role::Bad)),
         },
-    ]));
+    ])
+}
+
+/// Where the cell is on the best path and whether on the optimum's.
+fn plan_lines(app: &App, grid: &PlanningGrid, idx: usize, theme: &Theme) -> [Line<'static>; 2] {
     let role = if idx == grid.start {
         " (start)"
     } else if idx == grid.dest {
@@ -110,64 +144,52 @@ pub fn inspector_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         .best
         .as_ref()
         .and_then(|b| b.path.iter().position(|&i| i == idx));
-    lines.push(Line::from(vec![
-        label(theme, "path"),
-        match (on_path, &app.run.best) {
-            (Some(i), Some(b)) => val(theme, format!("step {i} of {}{role}", b.path.len() - 1)),
-            _ => Span::styled(format!("not on the best path{role}"), theme.style(Role::Dim)),
-        },
-    ]));
     let on_opt = app.optimum_found().is_some_and(|o| o.path.contains(&idx));
-    lines.push(Line::from(vec![
-        label(theme, "optimum"),
-        Span::styled(
-            if on_opt { "on its path" } else { "not on its path" },
-            theme.style(Role::Dim),
-        ),
-    ]));
-    // The soil's and the drops' lines: the shown layer's first, under the
-    // cell's (a short inspector keeps what the map shows), else last.
-    let mut soil = None;
-    if let Some(s) = app.run.soil.as_ref().filter(|s| s.outgoing.len() == grid.n_cells()) {
-        let e = s.erosion[idx];
-        soil = Some(Line::from(vec![
-            label(theme, "soil out"),
-            val(theme, num(f64::from(s.outgoing[idx]), 0)),
+    [
+        Line::from(vec![
+            label(theme, "path"),
+            match (on_path, &app.run.best) {
+                (Some(i), Some(b)) => val(theme, format!("step {i} of {}{role}", b.path.len() - 1)),
+                _ => Span::styled(format!("not on the best path{role}"), theme.style(Role::Dim)),
+            },
+        ]),
+        Line::from(vec![
+            label(theme, "optimum"),
             Span::styled(
-                format!(
-                    "  init {:.0}, {:.0} % of max erosion",
-                    app.mission.iiwd.soil_init,
-                    e * 100.0
-                ),
+                if on_opt { "on its path" } else { "not on its path" },
                 theme.style(Role::Dim),
             ),
-        ]));
-    }
-    // Every drop leaves the start: its count is the iteration's drops.
-    let drops = app
-        .run
-        .drops
-        .as_ref()
-        .filter(|d| d.counts.len() == grid.n_cells())
-        .map(|d| {
-            Line::from(vec![
-                label(theme, "drops"),
-                val(theme, format!("{} of {}", d.counts[idx], d.counts[grid.start])),
-                Span::styled("  this iteration", theme.style(Role::Dim)),
-            ])
-        });
-    let (first, last) = match app.layer {
-        Layer::Drops => (drops, soil),
-        _ => (soil, drops),
-    };
-    let shown = matches!(app.layer, Layer::Soil | Layer::Drops);
-    match first {
-        Some(l) if shown => lines.insert(1, l),
-        Some(l) => lines.push(l),
-        None => {}
-    }
-    lines.extend(last);
-    lines
+        ]),
+    ]
+}
+
+/// The IIWD soil out of the cell, when the run has a soil of this grid.
+fn soil_line(app: &App, grid: &PlanningGrid, idx: usize, theme: &Theme) -> Option<Line<'static>> {
+    let s = app.run.soil.as_ref().filter(|s| s.outgoing.len() == grid.n_cells())?;
+    let e = s.erosion[idx];
+    Some(Line::from(vec![
+        label(theme, "soil out"),
+        val(theme, num(f64::from(s.outgoing[idx]), 0)),
+        Span::styled(
+            format!(
+                "  init {:.0}, {:.0} % of max erosion",
+                app.mission.iiwd.soil_init,
+                e * 100.0
+            ),
+            theme.style(Role::Dim),
+        ),
+    ]))
+}
+
+/// The iteration's drops through the cell. Every drop leaves the start:
+/// its count is the iteration's drops.
+fn drops_line(app: &App, grid: &PlanningGrid, idx: usize, theme: &Theme) -> Option<Line<'static>> {
+    let d = app.run.drops.as_ref().filter(|d| d.counts.len() == grid.n_cells())?;
+    Some(Line::from(vec![
+        label(theme, "drops"),
+        val(theme, format!("{} of {}", d.counts[idx], d.counts[grid.start])),
+        Span::styled("  this iteration", theme.style(Role::Dim)),
+    ]))
 }
 
 pub fn render_inspector(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
@@ -423,7 +445,6 @@ pub fn help_columns(heights: &[usize], budget: usize) -> Option<Vec<bool>> {
 /// hold every group, the groups that fit are shown whole and a last line
 /// says more needs a larger terminal.
 pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer) {
-    let g = theme.glyphs();
     let key_w = keymap
         .bindings()
         .iter()
@@ -431,40 +452,9 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
         .max()
         .unwrap_or(8)
         .min(14);
-    // Groups in order of first appearance, each with its rows.
-    let mut groups: Vec<(Group, Vec<Line<'static>>)> = Vec::new();
-    for b in keymap.bindings() {
-        let keys = keymap.keys_label(b.command);
-        let row = Line::from(vec![
-            Span::styled(format!(" {keys:<key_w$} "), theme.style(Role::Strong)),
-            Span::styled(b.description.to_string(), theme.style(Role::Label)),
-        ]);
-        match groups.iter_mut().find(|(gr, _)| *gr == b.group) {
-            Some((_, rows)) => rows.push(row),
-            None => groups.push((
-                b.group,
-                vec![
-                    Line::from(Span::styled(b.group.title().to_string(), theme.style(Role::Title))),
-                    row,
-                ],
-            )),
-        }
-    }
-    let footer = vec![
-        Line::from(Span::styled(
-            format!(
-                "{} start  {} destination  {} best path  {} optimum  {} both  {} hazard",
-                g.start, g.dest, g.path, g.optimum, g.both, g.hazard
-            ),
-            theme.style(Role::Label),
-        )),
-        Line::from(Span::styled(
-            "C1 step>=p_min C2 turn<=phi_max C3 range<=L_max C4 icing C5 convection",
-            theme.style(Role::Label),
-        )),
-    ];
+    let groups = help_groups(keymap, theme, key_w);
+    let footer = help_footer(theme);
     let heights: Vec<usize> = groups.iter().map(|(_, rows)| rows.len()).collect();
-    let total: usize = heights.iter().sum();
     let col_w = groups
         .iter()
         .flat_map(|(_, rows)| rows.iter().map(Line::width))
@@ -476,24 +466,7 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
     // The footer, and a blank row above it when there is room for one.
     let foot_h = footer.len();
     let two_fit = 2 * col_w + 2 <= inner_w;
-    // (body rows, blank row above the footer, left/right split)
-    let (body_h, gap, split) = if total + foot_h < inner_h {
-        (total, 1, None)
-    } else if total + foot_h == inner_h {
-        (total, 0, None)
-    } else if let Some(split) = two_fit
-        .then(|| help_columns(&heights, inner_h.saturating_sub(foot_h + 1)))
-        .flatten()
-    {
-        (inner_h - foot_h - 1, 1, Some(split))
-    } else if let Some(split) = two_fit
-        .then(|| help_columns(&heights, inner_h.saturating_sub(foot_h)))
-        .flatten()
-    {
-        (inner_h - foot_h, 0, Some(split))
-    } else {
-        (inner_h.saturating_sub(foot_h), 0, None)
-    };
+    let (body_h, gap, split) = help_layout(&heights, foot_h, inner_h, two_fit);
     let cols = usize::from(split.is_some()) + 1;
     let column = |left: bool| -> Vec<Line<'static>> {
         groups
@@ -507,18 +480,7 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
     let right = if split.is_some() { column(false) } else { Vec::new() };
     if left.len() > body_h {
         // Not even two columns hold every group: whole groups that fit.
-        let mut kept = Vec::new();
-        for (_, rows) in &groups {
-            if kept.len() + rows.len() + 1 > body_h {
-                break;
-            }
-            kept.extend(rows.iter().cloned());
-        }
-        kept.push(Line::from(Span::styled(
-            format!("{} more keys on a larger terminal", if theme.ascii { "~" } else { "…" }),
-            theme.style(Role::Dim),
-        )));
-        left = kept;
+        left = whole_groups(&groups, body_h, theme);
     }
     let body_h = left.len().max(right.len()).min(body_h) as u16;
     let body_w = if cols == 2 { 2 * col_w + 2 } else { col_w };
@@ -538,6 +500,89 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
         Paragraph::new(super::fit_lines(left, body.width, theme)).render(body, buf);
     }
     Paragraph::new(super::fit_lines(footer, foot.width, theme)).render(foot, buf);
+}
+
+/// The bindings by group, in order of first appearance: each group's
+/// title, then a row per binding (its keys in `key_w` columns).
+fn help_groups(keymap: &Keymap, theme: &Theme, key_w: usize) -> Vec<(Group, Vec<Line<'static>>)> {
+    let mut groups: Vec<(Group, Vec<Line<'static>>)> = Vec::new();
+    for b in keymap.bindings() {
+        let keys = keymap.keys_label(b.command);
+        let row = Line::from(vec![
+            Span::styled(format!(" {keys:<key_w$} "), theme.style(Role::Strong)),
+            Span::styled(b.description.to_string(), theme.style(Role::Label)),
+        ]);
+        match groups.iter_mut().find(|(gr, _)| *gr == b.group) {
+            Some((_, rows)) => rows.push(row),
+            None => groups.push((
+                b.group,
+                vec![
+                    Line::from(Span::styled(b.group.title().to_string(), theme.style(Role::Title))),
+                    row,
+                ],
+            )),
+        }
+    }
+    groups
+}
+
+/// The legends of the map's glyphs and of the constraints.
+fn help_footer(theme: &Theme) -> Vec<Line<'static>> {
+    let g = theme.glyphs();
+    vec![
+        Line::from(Span::styled(
+            format!(
+                "{} start  {} destination  {} best path  {} optimum  {} both  {} hazard",
+                g.start, g.dest, g.path, g.optimum, g.both, g.hazard
+            ),
+            theme.style(Role::Label),
+        )),
+        Line::from(Span::styled(
+            "C1 step>=p_min C2 turn<=phi_max C3 range<=L_max C4 icing C5 convection",
+            theme.style(Role::Label),
+        )),
+    ]
+}
+
+/// (body rows, blank row above the footer, left/right split) for groups of
+/// `heights` rows and a footer of `foot_h` in `inner_h` rows; two columns
+/// only where they fit side by side (`two_fit`).
+fn help_layout(heights: &[usize], foot_h: usize, inner_h: usize, two_fit: bool) -> (usize, usize, Option<Vec<bool>>) {
+    let total: usize = heights.iter().sum();
+    if total + foot_h < inner_h {
+        (total, 1, None)
+    } else if total + foot_h == inner_h {
+        (total, 0, None)
+    } else if let Some(split) = two_fit
+        .then(|| help_columns(heights, inner_h.saturating_sub(foot_h + 1)))
+        .flatten()
+    {
+        (inner_h - foot_h - 1, 1, Some(split))
+    } else if let Some(split) = two_fit
+        .then(|| help_columns(heights, inner_h.saturating_sub(foot_h)))
+        .flatten()
+    {
+        (inner_h - foot_h, 0, Some(split))
+    } else {
+        (inner_h.saturating_sub(foot_h), 0, None)
+    }
+}
+
+/// The whole groups that fit in `body_h` rows, and a line that says more
+/// keys need a larger terminal.
+fn whole_groups(groups: &[(Group, Vec<Line<'static>>)], body_h: usize, theme: &Theme) -> Vec<Line<'static>> {
+    let mut kept = Vec::new();
+    for (_, rows) in groups {
+        if kept.len() + rows.len() + 1 > body_h {
+            break;
+        }
+        kept.extend(rows.iter().cloned());
+    }
+    kept.push(Line::from(Span::styled(
+        format!("{} more keys on a larger terminal", if theme.ascii { "~" } else { "…" }),
+        theme.style(Role::Dim),
+    )));
+    kept
 }
 
 /// The quit question (`q` while a flight is in the air).
