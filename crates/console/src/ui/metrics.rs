@@ -51,7 +51,15 @@ pub fn variant(app: &App) -> String {
 
 /// The metrics lines.
 pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
-    let g = theme.glyphs();
+    let mut lines = run_lines(app, theme);
+    lines.extend(best_lines(app, theme));
+    lines.push(drops_line(app, theme));
+    lines.push(Line::from(vec![label(theme, "optimum"), optimum_span(app, theme)]));
+    lines
+}
+
+/// The run: its algorithm, variant, iteration (and rate) and seed.
+fn run_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
     let r = &app.run;
     let mut lines = Vec::new();
     lines.push(Line::from(vec![
@@ -76,6 +84,14 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         dim(theme, format!("  {ips}")),
     ]));
     lines.push(Line::from(vec![label(theme, "seed"), value(theme, r.seed.to_string())]));
+    lines
+}
+
+/// The best path's metrics and constraints (dashes before there is one).
+fn best_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
+    let g = theme.glyphs();
+    let r = &app.run;
+    let mut lines = Vec::new();
     let best = r.best.as_ref().map(|b| b.eval);
     match best {
         Some(e) => {
@@ -130,6 +146,12 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
             ]));
         }
     }
+    lines
+}
+
+/// The iteration's drops: how many arrived, how many distinct paths.
+fn drops_line(app: &App, theme: &Theme) -> Line<'static> {
+    let r = &app.run;
     let f = r.fates;
     let drops = if f.launched() > 0 {
         format!("{}/{} arrived", f.arrived, f.launched())
@@ -141,15 +163,17 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
     } else {
         String::new()
     };
-    lines.push(Line::from(vec![
-        label(theme, "drops"),
-        value(theme, drops),
-        dim(theme, distinct),
-    ]));
+    Line::from(vec![label(theme, "drops"), value(theme, drops), dim(theme, distinct)])
+}
+
+/// The optimum of the grid in force: its time, whether proven or only
+/// bounded, computing, failed, or none.
+fn optimum_span(app: &App, theme: &Theme) -> Span<'static> {
+    let r = &app.run;
     // Only the optimum of the grid in force: after a failed replan there is
     // none, and while a new grid builds it is not known yet.
     let current = app.optimum.key.is_some() && app.optimum.key == r.grid_key;
-    let opt = match &app.optimum.state {
+    match &app.optimum.state {
         _ if !current => dim(theme, "-".into()),
         OptimumState::None => dim(theme, "-".into()),
         OptimumState::Computing => dim(theme, "computing".into()),
@@ -173,9 +197,7 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
             ),
             (None, _) => dim(theme, "no feasible path".into()),
         },
-    };
-    lines.push(Line::from(vec![label(theme, "optimum"), opt]));
-    lines
+    }
 }
 
 pub fn render_metrics(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
