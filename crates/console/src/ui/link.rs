@@ -107,7 +107,32 @@ pub fn pane_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         Span::styled("  heartbeat ", theme.style(Role::Label)),
         Span::raw(age(snap.and_then(|s| s.heartbeat_age_s))),
     ]));
-    let pos = match (s.and_then(|s| s.position), app.vehicle_placement()) {
+    let pos = position_span(app, l, theme);
+    lines.push(Line::from(vec![label("position"), pos]));
+    let togo = match app.vehicle_to_go() {
+        Some(t) => Span::raw(format!(
+            "{:.0} km, {:.2} h on the plan in force{}",
+            t.km,
+            t.hours,
+            if t.off_plan_km > 50.0 {
+                format!(" ({:.0} km off it)", t.off_plan_km)
+            } else {
+                String::new()
+            }
+        )),
+        None => Span::styled("-", theme.style(Role::Dim)),
+    };
+    lines.push(Line::from(vec![label("to go"), togo]));
+    let last = upload_span(app, l, theme);
+    lines.push(Line::from(vec![label("upload"), last]));
+    lines
+}
+
+/// The vehicle's last position: where, how high, how fast, and its cell
+/// (or how far off the map it is).
+fn position_span(app: &App, l: &LinkView, theme: &Theme) -> Span<'static> {
+    let s = l.snap.as_ref().map(|s| &s.state);
+    match (s.and_then(|s| s.position), app.vehicle_placement()) {
         (None, _) => Span::styled("no position yet", theme.style(Role::Dim)),
         (Some(f), Some(Placement::OffMap { km, bearing_deg })) => Span::styled(
             format!(
@@ -138,24 +163,14 @@ pub fn pane_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
                 cell.unwrap_or_default()
             ))
         }
-    };
-    lines.push(Line::from(vec![label("position"), pos]));
-    let togo = match app.vehicle_to_go() {
-        Some(t) => Span::raw(format!(
-            "{:.0} km, {:.2} h on the plan in force{}",
-            t.km,
-            t.hours,
-            if t.off_plan_km > 50.0 {
-                format!(" ({:.0} km off it)", t.off_plan_km)
-            } else {
-                String::new()
-            }
-        )),
-        None => Span::styled("-", theme.style(Role::Dim)),
-    };
-    lines.push(Line::from(vec![label("to go"), togo]));
+    }
+}
+
+/// The upload's state, or a recent position jump the link refused.
+fn upload_span(app: &App, l: &LinkView, theme: &Theme) -> Span<'static> {
+    let snap = l.snap.as_ref();
     let jump = snap.and_then(|s| Some((s.state.jump.as_ref()?, s.jump_age_s?)));
-    let last = match (&l.upload, jump) {
+    match (&l.upload, jump) {
         (_, Some((j, a))) if a < 10.0 => Span::styled(
             format!("JUMP refused ({:.0} > {:.0} km/h), not used", j.speed_kmh, j.limit_kmh),
             theme.style(Role::Warn),
@@ -180,9 +195,7 @@ pub fn pane_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         ),
         (Some(UploadPhase::Failed(e)), _) => Span::styled(format!("failed: {e}"), theme.style(Role::Bad)),
         (None, _) => Span::styled("nothing uploaded (u)", theme.style(Role::Dim)),
-    };
-    lines.push(Line::from(vec![label("upload"), last]));
-    lines
+    }
 }
 
 /// Draws the link pane at the top of `area` when there is a link and room;
