@@ -440,6 +440,37 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         lines.push(Line::from(dim(theme, "planning the first leg".into())));
         return lines;
     };
+    lines.extend(flown_lines(s, theme));
+    let m = &s.report.metrics;
+    lines.extend(to_go_lines(app, s, theme));
+    lines.push(Line::from(vec![
+        label(theme, "risk degree"),
+        value(theme, format!("{:.3}", m.risk_degree)),
+    ]));
+    let last = s
+        .report
+        .replans
+        .last()
+        .map_or(String::new(), |r| format!("  last {}", reason_name(r.reason)));
+    lines.push(Line::from(vec![
+        label(theme, "replans"),
+        value(theme, s.report.replans.len().to_string()),
+        dim(theme, last),
+    ]));
+    let (active, sensed) = hazard_counts(s);
+    lines.push(Line::from(vec![
+        label(theme, "hazards"),
+        value(theme, format!("{active} ({sensed} sensed)")),
+        dim(theme, format!("  H {:.0} km", app.hazard_radius_km())),
+    ]));
+    lines.extend(force_lines(s, theme));
+    lines
+}
+
+/// Where the flight is: its time and step, its mode, the UAV's position
+/// and cell, the distance flown and its mean speed.
+fn flown_lines(s: &FlightSnapshot, theme: &Theme) -> Vec<Line<'static>> {
+    let mut lines = Vec::new();
     lines.push(Line::from(vec![
         label(theme, "time"),
         value(theme, format!("{:.2} h", s.t_h)),
@@ -470,27 +501,13 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         value(theme, format!("{:.1} km", m.distance_km)),
         dim(theme, format!("  {avg:.1} km/h")),
     ]));
-    lines.extend(to_go_lines(app, s, theme));
-    lines.push(Line::from(vec![
-        label(theme, "risk degree"),
-        value(theme, format!("{:.3}", m.risk_degree)),
-    ]));
-    let last = s
-        .report
-        .replans
-        .last()
-        .map_or(String::new(), |r| format!("  last {}", reason_name(r.reason)));
-    lines.push(Line::from(vec![
-        label(theme, "replans"),
-        value(theme, s.report.replans.len().to_string()),
-        dim(theme, last),
-    ]));
-    let (active, sensed) = hazard_counts(s);
-    lines.push(Line::from(vec![
-        label(theme, "hazards"),
-        value(theme, format!("{active} ({sensed} sensed)")),
-        dim(theme, format!("  H {:.0} km", app.hazard_radius_km())),
-    ]));
+    lines
+}
+
+/// The potential field's forces on the UAV (formulas 25 and 27), or that
+/// no hazard is sensed.
+fn force_lines(s: &FlightSnapshot, theme: &Theme) -> Vec<Line<'static>> {
+    let mut lines = Vec::new();
     let g = glyphs(theme);
     match s.forces {
         Some(f) => {
