@@ -549,9 +549,97 @@ impl Core {
         }
     }
 
+    /// A command from a handle (other than shutdown).
+    fn command(&mut self, io: &mut Io, cmd: Command) {
+        match cmd {
+            // `run` stops on it.
+            Command::Shutdown => {}
+            Command::Upload { id, items } => self.start_upload(io, id, items),
+            Command::SetJumpLimit(kmh) => self.tracker.config.max_speed_kmh = kmh,
+            Command::CancelUpload => {
+                if let Some(run) = &self.upload {
+                    let msg = run.upload.cancel_message();
+                    self.send(io, &msg);
+                    self.finish(Err(UploadError::Cancelled));
+                }
+            }
+        }
+    }
+
+    /// A TCP connection attempt ended: the link reads and writes the new
+    /// stream and says who we are, or the error is shown and the attempt is
+    /// retried at the returned time.
+    fn connected(&mut self, io: &mut Io, res: std::io::Result<TcpStream>) -> Option<Instant> {
+        if let Io::Tcp {
+            read, write, decoder, ..
+        } = io
+        {
+            match res {
+                Ok(stream) => {
+                    let _ = stream.set_nodelay(true);
+                    let local = stream.local_addr().ok();
+                    let peer = stream.peer_addr().ok();
+                    let (r, mut w) = stream.into_split();
+                    let (tx, mut rx) = mpsc::channel::<Vec<u8>>(256);
+                    tokio::spawn(async move {
+                        while let Some(b) = rx.recv().await {
+                            if w.write_all(&b).await.is_err() {
+                                break;
+                            }
+                        }
+                    });
+                    *read = Some(r);
+                    *write = Some(tx);
+                    *decoder = StreamDecoder::default();
+                    self.shared.update(|s| {
+                        s.local_addr = local;
+                        s.peer = peer;
+                        s.transport_error = None;
+                    });
+                    // Say who we are at once.
+                    self.send(io, &gcs_heartbeat());
+                }
+                Err(e) => {
+                    let why = format!("TCP: {e}");
+                    self.shared.update(|s| s.transport_error = Some(why.clone()));
+                    self.event(LinkEvent::TransportError(why));
+                    return Some(Instant::now() + self.config.reconnect_period);
+                }
+            }
+        }
+        None
+    }
+
+    /// The lost deadline passed: the vehicle is lost unless it was heard
+    /// from since.
+    fn check_lost(&mut self) {
+        self.lost_deadline = None;
+        let now = Instant::now().into_std();
+        let lost_after = self.config.lost_after;
+        let tracker = &self.tracker;
+        if self.shared.update(|s| tracker.check_lost(s, now, lost_after)) {
+            self.event(LinkEvent::Lost);
+        }
+    }
+
     fn upload_deadline(&self) -> Option<Instant> {
         self.upload.as_ref().map(|r| Instant::from_std(r.upload.deadline()))
     }
+}
+
+/// A TCP connection attempt to `target`, given up after the reconnect
+/// period (at least 2 s).
+fn connect(target: String, reconnect_period: Duration) -> Connecting {
+    let limit = reconnect_period.max(Duration::from_secs(2));
+    Box::pin(async move {
+        match tokio::time::timeout(limit, TcpStream::connect(target)).await {
+            Ok(r) => r,
+            Err(_) => Err(std::io::Error::new(
+                std::io::ErrorKind::TimedOut,
+                "connection timed out",
+            )),
+        }
+    })
 }
 
 fn reset(sleep: &mut Pin<&mut Sleep>, at: Option<Instant>) {
@@ -600,74 +688,20 @@ pub(crate) async fn run(
             biased;
             cmd = commands.recv() => match cmd {
                 None | Some(Command::Shutdown) => break,
-                Some(Command::Upload { id, items }) => core.start_upload(&mut io, id, items),
-                Some(Command::SetJumpLimit(kmh)) => core.tracker.config.max_speed_kmh = kmh,
-                Some(Command::CancelUpload) => {
-                    if let Some(run) = &core.upload {
-                        let msg = run.upload.cancel_message();
-                        core.send(&mut io, &msg);
-                        core.finish(Err(UploadError::Cancelled));
-                    }
-                }
+                Some(cmd) => core.command(&mut io, cmd),
             },
             res = maybe(connecting.as_mut()) => {
                 connecting = None;
-                if let Io::Tcp { read, write, decoder, .. } = &mut io {
-                    match res {
-                        Ok(stream) => {
-                            let _ = stream.set_nodelay(true);
-                            let local = stream.local_addr().ok();
-                            let peer = stream.peer_addr().ok();
-                            let (r, mut w) = stream.into_split();
-                            let (tx, mut rx) = mpsc::channel::<Vec<u8>>(256);
-                            tokio::spawn(async move {
-                                while let Some(b) = rx.recv().await {
-                                    if w.write_all(&b).await.is_err() {
-                                        break;
-                                    }
-                                }
-                            });
-                            *read = Some(r);
-                            *write = Some(tx);
-                            *decoder = StreamDecoder::default();
-                            core.shared.update(|s| {
-                                s.local_addr = local;
-                                s.peer = peer;
-                                s.transport_error = None;
-                            });
-                            // Say who we are at once.
-                            core.send(&mut io, &gcs_heartbeat());
-                        }
-                        Err(e) => {
-                            let why = format!("TCP: {e}");
-                            core.shared.update(|s| s.transport_error = Some(why.clone()));
-                            core.event(LinkEvent::TransportError(why));
-                            retry.as_mut().reset(Instant::now() + core.config.reconnect_period);
-                        }
-                    }
+                if let Some(at) = core.connected(&mut io, res) {
+                    retry.as_mut().reset(at);
                 }
             },
             () = &mut retry, if tcp_idle => {
                 if let Io::Tcp { target, .. } = &io {
-                    let t = target.clone();
-                    let limit = core.config.reconnect_period.max(Duration::from_secs(2));
-                    connecting = Some(Box::pin(async move {
-                        match tokio::time::timeout(limit, TcpStream::connect(t)).await {
-                            Ok(r) => r,
-                            Err(_) => Err(std::io::Error::new(std::io::ErrorKind::TimedOut, "connection timed out")),
-                        }
-                    }));
+                    connecting = Some(connect(target.clone(), core.config.reconnect_period));
                 }
             },
-            () = &mut lost, if core.lost_deadline.is_some() => {
-                core.lost_deadline = None;
-                let now = Instant::now().into_std();
-                let lost_after = core.config.lost_after;
-                let tracker = &core.tracker;
-                if core.shared.update(|s| tracker.check_lost(s, now, lost_after)) {
-                    core.event(LinkEvent::Lost);
-                }
-            },
+            () = &mut lost, if core.lost_deadline.is_some() => core.check_lost(),
             () = &mut upload_timer, if core.upload.is_some() => core.upload_timeout(&mut io),
             _ = heartbeat.tick() => {
                 if io.can_send() {
