@@ -1,3 +1,5 @@
+//! One file: the flight's state machine (its modes, steps and replans over one shared state); the parts that stand alone are its submodules.
+//!
 //! A simulated flight: the UAV flies its plan through time, replans when a
 //! new forecast product arrives, and dodges sudden hazards with the virtual
 //! potential field of formulas (25)-(27) (the paper's section IV.B).
