@@ -1,4 +1,4 @@
-//! One file: the flight's state machine (its modes, steps and replans over one shared state); the parts that stand alone are its submodules.
+//! One file: one state machine (modes, steps, replans) on one shared state; its separable parts are submodules.
 //!
 //! A simulated flight: the UAV flies its plan through time, replans when a
 //! new forecast product arrives, and dodges sudden hazards with the virtual
