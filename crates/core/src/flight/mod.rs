@@ -1,3 +1,5 @@
+//! One file: one state machine (modes, steps, replans) on one shared state; its separable parts are submodules.
+//!
 //! A simulated flight: the UAV flies its plan through time, replans when a
 //! new forecast product arrives, and dodges sudden hazards with the virtual
 //! potential field of formulas (25)-(27) (the paper's section IV.B).
