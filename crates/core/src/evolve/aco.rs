@@ -33,7 +33,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::graph::TimeGraph;
 use super::iiwd::{Run4, goal_along, goal_bound_label};
-use super::path::{Plan4, evaluate};
+use super::path::evaluate;
 use crate::evolve::optimal4d::{self, Weight};
 use crate::grid::haversine_km;
 use crate::mission::{AcoParams, Deposit, GoalBound, GoalMeasure};
@@ -331,41 +331,17 @@ impl Aco4 {
                 visits: None,
             });
         }
-        let plan = best.map(|(w, it)| {
-            let (points, eval) = evaluate(g, &w.path);
-            (
-                Plan4 {
-                    path: w.path,
-                    points,
-                    eval,
-                },
-                it,
-            )
-        });
-        let found = plan.as_ref().map(|(pl, it)| Found {
-            timing: Some(pl.points.clone()),
-            path: pl.cells(),
-            eval: pl.eval.as_evaluation(),
-            iteration: *it,
-        });
-        let status = if found.is_none() && status == Status::Done {
-            Status::NoFeasiblePath
-        } else {
-            status
+        let outcome = Outcome {
+            algorithm: "aco",
+            variant: self.variant(),
+            best: None,
+            status,
+            iterations,
+            last_fates,
+            work: (iterations * p.n_ants) as u64,
+            proven_optimal: false,
         };
-        Run4 {
-            outcome: Outcome {
-                algorithm: "aco",
-                variant: self.variant(),
-                best: found,
-                status,
-                iterations,
-                last_fates,
-                work: (iterations * p.n_ants) as u64,
-                proven_optimal: false,
-            },
-            best: plan.map(|x| x.0),
-        }
+        Run4::finish(g, best.map(|(w, it)| (w.path, it)), outcome)
     }
 }
 

@@ -50,7 +50,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::graph::TimeGraph;
 use super::iiwd::{Run4, bound_weight, goal_along, goal_bound_label};
-use super::path::{Plan4, evaluate};
+use super::path::evaluate;
 use crate::evolve::optimal4d::{self, ToGo4, Weight};
 use crate::grid::haversine_km;
 use crate::mission::{GaParams, GoalBound};
@@ -588,29 +588,12 @@ impl Ga4 {
                 });
             }
         }
-        let plan = best.map(|(x, it)| {
-            let (points, eval) = evaluate(g, &x.path);
-            (
-                Plan4 {
-                    path: x.path,
-                    points,
-                    eval,
-                },
-                it,
-            )
-        });
-        let found = plan.as_ref().map(|(pl, it)| Found {
-            path: pl.cells(),
-            eval: pl.eval.as_evaluation(),
-            iteration: *it,
-            timing: Some(pl.points.clone()),
-        });
-        let status = status.or_no_path(&found);
         let work = walks + (iterations * p.population) as u64;
-        Run4 {
-            outcome: outcome(found, status, iterations, fates, work),
-            best: plan.map(|x| x.0),
-        }
+        Run4::finish(
+            g,
+            best.map(|(x, it)| (x.path, it)),
+            outcome(None, status, iterations, fates, work),
+        )
     }
 }
 

@@ -51,6 +51,21 @@ pub struct Run4 {
     pub best: Option<Plan4>,
 }
 
+impl Run4 {
+    /// A heuristic's run that ended with `best` (its path and the iteration
+    /// that found it), evaluated on `g`; `outcome` says how it ended, and a
+    /// run that ran to its end without a path has no feasible path.
+    pub fn finish(g: &TimeGraph, best: Option<(Vec<(usize, usize)>, usize)>, mut outcome: Outcome) -> Run4 {
+        let plan = best.map(|(path, it)| (Plan4::of(g, path), it));
+        outcome.best = plan.as_ref().map(|(pl, it)| pl.found(*it));
+        outcome.status = outcome.status.or_no_path(&outcome.best);
+        Run4 {
+            outcome,
+            best: plan.map(|x| x.0),
+        }
+    }
+}
+
 /// The best drop so far: arrival, path, iteration.
 type Best = (f64, Vec<(usize, usize)>, usize);
 
@@ -479,34 +494,17 @@ impl Iiwd4 {
                 visits: None,
             });
         }
-        let plan = best.map(|(_, path, it)| {
-            let (points, eval) = evaluate(g, &path);
-            (Plan4 { path, points, eval }, it)
-        });
-        let found = plan.as_ref().map(|(pl, it)| Found {
-            timing: Some(pl.points.clone()),
-            path: pl.cells(),
-            eval: pl.eval.as_evaluation(),
-            iteration: *it,
-        });
-        let status = if found.is_none() && status == Status::Done {
-            Status::NoFeasiblePath
-        } else {
-            status
+        let outcome = Outcome {
+            algorithm: "iiwd",
+            variant: self.variant(),
+            best: None,
+            status,
+            iterations,
+            last_fates,
+            work: (iterations * p.n_iwd) as u64,
+            proven_optimal: false,
         };
-        Run4 {
-            outcome: Outcome {
-                algorithm: "iiwd",
-                variant: self.variant(),
-                best: found,
-                status,
-                iterations,
-                last_fates,
-                work: (iterations * p.n_iwd) as u64,
-                proven_optimal: false,
-            },
-            best: plan.map(|x| x.0),
-        }
+        Run4::finish(g, best.map(|(_, path, it)| (path, it)), outcome)
     }
 
     fn none(&self, status: Status, iterations: usize, fates: Fates) -> Run4 {

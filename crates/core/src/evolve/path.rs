@@ -176,6 +176,22 @@ pub struct Plan4 {
 }
 
 impl Plan4 {
+    /// A path of (cell, level) evaluated on `g`.
+    pub fn of(g: &TimeGraph, path: Vec<(usize, usize)>) -> Plan4 {
+        let (points, eval) = evaluate(g, &path);
+        Plan4 { path, points, eval }
+    }
+
+    /// The plan as the planner contract reports it, found at `iteration`.
+    pub fn found(&self, iteration: usize) -> crate::planner::Found {
+        crate::planner::Found {
+            path: self.cells(),
+            eval: self.eval.as_evaluation(),
+            iteration,
+            timing: Some(self.points.clone()),
+        }
+    }
+
     /// The path's cells.
     pub fn cells(&self) -> Vec<usize> {
         self.path.iter().map(|p| p.0).collect()
