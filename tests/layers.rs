@@ -282,6 +282,10 @@ fn imports(file: &str, me: &[String], src: &str) -> Vec<Import> {
     let mut i = 0;
     let mut use_spans = Vec::new();
     while i < bytes.len() {
+        if !text.is_char_boundary(i) {
+            i += 1;
+            continue;
+        }
         if word_at(i, "use") {
             let start = i;
             let end = text[i..].find(';').map_or(text.len(), |e| i + e);
