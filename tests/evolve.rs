@@ -205,6 +205,54 @@ fn brute(g: &TimeGraph, windows: bool) -> Option<(f64, Vec<(usize, usize)>)> {
     s.best
 }
 
+/// The fewest level changes over every simple path arriving within 1e-9 h
+/// of `t_star` (the ties the optimum breaks by changes, issue 25).
+fn fewest_changes_at(g: &TimeGraph, t_star: f64) -> Option<usize> {
+    fn dfs(
+        g: &TimeGraph,
+        seen: &mut [bool],
+        at: (usize, usize, Option<usize>, usize),
+        t: f64,
+        d: f64,
+        lim: f64,
+        best: &mut Option<usize>,
+    ) {
+        let (cell, level, m_in, changes) = at;
+        for m in 0..g.n_moves {
+            if !g.turn_ok(m_in, m) || !g.long_enough(cell, m) {
+                continue;
+            }
+            let Some(to) = g.step(cell, m) else { continue };
+            let d2 = d + g.dist_km(cell, m);
+            if seen[to] || d2 > g.l_max_km {
+                continue;
+            }
+            for l2 in g.level_options(level) {
+                let c2 = changes + usize::from(l2 != level);
+                if c2 > g.spec.max_changes || best.is_some_and(|b| c2 >= b) {
+                    continue;
+                }
+                let Some(t2) = g.arrive(level, cell, m, l2, t).filter(|&t2| t2 <= lim) else {
+                    continue;
+                };
+                if to == g.dest {
+                    *best = Some(c2);
+                } else {
+                    seen[to] = true;
+                    dfs(g, seen, (to, l2, Some(m), c2), t2, d2, lim, best);
+                    seen[to] = false;
+                }
+            }
+        }
+    }
+    let mut seen = vec![false; g.n_cells()];
+    seen[g.start] = true;
+    let mut best = None;
+    let at = (g.start, g.spec.start_level, None, 0);
+    dfs(g, &mut seen, at, g.spec.depart_h, 0.0, t_star + 1e-9, &mut best);
+    best
+}
+
 fn solve(g: &TimeGraph) -> optimal4d::Result4 {
     optimal4d::solve(g, &OptimalParams::default(), &mut RunCtl::default())
 }
@@ -328,6 +376,43 @@ fn the_3d_optimum_equals_brute_force_over_levels() {
     eprintln!("levels: {seen:?}");
     assert!(seen.feasible >= 20, "{seen:?}");
     assert!(seen.level_changes >= 3, "{seen:?}");
+}
+
+/// Issue 25: among paths that tie the least time (within 1e-9 h, as a last
+/// move that climbs ties one that stays: it takes max(travel, climb)), the
+/// 3D optimum flies the fewest level changes; brute force says how few.
+#[test]
+fn the_3d_optimum_breaks_ties_in_time_by_fewer_level_changes() {
+    let (mut compared, mut tied) = (0, 0);
+    for seed in 0..40u64 {
+        let moves = if seed % 2 == 0 { 8 } else { 16 };
+        let Some(tiny) = Tiny::new(3000 + seed, 3, 4, moves, &[3000.0, 4500.0, 6000.0], 0.3) else {
+            continue;
+        };
+        let mut g = tiny.graph();
+        g.spec.start_level = 1;
+        let r = solve(&g);
+        let Some(p) = &r.best else { continue };
+        let fewest = fewest_changes_at(&g, p.eval.arrival_h).expect("the optimum's own path ties itself");
+        if fewest < b_changes(&g, &brute(&g, true)) {
+            tied += 1;
+        }
+        compared += 1;
+        assert_eq!(
+            p.eval.level_changes, fewest,
+            "seed {seed}: the optimum changes level {} times at {} h, a path as fast changes {fewest}",
+            p.eval.level_changes, p.eval.arrival_h
+        );
+    }
+    eprintln!("compared {compared}, brute force's first path changed more than needed in {tied}");
+    assert!(compared >= 20, "{compared}");
+    assert!(tied >= 1, "no case where a tie mattered: the test would be vacuous");
+}
+
+/// Level changes of the path brute force found first (it keeps the first
+/// of equal arrivals, as the search used to).
+fn b_changes(g: &TimeGraph, b: &Option<(f64, Vec<(usize, usize)>)>) -> usize {
+    b.as_ref().map_or(0, |(_, p)| evaluate(g, p).1.level_changes)
 }
 
 #[test]

@@ -58,6 +58,9 @@ use crate::planner::{Fates, Found, Outcome, Progress, RunCtl, Status};
 
 /// Relative slack on bounds (rounding of sums taken in different orders).
 const REL_EPS: f64 = 1e-12;
+/// Arrivals within this many hours of each other are ties, broken by fewer
+/// level changes, then less risk (issue 25).
+const TIE_H: f64 = 1e-9;
 /// The searches check the cancel flag every this many steps.
 const CANCEL_EVERY: u64 = 4096;
 
@@ -318,6 +321,9 @@ pub fn to_go(g: &TimeGraph, weight: Weight, ctl: &RunCtl<'_>) -> Option<ToGo4> {
 /// The forward search's result: the relaxed earliest arrival at the
 /// destination and the walk to it as (cell, level).
 struct Relaxed {
+    /// The least arrival of the relaxation: a lower bound on the optimum.
+    bound_h: f64,
+    /// The arrival of `walk` (within [`TIE_H`] of `bound_h`).
     arrival_h: f64,
     walk: Vec<(usize, usize)>,
 }
@@ -345,6 +351,7 @@ fn forward(g: &TimeGraph, time: &ToGo4, ctl: &RunCtl<'_>, work: &mut u64) -> Opt
     });
     let mut steps = 0u64;
     let mut found = None;
+    let mut bound_h = f64::INFINITY;
     while let Some(Queued { state, .. }) = heap.pop() {
         let s = state as usize;
         if settled[s] {
@@ -370,6 +377,26 @@ fn forward(g: &TimeGraph, time: &ToGo4, ctl: &RunCtl<'_>, work: &mut u64) -> Opt
         };
         if cell == g.dest {
             found = Some(s);
+            bound_h = t;
+            // Other destination states arriving within TIE_H are ties (a
+            // last move that climbs takes max(travel, climb), so it often
+            // ties the one that stays): take them off the queue for
+            // `tie_break` to choose from.
+            let mut ties = vec![s];
+            while let Some(q) = heap.peek() {
+                if q.key > t + TIE_H {
+                    break;
+                }
+                let s2 = q.state as usize;
+                heap.pop();
+                if s2 != start_state && !settled[s2] && (s2 / nc) / (nl * n) == g.dest {
+                    settled[s2] = true;
+                    ties.push(s2);
+                }
+            }
+            if ties.len() > 1 {
+                found = Some(tie_break(g, &pred, &tau, &ties, nc));
+            }
             break;
         }
         for m in 0..n {
@@ -411,9 +438,42 @@ fn forward(g: &TimeGraph, time: &ToGo4, ctl: &RunCtl<'_>, work: &mut u64) -> Opt
     *work += steps;
     let Some(end) = found else { return Some(None) };
     Some(Some(Relaxed {
+        bound_h,
         arrival_h: tau[end],
         walk: walk_back(g, &pred, end, nc),
     }))
+}
+
+/// Among destination states whose arrivals tie (within [`TIE_H`]), the
+/// one whose walk is feasible flown exactly (no waits), then has the fewest
+/// level changes, then the least risk, then arrives first (issue 25: a tie
+/// in time should not cost a pointless level change).
+fn tie_break(g: &TimeGraph, pred: &[u32], tau: &[f64], ties: &[usize], nc: usize) -> usize {
+    let rank = |s: usize| {
+        let plan = plan_of(g, walk_back(g, pred, s, nc));
+        let e = &plan.eval;
+        (
+            !at_bound(e, tau[s] + TIE_H),
+            e.level_changes,
+            e.metrics.risk_degree,
+            tau[s],
+        )
+    };
+    let mut best = ties[0];
+    let mut best_rank = rank(best);
+    for &s in &ties[1..] {
+        let r = rank(s);
+        let better = (r.0, r.1)
+            .cmp(&(best_rank.0, best_rank.1))
+            .then(r.2.total_cmp(&best_rank.2))
+            .then(r.3.total_cmp(&best_rank.3))
+            .is_lt();
+        if better {
+            best = s;
+            best_rank = r;
+        }
+    }
+    best
 }
 
 /// The relaxation's walk to state `end`, as (cell, level) from the start,
@@ -524,7 +584,10 @@ impl BranchAndBound<'_> {
                     continue;
                 };
                 if to == g.dest {
-                    if d2 <= l_max && t2 < cutoff && arrival.is_none_or(|(a, _)| t2 < a) {
+                    // Ties in time (TIE_H) go to the move that keeps the level.
+                    let better =
+                        |(a, la): (f64, usize)| t2 < a - TIE_H || (t2 <= a + TIE_H && l2 == level && la != level);
+                    if d2 <= l_max && t2 < cutoff && arrival.is_none_or(better) {
                         arrival = Some((t2, l2));
                     }
                     continue;
@@ -705,7 +768,7 @@ pub fn solve(g: &TimeGraph, params: &OptimalParams, ctl: &mut RunCtl<'_>) -> Res
         out.lower_bound_h = f64::INFINITY;
         return finish(out, ctl);
     };
-    let root_bound = (relaxed.arrival_h - depart).max(time.at_start);
+    let root_bound = (relaxed.bound_h - depart).max(time.at_start);
     out.lower_bound_h = root_bound;
     let walk = plan_of(g, relaxed.walk);
     if at_bound(&walk.eval, relaxed.arrival_h) {

@@ -316,7 +316,9 @@ impl WeatherSource for GribSource {
     fn info(&self) -> SourceInfo {
         SourceInfo {
             kind: "grib2".into(),
-            description: format!("{} from {}", self.centre, self.files.join(", ")),
+            // File names, not paths: the status line and reports name the
+            // product, and a long checkout path would push the source out.
+            description: format!("{} from {}", self.centre, file_names(&self.files)),
             reference_time: self.reference_time,
         }
     }
@@ -396,9 +398,29 @@ fn height_of_pressure(levels: &[LevelValues], p_hpa: f64) -> Option<f64> {
     })
 }
 
+/// The files' names without their folders, comma-separated.
+fn file_names(files: &[String]) -> String {
+    let names: Vec<&str> = files
+        .iter()
+        .map(|f| {
+            std::path::Path::new(f)
+                .file_name()
+                .and_then(|n| n.to_str())
+                .unwrap_or(f.as_str())
+        })
+        .collect();
+    names.join(", ")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_description_names_files_not_their_folders() {
+        let long = format!("/{}/missions/../../shared/data/gfs.t12z.grib2", "x".repeat(150));
+        assert_eq!(file_names(&[long, "b/c.grib2".into()]), "gfs.t12z.grib2, c.grib2");
+    }
 
     #[test]
     fn rh_from_specific_humidity() {
