@@ -22,7 +22,7 @@ use std::path::Path;
 type Layers = &'static [(&'static str, &'static [&'static str])];
 
 const CORE: Layers = &[
-    ("leaves", &["geo", "meteo", "files", "plain"]),
+    ("leaves", &["geo", "meteo", "files", "plain", "deadline"]),
     ("mission schema", &["mission"]),
     ("weather sources", &["weather"]),
     ("planning grid", &["grid"]),
@@ -32,7 +32,7 @@ const CORE: Layers = &[
     (
         "services",
         &[
-            "route", "report", "export", "compare", "sweep", "shard", "flight", "engine",
+            "route", "report", "export", "compare", "sweep", "shard", "journal", "flight", "engine",
         ],
     ),
 ];

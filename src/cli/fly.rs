@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use crate::deadline::Deadline;
 use crate::flight::{Events, Flight, SourceForecasts};
 use crate::mission::Mission;
 
@@ -22,10 +23,16 @@ pub struct FlyArgs {
     /// Print one JSON object instead of the summary.
     #[arg(long)]
     pub json: bool,
+    /// Stop the flight after S seconds of wall-clock time (0 < S <= 86400),
+    /// reporting how far it got; the simulated time is bounded by the
+    /// mission's `flight.max_time_h`.
+    #[arg(long, value_name = "S")]
+    pub timeout: Option<f64>,
 }
 
 /// Runs the command; `Ok(false)` when the UAV did not reach the destination.
 pub fn run_fly(args: &FlyArgs) -> anyhow::Result<bool> {
+    let deadline = Deadline::from_secs(args.timeout).map_err(|e| anyhow::anyhow!("--timeout: {e}"))?;
     let mission = Mission::load(&args.mission)?;
     let events = match &args.events {
         Some(p) => Events::load(p, mission.grid_bounds())?,
@@ -42,7 +49,7 @@ pub fn run_fly(args: &FlyArgs) -> anyhow::Result<bool> {
     }
     let forecasts = SourceForecasts::new(&mission)?;
     let flight = Flight::new(&mission, &forecasts, &events, args.seed)?;
-    let report = flight.run();
+    let report = flight.run_within(&deadline);
     let mut out = String::new();
     if args.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;

@@ -3,14 +3,16 @@
 //! `--shard K/N` plans one slice of it and `sweep merge DIR...` joins the
 //! slices into what a single run writes ([`crate::shard`]).
 
+use std::collections::BTreeMap;
 use std::io::IsTerminal;
+use std::path::PathBuf;
 
 use anyhow::Context;
-use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use crate::journal::{self, Journal};
 use crate::mission::Mission;
 use crate::planner::Algorithm;
 use crate::shard::{self, Origin, Shard};
@@ -47,9 +49,15 @@ pub struct SweepArgs {
     /// Where the CSV and the figures go.
     #[arg(long, default_value = "sweep")]
     pub out: PathBuf,
-    /// Overwrite the CSV and figures of an earlier sweep in --out.
+    /// Overwrite the CSV and figures of an earlier sweep in --out (and
+    /// start its journal over).
     #[arg(long)]
     pub force: bool,
+    /// Continue the sweep journaled in --out (`sweep.journal`, one line per
+    /// finished plan): keep its plans, plan the rest, write what a single
+    /// run writes. Without a journal there, the sweep starts one.
+    #[arg(long)]
+    pub resume: bool,
     /// Plan only the K-th of N slices of the sweep (1 <= K <= N), for
     /// running it on several machines; `--out` gets the slice's rows
     /// (sweep.csv and shard.json), `sweep merge` joins the slices.
@@ -121,15 +129,17 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let altitudes_m = sweep::parse_altitudes(&args.altitudes).map_err(|e| anyhow::anyhow!("--altitudes: {e}"))?;
     let days = sweep::parse_days(&args.days).map_err(|e| anyhow::anyhow!("--days: {e}"))?;
     let mut mission = Mission::load(mission_path)?;
+    // A journal to continue (--resume with one there) lets the outputs it
+    // would have written be written over: the folder is this sweep's.
+    let resuming = args.resume && crate::files::write::check_folder(&args.out)? && journal::exists_in(&args.out);
+    let outputs: Vec<&str> = match shard {
+        None => sweep::output_names(),
+        Some(_) => vec!["sweep.csv", shard::SHARD_FILE],
+    };
     // Refused before the work, not after it.
-    match shard {
-        None => sweep::check_outputs(&args.out, args.force)?,
-        // A folder not made yet holds nothing to overwrite.
-        Some(_) if !args.out.is_dir() => {}
-        Some(_) => {
-            for name in ["sweep.csv", shard::SHARD_FILE] {
-                crate::files::write::check_target(&args.out.join(name), args.force)?;
-            }
+    if crate::files::write::check_folder(&args.out)? && !resuming {
+        for name in &outputs {
+            crate::files::write::check_target(&args.out.join(name), args.force)?;
         }
     }
     if args.exempt_endpoints {
@@ -142,41 +152,63 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
         seed: args.seed,
         threads: args.threads,
     };
-    let all = sweep::jobs(&opts);
-    let mine = match shard {
-        Some(s) => s.select(&all),
-        None => all.iter().copied().enumerate().collect(),
-    };
-    let jobs: Vec<_> = mine.iter().map(|(_, j)| *j).collect();
-    let total = jobs.len() as u64;
-    let bar = ProgressBar::with_draw_target(
-        Some(total),
-        if std::io::stderr().is_terminal() {
-            ProgressDrawTarget::stderr()
-        } else {
-            ProgressDrawTarget::hidden()
-        },
-    );
-    if let Ok(style) = ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} plans, {elapsed} (eta {eta})") {
-        bar.set_style(style.progress_chars("=> "));
-    }
-    bar.set_prefix(format!("sweep {}", crate::plain::escape(&mission.name)));
-    let tick = |n: usize, _total: usize| bar.set_position(n as u64);
-    let rows = sweep::sweep_jobs(&mission, &opts, &jobs, Some(&tick))?;
-    bar.finish_and_clear();
-    let Some(shard) = shard else {
-        let files = sweep::write_outputs(&rows, &opts, &args.out, args.force)?;
-        print_done(&rows, &opts, &files)?;
-        return Ok(());
-    };
     let origin = Origin {
         mission: mission.name.clone(),
         mission_bytes: std::fs::read(mission_path)
             .with_context(|| format!("{}: cannot read", mission_path.display()))?,
         exempt_endpoints: args.exempt_endpoints,
     };
-    let numbered: Vec<(usize, sweep::SweepRow)> = mine.iter().map(|(i, _)| *i).zip(rows).collect();
-    let files = shard::write_shard(shard, &opts, &origin, &numbered, &args.out, args.force)?;
+    let all = sweep::jobs(&opts);
+    let mine = match shard {
+        Some(s) => s.select(&all),
+        None => all.iter().copied().enumerate().collect(),
+    };
+    let plans = journal::Plans {
+        opts: &opts,
+        origin: &origin,
+        shard,
+        jobs: &mine,
+        outputs: &outputs,
+    };
+    crate::files::write::make_folder(&args.out)?;
+    let (journal, mut done) = if resuming {
+        let (j, r) = Journal::resume(&args.out, &plans)?;
+        eprintln!(
+            "wxplan: {}: resuming: {} of {} plans already done{}",
+            j.path().display(),
+            r.rows.len(),
+            mine.len(),
+            if r.complete { ", outputs written" } else { "" }
+        );
+        (j, r.rows)
+    } else {
+        (Journal::start(&args.out, &plans, args.force)?, BTreeMap::new())
+    };
+    let todo: Vec<(usize, (f64, chrono::NaiveDate))> =
+        mine.iter().copied().filter(|(i, _)| !done.contains_key(i)).collect();
+    let jobs: Vec<_> = todo.iter().map(|(_, j)| *j).collect();
+    let bar = progress(mine.len() as u64, &mission.name);
+    bar.set_position(done.len() as u64);
+    let each = |k: usize, row: &sweep::SweepRow| -> anyhow::Result<()> {
+        journal.append(todo[k].0, row)?;
+        bar.inc(1);
+        Ok(())
+    };
+    let rows = sweep::sweep_each(&mission, &opts, &jobs, &each)?;
+    bar.finish_and_clear();
+    done.extend(todo.iter().map(|(i, _)| *i).zip(rows));
+    // The outputs a journal's own run wrote (or began to) are written over.
+    let force = args.force || resuming;
+    let Some(shard) = shard else {
+        let rows: Vec<sweep::SweepRow> = done.into_values().collect();
+        let files = sweep::write_outputs(&rows, &opts, &args.out, force)?;
+        journal.finish(&files)?;
+        print_done(&rows, &opts, &files)?;
+        return Ok(());
+    };
+    let numbered: Vec<(usize, sweep::SweepRow)> = done.into_iter().collect();
+    let files = shard::write_shard(shard, &opts, &origin, &numbered, &args.out, force)?;
+    journal.finish(&files)?;
     let mut out = String::new();
     say!(
         out,
@@ -189,4 +221,21 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     );
     say!(out, "{}", wrote(&files));
     super::print_out(&out)
+}
+
+/// The progress bar of a sweep, drawn only on a terminal.
+fn progress(total: u64, mission: &str) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(
+        Some(total),
+        if std::io::stderr().is_terminal() {
+            ProgressDrawTarget::stderr()
+        } else {
+            ProgressDrawTarget::hidden()
+        },
+    );
+    if let Ok(style) = ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} plans, {elapsed} (eta {eta})") {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_prefix(format!("sweep {}", crate::plain::escape(mission)));
+    bar
 }

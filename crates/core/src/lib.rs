@@ -25,6 +25,7 @@
 //! ```
 
 pub mod compare;
+pub mod deadline;
 pub mod engine;
 pub mod evolve;
 pub mod export;
@@ -32,6 +33,7 @@ pub mod files;
 pub mod flight;
 pub mod geo;
 pub mod grid;
+pub mod journal;
 pub mod meteo;
 pub mod mission;
 pub mod plain;

@@ -102,11 +102,12 @@ struct ExactMetrics {
     risk_degree: Exact,
 }
 
-/// One row of a shard, numbered in the single run's order.
+/// One row of a shard (and of a sweep's journal, [`crate::journal`]),
+/// numbered in the single run's order, every number exact.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ShardRow {
-    index: usize,
+pub(crate) struct ShardRow {
+    pub(crate) index: usize,
     altitude_m: Exact,
     day: NaiveDate,
     takeoff: String,
@@ -118,10 +119,62 @@ struct ShardRow {
     note: String,
 }
 
-/// What makes two slices parts of the same sweep.
+impl ShardRow {
+    /// Plan `index` of a sweep, written exactly.
+    pub(crate) fn of(index: usize, r: &SweepRow) -> ShardRow {
+        ShardRow {
+            index,
+            altitude_m: Exact(r.altitude_m),
+            day: r.day,
+            takeoff: r.takeoff.clone(),
+            valid_time: r.valid_time.clone(),
+            status: r.status.clone(),
+            metrics: r.metrics.map(|m| ExactMetrics {
+                distance_km: Exact(m.distance_km),
+                flight_time_h: Exact(m.flight_time_h),
+                avg_speed_kmh: Exact(m.avg_speed_kmh),
+                risk_degree: Exact(m.risk_degree),
+            }),
+            optimum_h: r.optimum_h.map(Exact),
+            blocked_frac: r.blocked_frac.map(Exact),
+            note: r.note.clone(),
+        }
+    }
+
+    /// Its altitude and day.
+    pub(crate) fn job(&self) -> (f64, NaiveDate) {
+        (self.altitude_m.0, self.day)
+    }
+
+    /// The sweep row it was written from, with the sweep's algorithm and
+    /// seed.
+    pub(crate) fn row(&self, algorithm: Algorithm, seed: u64) -> SweepRow {
+        SweepRow {
+            altitude_m: self.altitude_m.0,
+            day: self.day,
+            takeoff: self.takeoff.clone(),
+            valid_time: self.valid_time.clone(),
+            algorithm,
+            seed,
+            status: self.status.clone(),
+            metrics: self.metrics.as_ref().map(|m| Metrics {
+                distance_km: m.distance_km.0,
+                flight_time_h: m.flight_time_h.0,
+                avg_speed_kmh: m.avg_speed_kmh.0,
+                risk_degree: m.risk_degree.0,
+            }),
+            optimum_h: self.optimum_h.map(|x| x.0),
+            blocked_frac: self.blocked_frac.map(|x| x.0),
+            note: self.note.clone(),
+        }
+    }
+}
+
+/// What makes two slices parts of the same sweep (and a journal the
+/// journal of a sweep).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct SweepId {
+pub(crate) struct SweepId {
     mission: String,
     /// FNV-1a of the mission file's bytes, hex.
     mission_hash: String,
@@ -160,7 +213,7 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     })
 }
 
-fn sweep_id(opts: &SweepOptions, origin: &Origin, n: usize) -> SweepId {
+pub(crate) fn sweep_id(opts: &SweepOptions, origin: &Origin, n: usize) -> SweepId {
     SweepId {
         mission: origin.mission.clone(),
         mission_hash: format!("{:016x}", fnv1a(&origin.mission_bytes)),
@@ -180,26 +233,7 @@ pub fn shard_json(shard: Shard, opts: &SweepOptions, origin: &Origin, rows: &[(u
         format: FORMAT.into(),
         shard: shard.k,
         sweep: sweep_id(opts, origin, shard.n),
-        rows: rows
-            .iter()
-            .map(|(i, r)| ShardRow {
-                index: *i,
-                altitude_m: Exact(r.altitude_m),
-                day: r.day,
-                takeoff: r.takeoff.clone(),
-                valid_time: r.valid_time.clone(),
-                status: r.status.clone(),
-                metrics: r.metrics.map(|m| ExactMetrics {
-                    distance_km: Exact(m.distance_km),
-                    flight_time_h: Exact(m.flight_time_h),
-                    avg_speed_kmh: Exact(m.avg_speed_kmh),
-                    risk_degree: Exact(m.risk_degree),
-                }),
-                optimum_h: r.optimum_h.map(Exact),
-                blocked_frac: r.blocked_frac.map(Exact),
-                note: r.note.clone(),
-            })
-            .collect(),
+        rows: rows.iter().map(|(i, r)| ShardRow::of(*i, r)).collect(),
     };
     // Serialising plain data to a string cannot fail.
     serde_json::to_string_pretty(&file).unwrap_or_default() + "\n"
@@ -215,16 +249,16 @@ pub fn write_shard(
     dir: &Path,
     force: bool,
 ) -> anyhow::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the folder", dir.display()))?;
-    let csv = dir.join("sweep.csv");
-    let json = dir.join(SHARD_FILE);
-    // Both refused before either is written: whole slices or nothing.
-    crate::files::write::check_target(&csv, force)?;
-    crate::files::write::check_target(&json, force)?;
+    crate::files::write::make_folder(dir)?;
     let plain: Vec<SweepRow> = rows.iter().map(|(_, r)| r.clone()).collect();
-    crate::files::write::write_file(&csv, crate::sweep::to_csv(&plain).as_bytes(), force)?;
-    crate::files::write::write_file(&json, shard_json(shard, opts, origin, rows).as_bytes(), force)?;
-    Ok(vec![csv, json])
+    let csv = crate::sweep::to_csv(&plain);
+    let json = shard_json(shard, opts, origin, rows);
+    // Both written as one set: whole slices or nothing.
+    Ok(crate::files::write::write_set(
+        dir,
+        &[("sweep.csv", csv.as_bytes()), (SHARD_FILE, json.as_bytes())],
+        force,
+    )?)
 }
 
 /// The shard file in `dir` (or `dir` itself when it is the file).
@@ -421,24 +455,7 @@ fn place_row(
             r.day
         );
     }
-    Ok(SweepRow {
-        altitude_m: alt,
-        day,
-        takeoff: r.takeoff.clone(),
-        valid_time: r.valid_time.clone(),
-        algorithm,
-        seed: id.seed,
-        status: r.status.clone(),
-        metrics: r.metrics.as_ref().map(|m| Metrics {
-            distance_km: m.distance_km.0,
-            flight_time_h: m.flight_time_h.0,
-            avg_speed_kmh: m.avg_speed_kmh.0,
-            risk_degree: m.risk_degree.0,
-        }),
-        optimum_h: r.optimum_h.map(|x| x.0),
-        blocked_frac: r.blocked_frac.map(|x| x.0),
-        note: r.note.clone(),
-    })
+    Ok(r.row(algorithm, id.seed))
 }
 
 /// Checks that every shard 1..=n was given.
@@ -459,7 +476,7 @@ fn check_all_present(n: usize, by_k: &BTreeMap<usize, &Path>) -> anyhow::Result<
 }
 
 /// What differs between two sweeps, in words.
-fn difference(a: &SweepId, b: &SweepId) -> String {
+pub(crate) fn difference(a: &SweepId, b: &SweepId) -> String {
     let mut out = Vec::new();
     if a.mission != b.mission || a.mission_hash != b.mission_hash {
         out.push(format!(

@@ -177,22 +177,38 @@ pub fn sweep_jobs(
 ) -> anyhow::Result<Vec<SweepRow>> {
     let total = jobs.len();
     let done = AtomicUsize::new(0);
+    sweep_each(mission, opts, jobs, &|_, _| {
+        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+        if let Some(f) = on_row {
+            f(n, total);
+        }
+        Ok(())
+    })
+}
+
+/// Plans the given (altitude, day) plans of a sweep, in their order, and
+/// hands each row to `each(position in jobs, row)` as it finishes (the
+/// journal keeps it there); an error from `each` stops the sweep.
+pub fn sweep_each(
+    mission: &Mission,
+    opts: &SweepOptions,
+    jobs: &[(f64, NaiveDate)],
+    each: &(dyn Fn(usize, &SweepRow) -> anyhow::Result<()> + Sync),
+) -> anyhow::Result<Vec<SweepRow>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
         .build()
         .with_context(|| format!("cannot start {} worker threads", opts.threads))?;
-    Ok(pool.install(|| {
+    pool.install(|| {
         jobs.par_iter()
-            .map(|&(a, d)| {
+            .enumerate()
+            .map(|(k, &(a, d))| {
                 let row = plan_one(mission, a, d, opts);
-                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if let Some(f) = on_row {
-                    f(n, total);
-                }
-                row
+                each(k, &row)?;
+                Ok(row)
             })
             .collect()
-    }))
+    })
 }
 
 fn opt_num(v: Option<f64>, prec: usize) -> String {
@@ -305,9 +321,13 @@ pub fn write_figure(
     path: &Path,
     force: bool,
 ) -> anyhow::Result<()> {
-    let svg =
-        figure_svg(rows, opts, fig).map_err(|e| anyhow::anyhow!("{}: cannot draw the figure: {e}", path.display()))?;
+    let svg = figure_text(rows, opts, fig, path)?;
     Ok(crate::files::write::write_file(path, svg.as_bytes(), force)?)
+}
+
+/// A figure's SVG, or an error naming the file it was for.
+fn figure_text(rows: &[SweepRow], opts: &SweepOptions, fig: Figure, path: &Path) -> anyhow::Result<String> {
+    figure_svg(rows, opts, fig).map_err(|e| anyhow::anyhow!("{}: cannot draw the figure: {e}", path.display()))
 }
 
 /// One figure as SVG text: the metric against the day, one line per
@@ -387,16 +407,15 @@ pub fn figure_svg(rows: &[SweepRow], opts: &SweepOptions, fig: Figure) -> Result
 
 /// The files a sweep writes into `dir`: `sweep.csv` and the four figures.
 pub fn output_paths(dir: &Path) -> Vec<PathBuf> {
-    std::iter::once(dir.join("sweep.csv"))
-        .chain(Figure::ALL.iter().map(|f| dir.join(f.file_name())))
-        .collect()
+    output_names().iter().map(|n| dir.join(n)).collect()
 }
 
-/// Refuses, before a sweep runs, outputs it could not write: an existing
-/// file without `force`, a link, a folder in the way. A missing `dir` is
-/// fine (it is created).
+/// Refuses, before a sweep runs, outputs it could not write: an `--out`
+/// that is a symbolic link or not a folder, an existing file without
+/// `force`, a link, a folder in the way. A missing `dir` is fine (it is
+/// created).
 pub fn check_outputs(dir: &Path, force: bool) -> anyhow::Result<()> {
-    if !dir.exists() {
+    if !crate::files::write::check_folder(dir)? {
         return Ok(());
     }
     for p in output_paths(dir) {
@@ -405,18 +424,27 @@ pub fn check_outputs(dir: &Path, force: bool) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes `sweep.csv` and the four figures into `dir`, each whole or not at
-/// all, over existing files only with `force`, never through a link; returns
-/// the paths.
+/// Writes `sweep.csv` and the four figures into `dir` as one set (whole or
+/// none of it: [`crate::files::write::write_set`]), over existing files
+/// only with `force`, never through a link; returns the paths.
 pub fn write_outputs(rows: &[SweepRow], opts: &SweepOptions, dir: &Path, force: bool) -> anyhow::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the folder", dir.display()))?;
+    crate::files::write::make_folder(dir)?;
     check_outputs(dir, force)?;
     let paths = output_paths(dir);
-    crate::files::write::write_file(&paths[0], to_csv(rows).as_bytes(), force)?;
+    let mut texts = vec![to_csv(rows)];
     for (fig, p) in Figure::ALL.iter().zip(&paths[1..]) {
-        write_figure(rows, opts, *fig, p, force)?;
+        texts.push(figure_text(rows, opts, *fig, p)?);
     }
-    Ok(paths)
+    let names = output_names();
+    let files: Vec<(&str, &[u8])> = names.iter().copied().zip(texts.iter().map(|t| t.as_bytes())).collect();
+    Ok(crate::files::write::write_set(dir, &files, force)?)
+}
+
+/// The names of the files a sweep writes: `sweep.csv` and the figures.
+pub fn output_names() -> Vec<&'static str> {
+    std::iter::once("sweep.csv")
+        .chain(Figure::ALL.iter().map(|f| f.file_name()))
+        .collect()
 }
 
 /// Per altitude: means over the days with a feasible plan.

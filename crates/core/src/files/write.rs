@@ -71,6 +71,32 @@ pub fn check_target(path: &Path, force: bool) -> Result<(), WriteError> {
     }
 }
 
+/// Checks that the folder `dir` may be written into: refused when it is a
+/// symbolic link (as a linked file is) or not a folder. Returns whether it
+/// exists (a missing folder is fine: [`make_folder`] creates it).
+pub fn check_folder(dir: &Path) -> Result<bool, WriteError> {
+    match fs::symlink_metadata(dir) {
+        Ok(m) if m.file_type().is_symlink() => Err(WriteError::Symlink {
+            path: dir.display().to_string(),
+        }),
+        Ok(m) if m.is_dir() => Ok(true),
+        Ok(_) => Err(WriteError::io(dir, io::Error::other("exists and is not a folder"))),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(false),
+        Err(e) => Err(WriteError::io(dir, e)),
+    }
+}
+
+/// Makes the folder `dir` (and its parents) if it is missing, after
+/// [`check_folder`].
+pub fn make_folder(dir: &Path) -> Result<(), WriteError> {
+    if !check_folder(dir)? {
+        fs::create_dir_all(dir).map_err(|e| WriteError::io(dir, e))?;
+        // Checked again: nothing may have put a link there meanwhile.
+        check_folder(dir)?;
+    }
+    Ok(())
+}
+
 fn parent_of(path: &Path) -> PathBuf {
     match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -91,21 +117,23 @@ pub fn write_file(path: &Path, bytes: &[u8], force: bool) -> Result<(), WriteErr
         std::process::id(),
         COUNTER.fetch_add(1, Ordering::Relaxed)
     ));
-    let result = write_tmp(&tmp, bytes).and_then(|()| place(&tmp, path, force));
+    let result = write_tmp(&tmp, path, bytes).and_then(|()| place(&tmp, path, force));
     // The temporary file is gone after a successful move; remove it in any
     // case (ignoring that it may not exist).
     let _ = fs::remove_file(&tmp);
     result
 }
 
-fn write_tmp(tmp: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+/// Writes `bytes` to the new file `tmp`, flushed to disk; an error names
+/// `target`, the file the user asked for, never the hidden temporary.
+fn write_tmp(tmp: &Path, target: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     let mut f = OpenOptions::new()
         .write(true)
         .create_new(true)
         .open(tmp)
-        .map_err(|e| WriteError::io(tmp, e))?;
-    f.write_all(bytes).map_err(|e| WriteError::io(tmp, e))?;
-    f.sync_all().map_err(|e| WriteError::io(tmp, e))
+        .map_err(|e| WriteError::io(target, e))?;
+    f.write_all(bytes).map_err(|e| WriteError::io(target, e))?;
+    f.sync_all().map_err(|e| WriteError::io(target, e))
 }
 
 fn place(tmp: &Path, path: &Path, force: bool) -> Result<(), WriteError> {
@@ -129,6 +157,87 @@ fn place(tmp: &Path, path: &Path, force: bool) -> Result<(), WriteError> {
             check_target(path, false)?;
             fs::rename(tmp, path).map_err(|e| WriteError::io(path, e))
         }
+    }
+}
+
+/// Writes the files `files` (`(name, bytes)`) into the folder `dir` as one
+/// set: each is written whole to a hidden staging folder inside `dir` and
+/// flushed to disk, and only then are they moved into place, one rename
+/// each; if any write or move fails, the files already moved are taken
+/// back out (and, with `force`, the ones they replaced put back), so `dir`
+/// holds the whole new set or none of it. The same checks as
+/// [`write_file`] apply to every target, all before anything is written;
+/// errors name the target file. Returns the targets' paths.
+pub fn write_set(dir: &Path, files: &[(&str, &[u8])], force: bool) -> Result<Vec<PathBuf>, WriteError> {
+    let targets: Vec<PathBuf> = files.iter().map(|(n, _)| dir.join(n)).collect();
+    for t in &targets {
+        check_target(t, force)?;
+    }
+    let stage = dir.join(format!(
+        ".wxplan-set-{}-{}",
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    let first = targets.first().map_or(dir, PathBuf::as_path);
+    fs::create_dir(&stage).map_err(|e| WriteError::io(first, e))?;
+    let result = stage_set(&stage, files, &targets).and_then(|staged| place_set(&stage, &staged, &targets, force));
+    let _ = fs::remove_dir_all(&stage);
+    sync_dir(dir);
+    result.map(|()| targets)
+}
+
+/// Writes each file into `stage`; returns the staged paths.
+fn stage_set(stage: &Path, files: &[(&str, &[u8])], targets: &[PathBuf]) -> Result<Vec<PathBuf>, WriteError> {
+    let mut staged = Vec::with_capacity(files.len());
+    for ((name, bytes), target) in files.iter().zip(targets) {
+        let p = stage.join(name);
+        write_tmp(&p, target, bytes)?;
+        staged.push(p);
+    }
+    sync_dir(stage);
+    Ok(staged)
+}
+
+/// Moves the staged files onto their targets; on a failure, undoes the
+/// moves made so far (see [`write_set`]).
+fn place_set(stage: &Path, staged: &[PathBuf], targets: &[PathBuf], force: bool) -> Result<(), WriteError> {
+    // With `force`, the files replaced are first moved aside into the
+    // staging folder, to be put back if the set cannot be completed.
+    let mut aside: Vec<(PathBuf, PathBuf)> = Vec::new();
+    let mut placed: Vec<&Path> = Vec::new();
+    let mut outcome = Ok(());
+    for (k, (s, t)) in staged.iter().zip(targets).enumerate() {
+        if force && fs::symlink_metadata(t).is_ok() {
+            let old = stage.join(format!(".old-{k}"));
+            if let Err(e) = check_target(t, true).and_then(|()| fs::rename(t, &old).map_err(|e| WriteError::io(t, e))) {
+                outcome = Err(e);
+                break;
+            }
+            aside.push((old, t.clone()));
+        }
+        if let Err(e) = place(s, t, force) {
+            outcome = Err(e);
+            break;
+        }
+        placed.push(t);
+    }
+    if outcome.is_err() {
+        for t in placed {
+            let _ = fs::remove_file(t);
+        }
+        for (old, t) in aside {
+            let _ = fs::rename(old, t);
+        }
+    }
+    outcome
+}
+
+/// Flushes a folder's entries (the names just created or moved) to disk,
+/// where the system allows it; a failure here loses nothing already
+/// written, so it is not an error.
+fn sync_dir(dir: &Path) {
+    if let Ok(d) = fs::File::open(dir) {
+        let _ = d.sync_all();
     }
 }
 
@@ -201,6 +310,58 @@ mod tests {
             Err(WriteError::Symlink { .. })
         ));
         assert!(!d.join("nowhere").exists());
+        let _ = fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn a_set_is_written_whole_or_not_at_all() {
+        let d = scratch("set");
+        let files: [(&str, &[u8]); 2] = [("a.csv", b"one"), ("b.svg", b"two")];
+        let paths = write_set(&d, &files, false).expect("set");
+        assert_eq!(paths, vec![d.join("a.csv"), d.join("b.svg")]);
+        assert_eq!(fs::read(d.join("b.svg")).expect("read"), b"two");
+        // An existing member refuses the set before anything is written.
+        let e = write_set(&d, &[("c.csv", b"x"), ("a.csv", b"y")], false).expect_err("exists");
+        assert!(matches!(e, WriteError::Exists { .. }), "{e}");
+        assert!(!d.join("c.csv").exists());
+        // A member that cannot be written: none of the set, the error names
+        // the target, and no staging folder is left.
+        let e = write_set(&d, &[("c.csv", b"x"), ("no/such.svg", b"y")], true).expect_err("unwritable");
+        let msg = e.to_string();
+        assert!(
+            msg.starts_with(&format!("{}: ", d.join("no/such.svg").display())),
+            "{msg}"
+        );
+        assert!(!msg.contains(".wxplan"), "{msg}");
+        assert!(!d.join("c.csv").exists());
+        let mut left: Vec<String> = fs::read_dir(&d)
+            .expect("dir")
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, vec!["a.csv", "b.svg"]);
+        // With force, the new set replaces the old one whole.
+        write_set(&d, &[("a.csv", b"1"), ("b.svg", b"2")], true).expect("forced");
+        assert_eq!(fs::read(d.join("a.csv")).expect("read"), b"1");
+        assert_eq!(fs::read(d.join("b.svg")).expect("read"), b"2");
+        let _ = fs::remove_dir_all(&d);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_folder_that_is_a_link_is_refused() {
+        let d = scratch("folder-link");
+        let real = d.join("real");
+        fs::create_dir_all(&real).expect("real");
+        let link = d.join("link");
+        std::os::unix::fs::symlink(&real, &link).expect("symlink");
+        assert!(matches!(check_folder(&link), Err(WriteError::Symlink { .. })));
+        assert!(matches!(make_folder(&link), Err(WriteError::Symlink { .. })));
+        assert_eq!(check_folder(&real).ok(), Some(true));
+        assert_eq!(check_folder(&d.join("new")).ok(), Some(false));
+        make_folder(&d.join("new/deeper")).expect("made");
+        assert!(d.join("new/deeper").is_dir());
         let _ = fs::remove_dir_all(&d);
     }
 

@@ -41,6 +41,7 @@ use std::time::Instant;
 use chrono::{DateTime, Duration, Utc};
 use serde::Serialize;
 
+use crate::deadline::Deadline;
 use crate::evolve::WeatherMode;
 use crate::geo::plane::{self, Vec2};
 use crate::grid::{Edge, GridError, GridParams, Layout, PlanningGrid, haversine_km};
@@ -94,6 +95,17 @@ pub enum FlightError {
     Grid { origin: String, err: GridError },
     #[error("{origin}: no feasible path before take-off")]
     NoPathBeforeTakeoff { origin: String },
+    /// A sudden hazard's core covers the start at take-off: no move out of
+    /// it keeps clear of the core, so the flight could never leave.
+    #[error(
+        "{origin}: the start lies inside the core of hazard `{hazard}` at take-off ({distance_km:.1} km from its centre, core {core_km:.1} km); move the start, or the hazard in the events file"
+    )]
+    StartInCore {
+        origin: String,
+        hazard: String,
+        distance_km: f64,
+        core_km: f64,
+    },
 }
 
 /// What one planning run gave the flight.
@@ -146,6 +158,8 @@ pub struct Flight<'a> {
     /// that found nothing.
     retry_after: usize,
     steps: usize,
+    /// Steps in a row that ended without a move (see [`Flight::step`]).
+    still_steps: usize,
     track: Vec<TrackPoint>,
     replans: Vec<Replan>,
     /// Every plan flown, with when it began (the console fades old ones).
@@ -192,6 +206,25 @@ fn distances_along(a: (f64, f64), b: (f64, f64), t_h: f64, dt_h: f64, h: &Hazard
     })
 }
 
+/// Refuses a start inside the core of a hazard active at take-off (on
+/// the true hazards: the flight could not leave).
+fn start_clear(mission: &Mission, grid: &PlanningGrid, events: &Events) -> Result<(), FlightError> {
+    let (lat, lon) = grid.latlon(grid.start);
+    for h in events.hazard.iter().filter(|h| h.active(0.0)) {
+        let (hl, ho) = h.centre(0.0);
+        let d = haversine_km(lat, lon, hl, ho);
+        if d < h.core_km {
+            return Err(FlightError::StartInCore {
+                origin: mission.origin(),
+                hazard: crate::plain::escape(&h.name),
+                distance_km: d,
+                core_km: h.core_km,
+            });
+        }
+    }
+    Ok(())
+}
+
 impl<'a> Flight<'a> {
     /// Plans before take-off and returns the flight on the ground at the
     /// start. Errors when the initial grid cannot be built or no feasible
@@ -203,6 +236,7 @@ impl<'a> Flight<'a> {
         seed: u64,
     ) -> Result<Self, FlightError> {
         let grid = forecasts.grid(0.0)?;
+        start_clear(mission, &grid, events)?;
         let mut iiwd_params = mission.iiwd.clone();
         if mission.flight.replan_i_max > 0 {
             iiwd_params.i_max = mission.flight.replan_i_max;
@@ -239,6 +273,7 @@ impl<'a> Flight<'a> {
             avoid_cells: Vec::new(),
             retry_after: 0,
             steps: 0,
+            still_steps: 0,
             track: Vec::new(),
             replans: Vec::new(),
             plans: Vec::new(),
@@ -590,6 +625,7 @@ impl<'a> Flight<'a> {
         self.t_h += e.time_h;
         self.cell = to;
         self.prev_move = Some(m);
+        self.still_steps = 0;
         self.track.push(TrackPoint {
             t_h: self.t_h,
             lat: lb,
@@ -646,7 +682,23 @@ impl<'a> Flight<'a> {
             self.end = Some(End::Abandoned(format!("gave up after {} steps", self.steps)));
             return false;
         }
+        // Two steps in a row without a move (replans that found a plan
+        // whose first move the UAV may not take, a field with no way out):
+        // the UAV holds where it is for one move's time, so the clock goes
+        // on and hazards move or pass instead of the flight spinning at one
+        // instant.
+        if self.still_steps >= 2 {
+            self.t_h += self.hold_h();
+        }
+        if self.t_h >= self.params.max_time_h {
+            self.end = Some(End::Abandoned(format!(
+                "gave up at {:.2} h, the simulated-time limit (flight.max_time_h = {})",
+                self.t_h, self.params.max_time_h
+            )));
+            return false;
+        }
         self.steps += 1;
+        self.still_steps += 1;
         if self.retry_after > 0 {
             self.retry_after -= 1;
         }
@@ -791,9 +843,37 @@ impl<'a> Flight<'a> {
         }
     }
 
+    /// The time the UAV holds in place when it cannot move: one move's
+    /// time, its quickest move out of the cell (a forecast interval when
+    /// the cell has none).
+    fn hold_h(&self) -> f64 {
+        (0..self.grid.n_moves())
+            .filter_map(|m| self.grid.edge(self.cell, m))
+            .map(|e| e.time_h)
+            .filter(|t| t.is_finite() && *t > 0.0)
+            .min_by(f64::total_cmp)
+            .unwrap_or(self.params.forecast_every_h)
+    }
+
     /// Flies to the end.
-    pub fn run(mut self) -> FlightReport {
-        while self.step() {}
+    pub fn run(self) -> FlightReport {
+        self.run_within(&Deadline::none())
+    }
+
+    /// Flies to the end, or until the wall-clock `deadline` has passed
+    /// (checked between steps), when the flight is abandoned saying so.
+    pub fn run_within(mut self, deadline: &Deadline) -> FlightReport {
+        while self.step() {
+            if deadline.passed() {
+                self.end = Some(End::Abandoned(format!(
+                    "stopped at {:.2} h of flight after {} steps: the wall-clock limit of {} s (--timeout) passed",
+                    self.t_h,
+                    self.steps,
+                    deadline.limit().map_or(0.0, |l| l.as_secs_f64())
+                )));
+                break;
+            }
+        }
         self.report()
     }
 

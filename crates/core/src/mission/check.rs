@@ -166,6 +166,16 @@ impl Mission {
                 format!("expected positive hours, got {}", f.forecast_every_h),
             ));
         }
+        if !(f.max_time_h.is_finite() && f.max_time_h > 0.0 && f.max_time_h <= super::MAX_FLIGHT_TIME_H) {
+            return Err(bad(
+                "flight.max_time_h",
+                format!(
+                    "expected hours, more than 0 and at most {}, got {}",
+                    super::MAX_FLIGHT_TIME_H,
+                    f.max_time_h
+                ),
+            ));
+        }
         for (field, v) in [
             ("flight.k_att", f.k_att),
             ("flight.k_rep", f.k_rep),

@@ -295,6 +295,10 @@ pub struct FlightParams {
     pub stall_steps: usize,
     /// Most steps a flight may take before it is abandoned. Default 5000.
     pub max_steps: usize,
+    /// Most simulated hours a flight may last before it is abandoned
+    /// (time spent held in place counts). Default 48, at most
+    /// [`MAX_FLIGHT_TIME_H`].
+    pub max_time_h: f64,
     /// Rough sensing (`flight::sensing`): the UAV senses a sudden hazard
     /// once within this distance (km) of its influence region. Absent
     /// (default): every hazard is sensed the moment it appears. At most
@@ -310,6 +314,8 @@ pub struct FlightParams {
     pub radius_error_pct: f64,
 }
 
+/// The largest `[flight] max_time_h` (a year).
+pub const MAX_FLIGHT_TIME_H: f64 = 8_760.0;
 /// The largest `[flight] sensing_range_km` (half the Earth's circumference).
 pub const MAX_SENSING_RANGE_KM: f64 = 20_000.0;
 /// The largest `[flight] position_error_km`.
@@ -328,6 +334,7 @@ impl Default for FlightParams {
             clearance_km: 0.0,
             stall_steps: 6,
             max_steps: 5000,
+            max_time_h: 48.0,
             sensing_range_km: None,
             position_error_km: 0.0,
             radius_error_pct: 0.0,
