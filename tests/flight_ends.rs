@@ -105,7 +105,7 @@ fn the_simulated_and_the_wall_clock_limits_end_a_flight_in_one_line() {
     let d = scratch("limits");
     let mission = mission_with(&d, "max_time_h = 0.5");
     let (code, out, err) = wxplan(&["fly", &mission]);
-    assert_eq!(code, 1, "{out}{err}");
+    assert_eq!(code, 2, "{out}{err}");
     assert!(out.contains("did NOT reach the destination"), "{out}");
     one_line(&err);
     assert!(
@@ -113,7 +113,8 @@ fn the_simulated_and_the_wall_clock_limits_end_a_flight_in_one_line() {
         "{err}"
     );
     for bad in ["0", "-3", "nan", "86401"] {
-        let (code, _, err) = wxplan(&["fly", "missions/classroom.toml", "--timeout", bad]);
+        let arg = format!("--timeout={bad}");
+        let (code, _, err) = wxplan(&["fly", "missions/classroom.toml", &arg]);
         assert_ne!(code, 0, "{bad}");
         one_line(&err);
         assert!(

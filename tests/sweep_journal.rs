@@ -113,6 +113,7 @@ fn a_sweep_killed_after_some_plans_resumes_into_the_single_runs_output() {
     child.kill().expect("SIGKILL");
     let _ = child.wait();
     let kept = journal_lines(&killed) - 1;
+    eprintln!("killed after {kept} of 24 plans");
     assert!(kept < 24, "the sweep finished ({kept} plans) before the kill");
     for f in FILES {
         assert!(!killed.join(f).exists(), "{f} written before the sweep ended");
