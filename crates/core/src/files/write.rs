@@ -15,7 +15,14 @@
 //!   (the link is neither followed nor replaced); so is a directory or any
 //!   other non-regular file.
 //!
-//! Errors are one line naming the file.
+//! [`write_set`] writes several files into one folder as a set (the sweep's
+//! CSV and figures): all are written whole to a hidden staging folder
+//! first, then moved into place, so a full disk leaves the whole set or
+//! none of it. [`check_folder`] and [`make_folder`] refuse an output folder
+//! that is a symbolic link.
+//!
+//! Errors are one line naming the file the user asked for (never the
+//! hidden temporary it was being written through).
 
 use std::fs::{self, OpenOptions};
 use std::io::{self, Write};
