@@ -513,3 +513,109 @@ fn in_fly_mode_the_vehicle_replaces_the_uav_and_replans_start_from_its_cell() {
     assert_eq!(s.cell, to);
     assert!(rt.screen_text().contains("JUMP refused"), "{}", rt.screen_text());
 }
+
+/// The number after `key` in `text` (`LOST 14 s` -> 14).
+fn number_after(text: &str, key: &str) -> Option<f64> {
+    let at = text.find(key)? + key.len();
+    let digits: String = text[at..]
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || *c == '.')
+        .collect();
+    digits.parse().ok()
+}
+
+#[test]
+fn a_silent_vehicle_ages_on_turns_stale_in_a_live_flight_and_its_reconnect_is_said() {
+    use std::sync::atomic::AtomicU64;
+    use std::time::Instant;
+    use wxplan::ui::Theme;
+    use wxplan::ui::theme::Role;
+
+    let mut v = FakeVehicle::new(1);
+    let mut rt = console(&v);
+    // The console's clock: the real one plus an offset the test sets, so
+    // that "10 s later" takes no 10 real seconds.
+    let ahead_ms = Arc::new(AtomicU64::new(0));
+    let a = ahead_ms.clone();
+    rt.set_clock(Arc::new(move || {
+        Instant::now() + Duration::from_millis(a.load(Ordering::SeqCst))
+    }));
+    v.wait_gcs_heartbeat();
+    let beats = Heartbeats::start(&v);
+    sync(&mut rt, "connected", LinkState::connected);
+
+    // The vehicle on the map, a few cells in from the start; a live flight.
+    let grid = rt.app.grid.clone().expect("a grid");
+    let (r0, c0) = grid.rc(grid.start);
+    let cell = (r0 + 6) * grid.cols + c0 + 9;
+    let (lat, lon) = grid.latlon(cell);
+    v.send(&position_heading(lat, lon, 90.0, 1_000));
+    sync(&mut rt, "a position", |s| s.position.is_some());
+    let (_, warn) = run_item(&mut rt, &Item::Key(Key::char('p')));
+    assert_eq!(warn, None);
+    let (_, warn) = run_item(&mut rt, &Item::WaitSteps(1));
+    assert_eq!(warn, None);
+    assert!(rt.app.fly.as_ref().is_some_and(|f| f.live));
+    let (w, h) = (140, 44);
+    let (x, y) = screen_cell(&rt, cell, w, h);
+    rt.tick();
+    let text = rt.screen_text();
+    assert!(text.contains("plan: following it"), "{text}");
+    assert!(!text.contains("STALE") && !text.contains("LOST"), "{text}");
+    let buf = rt.render(w, h);
+    assert_eq!(buf.cell((x, y)).map(|c| c.symbol()), Some("▲"), "{text}");
+    assert_ne!(buf.cell((x + 1, y)).map(|c| c.symbol()), Some("?"), "{text}");
+
+    // The vehicle stops: the link's own timer says lost (3 s, real time).
+    beats.stop();
+    let link = rt.link.as_ref().expect("a link");
+    assert!(
+        link.link()
+            .wait_until(PATIENCE, |s| s.connection == Connection::Lost)
+            .is_ok(),
+        "never lost"
+    );
+    // 10 s later by the console's clock: the ages count on.
+    ahead_ms.store(10_000, Ordering::SeqCst);
+    rt.tick();
+    let text = rt.screen_text();
+    let lost = number_after(&text, "LOST ").unwrap_or_else(|| panic!("no `LOST N s`: {text}"));
+    assert!(lost >= 9.0, "LOST {lost} s: {text}");
+    let heartbeat = number_after(&text, "heartbeat ").unwrap_or_else(|| panic!("no heartbeat age: {text}"));
+    assert!(heartbeat >= 9.0, "heartbeat {heartbeat} s: {text}");
+    let msg = number_after(&text, "last msg ").unwrap_or_else(|| panic!("no message age: {text}"));
+    assert!(msg >= 9.0, "last msg {msg} s: {text}");
+    // The flight pane: the position is stale, no ETA from it.
+    assert!(text.contains("position STALE"), "{text}");
+    assert!(!text.contains("plan: following it"), "{text}");
+    assert!(text.contains("- (position stale)"), "{text}");
+    // The map: the vehicle dimmed with a `?` beside it, and the legend says so.
+    let buf = rt.render(w, h);
+    let theme = rt.theme;
+    let marker = buf.cell((x, y)).expect("the vehicle's cell");
+    assert_eq!(marker.symbol(), "▲", "{text}");
+    assert_eq!(marker.fg, theme.style(Role::Dim).fg.unwrap_or_default(), "{text}");
+    assert!(!marker.modifier.contains(ratatui::style::Modifier::BOLD), "{text}");
+    assert_eq!(
+        buf.cell((x + 1, y)).map(|c| c.symbol()),
+        Some(Theme::STALE_MARK),
+        "{text}"
+    );
+    assert!(text.contains("?UAV stale"), "{text}");
+    // The events list has the loss.
+    assert!(text.contains("link LOST"), "{text}");
+
+    // Heartbeats again (the clock back to the real one): regained, said in
+    // the message line and the events list, and the marks go.
+    ahead_ms.store(0, Ordering::SeqCst);
+    let _beats = Heartbeats::start(&v);
+    let t = Instant::now();
+    sync(&mut rt, "heard again", |s| s.last_heartbeat.is_some_and(|h| h > t));
+    let text = rt.screen_text();
+    assert!(text.contains("link regained after"), "{text}");
+    let after = number_after(&text, "regained after ").unwrap_or_else(|| panic!("{text}"));
+    assert!(after >= 9.0, "regained after {after} s: {text}");
+    assert!(!text.contains("position STALE"), "{text}");
+    let buf = rt.render(w, h);
+    assert_ne!(buf.cell((x + 1, y)).map(|c| c.symbol()), Some("?"), "{text}");
+}

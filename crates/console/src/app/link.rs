@@ -35,17 +35,47 @@ pub struct LinkSnapshot {
 impl LinkSnapshot {
     /// A copy of `state` with its ages at `now`.
     pub fn at(state: LinkState, now: Instant) -> LinkSnapshot {
-        let secs = |d: Option<Duration>| d.map(|d| d.as_secs_f64());
-        LinkSnapshot {
-            message_age_s: secs(state.message_age(now)),
-            heartbeat_age_s: secs(state.heartbeat_age(now)),
-            jump_age_s: state
-                .jump
-                .as_ref()
-                .map(|j| now.saturating_duration_since(j.received).as_secs_f64()),
+        let mut s = LinkSnapshot {
             state,
-        }
+            message_age_s: None,
+            heartbeat_age_s: None,
+            jump_age_s: None,
+        };
+        s.retime(now);
+        s
     }
+
+    /// The same copy with its ages at `now` (the runtime's tick: ages go
+    /// on counting while nothing arrives).
+    pub fn retime(&mut self, now: Instant) {
+        let secs = |d: Option<Duration>| d.map(|d| d.as_secs_f64());
+        self.message_age_s = secs(self.state.message_age(now));
+        self.heartbeat_age_s = secs(self.state.heartbeat_age(now));
+        self.jump_age_s = self
+            .state
+            .jump
+            .as_ref()
+            .map(|j| now.saturating_duration_since(j.received).as_secs_f64());
+    }
+}
+
+/// The link's heartbeat timeout when none is given (the link's default).
+pub const LOST_AFTER_S: f64 = 3.0;
+
+/// A change of the link worth keeping for the flight's events list.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkNote {
+    /// The flight it happened in (its id) and the flight's time then (h).
+    pub flight: Option<(u64, f64)>,
+    pub kind: LinkNoteKind,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LinkNoteKind {
+    /// No heartbeat for the timeout.
+    Lost,
+    /// Heartbeats again, after this many seconds without one.
+    Regained { after_s: f64 },
 }
 
 /// What the prompt offers to send.
@@ -81,6 +111,11 @@ pub struct LinkView {
     pub uploaded: Option<Vec<usize>>,
     /// The path of the upload under way.
     sending: Option<Vec<usize>>,
+    /// No heartbeat for this long (s): the link is lost and the vehicle's
+    /// position stale, by the console's clock.
+    pub lost_after_s: f64,
+    /// Losses and reconnects, oldest first.
+    pub notes: Vec<LinkNote>,
 }
 
 impl LinkView {
@@ -92,6 +127,8 @@ impl LinkView {
             upload: None,
             uploaded: None,
             sending: None,
+            lost_after_s: LOST_AFTER_S,
+            notes: Vec::new(),
         }
     }
 
@@ -99,8 +136,28 @@ impl LinkView {
         self.snap.as_ref().map(|s| &s.state)
     }
 
+    /// The connection as the console's clock sees it: a vehicle whose last
+    /// heartbeat is `lost_after_s` old is lost, even before the link's own
+    /// timer says so.
     pub fn connection(&self) -> Connection {
-        self.state().map_or(Connection::Waiting, |s| s.connection)
+        let Some(snap) = &self.snap else {
+            return Connection::Waiting;
+        };
+        match snap.state.connection {
+            Connection::Connected if snap.heartbeat_age_s.is_some_and(|a| a >= self.lost_after_s) => Connection::Lost,
+            c => c,
+        }
+    }
+
+    /// The link is lost: the vehicle's position, track and time to go are
+    /// as they were at its last message, not as they are.
+    pub fn stale(&self) -> bool {
+        self.connection() == Connection::Lost
+    }
+
+    /// Seconds since the last heartbeat while lost.
+    pub fn lost_for_s(&self) -> Option<f64> {
+        self.stale().then(|| self.snap.as_ref()?.heartbeat_age_s).flatten()
     }
 }
 
@@ -115,6 +172,8 @@ pub enum LinkEffect {
 pub enum LinkAction {
     /// A fresh copy of the link's state.
     State(Box<LinkSnapshot>),
+    /// The runtime's clock: the copy's ages at this instant.
+    Tick(Instant),
     /// The runtime started the upload under this id.
     UploadStarted {
         id: u64,
@@ -215,33 +274,66 @@ impl App {
         })
     }
 
+    /// Says a change of the connection (`was`: the connection and the
+    /// heartbeat's age before the new copy or tick) on the message line,
+    /// and keeps a loss or a reconnect for the flight's events list.
+    fn link_changed(&mut self, (was, gap_s): (Connection, Option<f64>)) {
+        let flight = self
+            .fly
+            .as_ref()
+            .map(|f| (f.id, f.snap.as_ref().map_or(0.0, |s| s.t_h)));
+        let Some(l) = self.link.as_mut() else {
+            return;
+        };
+        let now = l.connection();
+        if was == now {
+            return;
+        }
+        let note = |kind| LinkNote { flight, kind };
+        self.message = Some(match now {
+            Connection::Connected if was == Connection::Lost => {
+                let after_s = gap_s.unwrap_or(0.0);
+                l.notes.push(note(LinkNoteKind::Regained { after_s }));
+                format!("vehicle link regained after {after_s:.0} s without a heartbeat")
+            }
+            Connection::Connected => match l.state().and_then(|s| s.vehicle.as_ref()) {
+                Some(v) => format!(
+                    "vehicle connected: system {} ({} {})",
+                    v.system_id,
+                    v.autopilot.name(),
+                    v.kind
+                ),
+                None => "vehicle connected".into(),
+            },
+            Connection::Lost => {
+                l.notes.push(note(LinkNoteKind::Lost));
+                format!(
+                    "vehicle link LOST: no heartbeat for {:.0} s; its position is stale",
+                    l.lost_after_s
+                )
+            }
+            Connection::Waiting => String::new(),
+        });
+    }
+
     pub(super) fn link_action(&mut self, a: LinkAction) -> Vec<Effect> {
         let Some(l) = self.link.as_mut() else {
             return vec![];
         };
         match a {
             LinkAction::State(s) => {
-                let was = l.connection();
+                let was = (l.connection(), l.snap.as_ref().and_then(|s| s.heartbeat_age_s));
                 l.snap = Some(*s);
-                let now = l.connection();
-                if was != now {
-                    self.message = Some(match now {
-                        Connection::Connected if was == Connection::Lost => "vehicle link regained".into(),
-                        Connection::Connected => match l.state().and_then(|s| s.vehicle.as_ref()) {
-                            Some(v) => format!(
-                                "vehicle connected: system {} ({} {})",
-                                v.system_id,
-                                v.autopilot.name(),
-                                v.kind
-                            ),
-                            None => "vehicle connected".into(),
-                        },
-                        Connection::Lost => "vehicle link LOST: no heartbeat for 3 s".into(),
-                        Connection::Waiting => String::new(),
-                    });
-                }
+                self.link_changed(was);
                 // A live flight follows the vehicle.
                 return self.forward_fix().into_iter().collect();
+            }
+            LinkAction::Tick(now) => {
+                let was = (l.connection(), l.snap.as_ref().and_then(|s| s.heartbeat_age_s));
+                if let Some(s) = l.snap.as_mut() {
+                    s.retime(now);
+                }
+                self.link_changed(was);
             }
             LinkAction::Confirm(yes) => {
                 self.mode = Mode::Normal;

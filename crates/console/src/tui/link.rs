@@ -30,6 +30,8 @@ pub struct LinkSide {
     airspeed_kmh: f64,
     /// The wind the jump limit was last set with (km/h).
     wind_kmh: f64,
+    /// No heartbeat for this long: lost.
+    lost_after: Duration,
 }
 
 impl LinkSide {
@@ -46,6 +48,7 @@ impl LinkSide {
         let config = LinkConfig::new(addr)
             .target_system(target_system)
             .jump_limit(mission.uav.airspeed_kmh, max_wind_kmh);
+        let lost_after = config.lost_after;
         let link = Link::start_with(config, move |e| {
             let _ = tx.send(Msg::Link(e));
         })?;
@@ -53,6 +56,7 @@ impl LinkSide {
             link,
             airspeed_kmh: mission.uav.airspeed_kmh,
             wind_kmh: max_wind_kmh,
+            lost_after,
         })
     }
 
@@ -79,14 +83,24 @@ impl LinkSide {
         &self.link
     }
 
-    /// The link's state now, as the app keeps it.
-    pub fn snapshot(&self) -> LinkSnapshot {
-        LinkSnapshot::at(self.link.state(), Instant::now())
+    /// The heartbeat timeout the link declares the vehicle lost after.
+    pub fn lost_after(&self) -> Duration {
+        self.lost_after
     }
 
-    /// The actions one link event brings.
-    pub fn on_event(&self, e: LinkEvent) -> Vec<Action> {
-        let mut v = vec![Action::Link(LinkAction::State(Box::new(self.snapshot())))];
+    /// The link's state now, as the app keeps it (ages by the real clock).
+    pub fn snapshot(&self) -> LinkSnapshot {
+        self.snapshot_at(Instant::now())
+    }
+
+    /// The link's state with its ages at `now` (the runtime's clock).
+    pub fn snapshot_at(&self, now: Instant) -> LinkSnapshot {
+        LinkSnapshot::at(self.link.state(), now)
+    }
+
+    /// The actions one link event brings, its ages at `now`.
+    pub fn on_event(&self, e: LinkEvent, now: Instant) -> Vec<Action> {
+        let mut v = vec![Action::Link(LinkAction::State(Box::new(self.snapshot_at(now))))];
         match e {
             LinkEvent::UploadProgress { id, sent, total } => {
                 v.push(Action::Link(LinkAction::UploadProgress { id, sent, total }));

@@ -252,9 +252,11 @@ pub fn start_link(args: &TuiArgs, mission: &Mission, rt: &mut Runtime) -> anyhow
         .as_deref()
         .map_or(link::WIND_BEFORE_GRID_KMH, wxplan_core::grid::vehicle::max_wind_kmh);
     let side = link::LinkSide::start(parsed, args.target_system, mission, wind, rt.sender())?;
-    rt.app.link = Some(crate::app::link::LinkView::new(addr));
+    let mut view = crate::app::link::LinkView::new(addr);
+    view.lost_after_s = side.lost_after().as_secs_f64();
+    rt.app.link = Some(view);
     rt.dispatch(crate::app::Action::Link(crate::app::link::LinkAction::State(Box::new(
-        side.snapshot(),
+        side.snapshot_at(rt.now()),
     ))));
     rt.link = Some(side);
     Ok(())
@@ -284,7 +286,7 @@ fn interactive(rt: &mut Runtime, settings: &Settings) -> anyhow::Result<()> {
         |rt| {
             // Back from `fg`: the whole screen again.
             if resumed.replace(false) {
-                term.clear()?;
+                terminal::redraw_all(&mut term)?;
             }
             execute!(std::io::stdout(), BeginSynchronizedUpdate)?;
             let drawn = term
@@ -324,16 +326,25 @@ pub fn frame_loop(
 ) -> anyhow::Result<()> {
     let mut dirty = true;
     let mut next_frame = Instant::now();
+    let mut next_tick = Instant::now() + runtime::TICK;
     loop {
-        let timeout = if dirty {
+        let mut timeout = if dirty {
             next_frame.saturating_duration_since(Instant::now())
         } else {
             Duration::from_secs(3600)
         };
+        // With a link, the clock ticks: its ages count on in silence.
+        if rt.link.is_some() {
+            timeout = timeout.min(next_tick.saturating_duration_since(Instant::now()));
+        }
         if rt.recv_timeout(timeout) == Recv::Closed {
             break;
         }
         rt.drain();
+        if rt.link.is_some() && Instant::now() >= next_tick {
+            rt.tick();
+            next_tick = Instant::now() + runtime::TICK;
+        }
         if rt.app.quit {
             break;
         }

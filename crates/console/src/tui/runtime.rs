@@ -46,6 +46,14 @@ pub enum Msg {
     },
 }
 
+/// The runtime's clock: what "now" is for the link's ages (the real
+/// clock, or a test's).
+pub type Clock = Arc<dyn Fn() -> Instant + Send + Sync>;
+
+/// How often the terminal loop tells the app the time while there is a
+/// link, so that the link's ages go on counting while nothing arrives.
+pub const TICK: Duration = Duration::from_secs(1);
+
 /// Whether a message came in.
 #[derive(Debug, PartialEq, Eq)]
 pub enum Recv {
@@ -88,6 +96,7 @@ pub struct Runtime {
     deadline: Option<Instant>,
     /// `ctrl+z` asked to suspend the console (the terminal loop does it).
     pub suspend: bool,
+    clock: Clock,
 }
 
 /// How long a flight wait in a live flight waits for the vehicle's next
@@ -143,6 +152,7 @@ impl Runtime {
             link: None,
             deadline: None,
             suspend: false,
+            clock: Arc::new(Instant::now),
         };
         for e in effects {
             rt.apply(e);
@@ -166,6 +176,24 @@ impl Runtime {
 
     pub fn sender(&self) -> Sender<Msg> {
         self.tx.clone()
+    }
+
+    /// The runtime's "now".
+    pub fn now(&self) -> Instant {
+        (self.clock)()
+    }
+
+    /// Replaces the clock (tests: a clock ahead of the real one).
+    pub fn set_clock(&mut self, clock: Clock) {
+        self.clock = clock;
+    }
+
+    /// Tells the app the time (the link's ages at the clock's now).
+    pub fn tick(&mut self) {
+        if self.app.link.is_some() {
+            let now = self.now();
+            self.dispatch(Action::Link(crate::app::link::LinkAction::Tick(now)));
+        }
     }
 
     /// Whether something changed since the last call.
@@ -208,7 +236,8 @@ impl Runtime {
                 self.dispatch(Action::Stop(format!("stopped by {name}")));
             }
             Msg::Link(e) => {
-                let actions = self.link.as_ref().map(|l| l.on_event(e)).unwrap_or_default();
+                let now = self.now();
+                let actions = self.link.as_ref().map(|l| l.on_event(e, now)).unwrap_or_default();
                 for a in actions {
                     self.dispatch(a);
                 }

@@ -166,7 +166,7 @@ impl Runtime {
         let left = self.time_left();
         let bound = left.map_or(WAIT_LINK, |l| l.min(WAIT_LINK));
         let r = side.wait_connected(bound);
-        let snap = side.snapshot();
+        let snap = side.snapshot_at(self.now());
         self.dispatch(Action::Link(LinkAction::State(Box::new(snap))));
         self.settle();
         match r {
@@ -283,7 +283,11 @@ pub fn run_item(rt: &mut Runtime, item: &Item) -> (Option<String>, Option<Proble
             });
             (None, warn)
         }
-        Item::Screen => (Some(rt.screen_text()), None),
+        Item::Screen => {
+            // The link's ages as of now.
+            rt.tick();
+            (Some(rt.screen_text()), None)
+        }
         Item::WaitFlight => (None, fly_wait(rt, "wait-flight", |s| s.end.is_some())),
         Item::WaitFlightHours(h) => (None, fly_wait(rt, &format!("wait-flight-h {h}"), |s| s.t_h >= *h)),
         Item::WaitSteps(n) => (None, fly_wait(rt, &format!("wait-steps {n}"), |s| s.steps >= *n)),
@@ -356,6 +360,7 @@ pub fn run(
             quit_at = Some(*line);
         }
     }
+    rt.tick();
     out.write_all(rt.screen_text().as_bytes())?;
     out.flush()?;
     Ok(())

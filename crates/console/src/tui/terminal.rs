@@ -4,7 +4,10 @@
 //! cursor; [`restore`] undoes all three and is safe to call twice. The guard
 //! restores on every return path, the panic hook before the panic message
 //! prints (except for worker threads, whose panics go on screen), and the
-//! signal thread turns SIGTERM, SIGHUP, SIGINT and SIGQUIT into a clean stop.
+//! signal thread turns SIGTERM, SIGHUP, SIGINT and SIGQUIT into a clean stop
+//! and SIGTSTP (an external `kill -TSTP`; in raw mode `ctrl+z` is a key)
+//! into a suspend: [`suspend`] gives the shell its terminal back (cooked,
+//! main screen, cursor shown), stops, and on `fg` / SIGCONT takes it again.
 //! No mouse capture unless the config asks (`mouse = true`), so text can be
 //! selected and copied.
 
@@ -122,8 +125,12 @@ pub fn convert_key(k: &KeyEvent) -> Option<Key> {
 }
 
 /// Suspends the process as `ctrl+z` does in a cooked terminal: restores
-/// the terminal, stops (SIGTSTP with its default action), and on `fg`
-/// enters raw mode and the alternate screen again. The caller redraws.
+/// the terminal, stops (SIGTSTP's default action: SIGSTOP), and on `fg` /
+/// SIGCONT enters raw mode and the alternate screen again. The caller
+/// redraws the whole screen with [`redraw_all`] (not ratatui's `clear`,
+/// which asks the terminal for the cursor position: the input thread
+/// holds crossterm's reader while it waits for a key, so the answer never
+/// comes and the console died).
 pub fn suspend() -> io::Result<()> {
     restore();
     let _ = std::io::stdout().flush();
@@ -136,6 +143,13 @@ pub fn suspend() -> io::Result<()> {
         execute!(stdout(), EnableMouseCapture)?;
     }
     Ok(())
+}
+
+/// Makes the next draw repaint the whole screen: clears it and forgets
+/// what was drawn, without reading the cursor position.
+pub fn redraw_all(term: &mut Term) -> io::Result<()> {
+    let size = term.size()?;
+    term.resize(ratatui::layout::Rect::new(0, 0, size.width, size.height))
 }
 
 /// How long the input thread waits for an event before it looks at its
@@ -182,12 +196,20 @@ pub fn spawn_input(tx: Sender<Msg>, stop: std::sync::Arc<AtomicBool>) {
     });
 }
 
-/// Turns SIGTERM, SIGHUP, SIGINT and SIGQUIT into [`Msg::Signal`].
+/// Turns SIGTERM, SIGHUP, SIGINT and SIGQUIT into [`Msg::Signal`], and
+/// SIGTSTP into [`Msg::Suspend`] (the terminal loop restores the terminal
+/// before it stops).
 pub fn spawn_signals(tx: Sender<Msg>) -> io::Result<()> {
-    use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
-    let mut signals = signal_hook::iterator::Signals::new([SIGTERM, SIGHUP, SIGINT, SIGQUIT])?;
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGTSTP};
+    let mut signals = signal_hook::iterator::Signals::new([SIGTERM, SIGHUP, SIGINT, SIGQUIT, SIGTSTP])?;
     thread::Builder::new().name("wxplan-signals".into()).spawn(move || {
         for sig in signals.forever() {
+            if sig == SIGTSTP {
+                if tx.send(Msg::Suspend).is_err() {
+                    break;
+                }
+                continue;
+            }
             let name = match sig {
                 SIGTERM => "SIGTERM",
                 SIGHUP => "SIGHUP",

@@ -300,15 +300,20 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
     // drawn over the flight's cell; see `super::link::draw_vehicle`).
     let live = app.fly.as_ref().is_some_and(|f| f.live);
     let (vehicle, track) = theme.vehicle_glyphs();
+    // After the heartbeat timeout the vehicle is dimmed with a `?` beside it.
+    let (mark, role, stale) = match stale_for_s(app) {
+        Some(_) => (Theme::STALE_MARK, Role::Dim, " stale"),
+        None => ("", Role::Strong, ""),
+    };
     let mut v = if live {
         // The flight's track is the vehicle's (the link's is not drawn).
-        vec![(format!("{vehicle}UAV"), Role::Strong)]
+        vec![(format!("{vehicle}{mark}UAV{stale}"), role)]
     } else if app.link.is_some() {
         // A link's vehicle beside the simulated UAV.
         vec![
             (format!("{}UAV", g.uav), Role::Uav),
-            (format!("{vehicle}vehicle"), Role::Strong),
-            (format!("{track}link"), Role::Strong),
+            (format!("{vehicle}{mark}vehicle{stale}"), role),
+            (format!("{track}link"), role),
         ]
     } else {
         vec![(format!("{}UAV", g.uav), Role::Uav)]
@@ -380,8 +385,17 @@ pub fn hazard_counts(s: &FlightSnapshot) -> (usize, usize) {
 /// Lines the flight pane needs inside its border (the forces take three).
 pub const METRICS_LINES: u16 = 13;
 
+/// Seconds without a heartbeat when the link is lost (the vehicle's
+/// position is stale), `None` while it is live or there is no link.
+fn stale_for_s(app: &App) -> Option<f64> {
+    let l = app.link.as_ref().filter(|l| l.stale())?;
+    Some(l.lost_for_s().unwrap_or(l.lost_after_s))
+}
+
 /// Distance and time to go along the plan in force from the UAV (at the
-/// ground speeds of the weather in force), and the time of arrival.
+/// ground speeds of the weather in force), and the time of arrival. In a
+/// live flight whose vehicle is stale, the distance from its last fix and
+/// no ETA: nothing is extrapolated from a position that is not so.
 fn to_go_lines(app: &App, s: &FlightSnapshot, theme: &Theme) -> Vec<Line<'static>> {
     let at = |t_h: f64| {
         let ms = (t_h * 3.6e6).round();
@@ -392,10 +406,19 @@ fn to_go_lines(app: &App, s: &FlightSnapshot, theme: &Theme) -> Vec<Line<'static
         }
     };
     let (lat, lon) = s.grid.latlon(s.cell.min(s.grid.n_cells().saturating_sub(1)));
+    let stale = app.fly.as_ref().is_some_and(|f| f.live) && stale_for_s(app).is_some();
     let (go, eta_label, eta) = match &s.end {
         Some(End::Reached) => (vec![value(theme, "0 km".into())], "arrived", at(s.t_h)),
         Some(End::Abandoned(_)) => (vec![dim(theme, "-".into())], "ETA", "-".into()),
         None => match wxplan_core::grid::vehicle::to_go(&s.grid, &s.remaining, lat, lon) {
+            Some(t) if stale => (
+                vec![
+                    value(theme, format!("{:.0} km", t.km)),
+                    dim(theme, "  from the last fix".into()),
+                ],
+                "ETA",
+                "- (position stale)".into(),
+            ),
             Some(t) => (
                 vec![
                     value(theme, format!("{:.0} km", t.km)),
@@ -440,7 +463,8 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
         lines.push(Line::from(dim(theme, "planning the first leg".into())));
         return lines;
     };
-    lines.extend(flown_lines(s, theme));
+    let stale = stale_for_s(app).filter(|_| fly.live);
+    lines.extend(flown_lines(s, stale, theme));
     let m = &s.report.metrics;
     lines.extend(to_go_lines(app, s, theme));
     lines.push(Line::from(vec![
@@ -469,7 +493,7 @@ pub fn metrics_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
 
 /// Where the flight is: its time and step, its mode, the UAV's position
 /// and cell, the distance flown and its mean speed.
-fn flown_lines(s: &FlightSnapshot, theme: &Theme) -> Vec<Line<'static>> {
+fn flown_lines(s: &FlightSnapshot, stale_s: Option<f64>, theme: &Theme) -> Vec<Line<'static>> {
     let mut lines = Vec::new();
     lines.push(Line::from(vec![
         label(theme, "time"),
@@ -482,7 +506,17 @@ fn flown_lines(s: &FlightSnapshot, theme: &Theme) -> Vec<Line<'static>> {
         (None, FlightMode::Plan) => "plan: following it".to_string(),
         (None, FlightMode::Avoid) => "avoid: potential field".to_string(),
     };
-    lines.push(Line::from(vec![label(theme, "mode"), value(theme, mode)]));
+    match stale_s {
+        // A live flight's vehicle went silent: where it is, is not known.
+        Some(a) if s.end.is_none() => lines.push(Line::from(vec![
+            label(theme, "mode"),
+            Span::styled(
+                format!("{} position STALE: no heartbeat {a:.0} s", Theme::STALE_MARK),
+                theme.style(Role::Bad),
+            ),
+        ])),
+        _ => lines.push(Line::from(vec![label(theme, "mode"), value(theme, mode)])),
+    }
     let (lat, lon) = s.grid.latlon(s.cell.min(s.grid.n_cells().saturating_sub(1)));
     let (r, c) = s.grid.rc(s.cell);
     lines.push(Line::from(vec![
@@ -574,7 +608,7 @@ pub fn log_lines(app: &App, theme: &Theme, width: usize, height: usize) -> Vec<L
             ])
         })
         .collect();
-    let mut replans: Vec<Line<'static>> = s
+    let mut replans: Vec<(f64, Line<'static>)> = s
         .report
         .replans
         .iter()
@@ -597,9 +631,14 @@ pub fn log_lines(app: &App, theme: &Theme, width: usize, height: usize) -> Vec<L
                     theme.style(if r.found { Role::Dim } else { Role::Warn }),
                 ));
             }
-            Line::from(spans)
+            (r.t_h, Line::from(spans))
         })
         .collect();
+    // The link's losses and reconnects in this flight, in time order
+    // with the replans.
+    replans.extend(link_note_lines(app, theme));
+    replans.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut replans: Vec<Line<'static>> = replans.into_iter().map(|(_, l)| l).collect();
     if replans.is_empty() {
         replans.push(Line::from(dim(theme, " no replans yet".into())));
     }
@@ -610,6 +649,34 @@ pub fn log_lines(app: &App, theme: &Theme, width: usize, height: usize) -> Vec<L
     out.extend(hazards);
     out.truncate(height);
     out
+}
+
+/// The link's losses and reconnects during the current flight, each at
+/// the flight's time it came at.
+fn link_note_lines(app: &App, theme: &Theme) -> Vec<(f64, Line<'static>)> {
+    use crate::app::link::LinkNoteKind;
+    let (Some(l), Some(fly)) = (&app.link, &app.fly) else {
+        return vec![];
+    };
+    let (vehicle, _) = theme.vehicle_glyphs();
+    l.notes
+        .iter()
+        .filter_map(|n| {
+            let (id, t_h) = n.flight?;
+            (id == fly.id).then_some((t_h, n.kind))
+        })
+        .map(|(t_h, kind)| {
+            let (text, role) = match kind {
+                LinkNoteKind::Lost => (format!("link LOST {}", Theme::STALE_MARK), Role::Bad),
+                LinkNoteKind::Regained { after_s } => (format!("link regained after {after_s:.0} s"), Role::Good),
+            };
+            let line = Line::from(vec![
+                Span::styled(format!(" {vehicle} {t_h:5.2} h "), theme.style(Role::Strong)),
+                Span::styled(text, theme.style(role)),
+            ]);
+            (t_h, line)
+        })
+        .collect()
 }
 
 pub fn render_fly_log(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {

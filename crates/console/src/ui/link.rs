@@ -19,7 +19,8 @@ use wxplan_link::Connection;
 /// Lines of the link pane, borders excluded.
 pub const LINK_LINES: u16 = 6;
 
-/// Draws the vehicle's track and the vehicle over a drawn map.
+/// Draws the vehicle's track and the vehicle over a drawn map; after the
+/// heartbeat timeout both are dimmed and the vehicle has a `?` beside it.
 pub fn draw_vehicle(app: &App, theme: &Theme, geom: &MapGeom, buf: &mut Buffer) {
     let (Some(l), Some(grid)) = (&app.link, app.map_grid()) else {
         return;
@@ -28,28 +29,36 @@ pub fn draw_vehicle(app: &App, theme: &Theme, geom: &MapGeom, buf: &mut Buffer) 
         return;
     };
     let (vehicle, track) = theme.vehicle_glyphs();
+    let stale = l.stale();
+    let live_role = if stale { Role::Dim } else { Role::Strong };
     let put = |buf: &mut Buffer, cell: usize, glyph: &str, role: Role| {
         let (r, c) = grid.rc(cell);
         let (x, y) = geom.screen_pos(r, c);
         if let Some(b) = buf.cell_mut((x, y)) {
-            b.set_symbol(glyph).set_style(theme.style(role));
+            // Stale: dimmed whatever the map drew there (no bold kept).
+            let base = if stale { Style::reset() } else { Style::new() };
+            b.set_symbol(glyph).set_style(base.patch(theme.style(role)));
         }
+        (x, y)
     };
     // In a live flight the flight's own track (●flown) is the vehicle's:
     // the link's would only cover it.
     let live = app.fly.as_ref().is_some_and(|f| f.live);
     for &(lat, lon) in s.track.iter().filter(|_| !live) {
         if let Some(cell) = grid.nearest_cell(lat, lon) {
-            put(buf, cell, track, Role::Strong);
+            put(buf, cell, track, live_role);
         }
     }
     if let Some(Placement::OnMap { cell }) = app.vehicle_placement() {
-        let role = if s.connection == Connection::Lost {
-            Role::Bad
-        } else {
-            Role::Strong
-        };
-        put(buf, cell, vehicle, role);
+        let (x, y) = put(buf, cell, vehicle, live_role);
+        if stale {
+            // Beside it, inside the map: to the right, else to the left.
+            let right = x + 1 < geom.x0 + geom.draw_w;
+            let mx = if right { x + 1 } else { x.saturating_sub(1) };
+            if let Some(b) = buf.cell_mut((mx, y)) {
+                b.set_symbol(Theme::STALE_MARK).set_style(theme.style(Role::Bad));
+            }
+        }
     }
 }
 
@@ -67,10 +76,21 @@ fn connection_words(l: &LinkView) -> (String, Role) {
     match (l.connection(), s.and_then(|s| s.vehicle.as_ref())) {
         (Connection::Connected, Some(v)) => (format!("connected, system {}", v.system_id), Role::Good),
         (Connection::Connected, None) => ("connected".into(), Role::Good),
-        (Connection::Lost, Some(v)) => (format!("LOST (system {}, no heartbeat 3 s)", v.system_id), Role::Bad),
-        (Connection::Lost, None) => ("LOST".into(), Role::Bad),
+        (Connection::Lost, Some(v)) => (
+            format!("{} (system {}, no heartbeat)", lost_words(l), v.system_id),
+            Role::Bad,
+        ),
+        (Connection::Lost, None) => (lost_words(l), Role::Bad),
         (Connection::Waiting, _) if s.is_some_and(|s| s.closed) => ("closed".into(), Role::Bad),
         (Connection::Waiting, _) => ("waiting for a heartbeat".into(), Role::Warn),
+    }
+}
+
+/// `LOST 14 s`: how long without a heartbeat, counting on.
+fn lost_words(l: &LinkView) -> String {
+    match l.lost_for_s() {
+        Some(a) => format!("LOST {a:.0} s"),
+        None => "LOST".into(),
     }
 }
 
@@ -110,6 +130,11 @@ pub fn pane_lines(app: &App, theme: &Theme) -> Vec<Line<'static>> {
     let pos = position_span(app, l, theme);
     lines.push(Line::from(vec![label("position"), pos]));
     let togo = match app.vehicle_to_go() {
+        // From a stale position: how far from there, no time.
+        Some(t) if l.stale() => Span::styled(
+            format!("{:.0} km from the last fix (stale, no ETA)", t.km),
+            theme.style(Role::Dim),
+        ),
         Some(t) => Span::raw(format!(
             "{:.0} km, {:.2} h on the plan in force{}",
             t.km,
@@ -134,6 +159,17 @@ fn position_span(app: &App, l: &LinkView, theme: &Theme) -> Span<'static> {
     let s = l.snap.as_ref().map(|s| &s.state);
     match (s.and_then(|s| s.position), app.vehicle_placement()) {
         (None, _) => Span::styled("no position yet", theme.style(Role::Dim)),
+        (Some(f), _) if l.stale() => Span::styled(
+            format!(
+                "{} stale: {:.3},{:.3} {:.0} m, {} old",
+                Theme::STALE_MARK,
+                f.lat,
+                f.lon,
+                f.alt_m,
+                age(l.snap.as_ref().and_then(|s| s.message_age_s))
+            ),
+            theme.style(Role::Dim),
+        ),
         (Some(f), Some(Placement::OffMap { km, bearing_deg })) => Span::styled(
             format!(
                 "{:.3},{:.3} OFF THE MAP ({km:.0} km, map {} {})",
@@ -229,7 +265,7 @@ pub fn status_words(app: &App) -> Option<(String, Role)> {
             ),
             if off { Role::Warn } else { Role::Good },
         ),
-        Connection::Lost => (format!("link{sys} LOST"), Role::Bad),
+        Connection::Lost => (format!("link{sys} {}", lost_words(l)), Role::Bad),
         Connection::Waiting => ("link waiting".into(), Role::Warn),
     })
 }

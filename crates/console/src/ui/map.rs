@@ -526,8 +526,14 @@ fn overlays(app: &App, theme: &Theme) -> Vec<(String, Role)> {
     ];
     if app.link.is_some() && !app.flying() {
         let (vehicle, track) = theme.vehicle_glyphs();
-        out.push(item(vehicle, "vehicle", Role::Strong));
-        out.push(item(track, "track", Role::Strong));
+        if app.link.as_ref().is_some_and(|l| l.stale()) {
+            let mark = Theme::STALE_MARK;
+            out.push(item(&format!("{vehicle}{mark}"), "stale", Role::Dim));
+            out.push(item(track, "track", Role::Dim));
+        } else {
+            out.push(item(vehicle, "vehicle", Role::Strong));
+            out.push(item(track, "track", Role::Strong));
+        }
     }
     out.append(&mut arrival_legend(app, theme));
     out

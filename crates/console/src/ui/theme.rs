@@ -136,6 +136,10 @@ pub const ASCII: Glyphs = Glyphs {
 };
 
 impl Theme {
+    /// The mark beside a stale vehicle (after the heartbeat timeout), so
+    /// that staleness is not said by colour alone.
+    pub const STALE_MARK: &'static str = "?";
+
     /// The link's vehicle glyph and its track's, apart from the simulated
     /// UAV's.
     pub fn vehicle_glyphs(&self) -> (&'static str, &'static str) {

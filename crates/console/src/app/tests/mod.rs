@@ -2,6 +2,7 @@
 //! and effects. No threads, no terminal.
 
 mod fly;
+mod link;
 
 use std::sync::Arc;
 
