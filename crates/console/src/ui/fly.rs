@@ -261,6 +261,12 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
                 _ => Zone::Free,
             })
     };
+    // A live flight's track is the vehicle's: stale with it.
+    let track_role = if app.fly.as_ref().is_some_and(|f| f.live) && stale_for_s(app).is_some() {
+        Role::Dim
+    } else {
+        Role::Path
+    };
     map::draw_blocks(app, grid, &geom, theme, buf, |b| {
         let zone_max = zone_of(b);
         let arrow = arrow_at.iter().rev().find(|(at, ..)| *at == (b.bx, b.by));
@@ -279,7 +285,7 @@ pub fn render_fly_map(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) ->
         } else if b.any(grid, &replan) {
             Some((g.replan, Role::Strong))
         } else if b.any(grid, &track) {
-            Some((g.track, Role::Path))
+            Some((g.track, track_role))
         } else if b.any(grid, &plan) {
             Some((g.plan, Role::Good))
         } else if b.any(grid, &old) {
@@ -319,7 +325,14 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
         vec![(format!("{}UAV", g.uav), Role::Uav)]
     };
     v.extend([
-        (format!("{}flown", g.track), Role::Path),
+        (
+            format!("{}flown", g.track),
+            if live && !stale.is_empty() {
+                Role::Dim
+            } else {
+                Role::Path
+            },
+        ),
         (format!("{}plan", g.plan), Role::Good),
         (format!("{}old", g.old_plan), Role::Dim),
         (format!("{}replan", g.replan), Role::Strong),
