@@ -35,6 +35,8 @@ enum Command {
     Inspect(cli::inspect::InspectArgs),
     /// Plan, then upload the waypoints to a vehicle over MAVLink.
     Upload(cli::upload::UploadArgs),
+    /// Read the vehicle's mission over MAVLink into a WPL or .plan file.
+    Download(cli::download::DownloadArgs),
     /// The console: live planning on a text-cell risk map (the default).
     Tui(wxplan::tui::TuiArgs),
 }
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Some(Command::Export(args)) => cli::export::run_export(&args),
         Some(Command::Inspect(args)) => cli::inspect::run(&args).map(|()| true),
         Some(Command::Upload(args)) => cli::upload::run_upload(&args),
+        Some(Command::Download(args)) => cli::download::run_download(&args),
         Some(Command::Tui(args)) => wxplan::tui::run(&args).map(|()| true),
         None => wxplan::tui::run(&cli.tui).map(|()| true),
     };

@@ -40,7 +40,7 @@ const CORE: Layers = &[
 /// The vehicle link (`crates/link/src`): one layer, no cycle.
 const LINK: Layers = &[(
     "the vehicle link",
-    &["addr", "codec", "items", "mission", "modes", "task", "telemetry"],
+    &["addr", "codec", "download", "items", "mission", "modes", "preflight", "task", "telemetry", "transfer"],
 )];
 
 /// The console (`crates/console/src`).

@@ -10,8 +10,8 @@ use link_support::*;
 use mavlink::dialects::common::*;
 use wxplan::link::codec::{Decoded, Encoder, StreamDecoder};
 use wxplan::link::{
-    AltFrame, Autopilot, Connection, Link, LinkAddr, LinkConfig, LinkEvent, LinkState, MissionTiming, Mode,
-    UploadError, UploadItem,
+    AltFrame, Autopilot, Connection, GCS_COMPONENT_ID, GCS_SYSTEM_ID, Link, LinkAddr, LinkConfig, LinkEvent,
+    LinkState, MissionTiming, Mode, UploadError, UploadItem,
 };
 
 fn items(n: usize) -> Vec<UploadItem> {
@@ -135,7 +135,7 @@ fn gcs_heartbeat_and_telemetry_decoded() {
     let hb = v.wait_gcs_heartbeat();
     assert_eq!(hb.mavtype, MavType::MAV_TYPE_GCS);
     assert_eq!(hb.autopilot, MavAutopilot::MAV_AUTOPILOT_INVALID);
-    assert_eq!(v.log[0].0.system_id, 255);
+    assert_eq!(v.log[0].0.system_id, GCS_SYSTEM_ID as u32);
     assert_eq!(link.state().connection, Connection::Waiting);
 
     v.heartbeat();
@@ -302,8 +302,8 @@ fn legacy_mission_request_gets_int_items() {
         #[allow(deprecated)]
         let legacy = MavMessage::MISSION_REQUEST(MISSION_REQUEST_DATA {
             seq,
-            target_system: 255,
-            target_component: 190,
+            target_system: GCS_SYSTEM_ID,
+            target_component: GCS_COMPONENT_ID,
             mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
         });
         v.send(&legacy);

@@ -47,7 +47,7 @@ fn pymavlink_vehicle_receives_the_uploaded_waypoints() {
     std::fs::create_dir_all(&dir).expect("temp dir");
     let out = dir.join("items.json");
     let mut vehicle = Command::new(&py)
-        .args(["tests/link_vehicle.py", "--drop", "2", "--out"])
+        .args(["tests/link_vehicle.py", "--drop", "2", "--disarmed", "--out"])
         .arg(&out)
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
@@ -184,4 +184,232 @@ fn a_key_script_flies_the_pymavlink_vehicle_and_uploads_from_its_cell() {
         items[1]
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A pymavlink vehicle in `mode` (tests/link_vehicle.py --mode), with its
+/// port; `extra` are further arguments.
+fn vehicle(py: &PathBuf, mode: &str, extra: &[&str], out: &std::path::Path) -> (std::process::Child, u16) {
+    let mut child = Command::new(py)
+        .args(["tests/link_vehicle.py", "--disarmed", "--mode", mode, "--out"])
+        .arg(out)
+        .args(extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("start the pymavlink vehicle");
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().expect("stdout"))
+        .read_line(&mut first)
+        .expect("the vehicle's port");
+    (child, first.trim().parse().expect("a port number"))
+}
+
+/// `wxplan upload` of the test mission to the vehicle on `port`.
+fn upload(port: u16, extra: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_wxplan"))
+        .args(["upload", MISSION, "--link", &format!("udpout:127.0.0.1:{port}")])
+        .args(["--seed", "2", "--timeout", "120"])
+        .args(extra)
+        .output()
+        .expect("run wxplan upload")
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("wxplan-link-py-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+/// A faulty vehicle: the upload fails with exit 1 and one line on stderr
+/// that contains `want`; nothing on stdout claims success.
+fn fails_with(mode: &str, want: &[&str]) {
+    let Some(py) = python() else { return };
+    let dir = temp(mode);
+    let (mut v, port) = vehicle(&py, mode, &["--stay", "--seconds", "60"], &dir.join("items.json"));
+    let out = upload(port, &[]);
+    let _ = v.kill();
+    let _ = v.wait();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{mode}: exit 1 expected: {stdout}{stderr}");
+    assert!(
+        !stdout.contains("uploaded") && !stdout.contains("verified"),
+        "{mode}: no success claimed: {stdout}"
+    );
+    assert_eq!(stderr.lines().count(), 1, "{mode}: one line: {stderr}");
+    for w in want {
+        assert!(stderr.contains(w), "{mode}: {w:?} not in {stderr}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_vehicle_that_acks_before_requesting_fails() {
+    fails_with("ack-early", &["MAV_MISSION_ACCEPTED after only 0 of", "not an upload"]);
+}
+
+#[test]
+fn a_vehicle_that_acks_after_half_fails() {
+    // kmg-dlc seed 2 uploads home and 10 waypoints: the ack comes after 5.
+    fails_with("ack-half", &["MAV_MISSION_ACCEPTED after only 5 of 11"]);
+}
+
+#[test]
+fn a_foreign_ack_is_ignored_and_the_upload_fails() {
+    fails_with(
+        "foreign-ack",
+        &[
+            "all 11 items were sent but no MISSION_ACK addressed to us came",
+            "ignored MISSION_ACK (MAV_MISSION_TYPE_MISSION) addressed to 255/190",
+        ],
+    );
+}
+
+#[test]
+fn a_changed_read_back_fails() {
+    fails_with("readback-changed", &["accepted", "read-back: item 5 (from 0) differs: at "]);
+}
+
+/// Every third item and read-back request is lost: the resends carry the
+/// upload and the read-back through, and it ends verified.
+#[test]
+fn a_lossy_vehicle_is_verified_after_resends() {
+    let Some(py) = python() else { return };
+    let dir = temp("drop-third");
+    let (mut v, port) = vehicle(&py, "drop-third", &[], &dir.join("items.json"));
+    let out = upload(port, &[]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success() {
+        let _ = v.kill();
+        let _ = v.wait();
+        panic!("upload to a lossy vehicle failed: {stderr}");
+    }
+    assert!(v.wait().expect("vehicle exits").success());
+    assert!(stdout.contains("11 mission items uploaded"), "{stdout}");
+    assert!(stdout.contains("resent, verified"), "{stdout}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A good vehicle: the upload ends "verified", from our own identity (not
+/// 255/190), and `wxplan download` writes back the very WPL file `wxplan
+/// export` writes.
+#[test]
+fn upload_is_verified_and_download_reproduces_the_wpl() {
+    let Some(py) = python() else { return };
+    let dir = temp("download");
+    let json = dir.join("items.json");
+    let (mut v, port) = vehicle(&py, "normal", &["--stay"], &json);
+    let out = upload(port, &[]);
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    let file = dir.join("back.waypoints");
+    let down = Command::new(env!("CARGO_BIN_EXE_wxplan"))
+        .args(["download", "--link", &format!("udpout:127.0.0.1:{port}"), "-o"])
+        .arg(&file)
+        .args(["--timeout", "60"])
+        .output()
+        .expect("run wxplan download");
+    let _ = v.kill();
+    let _ = v.wait();
+    assert!(out.status.success(), "upload failed: {stderr}");
+    assert!(stdout.contains("accepted, verified"), "{stdout}");
+    let got: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("items file")).expect("json");
+    assert_eq!(got["senders"], serde_json::json!(["245/190"]), "our own identity: {got}");
+    assert!(
+        down.status.success(),
+        "download failed: {}",
+        String::from_utf8_lossy(&down.stderr)
+    );
+    let wpl = Command::new(env!("CARGO_BIN_EXE_wxplan"))
+        .args(["export", MISSION, "--format", "wpl", "--seed", "2"])
+        .output()
+        .expect("run wxplan export");
+    assert!(wpl.status.success());
+    let back = std::fs::read_to_string(&file).expect("the downloaded file");
+    assert_eq!(back, String::from_utf8_lossy(&wpl.stdout), "download reproduces the WPL");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--fence` uploads the `.plan`'s exclusion polygons as the fence, and
+/// `--sysid`/`--compid` say who we are.
+#[test]
+fn fence_upload_carries_the_plan_polygons() {
+    let Some(py) = python() else { return };
+    let dir = temp("fence");
+    let json = dir.join("items.json");
+    let (mut v, port) = vehicle(&py, "normal", &["--uploads", "2"], &json);
+    let out = upload(port, &["--fence", "--sysid", "200", "--compid", "191"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success() {
+        let _ = v.kill();
+        let _ = v.wait();
+        panic!("upload --fence failed: {stderr}");
+    }
+    assert!(v.wait().expect("vehicle exits").success());
+    let plan = Command::new(env!("CARGO_BIN_EXE_wxplan"))
+        .args(["export", MISSION, "--format", "qgc-plan", "--seed", "2", "--fence"])
+        .output()
+        .expect("run wxplan export");
+    assert!(plan.status.success(), "{}", String::from_utf8_lossy(&plan.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&plan.stdout).expect("plan json");
+    let polygons = doc["geoFence"]["polygons"].as_array().expect("polygons");
+    assert!(!polygons.is_empty(), "the test mission has blocked regions near the route");
+    let got: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("items file")).expect("json");
+    assert_eq!(got["senders"], serde_json::json!(["200/191"]));
+    let fence = got["fence"].as_array().expect("fence items");
+    let want: Vec<(f64, f64, usize)> = polygons
+        .iter()
+        .flat_map(|p| {
+            let ring = p["polygon"].as_array().expect("ring");
+            ring.iter()
+                .map(|v| (v[0].as_f64().unwrap_or(f64::NAN), v[1].as_f64().unwrap_or(f64::NAN), ring.len()))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert_eq!(fence.len(), want.len(), "one fence item per polygon vertex");
+    for (i, (f, w)) in fence.iter().zip(&want).enumerate() {
+        assert_eq!(f["command"], 5002, "item {i}: MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION");
+        assert_eq!(f["mission_type"], 1, "item {i}: MAV_MISSION_TYPE_FENCE");
+        assert_eq!(f["params"][0].as_f64(), Some(w.2 as f64), "item {i}: vertex count");
+        assert!((f["lat"].as_f64().unwrap_or(f64::NAN) - w.0).abs() < 1.5e-7, "item {i}");
+        assert!((f["lon"].as_f64().unwrap_or(f64::NAN) - w.1).abs() < 1.5e-7, "item {i}");
+    }
+    assert_eq!(stdout.matches("verified").count(), 2, "mission and fence verified: {stdout}");
+    assert!(stdout.contains(&format!("{} fence items uploaded", want.len())), "{stdout}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The checks before the upload: an armed vehicle keeps its mission unless
+/// `--in-flight` is given, and the refusal is one line.
+#[test]
+fn an_armed_vehicle_is_refused_without_in_flight() {
+    let Some(py) = python() else { return };
+    let mut v = Command::new(&py)
+        .args(["tests/link_vehicle.py", "--stay", "--seconds", "60"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("start the pymavlink vehicle");
+    let mut first = String::new();
+    BufReader::new(v.stdout.take().expect("stdout"))
+        .read_line(&mut first)
+        .expect("the vehicle's port");
+    let port: u16 = first.trim().parse().expect("a port number");
+    let out = upload(port, &[]);
+    let _ = v.kill();
+    let _ = v.wait();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stdout}{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("vehicle armed (AUTO): refusing to replace its mission in flight (--in-flight to allow)"),
+        "{stderr}"
+    );
+    assert!(stdout.contains("check vehicle: vehicle a fixed wing, as planned"), "{stdout}");
+    assert!(stdout.contains("check position: vehicle position unknown"), "{stdout}");
 }

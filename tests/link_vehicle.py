@@ -4,11 +4,14 @@
 It listens on udpin:HOST:PORT (port 0: any; the port is printed on the first
 line of stdout), heartbeats once a second as an ArduPilot fixed wing once it
 has heard a ground station, optionally flies (GLOBAL_POSITION_INT, VFR_HUD,
-SYS_STATUS at --rate Hz along a straight line), and answers mission uploads
-with MISSION_REQUEST_INT until MISSION_ACK. The items of the first accepted
-upload are written to --out as JSON, and the vehicle exits unless --stay.
+SYS_STATUS at --rate Hz along a straight line), answers mission uploads
+(mission and fence) with MISSION_REQUEST_INT until MISSION_ACK, and
+answers downloads (MISSION_REQUEST_LIST, MISSION_REQUEST_INT) with what it
+holds. The items held are written to --out as JSON after each accepted
+upload; after --uploads of them (and their read-backs) the vehicle exits
+unless --stay. --mode plays a faulty vehicle (see --help).
 
-    python tests/link_vehicle.py --out items.json [--drop 2] [--fly] [--stay]
+    python tests/link_vehicle.py --out items.json [--drop 2] [--mode M] [--fly] [--stay]
 """
 
 import argparse
@@ -23,18 +26,32 @@ from pymavlink import mavutil  # noqa: E402
 from pymavlink.dialects.v20 import common as mav  # noqa: E402
 
 
+MODES = ("normal", "ack-early", "ack-half", "foreign-ack", "drop-third", "readback-changed")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--listen", default="127.0.0.1:0")
     ap.add_argument("--out", help="write the received items here (JSON)")
     ap.add_argument("--drop", type=int, default=None, help="ignore the first copy of this item")
+    ap.add_argument(
+        "--mode",
+        choices=MODES,
+        default="normal",
+        help="ack-early: ACCEPTED at once, before any request; ack-half: ACCEPTED after half the items; "
+        "foreign-ack: the ACK addressed to 255/190 (QGroundControl) instead of the sender; "
+        "drop-third: every third item and read-back request is lost; "
+        "readback-changed: the read-back returns the middle item moved 0.001 deg north",
+    )
     ap.add_argument("--fly", action="store_true", help="send a moving position")
+    ap.add_argument("--disarmed", action="store_true", help="heartbeat as disarmed (default: armed)")
     ap.add_argument("--rate", type=float, default=10.0, help="telemetry rate (Hz) with --fly")
     ap.add_argument("--start", default="25.0,102.5", help="LAT,LON to fly from")
     ap.add_argument("--track", type=float, default=40.0, help="compass course (deg)")
     ap.add_argument("--speed", type=float, default=33.0, help="ground speed (m/s)")
     ap.add_argument("--alt", type=float, default=6000.0, help="altitude AMSL (m)")
     ap.add_argument("--stay", action="store_true", help="keep running after an upload")
+    ap.add_argument("--uploads", type=int, default=1, help="exit after this many uploads (mission, fence)")
     ap.add_argument("--seconds", type=float, default=120.0, help="give up after this long")
     a = ap.parse_args()
 
@@ -49,17 +66,47 @@ def main():
     last_hb = 0.0
     last_tel = 0.0
     heard = False
+    # The upload in progress: its mission type, count and items so far.
+    up_type = None
     count = None
     items = {}
+    # What the vehicle holds, by mission type (lists of item dicts).
+    stored = {}
     dropped = False
+    arrivals = 0  # item and read-back request messages, for drop-third
     v2 = True
+    uploads = 0
+    done_at = None  # when the last expected upload was accepted
+    senders = set()
+
+    def lost():
+        nonlocal arrivals
+        arrivals += 1
+        return a.mode == "drop-third" and arrivals % 3 == 0
+
+    def save():
+        if a.out:
+            with open(a.out, "w") as f:
+                json.dump(
+                    {
+                        "items": stored.get(mav.MAV_MISSION_TYPE_MISSION, []),
+                        "fence": stored.get(mav.MAV_MISSION_TYPE_FENCE, []),
+                        "mavlink2": v2,
+                        "dropped": dropped,
+                        "senders": sorted(senders),
+                    },
+                    f,
+                )
+
     while time.monotonic() < end:
         now = time.monotonic()
+        if done_at is not None and not a.stay and now - done_at > 3.0:
+            return 0
         if heard and now - last_hb >= 1.0:
             conn.mav.heartbeat_send(
                 mav.MAV_TYPE_FIXED_WING,
                 mav.MAV_AUTOPILOT_ARDUPILOTMEGA,
-                mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mav.MAV_MODE_FLAG_SAFETY_ARMED,
+                mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (0 if a.disarmed else mav.MAV_MODE_FLAG_SAFETY_ARMED),
                 10,  # ArduPlane AUTO
                 mav.MAV_STATE_ACTIVE,
             )
@@ -93,46 +140,74 @@ def main():
             v2 = False
         kind = msg.get_type()
         src = (msg.get_srcSystem(), msg.get_srcComponent())
+        if kind.startswith("MISSION"):
+            senders.add("%d/%d" % src)
         if kind == "MISSION_COUNT":
+            up_type = msg.mission_type
             count = msg.count
             items = {}
-            conn.mav.mission_request_int_send(src[0], src[1], 0, mav.MAV_MISSION_TYPE_MISSION)
-        elif kind == "MISSION_ITEM_INT" and count is not None:
+            if a.mode == "ack-early":
+                conn.mav.mission_ack_send(src[0], src[1], mav.MAV_MISSION_ACCEPTED, up_type)
+                continue
+            conn.mav.mission_request_int_send(src[0], src[1], 0, up_type)
+        elif kind == "MISSION_ITEM_INT" and count is not None and msg.mission_type == up_type:
             if a.drop is not None and msg.seq == a.drop and not dropped:
                 dropped = True  # as if lost: the ground station must resend it
                 continue
             if msg.seq != len(items):
                 continue
+            if lost():
+                dropped = True
+                continue
             items[msg.seq] = {
                 "seq": msg.seq,
                 "frame": msg.frame,
                 "command": msg.command,
+                "current": msg.current,
+                "params": [msg.param1, msg.param2, msg.param3, msg.param4],
+                "x": msg.x,
+                "y": msg.y,
                 "lat": msg.x / 1e7,
                 "lon": msg.y / 1e7,
                 "alt": msg.z,
                 "autocontinue": msg.autocontinue,
                 "mission_type": msg.mission_type,
             }
-            if len(items) < count:
-                conn.mav.mission_request_int_send(src[0], src[1], len(items), mav.MAV_MISSION_TYPE_MISSION)
-            else:
-                conn.mav.mission_ack_send(src[0], src[1], mav.MAV_MISSION_ACCEPTED, mav.MAV_MISSION_TYPE_MISSION)
-                if a.out:
-                    with open(a.out, "w") as f:
-                        json.dump(
-                            {"items": [items[i] for i in range(count)], "mavlink2": v2, "dropped": dropped}, f
-                        )
+            if a.mode == "ack-half" and len(items) == max(1, count // 2) and len(items) < count:
+                conn.mav.mission_ack_send(src[0], src[1], mav.MAV_MISSION_ACCEPTED, up_type)
                 count = None
-                if not a.stay:
-                    # Linger a moment so the ack's resends (if any) are answered.
-                    linger = time.monotonic() + 1.0
-                    while time.monotonic() < linger:
-                        m = conn.recv_match(blocking=True, timeout=0.05)
-                        if m is not None and m.get_type() == "MISSION_ITEM_INT":
-                            conn.mav.mission_ack_send(
-                                src[0], src[1], mav.MAV_MISSION_ACCEPTED, mav.MAV_MISSION_TYPE_MISSION
-                            )
-                    return 0
+                continue
+            if len(items) < count:
+                conn.mav.mission_request_int_send(src[0], src[1], len(items), up_type)
+                continue
+            to = (255, 190) if a.mode == "foreign-ack" else src
+            conn.mav.mission_ack_send(to[0], to[1], mav.MAV_MISSION_ACCEPTED, up_type)
+            if a.mode == "foreign-ack":
+                continue  # keeps the count: a resent last item gets the same foreign ack
+            stored[up_type] = [items[i] for i in range(count)]
+            save()
+            count = None
+            uploads += 1
+            if uploads >= a.uploads:
+                done_at = time.monotonic()
+        elif kind == "MISSION_REQUEST_LIST":
+            held = stored.get(msg.mission_type, [])
+            conn.mav.mission_count_send(src[0], src[1], len(held), msg.mission_type)
+        elif kind == "MISSION_REQUEST_INT":
+            held = stored.get(msg.mission_type, [])
+            if msg.seq >= len(held) or lost():
+                continue
+            it = held[msg.seq]
+            x = it["x"]
+            if a.mode == "readback-changed" and msg.seq == len(held) // 2:
+                x += 10000  # 0.001 deg north
+            p = it["params"]
+            conn.mav.mission_item_int_send(
+                src[0], src[1], msg.seq, it["frame"], it["command"], it["current"], it["autocontinue"],
+                p[0], p[1], p[2], p[3], x, it["y"], it["alt"], msg.mission_type,
+            )
+        elif kind == "MISSION_ACK" and done_at is not None and not a.stay:
+            done_at = time.monotonic() - 2.5  # the read-back ended: leave soon
     print("the vehicle gave up waiting", file=sys.stderr)
     return 1
 

@@ -12,6 +12,7 @@ macro_rules! say {
 
 pub mod algo;
 pub mod compare;
+pub mod download;
 pub mod export;
 pub mod fly;
 pub mod grid;

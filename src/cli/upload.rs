@@ -1,6 +1,8 @@
-//! `wxplan upload MISSION --link ADDR`: plan, then send the waypoints to a
-//! vehicle through the MAVLink mission protocol. Exits 0 when the vehicle
-//! answers MAV_MISSION_ACCEPTED, otherwise with one line saying why.
+//! `wxplan upload MISSION --link ADDR`: plan, then send the waypoints (and
+//! with `--fence` the `.plan`'s exclusion polygons) to a vehicle through
+//! the MAVLink mission protocol, then read them back. Exits 0 when the
+//! vehicle answered MAV_MISSION_ACCEPTED to this transfer and holds every
+//! item as sent ("verified"), otherwise with one line saying why.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -9,7 +11,8 @@ use anyhow::bail;
 use clap::Args;
 
 use crate::engine::{self, Request};
-use crate::link::{Link, LinkAddr, LinkConfig};
+use crate::link::preflight::{self, PlanFacts};
+use crate::link::{Autopilot, GCS_COMPONENT_ID, GCS_SYSTEM_ID, Link, LinkAddr, LinkConfig, UploadItem, Vehicle};
 use crate::planner::Algorithm;
 use crate::report::Setup;
 
@@ -33,9 +36,68 @@ pub struct UploadArgs {
     /// Upload to this system id only (default: the first vehicle heard).
     #[arg(long, value_name = "N")]
     pub target_system: Option<u8>,
+    #[command(flatten)]
+    pub identity: Identity,
+    /// Also upload the geofence the `.plan` carries (the blocked regions
+    /// near the route, as exclusion polygons: MAV_MISSION_TYPE_FENCE).
+    #[arg(long)]
+    pub fence: bool,
+    /// Replace the mission of an armed (flying) vehicle.
+    #[arg(long)]
+    pub in_flight: bool,
 }
 
-use crate::link::items::route_items;
+/// Who wxplan speaks as on the link.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct Identity {
+    /// Our MAVLink system id (a ground station of its own, not
+    /// QGroundControl's 255).
+    #[arg(long, value_name = "N", default_value_t = GCS_SYSTEM_ID, value_parser = clap::value_parser!(u8).range(1..))]
+    pub sysid: u8,
+    /// Our MAVLink component id.
+    #[arg(long, value_name = "N", default_value_t = GCS_COMPONENT_ID, value_parser = clap::value_parser!(u8).range(1..))]
+    pub compid: u8,
+}
+
+use crate::link::items::{fence_items, route_items};
+
+/// One transfer to the vehicle, verified: the line to print, or the one
+/// line saying why not (with what was ignored on the way).
+fn send(link: &Link, what: &str, items: Vec<UploadItem>, deadline: Instant, vehicle: &Vehicle) -> anyhow::Result<String> {
+    let n = items.len();
+    let left = deadline.saturating_duration_since(Instant::now());
+    let result = link.upload_blocking(items, left);
+    let notes = link
+        .state()
+        .upload
+        .map(|u| u.notes.into_iter().chain(u.read_notes).collect::<Vec<_>>())
+        .unwrap_or_default();
+    let ignored = match notes.as_slice() {
+        [] => String::new(),
+        [one] => format!("; {one}"),
+        [first, rest @ ..] => format!("; {first}, and {} more ignored", rest.len()),
+    };
+    match result {
+        Ok(report) if report.verified => Ok(format!(
+            "{n} {what} items uploaded to system {} ({} {}): accepted{}, verified (read back, equal item by item{}){ignored}",
+            vehicle.system_id,
+            vehicle.autopilot.name(),
+            vehicle.kind,
+            if report.resent > 0 {
+                format!(", {} resent", report.resent)
+            } else {
+                String::new()
+            },
+            if what == "mission" && vehicle.autopilot == Autopilot::ArduPilot {
+                "; item 0 is home, which ArduPilot sets itself"
+            } else {
+                ""
+            },
+        )),
+        Ok(_) => bail!("upload of {n} {what} items to system {}: accepted but not read back{ignored}", vehicle.system_id),
+        Err(e) => bail!("upload of {n} {what} items to system {}: {e}{ignored}", vehicle.system_id),
+    }
+}
 
 /// Runs the command; `Ok(false)` when there is no plan to upload.
 pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
@@ -53,7 +115,7 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
         algo: args.algo,
         seed: args.seed,
         optimum: false,
-        fence: false,
+        fence: args.fence,
     };
     let planned = engine::plan(&setup, &req)?;
     let feasible = planned.feasible().is_some();
@@ -71,7 +133,13 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.mission.display()))?;
 
     let m = &setup.mission;
+    let fence = if args.fence {
+        Some(fence_items(&plan).map_err(|e| anyhow::anyhow!("{}: {e}", args.mission.display()))?)
+    } else {
+        None
+    };
     let config = LinkConfig::new(addr.clone())
+        .identity(args.identity.sysid, args.identity.compid)
         .target_system(args.target_system)
         .jump_limit(m.uav.airspeed_kmh, 0.0);
     let link = Link::start(config)?;
@@ -92,26 +160,38 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
     let Some(vehicle) = state.vehicle else {
         bail!("no vehicle on {addr}");
     };
-    let items = route_items(&plan, vehicle.autopilot);
-    let n = items.len();
-    let left = deadline.saturating_duration_since(Instant::now());
-    match link.upload_blocking(items, left) {
-        Ok(report) => {
-            println!(
-                "{}: {} mission items uploaded to system {} ({} {}) on {addr}: accepted{}",
-                m.name,
-                n,
-                vehicle.system_id,
-                vehicle.autopilot.name(),
-                vehicle.kind,
-                if report.resent > 0 {
-                    format!(", {} resent", report.resent)
-                } else {
-                    String::new()
-                }
-            );
-            Ok(true)
-        }
-        Err(e) => bail!("{addr}: upload of {n} items to system {}: {e}", vehicle.system_id),
+    let facts = PlanFacts {
+        start: (m.route.start.lat, m.route.start.lon),
+        home: (plan.home.0, plan.home.1),
+        autopilot: match plan.params.firmware {
+            crate::mission::export::Firmware::Ardupilot => Autopilot::ArduPilot,
+            crate::mission::export::Firmware::Px4 => Autopilot::Px4,
+        },
+        airspeed_kmh: m.uav.airspeed_kmh,
+    };
+    // A moment for a position and home to arrive after the first heartbeat.
+    let state = link
+        .wait_until(Duration::from_secs(2).min(deadline.saturating_duration_since(Instant::now())), |s| {
+            s.position.is_some() && s.home.is_some()
+        })
+        .unwrap_or_else(|s| s);
+    let checks = preflight::checks(&state, &facts, args.in_flight, Instant::now());
+    for c in &checks {
+        println!("{}: check {}: {}{}", m.name, c.what, c.line, if c.warn { " (!)" } else { "" });
     }
+    if let Some(why) = preflight::refusal(&checks) {
+        bail!("{addr}: {why}");
+    }
+    let items = route_items(&plan, vehicle.autopilot);
+    let line = send(&link, "mission", items, deadline, &vehicle).map_err(|e| anyhow::anyhow!("{addr}: {e}"))?;
+    println!("{}: {line} on {addr}", m.name);
+    match fence {
+        Some(f) if f.is_empty() => println!("{}: no fence to upload: no blocked region near the route", m.name),
+        Some(f) => {
+            let line = send(&link, "fence", f, deadline, &vehicle).map_err(|e| anyhow::anyhow!("{addr}: {e}"))?;
+            println!("{}: {line} on {addr}", m.name);
+        }
+        None => {}
+    }
+    Ok(true)
 }

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use mavlink::MavHeader;
 use mavlink::dialects::common::*;
 use wxplan::link::codec::{Decoded, Encoder, decode_datagram};
-use wxplan::link::{Link, LinkAddr, LinkConfig, LinkState, Mode};
+use wxplan::link::{GCS_COMPONENT_ID, GCS_SYSTEM_ID, Link, LinkAddr, LinkConfig, LinkState, Mode};
 
 /// Long enough for a loaded 2-core CI machine; only a failure waits this long.
 pub const PATIENCE: Duration = Duration::from_secs(20);
@@ -136,16 +136,16 @@ pub fn position(lat: f64, lon: f64, alt_m: f64, time_boot_ms: u32) -> MavMessage
 pub fn request(seq: u16) -> MavMessage {
     MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
         seq,
-        target_system: 255,
-        target_component: 190,
+        target_system: GCS_SYSTEM_ID,
+        target_component: GCS_COMPONENT_ID,
         mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
     })
 }
 
 pub fn ack(result: MavMissionResult) -> MavMessage {
     MavMessage::MISSION_ACK(MISSION_ACK_DATA {
-        target_system: 255,
-        target_component: 190,
+        target_system: GCS_SYSTEM_ID,
+        target_component: GCS_COMPONENT_ID,
         mavtype: result,
         mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
         opaque_id: 0,

@@ -21,11 +21,14 @@
 
 pub mod addr;
 pub mod codec;
+pub mod download;
 pub mod items;
 pub mod mission;
 pub mod modes;
+pub mod preflight;
 mod task;
 pub mod telemetry;
+mod transfer;
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, mpsc as std_mpsc};
@@ -35,10 +38,15 @@ use std::time::Duration;
 use tokio::sync::mpsc;
 
 pub use addr::{AddrError, LinkAddr, Mode};
-pub use mission::{AltFrame, MissionTiming, UploadError, UploadItem, UploadReport};
+pub use mission::{AltFrame, ItemCommand, MissionTiming, UploadError, UploadItem, UploadReport};
+/// The mission types and items the transfers speak of.
+pub use mavlink::dialects::common::{MISSION_ITEM_INT_DATA, MavMissionType};
 pub use modes::Autopilot;
 pub use task::{MemoryPeer, Transport, memory_transport};
-pub use telemetry::{Battery, Connection, Counters, Fix, Hud, Jump, LinkState, TrackerConfig, UploadStatus, Vehicle};
+pub use telemetry::{
+    Battery, Connection, Counters, DownloadStatus, Fix, GCS_COMPONENT_ID, GCS_SYSTEM_ID, Hud, Jump, LinkState,
+    TrackerConfig, UploadStatus, Vehicle,
+};
 
 use task::{Command, Notifier, Shared};
 
@@ -46,8 +54,8 @@ use task::{Command, Notifier, Shared};
 #[derive(Debug, Clone)]
 pub struct LinkConfig {
     pub addr: LinkAddr,
-    /// Our component id (MAV_COMP_ID_MISSIONPLANNER); our system id is
-    /// `tracker.own_system` (255, a ground station).
+    /// Our component id ([`GCS_COMPONENT_ID`] unless set); our system id is
+    /// `tracker.own_system` ([`GCS_SYSTEM_ID`] unless set).
     pub component_id: u8,
     /// The vehicle choice, the jump limit, the track.
     pub tracker: TrackerConfig,
@@ -55,6 +63,8 @@ pub struct LinkConfig {
     /// No heartbeat for this long: the link is lost.
     pub lost_after: Duration,
     pub mission: MissionTiming,
+    /// Read every accepted upload back and compare it item by item.
+    pub verify: bool,
     /// Fewest time between two telemetry events (state changes more often).
     pub event_period: Duration,
     /// Wait before reconnecting a TCP link.
@@ -65,11 +75,12 @@ impl LinkConfig {
     pub fn new(addr: LinkAddr) -> LinkConfig {
         LinkConfig {
             addr,
-            component_id: 190,
+            component_id: GCS_COMPONENT_ID,
             tracker: TrackerConfig::default(),
             heartbeat_period: Duration::from_secs(1),
             lost_after: Duration::from_secs(3),
             mission: MissionTiming::default(),
+            verify: true,
             event_period: Duration::from_millis(100),
             reconnect_period: Duration::from_secs(1),
         }
@@ -78,6 +89,13 @@ impl LinkConfig {
     /// Only this system is the vehicle.
     pub fn target_system(mut self, system: Option<u8>) -> LinkConfig {
         self.tracker.target_system = system;
+        self
+    }
+
+    /// Speaks as this system and component.
+    pub fn identity(mut self, system: u8, component: u8) -> LinkConfig {
+        self.tracker.own_system = system;
+        self.component_id = component;
         self
     }
 
@@ -116,9 +134,22 @@ pub enum LinkEvent {
         sent: usize,
         total: usize,
     },
+    /// The vehicle's answer to the upload (its MISSION_ACK, or why none
+    /// counts); a read-back follows an acceptance when the link verifies.
     UploadFinished {
         id: u64,
         result: Result<UploadReport, UploadError>,
+    },
+    /// The read-back of an accepted upload ended: `Ok` when the vehicle
+    /// holds every item as sent.
+    UploadVerified {
+        id: u64,
+        result: Result<(), UploadError>,
+    },
+    /// A download ended: how many items it read.
+    DownloadFinished {
+        id: u64,
+        result: Result<usize, UploadError>,
     },
     /// A socket error (a refused TCP connection; the link retries).
     TransportError(String),
@@ -272,21 +303,25 @@ impl Link {
         id
     }
 
-    /// Uploads and blocks until the vehicle's answer (or `timeout`).
+    /// Uploads and blocks until the vehicle's answer and, when the link
+    /// verifies, the read-back's verdict (or `timeout`). The report says
+    /// whether it was verified; notes on what was ignored stay in
+    /// `state().upload`.
     pub fn upload_blocking(&self, items: Vec<UploadItem>, timeout: Duration) -> Result<UploadReport, UploadError> {
         let id = self.upload(items);
-        let done = |s: &LinkState| s.closed || s.upload.as_ref().is_some_and(|u| u.id == id && u.result.is_some());
+        let done = |s: &LinkState| s.closed || s.upload.as_ref().is_some_and(|u| u.id == id && u.ended());
         match self.wait_until(timeout, done) {
-            Ok(s) => match s.upload.filter(|u| u.id == id).and_then(|u| u.result) {
-                Some(Ok(())) => {
-                    let u = self.state().upload;
-                    Ok(UploadReport {
-                        count: u.as_ref().map_or(0, |u| u.total),
-                        resent: u.as_ref().map_or(0, |u| u.resent),
+            Ok(s) => match s.upload.filter(|u| u.id == id) {
+                Some(u) => match (u.result, u.verified) {
+                    (Some(Err(e)), _) | (_, Some(Err(e))) => Err(e),
+                    (Some(Ok(())), verified) => Ok(UploadReport {
+                        count: u.total,
+                        resent: u.resent,
                         rerequested: 0,
-                    })
-                }
-                Some(Err(e)) => Err(e),
+                        verified: verified.is_some(),
+                    }),
+                    (None, _) => Err(UploadError::LinkClosed),
+                },
                 None => Err(UploadError::LinkClosed),
             },
             Err(s) => {
@@ -295,6 +330,42 @@ impl Link {
                 Err(UploadError::Deadline {
                     sent: st.as_ref().map_or(0, |u| u.sent),
                     count: st.as_ref().map_or(0, |u| u.total),
+                    timeout_s: timeout.as_secs_f64(),
+                })
+            }
+        }
+    }
+
+    /// Starts reading the vehicle's mission of `mission_type`; returns the
+    /// download's id. The result arrives as an event and in `state().download`.
+    pub fn download(&self, mission_type: MavMissionType) -> u64 {
+        let id = self.next_id.fetch_add(1, Ordering::Relaxed);
+        let _ = self.commands.send(Command::Download { id, mission_type });
+        id
+    }
+
+    /// Downloads and blocks until the items (or `timeout`).
+    pub fn download_blocking(
+        &self,
+        mission_type: MavMissionType,
+        timeout: Duration,
+    ) -> Result<Vec<MISSION_ITEM_INT_DATA>, UploadError> {
+        let id = self.download(mission_type);
+        let done = |s: &LinkState| s.closed || s.download.as_ref().is_some_and(|d| d.id == id && d.result.is_some());
+        match self.wait_until(timeout, done) {
+            Ok(s) => s
+                .download
+                .filter(|d| d.id == id)
+                .and_then(|d| d.result)
+                .unwrap_or(Err(UploadError::LinkClosed)),
+            Err(s) => {
+                self.cancel_upload();
+                let d = s.download.filter(|d| d.id == id);
+                Err(UploadError::NoAnswer {
+                    what: format!("within {:.0} s", timeout.as_secs_f64()),
+                    got: d.as_ref().map_or(0, |d| d.received),
+                    count: d.as_ref().and_then(|d| d.total).unwrap_or(0),
+                    tries: 1,
                     timeout_s: timeout.as_secs_f64(),
                 })
             }
@@ -310,7 +381,8 @@ impl Link {
             .send(Command::SetJumpLimit(jump_limit_kmh(airspeed_kmh, max_wind_kmh)));
     }
 
-    /// Aborts a running upload (the vehicle is told, and keeps its old mission).
+    /// Aborts a running upload (the vehicle is told, and keeps its old
+    /// mission), read-back or download.
     pub fn cancel_upload(&self) {
         let _ = self.commands.send(Command::CancelUpload);
     }

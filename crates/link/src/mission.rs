@@ -46,21 +46,60 @@ impl AltFrame {
     }
 }
 
-/// One waypoint to upload (MAV_CMD_NAV_WAYPOINT).
+/// What an item tells the vehicle, and so which mission it belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ItemCommand {
+    /// MAV_CMD_NAV_WAYPOINT, in the flight plan (MAV_MISSION_TYPE_MISSION).
+    #[default]
+    Waypoint,
+    /// MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION, one vertex of an
+    /// exclusion polygon of `vertices` vertices (MAV_MISSION_TYPE_FENCE).
+    FenceExclusionVertex { vertices: u16 },
+}
+
+impl ItemCommand {
+    pub fn mission_type(self) -> MavMissionType {
+        match self {
+            ItemCommand::Waypoint => MavMissionType::MAV_MISSION_TYPE_MISSION,
+            ItemCommand::FenceExclusionVertex { .. } => MavMissionType::MAV_MISSION_TYPE_FENCE,
+        }
+    }
+}
+
+/// One item to upload: a waypoint, or a vertex of a fence polygon.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UploadItem {
     /// Degrees north.
     pub lat: f64,
     /// Degrees east.
     pub lon: f64,
-    /// Metres, in `frame`.
+    /// Metres, in `frame` (unused by fence vertices).
     pub alt_m: f64,
     pub frame: AltFrame,
+    pub command: ItemCommand,
 }
 
 impl UploadItem {
+    /// A waypoint.
     pub fn new(lat: f64, lon: f64, alt_m: f64, frame: AltFrame) -> UploadItem {
-        UploadItem { lat, lon, alt_m, frame }
+        UploadItem {
+            lat,
+            lon,
+            alt_m,
+            frame,
+            command: ItemCommand::Waypoint,
+        }
+    }
+
+    /// A vertex of an exclusion polygon of `vertices` vertices.
+    pub fn fence_vertex(lat: f64, lon: f64, vertices: u16) -> UploadItem {
+        UploadItem {
+            lat,
+            lon,
+            alt_m: 0.0,
+            frame: AltFrame::Amsl,
+            command: ItemCommand::FenceExclusionVertex { vertices },
+        }
     }
 
     /// Whether the coordinates can be sent (finite, in range).
@@ -84,22 +123,30 @@ impl UploadItem {
 
     /// The MISSION_ITEM_INT for sequence number `seq`.
     pub fn to_mavlink(&self, seq: u16, target_system: u8, target_component: u8) -> MISSION_ITEM_INT_DATA {
+        let (command, param1, param4) = match self.command {
+            // param1 hold time (s), param4 yaw: unchanged.
+            ItemCommand::Waypoint => (MavCmd::MAV_CMD_NAV_WAYPOINT, 0.0, f32::NAN),
+            // param1 the polygon's vertex count.
+            ItemCommand::FenceExclusionVertex { vertices } => {
+                (MavCmd::MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION, vertices as f32, 0.0)
+            }
+        };
         MISSION_ITEM_INT_DATA {
-            param1: 0.0,      // hold time (s)
-            param2: 0.0,      // acceptance radius: the autopilot's default
-            param3: 0.0,      // pass through
-            param4: f32::NAN, // yaw: unchanged
+            param1,
+            param2: 0.0, // acceptance radius: the autopilot's default
+            param3: 0.0, // pass through
+            param4,
             x: self.lat_e7(),
             y: self.lon_e7(),
             z: self.alt_m as f32,
             seq,
-            command: MavCmd::MAV_CMD_NAV_WAYPOINT,
+            command,
             target_system,
             target_component,
             frame: self.frame.mav_frame(),
             current: 0,
             autocontinue: 1,
-            mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+            mission_type: self.command.mission_type(),
         }
     }
 }
@@ -131,6 +178,8 @@ pub struct UploadReport {
     pub resent: u32,
     /// Items the vehicle asked for again (its own retries).
     pub rerequested: u32,
+    /// Read back and found equal, item by item.
+    pub verified: bool,
 }
 
 /// Why an upload did not end in MAV_MISSION_ACCEPTED. Each displays as one line.
@@ -159,8 +208,30 @@ pub enum UploadError {
         tries: u32,
         timeout_s: f64,
     },
+    #[error(
+        "timeout: all {count} items were sent but no MISSION_ACK addressed to us came ({tries} tries {timeout_s:.1} s apart)"
+    )]
+    NoAck { count: usize, tries: u32, timeout_s: f64 },
     #[error("denied by the vehicle: {}", result_words(*.0))]
     Denied(MavMissionResult),
+    #[error(
+        "the vehicle answered MAV_MISSION_ACCEPTED after only {sent} of {count} items were requested and sent: not an upload"
+    )]
+    EarlyAck { sent: usize, count: usize },
+    #[error("timeout: the vehicle did not answer {what} ({tries} tries {timeout_s:.1} s apart, {got} of {count} items read)")]
+    NoAnswer {
+        what: String,
+        got: usize,
+        count: usize,
+        tries: u32,
+        timeout_s: f64,
+    },
+    #[error("read-back: the vehicle holds {got} items, {sent} were uploaded")]
+    CountDiffers { got: usize, sent: usize },
+    #[error("read-back: item {seq} (from 0) differs: {what}")]
+    ItemDiffers { seq: usize, what: String },
+    #[error("read-back abandoned: another transfer was started before it ended")]
+    Superseded,
     #[error("timeout: the upload did not finish within {timeout_s:.0} s ({sent} of {count} items sent)")]
     Deadline { sent: usize, count: usize, timeout_s: f64 },
     #[error("cancelled")]
@@ -193,6 +264,36 @@ pub fn result_words(r: MavMissionResult) -> String {
     format!("{r:?} ({what})")
 }
 
+/// At most this many ignored messages are kept, to say why an upload failed.
+pub const NOTES: usize = 8;
+
+/// A line for a mission message from the vehicle that was not for this
+/// transfer, or `None` for any other message.
+pub fn describe(msg: &MavMessage) -> Option<String> {
+    #[allow(deprecated)]
+    let (name, ts, tc, mt) = match msg {
+        MavMessage::MISSION_ACK(a) => ("MISSION_ACK", a.target_system, a.target_component, a.mission_type),
+        MavMessage::MISSION_REQUEST_INT(r) => (
+            "MISSION_REQUEST_INT",
+            r.target_system,
+            r.target_component,
+            r.mission_type,
+        ),
+        MavMessage::MISSION_REQUEST(r) => ("MISSION_REQUEST", r.target_system, r.target_component, r.mission_type),
+        MavMessage::MISSION_COUNT(c) => ("MISSION_COUNT", c.target_system, c.target_component, c.mission_type),
+        MavMessage::MISSION_ITEM_INT(i) => ("MISSION_ITEM_INT", i.target_system, i.target_component, i.mission_type),
+        _ => return None,
+    };
+    Some(format!("{name} ({mt:?}) addressed to {ts}/{tc}"))
+}
+
+/// Keeps the first [`NOTES`] lines.
+pub(crate) fn keep_note(notes: &mut Vec<String>, line: String) {
+    if notes.len() < NOTES {
+        notes.push(line);
+    }
+}
+
 /// Where an upload stands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Phase {
@@ -219,6 +320,9 @@ pub enum Action {
 #[derive(Debug, Clone)]
 pub struct Upload {
     items: Vec<UploadItem>,
+    mission_type: MavMissionType,
+    /// Our system and component: the ack must be addressed to them.
+    own: (u8, u8),
     target_system: u8,
     target_component: u8,
     timing: MissionTiming,
@@ -230,12 +334,16 @@ pub struct Upload {
     resent: u32,
     rerequested: u32,
     ignored: u32,
+    notes: Vec<String>,
 }
 
 impl Upload {
-    /// Checks the items and returns the machine and the MISSION_COUNT to send.
+    /// Checks the items and returns the machine and the MISSION_COUNT to
+    /// send. `own` is our system and component id, `target_*` the vehicle's.
+    /// The items' command says the mission type (all the same).
     pub fn start(
         items: Vec<UploadItem>,
+        own: (u8, u8),
         target_system: u8,
         target_component: u8,
         timing: MissionTiming,
@@ -247,12 +355,18 @@ impl Upload {
         if items.len() > u16::MAX as usize {
             return Err(UploadError::TooMany(items.len()));
         }
-        if let Some(i) = items.iter().position(|w| !w.valid()) {
+        let mission_type = items[0].command.mission_type();
+        if let Some(i) = items
+            .iter()
+            .position(|w| !w.valid() || w.command.mission_type() != mission_type)
+        {
             return Err(UploadError::BadItem(i));
         }
         let n = items.len();
         let up = Upload {
             items,
+            mission_type,
+            own,
             target_system,
             target_component,
             timing,
@@ -263,6 +377,7 @@ impl Upload {
             resent: 0,
             rerequested: 0,
             ignored: 0,
+            notes: Vec::new(),
         };
         let count = up.count_message();
         Ok((up, count))
@@ -292,6 +407,40 @@ impl Upload {
         self.ignored
     }
 
+    /// What was ignored, one line each (the first [`NOTES`]).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
+
+    /// The mission type being uploaded.
+    pub fn mission_type(&self) -> MavMissionType {
+        self.mission_type
+    }
+
+    /// The vehicle's system and component.
+    pub fn target(&self) -> (u8, u8) {
+        (self.target_system, self.target_component)
+    }
+
+    /// The items being uploaded.
+    pub fn items(&self) -> &[UploadItem] {
+        &self.items
+    }
+
+    /// A message from the vehicle that the link did not pass on because it
+    /// was addressed to someone else: noted, and otherwise ignored.
+    pub fn on_foreign(&mut self, msg: &MavMessage) {
+        if let Some(line) = describe(msg) {
+            self.ignored += 1;
+            keep_note(&mut self.notes, format!("ignored {line}"));
+        }
+    }
+
+    fn ignore(&mut self, msg: &MavMessage) -> Action {
+        self.on_foreign(msg);
+        Action::None
+    }
+
     /// When the machine wants [`Upload::on_timeout`].
     pub fn deadline(&self) -> Instant {
         self.deadline
@@ -302,7 +451,7 @@ impl Upload {
             count: self.items.len() as u16,
             target_system: self.target_system,
             target_component: self.target_component,
-            mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+            mission_type: self.mission_type,
             opaque_id: 0,
         })
     }
@@ -321,38 +470,46 @@ impl Upload {
             target_system: self.target_system,
             target_component: self.target_component,
             mavtype: MavMissionResult::MAV_MISSION_OPERATION_CANCELLED,
-            mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+            mission_type: self.mission_type,
             opaque_id: 0,
         })
     }
 
     /// Feeds a message from the vehicle (already filtered to the vehicle's
-    /// system and component, and addressed to us or to everyone).
+    /// system and component, and addressed to our system or to everyone).
+    /// Only what is addressed to our component, for this mission type, counts;
+    /// an ACCEPTED before every item was requested and sent ends the upload
+    /// as failed.
     pub fn on_message(&mut self, msg: &MavMessage, now: Instant) -> Action {
-        let (seq, mission_type) = match msg {
-            MavMessage::MISSION_REQUEST_INT(r) => (r.seq, r.mission_type),
+        let (seq, mission_type, to) = match msg {
+            MavMessage::MISSION_REQUEST_INT(r) => (r.seq, r.mission_type, (r.target_system, r.target_component)),
             // Legacy, answered as though it were MISSION_REQUEST_INT (mavlink.io).
             #[allow(deprecated)]
-            MavMessage::MISSION_REQUEST(r) => (r.seq, r.mission_type),
+            MavMessage::MISSION_REQUEST(r) => (r.seq, r.mission_type, (r.target_system, r.target_component)),
             MavMessage::MISSION_ACK(a) => {
-                if a.mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION {
-                    self.ignored += 1;
-                    return Action::None;
+                if a.mission_type != self.mission_type || (a.target_system, a.target_component) != self.own {
+                    return self.ignore(msg);
                 }
+                let sent = self.items_sent();
+                let count = self.items.len();
                 return Action::Done(match a.mavtype {
+                    MavMissionResult::MAV_MISSION_ACCEPTED if sent < count => {
+                        Err(UploadError::EarlyAck { sent, count })
+                    }
                     MavMissionResult::MAV_MISSION_ACCEPTED => Ok(UploadReport {
-                        count: self.items.len(),
+                        count,
                         resent: self.resent,
                         rerequested: self.rerequested,
+                        verified: false,
                     }),
                     other => Err(UploadError::Denied(other)),
                 });
             }
             _ => return Action::None,
         };
-        if mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION || seq as usize >= self.items.len() {
-            self.ignored += 1;
-            return Action::None;
+        if mission_type != self.mission_type || seq as usize >= self.items.len() || (to.1 != 0 && to.1 != self.own.1)
+        {
+            return self.ignore(msg);
         }
         if self.sent[seq as usize] {
             self.rerequested += 1;
@@ -371,6 +528,11 @@ impl Upload {
             let timeout_s = self.timing.timeout.as_secs_f64();
             return Action::Done(Err(match self.phase {
                 Phase::Count => UploadError::NoRequest { tries, timeout_s },
+                Phase::Items { .. } if self.items_sent() == self.items.len() => UploadError::NoAck {
+                    count: self.items.len(),
+                    tries,
+                    timeout_s,
+                },
                 Phase::Items { last } => UploadError::Stalled {
                     last: last as usize + 1,
                     count: self.items.len(),
@@ -410,6 +572,9 @@ mod tests {
     use mavlink::dialects::common::MISSION_REQUEST_DATA;
     use mavlink::dialects::common::MISSION_REQUEST_INT_DATA;
 
+    /// Our identity in these tests (what `req` and `ack` are addressed to).
+    const US: (u8, u8) = (255, 190);
+
     fn items(n: usize) -> Vec<UploadItem> {
         (0..n)
             .map(|i| UploadItem::new(25.0 + i as f64 * 0.1, 102.5 + i as f64 * 0.2, 6000.0, AltFrame::Amsl))
@@ -445,7 +610,7 @@ mod tests {
     #[test]
     fn a_clean_upload() {
         let t0 = Instant::now();
-        let (mut up, first) = Upload::start(items(3), 1, 1, MissionTiming::default(), t0).unwrap();
+        let (mut up, first) = Upload::start(items(3), US, 1, 1, MissionTiming::default(), t0).unwrap();
         match first {
             MavMessage::MISSION_COUNT(c) => {
                 assert_eq!((c.count, c.target_system, c.target_component), (3, 1, 1));
@@ -468,7 +633,8 @@ mod tests {
             Action::Done(Ok(UploadReport {
                 count: 3,
                 resent: 0,
-                rerequested: 0
+                rerequested: 0,
+                verified: false
             }))
         );
     }
@@ -476,7 +642,7 @@ mod tests {
     #[test]
     fn legacy_request_is_answered_with_an_int_item() {
         let t0 = Instant::now();
-        let (mut up, _) = Upload::start(items(2), 1, 1, MissionTiming::default(), t0).unwrap();
+        let (mut up, _) = Upload::start(items(2), US, 1, 1, MissionTiming::default(), t0).unwrap();
         #[allow(deprecated)]
         let legacy = MavMessage::MISSION_REQUEST(MISSION_REQUEST_DATA {
             seq: 1,
@@ -491,7 +657,7 @@ mod tests {
     fn timeouts_resend_the_message_in_force_then_give_up() {
         let t0 = Instant::now();
         let timing = MissionTiming::default();
-        let (mut up, _) = Upload::start(items(3), 1, 1, timing, t0).unwrap();
+        let (mut up, _) = Upload::start(items(3), US, 1, 1, timing, t0).unwrap();
         assert_eq!(up.deadline(), t0 + Duration::from_millis(1500));
         let mut t = t0;
         for _ in 0..5 {
@@ -509,7 +675,7 @@ mod tests {
         assert!(e_line(&e).contains("did not request any item after 6 MISSION_COUNT"));
 
         // After a request, the item is what gets resent.
-        let (mut up, _) = Upload::start(items(3), 1, 1, timing, t).unwrap();
+        let (mut up, _) = Upload::start(items(3), US, 1, 1, timing, t).unwrap();
         up.on_message(&req(0), t);
         let a = up.on_timeout(up.deadline());
         assert_eq!(item_seq(&a).map(|i| i.0), Some(0));
@@ -537,7 +703,7 @@ mod tests {
     #[test]
     fn rerequests_and_foreign_requests() {
         let t0 = Instant::now();
-        let (mut up, _) = Upload::start(items(2), 1, 1, MissionTiming::default(), t0).unwrap();
+        let (mut up, _) = Upload::start(items(2), US, 1, 1, MissionTiming::default(), t0).unwrap();
         up.on_message(&req(0), t0);
         up.on_message(&req(0), t0);
         assert_eq!(up.on_message(&req(7), t0), Action::None);
@@ -557,9 +723,76 @@ mod tests {
     }
 
     #[test]
+    fn an_ack_counts_only_after_every_item_and_only_for_us() {
+        let t0 = Instant::now();
+        // Before any request: not an upload.
+        let (mut up, _) = Upload::start(items(4), US, 1, 1, MissionTiming::default(), t0).unwrap();
+        assert_eq!(
+            e_line(&up.on_message(&ack(MavMissionResult::MAV_MISSION_ACCEPTED), t0)),
+            "the vehicle answered MAV_MISSION_ACCEPTED after only 0 of 4 items were requested and sent: not an upload"
+        );
+        // After half.
+        let (mut up, _) = Upload::start(items(4), US, 1, 1, MissionTiming::default(), t0).unwrap();
+        up.on_message(&req(0), t0);
+        up.on_message(&req(1), t0);
+        assert!(e_line(&up.on_message(&ack(MavMissionResult::MAV_MISSION_ACCEPTED), t0)).contains("only 2 of 4"));
+        // Addressed to another component of our system, or of another
+        // mission type: noted and ignored; then a silent vehicle fails.
+        let (mut up, _) = Upload::start(items(2), US, 1, 1, MissionTiming::default(), t0).unwrap();
+        up.on_message(&req(0), t0);
+        up.on_message(&req(1), t0);
+        let mut other = ack(MavMissionResult::MAV_MISSION_ACCEPTED);
+        if let MavMessage::MISSION_ACK(a) = &mut other {
+            a.target_component = 191;
+        }
+        assert_eq!(up.on_message(&other, t0), Action::None);
+        assert_eq!(
+            up.notes(),
+            ["ignored MISSION_ACK (MAV_MISSION_TYPE_MISSION) addressed to 255/191".to_string()]
+        );
+        for _ in 0..5 {
+            assert!(matches!(up.on_timeout(up.deadline()), Action::Send(_)));
+        }
+        assert_eq!(
+            e_line(&up.on_timeout(up.deadline())),
+            "timeout: all 2 items were sent but no MISSION_ACK addressed to us came (6 tries 1.5 s apart)"
+        );
+    }
+
+    #[test]
+    fn fence_vertices_go_as_the_fence_type() {
+        let t0 = Instant::now();
+        let v = vec![UploadItem::fence_vertex(25.0, 102.0, 3); 3];
+        let (mut up, count) = Upload::start(v, US, 1, 1, MissionTiming::default(), t0).unwrap();
+        assert!(matches!(count, MavMessage::MISSION_COUNT(c) if c.mission_type == MavMissionType::MAV_MISSION_TYPE_FENCE));
+        // A request for the flight plan is not for this upload.
+        assert_eq!(up.on_message(&req(0), t0), Action::None);
+        let fence_req = MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+            seq: 0,
+            target_system: 255,
+            target_component: 190,
+            mission_type: MavMissionType::MAV_MISSION_TYPE_FENCE,
+        });
+        match up.on_message(&fence_req, t0) {
+            Action::Send(MavMessage::MISSION_ITEM_INT(i)) => {
+                assert_eq!(i.command, MavCmd::MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION);
+                assert_eq!(i.param1, 3.0);
+                assert_eq!(i.mission_type, MavMissionType::MAV_MISSION_TYPE_FENCE);
+            }
+            a => panic!("{a:?}"),
+        }
+        // Mixed types are refused before anything is sent.
+        let mixed = vec![UploadItem::fence_vertex(25.0, 102.0, 3), items(1)[0]];
+        assert_eq!(
+            Upload::start(mixed, US, 1, 1, MissionTiming::default(), t0).unwrap_err(),
+            UploadError::BadItem(1)
+        );
+    }
+
+    #[test]
     fn a_denial_names_the_reason() {
         let t0 = Instant::now();
-        let (mut up, _) = Upload::start(items(2), 1, 1, MissionTiming::default(), t0).unwrap();
+        let (mut up, _) = Upload::start(items(2), US, 1, 1, MissionTiming::default(), t0).unwrap();
         let a = up.on_message(&ack(MavMissionResult::MAV_MISSION_NO_SPACE), t0);
         assert_eq!(
             e_line(&a),
@@ -571,11 +804,11 @@ mod tests {
     fn bad_inputs_are_refused_before_anything_is_sent() {
         let t0 = Instant::now();
         let t = MissionTiming::default();
-        assert_eq!(Upload::start(vec![], 1, 1, t, t0).unwrap_err(), UploadError::Empty);
+        assert_eq!(Upload::start(vec![], US, 1, 1, t, t0).unwrap_err(), UploadError::Empty);
         let mut v = items(3);
         v[1].lat = f64::NAN;
-        assert_eq!(Upload::start(v, 1, 1, t, t0).unwrap_err(), UploadError::BadItem(1));
+        assert_eq!(Upload::start(v, US, 1, 1, t, t0).unwrap_err(), UploadError::BadItem(1));
         let v = vec![items(1)[0]; 70_000];
-        assert_eq!(Upload::start(v, 1, 1, t, t0).unwrap_err(), UploadError::TooMany(70_000));
+        assert_eq!(Upload::start(v, US, 1, 1, t, t0).unwrap_err(), UploadError::TooMany(70_000));
     }
 }

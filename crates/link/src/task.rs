@@ -18,7 +18,9 @@ use std::pin::Pin;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::time::Duration;
 
-use mavlink::dialects::common::{HEARTBEAT_DATA, MavAutopilot, MavMessage, MavModeFlag, MavState, MavType};
+use mavlink::dialects::common::{
+    HEARTBEAT_DATA, MavAutopilot, MavMessage, MavMissionType, MavModeFlag, MavState, MavType,
+};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::tcp::OwnedReadHalf;
 use tokio::net::{TcpStream, UdpSocket};
@@ -27,8 +29,11 @@ use tokio::time::{Instant, MissedTickBehavior, Sleep};
 
 use super::addr::{LinkAddr, Mode};
 use super::codec::{Decoded, Encoder, StreamDecoder, decode_datagram};
-use super::mission::{Action, Upload, UploadError, UploadItem};
-use super::telemetry::{Change, LinkState, Tracker, UploadStatus};
+use super::download::Download;
+use super::mission::{Upload, UploadError, UploadItem};
+use super::modes::Autopilot;
+use super::telemetry::{Change, DownloadStatus, LinkState, Tracker, UploadStatus};
+use super::transfer::{Ended, Job, Running, verdict};
 use super::{LinkConfig, LinkError, LinkEvent};
 
 /// The state shared between the task and its handles.
@@ -98,6 +103,10 @@ pub(crate) enum Command {
     Upload {
         id: u64,
         items: Vec<UploadItem>,
+    },
+    Download {
+        id: u64,
+        mission_type: MavMissionType,
     },
     CancelUpload,
     /// The fastest ground speed a fix may imply from now on (km/h).
@@ -317,11 +326,6 @@ fn gcs_heartbeat() -> MavMessage {
     })
 }
 
-struct Running {
-    id: u64,
-    upload: Upload,
-}
-
 struct Core {
     config: LinkConfig,
     shared: Arc<Shared>,
@@ -392,6 +396,17 @@ impl Core {
             for (h, m) in &decoded.frames {
                 if !tracker.accepts(s, h, m) {
                     s.counters.ignored += 1;
+                    let from_vehicle = s
+                        .vehicle
+                        .as_ref()
+                        .is_some_and(|v| h.system_id == v.system_id as u32 && h.component_id == v.component_id);
+                    if from_vehicle
+                        && finished.is_none()
+                        && let Some(run) = upload.as_mut()
+                    {
+                        run.foreign(m);
+                        run.sync(s);
+                    }
                     continue;
                 }
                 if let Some(f) = from
@@ -409,17 +424,12 @@ impl Core {
                 if finished.is_none()
                     && let Some(run) = upload.as_mut()
                 {
-                    match run.upload.on_message(m, now_std) {
-                        Action::None => {}
-                        Action::Send(msg) => {
-                            sends.push(msg);
-                            if let Some(st) = s.upload.as_mut() {
-                                st.sent = run.upload.items_sent();
-                                st.resent = run.upload.resent();
-                            }
-                        }
-                        Action::Done(r) => finished = Some(r),
+                    let (send, ended) = run.feed(m, now_std);
+                    if let Some(msg) = send {
+                        sends.push(msg);
                     }
+                    run.sync(s);
+                    finished = ended;
                 }
             }
         });
@@ -434,15 +444,14 @@ impl Core {
         for msg in sends {
             self.send(io, &msg);
         }
-        if progress && let Some(run) = &self.upload {
-            self.event(LinkEvent::UploadProgress {
-                id: run.id,
-                sent: run.upload.items_sent(),
-                total: run.upload.count(),
-            });
+        if progress
+            && let Some(run) = &self.upload
+            && let Some((sent, total)) = run.upload_progress()
+        {
+            self.event(LinkEvent::UploadProgress { id: run.id, sent, total });
         }
         if let Some(r) = finished {
-            self.finish(r);
+            self.finish(io, r);
         }
         for c in changes {
             match c {
@@ -458,22 +467,124 @@ impl Core {
         }
     }
 
-    fn finish(&mut self, r: Result<super::mission::UploadReport, UploadError>) {
-        if let Some(run) = self.upload.take() {
-            // The event first: whoever sees the result in the state can
-            // count on the event being queued already.
-            self.event(LinkEvent::UploadFinished {
-                id: run.id,
-                result: r.clone(),
-            });
-            self.shared.update(|s| {
-                if let Some(st) = s.upload.as_mut().filter(|st| st.id == run.id) {
-                    st.sent = run.upload.items_sent();
-                    st.resent = run.upload.resent();
-                    st.result = Some(r.map(|_| ()));
+    /// The transfer in force ended: the upload's answer (and its read-back
+    /// started, when the link verifies), the read-back's verdict, or the
+    /// download's items.
+    fn finish(&mut self, io: &mut Io, ended: Ended) {
+        let Some(run) = self.upload.take() else { return };
+        let id = run.id;
+        self.shared.update(|s| run.sync(s));
+        match (run.job, ended) {
+            (job @ Job::Upload { .. }, Ended::Upload(r)) => {
+                let next = match r {
+                    Ok(_) => Running::read_back(job, self.own(), self.config.mission, Instant::now().into_std()),
+                    Err(_) => None,
+                };
+                // The event first: whoever sees the result in the state can
+                // count on the event being queued already.
+                self.event(LinkEvent::UploadFinished { id, result: r.clone() });
+                let verifying = next.is_some();
+                self.shared.update(|s| {
+                    if let Some(st) = s.upload.as_mut().filter(|st| st.id == id) {
+                        st.result = Some(r.map(|_| ()));
+                        st.verifying = verifying;
+                    }
+                });
+                if let Some((job, first)) = next {
+                    self.upload = Some(Running { id, job });
+                    self.send(io, &first);
                 }
-            });
+            }
+            (Job::ReadBack { sent, skip_home, .. }, Ended::Read(got)) => {
+                let v = verdict(&sent, got, skip_home);
+                self.event(LinkEvent::UploadVerified { id, result: v.clone() });
+                self.shared.update(|s| {
+                    if let Some(st) = s.upload.as_mut().filter(|st| st.id == id) {
+                        st.verifying = false;
+                        st.verified = Some(v);
+                    }
+                });
+            }
+            (Job::Download(_), Ended::Read(got)) => {
+                self.event(LinkEvent::DownloadFinished {
+                    id,
+                    result: got.as_ref().map(|v| v.len()).map_err(|e| e.clone()),
+                });
+                self.shared.update(|s| {
+                    if let Some(st) = s.download.as_mut().filter(|st| st.id == id) {
+                        st.result = Some(got);
+                    }
+                });
+            }
+            // A job ends only the way it can (Running::fail, feed, timeout).
+            (_, _) => {}
         }
+    }
+
+    /// Our system and component.
+    fn own(&self) -> (u8, u8) {
+        (self.config.tracker.own_system, self.config.component_id)
+    }
+
+    /// The chosen vehicle, while connected: (system, component, autopilot).
+    fn target(&self) -> Option<(u8, u8, Autopilot)> {
+        let s = self.shared.lock();
+        s.vehicle
+            .as_ref()
+            .filter(|_| s.connected())
+            .map(|v| (v.system_id, v.component_id, v.autopilot))
+    }
+
+    /// A read-back in force gives way to a new transfer; anything else
+    /// makes the new one wait (`true`: busy).
+    fn busy(&mut self, io: &mut Io) -> bool {
+        match &self.upload {
+            Some(run) if matches!(run.job, Job::ReadBack { .. }) => {
+                let e = run.fail(UploadError::Superseded);
+                self.finish(io, e);
+                false
+            }
+            Some(_) => true,
+            None => false,
+        }
+    }
+
+    fn start_download(&mut self, io: &mut Io, id: u64, mission_type: MavMissionType) {
+        let status = |result| DownloadStatus {
+            id,
+            mission_type,
+            received: 0,
+            total: None,
+            resent: 0,
+            notes: Vec::new(),
+            result,
+        };
+        let refuse = |core: &Core, e: UploadError| {
+            core.event(LinkEvent::DownloadFinished {
+                id,
+                result: Err(e.clone()),
+            });
+            core.shared.update(|s| s.download = Some(status(Some(Err(e)))));
+        };
+        if self.busy(io) {
+            return refuse(self, UploadError::Busy);
+        }
+        let Some((sys, comp, _)) = self.target() else {
+            return refuse(self, UploadError::NoVehicle);
+        };
+        let (download, first) = Download::start(
+            mission_type,
+            self.own(),
+            (sys, comp),
+            self.config.mission,
+            Instant::now().into_std(),
+        );
+        self.shared.update(|s| s.download = Some(status(None)));
+        self.upload = Some(Running {
+            id,
+            job: Job::Download(download),
+        });
+        self.send(io, &first);
     }
 
     fn start_upload(&mut self, io: &mut Io, id: u64, items: Vec<UploadItem>) {
@@ -484,15 +595,12 @@ impl Core {
             });
             core.shared.update(|s| {
                 s.upload = Some(UploadStatus {
-                    id,
-                    total: items.len(),
-                    sent: 0,
-                    resent: 0,
                     result: Some(Err(e)),
+                    ..UploadStatus::new(id, items.len())
                 })
             });
         };
-        if self.upload.is_some() {
+        if self.busy(io) {
             // Do not disturb the running upload's status.
             self.event(LinkEvent::UploadFinished {
                 id,
@@ -500,30 +608,21 @@ impl Core {
             });
             return;
         }
-        let target = {
-            let s = self.shared.lock();
-            s.vehicle
-                .as_ref()
-                .filter(|_| s.connected())
-                .map(|v| (v.system_id, v.component_id))
-        };
-        let Some((sys, comp)) = target else {
+        let Some((sys, comp, autopilot)) = self.target() else {
             return refuse(self, UploadError::NoVehicle);
         };
         let total = items.len();
-        match Upload::start(items.clone(), sys, comp, self.config.mission, Instant::now().into_std()) {
+        let now = Instant::now().into_std();
+        match Upload::start(items.clone(), self.own(), sys, comp, self.config.mission, now) {
             Err(e) => refuse(self, e),
             Ok((upload, count)) => {
-                self.shared.update(|s| {
-                    s.upload = Some(UploadStatus {
-                        id,
-                        total,
-                        sent: 0,
-                        resent: 0,
-                        result: None,
-                    })
-                });
-                self.upload = Some(Running { id, upload });
+                self.shared.update(|s| s.upload = Some(UploadStatus::new(id, total)));
+                let job = Job::Upload {
+                    upload,
+                    verify: self.config.verify,
+                    skip_home: autopilot == Autopilot::ArduPilot,
+                };
+                self.upload = Some(Running { id, job });
                 self.send(io, &count);
                 self.event(LinkEvent::UploadProgress { id, sent: 0, total });
             }
@@ -533,19 +632,14 @@ impl Core {
     fn upload_timeout(&mut self, io: &mut Io) {
         let now = Instant::now().into_std();
         let Some(run) = self.upload.as_mut() else { return };
-        match run.upload.on_timeout(now) {
-            Action::Send(msg) => {
-                let resent = run.upload.resent();
-                let id = run.id;
-                self.shared.update(|s| {
-                    if let Some(st) = s.upload.as_mut().filter(|st| st.id == id) {
-                        st.resent = resent;
-                    }
-                });
-                self.send(io, &msg);
-            }
-            Action::Done(r) => self.finish(r),
-            Action::None => {}
+        let (send, ended) = run.timeout(now);
+        let run = &*run;
+        self.shared.update(|s| run.sync(s));
+        if let Some(msg) = send {
+            self.send(io, &msg);
+        }
+        if let Some(e) = ended {
+            self.finish(io, e);
         }
     }
 
@@ -555,12 +649,19 @@ impl Core {
             // `run` stops on it.
             Command::Shutdown => {}
             Command::Upload { id, items } => self.start_upload(io, id, items),
+            Command::Download { id, mission_type } => self.start_download(io, id, mission_type),
             Command::SetJumpLimit(kmh) => self.tracker.config.max_speed_kmh = kmh,
             Command::CancelUpload => {
                 if let Some(run) = &self.upload {
-                    let msg = run.upload.cancel_message();
-                    self.send(io, &msg);
-                    self.finish(Err(UploadError::Cancelled));
+                    let msg = match &run.job {
+                        Job::Upload { upload, .. } => Some(upload.cancel_message()),
+                        _ => None,
+                    };
+                    let e = run.fail(UploadError::Cancelled);
+                    if let Some(msg) = msg {
+                        self.send(io, &msg);
+                    }
+                    self.finish(io, e);
                 }
             }
         }
@@ -623,7 +724,7 @@ impl Core {
     }
 
     fn upload_deadline(&self) -> Option<Instant> {
-        self.upload.as_ref().map(|r| Instant::from_std(r.upload.deadline()))
+        self.upload.as_ref().map(|r| Instant::from_std(r.deadline()))
     }
 }
 
@@ -730,8 +831,9 @@ pub(crate) async fn run(
             },
         }
     }
-    if core.upload.is_some() {
-        core.finish(Err(UploadError::LinkClosed));
+    if let Some(run) = &core.upload {
+        let e = run.fail(UploadError::LinkClosed);
+        core.finish(&mut io, e);
     }
     core.shared.update(|s| s.closed = true);
     core.event(LinkEvent::Closed);

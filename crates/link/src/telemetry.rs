@@ -8,7 +8,9 @@ use std::collections::VecDeque;
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 
-use mavlink::dialects::common::{MavAutopilot, MavMessage, MavModeFlag, MavType};
+use mavlink::dialects::common::{
+    MISSION_ITEM_INT_DATA, MavAutopilot, MavMessage, MavMissionType, MavModeFlag, MavType,
+};
 use mavlink::{MavHeader, Message};
 
 use super::mission::UploadError;
@@ -138,8 +140,60 @@ pub struct UploadStatus {
     /// Distinct items the vehicle has asked for and been sent.
     pub sent: usize,
     pub resent: u32,
-    /// `None` while running.
+    /// The vehicle's MISSION_ACK: `None` while running.
     pub result: Option<Result<(), UploadError>>,
+    /// Whether the mission is being read back after its acceptance.
+    pub verifying: bool,
+    /// Items read back so far.
+    pub read: usize,
+    /// The read-back's verdict: `Ok` when every item read back equals the
+    /// one sent; `None` while it runs or when none was asked for.
+    pub verified: Option<Result<(), UploadError>>,
+    /// Messages from the vehicle that were ignored (not for this transfer),
+    /// during the upload and during the read-back.
+    pub notes: Vec<String>,
+    pub read_notes: Vec<String>,
+}
+
+impl UploadStatus {
+    pub fn new(id: u64, total: usize) -> UploadStatus {
+        UploadStatus {
+            id,
+            total,
+            sent: 0,
+            resent: 0,
+            result: None,
+            verifying: false,
+            read: 0,
+            verified: None,
+            notes: Vec::new(),
+            read_notes: Vec::new(),
+        }
+    }
+
+    /// Whether the upload is over: refused, accepted without a read-back,
+    /// or read back.
+    pub fn ended(&self) -> bool {
+        match &self.result {
+            None => false,
+            Some(Err(_)) => true,
+            Some(Ok(())) => !self.verifying,
+        }
+    }
+}
+
+/// Where a download stands.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DownloadStatus {
+    pub id: u64,
+    pub mission_type: MavMissionType,
+    pub received: usize,
+    /// What the vehicle's MISSION_COUNT said, once it came.
+    pub total: Option<usize>,
+    pub resent: u32,
+    pub notes: Vec<String>,
+    /// The items, in order: `None` while running.
+    pub result: Option<Result<Vec<MISSION_ITEM_INT_DATA>, UploadError>>,
 }
 
 /// Everything the link knows, as a plain snapshot the console can render.
@@ -166,6 +220,9 @@ pub struct LinkState {
     pub jump: Option<Jump>,
     pub counters: Counters,
     pub upload: Option<UploadStatus>,
+    pub download: Option<DownloadStatus>,
+    /// The vehicle's home (HOME_POSITION: lat, lon, metres AMSL), once reported.
+    pub home: Option<(f64, f64, f64)>,
     /// The socket's last error (a refused TCP connection, say), cleared on success.
     pub transport_error: Option<String>,
     /// Set once the link task has stopped.
@@ -188,6 +245,13 @@ impl LinkState {
     }
 }
 
+/// Our system id by default: a ground station's own, not QGroundControl's
+/// or MAVProxy's 255, so a vehicle's answers to them (behind a router that
+/// shares one vehicle among several ground stations) are not taken for ours.
+pub const GCS_SYSTEM_ID: u8 = 245;
+/// Our component id by default (MAV_COMP_ID_MISSIONPLANNER).
+pub const GCS_COMPONENT_ID: u8 = 190;
+
 /// Settings of the bookkeeping.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackerConfig {
@@ -209,7 +273,7 @@ pub struct TrackerConfig {
 impl Default for TrackerConfig {
     fn default() -> Self {
         TrackerConfig {
-            own_system: 255,
+            own_system: GCS_SYSTEM_ID,
             target_system: None,
             max_speed_kmh: 1000.0,
             jump_tolerance_m: 50.0,
@@ -343,6 +407,13 @@ impl Tracker {
                     heading_deg: h.heading as f64,
                     throttle_pct: h.throttle,
                 });
+                Change::Telemetry
+            }
+            MavMessage::HOME_POSITION(h) => {
+                if h.latitude.unsigned_abs() > 900_000_000 || h.longitude.unsigned_abs() > 1_800_000_000 {
+                    return Change::Nothing;
+                }
+                state.home = Some((h.latitude as f64 / 1e7, h.longitude as f64 / 1e7, h.altitude as f64 / 1e3));
                 Change::Telemetry
             }
             MavMessage::SYS_STATUS(s) => {
