@@ -40,7 +40,18 @@ const CORE: Layers = &[
 /// The vehicle link (`crates/link/src`): one layer, no cycle.
 const LINK: Layers = &[(
     "the vehicle link",
-    &["addr", "codec", "download", "items", "mission", "modes", "preflight", "task", "telemetry", "transfer"],
+    &[
+        "addr",
+        "codec",
+        "download",
+        "items",
+        "mission",
+        "modes",
+        "preflight",
+        "task",
+        "telemetry",
+        "transfer",
+    ],
 )];
 
 /// The console (`crates/console/src`).

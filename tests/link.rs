@@ -10,8 +10,8 @@ use link_support::*;
 use mavlink::dialects::common::*;
 use wxplan::link::codec::{Decoded, Encoder, StreamDecoder};
 use wxplan::link::{
-    AltFrame, Autopilot, Connection, GCS_COMPONENT_ID, GCS_SYSTEM_ID, Link, LinkAddr, LinkConfig, LinkEvent,
-    LinkState, MissionTiming, Mode, UploadError, UploadItem,
+    AltFrame, Autopilot, Connection, GCS_COMPONENT_ID, GCS_SYSTEM_ID, Link, LinkAddr, LinkConfig, LinkEvent, LinkState,
+    MissionTiming, Mode, UploadError, UploadItem,
 };
 
 fn items(n: usize) -> Vec<UploadItem> {

@@ -17,6 +17,8 @@ use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
 const MISSION: &str = "missions/kmg-dlc.toml";
+/// A mission whose `.plan` carries a fence (seed 2: one polygon of 40 vertices).
+const FENCED: &str = "missions/jgn-foc.toml";
 
 /// The venv's python (WXPLAN_PY), or `None` (with a note) when unset.
 fn python() -> Option<PathBuf> {
@@ -206,8 +208,12 @@ fn vehicle(py: &PathBuf, mode: &str, extra: &[&str], out: &std::path::Path) -> (
 
 /// `wxplan upload` of the test mission to the vehicle on `port`.
 fn upload(port: u16, extra: &[&str]) -> std::process::Output {
+    upload_mission(MISSION, port, extra)
+}
+
+fn upload_mission(mission: &str, port: u16, extra: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_wxplan"))
-        .args(["upload", MISSION, "--link", &format!("udpout:127.0.0.1:{port}")])
+        .args(["upload", mission, "--link", &format!("udpout:127.0.0.1:{port}")])
         .args(["--seed", "2", "--timeout", "120"])
         .args(extra)
         .output()
@@ -267,7 +273,10 @@ fn a_foreign_ack_is_ignored_and_the_upload_fails() {
 
 #[test]
 fn a_changed_read_back_fails() {
-    fails_with("readback-changed", &["accepted", "read-back: item 5 (from 0) differs: at "]);
+    fails_with(
+        "readback-changed",
+        &["accepted, not verified: read-back: item 5 (from 0) differs: at 32.0010000,"],
+    );
 }
 
 /// Every third item and read-back request is lost: the resends carry the
@@ -292,8 +301,10 @@ fn a_lossy_vehicle_is_verified_after_resends() {
 }
 
 /// A good vehicle: the upload ends "verified", from our own identity (not
-/// 255/190), and `wxplan download` writes back the very WPL file `wxplan
-/// export` writes.
+/// 255/190), and `wxplan download` writes back the WPL file `wxplan export`
+/// writes: every field byte for byte, latitude and longitude as MAVLink
+/// carries them (degrees times 1e7: within half of 1e-7 of the export's
+/// 8 decimals, which no upload can carry).
 #[test]
 fn upload_is_verified_and_download_reproduces_the_wpl() {
     let Some(py) = python() else { return };
@@ -316,7 +327,11 @@ fn upload_is_verified_and_download_reproduces_the_wpl() {
     assert!(stdout.contains("accepted, verified"), "{stdout}");
     let got: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).expect("items file")).expect("json");
-    assert_eq!(got["senders"], serde_json::json!(["245/190"]), "our own identity: {got}");
+    assert_eq!(
+        got["senders"],
+        serde_json::json!(["245/190"]),
+        "our own identity: {got}"
+    );
     assert!(
         down.status.success(),
         "download failed: {}",
@@ -328,7 +343,27 @@ fn upload_is_verified_and_download_reproduces_the_wpl() {
         .expect("run wxplan export");
     assert!(wpl.status.success());
     let back = std::fs::read_to_string(&file).expect("the downloaded file");
-    assert_eq!(back, String::from_utf8_lossy(&wpl.stdout), "download reproduces the WPL");
+    let want = String::from_utf8_lossy(&wpl.stdout).to_string();
+    assert_eq!(back.lines().count(), want.lines().count(), "{back}");
+    for (k, (b, w)) in back.lines().zip(want.lines()).enumerate() {
+        if k == 0 {
+            assert_eq!(b, w);
+            continue;
+        }
+        let (bf, wf): (Vec<&str>, Vec<&str>) = (b.split('\t').collect(), w.split('\t').collect());
+        assert_eq!(bf.len(), 12, "{b}");
+        for (i, (x, y)) in bf.iter().zip(&wf).enumerate() {
+            if i == 8 || i == 9 {
+                // The item carries the plan's degrees rounded to 1e-7; the
+                // export's text, the same degrees rounded to 1e-8.
+                let (got, want): (f64, f64) = (x.parse().expect("a number"), y.parse().expect("a number"));
+                assert!(x.ends_with('0'), "line {k} field {i}: 7 decimals carried: {b}");
+                assert!((got - want).abs() <= 0.55e-7 + 1e-12, "line {k} field {i}: {b} vs {w}");
+            } else {
+                assert_eq!(x, y, "line {k} field {i}: {b} vs {w}");
+            }
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -340,7 +375,7 @@ fn fence_upload_carries_the_plan_polygons() {
     let dir = temp("fence");
     let json = dir.join("items.json");
     let (mut v, port) = vehicle(&py, "normal", &["--uploads", "2"], &json);
-    let out = upload(port, &["--fence", "--sysid", "200", "--compid", "191"]);
+    let out = upload_mission(FENCED, port, &["--fence", "--sysid", "200", "--compid", "191"]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     if !out.status.success() {
@@ -350,13 +385,16 @@ fn fence_upload_carries_the_plan_polygons() {
     }
     assert!(v.wait().expect("vehicle exits").success());
     let plan = Command::new(env!("CARGO_BIN_EXE_wxplan"))
-        .args(["export", MISSION, "--format", "qgc-plan", "--seed", "2", "--fence"])
+        .args(["export", FENCED, "--format", "qgc-plan", "--seed", "2", "--fence"])
         .output()
         .expect("run wxplan export");
     assert!(plan.status.success(), "{}", String::from_utf8_lossy(&plan.stderr));
     let doc: serde_json::Value = serde_json::from_slice(&plan.stdout).expect("plan json");
     let polygons = doc["geoFence"]["polygons"].as_array().expect("polygons");
-    assert!(!polygons.is_empty(), "the test mission has blocked regions near the route");
+    assert!(
+        !polygons.is_empty(),
+        "the test mission has blocked regions near the route"
+    );
     let got: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).expect("items file")).expect("json");
     assert_eq!(got["senders"], serde_json::json!(["200/191"]));
@@ -366,20 +404,36 @@ fn fence_upload_carries_the_plan_polygons() {
         .flat_map(|p| {
             let ring = p["polygon"].as_array().expect("ring");
             ring.iter()
-                .map(|v| (v[0].as_f64().unwrap_or(f64::NAN), v[1].as_f64().unwrap_or(f64::NAN), ring.len()))
+                .map(|v| {
+                    (
+                        v[0].as_f64().unwrap_or(f64::NAN),
+                        v[1].as_f64().unwrap_or(f64::NAN),
+                        ring.len(),
+                    )
+                })
                 .collect::<Vec<_>>()
         })
         .collect();
     assert_eq!(fence.len(), want.len(), "one fence item per polygon vertex");
     for (i, (f, w)) in fence.iter().zip(&want).enumerate() {
-        assert_eq!(f["command"], 5002, "item {i}: MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION");
+        assert_eq!(
+            f["command"], 5002,
+            "item {i}: MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION"
+        );
         assert_eq!(f["mission_type"], 1, "item {i}: MAV_MISSION_TYPE_FENCE");
         assert_eq!(f["params"][0].as_f64(), Some(w.2 as f64), "item {i}: vertex count");
         assert!((f["lat"].as_f64().unwrap_or(f64::NAN) - w.0).abs() < 1.5e-7, "item {i}");
         assert!((f["lon"].as_f64().unwrap_or(f64::NAN) - w.1).abs() < 1.5e-7, "item {i}");
     }
-    assert_eq!(stdout.matches("verified").count(), 2, "mission and fence verified: {stdout}");
-    assert!(stdout.contains(&format!("{} fence items uploaded", want.len())), "{stdout}");
+    assert_eq!(
+        stdout.matches("verified").count(),
+        2,
+        "mission and fence verified: {stdout}"
+    );
+    assert!(
+        stdout.contains(&format!("{} fence items uploaded", want.len())),
+        "{stdout}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -410,6 +464,9 @@ fn an_armed_vehicle_is_refused_without_in_flight() {
         stderr.contains("vehicle armed (AUTO): refusing to replace its mission in flight (--in-flight to allow)"),
         "{stderr}"
     );
-    assert!(stdout.contains("check vehicle: vehicle a fixed wing, as planned"), "{stdout}");
+    assert!(
+        stdout.contains("check vehicle: vehicle a fixed wing, as planned"),
+        "{stdout}"
+    );
     assert!(stdout.contains("check position: vehicle position unknown"), "{stdout}");
 }

@@ -84,13 +84,17 @@ def main():
         arrivals += 1
         return a.mode == "drop-third" and arrivals % 3 == 0
 
+    def plain(held):
+        # JSON has no NaN (an unchanged yaw): written as null.
+        return [dict(it, params=[None if math.isnan(p) else p for p in it["params"]]) for it in held]
+
     def save():
         if a.out:
             with open(a.out, "w") as f:
                 json.dump(
                     {
-                        "items": stored.get(mav.MAV_MISSION_TYPE_MISSION, []),
-                        "fence": stored.get(mav.MAV_MISSION_TYPE_FENCE, []),
+                        "items": plain(stored.get(mav.MAV_MISSION_TYPE_MISSION, [])),
+                        "fence": plain(stored.get(mav.MAV_MISSION_TYPE_FENCE, [])),
                         "mavlink2": v2,
                         "dropped": dropped,
                         "senders": sorted(senders),
@@ -100,7 +104,9 @@ def main():
 
     while time.monotonic() < end:
         now = time.monotonic()
-        if done_at is not None and not a.stay and now - done_at > 3.0:
+        # After the last upload: until the ground station has read it back
+        # (its closing MISSION_ACK), or 30 s.
+        if done_at is not None and not a.stay and now > done_at:
             return 0
         if heard and now - last_hb >= 1.0:
             conn.mav.heartbeat_send(
@@ -189,7 +195,7 @@ def main():
             count = None
             uploads += 1
             if uploads >= a.uploads:
-                done_at = time.monotonic()
+                done_at = time.monotonic() + 30.0
         elif kind == "MISSION_REQUEST_LIST":
             held = stored.get(msg.mission_type, [])
             conn.mav.mission_count_send(src[0], src[1], len(held), msg.mission_type)
@@ -206,8 +212,8 @@ def main():
                 src[0], src[1], msg.seq, it["frame"], it["command"], it["current"], it["autocontinue"],
                 p[0], p[1], p[2], p[3], x, it["y"], it["alt"], msg.mission_type,
             )
-        elif kind == "MISSION_ACK" and done_at is not None and not a.stay:
-            done_at = time.monotonic() - 2.5  # the read-back ended: leave soon
+        elif kind == "MISSION_ACK" and done_at is not None and msg.mission_type == up_type:
+            done_at = time.monotonic() + 0.5  # the last read-back ended: leave soon
     print("the vehicle gave up waiting", file=sys.stderr)
     return 1
 

@@ -63,13 +63,19 @@ use crate::link::items::{fence_items, route_items};
 
 /// One transfer to the vehicle, verified: the line to print, or the one
 /// line saying why not (with what was ignored on the way).
-fn send(link: &Link, what: &str, items: Vec<UploadItem>, deadline: Instant, vehicle: &Vehicle) -> anyhow::Result<String> {
+fn send(
+    link: &Link,
+    what: &str,
+    items: Vec<UploadItem>,
+    deadline: Instant,
+    vehicle: &Vehicle,
+) -> anyhow::Result<String> {
     let n = items.len();
     let left = deadline.saturating_duration_since(Instant::now());
     let result = link.upload_blocking(items, left);
-    let notes = link
-        .state()
-        .upload
+    let status = link.state().upload;
+    let accepted = status.as_ref().is_some_and(|u| u.result == Some(Ok(())));
+    let notes = status
         .map(|u| u.notes.into_iter().chain(u.read_notes).collect::<Vec<_>>())
         .unwrap_or_default();
     let ignored = match notes.as_slice() {
@@ -94,8 +100,18 @@ fn send(link: &Link, what: &str, items: Vec<UploadItem>, deadline: Instant, vehi
                 ""
             },
         )),
-        Ok(_) => bail!("upload of {n} {what} items to system {}: accepted but not read back{ignored}", vehicle.system_id),
-        Err(e) => bail!("upload of {n} {what} items to system {}: {e}{ignored}", vehicle.system_id),
+        Ok(_) => bail!(
+            "upload of {n} {what} items to system {}: accepted but not read back{ignored}",
+            vehicle.system_id
+        ),
+        Err(e) if accepted => bail!(
+            "upload of {n} {what} items to system {}: accepted, not verified: {e}{ignored}",
+            vehicle.system_id
+        ),
+        Err(e) => bail!(
+            "upload of {n} {what} items to system {}: {e}{ignored}",
+            vehicle.system_id
+        ),
     }
 }
 
@@ -171,13 +187,20 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
     };
     // A moment for a position and home to arrive after the first heartbeat.
     let state = link
-        .wait_until(Duration::from_secs(2).min(deadline.saturating_duration_since(Instant::now())), |s| {
-            s.position.is_some() && s.home.is_some()
-        })
+        .wait_until(
+            Duration::from_secs(2).min(deadline.saturating_duration_since(Instant::now())),
+            |s| s.position.is_some() && s.home.is_some(),
+        )
         .unwrap_or_else(|s| s);
     let checks = preflight::checks(&state, &facts, args.in_flight, Instant::now());
     for c in &checks {
-        println!("{}: check {}: {}{}", m.name, c.what, c.line, if c.warn { " (!)" } else { "" });
+        println!(
+            "{}: check {}: {}{}",
+            m.name,
+            c.what,
+            c.line,
+            if c.warn { " (!)" } else { "" }
+        );
     }
     if let Some(why) = preflight::refusal(&checks) {
         bail!("{addr}: {why}");

@@ -265,7 +265,10 @@ pub fn compare(sent: &[UploadItem], got: &[MISSION_ITEM_INT_DATA], skip_home: bo
         } else if !((g.z as f64 - want.z as f64).abs() <= 0.01) {
             Some(format!("altitude {:.2} m, uploaded {:.2} m", g.z, want.z))
         } else if g.autocontinue != want.autocontinue {
-            Some(format!("autocontinue {}, uploaded {}", g.autocontinue, want.autocontinue))
+            Some(format!(
+                "autocontinue {}, uploaded {}",
+                g.autocontinue, want.autocontinue
+            ))
         } else if matches!(s.command, super::mission::ItemCommand::FenceExclusionVertex { .. })
             && g.param1 != want.param1
         {
@@ -283,7 +286,11 @@ pub fn compare(sent: &[UploadItem], got: &[MISSION_ITEM_INT_DATA], skip_home: bo
 /// A parameter as a WPL field: 0 for zero or unset (NaN), otherwise the
 /// shortest decimal that reads back the same.
 fn param(p: f32) -> String {
-    if p == 0.0 || p.is_nan() { "0".into() } else { format!("{p}") }
+    if p == 0.0 || p.is_nan() {
+        "0".into()
+    } else {
+        format!("{p}")
+    }
 }
 
 /// The items as a QGC WPL 110 file, in the layout `wxplan export --format
@@ -314,7 +321,11 @@ pub fn render_wpl(items: &[MISSION_ITEM_INT_DATA]) -> String {
 /// A parameter as a `.plan` number: 0 for unset (NaN), as QGroundControl
 /// writes it.
 fn plan_param(p: f32) -> serde_json::Value {
-    if p.is_nan() { serde_json::json!(0) } else { serde_json::json!(p as f64) }
+    if p.is_nan() {
+        serde_json::json!(0)
+    } else {
+        serde_json::json!(p as f64)
+    }
 }
 
 /// The items as a QGroundControl `.plan` (mission only; empty geofence and
@@ -410,12 +421,12 @@ mod tests {
         assert_eq!(d.on_message(&count(3, (255, 190)), t0), Step::None);
         assert_eq!(d.notes().len(), 1, "{:?}", d.notes());
         let items = echo(&sent());
-        assert!(matches!(d.on_message(&count(3, US), t0), Step::Send(MavMessage::MISSION_REQUEST_INT(r)) if r.seq == 0));
+        assert!(
+            matches!(d.on_message(&count(3, US), t0), Step::Send(MavMessage::MISSION_REQUEST_INT(r)) if r.seq == 0)
+        );
         d.on_message(&MavMessage::MISSION_ITEM_INT(items[0].clone()), t0);
         // A timeout resends the request for item 1.
-        assert!(
-            matches!(d.on_timeout(d.deadline()), Step::Send(MavMessage::MISSION_REQUEST_INT(r)) if r.seq == 1)
-        );
+        assert!(matches!(d.on_timeout(d.deadline()), Step::Send(MavMessage::MISSION_REQUEST_INT(r)) if r.seq == 1));
         d.on_message(&MavMessage::MISSION_ITEM_INT(items[1].clone()), t0);
         match d.on_message(&MavMessage::MISSION_ITEM_INT(items[2].clone()), t0) {
             Step::Done(Some(MavMessage::MISSION_ACK(a)), Ok(got)) => {
@@ -460,7 +471,10 @@ mod tests {
             t0,
         );
         for _ in 0..5 {
-            assert!(matches!(d.on_timeout(d.deadline()), Step::Send(MavMessage::MISSION_REQUEST_LIST(_))));
+            assert!(matches!(
+                d.on_timeout(d.deadline()),
+                Step::Send(MavMessage::MISSION_REQUEST_LIST(_))
+            ));
         }
         match d.on_timeout(d.deadline()) {
             Step::Done(None, Err(e)) => assert_eq!(

@@ -69,7 +69,9 @@ pub fn fence_items(plan: &export::Plan) -> Result<Vec<UploadItem>, FenceError> {
             .ok_or(FenceError::Vertices(k, ring.len()))?;
         for v in ring {
             let (Some(lat), Some(lon)) = (v[0].as_f64(), v[1].as_f64()) else {
-                return Err(FenceError::Malformed(format!("polygon {k}: a vertex is not [lat, lon]")));
+                return Err(FenceError::Malformed(format!(
+                    "polygon {k}: a vertex is not [lat, lon]"
+                )));
             };
             items.push(UploadItem::fence_vertex(lat, lon, n));
         }

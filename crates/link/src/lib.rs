@@ -38,9 +38,9 @@ use std::time::Duration;
 use tokio::sync::mpsc;
 
 pub use addr::{AddrError, LinkAddr, Mode};
-pub use mission::{AltFrame, ItemCommand, MissionTiming, UploadError, UploadItem, UploadReport};
 /// The mission types and items the transfers speak of.
 pub use mavlink::dialects::common::{MISSION_ITEM_INT_DATA, MavMissionType};
+pub use mission::{AltFrame, ItemCommand, MissionTiming, UploadError, UploadItem, UploadReport};
 pub use modes::Autopilot;
 pub use task::{MemoryPeer, Transport, memory_transport};
 pub use telemetry::{

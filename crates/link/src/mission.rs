@@ -218,7 +218,9 @@ pub enum UploadError {
         "the vehicle answered MAV_MISSION_ACCEPTED after only {sent} of {count} items were requested and sent: not an upload"
     )]
     EarlyAck { sent: usize, count: usize },
-    #[error("timeout: the vehicle did not answer {what} ({tries} tries {timeout_s:.1} s apart, {got} of {count} items read)")]
+    #[error(
+        "timeout: the vehicle did not answer {what} ({tries} tries {timeout_s:.1} s apart, {got} of {count} items read)"
+    )]
     NoAnswer {
         what: String,
         got: usize,
@@ -507,8 +509,7 @@ impl Upload {
             }
             _ => return Action::None,
         };
-        if mission_type != self.mission_type || seq as usize >= self.items.len() || (to.1 != 0 && to.1 != self.own.1)
-        {
+        if mission_type != self.mission_type || seq as usize >= self.items.len() || (to.1 != 0 && to.1 != self.own.1) {
             return self.ignore(msg);
         }
         if self.sent[seq as usize] {
@@ -764,7 +765,9 @@ mod tests {
         let t0 = Instant::now();
         let v = vec![UploadItem::fence_vertex(25.0, 102.0, 3); 3];
         let (mut up, count) = Upload::start(v, US, 1, 1, MissionTiming::default(), t0).unwrap();
-        assert!(matches!(count, MavMessage::MISSION_COUNT(c) if c.mission_type == MavMissionType::MAV_MISSION_TYPE_FENCE));
+        assert!(
+            matches!(count, MavMessage::MISSION_COUNT(c) if c.mission_type == MavMissionType::MAV_MISSION_TYPE_FENCE)
+        );
         // A request for the flight plan is not for this upload.
         assert_eq!(up.on_message(&req(0), t0), Action::None);
         let fence_req = MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
@@ -809,6 +812,9 @@ mod tests {
         v[1].lat = f64::NAN;
         assert_eq!(Upload::start(v, US, 1, 1, t, t0).unwrap_err(), UploadError::BadItem(1));
         let v = vec![items(1)[0]; 70_000];
-        assert_eq!(Upload::start(v, US, 1, 1, t, t0).unwrap_err(), UploadError::TooMany(70_000));
+        assert_eq!(
+            Upload::start(v, US, 1, 1, t, t0).unwrap_err(),
+            UploadError::TooMany(70_000)
+        );
     }
 }

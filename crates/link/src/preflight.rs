@@ -93,7 +93,9 @@ pub fn checks(state: &LinkState, plan: &PlanFacts, in_flight: bool, now: Instant
     match state.connection {
         Connection::Connected => out.push(Check::ok("link", "link connected".into())),
         Connection::Lost => {
-            let age = state.heartbeat_age(now).map_or(String::new(), |a| format!(" {:.0} s", a.as_secs_f64()));
+            let age = state
+                .heartbeat_age(now)
+                .map_or(String::new(), |a| format!(" {:.0} s", a.as_secs_f64()));
             out.push(Check::refuse(
                 "link",
                 format!("link LOST (no heartbeat for{age}): refusing to upload"),
@@ -121,10 +123,16 @@ pub fn checks(state: &LinkState, plan: &PlanFacts, in_flight: bool, now: Instant
                 Check::ok("position", line)
             });
         }
-        None => out.push(Check::warn("position", "vehicle position unknown (no GLOBAL_POSITION_INT)".into())),
+        None => out.push(Check::warn(
+            "position",
+            "vehicle position unknown (no GLOBAL_POSITION_INT)".into(),
+        )),
     }
     let kind = if v.kind == "fixed wing" {
-        Check::ok("vehicle", format!("vehicle a fixed wing, as planned ({:.0} km/h)", plan.airspeed_kmh))
+        Check::ok(
+            "vehicle",
+            format!("vehicle a fixed wing, as planned ({:.0} km/h)", plan.airspeed_kmh),
+        )
     } else {
         Check::warn(
             "vehicle",
@@ -228,7 +236,10 @@ mod tests {
         let s = state("quadrotor", true, Connection::Connected);
         let c = checks(&s, &PLAN, false, Instant::now());
         let pos = c.iter().find(|c| c.what == "position").unwrap();
-        assert!(pos.warn && pos.line.contains("km E of the start (bearing 90 deg)"), "{pos:?}");
+        assert!(
+            pos.warn && pos.line.contains("km E of the start (bearing 90 deg)"),
+            "{pos:?}"
+        );
         assert!(pos.line.starts_with("vehicle 100.8 km"), "{pos:?}");
         let kind = c.iter().find(|c| c.what == "vehicle").unwrap();
         assert!(kind.warn && kind.line.contains("a quadrotor"), "{kind:?}");

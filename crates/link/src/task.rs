@@ -448,7 +448,11 @@ impl Core {
             && let Some(run) = &self.upload
             && let Some((sent, total)) = run.upload_progress()
         {
-            self.event(LinkEvent::UploadProgress { id: run.id, sent, total });
+            self.event(LinkEvent::UploadProgress {
+                id: run.id,
+                sent,
+                total,
+            });
         }
         if let Some(r) = finished {
             self.finish(io, r);

@@ -413,7 +413,11 @@ impl Tracker {
                 if h.latitude.unsigned_abs() > 900_000_000 || h.longitude.unsigned_abs() > 1_800_000_000 {
                     return Change::Nothing;
                 }
-                state.home = Some((h.latitude as f64 / 1e7, h.longitude as f64 / 1e7, h.altitude as f64 / 1e3));
+                state.home = Some((
+                    h.latitude as f64 / 1e7,
+                    h.longitude as f64 / 1e7,
+                    h.altitude as f64 / 1e3,
+                ));
                 Change::Telemetry
             }
             MavMessage::SYS_STATUS(s) => {
