@@ -31,7 +31,18 @@ fn upload(args: &[&str]) -> (i32, String, String) {
 fn accepted_and_the_vehicle_holds_the_plan() {
     let (addr, vehicle) = serve(Answer::Accept);
     let link = format!("udpout:{addr}");
-    let (code, out, err) = upload(&[MISSION, "--link", &link, "--seed", "3", "--timeout", "60"]);
+    // The fake vehicle is an ArduPlane in AUTO, armed: replacing its mission
+    // in flight is asked for.
+    let (code, out, err) = upload(&[
+        MISSION,
+        "--link",
+        &link,
+        "--seed",
+        "3",
+        "--timeout",
+        "60",
+        "--in-flight",
+    ]);
     assert_eq!(code, 0, "stdout {out} stderr {err}");
     let got = vehicle.join().expect("vehicle");
 
@@ -58,7 +69,10 @@ fn accepted_and_the_vehicle_holds_the_plan() {
         )),
         "{out}"
     );
-    assert!(out.trim_end().ends_with("accepted"), "{out}");
+    assert!(
+        out.contains(": accepted, verified (read back, equal item by item; "),
+        "{out}"
+    );
     assert!(err.is_empty(), "{err}");
 }
 
@@ -66,7 +80,7 @@ fn accepted_and_the_vehicle_holds_the_plan() {
 fn denied_exits_with_the_vehicles_reason() {
     let (addr, vehicle) = serve(Answer::Deny(MavMissionResult::MAV_MISSION_DENIED));
     let link = format!("udpout:{addr}");
-    let (code, out, err) = upload(&[MISSION, "--link", &link, "--timeout", "60"]);
+    let (code, out, err) = upload(&[MISSION, "--link", &link, "--timeout", "60", "--in-flight"]);
     vehicle.join().expect("vehicle");
     assert_eq!(code, 1, "{out} {err}");
     assert_eq!(err.lines().count(), 1, "{err}");
@@ -119,7 +133,16 @@ fn no_vehicle_and_bad_addresses_are_one_line() {
 fn a_silent_vehicle_times_out_with_a_target_system() {
     let (addr, vehicle) = serve(Answer::Silent);
     let link = format!("udpout:{addr}");
-    let (code, _, err) = upload(&[MISSION, "--link", &link, "--timeout", "3", "--target-system", "1"]);
+    let (code, _, err) = upload(&[
+        MISSION,
+        "--link",
+        &link,
+        "--timeout",
+        "3",
+        "--target-system",
+        "1",
+        "--in-flight",
+    ]);
     assert_eq!(code, 1, "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(

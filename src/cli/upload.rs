@@ -12,7 +12,9 @@ use clap::Args;
 
 use crate::engine::{self, Request};
 use crate::link::preflight::{self, PlanFacts};
-use crate::link::{Autopilot, GCS_COMPONENT_ID, GCS_SYSTEM_ID, Link, LinkAddr, LinkConfig, UploadItem, Vehicle};
+use crate::link::{
+    Autopilot, GCS_COMPONENT_ID, GCS_SYSTEM_ID, Link, LinkAddr, LinkConfig, UploadError, UploadItem, Vehicle,
+};
 use crate::planner::Algorithm;
 use crate::report::Setup;
 
@@ -67,12 +69,21 @@ fn send(
     link: &Link,
     what: &str,
     items: Vec<UploadItem>,
+    args: &UploadArgs,
     deadline: Instant,
     vehicle: &Vehicle,
 ) -> anyhow::Result<String> {
     let n = items.len();
     let left = deadline.saturating_duration_since(Instant::now());
-    let result = link.upload_blocking(items, left);
+    let result = link.upload_blocking(items, left).map_err(|e| match e {
+        // The whole command's budget ran out.
+        UploadError::Deadline { sent, count, .. } => UploadError::Deadline {
+            sent,
+            count,
+            timeout_s: args.timeout,
+        },
+        e => e,
+    });
     let status = link.state().upload;
     let accepted = status.as_ref().is_some_and(|u| u.result == Some(Ok(())));
     let notes = status
@@ -188,7 +199,7 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
     // A moment for a position and home to arrive after the first heartbeat.
     let state = link
         .wait_until(
-            Duration::from_secs(2).min(deadline.saturating_duration_since(Instant::now())),
+            Duration::from_secs(1).min(deadline.saturating_duration_since(Instant::now())),
             |s| s.position.is_some() && s.home.is_some(),
         )
         .unwrap_or_else(|s| s);
@@ -206,12 +217,12 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
         bail!("{addr}: {why}");
     }
     let items = route_items(&plan, vehicle.autopilot);
-    let line = send(&link, "mission", items, deadline, &vehicle).map_err(|e| anyhow::anyhow!("{addr}: {e}"))?;
+    let line = send(&link, "mission", items, args, deadline, &vehicle).map_err(|e| anyhow::anyhow!("{addr}: {e}"))?;
     println!("{}: {line} on {addr}", m.name);
     match fence {
         Some(f) if f.is_empty() => println!("{}: no fence to upload: no blocked region near the route", m.name),
         Some(f) => {
-            let line = send(&link, "fence", f, deadline, &vehicle).map_err(|e| anyhow::anyhow!("{addr}: {e}"))?;
+            let line = send(&link, "fence", f, args, deadline, &vehicle).map_err(|e| anyhow::anyhow!("{addr}: {e}"))?;
             println!("{}: {line} on {addr}", m.name);
         }
         None => {}

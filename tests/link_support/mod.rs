@@ -207,11 +207,31 @@ pub fn serve(answer: Answer) -> (SocketAddr, std::thread::JoinHandle<Vec<MISSION
                     match count {
                         Some(n) if items.len() == n as usize => {
                             v.send(&ack(MavMissionResult::MAV_MISSION_ACCEPTED));
-                            return items;
+                            count = None;
                         }
                         _ => v.send(&request(items.len() as u16)),
                     }
                 }
+                // The read-back: what it holds, until the ground station's ack.
+                (MavMessage::MISSION_REQUEST_LIST(r), Answer::Accept) if count.is_none() && !items.is_empty() => {
+                    v.send(&MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+                        count: items.len() as u16,
+                        target_system: GCS_SYSTEM_ID,
+                        target_component: GCS_COMPONENT_ID,
+                        mission_type: r.mission_type,
+                        opaque_id: 0,
+                    }));
+                }
+                (MavMessage::MISSION_REQUEST_INT(r), Answer::Accept) if count.is_none() => {
+                    if let Some(i) = items.get(r.seq as usize) {
+                        v.send(&MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
+                            target_system: GCS_SYSTEM_ID,
+                            target_component: GCS_COMPONENT_ID,
+                            ..i.clone()
+                        }));
+                    }
+                }
+                (MavMessage::MISSION_ACK(_), Answer::Accept) if count.is_none() && !items.is_empty() => return items,
                 _ => {}
             }
         }
