@@ -262,7 +262,7 @@ pub fn compare(sent: &[UploadItem], got: &[MISSION_ITEM_INT_DATA], skip_home: bo
                 want.x as f64 / 1e7,
                 want.y as f64 / 1e7
             ))
-        } else if !((g.z as f64 - want.z as f64).abs() <= 0.01) {
+        } else if (g.z as f64 - want.z as f64).abs() > 0.01 || g.z.is_nan() {
             Some(format!("altitude {:.2} m, uploaded {:.2} m", g.z, want.z))
         } else if g.autocontinue != want.autocontinue {
             Some(format!(
