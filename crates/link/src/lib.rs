@@ -361,11 +361,9 @@ impl Link {
             Err(s) => {
                 self.cancel_upload();
                 let d = s.download.filter(|d| d.id == id);
-                Err(UploadError::NoAnswer {
-                    what: format!("within {:.0} s", timeout.as_secs_f64()),
+                Err(UploadError::DownloadDeadline {
                     got: d.as_ref().map_or(0, |d| d.received),
                     count: d.as_ref().and_then(|d| d.total).unwrap_or(0),
-                    tries: 1,
                     timeout_s: timeout.as_secs_f64(),
                 })
             }

@@ -228,6 +228,8 @@ pub enum UploadError {
         tries: u32,
         timeout_s: f64,
     },
+    #[error("timeout: the download did not finish within {timeout_s:.0} s ({got} of {count} items read)")]
+    DownloadDeadline { got: usize, count: usize, timeout_s: f64 },
     #[error("read-back: the vehicle holds {got} items, {sent} were uploaded")]
     CountDiffers { got: usize, sent: usize },
     #[error("read-back: item {seq} (from 0) differs: {what}")]
