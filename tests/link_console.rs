@@ -178,6 +178,11 @@ fn u_uploads_only_after_the_prompt_and_a_replan_says_the_vehicle_holds_an_older_
     let n = prompt.items.len();
     let wps = prompt.waypoints.len();
     assert!(text.contains(&format!("Upload {wps} waypoints to system 1")), "{text}");
+    // The checks before the upload, as `wxplan upload` prints them: the
+    // fake vehicle is an armed ArduPlane in AUTO.
+    assert!(text.contains("vehicle a fixed wing, as planned"), "{text}");
+    assert!(text.contains("armed (AUTO): replacing the mission in flight"), "{text}");
+    assert!(prompt.checks.iter().all(|c| !c.refuse), "{:?}", prompt.checks);
     // ArduPilot: home first, then the route's waypoints.
     assert!(prompt.home_first && n == wps + 1, "{n} items for {wps} waypoints");
     assert!(text.contains(&format!("({n} mission items, home first)")), "{text}");

@@ -187,15 +187,7 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
     let Some(vehicle) = state.vehicle else {
         bail!("no vehicle on {addr}");
     };
-    let facts = PlanFacts {
-        start: (m.route.start.lat, m.route.start.lon),
-        home: (plan.home.0, plan.home.1),
-        autopilot: match plan.params.firmware {
-            crate::mission::export::Firmware::Ardupilot => Autopilot::ArduPilot,
-            crate::mission::export::Firmware::Px4 => Autopilot::Px4,
-        },
-        airspeed_kmh: m.uav.airspeed_kmh,
-    };
+    let facts = PlanFacts::of(&plan);
     // A moment for a position and home to arrive after the first heartbeat.
     let state = link
         .wait_until(
@@ -203,7 +195,8 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
             |s| s.position.is_some() && s.home.is_some(),
         )
         .unwrap_or_else(|s| s);
-    let checks = preflight::checks(&state, &facts, args.in_flight, Instant::now());
+    let age = state.heartbeat_age(Instant::now()).map(|a| a.as_secs_f64());
+    let checks = preflight::checks(&state, &facts, args.in_flight, age);
     for c in &checks {
         println!(
             "{}: check {}: {}{}",

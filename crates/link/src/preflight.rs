@@ -9,9 +9,9 @@
 //! never connected) link, and an armed vehicle unless replacing a mission
 //! in flight was asked for (`--in-flight`).
 
-use std::time::Instant;
-
+use wxplan_core::export;
 use wxplan_core::geo::haversine_km;
+use wxplan_core::mission::export::Firmware;
 
 use super::modes::Autopilot;
 use super::telemetry::{Connection, LinkState};
@@ -26,6 +26,22 @@ pub struct PlanFacts {
     /// The autopilot the mission is exported for.
     pub autopilot: Autopilot,
     pub airspeed_kmh: f64,
+}
+
+impl PlanFacts {
+    /// The facts of an exported plan: its home is the start.
+    pub fn of(plan: &export::Plan) -> PlanFacts {
+        let home = (plan.home.0, export::wrap_lon(plan.home.1));
+        PlanFacts {
+            start: home,
+            home,
+            autopilot: match plan.params.firmware {
+                Firmware::Ardupilot => Autopilot::ArduPilot,
+                Firmware::Px4 => Autopilot::Px4,
+            },
+            airspeed_kmh: plan.airspeed_kmh,
+        }
+    }
 }
 
 /// One line of the confirmation.
@@ -87,15 +103,14 @@ fn compass(deg: f64) -> &'static str {
     P[(((deg + 22.5) % 360.0) / 45.0) as usize % 8]
 }
 
-/// The checks, in the order the confirmation shows them.
-pub fn checks(state: &LinkState, plan: &PlanFacts, in_flight: bool, now: Instant) -> Vec<Check> {
+/// The checks, in the order the confirmation shows them; `heartbeat_age_s`
+/// is the age of the last heartbeat when the state was taken.
+pub fn checks(state: &LinkState, plan: &PlanFacts, in_flight: bool, heartbeat_age_s: Option<f64>) -> Vec<Check> {
     let mut out = Vec::new();
     match state.connection {
         Connection::Connected => out.push(Check::ok("link", "link connected".into())),
         Connection::Lost => {
-            let age = state
-                .heartbeat_age(now)
-                .map_or(String::new(), |a| format!(" {:.0} s", a.as_secs_f64()));
+            let age = heartbeat_age_s.map_or(String::new(), |a| format!(" {a:.0} s"));
             out.push(Check::refuse(
                 "link",
                 format!("link LOST (no heartbeat for{age}): refusing to upload"),
@@ -193,6 +208,7 @@ pub fn refusal(checks: &[Check]) -> Option<&str> {
 mod tests {
     use super::*;
     use crate::telemetry::{Fix, Vehicle};
+    use std::time::Instant;
 
     fn state(kind: &'static str, armed: bool, connection: Connection) -> LinkState {
         let now = Instant::now();
@@ -234,7 +250,7 @@ mod tests {
     #[test]
     fn a_quadrotor_far_east_is_shown_and_armed_refused() {
         let s = state("quadrotor", true, Connection::Connected);
-        let c = checks(&s, &PLAN, false, Instant::now());
+        let c = checks(&s, &PLAN, false, None);
         let pos = c.iter().find(|c| c.what == "position").unwrap();
         assert!(
             pos.warn && pos.line.contains("km E of the start (bearing 90 deg)"),
@@ -247,16 +263,16 @@ mod tests {
             refusal(&c),
             Some("vehicle armed (AUTO): refusing to replace its mission in flight (--in-flight to allow)")
         );
-        assert_eq!(refusal(&checks(&s, &PLAN, true, Instant::now())), None);
+        assert_eq!(refusal(&checks(&s, &PLAN, true, None)), None);
     }
 
     #[test]
     fn a_lost_link_is_refused() {
         let s = state("fixed wing", false, Connection::Lost);
-        let c = checks(&s, &PLAN, false, Instant::now());
+        let c = checks(&s, &PLAN, false, None);
         assert!(refusal(&c).is_some_and(|l| l.starts_with("link LOST")), "{c:?}");
         let s = state("fixed wing", false, Connection::Connected);
-        assert_eq!(refusal(&checks(&s, &PLAN, false, Instant::now())), None);
+        assert_eq!(refusal(&checks(&s, &PLAN, false, None)), None);
     }
 
     #[test]

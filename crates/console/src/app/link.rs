@@ -59,6 +59,10 @@ pub struct UploadPrompt {
     pub home_first: bool,
     /// The planned grid path the items come from.
     pub path: Vec<usize>,
+    /// The checks before the upload (`wxplan_link::preflight`), shown on
+    /// the prompt. The prompt is the confirmation to replace a mission in
+    /// flight, so an armed vehicle is a warning here, not a refusal.
+    pub checks: Vec<wxplan_link::preflight::Check>,
 }
 
 /// An upload under way or finished.
@@ -207,11 +211,17 @@ impl App {
         let (p, plan) = self.made_plan(false, None)?;
         let waypoints = plan.waypoints.items.iter().map(|w| (w.lat, w.lon, w.amsl_m)).collect();
         let items = route_items(&plan, autopilot);
+        let facts = wxplan_link::preflight::PlanFacts::of(&plan);
+        let checks = match self.link.as_ref().and_then(|l| l.snap.as_ref()) {
+            Some(s) => wxplan_link::preflight::checks(&s.state, &facts, true, s.heartbeat_age_s),
+            None => Vec::new(),
+        };
         Ok(UploadPrompt {
             home_first: items.len() > plan.waypoints.items.len(),
             items,
             waypoints,
             path: p.path,
+            checks,
         })
     }
 

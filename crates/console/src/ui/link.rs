@@ -277,7 +277,7 @@ pub fn render_prompt(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
     } else {
         format!("{} mission items", p.items.len())
     };
-    let lines = vec![
+    let lines = [
         Line::from(Span::styled(
             format!("Upload {} waypoints to {sys}?", p.waypoints.len()),
             theme.style(Role::Strong),
@@ -294,12 +294,23 @@ pub fn render_prompt(app: &App, theme: &Theme, area: Rect, buf: &mut Buffer) {
             Span::styled("last   ", theme.style(Role::Label)),
             Span::raw(wp(last)),
         ]),
+    ]
+    .into_iter()
+    .chain(p.checks.iter().map(|c| {
+        let role = if c.warn { Role::Warn } else { Role::Label };
+        Line::from(vec![
+            Span::styled(format!("{:<9} ", c.what), theme.style(Role::Label)),
+            Span::styled(c.line.clone(), theme.style(role)),
+        ])
+    }))
+    .chain([
         Line::from(""),
         Line::from(Span::styled(
             "It replaces the vehicle's mission. y / enter: send, any other key: cancel",
             theme.style(Role::Warn),
         )),
-    ];
+    ])
+    .collect::<Vec<_>>();
     let w = lines.iter().map(|l| l.width()).max().unwrap_or(40) as u16 + 4;
     let popup = super::centered(area, w, lines.len() as u16 + 2);
     Clear.render(popup, buf);
