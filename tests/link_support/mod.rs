@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use mavlink::MavHeader;
 use mavlink::dialects::common::*;
 use wxplan::link::codec::{Decoded, Encoder, decode_datagram};
-use wxplan::link::{Link, LinkAddr, LinkConfig, LinkState, Mode};
+use wxplan::link::{GCS_COMPONENT_ID, GCS_SYSTEM_ID, Link, LinkAddr, LinkConfig, LinkState, Mode};
 
 /// Long enough for a loaded 2-core CI machine; only a failure waits this long.
 pub const PATIENCE: Duration = Duration::from_secs(20);
@@ -136,16 +136,16 @@ pub fn position(lat: f64, lon: f64, alt_m: f64, time_boot_ms: u32) -> MavMessage
 pub fn request(seq: u16) -> MavMessage {
     MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
         seq,
-        target_system: 255,
-        target_component: 190,
+        target_system: GCS_SYSTEM_ID,
+        target_component: GCS_COMPONENT_ID,
         mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
     })
 }
 
 pub fn ack(result: MavMissionResult) -> MavMessage {
     MavMessage::MISSION_ACK(MISSION_ACK_DATA {
-        target_system: 255,
-        target_component: 190,
+        target_system: GCS_SYSTEM_ID,
+        target_component: GCS_COMPONENT_ID,
         mavtype: result,
         mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
         opaque_id: 0,
@@ -207,11 +207,31 @@ pub fn serve(answer: Answer) -> (SocketAddr, std::thread::JoinHandle<Vec<MISSION
                     match count {
                         Some(n) if items.len() == n as usize => {
                             v.send(&ack(MavMissionResult::MAV_MISSION_ACCEPTED));
-                            return items;
+                            count = None;
                         }
                         _ => v.send(&request(items.len() as u16)),
                     }
                 }
+                // The read-back: what it holds, until the ground station's ack.
+                (MavMessage::MISSION_REQUEST_LIST(r), Answer::Accept) if count.is_none() && !items.is_empty() => {
+                    v.send(&MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+                        count: items.len() as u16,
+                        target_system: GCS_SYSTEM_ID,
+                        target_component: GCS_COMPONENT_ID,
+                        mission_type: r.mission_type,
+                        opaque_id: 0,
+                    }));
+                }
+                (MavMessage::MISSION_REQUEST_INT(r), Answer::Accept) if count.is_none() => {
+                    if let Some(i) = items.get(r.seq as usize) {
+                        v.send(&MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
+                            target_system: GCS_SYSTEM_ID,
+                            target_component: GCS_COMPONENT_ID,
+                            ..i.clone()
+                        }));
+                    }
+                }
+                (MavMessage::MISSION_ACK(_), Answer::Accept) if count.is_none() && !items.is_empty() => return items,
                 _ => {}
             }
         }
