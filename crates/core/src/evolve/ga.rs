@@ -1,9 +1,10 @@
 //! GA on the time-dependent graph ([`TimeGraph`]): evolving weather, flight
 //! levels, or both.
 //!
-//! The static genetic algorithm ([`crate::planner::ga`]) with the same
-//! parameters and operators, on the graph IIWD's 4D drops and ACO's 4D ants
-//! flow on ([`super::iiwd`], [`super::aco`]):
+//! The genetic algorithm's one loop and operators ([`crate::planner::ga`])
+//! with the same parameters, on the graph IIWD's 4D drops and ACO's 4D ants
+//! flow on ([`super::iiwd`], [`super::aco`]), their moves listed by the one
+//! candidate listing ([`super::moves`]). What the graph adds:
 //!
 //! - **Encoding**: the path of (cell, level) from the start at the start
 //!   level to the destination at any level. Its times follow from the graph
@@ -45,19 +46,18 @@
 //!
 //! One generation is one iteration.
 
-use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::graph::TimeGraph;
 use super::iiwd::{Run4, bound_weight, goal_along, goal_bound_label};
+use super::moves::{Aim, At4, Move4};
 use super::path::evaluate;
 use crate::evolve::optimal4d::{self, ToGo4, Weight};
 use crate::grid::haversine_km;
 use crate::mission::{GaParams, GoalBound};
-use crate::planner::{Fates, Found, Outcome, Progress, RunCtl, Status};
-
-/// Junctions tried per child.
-const CROSSOVER_TRIES: usize = 8;
+use crate::planner::ga::{GaGraph, Genome, evolve};
+use crate::planner::walk::{Visited, roulette};
+use crate::planner::{Fates, Found, Outcome, RunCtl, Status};
 
 /// GA on a [`TimeGraph`].
 pub struct Ga4 {
@@ -102,329 +102,170 @@ impl Individual {
     }
 }
 
-/// Where a walk heads and how its moves are weighted.
-#[derive(Clone, Copy)]
-enum Toward {
-    /// The destination, along the least time to go, in range by the least
-    /// length to go.
-    Dest,
-    /// A point of the path being re-routed, by the great-circle decrease per
-    /// km; `out` is the move that must follow it.
-    Point {
-        cell: usize,
-        level: usize,
-        out: Option<usize>,
-    },
+impl Genome for Individual {
+    type Node = (usize, usize);
+    fn nodes(&self) -> &[(usize, usize)] {
+        &self.path
+    }
+    fn moves(&self) -> &[usize] {
+        &self.moves
+    }
+    fn time_h(&self) -> f64 {
+        self.arrival_h
+    }
 }
 
-/// Where a walk starts: a point with its clock and what was flown before.
-#[derive(Clone, Copy)]
-struct Origin {
-    cell: usize,
-    level: usize,
-    t: f64,
-    prev: Option<usize>,
-    changes: usize,
-    dist: f64,
-}
-
-/// A candidate move.
-#[derive(Debug, Clone, Copy)]
-struct Cand {
-    m: usize,
-    to: usize,
-    l2: usize,
-    t2: f64,
-    weight: f64,
-}
-
-/// Scratch space and bounds of the operators.
-struct Ops<'g> {
+/// The time-dependent graph as a GA's graph, with the bounds the walks read.
+struct Time4<'g> {
     g: &'g TimeGraph,
-    p: &'g GaParams,
+    beta: f64,
+    goal_bound: GoalBound,
+    step_max: usize,
     /// The goal term's bound: the least time to go (the 4D optimum's exact
     /// bound) or length to go, as `goal_bound` says.
     goal_go: &'g ToGo4,
     len_go: &'g ToGo4,
-    /// Marks of the cells a walk may not enter (stamped).
-    used: Vec<u32>,
-    /// Position of each marked cell in the second parent (crossover).
-    pos: Vec<u32>,
-    stamp: u32,
-    cand: Vec<Cand>,
+    /// Marks of the first population's walks.
+    visited: Visited,
+    cand: Vec<(Move4, f64)>,
 }
 
-impl<'g> Ops<'g> {
-    fn state(&self, cell: usize, l: usize, m: usize) -> usize {
-        (cell * self.g.n_levels() + l) * self.g.n_moves + m
-    }
-
-    /// A fresh set of marks.
-    fn clear(&mut self) {
-        self.stamp = self.stamp.wrapping_add(1);
-        if self.stamp == 0 {
-            self.used.fill(0);
-            self.stamp = 1;
-        }
-    }
-
-    fn mark(&mut self, c: usize) {
-        self.used[c] = self.stamp;
-    }
-
-    fn marked(&self, c: usize) -> bool {
-        self.used[c] == self.stamp
-    }
-
-    /// A random walk with its clock from `from` toward `to` in at most
-    /// `steps` moves, over cells not marked: the points after `from`, the
-    /// last being the target, or `None` when it does not arrive.
-    fn walk(&mut self, rng: &mut ChaCha8Rng, from: Origin, to: Toward, steps: usize) -> Option<Vec<(usize, usize)>> {
+impl Time4<'_> {
+    /// A random walk with its clock from `from` toward `aim` in at most
+    /// `steps` moves over cells not in `used` (marking those it passes):
+    /// the points after `from`, the last being the aim, and the moves to
+    /// them; `None` when it does not arrive. Toward the destination (`dest`)
+    /// the moves keep the range by the least length to go and the goal term
+    /// follows `goal_bound`; toward a point of a path, the great-circle
+    /// decrease per km.
+    #[allow(clippy::type_complexity)]
+    fn walk(
+        &mut self,
+        rng: &mut ChaCha8Rng,
+        from: At4,
+        aim: Aim,
+        dest: bool,
+        used: &mut Visited,
+        steps: usize,
+    ) -> Option<(Vec<(usize, usize)>, Vec<usize>)> {
         let g = self.g;
-        let beta = self.p.init_beta;
-        let (target, t_level, out) = match to {
-            Toward::Dest => (g.dest, None, None),
-            Toward::Point { cell, level, out } => (cell, Some(level), out),
-        };
-        let (tla, tlo) = g.latlon(target);
+        let (beta, bound, goal_go, len_go) = (self.beta, self.goal_bound, self.goal_go, self.len_go);
+        let (tla, tlo) = g.latlon(aim.cell);
         let gc = |c: usize| {
             let (la, lo) = g.latlon(c);
             haversine_km(la, lo, tla, tlo)
         };
-        let Origin {
-            mut cell,
-            mut level,
-            mut t,
-            mut prev,
-            mut changes,
-            mut dist,
-        } = from;
-        let mut out_path = Vec::new();
+        let mut at = from;
+        let (mut points, mut moves) = (Vec::new(), Vec::new());
         for _ in 0..steps {
-            self.cand.clear();
-            let here_go = match prev {
-                None => self.goal_go.at_start,
-                Some(m) => self.goal_go.per_state[self.state(cell, level, m)],
+            let here_go = g.go_at(goal_go, &at);
+            let here_gc = gc(at.cell);
+            let rest = |to: usize, l2: usize, m: usize| {
+                dest.then(|| {
+                    if to == g.dest {
+                        0.0
+                    } else {
+                        len_go.per_state[g.state(to, l2, m)]
+                    }
+                })
             };
-            let here_gc = gc(cell);
-            let mut total = 0.0;
-            for m in 0..g.n_moves {
-                if !g.turn_ok(prev, m) || !g.long_enough(cell, m) {
-                    continue;
-                }
-                let Some(c2) = g.step(cell, m) else { continue };
-                if c2 == target {
-                    if out.is_some_and(|o| !g.turn_ok(Some(m), o)) {
-                        continue;
-                    }
-                } else if self.marked(c2) {
-                    continue;
-                }
-                let d2 = dist + g.dist_km(cell, m);
-                for l2 in g.level_options(level) {
-                    if changes + usize::from(l2 != level) > g.spec.max_changes {
-                        continue;
-                    }
-                    if c2 == target && t_level.is_some_and(|tl| tl != l2) {
-                        continue;
-                    }
-                    if matches!(to, Toward::Dest) {
-                        let rest = if c2 == g.dest {
-                            0.0
-                        } else {
-                            self.len_go.per_state[self.state(c2, l2, m)]
-                        };
-                        if d2 + rest > g.l_max_km {
-                            continue;
-                        }
-                    }
-                    let Some(t2) = g.arrive(level, cell, m, l2, t) else {
-                        continue;
-                    };
-                    let dt = (t2 - t).max(1e-12);
-                    let goal = match to {
-                        Toward::Dest => {
-                            let there = if c2 == g.dest {
-                                0.0
-                            } else {
-                                self.goal_go.per_state[self.state(c2, l2, m)]
-                            };
-                            goal_along(self.p.goal_bound, beta, here_go, there, dt, g.dist_km(cell, m))
-                        }
-                        Toward::Point { .. } => {
-                            let progress = ((here_gc - gc(c2)) / g.dist_km(cell, m)).min(1.0);
-                            (beta * (progress - 1.0)).exp()
-                        }
-                    };
-                    // The static GA's walk weight: goal / h, h of (17) at
-                    // the risk of the destination when the move arrives.
-                    let w = goal / crate::meteo::difficulty(g.dist_km(cell, m), g.risk_at(l2, c2, t2));
-                    if !(w.is_finite() && w > 0.0) {
-                        continue;
-                    }
-                    total += w;
-                    self.cand.push(Cand {
-                        m,
-                        to: c2,
-                        l2,
-                        t2,
-                        weight: w,
-                    });
-                }
-            }
+            // The frozen grid's walk weight: goal / h, h of (17) at the
+            // risk of the cell reached when the move arrives.
+            let weight = |mv: &Move4| {
+                let goal = if dest {
+                    goal_along(bound, beta, here_go, g.go_after(goal_go, mv), mv.dt, mv.dist_km)
+                } else {
+                    let progress = ((here_gc - gc(mv.to)) / mv.dist_km).min(1.0);
+                    (beta * (progress - 1.0)).exp()
+                };
+                goal / mv.h_km
+            };
+            let _ = g.candidates(&at, aim, |c| used.contains(c), rest, weight, &mut self.cand);
             if self.cand.is_empty() {
                 return None;
             }
-            let mut r = rng.random::<f64>() * total;
-            let mut pick = self.cand.len() - 1;
-            for (i, c) in self.cand.iter().enumerate() {
-                if r < c.weight {
-                    pick = i;
-                    break;
-                }
-                r -= c.weight;
+            let total: f64 = self.cand.iter().map(|c| c.1).sum();
+            let (mv, _) = self.cand[roulette(rng, self.cand.iter().map(|c| c.1), total, self.cand.len())];
+            at = at.after(&mv);
+            points.push((mv.to, mv.l2));
+            moves.push(mv.m);
+            if mv.to == aim.cell {
+                return Some((points, moves));
             }
-            let c = self.cand[pick];
-            dist += g.dist_km(cell, c.m);
-            changes += usize::from(c.l2 != level);
-            t = c.t2;
-            prev = Some(c.m);
-            cell = c.to;
-            level = c.l2;
-            out_path.push((cell, level));
-            if cell == target {
-                return Some(out_path);
-            }
-            self.mark(cell);
+            used.insert(mv.to);
         }
         None
     }
+}
 
-    /// `a` up to its point `i`, then `b` after its point `j` (the same
-    /// point), re-timed.
-    fn splice(&mut self, a: &Individual, i: usize, b: &Individual, j: usize) -> Option<Individual> {
+impl GaGraph for Time4<'_> {
+    type Ind = Individual;
+
+    fn n_cells(&self) -> usize {
+        self.g.n_cells()
+    }
+
+    fn cell(&self, n: (usize, usize)) -> usize {
+        n.0
+    }
+
+    fn turn_ok(&self, m_in: Option<usize>, m: usize) -> bool {
+        self.g.turn_ok(m_in, m)
+    }
+
+    fn first_walk(&mut self, rng: &mut ChaCha8Rng) -> Option<Option<Individual>> {
         let g = self.g;
-        if !g.turn_ok(Some(a.moves[i - 1]), b.moves[j]) {
-            return None;
-        }
-        self.clear();
-        for &(c, _) in &a.path[..=i] {
-            self.mark(c);
-        }
-        if b.path[j + 1..].iter().any(|&(c, _)| self.marked(c)) {
-            return None;
-        }
-        if a.dists[i] + (b.dists[b.dists.len() - 1] - b.dists[j]) > g.l_max_km {
-            return None;
-        }
-        let mut path = a.path[..=i].to_vec();
-        path.extend_from_slice(&b.path[j + 1..]);
-        Individual::new(g, path)
+        let mut visited = std::mem::replace(&mut self.visited, Visited::new(0));
+        visited.clear();
+        visited.insert(g.start);
+        let walked = self.walk(rng, At4::start(g), Aim::dest(g), true, &mut visited, self.step_max);
+        self.visited = visited;
+        let (rest, _) = walked?;
+        let mut path = vec![(g.start, g.spec.start_level)];
+        path.extend(rest);
+        // A walk that arrives infeasible is retried.
+        Individual::new(g, path).map(Some)
     }
 
-    /// Two children of `a` and `b` (copies when no junction works).
-    fn crossover(&mut self, rng: &mut ChaCha8Rng, a: &Individual, b: &Individual) -> (Individual, Individual) {
-        // Points shared by both, inner to both paths: (index in a, in b).
-        // A path passes a cell once, so b's position of each cell is kept
-        // in the marks' stamp and `pos`.
-        self.clear();
-        let last_b = b.path.len() - 1;
-        for (j, &(c, _)) in b.path.iter().enumerate().take(last_b).skip(1) {
-            self.mark(c);
-            self.pos[c] = j as u32;
-        }
-        let last_a = a.path.len() - 1;
-        let shared: Vec<(usize, usize)> = (1..last_a)
-            .filter(|&i| self.marked(a.path[i].0))
-            .map(|i| (i, self.pos[a.path[i].0] as usize))
-            .filter(|&(i, j)| a.path[i].1 == b.path[j].1)
-            .collect();
-        let child = |ops: &mut Self, rng: &mut ChaCha8Rng, first: &Individual, second: &Individual, flip: bool| {
-            for _ in 0..CROSSOVER_TRIES.min(shared.len()) {
-                let (i, j) = shared[rng.random_range(0..shared.len())];
-                let (i, j) = if flip { (j, i) } else { (i, j) };
-                if let Some(c) = ops.splice(first, i, second, j) {
-                    return c;
-                }
-            }
-            first.clone()
+    fn individual(&self, path: Vec<(usize, usize)>, _moves: Vec<usize>) -> Option<Individual> {
+        Individual::new(self.g, path)
+    }
+
+    fn reroute(
+        &mut self,
+        rng: &mut ChaCha8Rng,
+        x: &Individual,
+        i: usize,
+        j: usize,
+        used: &mut Visited,
+        steps: usize,
+    ) -> Option<(Vec<(usize, usize)>, Vec<usize>)> {
+        let (cell, level) = x.path[j];
+        let aim = Aim {
+            cell,
+            level: Some(level),
+            out: (j + 1 < x.path.len()).then(|| x.moves[j]),
         };
-        let c1 = child(self, rng, a, b, false);
-        let c2 = child(self, rng, b, a, true);
-        (c1, c2)
-    }
-
-    /// Re-routes a stretch of `x` by a random walk with the clock between
-    /// its ends; leaves `x` unchanged when the walk fails or the re-timed
-    /// child is not feasible.
-    fn mutate(&mut self, rng: &mut ChaCha8Rng, x: &mut Individual) {
-        let len = x.path.len();
-        if len < 3 {
-            return;
-        }
-        let i = rng.random_range(0..len - 2);
-        let k = rng.random_range(2..=self.p.segment_max.max(2));
-        let j = (i + k).min(len - 1);
-        let (tc, tl) = x.path[j];
-        let out = (j + 1 < len).then(|| x.moves[j]);
-        self.clear();
-        for &(c, _) in x.path[..=i].iter().chain(&x.path[j + 1..]) {
-            self.mark(c);
-        }
-        let changes = x.path[..=i].windows(2).filter(|w| w[0].1 != w[1].1).count();
-        let from = Origin {
+        let from = At4 {
             cell: x.path[i].0,
             level: x.path[i].1,
             t: x.times[i],
             prev: (i > 0).then(|| x.moves[i - 1]),
-            changes,
-            dist: x.dists[i],
+            changes: x.path[..=i].windows(2).filter(|w| w[0].1 != w[1].1).count(),
+            dist_km: x.dists[i],
         };
-        let to = Toward::Point {
-            cell: tc,
-            level: tl,
-            out,
-        };
-        let Some(seg) = self.walk(rng, from, to, 2 * (j - i) + 4) else {
-            return;
-        };
-        let mut path = x.path[..=i].to_vec();
-        path.extend_from_slice(&seg);
-        path.extend_from_slice(&x.path[j + 1..]);
-        if let Some(y) = Individual::new(self.g, path) {
-            *x = y;
+        self.walk(rng, from, aim, false, used, steps)
+    }
+
+    fn found(&self, x: &Individual, iteration: usize) -> Found {
+        let (points, eval) = evaluate(self.g, &x.path);
+        Found {
+            path: x.path.iter().map(|p| p.0).collect(),
+            eval: eval.as_evaluation(),
+            iteration,
+            timing: Some(points),
         }
     }
-}
-
-/// The fittest of `size` individuals drawn with replacement.
-fn tournament<'a>(rng: &mut ChaCha8Rng, pop: &'a [Individual], size: usize) -> &'a Individual {
-    let mut best = rng.random_range(0..pop.len());
-    for _ in 1..size {
-        let k = rng.random_range(0..pop.len());
-        if pop[k].arrival_h < pop[best].arrival_h {
-            best = k;
-        }
-    }
-    &pop[best]
-}
-
-fn found(g: &TimeGraph, x: &Individual, iteration: usize) -> Found {
-    let (points, eval) = evaluate(g, &x.path);
-    Found {
-        path: x.path.iter().map(|p| p.0).collect(),
-        eval: eval.as_evaluation(),
-        iteration,
-        timing: Some(points),
-    }
-}
-
-/// Distinct paths among a population.
-fn distinct(pop: &[Individual]) -> usize {
-    let mut paths: Vec<&[(usize, usize)]> = pop.iter().map(|x| x.path.as_slice()).collect();
-    paths.sort();
-    paths.dedup();
-    paths.len()
 }
 
 impl Ga4 {
@@ -447,153 +288,57 @@ impl Ga4 {
 
     /// Runs on `g` with `seed`.
     pub fn plan(&self, g: &TimeGraph, seed: u64, ctl: &mut RunCtl<'_>) -> Run4 {
-        let p = self.params.clone();
-        let outcome = |best: Option<Found>, status, iterations, last_fates, work| Outcome {
+        let p = &self.params;
+        let mut outcome = Outcome {
             algorithm: "ga",
             variant: self.variant(),
-            best,
-            status,
-            iterations,
-            last_fates,
-            work,
+            best: None,
+            status: Status::Cancelled,
+            iterations: 0,
+            last_fates: Fates::default(),
+            work: 0,
             proven_optimal: false,
         };
-        let none = |status| Run4 {
-            outcome: outcome(None, status, 0, Fates::default(), 0),
-            best: None,
-        };
+        let none = |outcome: Outcome| Run4 { outcome, best: None };
         if ctl.cancelled() {
-            return none(Status::Cancelled);
+            return none(outcome);
         }
         let Some(len_go) = optimal4d::to_go(g, Weight::Length, ctl) else {
-            return none(Status::Cancelled);
+            return none(outcome);
         };
         let time_go = match p.goal_bound {
             GoalBound::Time => match optimal4d::to_go(g, bound_weight(p.goal_bound), ctl) {
                 Some(t) => Some(t),
-                None => return none(Status::Cancelled),
+                None => return none(outcome),
             },
             GoalBound::Length => None,
         };
-        let step_max = if p.step_max == 0 {
-            4 * (g.rows + g.cols)
-        } else {
-            p.step_max
-        };
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut ops = Ops {
+        let space = Time4::new(g, p, time_go.as_ref().unwrap_or(&len_go), &len_go);
+        let run = evolve(space, p, seed, ctl);
+        outcome.status = run.status;
+        outcome.iterations = run.iterations;
+        outcome.last_fates = run.fates;
+        outcome.work = run.work;
+        Run4::finish(g, run.best.map(|(x, it)| (x.path, it)), outcome)
+    }
+}
+
+impl<'g> Time4<'g> {
+    fn new(g: &'g TimeGraph, p: &GaParams, goal_go: &'g ToGo4, len_go: &'g ToGo4) -> Time4<'g> {
+        Time4 {
             g,
-            p: &p,
-            goal_go: time_go.as_ref().unwrap_or(&len_go),
-            len_go: &len_go,
-            used: vec![0; g.n_cells()],
-            pos: vec![0; g.n_cells()],
-            stamp: 0,
+            beta: p.init_beta,
+            goal_bound: p.goal_bound,
+            step_max: if p.step_max == 0 {
+                4 * (g.rows + g.cols)
+            } else {
+                p.step_max
+            },
+            goal_go,
+            len_go,
+            visited: Visited::new(g.n_cells()),
             cand: Vec::with_capacity(3 * g.n_moves),
-        };
-        // The first population.
-        let start = Origin {
-            cell: g.start,
-            level: g.spec.start_level,
-            t: g.spec.depart_h,
-            prev: None,
-            changes: 0,
-            dist: 0.0,
-        };
-        let mut pop: Vec<Individual> = Vec::with_capacity(p.population);
-        let mut walks = 0u64;
-        for _ in 0..p.population {
-            for _ in 0..p.init_tries {
-                walks += 1;
-                ops.clear();
-                ops.mark(g.start);
-                if let Some(rest) = ops.walk(&mut rng, start, Toward::Dest, step_max) {
-                    let mut path = vec![(g.start, g.spec.start_level)];
-                    path.extend(rest);
-                    if let Some(x) = Individual::new(g, path) {
-                        pop.push(x);
-                        break;
-                    }
-                }
-            }
         }
-        if pop.is_empty() {
-            return Run4 {
-                outcome: outcome(None, Status::NoFeasiblePath, 0, Fates::default(), walks),
-                best: None,
-            };
-        }
-        let arrived = pop.len();
-        while pop.len() < p.population {
-            let k = rng.random_range(0..arrived);
-            pop.push(pop[k].clone());
-        }
-        let fates = Fates {
-            arrived: p.population,
-            ..Fates::default()
-        };
-        let mut best: Option<(Individual, usize)> = None;
-        let mut status = Status::Done;
-        let mut iterations = 0;
-        for it in 1..=p.generations {
-            if ctl.cancelled() {
-                status = Status::Cancelled;
-                break;
-            }
-            // Fastest first; the sort is stable, so ties keep their order.
-            pop.sort_by(|a, b| a.arrival_h.total_cmp(&b.arrival_h));
-            let mut next: Vec<Individual> = pop[..p.elite.min(pop.len())].to_vec();
-            while next.len() < p.population {
-                let a = tournament(&mut rng, &pop, p.tournament);
-                let b = tournament(&mut rng, &pop, p.tournament);
-                let (mut c1, mut c2) = if rng.random::<f64>() < p.crossover_rate {
-                    ops.crossover(&mut rng, a, b)
-                } else {
-                    (a.clone(), b.clone())
-                };
-                for c in [&mut c1, &mut c2] {
-                    if rng.random::<f64>() < p.mutation_rate {
-                        ops.mutate(&mut rng, c);
-                    }
-                }
-                next.push(c1);
-                if next.len() < p.population {
-                    next.push(c2);
-                }
-            }
-            pop = next;
-            let gen_best = pop
-                .iter()
-                .enumerate()
-                .min_by(|a, b| a.1.arrival_h.total_cmp(&b.1.arrival_h).then(a.0.cmp(&b.0)))
-                .map(|(_, x)| x);
-            if let Some(x) = gen_best
-                && best.as_ref().is_none_or(|(b, _)| x.arrival_h < b.arrival_h)
-            {
-                best = Some((x.clone(), it));
-            }
-            iterations = it;
-            if ctl.wants_progress() {
-                let gen_found = gen_best.map(|x| found(g, x, it));
-                let best_found = best.as_ref().map(|(x, i)| found(g, x, *i));
-                ctl.report(&Progress {
-                    iteration: it,
-                    total: p.generations,
-                    best: best_found.as_ref(),
-                    iteration_best: gen_found.as_ref(),
-                    fates,
-                    distinct: distinct(&pop),
-                    soil: None,
-                    visits: None,
-                });
-            }
-        }
-        let work = walks + (iterations * p.population) as u64;
-        Run4::finish(
-            g,
-            best.map(|(x, it)| (x.path, it)),
-            outcome(None, status, iterations, fates, work),
-        )
     }
 }
 
@@ -602,6 +347,9 @@ mod tests {
     use super::*;
     use crate::evolve::graph::tests::graph_of;
     use crate::grid::{PlanningGrid, testgrid};
+    use crate::planner::Progress;
+    use crate::planner::ga::Ops;
+    use rand::SeedableRng;
 
     /// A one-level graph over five products of random weather (cells
     /// blocked at random in each), on the endpoints of the first.
@@ -613,25 +361,12 @@ mod tests {
         Some(graph_of(&grids, &[0.0, 1.0, 2.5, 4.0, 40.0]))
     }
 
-    /// Up to `n` arrived walks of the first population's kind.
-    fn walks(ops: &mut Ops<'_>, rng: &mut ChaCha8Rng, n: usize) -> Vec<Individual> {
-        let g = ops.g;
-        let start = Origin {
-            cell: g.start,
-            level: 0,
-            t: 0.0,
-            prev: None,
-            changes: 0,
-            dist: 0.0,
-        };
+    /// Up to `n` feasible walks of the first population's kind.
+    fn walks(ops: &mut Ops<'_, Time4<'_>>, rng: &mut ChaCha8Rng, n: usize) -> Vec<Individual> {
         let mut pop = Vec::new();
         for _ in 0..4 * n {
-            ops.clear();
-            ops.mark(g.start);
-            if let Some(rest) = ops.walk(rng, start, Toward::Dest, 200) {
-                let mut path = vec![(g.start, 0)];
-                path.extend(rest);
-                pop.extend(Individual::new(g, path));
+            if let Some(x) = ops.space.first_walk(rng) {
+                pop.extend(x);
             }
             if pop.len() == n {
                 break;
@@ -660,16 +395,7 @@ mod tests {
                 continue;
             };
             let (time_go, len_go) = bounds(&g);
-            let mut ops = Ops {
-                g: &g,
-                p: &p,
-                goal_go: &time_go,
-                len_go: &len_go,
-                used: vec![0; g.n_cells()],
-                pos: vec![0; g.n_cells()],
-                stamp: 0,
-                cand: Vec::new(),
-            };
+            let mut ops = Ops::new(Time4::new(&g, &p, &time_go, &len_go), &p);
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let pop = walks(&mut ops, &mut rng, 20);
             if pop.len() < 2 {

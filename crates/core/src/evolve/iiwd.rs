@@ -36,12 +36,13 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::graph::TimeGraph;
+use super::moves::{Aim, At4, Move4};
 use super::path::{Plan4, evaluate};
 use crate::evolve::optimal4d::{self, ToGo4, Weight};
 use crate::grid::haversine_km;
 use crate::mission::{GoalBound, GoalMeasure, IiwdParams, Prune, Selection};
 use crate::planner::iwd;
-use crate::planner::walk::roulette;
+use crate::planner::walk::{Fate as WalkFate, roulette};
 use crate::planner::{Fates, Found, Outcome, Progress, RunCtl, Status};
 
 /// The result of a heuristic on the time-dependent graph.
@@ -89,6 +90,20 @@ struct Drop4 {
     /// Soil edges flown, for the global update.
     edges: Vec<usize>,
     fate: Option<Fate>,
+}
+
+impl Drop4 {
+    /// Where the drop is, as the candidate listing reads it.
+    fn at(&self) -> At4 {
+        At4 {
+            cell: self.cell,
+            level: self.level,
+            t: self.t,
+            prev: self.prev_move,
+            changes: self.changes,
+            dist_km: self.dist_km,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -158,10 +173,6 @@ struct Field<'a> {
 }
 
 impl Field<'_> {
-    fn state(&self, cell: usize, l: usize, m: usize) -> usize {
-        (cell * self.g.n_levels() + l) * self.g.n_moves + m
-    }
-
     fn gc(&self, c: usize) -> f64 {
         let (dla, dlo) = self.g.latlon(self.g.dest);
         let (la, lo) = self.g.latlon(c);
@@ -169,86 +180,59 @@ impl Field<'_> {
     }
 
     /// The candidate moves of drop `d` (`visited` its cells) with the
-    /// static part of (15) each, into `cand`; the drop's fate when there
-    /// are none.
-    fn candidates(&self, d: &Drop4, visited: &[bool], cand: &mut Vec<Cand>) -> Option<Fate> {
+    /// static part of (15) each, into `cand` (`moves` the listing's
+    /// scratch); the drop's fate when there are none.
+    fn candidates(
+        &self,
+        d: &Drop4,
+        visited: &[bool],
+        moves: &mut Vec<(Move4, f64)>,
+        cand: &mut Vec<Cand>,
+    ) -> Option<Fate> {
         let (g, p) = (self.g, self.p);
-        let (mut saw_visited, mut saw_range) = (false, false);
+        let at = d.at();
+        let here_go = self.goal_go.map(|tg| g.go_at(tg, &at));
+        let rest = |to: usize, l2: usize, m: usize| {
+            Some(match p.prune {
+                Prune::Exact if to == g.dest => 0.0,
+                Prune::Exact => self.len_go.map_or(0.0, |lg| lg.per_state[g.state(to, l2, m)]),
+                Prune::GreatCircle => self.gc(to),
+                Prune::None => 0.0,
+            })
+        };
+        let weight = |mv: &Move4| {
+            let goal = match (p.goal, here_go, self.goal_go) {
+                (GoalMeasure::Path, Some(h), Some(tg)) => {
+                    goal_along(p.goal_bound, p.goal_beta, h, g.go_after(tg, mv), mv.dt, mv.dist_km)
+                }
+                (GoalMeasure::GreatCircle, _, _) => {
+                    let prog = self.gc(d.cell) - self.gc(mv.to);
+                    (p.goal_beta * (prog / mv.dist_km - 1.0)).exp()
+                }
+                _ => 1.0,
+            };
+            iwd::desirability(p.selection, mv.h_km) * goal
+        };
+        let ex = g.candidates(&at, Aim::dest(g), |c| visited[c], rest, weight, moves);
         cand.clear();
-        let here_go = self.goal_go.map(|tg| match d.prev_move {
-            None => tg.at_start,
-            Some(m) => tg.per_state[self.state(d.cell, d.level, m)],
-        });
-        for m in 0..g.n_moves {
-            if !g.turn_ok(d.prev_move, m) || !g.long_enough(d.cell, m) {
-                continue;
-            }
-            let Some(to) = g.step(d.cell, m) else { continue };
-            if visited[to] {
-                saw_visited = true;
-                continue;
-            }
-            let dist = g.dist_km(d.cell, m);
-            let d2 = d.dist_km + dist;
-            for l2 in g.level_options(d.level) {
-                if d.changes + usize::from(l2 != d.level) > g.spec.max_changes {
-                    continue;
-                }
-                let rest = match p.prune {
-                    Prune::Exact if to == g.dest => 0.0,
-                    Prune::Exact => self.len_go.map_or(0.0, |lg| lg.per_state[self.state(to, l2, m)]),
-                    Prune::GreatCircle => self.gc(to),
-                    Prune::None => 0.0,
-                };
-                if d2 + rest > g.l_max_km {
-                    saw_range = true;
-                    continue;
-                }
-                let Some(t2) = g.arrive(d.level, d.cell, m, l2, d.t) else {
-                    continue;
-                };
-                let dt = (t2 - d.t).max(1e-12);
-                // (17) at the risk of the destination when the move arrives.
-                let h_km = iwd::difficulty(dist, g.risk_at(l2, to, t2));
-                let goal = match (p.goal, here_go, self.goal_go) {
-                    (GoalMeasure::Path, Some(h), Some(tg)) => {
-                        let there = if to == g.dest {
-                            0.0
-                        } else {
-                            tg.per_state[self.state(to, l2, m)]
-                        };
-                        goal_along(p.goal_bound, p.goal_beta, h, there, dt, dist)
-                    }
-                    (GoalMeasure::GreatCircle, _, _) => {
-                        let prog = self.gc(d.cell) - self.gc(to);
-                        (p.goal_beta * (prog / dist - 1.0)).exp()
-                    }
-                    _ => 1.0,
-                };
-                let w = iwd::desirability(p.selection, h_km) * goal;
-                if !(w.is_finite() && w > 0.0) {
-                    continue;
-                }
-                cand.push(Cand {
-                    m,
-                    to,
-                    l2,
-                    t2,
-                    edge: Iiwd4::edge(g, d.level, d.cell, m, l2),
-                    h_km,
-                    ground_kmh: dist / dt,
-                    weight: w,
-                });
-            }
-        }
+        cand.extend(moves.iter().map(|&(mv, w)| Cand {
+            m: mv.m,
+            to: mv.to,
+            l2: mv.l2,
+            t2: mv.t2,
+            edge: Iiwd4::edge(g, d.level, d.cell, mv.m, mv.l2),
+            h_km: mv.h_km,
+            ground_kmh: mv.ground_kmh(),
+            weight: w,
+        }));
         if !cand.is_empty() {
             None
-        } else if saw_visited {
-            Some(Fate::Revisit)
-        } else if saw_range {
-            Some(Fate::Range)
         } else {
-            Some(Fate::DeadEnd)
+            Some(match ex.fate() {
+                WalkFate::Revisit => Fate::Revisit,
+                WalkFate::Range => Fate::Range,
+                _ => Fate::DeadEnd,
+            })
         }
     }
 }
@@ -348,7 +332,7 @@ impl Iiwd4 {
         let mut visited = vec![false; g.n_cells()];
         visited[g.start] = true;
         let mut cand = Vec::new();
-        field.candidates(&self.fresh(g), &visited, &mut cand);
+        field.candidates(&self.fresh(g), &visited, &mut Vec::new(), &mut cand);
         let soil = vec![self.params.soil_init; g.n_levels() * g.n_cells() * g.n_moves * 3];
         let mut w = Vec::new();
         let total = selection_weights(&self.params, &soil, &cand, &mut w);
@@ -379,6 +363,7 @@ impl Iiwd4 {
         let mut drops = vec![fresh.clone(); p.n_iwd];
         let mut visited = vec![vec![false; g.n_cells()]; p.n_iwd];
         let mut cand: Vec<Cand> = Vec::new();
+        let mut moves: Vec<(Move4, f64)> = Vec::new();
         let mut probs: Vec<f64> = Vec::new();
         let mut best_t = vec![f64::INFINITY; p.n_iwd];
         // (arrival, path, iteration) of the best drop so far.
@@ -403,7 +388,7 @@ impl Iiwd4 {
                         continue;
                     }
                     flowing = true;
-                    if let Some(fate) = field.candidates(&drops[k], &visited[k], &mut cand) {
+                    if let Some(fate) = field.candidates(&drops[k], &visited[k], &mut moves, &mut cand) {
                         drops[k].fate = Some(fate);
                         continue;
                     }

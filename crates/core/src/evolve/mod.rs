@@ -20,6 +20,7 @@ pub mod build;
 pub mod ga;
 pub mod graph;
 pub mod iiwd;
+pub mod moves;
 pub mod optimal4d;
 pub mod path;
 pub mod planners;

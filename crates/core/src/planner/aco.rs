@@ -20,11 +20,21 @@
 //! (there is no local update), so the order they walk in does not matter
 //! beyond the random draws. The defaults give ACO IIWD's budget: 50 walkers
 //! and 500 iterations.
+//!
+//! The loop (the ants of an iteration, evaporation, the deposit, the
+//! bounds) is written once here ([`colony`]) over a graph abstraction
+//! ([`AntGraph`]: one ant's walk with the candidate moves and the static part
+//! eta^beta * goal of each, the pheromone edges, T_lb); the frozen grid
+//! ([`Grid2`]) is one such graph, the time-dependent graph of evolving
+//! weather and flight levels ([`crate::evolve::aco`]) another.
+
+use std::collections::hash_map::DefaultHasher;
+use std::hash::{Hash, Hasher};
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::walk::{self, Fate, Moves, VisitCounts, Walked, Walker};
+use super::walk::{self, Fate, Moves, VisitCounts, Walker};
 use super::{Fates, Found, Outcome, Planner, Progress, RunCtl, Status};
 use crate::grid::PlanningGrid;
 use crate::mission::{AcoParams, Deposit, GoalMeasure};
@@ -66,121 +76,250 @@ pub(crate) fn eta(h_km: f64, ground_kmh: f64) -> f64 {
     ground_kmh / h_km
 }
 
-impl Planner for Aco {
-    fn name(&self) -> &'static str {
-        "aco"
-    }
+/// `x^e`, exact for the default exponent 1 (alpha of tau, beta of eta).
+#[inline]
+pub(crate) fn pow(x: f64, e: f64) -> f64 {
+    if e == 1.0 { x } else { x.powf(e) }
+}
 
-    fn plan(&mut self, grid: &PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
-        let p = self.params.clone();
-        let n = grid.n_moves();
-        let n_edges = grid.n_cells() * n;
-        let lb = super::bounds::lower_bounds(grid);
-        let t_lb = lb.time_h.at_start;
-        let moves = Moves::with_bounds(grid, lb.dist_km);
-        // The static part of the probability: eta^beta * goal, per edge.
-        let mut fixed = walk::goal_terms(grid, p.goal_beta, p.goal, moves.length_to_go());
-        for cell in 0..grid.n_cells() {
-            for m in 0..n {
-                if let Some(e) = grid.edge(cell, m) {
-                    let eta = eta(e.h_km, e.ground_kmh);
-                    fixed[cell * n + m] *= if p.beta == 1.0 { eta } else { eta.powf(p.beta) };
+/// One ant's walk from the start.
+#[derive(Debug, Clone)]
+pub(crate) struct Ant<N> {
+    /// Points from the start (to the destination when it arrived).
+    pub path: Vec<N>,
+    /// The pheromone edge of each move.
+    pub edges: Vec<usize>,
+    /// What ants are ranked by: the flight time, or the arrival time on a
+    /// graph with a clock.
+    pub rank: f64,
+    /// The flight time T of the deposit q * T_lb / T (hours).
+    pub time_h: f64,
+    pub fate: Fate,
+}
+
+/// What the ant system needs of the graph it runs on.
+pub(crate) trait AntGraph {
+    /// A point of a path: a cell, or a (cell, level).
+    type Node: Copy + Hash;
+    fn n_cells(&self) -> usize;
+    fn cell(&self, n: Self::Node) -> usize;
+    /// The number of pheromone edges.
+    fn n_edges(&self) -> usize;
+    /// T_lb of the deposit: a lower bound on the flight time (hours).
+    fn t_lb(&self) -> f64;
+    /// One ant's walk from the start in at most Step_max moves, each move
+    /// drawn with probability proportional to tau^alpha (`tau_pow(edge)`)
+    /// times the move's eta^beta times its goal term.
+    fn ant(&mut self, rng: &mut ChaCha8Rng, tau_pow: impl Fn(usize) -> f64) -> Ant<Self::Node>;
+    /// The result of a path found at `iteration`.
+    fn found(&self, path: &[Self::Node], iteration: usize) -> Found;
+}
+
+/// How an ACO run ended: the best ant and the iteration that found it, and
+/// the rest of an [`Outcome`].
+pub(crate) struct AcoRun<N> {
+    pub best: Option<(Ant<N>, usize)>,
+    pub status: Status,
+    pub iterations: usize,
+    pub last_fates: Fates,
+    pub work: u64,
+}
+
+/// The MAX-MIN ant system on graph `space` with `seed` (the module's text),
+/// reporting each iteration to `ctl`.
+pub(crate) fn colony<S: AntGraph>(mut space: S, p: &AcoParams, seed: u64, ctl: &mut RunCtl<'_>) -> AcoRun<S::Node> {
+    let t_lb = space.t_lb();
+    let mut tau = vec![p.tau_init.clamp(p.tau_min, p.tau_max); space.n_edges()];
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut counts = ctl.wants_progress().then(|| VisitCounts::new(space.n_cells()));
+    let mut cells = Vec::new();
+    let mut run = AcoRun {
+        best: None,
+        status: Status::Done,
+        iterations: 0,
+        last_fates: Fates::default(),
+        work: 0,
+    };
+    for it in 1..=p.iterations {
+        if ctl.cancelled() {
+            run.status = Status::Cancelled;
+            break;
+        }
+        let mut fates = Fates::default();
+        let mut ib: Option<Ant<S::Node>> = None;
+        let mut hashes = Vec::new();
+        if let Some(v) = counts.as_mut() {
+            v.clear();
+        }
+        for _ in 0..p.n_ants {
+            let w = {
+                let tau = &tau;
+                space.ant(&mut rng, |e| pow(tau[e], p.alpha))
+            };
+            fates.add(w.fate);
+            if let Some(v) = counts.as_mut() {
+                cells.clear();
+                cells.extend(w.path.iter().map(|&n| space.cell(n)));
+                v.add_path(&cells);
+            }
+            if w.fate == Fate::Arrived {
+                let mut h = DefaultHasher::new();
+                w.path.hash(&mut h);
+                hashes.push(h.finish());
+                if ib.as_ref().is_none_or(|b| w.rank < b.rank) {
+                    ib = Some(w);
                 }
             }
         }
-        let mut tau = vec![p.tau_init.clamp(p.tau_min, p.tau_max); n_edges];
-        let step_max = walk::step_max(grid, p.step_max);
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut walker = Walker::new(grid);
-        let mut counts = ctl.wants_progress().then(|| VisitCounts::new(grid.n_cells()));
-        let mut best: Option<Found> = None;
-        let mut best_walk: Option<Walked> = None;
-        let mut status = Status::Done;
-        let mut iterations = 0;
-        let mut last_fates = Fates::default();
-        for it in 1..=p.iterations {
-            if ctl.cancelled() {
-                status = Status::Cancelled;
-                break;
+        if let Some(w) = &ib
+            && run.best.as_ref().is_none_or(|(b, _)| w.rank < b.rank)
+        {
+            run.best = Some((w.clone(), it));
+        }
+        // Evaporation, then the best ant's deposit, then the bounds.
+        let keep = 1.0 - p.rho;
+        for t in tau.iter_mut() {
+            *t *= keep;
+        }
+        let depositor = match p.deposit {
+            Deposit::IterationBest => ib.as_ref(),
+            Deposit::BestSoFar => run.best.as_ref().map(|b| &b.0),
+        };
+        if let Some(w) = depositor {
+            let amount = p.q * t_lb / w.time_h;
+            for &e in &w.edges {
+                tau[e] += amount;
             }
-            let mut fates = Fates::default();
-            let mut ib: Option<Walked> = None;
-            let mut hashes = Vec::new();
-            if let Some(v) = counts.as_mut() {
-                v.clear();
-            }
-            for _ in 0..p.n_ants {
-                let w = {
-                    let tau = &tau;
-                    let fixed = &fixed;
-                    walker.random_walk(grid, &moves, step_max, &mut rng, |cell, s| {
-                        let ei = cell * n + s.m;
-                        let t = if p.alpha == 1.0 { tau[ei] } else { tau[ei].powf(p.alpha) };
-                        t * fixed[ei]
-                    })
-                };
-                fates.add(w.fate);
-                if let Some(v) = counts.as_mut() {
-                    v.add_path(&w.path);
-                }
-                if w.fate == Fate::Arrived {
-                    hashes.push(walk::path_hash(&w.path));
-                    if ib.as_ref().is_none_or(|b| w.time_h < b.time_h) {
-                        ib = Some(w);
-                    }
-                }
-            }
-            let distinct = walk::count_distinct(hashes);
-            let it_best = ib.as_ref().map(|w| Found {
-                timing: None,
-                path: w.path.clone(),
-                eval: grid.evaluate(&w.path),
-                iteration: it,
-            });
-            if let (Some(f), Some(w)) = (&it_best, &ib)
-                && super::keep_if_faster(&mut best, f)
-            {
-                best_walk = Some(w.clone());
-            }
-            // Evaporation, then the best ant's deposit, then the bounds.
-            let keep = 1.0 - p.rho;
-            for t in tau.iter_mut() {
-                *t *= keep;
-            }
-            let depositor = match p.deposit {
-                Deposit::IterationBest => ib.as_ref(),
-                Deposit::BestSoFar => best_walk.as_ref(),
-            };
-            if let Some(w) = depositor {
-                let amount = p.q * t_lb / w.time_h;
-                for (k, &m) in w.moves.iter().enumerate() {
-                    tau[w.path[k] * n + m] += amount;
-                }
-            }
-            for t in tau.iter_mut() {
-                *t = t.clamp(p.tau_min, p.tau_max);
-            }
-            iterations = it;
-            last_fates = fates;
+        }
+        for t in tau.iter_mut() {
+            *t = t.clamp(p.tau_min, p.tau_max);
+        }
+        run.iterations = it;
+        run.last_fates = fates;
+        if ctl.wants_progress() {
+            let it_best = ib.as_ref().map(|w| space.found(&w.path, it));
+            let best = run.best.as_ref().map(|(w, i)| space.found(&w.path, *i));
             ctl.report(&Progress {
                 iteration: it,
                 total: p.iterations,
                 best: best.as_ref(),
                 iteration_best: it_best.as_ref(),
                 fates,
-                distinct,
+                distinct: walk::count_distinct(hashes),
                 soil: None,
                 visits: counts.as_ref().map(VisitCounts::as_slice),
             });
         }
+    }
+    run.work = (run.iterations * p.n_ants) as u64;
+    run
+}
+
+/// The frozen grid as an ant system's graph: pheromone on the directed
+/// edges, ants over IIWD's candidate set ([`super::walk`]), the static part
+/// of each edge's probability computed once.
+struct Grid2<'g> {
+    grid: &'g PlanningGrid,
+    moves: Moves,
+    /// eta^beta * goal per edge.
+    fixed: Vec<f64>,
+    t_lb: f64,
+    step_max: usize,
+    walker: Walker,
+}
+
+impl<'g> Grid2<'g> {
+    fn new(grid: &'g PlanningGrid, p: &AcoParams) -> Grid2<'g> {
+        let n = grid.n_moves();
+        let lb = super::bounds::lower_bounds(grid);
+        let moves = Moves::with_bounds(grid, lb.dist_km);
+        let mut fixed = walk::goal_terms(grid, p.goal_beta, p.goal, moves.length_to_go());
+        for cell in 0..grid.n_cells() {
+            for m in 0..n {
+                if let Some(e) = grid.edge(cell, m) {
+                    fixed[cell * n + m] *= pow(eta(e.h_km, e.ground_kmh), p.beta);
+                }
+            }
+        }
+        Grid2 {
+            grid,
+            moves,
+            fixed,
+            t_lb: lb.time_h.at_start,
+            step_max: walk::step_max(grid, p.step_max),
+            walker: Walker::new(grid),
+        }
+    }
+}
+
+impl AntGraph for Grid2<'_> {
+    type Node = usize;
+
+    fn n_cells(&self) -> usize {
+        self.grid.n_cells()
+    }
+
+    fn cell(&self, n: usize) -> usize {
+        n
+    }
+
+    fn n_edges(&self) -> usize {
+        self.grid.n_cells() * self.grid.n_moves()
+    }
+
+    fn t_lb(&self) -> f64 {
+        self.t_lb
+    }
+
+    fn ant(&mut self, rng: &mut ChaCha8Rng, tau_pow: impl Fn(usize) -> f64) -> Ant<usize> {
+        let (n, fixed) = (self.grid.n_moves(), &self.fixed);
+        let w = self
+            .walker
+            .random_walk(self.grid, &self.moves, self.step_max, rng, |cell, s| {
+                let ei = cell * n + s.m;
+                tau_pow(ei) * fixed[ei]
+            });
+        Ant {
+            edges: w.moves.iter().enumerate().map(|(k, &m)| w.path[k] * n + m).collect(),
+            path: w.path,
+            rank: w.time_h,
+            time_h: w.time_h,
+            fate: w.fate,
+        }
+    }
+
+    fn found(&self, path: &[usize], iteration: usize) -> Found {
+        Found {
+            timing: None,
+            path: path.to_vec(),
+            eval: self.grid.evaluate(path),
+            iteration,
+        }
+    }
+}
+
+impl Planner for Aco {
+    fn name(&self) -> &'static str {
+        "aco"
+    }
+
+    fn plan(&mut self, grid: &PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
+        let space = Grid2::new(grid, &self.params);
+        let run = colony(space, &self.params, seed, ctl);
+        let best = run.best.map(|(w, it)| Found {
+            timing: None,
+            eval: grid.evaluate(&w.path),
+            path: w.path,
+            iteration: it,
+        });
         Outcome {
             algorithm: "aco",
             variant: self.variant(),
-            status: status.or_no_path(&best),
+            status: run.status.or_no_path(&best),
             best,
-            iterations,
-            last_fates,
-            work: (iterations * p.n_ants) as u64,
+            iterations: run.iterations,
+            last_fates: run.last_fates,
+            work: run.work,
             proven_optimal: false,
         }
     }

@@ -28,6 +28,16 @@
 //!
 //! One generation is one iteration; the defaults give GA IIWD's budget (50
 //! individuals, 500 generations).
+//!
+//! The loop, selection, crossover and the choice of the stretch a mutation
+//! re-routes are written once here ([`evolve`]), over a graph abstraction
+//! ([`GaGraph`]: its walks, its turn limit, what makes a path an
+//! individual); the frozen grid ([`Grid2`]) is one such graph, the
+//! time-dependent graph of evolving weather and flight levels
+//! ([`crate::evolve::ga`]) another.
+
+use std::collections::hash_map::DefaultHasher;
+use std::hash::{Hash, Hasher};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -59,7 +69,60 @@ impl Ga {
     }
 }
 
-/// One feasible path.
+/// A feasible path a GA evolves: its points, the moves between them and
+/// its fitness.
+pub(crate) trait Genome: Clone {
+    /// A point of a path: a cell, or a (cell, level).
+    type Node: Copy + PartialEq + Hash;
+    fn nodes(&self) -> &[Self::Node];
+    /// moves()[k] leads from nodes()[k] to nodes()[k + 1].
+    fn moves(&self) -> &[usize];
+    /// The path's flight time (hours; less is fitter).
+    fn time_h(&self) -> f64;
+}
+
+/// What the GA needs of the graph it evolves paths on.
+pub(crate) trait GaGraph {
+    type Ind: Genome;
+    fn n_cells(&self) -> usize;
+    /// The cell of a point (a path passes each cell once).
+    fn cell(&self, n: <Self::Ind as Genome>::Node) -> usize;
+    /// Whether move `m` may follow `m_in` (C2).
+    fn turn_ok(&self, m_in: Option<usize>, m: usize) -> bool;
+    /// One walk of the first population from the start: `None` when it
+    /// did not arrive, `Some(None)` when it arrived but is no individual.
+    fn first_walk(&mut self, rng: &mut ChaCha8Rng) -> Option<Option<Self::Ind>>;
+    /// The individual of a path and its moves, when it is feasible.
+    fn individual(&self, path: Vec<<Self::Ind as Genome>::Node>, moves: Vec<usize>) -> Option<Self::Ind>;
+    /// A random walk from point `i` of `x` to its point `j` over cells not
+    /// in `used` (marking the cells it passes), in at most `steps` moves,
+    /// drawn toward point `j`: the points after `i` up to `j` and the moves
+    /// to them, or `None` when it does not arrive.
+    #[allow(clippy::type_complexity)]
+    fn reroute(
+        &mut self,
+        rng: &mut ChaCha8Rng,
+        x: &Self::Ind,
+        i: usize,
+        j: usize,
+        used: &mut Visited,
+        steps: usize,
+    ) -> Option<(Vec<<Self::Ind as Genome>::Node>, Vec<usize>)>;
+    /// The result of an individual found at `iteration`.
+    fn found(&self, x: &Self::Ind, iteration: usize) -> Found;
+}
+
+/// How a GA run ended: its best individual and the iteration that found
+/// it, and the rest of an [`Outcome`].
+pub(crate) struct GaRun<I> {
+    pub best: Option<(I, usize)>,
+    pub status: Status,
+    pub iterations: usize,
+    pub fates: Fates,
+    pub work: u64,
+}
+
+/// One feasible path on the frozen grid.
 #[derive(Debug, Clone, PartialEq)]
 struct Individual {
     path: Vec<usize>,
@@ -89,109 +152,96 @@ impl Individual {
     }
 }
 
-/// Scratch space of the operators.
-struct Ops<'g> {
+impl Genome for Individual {
+    type Node = usize;
+    fn nodes(&self) -> &[usize] {
+        &self.path
+    }
+    fn moves(&self) -> &[usize] {
+        &self.moves
+    }
+    fn time_h(&self) -> f64 {
+        self.time_h
+    }
+}
+
+/// The frozen grid as a GA's graph: walks over IIWD's candidate set
+/// ([`super::walk`]) drawn by goal / h, re-routings toward a point by the
+/// great-circle decrease per km over h.
+struct Grid2<'g> {
     grid: &'g PlanningGrid,
-    p: &'g GaParams,
-    /// Position + 1 of each cell in the second parent (stamped).
-    pos: Vec<u32>,
-    pos_stamp: Vec<u32>,
-    stamp: u32,
-    used: Visited,
+    moves: Moves,
+    /// The goal term per edge (`init_beta`, along the least length to go).
+    goal: Vec<f64>,
+    beta: f64,
+    step_max: usize,
+    walker: Walker,
     cand: Vec<Step>,
     weights: Vec<f64>,
 }
 
-impl<'g> Ops<'g> {
-    fn new(grid: &'g PlanningGrid, p: &'g GaParams) -> Ops<'g> {
-        Ops {
+impl<'g> Grid2<'g> {
+    fn new(grid: &'g PlanningGrid, p: &GaParams) -> Grid2<'g> {
+        let moves = Moves::new(grid);
+        let goal = walk::goal_terms(grid, p.init_beta, GoalMeasure::Path, moves.length_to_go());
+        Grid2 {
             grid,
-            p,
-            pos: vec![0; grid.n_cells()],
-            pos_stamp: vec![0; grid.n_cells()],
-            stamp: 0,
-            used: Visited::new(grid.n_cells()),
+            moves,
+            goal,
+            beta: p.init_beta,
+            step_max: walk::step_max(grid, p.step_max),
+            walker: Walker::new(grid),
             cand: Vec::with_capacity(grid.n_moves()),
             weights: Vec::with_capacity(grid.n_moves()),
         }
     }
+}
 
-    /// `a` up to its cell `i`, then `b` after its cell `j` (the same cell).
-    fn splice(&mut self, a: &Individual, i: usize, b: &Individual, j: usize) -> Option<Individual> {
-        let g = self.grid;
-        if !g.turn_ok(Some(a.moves[i - 1]), b.moves[j]) {
-            return None;
-        }
-        self.used.clear();
-        for &c in &a.path[..=i] {
-            self.used.insert(c);
-        }
-        if b.path[j + 1..].iter().any(|&c| self.used.contains(c)) {
-            return None;
-        }
-        let mut path = a.path[..=i].to_vec();
-        path.extend_from_slice(&b.path[j + 1..]);
-        let mut moves = a.moves[..i].to_vec();
-        moves.extend_from_slice(&b.moves[j..]);
-        Individual::new(g, path, moves)
+impl GaGraph for Grid2<'_> {
+    type Ind = Individual;
+
+    fn n_cells(&self) -> usize {
+        self.grid.n_cells()
     }
 
-    /// Two children of `a` and `b` (copies when no junction works).
-    fn crossover(&mut self, rng: &mut ChaCha8Rng, a: &Individual, b: &Individual) -> (Individual, Individual) {
-        self.stamp = self.stamp.wrapping_add(1);
-        if self.stamp == 0 {
-            self.pos_stamp.fill(0);
-            self.stamp = 1;
-        }
-        let last_b = b.path.len() - 1;
-        for (j, &c) in b.path.iter().enumerate().take(last_b).skip(1) {
-            self.pos[c] = j as u32;
-            self.pos_stamp[c] = self.stamp;
-        }
-        let last_a = a.path.len() - 1;
-        let shared: Vec<(usize, usize)> = (1..last_a)
-            .filter(|&i| self.pos_stamp[a.path[i]] == self.stamp)
-            .map(|i| (i, self.pos[a.path[i]] as usize))
-            .collect();
-        let child = |ops: &mut Self, rng: &mut ChaCha8Rng, first: &Individual, second: &Individual, flip: bool| {
-            for _ in 0..CROSSOVER_TRIES.min(shared.len()) {
-                let (i, j) = shared[rng.random_range(0..shared.len())];
-                let (i, j) = if flip { (j, i) } else { (i, j) };
-                if let Some(c) = ops.splice(first, i, second, j) {
-                    return c;
-                }
-            }
-            first.clone()
-        };
-        let c1 = child(self, rng, a, b, false);
-        let c2 = child(self, rng, b, a, true);
-        (c1, c2)
+    fn cell(&self, n: usize) -> usize {
+        n
     }
 
-    /// Re-routes a stretch of `x` by a random walk between its ends; leaves
-    /// `x` unchanged when the walk fails.
-    fn mutate(&mut self, rng: &mut ChaCha8Rng, x: &mut Individual) {
+    fn turn_ok(&self, m_in: Option<usize>, m: usize) -> bool {
+        self.grid.turn_ok(m_in, m)
+    }
+
+    fn first_walk(&mut self, rng: &mut ChaCha8Rng) -> Option<Option<Individual>> {
+        let (grid, n, goal) = (self.grid, self.grid.n_moves(), &self.goal);
+        let w = self.walker.random_walk(grid, &self.moves, self.step_max, rng, |c, s| {
+            goal[c * n + s.m] / s.edge.h_km
+        });
+        (w.fate == Fate::Arrived).then(|| Individual::new(grid, w.path, w.moves))
+    }
+
+    fn individual(&self, path: Vec<usize>, moves: Vec<usize>) -> Option<Individual> {
+        Individual::new(self.grid, path, moves)
+    }
+
+    fn reroute(
+        &mut self,
+        rng: &mut ChaCha8Rng,
+        x: &Individual,
+        i: usize,
+        j: usize,
+        used: &mut Visited,
+        steps: usize,
+    ) -> Option<(Vec<usize>, Vec<usize>)> {
         let g = self.grid;
-        let len = x.path.len();
-        if len < 3 {
-            return;
-        }
-        let i = rng.random_range(0..len - 2);
-        let k = rng.random_range(2..=self.p.segment_max.max(2));
-        let j = (i + k).min(len - 1);
         let target = x.path[j];
-        let out_move = (j + 1 < len).then(|| x.moves[j]);
-        self.used.clear();
-        for &c in x.path[..=i].iter().chain(&x.path[j + 1..]) {
-            self.used.insert(c);
-        }
+        let out_move = (j + 1 < x.path.len()).then(|| x.moves[j]);
         let (tla, tlo) = g.latlon(target);
-        let beta = self.p.init_beta;
         let mut cur = x.path[i];
         let mut prev = (i > 0).then(|| x.moves[i - 1]);
         let mut seg = Vec::new();
         let mut seg_moves = Vec::new();
-        for _ in 0..2 * (j - i) + 4 {
+        for _ in 0..steps {
             self.cand.clear();
             self.weights.clear();
             let mut total = 0.0;
@@ -207,18 +257,18 @@ impl<'g> Ops<'g> {
                     if out_move.is_some_and(|o| !g.turn_ok(Some(m), o)) {
                         continue;
                     }
-                } else if self.used.contains(to) {
+                } else if used.contains(to) {
                     continue;
                 }
                 let (la2, lo2) = g.latlon(to);
                 let progress = ((here - haversine_km(la2, lo2, tla, tlo)) / e.dist_km).min(1.0);
-                let w = (beta * (progress - 1.0)).exp() / e.h_km;
+                let w = (self.beta * (progress - 1.0)).exp() / e.h_km;
                 total += w;
                 self.cand.push(Step { m, edge: e });
                 self.weights.push(w);
             }
             if self.cand.is_empty() {
-                return;
+                return None;
             }
             let pick = if total > 0.0 {
                 roulette(rng, self.weights.iter().copied(), total, self.cand.len())
@@ -228,37 +278,22 @@ impl<'g> Ops<'g> {
             let s = self.cand[pick];
             cur = s.edge.to as usize;
             prev = Some(s.m);
+            seg.push(cur);
             seg_moves.push(s.m);
             if cur == target {
-                let mut path = x.path[..=i].to_vec();
-                path.extend_from_slice(&seg);
-                path.extend_from_slice(&x.path[j..]);
-                let mut moves = x.moves[..i].to_vec();
-                moves.extend_from_slice(&seg_moves);
-                moves.extend_from_slice(&x.moves[j..]);
-                if let Some(y) = Individual::new(g, path, moves) {
-                    *x = y;
-                }
-                return;
+                return Some((seg, seg_moves));
             }
-            seg.push(cur);
-            self.used.insert(cur);
+            used.insert(cur);
         }
+        None
+    }
+
+    fn found(&self, x: &Individual, iteration: usize) -> Found {
+        found(self.grid, x, iteration)
     }
 }
 
-/// The fittest of `size` individuals drawn with replacement.
-fn tournament<'a>(rng: &mut ChaCha8Rng, pop: &'a [Individual], size: usize) -> &'a Individual {
-    let mut best = rng.random_range(0..pop.len());
-    for _ in 1..size {
-        let k = rng.random_range(0..pop.len());
-        if pop[k].time_h < pop[best].time_h {
-            best = k;
-        }
-    }
-    &pop[best]
-}
-
+/// The result of an individual on `grid`.
 fn found(grid: &PlanningGrid, x: &Individual, iteration: usize) -> Found {
     Found {
         timing: None,
@@ -268,113 +303,258 @@ fn found(grid: &PlanningGrid, x: &Individual, iteration: usize) -> Found {
     }
 }
 
+/// The operators over a graph, with their scratch space.
+pub(crate) struct Ops<'p, S> {
+    pub space: S,
+    p: &'p GaParams,
+    /// Position of each cell in the second parent (crossover).
+    pos: Vec<u32>,
+    in_b: Visited,
+    used: Visited,
+}
+
+impl<'p, S: GaGraph> Ops<'p, S> {
+    pub(crate) fn new(space: S, p: &'p GaParams) -> Ops<'p, S> {
+        let n = space.n_cells();
+        Ops {
+            space,
+            p,
+            pos: vec![0; n],
+            in_b: Visited::new(n),
+            used: Visited::new(n),
+        }
+    }
+
+    /// `a` up to its point `i`, then `b` after its point `j` (the same
+    /// point), when the turn at the junction honours C2, no cell repeats
+    /// and the graph takes the child as an individual.
+    fn splice(&mut self, a: &S::Ind, i: usize, b: &S::Ind, j: usize) -> Option<S::Ind> {
+        let s = &self.space;
+        if !s.turn_ok(Some(a.moves()[i - 1]), b.moves()[j]) {
+            return None;
+        }
+        self.used.clear();
+        for &n in &a.nodes()[..=i] {
+            self.used.insert(s.cell(n));
+        }
+        if b.nodes()[j + 1..].iter().any(|&n| self.used.contains(s.cell(n))) {
+            return None;
+        }
+        let mut path = a.nodes()[..=i].to_vec();
+        path.extend_from_slice(&b.nodes()[j + 1..]);
+        let mut moves = a.moves()[..i].to_vec();
+        moves.extend_from_slice(&b.moves()[j..]);
+        s.individual(path, moves)
+    }
+
+    /// Two children of `a` and `b` (copies when no junction works).
+    pub(crate) fn crossover(&mut self, rng: &mut ChaCha8Rng, a: &S::Ind, b: &S::Ind) -> (S::Ind, S::Ind) {
+        // Points both pass through, inner to both paths: (index in a, in b).
+        self.in_b.clear();
+        let (na, nb) = (a.nodes(), b.nodes());
+        for (j, &n) in nb.iter().enumerate().take(nb.len() - 1).skip(1) {
+            let c = self.space.cell(n);
+            self.in_b.insert(c);
+            self.pos[c] = j as u32;
+        }
+        let shared: Vec<(usize, usize)> = (1..na.len() - 1)
+            .filter(|&i| self.in_b.contains(self.space.cell(na[i])))
+            .map(|i| (i, self.pos[self.space.cell(na[i])] as usize))
+            .filter(|&(i, j)| na[i] == nb[j])
+            .collect();
+        let child = |ops: &mut Self, rng: &mut ChaCha8Rng, first: &S::Ind, second: &S::Ind, flip: bool| {
+            for _ in 0..CROSSOVER_TRIES.min(shared.len()) {
+                let (i, j) = shared[rng.random_range(0..shared.len())];
+                let (i, j) = if flip { (j, i) } else { (i, j) };
+                if let Some(c) = ops.splice(first, i, second, j) {
+                    return c;
+                }
+            }
+            first.clone()
+        };
+        let c1 = child(self, rng, a, b, false);
+        let c2 = child(self, rng, b, a, true);
+        (c1, c2)
+    }
+
+    /// Re-routes a stretch of at most `segment_max` moves of `x` by a random
+    /// walk between its ends that avoids the rest of the path; leaves `x`
+    /// unchanged when the walk fails or the graph does not take the child.
+    pub(crate) fn mutate(&mut self, rng: &mut ChaCha8Rng, x: &mut S::Ind) {
+        let len = x.nodes().len();
+        if len < 3 {
+            return;
+        }
+        let i = rng.random_range(0..len - 2);
+        let k = rng.random_range(2..=self.p.segment_max.max(2));
+        let j = (i + k).min(len - 1);
+        self.used.clear();
+        for &n in x.nodes()[..=i].iter().chain(&x.nodes()[j + 1..]) {
+            self.used.insert(self.space.cell(n));
+        }
+        let Some((seg, seg_moves)) = self.space.reroute(rng, x, i, j, &mut self.used, 2 * (j - i) + 4) else {
+            return;
+        };
+        let mut path = x.nodes()[..=i].to_vec();
+        path.extend_from_slice(&seg);
+        path.extend_from_slice(&x.nodes()[j + 1..]);
+        let mut moves = x.moves()[..i].to_vec();
+        moves.extend_from_slice(&seg_moves);
+        moves.extend_from_slice(&x.moves()[j..]);
+        if let Some(y) = self.space.individual(path, moves) {
+            *x = y;
+        }
+    }
+}
+
+/// The fittest of `size` individuals drawn with replacement.
+fn tournament<'a, I: Genome>(rng: &mut ChaCha8Rng, pop: &'a [I], size: usize) -> &'a I {
+    let mut best = rng.random_range(0..pop.len());
+    for _ in 1..size {
+        let k = rng.random_range(0..pop.len());
+        if pop[k].time_h() < pop[best].time_h() {
+            best = k;
+        }
+    }
+    &pop[best]
+}
+
+/// Distinct paths among a population.
+fn distinct<I: Genome>(pop: &[I]) -> usize {
+    walk::count_distinct(
+        pop.iter()
+            .map(|x| {
+                let mut h = DefaultHasher::new();
+                x.nodes().hash(&mut h);
+                h.finish()
+            })
+            .collect(),
+    )
+}
+
+/// The GA on graph `space` with `seed`: the first population, then
+/// `generations` generations of elitism, tournaments, crossover and
+/// mutation (the module's text), reporting each to `ctl`.
+pub(crate) fn evolve<S: GaGraph>(space: S, p: &GaParams, seed: u64, ctl: &mut RunCtl<'_>) -> GaRun<S::Ind> {
+    let mut ops = Ops::new(space, p);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut run = GaRun {
+        best: None,
+        status: Status::Done,
+        iterations: 0,
+        fates: Fates::default(),
+        work: 0,
+    };
+    // The first population.
+    let mut pop: Vec<S::Ind> = Vec::with_capacity(p.population);
+    let mut walks = 0u64;
+    for _ in 0..p.population {
+        for _ in 0..p.init_tries {
+            walks += 1;
+            if let Some(x) = ops.space.first_walk(&mut rng) {
+                pop.extend(x);
+                break;
+            }
+        }
+    }
+    if pop.is_empty() {
+        run.status = Status::NoFeasiblePath;
+        run.work = walks;
+        return run;
+    }
+    let arrived = pop.len();
+    while pop.len() < p.population {
+        let k = rng.random_range(0..arrived);
+        pop.push(pop[k].clone());
+    }
+    run.fates = Fates {
+        arrived: p.population,
+        ..Fates::default()
+    };
+    for it in 1..=p.generations {
+        if ctl.cancelled() {
+            run.status = Status::Cancelled;
+            break;
+        }
+        // Fastest first; the sort is stable, so ties keep their order.
+        pop.sort_by(|a, b| a.time_h().total_cmp(&b.time_h()));
+        let mut next: Vec<S::Ind> = pop[..p.elite.min(pop.len())].to_vec();
+        while next.len() < p.population {
+            let a = tournament(&mut rng, &pop, p.tournament);
+            let b = tournament(&mut rng, &pop, p.tournament);
+            let (mut c1, mut c2) = if rng.random::<f64>() < p.crossover_rate {
+                ops.crossover(&mut rng, a, b)
+            } else {
+                (a.clone(), b.clone())
+            };
+            for c in [&mut c1, &mut c2] {
+                if rng.random::<f64>() < p.mutation_rate {
+                    ops.mutate(&mut rng, c);
+                }
+            }
+            next.push(c1);
+            if next.len() < p.population {
+                next.push(c2);
+            }
+        }
+        pop = next;
+        let gen_best = pop
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.time_h().total_cmp(&b.1.time_h()).then(a.0.cmp(&b.0)))
+            .map(|(_, x)| x);
+        if let Some(x) = gen_best
+            && run.best.as_ref().is_none_or(|(b, _)| x.time_h() < b.time_h())
+        {
+            run.best = Some((x.clone(), it));
+        }
+        run.iterations = it;
+        if ctl.wants_progress() {
+            let gen_found = gen_best.map(|x| ops.space.found(x, it));
+            let best_found = run.best.as_ref().map(|(x, i)| ops.space.found(x, *i));
+            ctl.report(&Progress {
+                iteration: it,
+                total: p.generations,
+                best: best_found.as_ref(),
+                iteration_best: gen_found.as_ref(),
+                fates: run.fates,
+                distinct: distinct(&pop),
+                soil: None,
+                visits: None,
+            });
+        }
+    }
+    run.work = walks + (run.iterations * p.population) as u64;
+    run
+}
+
 impl Planner for Ga {
     fn name(&self) -> &'static str {
         "ga"
     }
 
     fn plan(&mut self, grid: &PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
-        let p = self.params.clone();
-        let n = grid.n_moves();
-        let moves = Moves::new(grid);
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let outcome = |best: Option<Found>, status, iterations, last_fates, work| Outcome {
+        let mut outcome = Outcome {
             algorithm: "ga",
             variant: self.variant(),
-            best,
-            status,
-            iterations,
-            last_fates,
-            work,
+            best: None,
+            status: Status::Cancelled,
+            iterations: 0,
+            last_fates: Fates::default(),
+            work: 0,
             proven_optimal: false,
         };
         if ctl.cancelled() {
-            return outcome(None, Status::Cancelled, 0, Fates::default(), 0);
+            return outcome;
         }
-        // The first population.
-        let goal = walk::goal_terms(grid, p.init_beta, GoalMeasure::Path, moves.length_to_go());
-        let step_max = walk::step_max(grid, p.step_max);
-        let mut walker = Walker::new(grid);
-        let mut pop: Vec<Individual> = Vec::with_capacity(p.population);
-        let mut walks = 0u64;
-        for _ in 0..p.population {
-            for _ in 0..p.init_tries {
-                walks += 1;
-                let w = walker.random_walk(grid, &moves, step_max, &mut rng, |c, s| goal[c * n + s.m] / s.edge.h_km);
-                if w.fate == Fate::Arrived {
-                    if let Some(x) = Individual::new(grid, w.path, w.moves) {
-                        pop.push(x);
-                    }
-                    break;
-                }
-            }
-        }
-        if pop.is_empty() {
-            return outcome(None, Status::NoFeasiblePath, 0, Fates::default(), walks);
-        }
-        let arrived = pop.len();
-        while pop.len() < p.population {
-            let k = rng.random_range(0..arrived);
-            pop.push(pop[k].clone());
-        }
-        let mut ops = Ops::new(grid, &p);
-        let mut best: Option<Found> = None;
-        let mut status = Status::Done;
-        let mut iterations = 0;
-        let fates = Fates {
-            arrived: p.population,
-            ..Fates::default()
-        };
-        for it in 1..=p.generations {
-            if ctl.cancelled() {
-                status = Status::Cancelled;
-                break;
-            }
-            // Fastest first; the sort is stable, so ties keep their order.
-            pop.sort_by(|a, b| a.time_h.total_cmp(&b.time_h));
-            let mut next: Vec<Individual> = pop[..p.elite].to_vec();
-            while next.len() < p.population {
-                let a = tournament(&mut rng, &pop, p.tournament);
-                let b = tournament(&mut rng, &pop, p.tournament);
-                let (mut c1, mut c2) = if rng.random::<f64>() < p.crossover_rate {
-                    ops.crossover(&mut rng, a, b)
-                } else {
-                    (a.clone(), b.clone())
-                };
-                for c in [&mut c1, &mut c2] {
-                    if rng.random::<f64>() < p.mutation_rate {
-                        ops.mutate(&mut rng, c);
-                    }
-                }
-                next.push(c1);
-                if next.len() < p.population {
-                    next.push(c2);
-                }
-            }
-            pop = next;
-            let gen_best = pop
-                .iter()
-                .enumerate()
-                .min_by(|a, b| a.1.time_h.total_cmp(&b.1.time_h).then(a.0.cmp(&b.0)))
-                .map(|(_, x)| found(grid, x, it));
-            if let Some(f) = &gen_best {
-                super::keep_if_faster(&mut best, f);
-            }
-            iterations = it;
-            ctl.report(&Progress {
-                iteration: it,
-                total: p.generations,
-                best: best.as_ref(),
-                iteration_best: gen_best.as_ref(),
-                fates,
-                distinct: walk::distinct_paths(pop.iter().map(|x| x.path.as_slice())),
-                soil: None,
-                visits: None,
-            });
-        }
-        let work = walks + (iterations * p.population) as u64;
-        let status = status.or_no_path(&best);
-        outcome(best, status, iterations, fates, work)
+        let space = Grid2::new(grid, &self.params);
+        let run = evolve(space, &self.params, seed, ctl);
+        outcome.best = run.best.map(|(x, it)| found(grid, &x, it));
+        outcome.status = run.status.or_no_path(&outcome.best);
+        outcome.iterations = run.iterations;
+        outcome.last_fates = run.fates;
+        outcome.work = run.work;
+        outcome
     }
 }
 
@@ -414,7 +594,7 @@ mod tests {
             if pop.len() < 2 {
                 continue;
             }
-            let mut ops = Ops::new(&g, &p);
+            let mut ops = Ops::new(Grid2::new(&g, &p), &p);
             for k in 0..40 {
                 let (a, b) = (&pop[k % pop.len()], &pop[(k * 7 + 1) % pop.len()]);
                 let (mut c1, c2) = ops.crossover(&mut rng, a, b);
@@ -448,7 +628,7 @@ mod tests {
                 pop.extend(Individual::new(&g, w.path, w.moves));
             }
         }
-        let mut ops = Ops::new(&g, &p);
+        let mut ops = Ops::new(Grid2::new(&g, &p), &p);
         let (mut crossed, mut mutated) = (0, 0);
         for k in 0..40 {
             let (a, b) = (&pop[k % 20], &pop[(k + 3) % 20]);
