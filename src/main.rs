@@ -39,8 +39,33 @@ enum Command {
     Tui(wxplan::tui::TuiArgs),
 }
 
+/// A command-line error in the program's one-line style: `wxplan: --size:
+/// 10000x10000 is larger than 1000x1000 (...)` for a value its parser
+/// refused, clap's first line otherwise; `--help` and `--version` print as
+/// clap prints them.
+fn argument_error(e: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    let arg = match e.get(ContextKind::InvalidArg) {
+        Some(ContextValue::String(s)) => s.split_whitespace().next().map(str::to_string),
+        _ => None,
+    };
+    if let (ErrorKind::ValueValidation, Some(arg), Some(source)) = (e.kind(), &arg, std::error::Error::source(e)) {
+        return format!("wxplan: {arg}: {source}");
+    }
+    let text = e.to_string();
+    let first = text.lines().next().unwrap_or_default();
+    format!("wxplan: {}", first.strip_prefix("error: ").unwrap_or(first))
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => {
+            eprintln!("{}", argument_error(&e));
+            return ExitCode::from(2);
+        }
+    };
     let result: anyhow::Result<bool> = match cli.command {
         Some(Command::Plan(args)) => cli::plan::run_plan(&args),
         Some(Command::Grid(args)) => cli::grid::run_grid(&args).map(|()| true),

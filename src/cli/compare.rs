@@ -27,11 +27,18 @@ pub struct CompareArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Longest the comparison may run, in seconds (at most 86400); past it
+    /// the runs stop and nothing is printed.
+    #[arg(long, value_name = "S", value_parser = crate::tui::parse_timeout)]
+    pub timeout: Option<std::time::Duration>,
 }
 
 pub fn run_compare(args: &CompareArgs) -> anyhow::Result<()> {
     if args.runs == 0 {
         anyhow::bail!("--runs: expected at least 1 run");
+    }
+    if args.runs > compare::MAX_RUNS {
+        anyhow::bail!(compare::CompareError::TooManyRuns(args.runs));
     }
     if args.threads > 256 {
         anyhow::bail!(
@@ -55,7 +62,14 @@ pub fn run_compare(args: &CompareArgs) -> anyhow::Result<()> {
     crate::planner::limits::check_compare(&opts.algorithms, opts.runs, opts.threads, m, &setup.grid, products)
         .map_err(|e| anyhow::Error::new(e).context(m.origin()))?;
     let factory = |a: Algorithm| a.planner(m);
-    let report = compare::compare(&m.name, &setup.grid, &factory, &opts, None, None)?;
+    let cancel = super::deadline_flag(args.timeout);
+    let report = match compare::compare(&m.name, &setup.grid, &factory, &opts, Some(&cancel), None) {
+        Err(compare::CompareError::Cancelled) => anyhow::bail!(
+            "--timeout: the comparison ran past {} s and was stopped; --timeout gives it longer",
+            args.timeout.map_or(0.0, |t| t.as_secs_f64())
+        ),
+        r => r?,
+    };
     if args.json {
         return super::print_out(&format!("{}\n", serde_json::to_string_pretty(&report)?));
     }

@@ -120,6 +120,7 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     }
     let altitudes_m = sweep::parse_altitudes(&args.altitudes).map_err(|e| anyhow::anyhow!("--altitudes: {e}"))?;
     let days = sweep::parse_days(&args.days).map_err(|e| anyhow::anyhow!("--days: {e}"))?;
+    sweep::check_plans(altitudes_m.len(), days.len()).map_err(|e| anyhow::anyhow!("--altitudes, --days: {e}"))?;
     let mut mission = Mission::load(mission_path)?;
     // Refused before the work, not after it.
     match shard {

@@ -147,6 +147,9 @@ pub struct CompareReport {
     pub records: Vec<RunRecord>,
 }
 
+/// The most runs per algorithm a comparison makes (`compare --runs`).
+pub const MAX_RUNS: usize = 10_000;
+
 /// Why a comparison did not finish.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CompareError {
@@ -154,6 +157,8 @@ pub enum CompareError {
     Cancelled,
     #[error("--runs: expected at least 1 run")]
     NoRuns,
+    #[error("--runs: {0} is more than {MAX_RUNS} (the most runs per algorithm a comparison makes)")]
+    TooManyRuns(usize),
     #[error("--algos: expected at least one algorithm")]
     NoAlgorithms,
     #[error("cannot start {threads} worker threads: {message}")]
@@ -176,6 +181,9 @@ pub fn compare(
 ) -> Result<CompareReport, CompareError> {
     if opts.runs == 0 {
         return Err(CompareError::NoRuns);
+    }
+    if opts.runs > MAX_RUNS {
+        return Err(CompareError::TooManyRuns(opts.runs));
     }
     if opts.algorithms.is_empty() {
         return Err(CompareError::NoAlgorithms);

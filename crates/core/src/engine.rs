@@ -133,6 +133,20 @@ pub fn prepare(setup: &mut Setup, algo: Algorithm, iterations: Option<usize>) ->
         if n == 0 {
             anyhow::bail!("--iterations: expected at least 1");
         }
+        // The field --iterations sets, and its maximum (a mission's own).
+        let (field, scale) = match algo {
+            Algorithm::Iiwd | Algorithm::IiwdPaper | Algorithm::Optimal => ("iiwd.i_max", 1),
+            Algorithm::Aco => ("aco.iterations", 1),
+            Algorithm::Ga => ("ga.generations", 1),
+            Algorithm::Qlearn | Algorithm::QlearnTime => ("qlearn.episodes", setup.mission.qlearn.batch.max(1) as u64),
+        };
+        let max = crate::mission::limits::count_max(field).map_or(u64::MAX, |m| m / scale);
+        if n as u64 > max {
+            anyhow::bail!(
+                "--iterations: {n} is more than {max} (the most {field} may be for --algo {})",
+                algo.name()
+            );
+        }
         let m = &mut setup.mission;
         match algo {
             Algorithm::Iiwd | Algorithm::IiwdPaper | Algorithm::Optimal => m.iiwd.i_max = n,

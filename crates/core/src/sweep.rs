@@ -75,8 +75,30 @@ pub fn parse_days(s: &str) -> Result<Vec<NaiveDate>, String> {
     Ok(a.iter_days().take(n as usize).collect())
 }
 
-/// Parses `2000,3000,...` (metres).
+/// The most altitudes a sweep takes.
+pub const MAX_ALTITUDES: usize = 1_000;
+/// The most plans (altitudes x days) a sweep makes.
+pub const MAX_PLANS: usize = 20_000;
+
+/// Refuses a sweep of more than [`MAX_PLANS`] plans, before any is made.
+pub fn check_plans(altitudes: usize, days: usize) -> Result<(), String> {
+    let n = altitudes.saturating_mul(days);
+    if n > MAX_PLANS {
+        return Err(format!(
+            "{altitudes} altitudes x {days} days is {n} plans, more than {MAX_PLANS} (the most a sweep makes); split it with --shard or fewer --altitudes/--days"
+        ));
+    }
+    Ok(())
+}
+
+/// Parses `2000,3000,...` (metres), at most [`MAX_ALTITUDES`] of them.
 pub fn parse_altitudes(s: &str) -> Result<Vec<f64>, String> {
+    let n = s.split(',').count();
+    if n > MAX_ALTITUDES {
+        return Err(format!(
+            "{n} altitudes is more than {MAX_ALTITUDES} (the most a sweep takes)"
+        ));
+    }
     let mut out = Vec::new();
     for part in s.split(',') {
         let v: f64 = part

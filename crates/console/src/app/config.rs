@@ -35,6 +35,10 @@ pub enum ConfigError {
     /// The file could not be read (not a regular file, too large, not text).
     #[error(transparent)]
     Read(#[from] wxplan_core::files::read::ReadError),
+    /// Over a limit of what a console config may hold (checked before it
+    /// is parsed).
+    #[error(transparent)]
+    Limit(#[from] wxplan_core::files::bounded::LimitError),
     /// Not TOML (the line it is on).
     #[error("{origin}:{line}: {message}")]
     Syntax {
@@ -244,6 +248,7 @@ impl Config {
 
     /// Parses config text; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Config, ConfigError> {
+        wxplan_core::files::bounded::toml(text, origin, wxplan_core::files::read::Kind::ConsoleConfig)?;
         let src = Source { text, origin };
         let root = DeTable::parse(text).map_err(|e| syntax_error(text, origin, &e))?;
         let mut settings = Settings::default();

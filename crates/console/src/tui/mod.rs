@@ -92,6 +92,11 @@ pub struct TuiArgs {
     /// going then is an error naming its line.
     #[arg(long, value_name = "S", value_parser = parse_timeout)]
     pub timeout: Option<Duration>,
+    /// The most a key script's `screen` items may print, in MB (10^6 bytes)
+    /// [default: 64, at most 100000]; a `screen` past it is an error naming
+    /// its line.
+    #[arg(long, value_name = "MB", value_parser = parse_max_output)]
+    pub max_output: Option<f64>,
 }
 
 /// A `--timeout` that is not a number of seconds in (0, 86400].
@@ -109,21 +114,57 @@ pub fn parse_timeout(s: &str) -> Result<Duration, TimeoutError> {
     Ok(Duration::from_secs_f64(secs))
 }
 
-/// A `--size` that is not `WxH`.
+/// A `--max-output` that is not a number of MB in (0, 100000].
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("expected a size WxH such as 100x30, got `{0}`")]
-pub struct SizeError(String);
+#[error("expected MB in (0, {max}], such as 64, got `{0}`", max = script::MAX_OUTPUT_MB)]
+pub struct MaxOutputError(String);
+
+/// Parses `--max-output MB`.
+pub fn parse_max_output(s: &str) -> Result<f64, MaxOutputError> {
+    let err = || MaxOutputError(crate::app::text::excerpt(s));
+    let mb: f64 = s.trim().parse().map_err(|_| err())?;
+    if !(mb > 0.0 && mb <= script::MAX_OUTPUT_MB as f64) {
+        return Err(err());
+    }
+    Ok(mb)
+}
+
+/// The largest screen a key script renders (columns and rows).
+pub const MAX_SCRIPT_SIZE: u16 = 1000;
+
+/// A `--size` that is not `WxH`, or is larger than [`MAX_SCRIPT_SIZE`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SizeError {
+    #[error("expected a size WxH such as 100x30, got `{0}`")]
+    NotSize(String),
+    #[error("{0} is larger than {MAX_SCRIPT_SIZE}x{MAX_SCRIPT_SIZE} (the most a key script renders)")]
+    TooLarge(String),
+    #[error("{0} has no cells: expected a width and height of at least 1")]
+    Empty(String),
+}
 
 /// Parses `WxH`, e.g. `100x30`.
 pub fn parse_size(s: &str) -> Result<(u16, u16), SizeError> {
-    let err = || SizeError(s.to_string());
+    let shown = crate::app::text::excerpt(s);
+    let err = || SizeError::NotSize(shown.clone());
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(err)?;
-    let w: u16 = w.trim().parse().map_err(|_| err())?;
-    let h: u16 = h.trim().parse().map_err(|_| err())?;
-    if w == 0 || h == 0 || w > 1000 || h > 1000 {
-        return Err(err());
+    // Digits that overflow u16 are a size too large, not a typo.
+    let dim = |t: &str| -> Result<u64, SizeError> {
+        let t = t.trim();
+        if t.is_empty() || !t.bytes().all(|b| b.is_ascii_digit()) {
+            return Err(err());
+        }
+        Ok(t.parse::<u64>().unwrap_or(u64::MAX))
+    };
+    let (w, h) = (dim(w)?, dim(h)?);
+    if w == 0 || h == 0 {
+        return Err(SizeError::Empty(shown));
     }
-    Ok((w, h))
+    let max = u64::from(MAX_SCRIPT_SIZE);
+    if w > max || h > max {
+        return Err(SizeError::TooLarge(shown));
+    }
+    Ok((w as u16, h as u16))
 }
 
 /// Everything read and checked before the terminal is touched.
@@ -216,7 +257,18 @@ pub fn run(args: &TuiArgs) -> anyhow::Result<()> {
             let stdout = std::io::stdout();
             let mut out = stdout.lock();
             let timeout = args.timeout.unwrap_or(script::DEFAULT_TIMEOUT);
-            script::run(&mut rt, &script, &origin, timeout, &mut out, &mut std::io::stderr())?;
+            let max_output = args
+                .max_output
+                .map_or(script::DEFAULT_MAX_OUTPUT_MB * 1_000_000, |mb| (mb * 1e6) as u64);
+            script::run_within(
+                &mut rt,
+                &script,
+                &origin,
+                timeout,
+                max_output,
+                &mut out,
+                &mut std::io::stderr(),
+            )?;
             Ok(())
         }
         None => {
@@ -225,6 +277,9 @@ pub fn run(args: &TuiArgs) -> anyhow::Result<()> {
             }
             if args.timeout.is_some() {
                 bail!("--timeout applies to scripted runs (--keys)");
+            }
+            if args.max_output.is_some() {
+                bail!("--max-output applies to scripted runs (--keys)");
             }
             let mut rt = runtime(&p, engine, (80, 24), false);
             // On the terminal, ASCII also when its locale or TERM cannot show
@@ -400,8 +455,16 @@ mod tests {
     fn sizes_parse() {
         assert_eq!(parse_size("100x30"), Ok((100, 30)));
         assert_eq!(parse_size("80X24"), Ok((80, 24)));
-        for bad in ["", "100", "x30", "0x10", "axb", "100x30x2"] {
+        assert_eq!(parse_size("1000x1000"), Ok((1000, 1000)));
+        for bad in ["", "100", "x30", "0x10", "axb", "100x30x2", "-1x5"] {
             assert!(parse_size(bad).is_err(), "{bad}");
+        }
+        for big in ["10000x10000", "1001x5", "5x99999999999999999999"] {
+            let e = parse_size(big).expect_err(big);
+            assert_eq!(
+                e.to_string(),
+                format!("{big} is larger than 1000x1000 (the most a key script renders)")
+            );
         }
     }
 }

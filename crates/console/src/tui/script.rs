@@ -70,6 +70,12 @@ pub struct Script {
 impl Script {
     /// Parses a script; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Script, ScriptError> {
+        use wxplan_core::files::{bounded, read::Kind};
+        bounded::lines(text, origin, Kind::KeyScript).map_err(|e| ScriptError {
+            origin: origin.to_string(),
+            line: e.line,
+            message: e.message(),
+        })?;
         let mut items = Vec::new();
         for (i, raw) in text.lines().enumerate() {
             let line = i + 1;
@@ -309,9 +315,16 @@ pub enum RunError {
     Io(#[from] std::io::Error),
 }
 
+/// The most a script's `screen` items may print when `--max-output` does
+/// not say (MB, 10^6 bytes).
+pub const DEFAULT_MAX_OUTPUT_MB: u64 = 64;
+/// The most `--max-output` may allow (MB).
+pub const MAX_OUTPUT_MB: u64 = 100_000;
+
 /// Runs a whole script within `timeout`: screens to `out`, warnings to
 /// `err`. A key that quits ends it (items after it are an error); the
-/// final screen is printed at the end, and before an error too.
+/// final screen is printed at the end, and before an error too. The
+/// screens may print at most [`DEFAULT_MAX_OUTPUT_MB`] ([`run_within`]).
 pub fn run(
     rt: &mut Runtime,
     script: &Script,
@@ -320,6 +333,25 @@ pub fn run(
     out: &mut dyn Write,
     err: &mut dyn Write,
 ) -> Result<(), RunError> {
+    run_within(rt, script, origin, timeout, DEFAULT_MAX_OUTPUT_MB * 1_000_000, out, err)
+}
+
+/// [`run`] with the `screen` items' output capped at `max_output` bytes.
+/// The whole run is bounded by `timeout`: its keys, its waits and its
+/// output (an item that would start after the deadline is an error naming
+/// its line, as is a `screen` that would pass the cap).
+pub fn run_within(
+    rt: &mut Runtime,
+    script: &Script,
+    origin: &str,
+    timeout: Duration,
+    max_output: u64,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> Result<(), RunError> {
+    let started = Instant::now();
+    let deadline = started.checked_add(timeout);
+    let mut printed: u64 = 0;
     let fail = |line: usize, message: String| ScriptError {
         origin: origin.to_string(),
         line,
@@ -337,9 +369,40 @@ pub fn run(
             out.write_all(rt.screen_text().as_bytes())?;
             return Err(fail(*line, format!("the console quit at line {q}; nothing may follow")).into());
         }
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            out.write_all(rt.screen_text().as_bytes())?;
+            out.flush()?;
+            rt.shutdown();
+            return Err(fail(
+                *line,
+                format!(
+                    "{TIMED_OUT}: the script ran {:.1} s, over --timeout {} s, before this item; --timeout gives a script longer",
+                    started.elapsed().as_secs_f64(),
+                    timeout.as_secs_f64()
+                ),
+            )
+            .into());
+        }
         let (screen, problem) = run_item(rt, item);
         if let Some(s) = screen {
-            writeln!(out, "--- screen (line {line}) ---")?;
+            let head = format!("--- screen (line {line}) ---\n");
+            let more = (head.len() + s.len()) as u64;
+            if printed.saturating_add(more) > max_output {
+                out.write_all(rt.screen_text().as_bytes())?;
+                out.flush()?;
+                rt.shutdown();
+                return Err(fail(
+                    *line,
+                    format!(
+                        "screen: the screens would print more than {} (--max-output {}); --max-output allows more",
+                        mb_text(max_output),
+                        mb_text(max_output).trim_end_matches(" MB")
+                    ),
+                )
+                .into());
+            }
+            printed += more;
+            out.write_all(head.as_bytes())?;
             out.write_all(s.as_bytes())?;
         }
         match problem {
@@ -359,6 +422,16 @@ pub fn run(
     out.write_all(rt.screen_text().as_bytes())?;
     out.flush()?;
     Ok(())
+}
+
+/// Bytes as MB (10^6), as `--max-output` takes them.
+fn mb_text(bytes: u64) -> String {
+    let mb = bytes as f64 / 1e6;
+    if mb.fract() == 0.0 {
+        format!("{mb:.0} MB")
+    } else {
+        format!("{mb} MB")
+    }
 }
 
 #[cfg(test)]

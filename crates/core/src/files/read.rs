@@ -140,6 +140,34 @@ pub fn bytes_limited(path: &Path, what: &'static str, limit: u64) -> Result<Vec<
         what,
         message: e.to_string(),
     };
+    let (file, len) = open_limited(path, what, limit)?;
+    let mut buf = Vec::with_capacity(usize::try_from(len).unwrap_or(0));
+    file.take(limit.saturating_add(1)).read_to_end(&mut buf).map_err(io)?;
+    if buf.len() as u64 > limit {
+        return Err(ReadError::TooLarge {
+            path: name(),
+            what,
+            size: buf.len() as u64,
+            limit,
+        });
+    }
+    Ok(buf)
+}
+
+/// A regular file of the given kind opened for reading as [`bytes`] opens
+/// it (looked at before and after opening, non-blocking, within its size
+/// limit), and its length, for a reader that reads it piece by piece.
+pub fn open(path: &Path, kind: Kind) -> Result<(File, u64), ReadError> {
+    open_limited(path, kind.what(), kind.max_bytes())
+}
+
+fn open_limited(path: &Path, what: &'static str, limit: u64) -> Result<(File, u64), ReadError> {
+    let name = || path.display().to_string();
+    let io = |e: std::io::Error| ReadError::Io {
+        path: name(),
+        what,
+        message: e.to_string(),
+    };
     let check = |meta: &Metadata| -> Result<(), ReadError> {
         if !meta.is_file() {
             return Err(ReadError::NotRegular {
@@ -164,17 +192,7 @@ pub fn bytes_limited(path: &Path, what: &'static str, limit: u64) -> Result<Vec<
     let file = open_nonblocking(path).map_err(io)?;
     let meta = file.metadata().map_err(io)?;
     check(&meta)?;
-    let mut buf = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
-    file.take(limit.saturating_add(1)).read_to_end(&mut buf).map_err(io)?;
-    if buf.len() as u64 > limit {
-        return Err(ReadError::TooLarge {
-            path: name(),
-            what,
-            size: buf.len() as u64,
-            limit,
-        });
-    }
-    Ok(buf)
+    Ok((file, meta.len()))
 }
 
 #[cfg(unix)]

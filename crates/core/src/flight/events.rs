@@ -77,6 +77,10 @@ pub enum EventsError {
     /// The file could not be read (not a regular file, too large, not text).
     #[error(transparent)]
     Read(#[from] crate::files::read::ReadError),
+    /// Over a limit of what an events file may hold (checked before it is
+    /// parsed: `hazard` and `forecast_h` at most 1000 items each).
+    #[error(transparent)]
+    Limit(#[from] crate::files::bounded::LimitError),
     #[error("{path}:{line}:{col}: {message}")]
     Parse {
         path: String,
@@ -102,6 +106,7 @@ impl Events {
     /// Parses and checks an events file; `bounds` is the grid's, which every
     /// hazard must lie in.
     pub fn parse(text: &str, origin: &str, bounds: Bounds) -> Result<Events, EventsError> {
+        crate::files::bounded::toml(text, origin, crate::files::read::Kind::Events)?;
         let mut ev: Events = toml::from_str(text).map_err(|e| {
             let (line, col, message) = crate::mission::toml_failure(text, &e);
             EventsError::Parse {

@@ -233,8 +233,8 @@ pub const CORE_COUNT_MAXIMA: [(&str, usize); 6] = [
     ("flight.replan_i_max", 100_000),
     ("flight.stall_steps", 10_000),
     ("flight.max_steps", 1_000_000),
-    ("events.hazard", 1_000),
-    ("events.forecast_h", 1_000),
+    ("events.hazard", crate::files::bounded::EVENTS_FIELDS[0].1),
+    ("events.forecast_h", crate::files::bounded::EVENTS_FIELDS[1].1),
 ];
 
 /// The maximum of a core count (`None` for a field without one).
@@ -341,6 +341,10 @@ pub enum MissionError {
     /// The file could not be read (not a regular file, too large, not text).
     #[error(transparent)]
     Read(#[from] crate::files::read::ReadError),
+    /// Over a limit of what a mission file may hold (checked before it is
+    /// parsed).
+    #[error(transparent)]
+    Limit(#[from] crate::files::bounded::LimitError),
     #[error("{path}:{line}:{col}: {message}")]
     Parse {
         path: String,
@@ -373,6 +377,7 @@ impl Mission {
 
     /// Parses and validates mission text; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Mission, MissionError> {
+        crate::files::bounded::toml(text, origin, crate::files::read::Kind::Mission)?;
         let m: Mission = toml::from_str(text).map_err(|e| {
             let (line, col, message) = toml_failure(text, &e);
             MissionError::Parse {

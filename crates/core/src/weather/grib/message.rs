@@ -120,13 +120,61 @@ pub(super) enum DecodeWhat {
 }
 
 /// The bytes of a regular file within the GRIB size limit
-/// ([`crate::files::read`]).
+/// ([`crate::files::read`]). A file with no GRIB message is refused after
+/// a scan in pieces of [`SCAN_PIECE`] bytes, before it is read whole, so
+/// that saying "not a GRIB file" costs no more memory than one piece.
 pub(super) fn read_bytes(path: &Path) -> Result<Vec<u8>, GribError> {
     use crate::files::read::{self, Kind, ReadError};
-    read::bytes(path, Kind::Grib).map_err(|e| match e {
+    let fail = |e: ReadError| match e {
         ReadError::Io { path, message, .. } => GribError::Io { path, message },
         other => GribError::Read(other),
-    })
+    };
+    let (file, len) = read::open(path, Kind::Grib).map_err(fail)?;
+    if !holds_a_message(file).map_err(|e| GribError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })? {
+        return Err(GribError::NotGrib {
+            path: path.display().to_string(),
+            len: usize::try_from(len).unwrap_or(usize::MAX),
+        });
+    }
+    read::bytes(path, Kind::Grib).map_err(fail)
+}
+
+/// The piece a GRIB file is scanned in for its first message (1 MiB).
+pub(super) const SCAN_PIECE: usize = 1 << 20;
+
+/// Whether the file holds "GRIB" followed three bytes on by edition 1 or
+/// 2 (what [`first_message`] looks for), read a piece at a time.
+fn holds_a_message(mut file: std::fs::File) -> std::io::Result<bool> {
+    use std::io::Read;
+    // The last 7 bytes of a piece are kept, so a marker across two pieces
+    // is found.
+    const KEEP: usize = 7;
+    let mut buf = vec![0u8; SCAN_PIECE + KEEP];
+    let mut kept = 0;
+    loop {
+        let n = match file.read(&mut buf[kept..]) {
+            Ok(0) => return Ok(false),
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(e),
+        };
+        let have = kept + n;
+        let piece = &buf[..have];
+        let mut from = 0;
+        while let Some(p) = find_grib(piece, from) {
+            match piece.get(p + 7) {
+                Some(1 | 2) => return Ok(true),
+                // The edition byte is in the next piece.
+                None => break,
+                Some(_) => from = p + 1,
+            }
+        }
+        kept = have.min(KEEP);
+        buf.copy_within(have - kept..have, 0);
+    }
 }
 
 /// The smallest length of each section (1..7): its fixed octets.
