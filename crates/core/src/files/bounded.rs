@@ -149,14 +149,21 @@ pub struct LimitError {
 impl LimitError {
     /// The message after `field: `.
     pub fn message(&self) -> String {
-        let (limit, what) = (self.limit, self.what);
+        let limit = self.limit;
+        // "a mission file", "an events file".
+        let article = if self.what.starts_with(['a', 'e', 'i', 'o', 'u']) {
+            "an"
+        } else {
+            "a"
+        };
+        let what = format!("{article} {}", self.what);
         match self.over {
-            Over::Items => format!("more than {limit} items (the most a {what} allows there)"),
-            Over::Depth => format!("nested more than {limit} deep (the most a {what} allows)"),
-            Over::String => format!("a string, key or line longer than {limit} bytes (the most a {what} allows)"),
-            Over::Values => format!("more than {limit} values and keys in all (the most a {what} may hold)"),
+            Over::Items => format!("more than {limit} items (the most {what} allows there)"),
+            Over::Depth => format!("nested more than {limit} deep (the most {what} allows)"),
+            Over::String => format!("a string, key or line longer than {limit} bytes (the most {what} allows)"),
+            Over::Values => format!("more than {limit} values and keys in all (the most {what} may hold)"),
             Over::Tokens => format!(
-                "more than {limit} TOML tokens in all (values, keys, comments, line breaks; the most a {what} may hold)"
+                "more than {limit} TOML tokens in all (values, keys, comments, line breaks; the most {what} may hold)"
             ),
         }
     }
@@ -448,7 +455,7 @@ mod tests {
         let e = events(&list("forecast_h", "1.5", 1001)).expect_err("1001 items");
         assert_eq!(
             e.to_string(),
-            "e.toml:1: forecast_h: more than 1000 items (the most a events file allows there)"
+            "e.toml:1: forecast_h: more than 1000 items (the most an events file allows there)"
         );
         let e = events(&list("hazard", "{}", 5000)).expect_err("inline tables");
         assert_eq!((e.field.as_str(), e.over, e.limit), ("hazard", Over::Items, 1000));
@@ -473,7 +480,7 @@ mod tests {
         assert_eq!(mission(&ok), Ok(()));
         let inline = format!("x = {}1{}\n", "{a = ".repeat(9), "}".repeat(9));
         assert_eq!(mission(&inline).expect_err("deep tables").over, Over::Depth);
-        let dotted = format!("{} = 1\n", vec!["a"; 9].join("."));
+        let dotted = format!("{} = 1\n", ["a"; 9].join("."));
         assert_eq!(mission(&dotted).expect_err("deep keys").over, Over::Depth);
         let long = format!("name = \"{}\"\n", "a".repeat(70_000));
         let e = mission(&long).expect_err("long string");
