@@ -158,7 +158,7 @@ impl LimitError {
         };
         let what = format!("{article} {}", self.what);
         match self.over {
-            Over::Items => format!("more than {limit} items (the most {what} allows there)"),
+            Over::Items => format!("more than {limit} items ({what} allows at most {limit} there)"),
             Over::Depth => format!("nested more than {limit} deep (the most {what} allows)"),
             Over::String => format!("a string, key or line longer than {limit} bytes (the most {what} allows)"),
             Over::Values => format!("more than {limit} values and keys in all (the most {what} may hold)"),
@@ -455,7 +455,7 @@ mod tests {
         let e = events(&list("forecast_h", "1.5", 1001)).expect_err("1001 items");
         assert_eq!(
             e.to_string(),
-            "e.toml:1: forecast_h: more than 1000 items (the most an events file allows there)"
+            "e.toml:1: forecast_h: more than 1000 items (an events file allows at most 1000 there)"
         );
         let e = events(&list("hazard", "{}", 5000)).expect_err("inline tables");
         assert_eq!((e.field.as_str(), e.over, e.limit), ("hazard", Over::Items, 1000));
