@@ -128,6 +128,7 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
     }
     let altitudes_m = sweep::parse_altitudes(&args.altitudes).map_err(|e| anyhow::anyhow!("--altitudes: {e}"))?;
     let days = sweep::parse_days(&args.days).map_err(|e| anyhow::anyhow!("--days: {e}"))?;
+    sweep::check_plans(altitudes_m.len(), days.len()).map_err(|e| anyhow::anyhow!("--altitudes, --days: {e}"))?;
     let mut mission = Mission::load(mission_path)?;
     // A journal to continue (--resume with one there) lets the outputs it
     // would have written be written over: the folder is this sweep's.
