@@ -251,6 +251,30 @@ fn counts_on_the_command_line_have_a_maximum_said_in_one_line() {
 }
 
 #[test]
+fn the_memory_budget_refuses_the_grid_before_it_is_built() {
+    let d = temp_dir("budget");
+    let cap = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/limits-cap.toml")).expect("read");
+    let m = d.join("cap-512.toml");
+    std::fs::write(&m, format!("{cap}\n[limits]\nmemory_mb = 512\n")).expect("write");
+    let ms = m.to_str().expect("utf-8");
+    for cmd in ["grid", "plan"] {
+        let r = wxplan(&d, &[cmd, ms]);
+        let line = one_line(&r);
+        assert!(
+            line.contains("the planning grid would need about 802 MiB of memory (estimated before it is built), above the limit of 512 MiB"),
+            "{cmd}: {line}"
+        );
+        assert_ne!(r.code, Some(0), "{cmd}");
+        assert!(r.peak_mib < 512.0, "{cmd}: peak {:.1} MiB", r.peak_mib);
+        eprintln!(
+            "{cmd} on limits-cap, memory_mb = 512: refused at a peak of {:.1} MiB",
+            r.peak_mib
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
 fn a_big_file_that_is_not_grib_is_refused_in_little_memory() {
     let d = temp_dir("notgrib");
     let p = d.join("big.grib2");

@@ -162,6 +162,16 @@ pub struct Layout {
 }
 
 impl Layout {
+    /// The rows and columns [`PlanningGrid::build`] makes of this layout,
+    /// without building it (for the memory estimate before it).
+    pub fn shape(&self) -> Result<(usize, usize), GridError> {
+        let b = self.bounds;
+        let res = self.resolution_deg;
+        let lat = axis(b.lat_min, b.lat_max, res, "grid.lat_min/lat_max")?;
+        let lon = axis(b.lon_min, b.lon_max, res, "grid.lon_min/lon_max")?;
+        Ok((lat.len(), lon.len()))
+    }
+
     /// The mission's grid: its bounds (see [`Mission::grid_bounds`]), its
     /// resolution and its route's endpoints.
     pub fn from_mission(m: &Mission) -> Layout {
@@ -198,6 +208,19 @@ pub enum GridError {
     },
     #[error("route: start and destination are the same cell (row {row}, col {col})")]
     SameCell { row: usize, col: usize },
+    /// The grid's own memory over the mission's budget, estimated before
+    /// it is built.
+    #[error(
+        "the planning grid would need about {estimate_mib} MiB of memory (estimated before it is built), above the limit of {limit_mb} MiB ([limits] memory_mb = {limit_mb}); raise limits.memory_mb or use a coarser grid"
+    )]
+    Memory { estimate_mib: u64, limit_mb: u64 },
+}
+
+/// Bytes a planning grid takes a cell with `moves` moves: a cell's weather
+/// and flags (about 82) and each move's length and ground speed (16); the
+/// README's "about 210 bytes a cell with 8 moves".
+pub const fn bytes_per_cell(moves: usize) -> u64 {
+    82 + 16 * moves as u64
 }
 
 impl GridError {
@@ -252,7 +275,25 @@ impl PlanningGrid {
     /// the mission's altitude.
     pub fn from_source(m: &Mission, source: &dyn WeatherSource, product: usize) -> Result<PlanningGrid, GridError> {
         let params = GridParams::from_mission(m, m.route.takeoff);
-        PlanningGrid::build(&Layout::from_mission(m), params, source, product, true)
+        let layout = Layout::from_mission(m);
+        PlanningGrid::check_memory(m, &layout)?;
+        PlanningGrid::build(&layout, params, source, product, true)
+    }
+
+    /// Refuses the mission's grid over `layout` when its own memory
+    /// ([`bytes_per_cell`]) is over `[limits] memory_mb`, before it is built
+    /// (for `grid`, `plan` and every planner alike).
+    pub fn check_memory(m: &Mission, layout: &Layout) -> Result<(), GridError> {
+        let (rows, cols) = layout.shape()?;
+        let need = (rows as u64 * cols as u64).saturating_mul(bytes_per_cell(usize::from(m.grid.moves)));
+        let limit_mb = m.limits.memory_mb;
+        if need > limit_mb.saturating_mul(1 << 20) {
+            return Err(GridError::Memory {
+                estimate_mib: need.div_ceil(1 << 20),
+                limit_mb,
+            });
+        }
+        Ok(())
     }
 
     /// Builds a grid over a layout from a weather source at a product. The

@@ -164,8 +164,10 @@ pub fn build_grid(
     altitude_m: f64,
     check_endpoints: bool,
 ) -> Result<PlanningGrid, GridError> {
+    let layout = Layout::from_mission(mission);
+    PlanningGrid::check_memory(mission, &layout)?;
     let params = GridParams::at_altitude(mission, mission.route.takeoff, altitude_m);
-    PlanningGrid::build(&Layout::from_mission(mission), params, source, product, check_endpoints)
+    PlanningGrid::build(&layout, params, source, product, check_endpoints)
 }
 
 /// [`build_grid`] with checked endpoints, its error one line naming the
