@@ -91,11 +91,22 @@ fn main() -> ExitCode {
             // A signal exits as the shell expects: 128 + its number.
             if let Some(s) = e.downcast_ref::<wxplan::tui::Stopped>() {
                 ExitCode::from(s.exit_code())
-            } else if e.downcast_ref::<wxplan::planner::limits::OverBudget>().is_some() {
+            } else if over_budget(&e) {
                 ExitCode::from(2)
             } else {
                 ExitCode::FAILURE
             }
         }
     }
+}
+
+/// Whether `e` is a refusal over `[limits] memory_mb` (a planner's run or
+/// the planning grid, estimated before either is allocated): exit status 2,
+/// as the README says, like a run that found no path.
+fn over_budget(e: &anyhow::Error) -> bool {
+    use wxplan::grid::GridError;
+    e.chain().any(|c| {
+        c.downcast_ref::<wxplan::planner::limits::OverBudget>().is_some()
+            || matches!(c.downcast_ref::<GridError>(), Some(GridError::Memory { .. }))
+    })
 }

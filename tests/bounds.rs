@@ -264,7 +264,7 @@ fn the_memory_budget_refuses_the_grid_before_it_is_built() {
             line.contains("the planning grid would need about 802 MiB of memory (estimated before it is built), above the limit of 512 MiB"),
             "{cmd}: {line}"
         );
-        assert_ne!(r.code, Some(0), "{cmd}");
+        assert_eq!(r.code, Some(2), "{cmd}: a refusal over the budget exits 2");
         assert!(r.peak_mib < 512.0, "{cmd}: peak {:.1} MiB", r.peak_mib);
         eprintln!(
             "{cmd} on limits-cap, memory_mb = 512: refused at a peak of {:.1} MiB",

@@ -156,7 +156,9 @@ fn wxplan(args: &[&str]) -> (i32, String, String) {
 
 #[test]
 fn plan_and_compare_refuse_a_run_above_the_budget_in_one_line() {
-    let path = mission_with("kmg-dlc.toml", "[limits]\nmemory_mb = 1\n", "refuse");
+    // 2 MiB: the planning grid (about 2 MiB, counted first since the budget
+    // covers it too) fits, no planner's run on top of it does.
+    let path = mission_with("kmg-dlc.toml", "[limits]\nmemory_mb = 2\n", "refuse");
     let p = path.to_string_lossy().into_owned();
     for algo in ["iiwd", "optimal", "aco", "ga", "qlearn"] {
         let (code, out, err) = wxplan(&["plan", &p, "--algo", algo, "--json"]);
@@ -168,7 +170,7 @@ fn plan_and_compare_refuse_a_run_above_the_budget_in_one_line() {
             "{err}"
         );
         assert!(
-            err.contains("above the limit of 1 MiB ([limits] memory_mb = 1)"),
+            err.contains("above the limit of 2 MiB ([limits] memory_mb = 2)"),
             "{err}"
         );
     }
@@ -350,7 +352,7 @@ fn the_console_refuses_what_plan_refuses() {
     ] {
         let path = mission_with(
             "kmg-dlc.toml",
-            &format!("{weather}[limits]\nmemory_mb = 1\n"),
+            &format!("{weather}[limits]\nmemory_mb = 2\n"),
             "console",
         );
         let p = path.to_string_lossy().into_owned();
@@ -361,7 +363,7 @@ fn the_console_refuses_what_plan_refuses() {
         };
         assert!(m.starts_with(products), "{m}");
         assert!(
-            m.contains(&format!("of memory, over [limits] memory_mb = 1 of {p}; raise it")),
+            m.contains(&format!("of memory, over [limits] memory_mb = 2 of {p}; raise it")),
             "{m}"
         );
         assert!(
@@ -372,12 +374,12 @@ fn the_console_refuses_what_plan_refuses() {
         let wxplan::app::OptimumState::Failed(m) = &rt.app.optimum.state else {
             panic!("{weather}: the optimum was not refused: {:?}", rt.app.optimum.state);
         };
-        assert!(m.contains("the optimal run") && m.contains("memory_mb = 1"), "{m}");
+        assert!(m.contains("the optimal run") && m.contains("memory_mb = 2"), "{m}");
         let CompareState::Failed(m) = &rt.app.compare.state else {
             panic!("{weather}: the comparison was not refused: {:?}", rt.app.compare.state);
         };
         assert!(
-            m.contains("worker threads needs about") && m.contains("memory_mb = 1"),
+            m.contains("worker threads needs about") && m.contains("memory_mb = 2"),
             "{m}"
         );
         let _ = std::fs::remove_dir_all(path.parent().expect("a folder"));

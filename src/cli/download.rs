@@ -26,8 +26,8 @@ pub struct DownloadArgs {
     #[arg(long)]
     pub force: bool,
     /// Seconds to wait for a vehicle and for the whole download.
-    #[arg(long, default_value_t = 30.0, value_name = "S")]
-    pub timeout: f64,
+    #[arg(long, default_value = "30", value_name = "S", value_parser = crate::tui::parse_timeout)]
+    pub timeout: Duration,
     /// Read from this system id only (default: the first vehicle heard).
     #[arg(long, value_name = "N")]
     pub target_system: Option<u8>,
@@ -61,14 +61,8 @@ fn kind(path: &std::path::Path) -> anyhow::Result<Kind> {
 pub fn run_download(args: &DownloadArgs) -> anyhow::Result<bool> {
     let addr: LinkAddr = args.link.parse()?;
     let kind = kind(&args.out)?;
-    if !(args.timeout.is_finite() && args.timeout > 0.0 && args.timeout <= 86_400.0) {
-        bail!(
-            "--timeout {}: expected seconds, more than 0 and at most 86400",
-            args.timeout
-        );
-    }
     crate::files::write::check_target(&args.out, args.force)?;
-    let deadline = Instant::now() + Duration::from_secs_f64(args.timeout);
+    let deadline = Instant::now() + args.timeout;
     let config = LinkConfig::new(addr.clone())
         .identity(args.identity.sysid, args.identity.compid)
         .target_system(args.target_system);
@@ -77,7 +71,10 @@ pub fn run_download(args: &DownloadArgs) -> anyhow::Result<bool> {
         Ok(s) => s,
         Err(s) => {
             let why = s.transport_error.map(|e| format!(" ({e})")).unwrap_or_default();
-            bail!("no vehicle: no heartbeat on {addr} within {} s{why}", args.timeout);
+            bail!(
+                "no vehicle: no heartbeat on {addr} within {} s{why}",
+                args.timeout.as_secs_f64()
+            );
         }
     };
     let Some(vehicle) = state.vehicle else {

@@ -26,13 +26,13 @@ pub struct FlyArgs {
     /// Stop the flight after S seconds of wall-clock time (0 < S <= 86400),
     /// reporting how far it got; the simulated time is bounded by the
     /// mission's `flight.max_time_h`.
-    #[arg(long, value_name = "S")]
-    pub timeout: Option<f64>,
+    #[arg(long, value_name = "S", value_parser = crate::tui::parse_timeout)]
+    pub timeout: Option<std::time::Duration>,
 }
 
 /// Runs the command; `Ok(false)` when the UAV did not reach the destination.
 pub fn run_fly(args: &FlyArgs) -> anyhow::Result<bool> {
-    let deadline = Deadline::from_secs(args.timeout).map_err(|e| anyhow::anyhow!("--timeout: {e}"))?;
+    let deadline = Deadline::within(args.timeout);
     let mission = Mission::load(&args.mission)?;
     let events = match &args.events {
         Some(p) => Events::load(p, mission.grid_bounds())?,

@@ -33,8 +33,8 @@ pub struct UploadArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Seconds to wait for a vehicle and for the whole upload.
-    #[arg(long, default_value_t = 30.0, value_name = "S")]
-    pub timeout: f64,
+    #[arg(long, default_value = "30", value_name = "S", value_parser = crate::tui::parse_timeout)]
+    pub timeout: Duration,
     /// Upload to this system id only (default: the first vehicle heard).
     #[arg(long, value_name = "N")]
     pub target_system: Option<u8>,
@@ -80,7 +80,7 @@ fn send(
         UploadError::Deadline { sent, count, .. } => UploadError::Deadline {
             sent,
             count,
-            timeout_s: args.timeout,
+            timeout_s: args.timeout.as_secs_f64(),
         },
         e => e,
     });
@@ -129,13 +129,7 @@ fn send(
 /// Runs the command; `Ok(false)` when there is no plan to upload.
 pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
     let addr: LinkAddr = args.link.parse()?;
-    if !(args.timeout.is_finite() && args.timeout > 0.0 && args.timeout <= 86_400.0) {
-        bail!(
-            "--timeout {}: expected seconds, more than 0 and at most 86400",
-            args.timeout
-        );
-    }
-    let deadline = Instant::now() + Duration::from_secs_f64(args.timeout);
+    let deadline = Instant::now() + args.timeout;
     let mut setup = Setup::load(&args.mission)?;
     super::plan::prepare(&mut setup, args.algo, None)?;
     let req = Request {
@@ -180,7 +174,7 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
             let why = s.transport_error.map(|e| format!(" ({e})")).unwrap_or_default();
             bail!(
                 "no vehicle: no heartbeat from {who} on {addr} within {} s{why}",
-                args.timeout
+                args.timeout.as_secs_f64()
             );
         }
     };

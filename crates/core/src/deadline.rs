@@ -7,6 +7,22 @@ use std::time::{Duration, Instant};
 /// The longest `--timeout` (a day, in seconds).
 pub const MAX_TIMEOUT_S: f64 = 86_400.0;
 
+/// A `--timeout` that is not a number of seconds in (0, [`MAX_TIMEOUT_S`]].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected seconds, more than 0 and at most 86400, such as 60, got `{0}`")]
+pub struct TimeoutError(String);
+
+/// Parses `--timeout S` (every command's: one reading of the value).
+pub fn parse_timeout(s: &str) -> Result<Duration, TimeoutError> {
+    let shown: String = s.chars().take(40).collect();
+    let err = || TimeoutError(shown.clone());
+    let secs: f64 = s.trim().parse().map_err(|_| err())?;
+    if !(secs > 0.0 && secs <= MAX_TIMEOUT_S) {
+        return Err(err());
+    }
+    Ok(Duration::from_secs_f64(secs))
+}
+
 /// A point in wall-clock time after which a run stops, or none.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Deadline {
@@ -19,24 +35,15 @@ impl Deadline {
         Deadline { at: None }
     }
 
+    /// From `--timeout`: `limit` from now, or no limit.
+    pub fn within(limit: Option<Duration>) -> Deadline {
+        limit.map_or(Deadline::none(), Deadline::after)
+    }
+
     /// `limit` from now.
     pub fn after(limit: Duration) -> Deadline {
         Deadline {
             at: Some((Instant::now() + limit, limit)),
-        }
-    }
-
-    /// From `--timeout S`: seconds, more than 0 and at most
-    /// [`MAX_TIMEOUT_S`]; `None` for no limit.
-    pub fn from_secs(s: Option<f64>) -> Result<Deadline, String> {
-        match s {
-            None => Ok(Deadline::none()),
-            Some(v) if v.is_finite() && v > 0.0 && v <= MAX_TIMEOUT_S => {
-                Ok(Deadline::after(Duration::from_secs_f64(v)))
-            }
-            Some(v) => Err(format!(
-                "expected seconds, more than 0 and at most {MAX_TIMEOUT_S}, got {v}"
-            )),
         }
     }
 
@@ -58,14 +65,15 @@ mod tests {
     #[test]
     fn none_never_passes_and_zero_seconds_are_refused() {
         assert!(!Deadline::none().passed());
-        assert_eq!(Deadline::from_secs(None), Ok(Deadline::none()));
-        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, 86_401.0] {
+        assert_eq!(Deadline::within(None), Deadline::none());
+        for bad in ["0", "-1", "NaN", "inf", "86401", "x"] {
             assert!(
-                Deadline::from_secs(Some(bad)).unwrap_err().contains("at most 86400"),
+                parse_timeout(bad).unwrap_err().to_string().contains("at most 86400"),
                 "{bad}"
             );
         }
-        let d = Deadline::from_secs(Some(2.5)).expect("valid");
+        assert_eq!(parse_timeout("2.5"), Ok(Duration::from_millis(2500)));
+        let d = Deadline::within(Some(Duration::from_millis(2500)));
         assert_eq!(d.limit(), Some(Duration::from_millis(2500)));
         // A deadline already behind us has passed.
         assert!(Deadline::after(Duration::ZERO).passed());

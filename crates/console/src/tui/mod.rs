@@ -99,20 +99,8 @@ pub struct TuiArgs {
     pub max_output: Option<f64>,
 }
 
-/// A `--timeout` that is not a number of seconds in (0, 86400].
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("expected seconds in (0, 86400], such as 60, got `{0}`")]
-pub struct TimeoutError(String);
-
-/// Parses `--timeout S`.
-pub fn parse_timeout(s: &str) -> Result<Duration, TimeoutError> {
-    let err = || TimeoutError(crate::app::text::excerpt(s));
-    let secs: f64 = s.trim().parse().map_err(|_| err())?;
-    if !(secs > 0.0 && secs <= 86_400.0) {
-        return Err(err());
-    }
-    Ok(Duration::from_secs_f64(secs))
-}
+/// Parses `--timeout S`: the core's one reading of it.
+pub use wxplan_core::deadline::{TimeoutError, parse_timeout};
 
 /// A `--max-output` that is not a number of MB in (0, 100000].
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
