@@ -108,5 +108,12 @@ fn over_budget(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         c.downcast_ref::<wxplan::planner::limits::OverBudget>().is_some()
             || matches!(c.downcast_ref::<GridError>(), Some(GridError::Memory { .. }))
+            || matches!(
+                c.downcast_ref::<wxplan::report::GridSetupError>(),
+                Some(wxplan::report::GridSetupError {
+                    error: GridError::Memory { .. },
+                    ..
+                })
+            )
     })
 }

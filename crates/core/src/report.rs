@@ -4,7 +4,6 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use anyhow::Context;
 use serde::Serialize;
 
 pub use crate::geo::LatLon;
@@ -34,9 +33,10 @@ impl Setup {
     pub fn from_mission(mission: Mission) -> anyhow::Result<Setup> {
         let source = crate::world::open_weather(&mission)?;
         let product = source.product_at(mission.route.takeoff);
-        let grid = PlanningGrid::from_source(&mission, source.as_ref(), product)
-            .with_context(|| mission.origin())
-            .map_err(flatten)?;
+        let grid = PlanningGrid::from_source(&mission, source.as_ref(), product).map_err(|error| GridSetupError {
+            origin: mission.origin(),
+            error,
+        })?;
         Ok(Setup {
             mission,
             source,
@@ -46,10 +46,14 @@ impl Setup {
     }
 }
 
-/// "file: message" on one line rather than anyhow's two.
-fn flatten(e: anyhow::Error) -> anyhow::Error {
-    let parts: Vec<String> = e.chain().map(|c| c.to_string()).collect();
-    anyhow::anyhow!(parts.join(": "))
+/// A mission's planning grid that cannot be built: "file: message" on one
+/// line (the grid's error is not a `source`, so no printer repeats it),
+/// its kind kept for the caller (a refusal over the memory budget exits 2).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{origin}: {error}")]
+pub struct GridSetupError {
+    pub origin: String,
+    pub error: crate::grid::GridError,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
