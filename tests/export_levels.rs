@@ -231,7 +231,19 @@ fn check_mission(weather: &str) {
     // upload sends the same altitudes, home first for ArduPilot.
     let (addr, vehicle) = serve(Answer::Accept);
     let link = format!("udpout:{addr}");
-    let (code, out, err) = wxplan(&["upload", &m, "--algo", "optimal", "--link", &link, "--timeout", "60"]);
+    // The fake vehicle is an armed ArduPlane in AUTO: replacing its mission
+    // needs --in-flight (issue 21's checks).
+    let (code, out, err) = wxplan(&[
+        "upload",
+        &m,
+        "--algo",
+        "optimal",
+        "--link",
+        &link,
+        "--timeout",
+        "60",
+        "--in-flight",
+    ]);
     assert_eq!(code, 0, "stdout {out} stderr {err}");
     let got = vehicle.join().expect("vehicle");
     assert_eq!(got.len(), want.len() + 1, "home and the waypoints");

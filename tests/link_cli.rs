@@ -113,9 +113,14 @@ fn no_vehicle_and_bad_addresses_are_one_line() {
         "{err}"
     );
 
+    // An argument error (the one reading of --timeout every command shares).
     let (code, _, err) = upload(&[MISSION, "--link", &link, "--timeout=0"]);
-    assert_eq!(code, 1);
-    assert!(err.contains("--timeout 0: expected seconds"), "{err}");
+    assert_eq!(code, 2);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("--timeout") && err.contains("expected seconds, more than 0"),
+        "{err}"
+    );
 
     // A TCP address nobody listens on says why.
     let closed = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
