@@ -82,6 +82,7 @@ fn run_marked(mission: &Mission, grid: &PlanningGrid, seed: u64) -> (Vec<Instant
     let o = {
         let mut ctl = RunCtl {
             cancel: None,
+            deadline: Default::default(),
             on_progress: Some(Box::new(|_p: &wxplan::planner::Progress<'_>| {
                 marks.borrow_mut().push(Instant::now());
             })),

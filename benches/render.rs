@@ -273,6 +273,7 @@ fn run_alone(planners: &PlannerFactory, grid: &PlanningGrid) -> (Duration, usize
     let o = {
         let mut ctl = RunCtl {
             cancel: None,
+            deadline: Default::default(),
             on_progress: Some(Box::new(|_p: &wxplan::planner::Progress<'_>| {
                 if first.get().is_none() {
                     first.set(Some(Instant::now()));

@@ -167,6 +167,7 @@ fn run_one(s: &Setup, params: &IiwdParams, seed: u64, t_opt: f64) -> RunResult {
     let out = {
         let mut ctl = RunCtl {
             cancel: None,
+            deadline: Default::default(),
             on_progress: Some(Box::new(|p: &Progress<'_>| {
                 last_distinct.set(p.distinct);
                 arrived_all.set(arrived_all.get() + p.fates.arrived);

@@ -109,8 +109,8 @@ fn over_budget(e: &anyhow::Error) -> bool {
         c.downcast_ref::<wxplan::planner::limits::OverBudget>().is_some()
             || matches!(c.downcast_ref::<GridError>(), Some(GridError::Memory { .. }))
             || matches!(
-                c.downcast_ref::<wxplan::report::GridSetupError>(),
-                Some(wxplan::report::GridSetupError {
+                c.downcast_ref::<wxplan::world::WorldError>(),
+                Some(wxplan::world::WorldError::Grid {
                     error: GridError::Memory { .. },
                     ..
                 })

@@ -7,10 +7,13 @@
 //! frozen 3D optimum exports although its route crosses cells blocked at
 //! the mission's own altitude (cells it flies at another level).
 
+mod cli;
+
+use cli::{scratch, wxplan};
+
 mod link_support;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use chrono::{DateTime, Utc};
 use serde_json::Value;
@@ -21,26 +24,6 @@ use link_support::{Answer, serve};
 const LEVELS: [f64; 5] = [4500.0, 5250.0, 6000.0, 6750.0, 7500.0];
 /// The levels of the frozen JGN-FOC case.
 const LOW_LEVELS: [f64; 3] = [4000.0, 5000.0, 6000.0];
-
-fn wxplan(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run wxplan");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wxplan-levels-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch");
-    d
-}
 
 /// KMG-DLC over the study's five levels (start 6000 m, climb 5 m/s, at
 /// most 4 changes), on
@@ -291,6 +274,7 @@ fn the_frozen_3d_optimum_exports_where_the_missions_own_altitude_is_blocked() {
         seed: 1,
         optimum: false,
         fence: false,
+        deadline: wxplan::deadline::Deadline::none(),
     };
     let planned = wxplan::engine::plan(&setup, &req).expect("plan");
     let found = planned.feasible().expect("a feasible 3D optimum");

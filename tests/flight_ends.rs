@@ -4,28 +4,9 @@
 //! max_time_h`) and the wall-clock limit (`fly --timeout`) end a flight
 //! with a one-line reason.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod cli;
 
-fn wxplan(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run wxplan");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wxplan-flight-ends-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch");
-    d
-}
+use cli::{scratch, wxplan};
 
 fn file(dir: &std::path::Path, name: &str, text: &str) -> String {
     let p = dir.join(name);

@@ -56,18 +56,15 @@ pub fn run_compare(args: &CompareArgs) -> anyhow::Result<()> {
         },
         threads: args.threads,
         first_seed: 1,
+        deadline: crate::deadline::Deadline::within(args.timeout),
     };
     let m = &setup.mission;
     let products = crate::evolve::build::product_count(m, setup.source.valid_times());
     crate::planner::limits::check_compare(&opts.algorithms, opts.runs, opts.threads, m, &setup.grid, products)
         .map_err(|e| anyhow::Error::new(e).context(m.origin()))?;
     let factory = |a: Algorithm| a.planner(m);
-    let cancel = super::deadline_flag(args.timeout);
-    let report = match compare::compare(&m.name, &setup.grid, &factory, &opts, Some(&cancel), None) {
-        Err(compare::CompareError::Cancelled) => anyhow::bail!(
-            "--timeout: the comparison ran past {} s and was stopped; --timeout gives it longer",
-            args.timeout.map_or(0.0, |t| t.as_secs_f64())
-        ),
+    let report = match compare::compare(&m.name, &setup.grid, &factory, &opts, None, None) {
+        Err(compare::CompareError::Cancelled) => anyhow::bail!(crate::deadline::TimedOut::after(&opts.deadline)),
         r => r?,
     };
     if args.json {

@@ -59,7 +59,7 @@ pub fn grid_setup(path: &Path, valid: Option<&str>, altitude_m: Option<f64>) -> 
         }
     };
     let grid = world::build_grid(&mission, source.as_ref(), product, mission.route.altitude_m, true)
-        .map_err(|error| crate::report::GridSetupError { origin, error })?;
+        .map_err(|error| crate::world::WorldError::Grid { origin, error })?;
     Ok(Setup {
         mission,
         source,

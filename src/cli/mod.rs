@@ -21,25 +21,6 @@ pub mod plan;
 pub mod sweep;
 pub mod upload;
 
-/// A deadline for a long command (`--timeout S`): the flag the planners'
-/// loops check (`RunCtl::cancel`, as the console's `x` cancels a run),
-/// raised by a timer thread when `timeout` has passed. No timeout: a flag
-/// that stays down.
-pub fn deadline_flag(timeout: Option<std::time::Duration>) -> std::sync::Arc<std::sync::atomic::AtomicBool> {
-    use std::sync::atomic::{AtomicBool, Ordering};
-    let flag = std::sync::Arc::new(AtomicBool::new(false));
-    if let Some(t) = timeout {
-        let f = flag.clone();
-        // The thread sleeps until the deadline; the process ends without
-        // waiting for it.
-        std::thread::spawn(move || {
-            std::thread::sleep(t);
-            f.store(true, Ordering::Relaxed);
-        });
-    }
-    flag
-}
-
 /// Standard output was closed by its reader (`wxplan grid --json | head`):
 /// the command ends quietly, as Unix tools do.
 #[derive(Debug, thiserror::Error)]

@@ -32,6 +32,11 @@ pub struct PlanArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Stop planning after S seconds of wall-clock time (0 < S <= 86400),
+    /// in every dimension (2D, evolving weather, levels), with a one-line
+    /// refusal and exit 1.
+    #[arg(long, value_name = "S", value_parser = crate::tui::parse_timeout)]
+    pub timeout: Option<std::time::Duration>,
 }
 
 /// Readies a loaded mission for one planner run ([`engine::prepare`]);
@@ -43,6 +48,8 @@ pub(crate) fn prepare(setup: &mut Setup, algo: Algorithm, iterations: Option<usi
 /// Runs the command; `Ok(false)` when no feasible path was found (the
 /// report is still printed, and the caller exits non-zero).
 pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
+    // The limit counts from the command's start, loading included.
+    let deadline = crate::deadline::Deadline::within(args.timeout);
     let mut setup = Setup::load(&args.mission)?;
     prepare(&mut setup, args.algo, args.iterations)?;
     let req = Request {
@@ -50,6 +57,7 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
         seed: args.seed,
         optimum: true,
         fence: false,
+        deadline,
     };
     let planned = engine::plan(&setup, &req)?;
     let report = planned.report(&setup, args.seed);

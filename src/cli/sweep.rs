@@ -12,6 +12,7 @@ use anyhow::Context;
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use crate::deadline::TimedOut;
 use crate::journal::{self, Journal};
 use crate::mission::Mission;
 use crate::planner::Algorithm;
@@ -63,6 +64,11 @@ pub struct SweepArgs {
     /// (sweep.csv and shard.json), `sweep merge` joins the slices.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
+    /// Stop after S seconds of wall-clock time (0 < S <= 86400): the plans
+    /// under way are dropped, the finished ones stay in the journal, and
+    /// `--resume` plans the rest.
+    #[arg(long, value_name = "S", value_parser = crate::tui::parse_timeout)]
+    pub timeout: Option<std::time::Duration>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -152,6 +158,7 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
         algorithm: args.algo,
         seed: args.seed,
         threads: args.threads,
+        deadline: crate::deadline::Deadline::within(args.timeout),
     };
     let origin = Origin {
         mission: mission.name.clone(),
@@ -195,7 +202,13 @@ pub fn run_sweep(args: &SweepArgs) -> anyhow::Result<()> {
         bar.inc(1);
         Ok(())
     };
-    let rows = sweep::sweep_each(&mission, &opts, &jobs, &each)?;
+    let rows = sweep::sweep_each(&mission, &opts, &jobs, &each).map_err(|e| match e.downcast_ref::<TimedOut>() {
+        Some(t) => anyhow::anyhow!(
+            "{t}; the plans that finished are kept in {}: `--resume` plans the rest",
+            journal.path().display()
+        ),
+        None => e,
+    })?;
     bar.finish_and_clear();
     done.extend(todo.iter().map(|(i, _)| *i).zip(rows));
     // The outputs a journal's own run wrote (or began to) are written over.

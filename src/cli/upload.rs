@@ -137,6 +137,7 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
         seed: args.seed,
         optimum: false,
         fence: args.fence,
+        deadline: crate::deadline::Deadline::none(),
     };
     let planned = engine::plan(&setup, &req)?;
     let feasible = planned.feasible().is_some();

@@ -19,6 +19,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::deadline::Deadline;
 use crate::grid::{Metrics, PlanningGrid};
 use crate::planner::{Algorithm, Planner, RunCtl, Status};
 
@@ -42,6 +43,9 @@ pub struct CompareOptions {
     /// Worker threads; 0 for one per core.
     pub threads: usize,
     pub first_seed: u64,
+    /// A wall-clock limit (`--timeout`): past it the runs stop and the
+    /// comparison ends [`CompareError::Cancelled`].
+    pub deadline: Deadline,
 }
 
 impl Default for CompareOptions {
@@ -51,6 +55,7 @@ impl Default for CompareOptions {
             algorithms: DEFAULT_ALGORITHMS.to_vec(),
             threads: 0,
             first_seed: 1,
+            deadline: Deadline::none(),
         }
     }
 }
@@ -169,8 +174,9 @@ pub enum CompareError {
 pub type Factory<'a> = dyn Fn(Algorithm) -> Box<dyn Planner> + Send + Sync + 'a;
 
 /// Runs the comparison on `grid`. `on_run(done, total)` is called after each
-/// run (from a worker thread); a raised `cancel` stops the runs not yet
-/// started and those under way within one iteration.
+/// run (from a worker thread); a raised `cancel`, or `opts.deadline`
+/// passing, stops the runs not yet started and those under way within one
+/// iteration.
 pub fn compare(
     mission: &str,
     grid: &PlanningGrid,
@@ -206,7 +212,12 @@ pub fn compare(
     let total = jobs.len();
     let done = AtomicUsize::new(0);
     let run_job = |&(algo, seed): &(Algorithm, u64)| {
-        let r = run_one(algo, seed, grid, planners, cancel)?;
+        let mut ctl = RunCtl {
+            cancel,
+            deadline: opts.deadline,
+            on_progress: None,
+        };
+        let r = run_one(algo, seed, grid, planners, &mut ctl)?;
         let n = done.fetch_add(1, Ordering::Relaxed) + 1;
         if let Some(f) = on_run {
             f(n, total);
@@ -253,21 +264,14 @@ fn run_one(
     seed: u64,
     grid: &PlanningGrid,
     planners: &Factory<'_>,
-    cancel: Option<&AtomicBool>,
+    ctl: &mut RunCtl<'_>,
 ) -> Option<(RunRecord, Option<OptimumSummary>)> {
-    if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+    if ctl.cancelled() {
         return None;
     }
     let mut planner = planners(algo);
     let t0 = Instant::now();
-    let out = planner.plan(
-        grid,
-        seed,
-        &mut RunCtl {
-            cancel,
-            on_progress: None,
-        },
-    );
+    let out = planner.plan(grid, seed, ctl);
     let wall_ms = t0.elapsed().as_secs_f64() * 1e3;
     if out.status == Status::Cancelled {
         return None;
@@ -458,6 +462,7 @@ mod tests {
             algorithms: vec![Algorithm::Iiwd, Algorithm::Iiwd],
             threads: 1,
             first_seed: 1,
+            deadline: Deadline::none(),
         };
         let r = compare("t", &g, &factory, &opts, None, None).expect("compare");
         assert_eq!(r.algorithms.len(), 1);

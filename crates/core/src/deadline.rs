@@ -23,8 +23,27 @@ pub fn parse_timeout(s: &str) -> Result<Duration, TimeoutError> {
     Ok(Duration::from_secs_f64(secs))
 }
 
-/// A point in wall-clock time after which a run stops, or none.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// A run stopped because its wall-clock limit passed (one line, naming
+/// the flag that sets it).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("--timeout: stopped after the wall-clock limit of {limit_s} s passed; a longer --timeout gives it more time")]
+pub struct TimedOut {
+    pub limit_s: f64,
+}
+
+impl TimedOut {
+    /// The stop `deadline` caused.
+    pub fn after(deadline: &Deadline) -> TimedOut {
+        TimedOut {
+            limit_s: deadline.limit().map_or(0.0, |l| l.as_secs_f64()),
+        }
+    }
+}
+
+/// A point in wall-clock time after which a run stops, or none (the
+/// default). Planners see it through `RunCtl`, flights through
+/// `Flight::run_within`: one clock for every `--timeout`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Deadline {
     at: Option<(Instant, Duration)>,
 }

@@ -32,6 +32,7 @@ use anyhow::anyhow;
 use chrono::{DateTime, Duration, Utc};
 use serde::Serialize;
 
+use crate::deadline::{Deadline, TimedOut};
 use crate::evolve::build::{self, Grids};
 use crate::evolve::graph::TimeGraph;
 use crate::evolve::optimal4d::Result4;
@@ -39,7 +40,7 @@ use crate::evolve::path::{Plan4, Point4, evaluate};
 use crate::export::{self, ExportError, Flown};
 use crate::grid::PlanningGrid;
 use crate::mission::Mission;
-use crate::planner::{Algorithm, Found, Outcome, RunCtl, run};
+use crate::planner::{Algorithm, Found, Outcome, RunCtl, Status};
 use crate::report::{PlanReport, Setup};
 use crate::route::profile::{self, TimedPoint};
 use crate::route::{self, Route};
@@ -55,6 +56,9 @@ pub struct Request {
     pub optimum: bool,
     /// Add the blocked regions near the route to the export.
     pub fence: bool,
+    /// A wall-clock limit (`--timeout`): past it the planners stop and
+    /// [`plan`] ends [`TimedOut`].
+    pub deadline: Deadline,
 }
 
 /// One plan through the whole pipeline.
@@ -160,21 +164,35 @@ pub fn prepare(setup: &mut Setup, algo: Algorithm, iterations: Option<usize>) ->
     Ok(())
 }
 
-/// Runs the pipeline on a loaded (and [`prepare`]d) mission.
+/// Runs the pipeline on a loaded (and [`prepare`]d) mission; a run the
+/// request's deadline stopped is [`TimedOut`], not a plan.
 pub fn plan(setup: &Setup, req: &Request) -> anyhow::Result<Planned> {
-    if crate::evolve::active(&setup.mission) {
-        return plan_timed(setup, req);
+    let planned = if crate::evolve::active(&setup.mission) {
+        plan_timed(setup, req)?
+    } else {
+        plan_frozen(setup, req)
+    };
+    let cut = |o: &Outcome| o.status == Status::Cancelled;
+    if cut(&planned.outcome) || planned.optimum.as_ref().is_some_and(cut) {
+        return Err(TimedOut::after(&req.deadline).into());
     }
+    Ok(planned)
+}
+
+/// The pipeline on the product frozen at take-off.
+fn plan_frozen(setup: &Setup, req: &Request) -> Planned {
     let m = &setup.mission;
     let mut planner = req.algo.planner(m);
     let t0 = Instant::now();
-    let outcome = run(planner.as_mut(), &setup.grid, req.seed);
+    let outcome = planner.plan(&setup.grid, req.seed, &mut RunCtl::within(req.deadline));
     let elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
     let optimum = req.optimum.then(|| {
         if req.algo == Algorithm::Optimal {
             outcome.clone()
         } else {
-            run(Algorithm::Optimal.planner(m).as_mut(), &setup.grid, 0)
+            Algorithm::Optimal
+                .planner(m)
+                .plan(&setup.grid, 0, &mut RunCtl::within(req.deadline))
         }
     });
     let optimum_h = optimum.as_ref().and_then(|o| match (&o.best, o.proven_optimal) {
@@ -188,7 +206,7 @@ pub fn plan(setup: &Setup, req: &Request) -> anyhow::Result<Planned> {
         let export = export::from_setup_with_route(setup, path, route.clone(), outcome.algorithm, req.seed, req.fence);
         Flight { route, export }
     });
-    Ok(Planned {
+    Planned {
         outcome,
         optimum,
         optimum_h,
@@ -196,7 +214,7 @@ pub fn plan(setup: &Setup, req: &Request) -> anyhow::Result<Planned> {
         smoothed,
         timed: None,
         flight,
-    })
+    }
 }
 
 /// The pipeline on the time-dependent graph.
@@ -209,7 +227,7 @@ fn plan_timed(setup: &Setup, req: &Request) -> anyhow::Result<Planned> {
     let n_products = build::products(m, &grids.valid_times()).map_err(|e| anyhow!(e))?.len();
     crate::planner::limits::check_plan4(req.algo, m, base, n_products)
         .map_err(|e| anyhow::Error::new(e).context(m.origin()))?;
-    let mut ctl = RunCtl::default();
+    let mut ctl = RunCtl::within(req.deadline);
     let t0 = Instant::now();
     // The exact optimum: the answer for `optimal`, the yardstick otherwise.
     let opt: Option<(Result4, TimeGraph)> = if req.optimum || req.algo == Algorithm::Optimal {
@@ -236,7 +254,7 @@ fn plan_timed(setup: &Setup, req: &Request) -> anyhow::Result<Planned> {
         (other, opt) => {
             const FROZEN: &str = "frozen product at take-off, flown on the time-dependent graph";
             let t1 = Instant::now();
-            let static_out = run(other.planner(m).as_mut(), base, req.seed);
+            let static_out = other.planner(m).plan(base, req.seed, &mut ctl);
             let ms = t1.elapsed().as_secs_f64() * 1e3;
             let start_level = crate::evolve::levels(m).1;
             // Flown on the optimum's graph when it lands within its horizon,

@@ -33,9 +33,11 @@ impl Setup {
     pub fn from_mission(mission: Mission) -> anyhow::Result<Setup> {
         let source = crate::world::open_weather(&mission)?;
         let product = source.product_at(mission.route.takeoff);
-        let grid = PlanningGrid::from_source(&mission, source.as_ref(), product).map_err(|error| GridSetupError {
-            origin: mission.origin(),
-            error,
+        let grid = PlanningGrid::from_source(&mission, source.as_ref(), product).map_err(|error| {
+            crate::world::WorldError::Grid {
+                origin: mission.origin(),
+                error,
+            }
         })?;
         Ok(Setup {
             mission,
@@ -44,16 +46,6 @@ impl Setup {
             grid,
         })
     }
-}
-
-/// A mission's planning grid that cannot be built: "file: message" on one
-/// line (the grid's error is not a `source`, so no printer repeats it),
-/// its kind kept for the caller (a refusal over the memory budget exits 2).
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{origin}: {error}")]
-pub struct GridSetupError {
-    pub origin: String,
-    pub error: crate::grid::GridError,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

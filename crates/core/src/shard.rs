@@ -354,6 +354,7 @@ pub fn merge(dirs: &[PathBuf]) -> anyhow::Result<Merged> {
             algorithm,
             seed: id.seed,
             threads: 0,
+            deadline: crate::deadline::Deadline::none(),
         },
         rows,
     })

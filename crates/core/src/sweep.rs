@@ -18,9 +18,10 @@ use anyhow::Context;
 use chrono::{NaiveDate, TimeZone, Utc};
 use rayon::prelude::*;
 
+use crate::deadline::{Deadline, TimedOut};
 use crate::grid::Metrics;
 use crate::mission::Mission;
-use crate::planner::{Algorithm, Status, run};
+use crate::planner::{Algorithm, RunCtl, Status};
 use crate::world;
 
 /// What to sweep.
@@ -32,6 +33,10 @@ pub struct SweepOptions {
     pub seed: u64,
     /// Worker threads; 0 for one per core.
     pub threads: usize,
+    /// A wall-clock limit (`--timeout`): past it the plans under way stop,
+    /// are not kept as rows, and the sweep ends [`TimedOut`] (the journal
+    /// keeps what finished; `--resume` plans the rest).
+    pub deadline: Deadline,
 }
 
 /// One plan of the sweep.
@@ -118,7 +123,8 @@ pub fn parse_altitudes(s: &str) -> Result<Vec<f64>, String> {
     Ok(out)
 }
 
-fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) -> SweepRow {
+/// One plan of the sweep; `None` when the deadline stopped it.
+fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) -> Option<SweepRow> {
     let takeoff = Utc.from_utc_datetime(&day.and_time(mission.route.takeoff.time()));
     let mut row = SweepRow {
         altitude_m: alt,
@@ -143,18 +149,22 @@ fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) ->
         Ok(g) => g,
         Err(note) => {
             row.note = note;
-            return row;
+            return Some(row);
         }
     };
     let g = &g;
     row.valid_time = g.params.valid_time.to_rfc3339();
     row.blocked_frac = Some(g.cells.iter().filter(|c| c.blocked.is_some()).count() as f64 / g.n_cells() as f64);
-    let out = run(opts.algorithm.planner(mission).as_mut(), g, opts.seed);
+    let ctl = || RunCtl::within(opts.deadline);
+    let out = opts.algorithm.planner(mission).plan(g, opts.seed, &mut ctl());
     let opt = if opts.algorithm == Algorithm::Optimal {
         out.clone()
     } else {
-        run(Algorithm::Optimal.planner(mission).as_mut(), g, 0)
+        Algorithm::Optimal.planner(mission).plan(g, 0, &mut ctl())
     };
+    if out.status == Status::Cancelled || opt.status == Status::Cancelled {
+        return None;
+    }
     row.optimum_h = opt
         .best
         .as_ref()
@@ -168,7 +178,7 @@ fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) ->
         Status::Cancelled => "cancelled",
     }
     .into();
-    row
+    Some(row)
 }
 
 /// The (altitude, day) plans of a sweep, in its order (altitude-major);
@@ -225,7 +235,7 @@ pub fn sweep_each(
         jobs.par_iter()
             .enumerate()
             .map(|(k, &(a, d))| {
-                let row = plan_one(mission, a, d, opts);
+                let row = plan_one(mission, a, d, opts).ok_or_else(|| TimedOut::after(&opts.deadline))?;
                 each(k, &row)?;
                 Ok(row)
             })

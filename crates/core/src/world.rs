@@ -55,13 +55,12 @@ impl GridKey {
 /// Why a world has no grid at a product and altitude.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum WorldError {
-    /// The grid cannot be built; `origin` names the mission file.
+    /// The grid cannot be built; `origin` names the mission file. "file:
+    /// message" on one line: the grid's error is a field, not a `source`,
+    /// so no printer of the chain repeats it; its kind stays for the
+    /// caller (a refusal over the memory budget exits 2).
     #[error("{origin}: {error}")]
-    Grid {
-        origin: String,
-        #[source]
-        error: GridError,
-    },
+    Grid { origin: String, error: GridError },
     /// The world holds no such product.
     #[error("no product {product}: the weather has {count}")]
     NoProduct { product: usize, count: usize },

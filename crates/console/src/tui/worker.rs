@@ -221,6 +221,7 @@ fn run_body(
         };
         let mut ctl = RunCtl {
             cancel: Some(&cancel),
+            deadline: Default::default(),
             on_progress: Some(Box::new(on_progress)),
         };
         planner.plan(&grid, req.seed, &mut ctl)
@@ -250,6 +251,7 @@ pub fn spawn_optimum(key: GridKey, grid: Arc<PlanningGrid>, engine: &Engine, tx:
             let mut planner = (engine.planners)(Algorithm::Optimal);
             let mut ctl = RunCtl {
                 cancel: Some(&cancel),
+                deadline: Default::default(),
                 on_progress: None,
             };
             let outcome = planner.plan(&grid, 0, &mut ctl);

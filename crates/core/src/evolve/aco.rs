@@ -41,7 +41,7 @@ use crate::grid::haversine_km;
 use crate::mission::{AcoParams, Deposit, GoalBound, GoalMeasure};
 use crate::planner::aco::{self, Ant, AntGraph, colony};
 use crate::planner::walk::{Fate, Visited, roulette};
-use crate::planner::{Fates, Found, Outcome, RunCtl, Status};
+use crate::planner::{Found, Outcome, RunCtl};
 
 /// ACO on a [`TimeGraph`].
 pub struct Aco4 {
@@ -79,16 +79,7 @@ impl Aco4 {
     /// Runs on `g` with `seed`.
     pub fn plan(&self, g: &TimeGraph, seed: u64, ctl: &mut RunCtl<'_>) -> Run4 {
         let p = &self.params;
-        let mut outcome = Outcome {
-            algorithm: "aco",
-            variant: self.variant(),
-            best: None,
-            status: Status::Cancelled,
-            iterations: 0,
-            last_fates: Fates::default(),
-            work: 0,
-            proven_optimal: false,
-        };
+        let mut outcome = Outcome::cancelled("aco", self.variant());
         let none = |outcome: Outcome| Run4 { outcome, best: None };
         let Some(len_go) = optimal4d::to_go(g, Weight::Length, ctl) else {
             return none(outcome);

@@ -57,7 +57,7 @@ use crate::grid::haversine_km;
 use crate::mission::{GaParams, GoalBound};
 use crate::planner::ga::{GaGraph, Genome, evolve};
 use crate::planner::walk::{Visited, roulette};
-use crate::planner::{Fates, Found, Outcome, RunCtl, Status};
+use crate::planner::{Found, Outcome, RunCtl};
 
 /// GA on a [`TimeGraph`].
 pub struct Ga4 {
@@ -289,16 +289,7 @@ impl Ga4 {
     /// Runs on `g` with `seed`.
     pub fn plan(&self, g: &TimeGraph, seed: u64, ctl: &mut RunCtl<'_>) -> Run4 {
         let p = &self.params;
-        let mut outcome = Outcome {
-            algorithm: "ga",
-            variant: self.variant(),
-            best: None,
-            status: Status::Cancelled,
-            iterations: 0,
-            last_fates: Fates::default(),
-            work: 0,
-            proven_optimal: false,
-        };
+        let mut outcome = Outcome::cancelled("ga", self.variant());
         let none = |outcome: Outcome| Run4 { outcome, best: None };
         if ctl.cancelled() {
             return none(outcome);
@@ -347,8 +338,8 @@ mod tests {
     use super::*;
     use crate::evolve::graph::tests::graph_of;
     use crate::grid::{PlanningGrid, testgrid};
-    use crate::planner::Progress;
     use crate::planner::ga::Ops;
+    use crate::planner::{Progress, Status};
     use rand::SeedableRng;
 
     /// A one-level graph over five products of random weather (cells
@@ -435,6 +426,7 @@ mod tests {
         let out = {
             let mut ctl = RunCtl {
                 cancel: None,
+                deadline: Default::default(),
                 on_progress: Some(Box::new(|pr: &Progress<'_>| {
                     seen += 1;
                     assert_eq!(pr.iteration, seen);
@@ -449,6 +441,7 @@ mod tests {
         let flag = std::sync::atomic::AtomicBool::new(true);
         let mut ctl = RunCtl {
             cancel: Some(&flag),
+            deadline: Default::default(),
             on_progress: None,
         };
         assert_eq!(Ga4::new(p).plan(&g, 4, &mut ctl).outcome.status, Status::Cancelled);

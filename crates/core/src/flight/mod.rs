@@ -169,6 +169,8 @@ pub struct Flight<'a> {
     /// no feasible plan was left.
     blocked_steps: usize,
     end: Option<End>,
+    /// The wall-clock limit of [`Flight::run_within`]; replans stop at it too.
+    deadline: Deadline,
 }
 
 /// Samples per move when checking distances to hazards.
@@ -255,6 +257,7 @@ impl<'a> Flight<'a> {
             iiwd: Iiwd::new(mission.iiwd.clone()),
             evolving,
             seed,
+            deadline: Deadline::none(),
             hazards: events.hazard.iter().cloned().map(Tracked::new).collect(),
             extra_forecasts: extra,
             dest: grid.dest,
@@ -461,7 +464,7 @@ impl<'a> Flight<'a> {
         if let Some(p) = self.plan_evolving(g, seed) {
             return p;
         }
-        let out = self.iiwd.plan(g, seed, &mut RunCtl::default());
+        let out = self.iiwd.plan(g, seed, &mut RunCtl::within(self.deadline));
         PlanFound {
             path: out.best.filter(|b| b.eval.feasible()).map(|b| b.path),
             iterations: out.iterations,
@@ -481,7 +484,11 @@ impl<'a> Flight<'a> {
         let grids = crate::evolve::build::Grids::new(Arc::new(world::MissionWorld::new(m.clone(), source)));
         let products = crate::evolve::build::products(m, &grids.valid_times()).ok()?;
         let graph = crate::evolve::build::graph(&grids, g, &products, self.t_h).ok()?;
-        let run = crate::evolve::iiwd::Iiwd4::new(self.iiwd.params.clone()).plan(&graph, seed, &mut RunCtl::default());
+        let run = crate::evolve::iiwd::Iiwd4::new(self.iiwd.params.clone()).plan(
+            &graph,
+            seed,
+            &mut RunCtl::within(self.deadline),
+        );
         let path = run.best.filter(|p| p.eval.feasible())?.cells();
         Some(PlanFound {
             path: Some(path),
@@ -861,18 +868,20 @@ impl<'a> Flight<'a> {
     }
 
     /// Flies to the end, or until the wall-clock `deadline` has passed
-    /// (checked between steps), when the flight is abandoned saying so.
+    /// (checked between steps and inside replans), when the flight is
+    /// abandoned saying so.
     pub fn run_within(mut self, deadline: &Deadline) -> FlightReport {
-        while self.step() {
-            if deadline.passed() {
-                self.end = Some(End::Abandoned(format!(
-                    "stopped at {:.2} h of flight after {} steps: the wall-clock limit of {} s (--timeout) passed",
-                    self.t_h,
-                    self.steps,
-                    deadline.limit().map_or(0.0, |l| l.as_secs_f64())
-                )));
-                break;
-            }
+        self.deadline = *deadline;
+        while self.step() && !deadline.passed() {}
+        // A replan the deadline cut short may have ended the flight as
+        // "nothing feasible": the deadline is the reason then.
+        if deadline.passed() && self.end != Some(End::Reached) {
+            self.end = Some(End::Abandoned(format!(
+                "stopped at {:.2} h of flight after {} steps: the wall-clock limit of {} s (--timeout) passed",
+                self.t_h,
+                self.steps,
+                deadline.limit().map_or(0.0, |l| l.as_secs_f64())
+            )));
         }
         self.report()
     }

@@ -349,6 +349,7 @@ mod tests {
             let out = {
                 let mut ctl = RunCtl {
                     cancel: None,
+                    deadline: Default::default(),
                     on_progress: Some(Box::new(|p: &Progress<'_>| {
                         seen += 1;
                         assert_eq!(p.iteration, seen);
@@ -378,6 +379,7 @@ mod tests {
         let flag = std::sync::atomic::AtomicBool::new(true);
         let mut ctl = RunCtl {
             cancel: Some(&flag),
+            deadline: Default::default(),
             on_progress: None,
         };
         let out = Aco::new(small()).plan(&g, 1, &mut ctl);

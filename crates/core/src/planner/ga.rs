@@ -534,16 +534,7 @@ impl Planner for Ga {
     }
 
     fn plan(&mut self, grid: &PlanningGrid, seed: u64, ctl: &mut RunCtl<'_>) -> Outcome {
-        let mut outcome = Outcome {
-            algorithm: "ga",
-            variant: self.variant(),
-            best: None,
-            status: Status::Cancelled,
-            iterations: 0,
-            last_fates: Fates::default(),
-            work: 0,
-            proven_optimal: false,
-        };
+        let mut outcome = Outcome::cancelled("ga", self.variant());
         if ctl.cancelled() {
             return outcome;
         }
@@ -648,6 +639,7 @@ mod tests {
         let out = {
             let mut ctl = RunCtl {
                 cancel: None,
+                deadline: Default::default(),
                 on_progress: Some(Box::new(|p: &Progress<'_>| {
                     seen += 1;
                     assert_eq!(p.iteration, seen);
@@ -661,6 +653,7 @@ mod tests {
         let flag = std::sync::atomic::AtomicBool::new(true);
         let mut ctl = RunCtl {
             cancel: Some(&flag),
+            deadline: Default::default(),
             on_progress: None,
         };
         assert_eq!(Ga::new(small()).plan(&g, 4, &mut ctl).status, Status::Cancelled);

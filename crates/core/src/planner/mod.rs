@@ -18,6 +18,7 @@ pub mod walk;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use crate::deadline::Deadline;
 use crate::grid::{Evaluation, PlanningGrid};
 
 /// One point of a path on the time-dependent graph (evolving weather,
@@ -92,14 +93,27 @@ pub struct Progress<'a> {
 /// Cancellation and progress reporting for a run.
 #[derive(Default)]
 pub struct RunCtl<'a> {
+    /// Raised to stop the run (the console's `x`).
     pub cancel: Option<&'a AtomicBool>,
+    /// A wall-clock limit (`--timeout`): the run stops at its next check
+    /// once it has passed, as if cancelled.
+    pub deadline: Deadline,
     #[allow(clippy::type_complexity)]
     pub on_progress: Option<Box<dyn FnMut(&Progress<'_>) + 'a>>,
 }
 
 impl<'a> RunCtl<'a> {
+    /// A run with no limit but `deadline`.
+    pub fn within(deadline: Deadline) -> RunCtl<'a> {
+        RunCtl {
+            deadline,
+            ..RunCtl::default()
+        }
+    }
+
+    /// Whether the run should stop: cancelled, or past its deadline.
     pub fn cancelled(&self) -> bool {
-        self.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+        self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) || self.deadline.passed()
     }
 
     /// Whether anyone reads the progress reports (planners skip what only
@@ -168,6 +182,23 @@ pub struct Outcome {
     pub work: u64,
     /// Whether the result is the proven optimum.
     pub proven_optimal: bool,
+}
+
+impl Outcome {
+    /// A run that has not begun (or was stopped before it did): no path,
+    /// no work; a planner fills it in as it goes.
+    pub fn cancelled(algorithm: &'static str, variant: String) -> Outcome {
+        Outcome {
+            algorithm,
+            variant,
+            best: None,
+            status: Status::Cancelled,
+            iterations: 0,
+            last_fates: Fates::default(),
+            work: 0,
+            proven_optimal: false,
+        }
+    }
 }
 
 /// One planning algorithm.

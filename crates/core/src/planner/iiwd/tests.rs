@@ -233,6 +233,7 @@ fn without_the_exact_filter_drops_walk_into_traps_and_with_it_never() {
             let mut dead = 0;
             let mut ctl = RunCtl {
                 cancel: None,
+                deadline: Default::default(),
                 on_progress: Some(Box::new(|pr: &Progress<'_>| dead += pr.fates.dead_end)),
             };
             Iiwd::new(p).plan(&g, seed, &mut ctl);
@@ -250,6 +251,7 @@ fn cancel_stops_before_the_first_iteration() {
     let flag = std::sync::atomic::AtomicBool::new(true);
     let mut ctl = RunCtl {
         cancel: Some(&flag),
+        deadline: Default::default(),
         on_progress: None,
     };
     let out = Iiwd::new(small_params()).plan(&g, 1, &mut ctl);
@@ -264,6 +266,7 @@ fn progress_is_reported_every_iteration() {
     {
         let mut ctl = RunCtl {
             cancel: None,
+            deadline: Default::default(),
             on_progress: Some(Box::new(|p: &Progress<'_>| {
                 seen.push((p.iteration, p.fates.launched()));
             })),
@@ -281,6 +284,7 @@ fn progress_counts_this_iterations_drops_per_cell() {
     {
         let mut ctl = RunCtl {
             cancel: None,
+            deadline: Default::default(),
             on_progress: Some(Box::new(|p: &Progress<'_>| {
                 let v = p.visits.expect("visit counts while watched");
                 assert_eq!(v.len(), g.n_cells());

@@ -412,6 +412,7 @@ fn a_raised_cancel_flag_stops_at_once() {
         let mut reports = 0;
         let mut ctl = RunCtl {
             cancel: Some(&flag),
+            deadline: Default::default(),
             on_progress: Some(Box::new(|_: &Progress<'_>| reports += 1)),
         };
         let out = Optimal::new(OptimalParams::default()).plan(g, 0, &mut ctl);
@@ -430,6 +431,7 @@ fn progress_reports_the_incumbents_and_the_result() {
         let mut seen: Vec<f64> = Vec::new();
         let mut ctl = RunCtl {
             cancel: None,
+            deadline: Default::default(),
             on_progress: Some(Box::new(|p: &Progress<'_>| {
                 assert_eq!((p.iteration, p.total), (1, 1));
                 seen.push(p.best.map_or(f64::INFINITY, |f| f.eval.metrics.flight_time_h));
