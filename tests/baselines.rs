@@ -4,8 +4,11 @@
 //! `sweep` write what the issue asks. Budgets are small here to keep the
 //! suite fast; the full Table 2 is in docs/results.md.
 
+mod cli;
+
+use cli::wxplan;
+
 use std::path::Path;
-use std::process::Command;
 
 use wxplan::compare::{self, CompareOptions, OptimumSummary, Stat};
 use wxplan::mission::Mission;
@@ -26,19 +29,6 @@ fn small(m: &Mission) -> Mission {
     m.qlearn.episodes = 20_000;
     m.qlearn.batch = 5_000;
     m
-}
-
-fn wxplan(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run wxplan");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 #[test]

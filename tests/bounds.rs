@@ -139,25 +139,23 @@ fn floods_of_items_are_refused_in_one_line_within_64_mib() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// The console on the tiny mission with a key script of `keys` (written
+/// to `name` in `d`) and `extra` arguments.
+fn key_script(d: &Path, name: &str, keys: &str, extra: &[&str]) -> Run {
+    let m = d.join("tiny.toml");
+    std::fs::write(&m, MISSION).expect("write");
+    let k = d.join(name);
+    std::fs::write(&k, keys).expect("write");
+    let mut args = vec!["tui", m.to_str().expect("utf-8"), "--keys", k.to_str().expect("utf-8")];
+    args.extend_from_slice(extra);
+    wxplan(d, &args)
+}
+
 #[test]
 fn a_million_keys_end_at_the_timeout_with_one_line() {
     let d = temp_dir("keys");
-    let m = d.join("tiny.toml");
-    std::fs::write(&m, MISSION).expect("write");
-    let k = d.join("many.keys");
     // `l` toggles the legend: every key redraws, none ends the console.
-    std::fs::write(&k, "l\n".repeat(1_000_000)).expect("write");
-    let r = wxplan(
-        &d,
-        &[
-            "tui",
-            m.to_str().expect("utf-8"),
-            "--keys",
-            k.to_str().expect("utf-8"),
-            "--timeout",
-            "2",
-        ],
-    );
+    let r = key_script(&d, "many.keys", &"l\n".repeat(1_000_000), &["--timeout", "2"]);
     let line = one_line(&r);
     assert!(line.contains("timed out: the script ran"), "{line}");
     assert!(line.contains("over --timeout 2 s"), "{line}");
@@ -168,22 +166,11 @@ fn a_million_keys_end_at_the_timeout_with_one_line() {
 #[test]
 fn the_screens_stop_at_the_output_cap() {
     let d = temp_dir("screens");
-    let m = d.join("tiny.toml");
-    std::fs::write(&m, MISSION).expect("write");
-    let k = d.join("flood.keys");
-    std::fs::write(&k, "screen\n".repeat(100_000)).expect("write");
-    let r = wxplan(
+    let r = key_script(
         &d,
-        &[
-            "tui",
-            m.to_str().expect("utf-8"),
-            "--keys",
-            k.to_str().expect("utf-8"),
-            "--size",
-            "200x100",
-            "--max-output",
-            "1",
-        ],
+        "flood.keys",
+        &"screen\n".repeat(100_000),
+        &["--size", "200x100", "--max-output", "1"],
     );
     let line = one_line(&r);
     assert!(

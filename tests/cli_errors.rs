@@ -1,25 +1,15 @@
 //! Bad input: each gets a one-line error naming the file and field, and a
 //! non-zero exit, never a panic.
 
+mod cli;
+
+use cli::wxplan;
+
 use std::path::PathBuf;
-use std::process::Command;
 
 use wxplan::meteo::Infeasible;
 use wxplan::mission::Mission;
 use wxplan::report::Setup;
-
-fn wxplan(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run wxplan");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn temp_mission(name: &str, text: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("wxplan-test-{}", std::process::id()));

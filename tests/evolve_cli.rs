@@ -3,8 +3,11 @@
 //! and one-line errors for bad input (levels, climb rate, a horizon shorter
 //! than the flight, one product asked to evolve).
 
+mod cli;
+
+use cli::wxplan;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::Arc;
 
 use chrono::{DateTime, Utc};
@@ -16,19 +19,6 @@ use wxplan::planner::RunCtl;
 use wxplan::weather::synthetic::Synthetic;
 use wxplan::weather::{Column, SourceInfo, WeatherSource};
 use wxplan::world::MissionWorld;
-
-fn wxplan(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run wxplan");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 /// A small mission (0.5 degree cells, a short route) with `extra` TOML
 /// appended to its sections, written to a file of its own.

@@ -4,30 +4,13 @@
 //! format, an unwritable path, an existing file, a link, a plan with no
 //! path, more waypoints than the maximum. Every error is one line.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod cli;
+
+use cli::{scratch, wxplan};
+
+use std::path::Path;
 
 use serde_json::Value;
-
-fn wxplan(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run wxplan");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wxplan-export-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch");
-    d
-}
 
 /// jgn-foc.toml with extra TOML appended, written to `dir`.
 fn mission_with(dir: &Path, extra: &str) -> String {

@@ -1,6 +1,10 @@
 //! GRIB2 ingest on the real files of `../shared/data/` (beside the checkout,
 //! as in CI). Every test skips, saying so, when the folder is absent.
 
+mod cli;
+
+use cli::{scratch, wxplan};
+
 use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
@@ -529,26 +533,6 @@ fn section_start(b: &[u8], num: u8) -> usize {
         .find(|s| s.0 == num)
         .map(|s| s.1)
         .expect("the section is in the message")
-}
-
-/// Runs the program with `args`; (exit code, stdout, stderr).
-fn wxplan(args: &[&str]) -> (i32, String, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_wxplan"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wxplan-grib-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
 }
 
 /// Raising section 5's "true length of the last group" (octets 43-46) of

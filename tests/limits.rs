@@ -3,10 +3,13 @@
 //! status 2, and the estimates bound what the planners really allocate
 //! (counted by this test binary's allocator, per thread).
 
+mod cli;
+
+use cli::wxplan;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 mod common;
 
@@ -140,18 +143,6 @@ fn mission_with(name: &str, extra: &str, tag: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, format!("{text}\n{extra}")).expect("write mission");
     path
-}
-
-fn wxplan(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
-        .args(args)
-        .output()
-        .expect("run wxplan");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 #[test]

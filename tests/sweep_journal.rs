@@ -5,35 +5,13 @@
 //! symbolic link is refused.
 #![cfg(unix)]
 
+mod cli;
+
+use cli::{run, scratch, wxplan, wxplan_cmd};
+
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-
-fn wxplan_cmd(args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_wxplan"));
-    c.args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
-    c
-}
-
-fn run(mut c: Command) -> (i32, String, String) {
-    let out = c.output().expect("run wxplan");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn wxplan(args: &[&str]) -> (i32, String, String) {
-    run(wxplan_cmd(args))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wxplan-journal-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch");
-    d
-}
+use std::process::Stdio;
 
 const FILES: [&str; 5] = [
     "sweep.csv",

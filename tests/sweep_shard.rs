@@ -2,28 +2,11 @@
 //! single run's CSV and figures byte for byte, and its summary; slices that
 //! do not fit together are refused in one line.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod cli;
 
-fn wxplan(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run wxplan");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use cli::{scratch, wxplan};
 
-/// A fresh temporary folder for this test.
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wxplan-shard-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use std::path::Path;
 
 const FILES: [&str; 5] = [
     "sweep.csv",
