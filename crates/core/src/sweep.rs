@@ -19,10 +19,11 @@ use chrono::{NaiveDate, TimeZone, Utc};
 use rayon::prelude::*;
 
 use crate::deadline::{Deadline, TimedOut};
+use crate::engine::{self, Request};
 use crate::grid::Metrics;
 use crate::mission::Mission;
-use crate::planner::{Algorithm, RunCtl, Status};
-use crate::world;
+use crate::planner::{Algorithm, Status};
+use crate::report::Setup;
 
 /// What to sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -139,38 +140,40 @@ fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) ->
         blocked_frac: None,
         note: String::new(),
     };
-    // The weather is the forecast issued at this day's take-off.
-    let grid = world::open_weather_at(mission, takeoff, alt)
-        .map_err(|e| format!("{e:#}"))
-        .and_then(|source| {
-            world::mission_grid(mission, source.as_ref(), source.product_at(takeoff), alt).map_err(|e| e.to_string())
-        });
-    let g = match grid {
-        Ok(g) => g,
-        Err(note) => {
-            row.note = note;
+    // The mission flown that day at that altitude: its weather is the
+    // forecast issued at the day's take-off, planned through the one
+    // pipeline (`engine::plan`, with the optimum as the yardstick).
+    let mut m = mission.clone();
+    m.route.takeoff = takeoff;
+    m.route.altitude_m = alt;
+    let mut setup = match Setup::from_mission(m) {
+        Ok(s) => s,
+        Err(e) => {
+            row.note = format!("{e:#}");
             return Some(row);
         }
     };
-    let g = &g;
+    let g = &setup.grid;
     row.valid_time = g.params.valid_time.to_rfc3339();
     row.blocked_frac = Some(g.cells.iter().filter(|c| c.blocked.is_some()).count() as f64 / g.n_cells() as f64);
-    let ctl = || RunCtl::within(opts.deadline);
-    let out = opts.algorithm.planner(mission).plan(g, opts.seed, &mut ctl());
-    let opt = if opts.algorithm == Algorithm::Optimal {
-        out.clone()
-    } else {
-        Algorithm::Optimal.planner(mission).plan(g, 0, &mut ctl())
+    let req = Request {
+        algo: opts.algorithm,
+        seed: opts.seed,
+        optimum: true,
+        fence: false,
+        deadline: opts.deadline,
     };
-    if out.status == Status::Cancelled || opt.status == Status::Cancelled {
-        return None;
-    }
-    row.optimum_h = opt
-        .best
-        .as_ref()
-        .filter(|_| opt.proven_optimal)
-        .map(|f| f.eval.metrics.flight_time_h);
-    row.metrics = out.best.as_ref().filter(|f| f.eval.feasible()).map(|f| f.eval.metrics);
+    let planned = match engine::prepare(&mut setup, opts.algorithm, None).and_then(|()| engine::plan(&setup, &req)) {
+        Ok(p) => p,
+        Err(e) if e.is::<TimedOut>() => return None,
+        Err(e) => {
+            row.note = format!("{e:#}");
+            return Some(row);
+        }
+    };
+    row.optimum_h = planned.optimum_h;
+    row.metrics = planned.feasible().map(|f| f.eval.metrics);
+    let out = &planned.outcome;
     row.status = match out.status {
         Status::Done if row.metrics.is_some() => "done",
         Status::Done | Status::NoFeasiblePath => "no-feasible-path",
