@@ -409,7 +409,7 @@ fn tcp_stream_in_pieces_and_reconnect() {
         let end = std::time::Instant::now() + PATIENCE;
         while out.frames.is_empty() && std::time::Instant::now() < end {
             if let Ok(n) = sock.read(&mut buf) {
-                dec.push(&buf[..n], &mut out);
+                dec.push(&buf[..n], None, &mut out);
             }
         }
         assert!(

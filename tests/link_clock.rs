@@ -33,7 +33,7 @@ fn drain(peer: &mut MemoryPeer) -> Vec<MavMessage> {
     let mut out = Vec::new();
     while let Ok(d) = peer.from_link.try_recv() {
         let mut dec = Decoded::default();
-        decode_datagram(&d, &mut dec);
+        decode_datagram(&d, None, &mut dec);
         out.extend(dec.frames.into_iter().map(|(_, m)| m));
     }
     out

@@ -470,3 +470,77 @@ fn an_armed_vehicle_is_refused_without_in_flight() {
     );
     assert!(stdout.contains("check position: vehicle position unknown"), "{stdout}");
 }
+
+/// MAVLink 2 signing against pymavlink's own (`setup_signing` with the
+/// SHA-256 of a passphrase, as MAVProxy's `signing setup`): with the same
+/// passphrase in `--signing-key` the upload is verified and every frame the
+/// vehicle heard carried a good signature; a vehicle that requires signing
+/// never hears an unsigned wxplan; frames signed with another key, and
+/// unsigned ones under `--require-signing`, are refused and said so.
+#[test]
+fn signed_uploads_verify_and_foreign_or_unsigned_frames_are_refused() {
+    let Some(py) = python() else { return };
+    let dir = temp("signing");
+    let key = dir.join("key.txt");
+    std::fs::write(&key, "correct horse battery staple\n").expect("key");
+    let k = key.to_string_lossy().into_owned();
+
+    // Both sign with the same key and require it: verified.
+    let out = dir.join("items.json");
+    let (mut v, port) = vehicle(&py, "normal", &["--signing", "correct horse battery staple"], &out);
+    let up = upload(port, &["--signing-key", &k, "--require-signing"]);
+    let _ = v.wait();
+    let stdout = String::from_utf8_lossy(&up.stdout);
+    assert!(up.status.success(), "{stdout}{}", String::from_utf8_lossy(&up.stderr));
+    assert!(stdout.contains("verified"), "{stdout}");
+    let got: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).expect("items file")).expect("json");
+    assert_eq!(got["badsig"], 0, "{got}");
+    assert!(got["goodsig"].as_u64().unwrap_or(0) > 10, "{got}");
+
+    // Fails within the timeout, in one line containing `want`.
+    let refused = |vehicle_args: &[&str], ours: &[&str], want: &str| {
+        let (mut v, port) = vehicle(
+            &py,
+            "normal",
+            &[&["--stay", "--seconds", "30"], vehicle_args].concat(),
+            &out,
+        );
+        let up = Command::new(env!("CARGO_BIN_EXE_wxplan"))
+            .args(["upload", MISSION, "--link", &format!("udpout:127.0.0.1:{port}")])
+            .args(["--seed", "2", "--timeout", "4"])
+            .args(ours)
+            .output()
+            .expect("run wxplan upload");
+        let _ = v.kill();
+        let _ = v.wait();
+        let stderr = String::from_utf8_lossy(&up.stderr);
+        assert_eq!(up.status.code(), Some(1), "{vehicle_args:?} {ours:?}: {stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+        assert!(
+            stderr.contains(want),
+            "{vehicle_args:?} {ours:?}: {want:?} not in {stderr}"
+        );
+    };
+    // A vehicle that requires signing ignores an unsigned ground station's
+    // mission: we hear it (we check nothing without a key), it asks for
+    // nothing.
+    refused(
+        &["--signing", "correct horse battery staple"],
+        &[],
+        "(0 of 11 items sent)",
+    );
+    // Another key: the vehicle hears us (it accepts anything), we refuse it.
+    refused(
+        &["--signing", "another key", "--accept-unsigned"],
+        &["--signing-key", &k],
+        "frames refused by the signing check",
+    );
+    // An unsigned vehicle under --require-signing.
+    refused(
+        &[],
+        &["--signing-key", &k, "--require-signing"],
+        "frames refused by the signing check",
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

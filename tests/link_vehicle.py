@@ -53,11 +53,30 @@ def main():
     ap.add_argument("--stay", action="store_true", help="keep running after an upload")
     ap.add_argument("--uploads", type=int, default=1, help="exit after this many uploads (mission, fence)")
     ap.add_argument("--seconds", type=float, default=120.0, help="give up after this long")
+    ap.add_argument(
+        "--signing",
+        metavar="PASSPHRASE",
+        help="MAVLink 2 signing with SHA-256(PASSPHRASE) as the key (as MAVProxy's `signing setup`): "
+        "sign what it sends, drop frames not signed with it",
+    )
+    ap.add_argument(
+        "--accept-unsigned",
+        action="store_true",
+        help="with --signing: still act on frames unsigned or signed with another key",
+    )
     a = ap.parse_args()
 
     conn = mavutil.mavlink_connection(
         "udpin:" + a.listen, source_system=1, source_component=1, dialect="common"
     )
+    if a.signing is not None:
+        import hashlib
+
+        conn.setup_signing(
+            hashlib.sha256(a.signing.encode()).digest(),
+            sign_outgoing=True,
+            allow_unsigned_callback=(lambda _mav, _msgid: True) if a.accept_unsigned else None,
+        )
     print(conn.port.getsockname()[1], flush=True)
 
     lat0, lon0 = (float(x) for x in a.start.split(","))
@@ -98,6 +117,8 @@ def main():
                         "mavlink2": v2,
                         "dropped": dropped,
                         "senders": sorted(senders),
+                        "goodsig": conn.mav.signing.goodsig_count,
+                        "badsig": conn.mav.signing.badsig_count,
                     },
                     f,
                 )

@@ -63,14 +63,15 @@ pub fn run_download(args: &DownloadArgs) -> anyhow::Result<bool> {
     let kind = kind(&args.out)?;
     crate::files::write::check_target(&args.out, args.force)?;
     let deadline = Instant::now() + args.timeout;
-    let config = LinkConfig::new(addr.clone())
-        .identity(args.identity.sysid, args.identity.compid)
+    let config = args
+        .identity
+        .apply(LinkConfig::new(addr.clone()))?
         .target_system(args.target_system);
     let link = Link::start(config)?;
     let state = match link.wait_until(deadline.saturating_duration_since(Instant::now()), |s| s.connected()) {
         Ok(s) => s,
         Err(s) => {
-            let why = s.transport_error.map(|e| format!(" ({e})")).unwrap_or_default();
+            let why = super::upload::no_heartbeat_why(&s);
             bail!(
                 "no vehicle: no heartbeat on {addr} within {} s{why}",
                 args.timeout.as_secs_f64()

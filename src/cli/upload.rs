@@ -49,8 +49,8 @@ pub struct UploadArgs {
     pub in_flight: bool,
 }
 
-/// Who wxplan speaks as on the link.
-#[derive(Debug, Clone, Copy, Args)]
+/// Who wxplan speaks as on the link, and how it signs.
+#[derive(Debug, Clone, Args)]
 pub struct Identity {
     /// Our MAVLink system id (a ground station of its own, not
     /// QGroundControl's 255).
@@ -59,6 +59,59 @@ pub struct Identity {
     /// Our MAVLink component id.
     #[arg(long, value_name = "N", default_value_t = GCS_COMPONENT_ID, value_parser = clap::value_parser!(u8).range(1..))]
     pub compid: u8,
+    /// MAVLink 2 message signing: sign all we send with the key in FILE
+    /// (64 hexadecimal digits, or a passphrase whose SHA-256 is the key, as
+    /// MAVProxy and QGroundControl derive it) and refuse frames signed
+    /// with another key or replayed.
+    #[arg(long, value_name = "FILE")]
+    pub signing_key: Option<PathBuf>,
+    /// With --signing-key: refuse unsigned frames too.
+    #[arg(long, requires = "signing_key")]
+    pub require_signing: bool,
+}
+
+/// What the link saw while no heartbeat came: the transport's error, and
+/// frames the signing check refused.
+pub(crate) fn no_heartbeat_why(s: &crate::link::LinkState) -> String {
+    let mut why = s
+        .transport_error
+        .as_ref()
+        .map(|e| format!(" ({e})"))
+        .unwrap_or_default();
+    let refused = s.counters.unsigned_refused;
+    if refused > 0 {
+        why.push_str(&format!(
+            " ({refused} frames refused by the signing check: signed with another key, replayed, or unsigned under --require-signing)"
+        ));
+    }
+    why
+}
+
+impl Identity {
+    /// `config` speaking as this identity, signing as it asks; a key file
+    /// that gives no key is one line naming it.
+    pub fn apply(&self, config: LinkConfig) -> anyhow::Result<LinkConfig> {
+        let key = match &self.signing_key {
+            None => None,
+            Some(path) => {
+                use std::io::Read as _;
+                let mut bytes = Vec::new();
+                std::fs::File::open(path)
+                    .and_then(|f| {
+                        f.take(crate::link::signing::MAX_KEY_FILE_BYTES as u64 + 1)
+                            .read_to_end(&mut bytes)
+                    })
+                    .map_err(|e| anyhow::anyhow!("{}: cannot read the signing key: {e}", path.display()))?;
+                Some(
+                    crate::link::signing::key_from_file(&bytes)
+                        .map_err(|e| anyhow::anyhow!("{}: --signing-key: {e}", path.display()))?,
+                )
+            }
+        };
+        Ok(config
+            .identity(self.sysid, self.compid)
+            .signing(key, self.require_signing))
+    }
 }
 
 use crate::link::items::{fence_items, route_items};
@@ -160,8 +213,9 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
     } else {
         None
     };
-    let config = LinkConfig::new(addr.clone())
-        .identity(args.identity.sysid, args.identity.compid)
+    let config = args
+        .identity
+        .apply(LinkConfig::new(addr.clone()))?
         .target_system(args.target_system)
         .jump_limit(m.uav.airspeed_kmh, 0.0);
     let link = Link::start(config)?;
@@ -172,7 +226,7 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
     let state = match link.wait_until(deadline.saturating_duration_since(Instant::now()), |s| s.connected()) {
         Ok(s) => s,
         Err(s) => {
-            let why = s.transport_error.map(|e| format!(" ({e})")).unwrap_or_default();
+            let why = no_heartbeat_why(&s);
             bail!(
                 "no vehicle: no heartbeat from {who} on {addr} within {} s{why}",
                 args.timeout.as_secs_f64()

@@ -70,7 +70,7 @@ impl FakeVehicle {
         while Instant::now() < end {
             if let Ok((n, from)) = self.sock.recv_from(&mut buf) {
                 let mut out = Decoded::default();
-                decode_datagram(&buf[..n], &mut out);
+                decode_datagram(&buf[..n], None, &mut out);
                 if let Some((h, m)) = out.frames.into_iter().next() {
                     self.gcs = Some(from);
                     self.log.push((h, m.clone()));

@@ -26,6 +26,7 @@ pub mod items;
 pub mod mission;
 pub mod modes;
 pub mod preflight;
+pub mod signing;
 mod task;
 pub mod telemetry;
 mod transfer;
@@ -69,6 +70,8 @@ pub struct LinkConfig {
     pub event_period: Duration,
     /// Wait before reconnecting a TCP link.
     pub reconnect_period: Duration,
+    /// MAVLink 2 signing of what is sent and checking of what arrives.
+    pub signing: Option<Arc<signing::Signing>>,
 }
 
 impl LinkConfig {
@@ -83,7 +86,15 @@ impl LinkConfig {
             verify: true,
             event_period: Duration::from_millis(100),
             reconnect_period: Duration::from_secs(1),
+            signing: None,
         }
+    }
+
+    /// Signs what it sends with `key` and refuses frames signed otherwise
+    /// (and unsigned ones when `require`).
+    pub fn signing(mut self, key: Option<[u8; 32]>, require: bool) -> LinkConfig {
+        self.signing = key.map(|k| Arc::new(signing::Signing::new(k, require)));
+        self
     }
 
     /// Only this system is the vehicle.

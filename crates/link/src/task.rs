@@ -177,11 +177,12 @@ impl Core {
         let mut decoded = std::mem::take(&mut self.decoded);
         decoded.frames.clear();
         decoded.undecodable = 0;
+        decoded.unsigned_refused = 0;
         let stream = matches!(io, Io::Tcp { .. });
         let follow_peer = matches!(io, Io::Udp { connected: false, .. });
         match io {
-            Io::Tcp { decoder, .. } => decoder.push(&buf[..n], &mut decoded),
-            _ => decode_datagram(&buf[..n], &mut decoded),
+            Io::Tcp { decoder, .. } => decoder.push(&buf[..n], self.config.signing.as_deref(), &mut decoded),
+            _ => decode_datagram(&buf[..n], self.config.signing.as_deref(), &mut decoded),
         }
         let mut sends = Vec::new();
         let mut finished = None;
@@ -196,7 +197,8 @@ impl Core {
             c.bytes += n as u64;
             c.frames += decoded.frames.len() as u64;
             c.undecodable += decoded.undecodable;
-            if !stream && decoded.frames.is_empty() {
+            c.unsigned_refused += decoded.unsigned_refused;
+            if !stream && decoded.frames.is_empty() && decoded.unsigned_refused == 0 {
                 c.garbage_packets += 1;
             }
             for (h, m) in &decoded.frames {
@@ -571,7 +573,7 @@ pub(crate) async fn run(
 ) {
     let mut core = Core {
         tracker: Tracker::new(config.tracker),
-        encoder: Encoder::new(config.tracker.own_system, config.component_id),
+        encoder: Encoder::new(config.tracker.own_system, config.component_id).signed(config.signing.clone()),
         config,
         shared,
         notify,

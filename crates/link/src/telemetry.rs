@@ -122,6 +122,9 @@ pub struct Counters {
     pub undecodable: u64,
     /// Datagrams with no valid frame in them.
     pub garbage_packets: u64,
+    /// Frames the signing check refused (`--signing-key`): another key, a
+    /// replay, or unsigned where signing is required.
+    pub unsigned_refused: u64,
     /// Frames from other systems or components, or addressed to others.
     pub ignored: u64,
     pub heartbeats: u64,
