@@ -178,49 +178,71 @@ impl LatLonGrid {
             dlon: self.dlon,
             global,
         };
-        Crop {
-            grid,
-            full_ni: self.ni,
-            i0,
-            j0,
-        }
+        Crop::window(grid, self.ni, i0, j0, ni, nj)
     }
 }
 
-/// A window of a grid: rows `j0..j0 + grid.nj`, columns `i0..i0 +
-/// grid.ni` (modulo the full grid's columns, for a global grid).
+/// A window of a grid: rows `j0..j0 + nj`, columns `i0..i0 + ni` (modulo
+/// the full grid's columns, for a global grid).
 #[derive(Debug, Clone, PartialEq)]
-pub(super) struct Crop {
+pub(super) struct Crop<G = LatLonGrid> {
     /// The window as a grid of its own.
-    pub(super) grid: LatLonGrid,
+    pub(super) grid: G,
     full_ni: usize,
     i0: usize,
     j0: usize,
+    ni: usize,
+    nj: usize,
 }
 
-impl Crop {
-    /// The whole of a grid, as a window.
-    pub(super) fn whole(grid: &LatLonGrid) -> Crop {
+impl<G> Crop<G> {
+    /// The whole of a grid of `ni` x `nj` points, as a window.
+    pub(super) fn whole_of(grid: G, ni: usize, nj: usize) -> Crop<G> {
+        Crop::window(grid, ni, 0, 0, ni, nj)
+    }
+
+    /// The window `grid` of `ni` x `nj` points from column `i0`, row `j0` of
+    /// a grid `full_ni` columns wide.
+    pub(super) fn window(grid: G, full_ni: usize, i0: usize, j0: usize, ni: usize, nj: usize) -> Crop<G> {
         Crop {
-            grid: grid.clone(),
-            full_ni: grid.ni,
-            i0: 0,
-            j0: 0,
+            grid,
+            full_ni,
+            i0,
+            j0,
+            ni,
+            nj,
         }
+    }
+
+    /// The same window over another grid value.
+    pub(super) fn map<H>(self, f: impl FnOnce(G) -> H) -> Crop<H> {
+        Crop {
+            grid: f(self.grid),
+            full_ni: self.full_ni,
+            i0: self.i0,
+            j0: self.j0,
+            ni: self.ni,
+            nj: self.nj,
+        }
+    }
+
+    /// The number of points in the window.
+    pub(super) fn len(&self) -> usize {
+        self.ni * self.nj
     }
 
     /// The window's index of the full grid's point (row `j`, column `i`),
     /// if the window holds it.
     pub(super) fn index_of(&self, j: usize, i: usize) -> Option<usize> {
-        let dj = j.checked_sub(self.j0).filter(|&d| d < self.grid.nj)?;
+        let dj = j.checked_sub(self.j0).filter(|&d| d < self.nj)?;
         let di = (i + self.full_ni - self.i0 % self.full_ni) % self.full_ni;
-        (di < self.grid.ni).then_some(dj * self.grid.ni + di)
+        (di < self.ni).then_some(dj * self.ni + di)
     }
 
     /// The full grid's index of the window's point `k`.
     #[cfg(test)]
     pub(super) fn full_index(&self, k: usize) -> usize {
-        let (j, i) = (k / self.grid.ni, k % self.grid.ni);
+        let (j, i) = (k / self.ni, k % self.ni);
         (self.j0 + j) * self.full_ni + (self.i0 + i) % self.full_ni
     }
 }
@@ -236,12 +258,15 @@ pub(super) fn normalize_lon(lon: f64) -> f64 {
 pub(super) enum GridProblem {
     /// Another grid template (number, name).
     NotLatLon(u16, &'static str),
-    /// A lat/lon grid whose definition makes no sense.
+    /// A grid whose definition makes no sense.
     Bad(String),
+    /// A reduced (quasi-regular) grid of template 3.N: rows of different
+    /// lengths.
+    Reduced(u16),
 }
 
 /// The name of grid definition template 3.N.
-fn template_name(n: u16) -> &'static str {
+pub(super) fn template_name(n: u16) -> &'static str {
     match n {
         0 => "regular latitude/longitude",
         1 => "rotated latitude/longitude",
@@ -279,6 +304,17 @@ pub(super) struct Placement {
 }
 
 impl Placement {
+    /// Values kept in the file's own numbering (column i, row j).
+    pub(super) fn as_scanned(scan: Scan, ni: usize, nj: usize) -> Placement {
+        Placement {
+            scan,
+            flip_j: false,
+            flip_i: false,
+            ni,
+            nj,
+        }
+    }
+
     /// The canonical (row, column) of the file's (column i, row j).
     pub(super) fn place(&self, i: usize, j: usize) -> (usize, usize) {
         let jj = if self.flip_j { self.nj - 1 - j } else { j };

@@ -9,10 +9,11 @@ use std::path::Path;
 
 use chrono::{DateTime, SecondsFormat, Utc};
 
-use super::grid::LatLonGrid;
+use super::geometry::SourceGrid;
 use super::message::{DecodeWhat, FieldInfo, read_bytes, read_messages};
 pub use super::product::ProductCheck;
 use super::product::completeness;
+use super::projected::turn;
 use super::source::assemble;
 use super::{GribError, Need, Var};
 
@@ -75,7 +76,7 @@ fn check_products<'a>(infos: impl Iterator<Item = &'a FieldInfo>) -> Vec<Product
 #[derive(Debug, Clone, PartialEq)]
 pub struct DecodedField {
     pub info: FieldInfo,
-    pub grid: LatLonGrid,
+    pub grid: SourceGrid,
     pub values: Vec<f32>,
 }
 
@@ -118,6 +119,12 @@ pub struct PointValues {
     pub valid_time: Option<String>,
     /// Bottom up (pressure decreasing).
     pub levels: Vec<PointLevel>,
+    /// How u and v were turned to east/north: the angle (degrees, the grid's
+    /// y axis east of north at the point) when the file gives them relative
+    /// to its grid; `None` when the file gives them east/north already.
+    pub wind_turn_deg: Option<f64>,
+    /// The grid of the point, as `inspect` describes it.
+    pub grid: String,
 }
 
 /// The values of gh, t, r, u and v on every pressure level at the grid point
@@ -138,7 +145,11 @@ pub fn point_values_bytes(name: &str, bytes: &[u8], lat: f64, lon: f64) -> Resul
         .filter_map(|r| r.info.valid_time)
         .min();
     let mut at: BTreeMap<(i64, Var), f64> = BTreeMap::new();
+    // The turn of u and v to east/north at the point, by level and
+    // component (None: earth-relative already).
+    let mut turns: BTreeMap<(i64, Var), Option<f64>> = BTreeMap::new();
     let mut point: Option<(f64, f64)> = None;
+    let mut grid_text = String::new();
     let mut any_level = false;
     for raw in &raws {
         let Some(Need::Level(var, pa)) = raw.info.need else {
@@ -163,8 +174,12 @@ pub fn point_values_bytes(name: &str, bytes: &[u8], lat: f64, lon: f64) -> Resul
             });
         };
         point.get_or_insert((la, lo));
+        if grid_text.is_empty() {
+            grid_text = d.grid.describe();
+        }
         if let Some(v) = d.values.get(idx).copied().map(f64::from).filter(|v| v.is_finite()) {
             at.insert((pa, var), v);
+            turns.insert((pa, var), d.grid.projected().and_then(|g| g.wind_angle(idx)));
         }
     }
     if !any_level {
@@ -175,6 +190,25 @@ pub fn point_values_bytes(name: &str, bytes: &[u8], lat: f64, lon: f64) -> Resul
     }
     let (la, lo) = point.unwrap_or((lat, lon));
     let pas: BTreeSet<i64> = at.keys().map(|k| k.0).collect();
+    // Grid-relative winds turned east/north, level by level; a level with
+    // one component alone, or the two turned differently, keeps neither.
+    let mut wind_turn = None;
+    for &pa in &pas {
+        let (tu, tv) = (turns.get(&(pa, Var::U)), turns.get(&(pa, Var::V)));
+        match (tu, tv, at.get(&(pa, Var::U)), at.get(&(pa, Var::V))) {
+            (Some(None), Some(None), ..) | (None, None, ..) => {}
+            (Some(Some(a)), Some(Some(b)), Some(&u), Some(&v)) if a == b => {
+                let (ue, ve) = turn(*a, u, v);
+                at.insert((pa, Var::U), ue);
+                at.insert((pa, Var::V), ve);
+                wind_turn = Some(a.to_degrees());
+            }
+            _ => {
+                at.remove(&(pa, Var::U));
+                at.remove(&(pa, Var::V));
+            }
+        }
+    }
     let levels = pas
         .iter()
         .rev()
@@ -200,5 +234,7 @@ pub fn point_values_bytes(name: &str, bytes: &[u8], lat: f64, lon: f64) -> Resul
         lon: lo,
         valid_time: first_time.map(|t| t.to_rfc3339_opts(SecondsFormat::Secs, true)),
         levels,
+        wind_turn_deg: wind_turn,
+        grid: grid_text,
     })
 }

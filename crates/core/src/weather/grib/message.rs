@@ -13,7 +13,8 @@ use grib::Code;
 use grib::codetables::{CodeTable4_2, Lookup};
 
 use super::check::{MAX_FILE_POINTS, MAX_KEPT_BYTES, SubSections, check_submessage};
-use super::grid::{Crop, GridProblem, LatLonGrid, Placement, read_grid};
+use super::geometry::{SourceGrid, read_source_grid};
+use super::grid::{GridProblem, Placement};
 use super::{G0, GribError, MAX_POINTS, Need, Var, crate_err, fmt_hpa, one_line, trim_num};
 use crate::geo::Bounds;
 
@@ -55,9 +56,9 @@ impl FieldInfo {
 pub(super) struct Decoded {
     /// The grid the values lie on: the file's grid, or the part of it kept
     /// for a region.
-    pub(super) grid: LatLonGrid,
+    pub(super) grid: SourceGrid,
     /// The file's grid.
-    pub(super) file_grid: LatLonGrid,
+    pub(super) file_grid: SourceGrid,
     /// The values (empty when they were decoded only to be checked).
     pub(super) values: Vec<f32>,
 }
@@ -65,7 +66,7 @@ pub(super) struct Decoded {
 /// One submessage as read: what it is, its grid, and its values.
 pub(super) struct Raw {
     pub(super) info: FieldInfo,
-    pub(super) grid: Result<LatLonGrid, GridProblem>,
+    pub(super) grid: Result<SourceGrid, GridProblem>,
     /// Decoded values when asked for.
     pub(super) values: Option<Result<Decoded, String>>,
 }
@@ -76,9 +77,15 @@ impl Raw {
         format!("{} at {}", self.info.short_name, self.info.level)
     }
 
-    /// The error for a field on another grid than regular lat/lon.
+    /// The error for a field on a grid wxplan does not read.
     pub(super) fn unsupported_grid(&self, path: &str) -> Option<GribError> {
         match &self.grid {
+            Err(GridProblem::Reduced(n)) => Some(GribError::ReducedGrid {
+                path: path.to_string(),
+                field: self.field_text(),
+                message: self.info.message_text(),
+                template: *n,
+            }),
             Err(GridProblem::NotLatLon(n, what)) => Some(GribError::UnsupportedGrid {
                 path: path.to_string(),
                 field: self.field_text(),
@@ -387,7 +394,7 @@ fn quietly<T>(f: impl FnOnce() -> T) -> Result<T, ()> {
 /// One submessage as listed, before decoding.
 struct Listed {
     info: FieldInfo,
-    grid: Result<(LatLonGrid, Placement), GridProblem>,
+    grid: Result<(SourceGrid, Placement), GridProblem>,
     want: bool,
     /// What decoding would cost, or why the declared sizes are refused.
     sizes: Result<usize, String>,
@@ -429,7 +436,7 @@ fn read_messages_inner(
     }
     check_budget(name, &listed, what)?;
     let mut raws = Vec::with_capacity(listed.len());
-    for (l, (index, sub)) in listed.into_iter().zip(g.iter()) {
+    for (k, (l, (index, sub))) in listed.into_iter().zip(g.iter()).enumerate() {
         at.set(index);
         let Listed {
             mut info,
@@ -444,7 +451,7 @@ fn read_messages_inner(
             } else {
                 1.0
             };
-            let r = sizes.and_then(|points| decode(sub, points, &grid, scale, what));
+            let r = sizes.and_then(|points| decode(sub, points, &grid, scale, what, (bytes, &subs[k])));
             info.decoded = Some(r.as_ref().map(|_| ()).map_err(|e| e.clone()));
             // Values are kept only where a lat/lon grid places them.
             Some(r.and_then(|v| v.ok_or_else(|| "no lat/lon grid".to_string())))
@@ -510,11 +517,15 @@ fn list<R>(
     let level = level_text(surface_type, surface_value, surfaces.as_ref().map(|s| &s.0));
     let level_hpa = (surface_type == Some(100) && surface_value.is_finite()).then(|| surface_value / 100.0);
     let num_points = sub.grid_def().num_points() as usize;
-    let grid = read_grid(sub, num_points);
+    let s3 = bytes.get(sections.s3.0..sections.s3.1).unwrap_or(&[]);
+    let grid = read_source_grid(sub, num_points, s3);
     let grid_text = match &grid {
         Ok((g, _)) => g.describe(),
         Err(GridProblem::NotLatLon(n, what)) => format!("{what} (template 3.{n}): not supported"),
-        Err(GridProblem::Bad(why)) => format!("unusable lat/lon grid: {why}"),
+        Err(GridProblem::Reduced(n)) => {
+            format!("reduced grid (template 3.{n}, rows of different lengths): not supported")
+        }
+        Err(GridProblem::Bad(why)) => format!("unusable grid: {why}"),
     };
     let packing = format!("5.{}", sub.repr_def().repr_tmpl_num());
     let want = match what {
@@ -563,10 +574,7 @@ fn check_budget(name: &str, listed: &[Listed], what: DecodeWhat) -> Result<(), G
         fields += 1;
         if let (DecodeWhat::Needed(region), Ok((g, _))) = (what, &l.grid) {
             let n = match region {
-                Some(b) => {
-                    let c = g.crop(b).grid;
-                    c.ni * c.nj
-                }
+                Some(b) => g.crop(b).len(),
                 None => p,
             };
             kept += 4 * n as u64;
@@ -719,6 +727,22 @@ fn centre_name(id: u16) -> String {
     }
 }
 
+/// Section 5 with its type of original field values (code table 5.1,
+/// octet 21) set from 1 (integers) to 0 (floating point), when it is 1 and
+/// the packing is one whose values decode alike for both (simple, complex,
+/// JPEG 2000, PNG and CCSDS packing scale the packed integers the same way;
+/// 5.1 only says what the values were before packing); `None` otherwise.
+fn integer_valued(bytes: &[u8], sections: &SubSections) -> Option<Vec<u8>> {
+    let s5 = bytes.get(sections.s5.0..sections.s5.1)?;
+    let template = u16::from_be_bytes([*s5.get(9)?, *s5.get(10)?]);
+    if *s5.get(20)? != 1 || !matches!(template, 0 | 2 | 3 | 40 | 41 | 42) {
+        return None;
+    }
+    let mut s5 = s5.to_vec();
+    s5[20] = 0;
+    Some(s5)
+}
+
 /// Decodes one message; `Ok(None)` when it decoded but has no usable grid.
 /// The values go straight to their place in the canonical order (of the
 /// region's part of the grid, when `what` gives a region); with
@@ -726,16 +750,24 @@ fn centre_name(id: u16) -> String {
 fn decode<R: grib::Grib2Read>(
     sub: grib::SubMessage<'_, R>,
     num_points: usize,
-    grid: &Result<(LatLonGrid, Placement), GridProblem>,
+    grid: &Result<(SourceGrid, Placement), GridProblem>,
     scale: f64,
     what: DecodeWhat,
+    (bytes, sections): (&[u8], &SubSections),
 ) -> Result<Option<Decoded>, String> {
     if num_points > MAX_POINTS {
         return Err(format!(
             "{num_points} grid points, more than the {MAX_POINTS} supported"
         ));
     }
-    let decoder = grib::Grib2SubmessageDecoder::from(sub).map_err(crate_err)?;
+    let decoder = match integer_valued(bytes, sections) {
+        Some(s5) => {
+            let part = |(a, b): (usize, usize)| bytes.get(a..b).map(<[u8]>::to_vec).unwrap_or_default();
+            grib::Grib2SubmessageDecoder::new(num_points, s5, part(sections.s6), part(sections.s7))
+        }
+        None => grib::Grib2SubmessageDecoder::from(sub),
+    }
+    .map_err(crate_err)?;
     let values = decoder.dispatch().map_err(crate_err)?;
     let (lo, hi) = values.size_hint();
     if hi != Some(lo) || lo != num_points {
@@ -754,9 +786,9 @@ fn decode<R: grib::Grib2Read>(
     };
     let window = match region {
         Some(b) => g.crop(b),
-        None => Crop::whole(g),
+        None => g.whole(),
     };
-    let mut out = vec![f32::NAN; window.grid.ni * window.grid.nj];
+    let mut out = vec![f32::NAN; window.len()];
     let mut n = 0usize;
     let mut values = values;
     for (v, (i, j)) in values.by_ref().zip(placement.scan.clone()) {

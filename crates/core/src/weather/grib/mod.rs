@@ -40,20 +40,24 @@
 //!   time's completeness for planning, and the values at a grid point.
 
 mod check;
+mod geometry;
 mod grid;
 mod inventory;
 mod message;
 mod product;
+mod projected;
 mod source;
 
 pub use crate::meteo::rh_from_q;
 pub use check::{MAX_FILE_POINTS, MAX_KEPT_BYTES};
+pub use geometry::SourceGrid;
 pub use grid::LatLonGrid;
 pub use inventory::{
     DecodedField, Inventory, PointLevel, PointValues, ProductCheck, inventory, inventory_bytes, point_values,
     point_values_bytes, read_fields,
 };
 pub use message::FieldInfo;
+pub use projected::ProjGrid;
 pub use source::GribSource;
 
 /// Standard gravity (m s-2): geopotential / G0 = geopotential height (gpm).
@@ -83,7 +87,7 @@ pub enum GribError {
     #[error("{path}: too much to decode: {detail}")]
     OverBudget { path: String, detail: String },
     #[error(
-        "{path}: {field} (message {message}) is on a {grid} grid (template 3.{template}); wxplan reads regular latitude/longitude grids (template 3.0) only: regrid the file to one first, e.g. with wgrib2 `-new_grid_winds earth -new_grid latlon LON0:NLON:DLON LAT0:NLAT:DLAT` or CDO `remapbil`"
+        "{path}: {field} (message {message}) is on a {grid} grid (template 3.{template}); wxplan reads regular and rotated latitude/longitude (3.0, 3.1), Mercator (3.10), polar stereographic (3.20), Lambert conformal (3.30) and regular Gaussian (3.40) grids: regrid the file to one first, e.g. with wgrib2 `-new_grid_winds earth -new_grid latlon LON0:NLON:DLON LAT0:NLAT:DLAT` or CDO `remapbil`"
     )]
     UnsupportedGrid {
         path: String,
@@ -91,6 +95,15 @@ pub enum GribError {
         message: String,
         template: u16,
         grid: String,
+    },
+    #[error(
+        "{path}: {field} (message {message}) is on a reduced grid (template 3.{template} with a number of points per row), which wxplan does not read: make it regular first, e.g. with CDO `setgridtype,regular` or wgrib2 `-new_grid`"
+    )]
+    ReducedGrid {
+        path: String,
+        field: String,
+        message: String,
+        template: u16,
     },
     #[error("{path}: {field} (message {message}): {detail}")]
     BadField {

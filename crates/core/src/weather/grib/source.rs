@@ -8,9 +8,10 @@ use std::path::PathBuf;
 use chrono::{DateTime, SecondsFormat, Utc};
 
 use super::super::{Column, LevelValues, SourceInfo, WeatherSource};
-use super::grid::LatLonGrid;
+use super::geometry::SourceGrid;
 use super::message::{DecodeWhat, Decoded, Raw, read_bytes, read_messages};
 use super::product::completeness;
+use super::projected::turn_winds;
 use super::{GribError, Need, Var, trim_num};
 use crate::geo::Bounds;
 use crate::meteo::rh_from_q;
@@ -49,7 +50,7 @@ pub struct GribSource {
     reference_time: Option<DateTime<Utc>>,
     times: Vec<DateTime<Utc>>,
     products: Vec<Product>,
-    grids: Vec<LatLonGrid>,
+    grids: Vec<SourceGrid>,
 }
 
 impl std::fmt::Debug for GribSource {
@@ -138,7 +139,7 @@ impl GribSource {
     }
 
     /// The grids the fields lie on.
-    pub fn grids(&self) -> &[LatLonGrid] {
+    pub fn grids(&self) -> &[SourceGrid] {
         &self.grids
     }
 }
@@ -166,7 +167,7 @@ fn assemble_named(names: &[String], raws: Vec<(String, Raw)>, region: Option<Bou
             detail: "no temperature, humidity, wind or geopotential height on pressure levels (expected gh, t, r or q, u and v on isobaric surfaces)".into(),
         });
     }
-    let mut grids: Vec<LatLonGrid> = Vec::new();
+    let mut grids: Vec<SourceGrid> = Vec::new();
     let mut times = Vec::new();
     let mut products = Vec::new();
     for (vt, fields) in by_time {
@@ -269,11 +270,19 @@ fn plannable_levels(all: &str, vt: DateTime<Utc>, fields: &BTreeMap<Need, Decode
     })
 }
 
+/// Turns a level's u and v east/north where the grid resolves them along
+/// its own axes (flag table 3.3 bit 5), and both lie on that grid.
+pub(super) fn earth_relative(u: &mut Decoded, v: &mut Decoded) {
+    if let (Some(g), true) = (u.grid.projected(), u.grid == v.grid) {
+        turn_winds(g, &mut u.values, &mut v.values);
+    }
+}
+
 /// One product from its fields: the usable levels (humidity as RH where
 /// given, else as q) and the surface fields. Each field refers to its grid
 /// in `grids`, added there when new; the values were cropped to the region
 /// as they were decoded.
-fn product(mut fields: BTreeMap<Need, Decoded>, usable_hpa: &[f64], grids: &mut Vec<LatLonGrid>) -> Product {
+fn product(mut fields: BTreeMap<Need, Decoded>, usable_hpa: &[f64], grids: &mut Vec<SourceGrid>) -> Product {
     let mut field = |d: Decoded| -> Field {
         let (g, values) = (d.grid, d.values);
         let k = match grids.iter().position(|x| *x == g) {
@@ -289,9 +298,11 @@ fn product(mut fields: BTreeMap<Need, Decoded>, usable_hpa: &[f64], grids: &mut 
     for &p_hpa in usable_hpa {
         let pa = (p_hpa * 100.0).round() as i64;
         let mut take = |v: Var| fields.remove(&Need::Level(v, pa));
-        let (Some(gh), Some(t), Some(u), Some(v)) = (take(Var::Gh), take(Var::T), take(Var::U), take(Var::V)) else {
+        let (Some(gh), Some(t), Some(mut u), Some(mut v)) = (take(Var::Gh), take(Var::T), take(Var::U), take(Var::V))
+        else {
             continue;
         };
+        earth_relative(&mut u, &mut v);
         let (rh, q) = (take(Var::Rh), take(Var::Q));
         let hum = match (rh, q) {
             (Some(rh), _) => Humidity::Rh(field(rh)),

@@ -1,0 +1,216 @@
+"""ecCodes' side of tests/grib_projected.rs.
+
+make SRC DIR: from NCEP's NAM file (Lambert conformal, 93 x 65), writes into
+DIR the same fields (gh, t, r, u, v on pressure levels, surface pressure and
+orography) with their values unchanged on other grid definitions, which
+ecCodes encodes: nam-polar.grib2 (polar stereographic, template 3.20),
+nam-mercator.grib2 (3.10), nam-rotated.grib2 (rotated lat/lon, 3.1), and
+nam-integer.grib2 (the NAM grid, code table 5.1 = 1, integer original
+values). u and v stay relative to the grid where the flags say so.
+
+points FILE LEVEL...: for 20 named places, the grid point ecCodes finds
+nearest, its latitude/longitude from ecCodes, and gh, t, r there on each
+level, with u and v turned east/north by an angle computed here from the
+grid's own parameters (LoV and the cone constant, or the rotated pole), as
+JSON on stdout.
+"""
+
+import json
+import math
+import sys
+
+import eccodes as ec
+
+PLACES = [
+    ("Denver", 39.74, -104.99),
+    ("Chicago", 41.88, -87.63),
+    ("New York", 40.71, -74.01),
+    ("Los Angeles", 34.05, -118.24),
+    ("Seattle", 47.61, -122.33),
+    ("Miami", 25.76, -80.19),
+    ("Houston", 29.76, -95.37),
+    ("Minneapolis", 44.98, -93.27),
+    ("Salt Lake City", 40.76, -111.89),
+    ("Phoenix", 33.45, -112.07),
+    ("Atlanta", 33.75, -84.39),
+    ("Boston", 42.36, -71.06),
+    ("Kansas City", 39.10, -94.58),
+    ("Calgary", 51.05, -114.07),
+    ("Winnipeg", 49.90, -97.14),
+    ("Toronto", 43.65, -79.38),
+    ("Monterrey", 25.69, -100.32),
+    ("Boise", 43.62, -116.21),
+    ("Memphis", 35.15, -90.05),
+    ("Bismarck", 46.81, -100.78),
+]
+
+NEEDED = {"gh", "t", "r", "u", "v"}
+
+
+def fields(path):
+    ec.codes_grib_multi_support_on()
+    with open(path, "rb") as f:
+        while True:
+            h = ec.codes_grib_new_from_file(f)
+            if h is None:
+                return
+            yield h
+
+
+def wanted(h):
+    sn = ec.codes_get(h, "shortName")
+    lt = ec.codes_get(h, "typeOfLevel")
+    return (sn in NEEDED and lt == "isobaricInhPa") or (sn in ("sp", "orog") and lt == "surface")
+
+
+def regrid(h, kind):
+    """Puts the field's values, unchanged, on another grid definition."""
+    vals = ec.codes_get_values(h)
+    nx, ny = ec.codes_get(h, "Nx"), ec.codes_get(h, "Ny")
+    if kind == "integer":
+        ec.codes_set(h, "typeOfOriginalFieldValues", 1)
+        ec.codes_set_values(h, vals)
+        return
+    if kind == "polar":
+        ec.codes_set(h, "gridDefinitionTemplateNumber", 20)
+        ec.codes_set(h, "shapeOfTheEarth", 6)
+        ec.codes_set(h, "Nx", nx)
+        ec.codes_set(h, "Ny", ny)
+        ec.codes_set(h, "latitudeOfFirstGridPointInDegrees", 15.0)
+        ec.codes_set(h, "longitudeOfFirstGridPointInDegrees", 225.0)
+        ec.codes_set(h, "LaDInDegrees", 60.0)
+        ec.codes_set(h, "orientationOfTheGridInDegrees", 255.0)
+        ec.codes_set(h, "DxInMetres", 90000)
+        ec.codes_set(h, "DyInMetres", 90000)
+        ec.codes_set(h, "projectionCentreFlag", 0)
+        ec.codes_set(h, "scanningMode", 64)
+        ec.codes_set(h, "resolutionAndComponentFlags", 56)
+    elif kind == "mercator":
+        ec.codes_set(h, "gridDefinitionTemplateNumber", 10)
+        ec.codes_set(h, "shapeOfTheEarth", 6)
+        ec.codes_set(h, "Ni", nx)
+        ec.codes_set(h, "Nj", ny)
+        ec.codes_set(h, "LaDInDegrees", 20.0)
+        ec.codes_set(h, "latitudeOfFirstGridPointInDegrees", 14.0)
+        ec.codes_set(h, "longitudeOfFirstGridPointInDegrees", 228.0)
+        ec.codes_set(h, "latitudeOfLastGridPointInDegrees", 58.0)
+        ec.codes_set(h, "longitudeOfLastGridPointInDegrees", 302.0)
+        # 74 deg over 92 steps at 20N, and the latitudes' span in Mercator y.
+        r = 6371229.0
+        dx = r * math.radians(74.0 / 92) * math.cos(math.radians(20.0))
+        y = lambda la: r * math.cos(math.radians(20.0)) * math.log(math.tan(math.pi / 4 + math.radians(la) / 2))
+        ec.codes_set(h, "DiInMetres", round(dx))
+        ec.codes_set(h, "DjInMetres", round((y(58.0) - y(14.0)) / (ny - 1)))
+        ec.codes_set(h, "orientationOfTheGridInDegrees", 0.0)
+        ec.codes_set(h, "scanningMode", 64)
+        ec.codes_set(h, "resolutionAndComponentFlags", 48)
+    elif kind == "rotated":
+        ec.codes_set(h, "gridDefinitionTemplateNumber", 1)
+        ec.codes_set(h, "shapeOfTheEarth", 6)
+        ec.codes_set(h, "Ni", nx)
+        ec.codes_set(h, "Nj", ny)
+        ec.codes_set(h, "latitudeOfFirstGridPointInDegrees", -25.6)
+        ec.codes_set(h, "longitudeOfFirstGridPointInDegrees", 323.2)
+        ec.codes_set(h, "latitudeOfLastGridPointInDegrees", 25.6)
+        ec.codes_set(h, "longitudeOfLastGridPointInDegrees", 36.8)
+        ec.codes_set(h, "iDirectionIncrementInDegrees", 0.8)
+        ec.codes_set(h, "jDirectionIncrementInDegrees", 0.8)
+        ec.codes_set(h, "latitudeOfSouthernPoleInDegrees", -45.0)
+        ec.codes_set(h, "longitudeOfSouthernPoleInDegrees", 265.0)
+        ec.codes_set(h, "angleOfRotationInDegrees", 0.0)
+        ec.codes_set(h, "scanningMode", 64)
+        ec.codes_set(h, "resolutionAndComponentFlags", 56)
+    ec.codes_set_values(h, vals)
+
+
+def make(src, out_dir):
+    for kind in ("polar", "mercator", "rotated", "integer"):
+        with open(f"{out_dir}/nam-{kind}.grib2", "wb") as out:
+            for h in fields(src):
+                if wanted(h):
+                    c = ec.codes_clone(h)
+                    regrid(c, kind)
+                    ec.codes_write(c, out)
+                    ec.codes_release(c)
+                ec.codes_release(h)
+
+
+def angle(h, lat, lon):
+    """Radians from north to the grid's y axis (east positive), from the
+    grid's parameters; 0 where u and v are earth-relative."""
+    if ec.codes_get(h, "uvRelativeToGrid") == 0:
+        return 0.0
+    gt = ec.codes_get(h, "gridType")
+    if gt == "lambert":
+        lov = ec.codes_get(h, "LoVInDegrees")
+        l1 = math.radians(ec.codes_get(h, "Latin1InDegrees"))
+        l2 = math.radians(ec.codes_get(h, "Latin2InDegrees"))
+        if abs(l1 - l2) < 1e-9:
+            n = math.sin(l1)
+        else:
+            n = math.log(math.cos(l1) / math.cos(l2)) / math.log(
+                math.tan(math.pi / 4 + l2 / 2) / math.tan(math.pi / 4 + l1 / 2)
+            )
+        d = (lon - lov + 180.0) % 360.0 - 180.0
+        return n * math.radians(d)
+    if gt == "polar_stereographic":
+        lov = ec.codes_get(h, "orientationOfTheGridInDegrees")
+        south = ec.codes_get(h, "projectionCentreFlag") & 128
+        d = math.radians((lon - lov + 180.0) % 360.0 - 180.0)
+        return -d if south else d
+    if gt == "mercator" or gt == "regular_ll":
+        return 0.0
+    if gt == "rotated_ll":
+        # COSMO's uvrot2uv, with the rotated north pole's geographic place.
+        pollat = -ec.codes_get(h, "latitudeOfSouthernPoleInDegrees")
+        pollon = ec.codes_get(h, "longitudeOfSouthernPoleInDegrees") - 180.0
+        zlonp = math.radians(pollon - lon)
+        zlat = math.radians(lat)
+        a1 = math.cos(math.radians(pollat)) * math.sin(zlonp)
+        a2 = math.sin(math.radians(pollat)) * math.cos(zlat) - math.cos(math.radians(pollat)) * math.sin(zlat) * math.cos(zlonp)
+        # u_e = (u a2 - v a1)/|a|, v_e = (u a1 + v a2)/|a|: cos = a2, sin = -a1.
+        return math.atan2(-a1, a2)
+    raise SystemExit(f"no rotation for {gt}")
+
+
+def points(path):
+    out = {"places": []}
+    by_level = {}
+    first = None
+    for h in fields(path):
+        if ec.codes_get(h, "typeOfLevel") == "isobaricInhPa" and ec.codes_get(h, "shortName") in NEEDED:
+            by_level.setdefault(ec.codes_get(h, "level"), {})[ec.codes_get(h, "shortName")] = h
+            if first is None:
+                first = h
+        else:
+            ec.codes_release(h)
+    lats = ec.codes_get_array(first, "latitudes")
+    lons = ec.codes_get_array(first, "longitudes")
+    out["grid"] = ec.codes_get(first, "gridType")
+    for name, lat, lon in PLACES:
+        near = ec.codes_grib_find_nearest(first, lat, lon)[0]
+        k = near.index
+        plat, plon = float(lats[k]), float(lons[k])
+        plon = (plon + 180.0) % 360.0 - 180.0
+        a = angle(first, plat, plon)
+        levels = []
+        for lev in sorted(by_level, reverse=True):
+            f = by_level[lev]
+            if not NEEDED <= set(f):
+                continue
+            v = {s: float(ec.codes_get_values(f[s])[k]) for s in NEEDED}
+            c, s = math.cos(a), math.sin(a)
+            ue = c * v["u"] + s * v["v"]
+            ve = -s * v["u"] + c * v["v"]
+            levels.append({"hpa": lev, "gh": v["gh"], "t": v["t"], "r": v["r"], "u": ue, "v": ve,
+                           "u_grid": v["u"], "v_grid": v["v"]})
+        out["places"].append({"name": name, "lat": plat, "lon": plon, "index": k,
+                              "angle_deg": math.degrees(a), "levels": levels})
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    if sys.argv[1] == "make":
+        make(sys.argv[2], sys.argv[3])
+    elif sys.argv[1] == "points":
+        points(sys.argv[2])
