@@ -166,7 +166,7 @@ fn jpeg_and_png_gfs_files_decode_to_identical_values() {
     assert_eq!(a.info.packing, "5.40");
     assert_eq!(b.info.packing, "5.41");
     assert_eq!(a.grid, b.grid);
-    assert_eq!((a.grid.ni, a.grid.nj), (1440, 721));
+    assert_eq!((a.grid.ni(), a.grid.nj()), (1440, 721));
     assert_eq!(a.values.len(), 1440 * 721);
     let same = a.values.iter().zip(&b.values).all(|(x, y)| x.to_bits() == y.to_bits());
     assert!(same, "jpeg and png values differ");
@@ -207,7 +207,7 @@ fn ccsds_ecmwf_file_decodes_and_is_refused_for_planning() {
     // Longitudes from -180: the grid point at 180E is the first column, and
     // 0E / 360E are the same point.
     let f = grib::read_fields(&path).expect("fields");
-    let g = &f[0].grid;
+    let g = f[0].grid.lat_lon().expect("a regular lat/lon grid");
     assert_eq!(g.lon_w, -180.0);
     assert!(g.global);
     let a = grib::point_values(&path, 45.0, 0.0).expect("0E");
@@ -248,21 +248,38 @@ fn grib1_is_refused_with_how_to_convert() {
 }
 
 #[test]
-fn lambert_nam_is_refused_as_not_lat_lon() {
+fn lambert_nam_is_read_and_other_templates_are_refused() {
     let data = data_or_skip!();
     let path = data.join("nam.t00z.awp21100.tm00.grib2");
-    let err = GribSource::open(std::slice::from_ref(&path)).expect_err("refused");
-    assert!(matches!(err, GribError::UnsupportedGrid { template: 30, .. }), "{err}");
+    // NAM's Lambert conformal grid is read (tests/grib_projected.rs checks
+    // its values against ecCodes).
+    let src = GribSource::open(std::slice::from_ref(&path)).expect("NAM is read");
+    assert_eq!(src.levels_hpa(0).len(), 19);
+    // The same file claiming Albers equal area (template 3.31) is refused
+    // in one line naming the template.
+    let mut bytes = std::fs::read(&path).expect("NAM bytes");
+    let mut at = 0;
+    while at + 16 <= bytes.len() && &bytes[at..at + 4] == b"GRIB" {
+        let len = u64::from_be_bytes(bytes[at + 8..at + 16].try_into().expect("8 bytes")) as usize;
+        let mut s = at + 16;
+        while s + 5 <= at + len && &bytes[s..s + 4] != b"7777" {
+            let l = u32::from_be_bytes(bytes[s..s + 4].try_into().expect("4 bytes")) as usize;
+            if bytes[s + 4] == 3 {
+                bytes[s + 12..s + 14].copy_from_slice(&31u16.to_be_bytes());
+            }
+            s += l;
+        }
+        at += len;
+    }
+    let err = GribSource::from_bytes("albers.grib2", &bytes).expect_err("refused");
+    assert!(matches!(err, GribError::UnsupportedGrid { template: 31, .. }), "{err}");
     let msg = err.to_string();
-    assert!(msg.contains("Lambert conformal") && msg.contains("3.30"), "{msg}");
-    assert!(
-        msg.starts_with(&path.display().to_string()) && !msg.contains('\n'),
-        "{msg}"
-    );
+    assert!(msg.contains("Albers equal area") && msg.contains("3.31"), "{msg}");
+    assert!(msg.contains("Lambert conformal (3.30)") && !msg.contains('\n'), "{msg}");
     // inspect still lists its fields and says why planning is refused.
-    let inv = grib::inventory(&path).expect("inventory");
+    let inv = grib::inventory_bytes("albers.grib2", &bytes).expect("inventory");
     assert!(inv.fields.len() > 100);
-    assert!(inv.refusal.as_deref().is_some_and(|r| r.contains("Lambert")));
+    assert!(inv.refusal.as_deref().is_some_and(|r| r.contains("Albers")));
 }
 
 #[test]

@@ -212,6 +212,9 @@ pub fn point_json(pv: &PointValues) -> Value {
         "lat": pv.lat,
         "lon": pv.lon,
         "valid_time": pv.valid_time,
+        "grid": pv.grid,
+        "winds": wind_text(pv),
+        "wind_turn_deg": pv.wind_turn_deg,
         "levels": pv.levels.iter().map(|l| json!({
             "level_hpa": l.level_hpa,
             "gh_m": r(l.gh_m),
@@ -223,13 +226,26 @@ pub fn point_json(pv: &PointValues) -> Value {
     })
 }
 
+/// Which way u and v were turned, in words.
+pub fn wind_text(pv: &PointValues) -> String {
+    match pv.wind_turn_deg {
+        None => "u and v east/north as in the file".into(),
+        Some(a) => format!(
+            "u and v turned from the grid's x/y to east/north: the grid's y axis points {:.3} deg {} of north here",
+            a.abs(),
+            if a < 0.0 { "west" } else { "east" }
+        ),
+    }
+}
+
 pub fn point_text(file: &str, lat: f64, lon: f64, pv: &PointValues) -> String {
     let mut s = format!(
-        "{file}: grid point {:.2}N {:.2}E (nearest to {lat}N {lon}E), valid {}\n",
+        "{file}: grid point {:.4}N {:.4}E (nearest to {lat}N {lon}E), valid {}\n",
         pv.lat,
         pv.lon,
         pv.valid_time.as_deref().unwrap_or("unknown")
     );
+    s.push_str(&format!("grid: {}\nwinds: {}\n", pv.grid, wind_text(pv)));
     s.push_str(&format!(
         "{:>9} {:>10} {:>8} {:>7} {:>8} {:>8}\n",
         "level hPa", "gh (gpm)", "t (K)", "r (%)", "u (m/s)", "v (m/s)"

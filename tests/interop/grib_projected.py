@@ -13,6 +13,10 @@ nearest, its latitude/longitude from ecCodes, and gh, t, r there on each
 level, with u and v turned east/north by an angle computed here from the
 grid's own parameters (LoV and the cone constant, or the rotated pole), as
 JSON on stdout.
+
+recompute FILE GRID_JSON ALTITUDE: icing, DoR and risk of every cell of a
+planning grid (`wxplan grid --json`) on a Lambert conformal file, from
+ecCodes' values and this script's own sampling, as JSON on stdout.
 """
 
 import json
@@ -138,7 +142,8 @@ def make(src, out_dir):
 def angle(h, lat, lon):
     """Radians from north to the grid's y axis (east positive), from the
     grid's parameters; 0 where u and v are earth-relative."""
-    if ec.codes_get(h, "uvRelativeToGrid") == 0:
+    # Flag table 3.3 bit 5 (0x08): u and v along the grid's x and y.
+    if ec.codes_get(h, "resolutionAndComponentFlags") & 8 == 0:
         return 0.0
     gt = ec.codes_get(h, "gridType")
     if gt == "lambert":
@@ -161,15 +166,14 @@ def angle(h, lat, lon):
     if gt == "mercator" or gt == "regular_ll":
         return 0.0
     if gt == "rotated_ll":
-        # COSMO's uvrot2uv, with the rotated north pole's geographic place.
-        pollat = -ec.codes_get(h, "latitudeOfSouthernPoleInDegrees")
-        pollon = ec.codes_get(h, "longitudeOfSouthernPoleInDegrees") - 180.0
-        zlonp = math.radians(pollon - lon)
-        zlat = math.radians(lat)
-        a1 = math.cos(math.radians(pollat)) * math.sin(zlonp)
-        a2 = math.sin(math.radians(pollat)) * math.cos(zlat) - math.cos(math.radians(pollat)) * math.sin(zlat) * math.cos(zlonp)
-        # u_e = (u a2 - v a1)/|a|, v_e = (u a1 + v a2)/|a|: cos = a2, sin = -a1.
-        return math.atan2(-a1, a2)
+        # The rotated grid's y axis points at its north pole: the bearing
+        # from the point to the pole (the antipode of the southern pole).
+        plat = math.radians(-ec.codes_get(h, "latitudeOfSouthernPoleInDegrees"))
+        plon = math.radians(ec.codes_get(h, "longitudeOfSouthernPoleInDegrees") - 180.0)
+        p, l = math.radians(lat), math.radians(lon)
+        y = math.sin(plon - l) * math.cos(plat)
+        x = math.cos(p) * math.sin(plat) - math.sin(p) * math.cos(plat) * math.cos(plon - l)
+        return math.atan2(y, x)
     raise SystemExit(f"no rotation for {gt}")
 
 
@@ -209,8 +213,128 @@ def points(path):
     print(json.dumps(out))
 
 
+def lcc_ij(h):
+    """The fractional (i, j) of a geographic point on a Lambert conformal
+    grid tangent at Latin1 = Latin2 on a sphere (NAM's), from its own
+    parameters: Snyder's formulas (15-1..15-4)."""
+    assert ec.codes_get(h, "gridType") == "lambert"
+    assert ec.codes_get(h, "Latin1InDegrees") == ec.codes_get(h, "Latin2InDegrees")
+    assert ec.codes_get(h, "scanningMode") == 64
+    r = ec.codes_get(h, "radius")
+    p1 = math.radians(ec.codes_get(h, "Latin1InDegrees"))
+    p0 = math.radians(ec.codes_get(h, "LaDInDegrees"))
+    lov = ec.codes_get(h, "LoVInDegrees")
+    n = math.sin(p1)
+    f = math.cos(p1) * math.tan(math.pi / 4 + p1 / 2) ** n / n
+    rho0 = r * f / math.tan(math.pi / 4 + p0 / 2) ** n
+
+    def xy(lat, lon):
+        rho = r * f / math.tan(math.pi / 4 + math.radians(lat) / 2) ** n
+        th = n * math.radians((lon - lov + 180.0) % 360.0 - 180.0)
+        return rho * math.sin(th), rho0 - rho * math.cos(th)
+
+    x0, y0 = xy(ec.codes_get(h, "latitudeOfFirstGridPointInDegrees"), ec.codes_get(h, "longitudeOfFirstGridPointInDegrees"))
+    dx, dy = ec.codes_get(h, "DxInMetres"), ec.codes_get(h, "DyInMetres")
+
+    def ij(lat, lon):
+        x, y = xy(lat, lon)
+        return (x - x0) / dx, (y - y0) / dy
+
+    return ij
+
+
+def recompute(path, grid_json, altitude):
+    """Icing, DoR and risk of every planning cell from ecCodes' values:
+    bilinear in the Lambert plane (winds turned east/north at the grid
+    points first), levels below the ground left out, linear in height to
+    the altitude, Ri from the two levels around it (DESIGN.md's readings)."""
+    g = json.load(open(grid_json))
+    lv = {}
+    sp = orog = first = None
+    for h in fields(path):
+        sn, lt = ec.codes_get(h, "shortName"), ec.codes_get(h, "typeOfLevel")
+        if lt == "isobaricInhPa" and sn in NEEDED:
+            lv.setdefault(ec.codes_get(h, "level"), {})[sn] = ec.codes_get_values(h)
+            if first is None:
+                first = h
+                nx = ec.codes_get(h, "Nx")
+                lons = ec.codes_get_array(h, "longitudes")
+                lov = ec.codes_get(h, "LoVInDegrees")
+                n = math.sin(math.radians(ec.codes_get(h, "Latin1InDegrees")))
+                rel = ec.codes_get(h, "resolutionAndComponentFlags") & 8
+        elif lt == "surface" and sn == "sp":
+            sp = ec.codes_get_values(h)
+        elif lt == "surface" and sn == "orog":
+            orog = ec.codes_get_values(h)
+    levels = sorted((p for p in lv if NEEDED <= set(lv[p])), reverse=True)
+    for p in levels:
+        f = lv[p]
+        if rel:
+            ue, ve = [], []
+            for k in range(len(f["u"])):
+                a = n * math.radians((lons[k] - lov + 180.0) % 360.0 - 180.0)
+                c, s = math.cos(a), math.sin(a)
+                ue.append(c * f["u"][k] + s * f["v"][k])
+                ve.append(-s * f["u"][k] + c * f["v"][k])
+            f["u"], f["v"] = ue, ve
+    ij = lcc_ij(first)
+
+    def bil(arr, fi, fj):
+        i0, j0 = min(int(math.floor(fi)), nx - 2), int(math.floor(fj))
+        wi, wj = fi - i0, fj - j0
+        at = lambda i, j: arr[j * nx + i]
+        return ((1 - wj) * ((1 - wi) * at(i0, j0) + wi * at(i0 + 1, j0))
+                + wj * ((1 - wi) * at(i0, j0 + 1) + wi * at(i0 + 1, j0 + 1)))
+
+    out = {"ic": [], "dor": [], "risk": [], "ri": [], "t_c": [], "rh_pct": []}
+    for lat in g["lat"]:
+        rows = {k: [] for k in out}
+        for lon in g["lon"]:
+            fi, fj = ij(lat, lon)
+            ps = bil(sp, fi, fj) / 100.0
+            zs = bil(orog, fi, fj)
+            col = []
+            for p in levels:
+                v = {q: bil(lv[p][q], fi, fj) for q in NEEDED}
+                if p <= ps and v["gh"] >= zs:
+                    col.append((p, v))
+            cell = None
+            if altitude >= zs:
+                for (pa, a), (pb, b) in zip(col, col[1:]):
+                    if a["gh"] <= altitude <= b["gh"] and b["gh"] > a["gh"]:
+                        w = (altitude - a["gh"]) / (b["gh"] - a["gh"])
+                        t_c = a["t"] + (b["t"] - a["t"]) * w - 273.15
+                        rh = a["r"] + (b["r"] - a["r"]) * w
+                        th = lambda t, p: t * (1000.0 / p) ** 0.2857
+                        tha, thb = th(a["t"], pa), th(b["t"], pb)
+                        dz = b["gh"] - a["gh"]
+                        num = 9.80665 / (0.5 * (tha + thb)) * (thb - tha) / dz
+                        sh = ((b["u"] - a["u"]) / dz) ** 2 + ((b["v"] - a["v"]) / dz) ** 2
+                        ri = num / sh if sh > 0 else (math.inf if num >= 0 else -math.inf)
+                        hum, tem = (rh - 50.0) * 2.0, t_c * (t_c + 14.0) / -49.0
+                        ic = 0.0 if hum < 0 or tem < 0 else hum * tem
+                        dor = 0 if ri > 0.5 else 1 if ri > -0.25 else 2 if ri >= -1 else 3 if ri >= -2 else 4
+                        if ic == 0 and dor == 0:
+                            risk = 0.0
+                        elif dor == 0:
+                            risk = ic / 100.0
+                        elif ic == 0:
+                            risk = float(dor)
+                        else:
+                            risk = (1 + ic / 100.0) * (1 + dor)
+                        cell = (ic, dor, risk, ri if math.isfinite(ri) else None, t_c, rh)
+                        break
+            for k, val in zip(out, cell if cell else (None,) * 6):
+                rows[k].append(val)
+        for k in out:
+            out[k].append(rows[k])
+    print(json.dumps(out))
+
+
 if __name__ == "__main__":
     if sys.argv[1] == "make":
         make(sys.argv[2], sys.argv[3])
     elif sys.argv[1] == "points":
         points(sys.argv[2])
+    elif sys.argv[1] == "recompute":
+        recompute(sys.argv[2], sys.argv[3], float(sys.argv[4]))

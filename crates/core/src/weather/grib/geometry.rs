@@ -69,6 +69,14 @@ impl SourceGrid {
         }
     }
 
+    /// The regular lat/lon grid, if it is one.
+    pub fn lat_lon(&self) -> Option<&LatLonGrid> {
+        match self {
+            SourceGrid::LatLon(g) => Some(g),
+            SourceGrid::Projected(_) => None,
+        }
+    }
+
     /// The projected grid, if it is one.
     pub fn projected(&self) -> Option<&ProjGrid> {
         match self {

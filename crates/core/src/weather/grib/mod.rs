@@ -10,11 +10,15 @@
 //! time + forecast step of each message). A product's usable levels are those
 //! where all five quantities are present.
 //!
-//! Grids must be regular latitude/longitude (template 3.0), in any scanning
+//! Grids are regular latitude/longitude (template 3.0), in any scanning
 //! order; longitudes may run 0..360 or -180..180 and a regional grid may
-//! cross the date line or the prime meridian. Values are stored south to
-//! north and west to east, and [`WeatherSource::column`] interpolates them
-//! bilinearly to any point. Levels below the ground (pressure above the
+//! cross the date line or the prime meridian. Such values are stored south to
+//! north and west to east. Rotated latitude/longitude (3.1), Mercator (3.10),
+//! polar stereographic (3.20), Lambert conformal (3.30) and regular Gaussian
+//! (3.40) grids are read natively (`projected`, docs/grib.md): values are
+//! kept in the file's numbering, sampled bilinearly in the grid's own plane,
+//! and grid-relative winds are turned east/north. [`WeatherSource::column`]
+//! interpolates bilinearly to any point. Levels below the ground (pressure above the
 //! surface pressure, or height below the surface height) are left out of
 //! columns, and `Column::surface_m` is set, so that an altitude below the
 //! ground is refused by `Column::at_altitude`: from the file's surface height
@@ -34,6 +38,10 @@
 //!   and the budget of a whole file, before anything is decoded;
 //! - `grid`: the regular latitude/longitude grid: its geometry, coverage
 //!   of a box, bilinear weights and cropping;
+//! - `projected`: the projected, rotated and Gaussian grids (the same
+//!   operations in the grid's plane) and the turning of grid-relative winds;
+//! - `geometry`: either grid behind one interface, and section 3 read into
+//!   it;
 //! - `source`: [`GribSource`], the products assembled from the decoded
 //!   fields, and their columns;
 //! - `inventory`: what `wxplan inspect` prints: every field, each valid

@@ -428,17 +428,22 @@ impl ProjGrid {
         let fi = match frac_on(&self.xs, x) {
             Some(f) => f,
             None if self.global => {
-                // Between the last column and the first, 360 degrees on.
-                let step = self.xs[1] - self.xs[0];
-                let first = self.xs[0] + 360.0 * step.signum();
-                let f = (x - self.xs[self.ni - 1]) / (first - self.xs[self.ni - 1]);
-                let f = if (0.0..=1.0).contains(&f) {
-                    f
+                // Between the last column and the first, 360 degrees on:
+                // x taken 0..360 past the first column, the way the columns
+                // run.
+                let up = self.xs[1] > self.xs[0];
+                let x0 = self.xs[0];
+                let xr = if up {
+                    x0 + (x - x0).rem_euclid(360.0)
                 } else {
-                    let x2 = x - 360.0 * step.signum();
-                    let f2 = (x2 - self.xs[self.ni - 1]) / (first - self.xs[self.ni - 1]);
-                    if (0.0..=1.0).contains(&f2) { f2 } else { return None }
+                    x0 - (x0 - x).rem_euclid(360.0)
                 };
+                let first = if up { x0 + 360.0 } else { x0 - 360.0 };
+                let last = self.xs[self.ni - 1];
+                let f = (xr - last) / (first - last);
+                if !(0.0..=1.0).contains(&f) {
+                    return None;
+                }
                 (self.ni - 1) as f64 + f
             }
             None => return None,

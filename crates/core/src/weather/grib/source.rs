@@ -67,7 +67,7 @@ impl std::fmt::Debug for GribSource {
 impl GribSource {
     /// Opens one or several GRIB2 files: every message with a valid time
     /// joins the product of that time. Refuses a file that is not GRIB2, is
-    /// corrupt, holds needed fields on a grid other than regular lat/lon, or
+    /// corrupt, holds needed fields on a grid it does not read (docs/grib.md), or
     /// a product lacking a required field.
     pub fn open(paths: &[PathBuf]) -> Result<GribSource, GribError> {
         GribSource::open_region(paths, None)

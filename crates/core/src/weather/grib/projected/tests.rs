@@ -116,3 +116,51 @@ fn rotated_points_are_the_crates() {
     same_points(&tv, &g);
     assert!(g.grid_relative);
 }
+
+fn gaussian(nj: u32, first_lat: i32, last_lat: i32) -> Tv {
+    use grib::def::grib2::template::Template3_40;
+    Tv::Template40(Template3_40 {
+        earth: earth(6, 0),
+        gaussian: param_set::GaussianGrid {
+            grid: param_set::Grid {
+                ni: 8,
+                nj,
+                initial_production_domain_basic_angle: 0,
+                basic_angle_subdivisions: u32::MAX,
+                first_point_lat: first_lat,
+                first_point_lon: 0,
+                resolution_and_component_flags: param_set::ResolutionAndComponentFlags(0b0011_1000),
+                last_point_lat: last_lat,
+                last_point_lon: 315_000_000,
+            },
+            i_direction_inc: 45_000_000,
+            n: 2,
+            scanning_mode: param_set::ScanningMode(0),
+        },
+    })
+}
+
+#[test]
+fn gaussian_rows_are_the_legendre_roots_whole_or_in_part() {
+    // N = 2: latitudes asin of the roots of P4, +-0.8611363, +-0.3399810.
+    let want = [0.861_136_311_594_052_6f64, 0.339_981_043_584_856_3].map(|x| x.asin().to_degrees());
+    let g = ProjGrid::read(&gaussian(4, 59_444_000, -59_444_000), 32).expect("global");
+    assert!(g.global);
+    for (j, w) in [want[0], want[1], -want[1], -want[0]].into_iter().enumerate() {
+        let (la, lo) = g.point(0, j).expect("point");
+        assert!((la - w).abs() < 1e-9 && lo == 0.0, "row {j}: {la} vs {w}");
+    }
+    // Earth-relative whatever the flags say: the axes are east and north.
+    assert!(!g.grid_relative);
+    // The two middle rows alone.
+    let g = ProjGrid::read(&gaussian(2, 19_875_000, -19_875_000), 16).expect("regional");
+    assert!((g.point(0, 0).expect("p").0 - want[1]).abs() < 1e-9);
+    assert!((g.point(0, 1).expect("p").0 + want[1]).abs() < 1e-9);
+    // Across the last column and the first (315E .. 360E) a global grid
+    // interpolates between them.
+    let g = ProjGrid::read(&gaussian(4, 59_444_000, -59_444_000), 32).expect("global");
+    let w = g.weights(0.0, 337.5).expect("inside");
+    let cols: Vec<usize> = w.iter().map(|(k, _)| k % 8).collect();
+    assert_eq!(cols, vec![7, 0, 7, 0]);
+    assert!((w[0].1 + w[2].1 - 0.5).abs() < 1e-9);
+}
