@@ -402,7 +402,7 @@ impl ProjGrid {
     }
 
     /// The geographic (lat, lon) of a plane point.
-    fn from_plane(&self, x: f64, y: f64) -> Option<(f64, f64)> {
+    fn geographic(&self, x: f64, y: f64) -> Option<(f64, f64)> {
         let (lon, lat) = match &self.plane {
             Plane::Map(p) => {
                 let (lam, phi) = p.project(&(x, y), true).ok()?;
@@ -416,7 +416,7 @@ impl ProjGrid {
 
     /// The geographic (lat, lon) of the point at column `i`, row `j`.
     pub fn point(&self, i: usize, j: usize) -> Option<(f64, f64)> {
-        self.from_plane(*self.xs.get(i)?, *self.ys.get(j)?)
+        self.geographic(*self.xs.get(i)?, *self.ys.get(j)?)
     }
 
     /// The fractional (column, row) of a geographic point, or `None` off
