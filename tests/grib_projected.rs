@@ -1,7 +1,7 @@
 //! Projected grids against ecCodes (issue 23): NCEP's NAM file on its
 //! Lambert conformal grid, and files ecCodes' Python module makes from it at
-//! test time (polar stereographic, Mercator, rotated lat/lon, and NAM's grid
-//! with code table 5.1 = 1), by `tests/interop/grib_projected.py`. At 20
+//! test time (polar stereographic, Mercator, rotated lat/lon, regular
+//! Gaussian, and NAM's grid with code table 5.1 = 1), by `tests/interop/grib_projected.py`. At 20
 //! named places `inspect --at` gives ecCodes' grid point, its gh, t and r,
 //! and u/v turned east/north as the script turns them from the grid's own
 //! parameters; a plan on the NAM file has the icing, DoR and risk the script
@@ -95,6 +95,7 @@ fn twenty_places_agree_with_eccodes_on_every_projected_grid() {
         ("polar stereographic", dir.join("nam-polar.grib2"), true),
         ("Mercator", dir.join("nam-mercator.grib2"), false),
         ("rotated lat/lon", dir.join("nam-rotated.grib2"), true),
+        ("regular Gaussian", dir.join("nam-gaussian.grib2"), false),
         ("Lambert conformal", dir.join("nam-integer.grib2"), true),
     ];
     for (grid_name, file, turned) in files {

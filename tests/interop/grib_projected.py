@@ -4,7 +4,8 @@ make SRC DIR: from NCEP's NAM file (Lambert conformal, 93 x 65), writes into
 DIR the same fields (gh, t, r, u, v on pressure levels, surface pressure and
 orography) with their values unchanged on other grid definitions, which
 ecCodes encodes: nam-polar.grib2 (polar stereographic, template 3.20),
-nam-mercator.grib2 (3.10), nam-rotated.grib2 (rotated lat/lon, 3.1), and
+nam-mercator.grib2 (3.10), nam-rotated.grib2 (rotated lat/lon, 3.1),
+nam-gaussian.grib2 (regular Gaussian N32, 3.40, the first 64 rows), and
 nam-integer.grib2 (the NAM grid, code table 5.1 = 1, integer original
 values). u and v stay relative to the grid where the flags say so.
 
@@ -108,6 +109,23 @@ def regrid(h, kind):
         ec.codes_set(h, "orientationOfTheGridInDegrees", 0.0)
         ec.codes_set(h, "scanningMode", 64)
         ec.codes_set(h, "resolutionAndComponentFlags", 48)
+    elif kind == "gaussian":
+        # N32: all 64 Gaussian latitudes, 93 longitudes 226..299.6E; the
+        # NAM values of the first 64 rows.
+        ec.codes_set(h, "gridDefinitionTemplateNumber", 40)
+        ec.codes_set(h, "shapeOfTheEarth", 6)
+        ec.codes_set(h, "N", 32)
+        ec.codes_set(h, "Ni", nx)
+        ec.codes_set(h, "Nj", 64)
+        ec.codes_set(h, "iScansNegatively", 0)
+        ec.codes_set(h, "jScansPositively", 0)
+        ec.codes_set(h, "latitudeOfFirstGridPointInDegrees", 87.863799)
+        ec.codes_set(h, "latitudeOfLastGridPointInDegrees", -87.863799)
+        ec.codes_set(h, "longitudeOfFirstGridPointInDegrees", 226.0)
+        ec.codes_set(h, "longitudeOfLastGridPointInDegrees", 299.6)
+        ec.codes_set(h, "iDirectionIncrementInDegrees", 0.8)
+        ec.codes_set(h, "resolutionAndComponentFlags", 48)
+        vals = vals[: nx * 64]
     elif kind == "rotated":
         ec.codes_set(h, "gridDefinitionTemplateNumber", 1)
         ec.codes_set(h, "shapeOfTheEarth", 6)
@@ -128,7 +146,7 @@ def regrid(h, kind):
 
 
 def make(src, out_dir):
-    for kind in ("polar", "mercator", "rotated", "integer"):
+    for kind in ("polar", "mercator", "rotated", "gaussian", "integer"):
         with open(f"{out_dir}/nam-{kind}.grib2", "wb") as out:
             for h in fields(src):
                 if wanted(h):
@@ -163,7 +181,7 @@ def angle(h, lat, lon):
         south = ec.codes_get(h, "projectionCentreFlag") & 128
         d = math.radians((lon - lov + 180.0) % 360.0 - 180.0)
         return -d if south else d
-    if gt == "mercator" or gt == "regular_ll":
+    if gt in ("mercator", "regular_ll", "regular_gg"):
         return 0.0
     if gt == "rotated_ll":
         # The rotated grid's y axis points at its north pole: the bearing
