@@ -73,8 +73,10 @@ def regrid(h, kind):
     vals = ec.codes_get_values(h)
     nx, ny = ec.codes_get(h, "Nx"), ec.codes_get(h, "Ny")
     if kind == "integer":
-        ec.codes_set(h, "typeOfOriginalFieldValues", 1)
+        # After the values: packing them again resets the key to 0.
         ec.codes_set_values(h, vals)
+        ec.codes_set(h, "typeOfOriginalFieldValues", 1)
+        assert ec.codes_get(h, "typeOfOriginalFieldValues") == 1
         return
     if kind == "polar":
         ec.codes_set(h, "gridDefinitionTemplateNumber", 20)
