@@ -201,6 +201,27 @@ fn twenty_places_agree_with_eccodes_on_every_projected_grid() {
             worst[6]
         );
     }
+    // A reduced Gaussian grid (rows of different lengths) is refused in one
+    // line saying so and how to make it regular.
+    let reduced = dir.join("reduced-gg.grib2");
+    let err = grib::GribSource::open(std::slice::from_ref(&reduced)).expect_err("refused");
+    assert!(
+        matches!(err, grib::GribError::ReducedGrid { template: 40, .. }),
+        "{err}"
+    );
+    let msg = err.to_string();
+    assert!(
+        msg.contains("reduced grid") && msg.contains("setgridtype,regular") && !msg.contains('\n'),
+        "{msg}"
+    );
+    let inv = grib::inventory(&reduced).expect("inventory");
+    assert!(
+        inv.fields
+            .iter()
+            .all(|f| f.grid.starts_with("reduced grid (template 3.40")),
+        "{:?}",
+        inv.fields.iter().map(|f| &f.grid).collect::<Vec<_>>()
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

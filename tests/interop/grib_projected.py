@@ -5,7 +5,9 @@ DIR the same fields (gh, t, r, u, v on pressure levels, surface pressure and
 orography) with their values unchanged on other grid definitions, which
 ecCodes encodes: nam-polar.grib2 (polar stereographic, template 3.20),
 nam-mercator.grib2 (3.10), nam-rotated.grib2 (rotated lat/lon, 3.1),
-nam-gaussian.grib2 (regular Gaussian N32, 3.40, the first 64 rows), and
+nam-gaussian.grib2 (regular Gaussian N32, 3.40, the first 64 rows),
+reduced-gg.grib2 (gh, t, r, u, v at 500 and 700 hPa on ecCodes' reduced
+Gaussian sample, rows of different lengths), and
 nam-integer.grib2 (the NAM grid, code table 5.1 = 1, integer original
 values). u and v stay relative to the grid where the flags say so.
 
@@ -147,7 +149,23 @@ def regrid(h, kind):
     ec.codes_set_values(h, vals)
 
 
+def make_reduced(path):
+    """gh, t, r, u, v at 500 and 700 hPa on ecCodes' reduced Gaussian
+    sample (N32, rows of different lengths)."""
+    with open(path, "wb") as out:
+        for level in (500, 700):
+            for cat, num in ((3, 5), (0, 0), (1, 1), (2, 2), (2, 3)):
+                h = ec.codes_grib_new_from_samples("reduced_gg_pl_32_grib2")
+                ec.codes_set(h, "typeOfLevel", "isobaricInhPa")
+                ec.codes_set(h, "level", level)
+                ec.codes_set(h, "parameterCategory", cat)
+                ec.codes_set(h, "parameterNumber", num)
+                ec.codes_write(h, out)
+                ec.codes_release(h)
+
+
 def make(src, out_dir):
+    make_reduced(f"{out_dir}/reduced-gg.grib2")
     for kind in ("polar", "mercator", "rotated", "gaussian", "integer"):
         with open(f"{out_dir}/nam-{kind}.grib2", "wb") as out:
             for h in fields(src):

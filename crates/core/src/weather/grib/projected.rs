@@ -32,6 +32,10 @@ use super::grid::{Crop, GridProblem, normalize_lon};
 use super::{MAX_POINTS, crate_err, trim_num};
 use crate::geo::Bounds;
 
+/// Most parallels between a pole and the equator of a Gaussian grid read
+/// (ECMWF's finest, O/N1280, has 1280; computing the latitudes costs N^2).
+const MAX_GAUSSIAN_N: usize = 8000;
+
 /// Tolerance, in grid steps, of "on the grid's edge".
 const EDGE_EPS: f64 = 1e-6;
 
@@ -295,8 +299,10 @@ impl ProjGrid {
                 let g = &t.gaussian;
                 let unit = angle_unit(&g.grid)?;
                 let n = g.n as usize;
-                if n == 0 || 2 * n > 100_000 {
-                    return Err(bad(format!("{n} parallels between a pole and the equator")));
+                if n == 0 || n > MAX_GAUSSIAN_N || 2 * n < nj {
+                    return Err(bad(format!(
+                        "N = {n} parallels between a pole and the equator for {nj} rows, expected 1..{MAX_GAUSSIAN_N} and at least half the rows"
+                    )));
                 }
                 // All 2N Gaussian latitudes, north to south, from the
                 // crate (which computes them for a global grid of 2N rows);
