@@ -15,6 +15,7 @@ use grib::codetables::{CodeTable4_2, Lookup};
 use super::check::{MAX_FILE_POINTS, MAX_KEPT_BYTES, SubSections, check_submessage};
 use super::geometry::{SourceGrid, read_source_grid};
 use super::grid::{GridProblem, Placement};
+use super::packing::integer_valued;
 use super::{G0, GribError, MAX_POINTS, Need, Var, crate_err, fmt_hpa, one_line, trim_num};
 use crate::geo::Bounds;
 
@@ -725,22 +726,6 @@ fn centre_name(id: u16) -> String {
     } else {
         format!("{name} (centre {id})")
     }
-}
-
-/// Section 5 with its type of original field values (code table 5.1,
-/// octet 21) set from 1 (integers) to 0 (floating point), when it is 1 and
-/// the packing is one whose values decode alike for both (simple, complex,
-/// JPEG 2000, PNG and CCSDS packing scale the packed integers the same way;
-/// 5.1 only says what the values were before packing); `None` otherwise.
-fn integer_valued(bytes: &[u8], sections: &SubSections) -> Option<Vec<u8>> {
-    let s5 = bytes.get(sections.s5.0..sections.s5.1)?;
-    let template = u16::from_be_bytes([*s5.get(9)?, *s5.get(10)?]);
-    if *s5.get(20)? != 1 || !matches!(template, 0 | 2 | 3 | 40 | 41 | 42) {
-        return None;
-    }
-    let mut s5 = s5.to_vec();
-    s5[20] = 0;
-    Some(s5)
 }
 
 /// Decodes one message; `Ok(None)` when it decoded but has no usable grid.

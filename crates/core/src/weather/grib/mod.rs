@@ -34,6 +34,7 @@
 //! - `message`: framing (the sections of every message, checked before
 //!   the crate sees them), what each submessage is (parameter, level, valid
 //!   time) and its decoding;
+//! - `packing`: section 5 as the crate is handed it (5.1 = 1 read as 0);
 //! - `check`: every size a submessage declares, checked against its bytes,
 //!   and the budget of a whole file, before anything is decoded;
 //! - `grid`: the regular latitude/longitude grid: its geometry, coverage
@@ -52,6 +53,7 @@ mod geometry;
 mod grid;
 mod inventory;
 mod message;
+mod packing;
 mod product;
 mod projected;
 mod source;
