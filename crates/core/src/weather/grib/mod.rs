@@ -10,11 +10,15 @@
 //! time + forecast step of each message). A product's usable levels are those
 //! where all five quantities are present.
 //!
-//! Grids must be regular latitude/longitude (template 3.0), in any scanning
+//! Grids are regular latitude/longitude (template 3.0), in any scanning
 //! order; longitudes may run 0..360 or -180..180 and a regional grid may
-//! cross the date line or the prime meridian. Values are stored south to
-//! north and west to east, and [`WeatherSource::column`] interpolates them
-//! bilinearly to any point. Levels below the ground (pressure above the
+//! cross the date line or the prime meridian. Such values are stored south to
+//! north and west to east. Rotated latitude/longitude (3.1), Mercator (3.10),
+//! polar stereographic (3.20), Lambert conformal (3.30) and regular Gaussian
+//! (3.40) grids are read natively (`projected`, docs/grib.md): values are
+//! kept in the file's numbering, sampled bilinearly in the grid's own plane,
+//! and grid-relative winds are turned east/north. [`WeatherSource::column`]
+//! interpolates bilinearly to any point. Levels below the ground (pressure above the
 //! surface pressure, or height below the surface height) are left out of
 //! columns, and `Column::surface_m` is set, so that an altitude below the
 //! ground is refused by `Column::at_altitude`: from the file's surface height
@@ -30,30 +34,40 @@
 //! - `message`: framing (the sections of every message, checked before
 //!   the crate sees them), what each submessage is (parameter, level, valid
 //!   time) and its decoding;
+//! - `packing`: section 5 as the crate is handed it (5.1 = 1 read as 0);
 //! - `check`: every size a submessage declares, checked against its bytes,
 //!   and the budget of a whole file, before anything is decoded;
 //! - `grid`: the regular latitude/longitude grid: its geometry, coverage
 //!   of a box, bilinear weights and cropping;
+//! - `projected`: the projected, rotated and Gaussian grids (the same
+//!   operations in the grid's plane) and the turning of grid-relative winds;
+//! - `geometry`: either grid behind one interface, and section 3 read into
+//!   it;
 //! - `source`: [`GribSource`], the products assembled from the decoded
 //!   fields, and their columns;
 //! - `inventory`: what `wxplan inspect` prints: every field, each valid
 //!   time's completeness for planning, and the values at a grid point.
 
 mod check;
+mod geometry;
 mod grid;
 mod inventory;
 mod message;
+mod packing;
 mod product;
+mod projected;
 mod source;
 
 pub use crate::meteo::rh_from_q;
 pub use check::{MAX_FILE_POINTS, MAX_KEPT_BYTES};
+pub use geometry::SourceGrid;
 pub use grid::LatLonGrid;
 pub use inventory::{
     DecodedField, Inventory, PointLevel, PointValues, ProductCheck, inventory, inventory_bytes, point_values,
     point_values_bytes, read_fields,
 };
 pub use message::FieldInfo;
+pub use projected::ProjGrid;
 pub use source::GribSource;
 
 /// Standard gravity (m s-2): geopotential / G0 = geopotential height (gpm).
@@ -83,7 +97,7 @@ pub enum GribError {
     #[error("{path}: too much to decode: {detail}")]
     OverBudget { path: String, detail: String },
     #[error(
-        "{path}: {field} (message {message}) is on a {grid} grid (template 3.{template}); wxplan reads regular latitude/longitude grids (template 3.0) only: regrid the file to one first, e.g. with wgrib2 `-new_grid_winds earth -new_grid latlon LON0:NLON:DLON LAT0:NLAT:DLAT` or CDO `remapbil`"
+        "{path}: {field} (message {message}) is on a {grid} grid (template 3.{template}); wxplan reads regular and rotated latitude/longitude (3.0, 3.1), Mercator (3.10), polar stereographic (3.20), Lambert conformal (3.30) and regular Gaussian (3.40) grids: regrid the file to one first, e.g. with wgrib2 `-new_grid_winds earth -new_grid latlon LON0:NLON:DLON LAT0:NLAT:DLAT` or CDO `remapbil`"
     )]
     UnsupportedGrid {
         path: String,
@@ -91,6 +105,15 @@ pub enum GribError {
         message: String,
         template: u16,
         grid: String,
+    },
+    #[error(
+        "{path}: {field} (message {message}) is on a reduced grid (template 3.{template} with a number of points per row), which wxplan does not read: make it regular first, e.g. with CDO `setgridtype,regular` or wgrib2 `-new_grid`"
+    )]
+    ReducedGrid {
+        path: String,
+        field: String,
+        message: String,
+        template: u16,
     },
     #[error("{path}: {field} (message {message}): {detail}")]
     BadField {
