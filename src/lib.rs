@@ -8,7 +8,7 @@
 //! library re-exports them, so `wxplan::grid`, `wxplan::link` and
 //! `wxplan::tui` name the same items wherever they live.
 
-pub use wxplan_console::{app, tui, ui};
+pub use wxplan_console::{app, lesson, tui, ui};
 pub use wxplan_core::*;
 pub use wxplan_link as link;
 

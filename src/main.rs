@@ -37,6 +37,8 @@ enum Command {
     Upload(cli::upload::UploadArgs),
     /// Read the vehicle's mission over MAVLink into a WPL or .plan file.
     Download(cli::download::DownloadArgs),
+    /// A lesson: steps of the console with text and checked claims (--check: headless).
+    Lesson(cli::lesson::LessonArgs),
     /// The console: live planning on a text-cell risk map (the default).
     Tui(wxplan::tui::TuiArgs),
 }
@@ -78,6 +80,8 @@ fn main() -> ExitCode {
         Some(Command::Inspect(args)) => cli::inspect::run(&args).map(|()| true),
         Some(Command::Upload(args)) => cli::upload::run_upload(&args),
         Some(Command::Download(args)) => cli::download::run_download(&args),
+        Some(Command::Lesson(args)) => cli::lesson::run_lesson(&args).map(|()| true),
+        Some(Command::Tui(args)) if args.lesson.is_some() => cli::lesson::run_tui_lesson(&args).map(|()| true),
         Some(Command::Tui(args)) => wxplan::tui::run(&args).map(|()| true),
         None => wxplan::tui::run(&cli.tui).map(|()| true),
     };

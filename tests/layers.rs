@@ -59,6 +59,7 @@ const CONSOLE: Layers = &[
     ("console state", &["app"]),
     ("console views", &["ui"]),
     ("console runtime", &["tui"]),
+    ("console lessons", &["lesson"]),
 ];
 
 /// The binary's command line (`src`).

@@ -17,6 +17,7 @@ pub mod export;
 pub mod fly;
 pub mod grid;
 pub mod inspect;
+pub mod lesson;
 pub mod plan;
 pub mod sweep;
 pub mod upload;

@@ -739,6 +739,7 @@ pub use evaluate::{Constraints, Evaluation, Metrics};
 #[cfg(test)]
 pub(crate) mod testgrid;
 
+pub mod facts;
 pub mod vehicle;
 
 #[cfg(test)]

@@ -97,6 +97,9 @@ pub struct TuiArgs {
     /// its line.
     #[arg(long, value_name = "MB", value_parser = parse_max_output)]
     pub max_output: Option<f64>,
+    /// A lesson (TOML) on the console, as `wxplan lesson FILE` shows it.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["keys", "mission"])]
+    pub lesson: Option<PathBuf>,
 }
 
 /// Parses `--timeout S`: the core's one reading of it.
@@ -312,6 +315,24 @@ fn read_script(path: &Path) -> anyhow::Result<script::Script> {
 
 /// The terminal loop.
 fn interactive(rt: &mut Runtime, settings: &Settings) -> anyhow::Result<()> {
+    interactive_with(
+        rt,
+        settings,
+        |_| {},
+        |rt, area, buf| {
+            ui::draw(&rt.app, &rt.keymap, &rt.theme, area, buf);
+        },
+    )
+}
+
+/// The terminal loop with a front end's own steps: `update` before each
+/// frame (it may dispatch actions), `view` to draw it.
+pub fn interactive_with(
+    rt: &mut Runtime,
+    settings: &Settings,
+    mut update: impl FnMut(&mut Runtime),
+    view: impl Fn(&Runtime, ratatui::layout::Rect, &mut ratatui::buffer::Buffer),
+) -> anyhow::Result<()> {
     let period = settings.frame_period();
     let (mut term, guard) = terminal::enter(settings.mouse).context("cannot set up the terminal")?;
     let stop = Arc::new(AtomicBool::new(false));
@@ -331,10 +352,11 @@ fn interactive(rt: &mut Runtime, settings: &Settings) -> anyhow::Result<()> {
             if resumed.replace(false) {
                 terminal::redraw_all(&mut term)?;
             }
+            update(rt);
             execute!(std::io::stdout(), BeginSynchronizedUpdate)?;
             let drawn = term
                 .draw(|f| {
-                    ui::draw(&rt.app, &rt.keymap, &rt.theme, f.area(), f.buffer_mut());
+                    view(rt, f.area(), f.buffer_mut());
                 })
                 .map(|frame| (frame.area.width, frame.area.height));
             execute!(std::io::stdout(), EndSynchronizedUpdate)?;

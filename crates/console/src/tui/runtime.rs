@@ -97,6 +97,11 @@ pub struct Runtime {
     /// `ctrl+z` asked to suspend the console (the terminal loop does it).
     pub suspend: bool,
     clock: Clock,
+    /// Keys a front end above the console takes for itself (a lesson's
+    /// `n` / `N`) in the normal mode: they go to [`Runtime::diverted`],
+    /// not to the keymap.
+    pub divert: Vec<Key>,
+    pub diverted: Vec<Key>,
 }
 
 /// How long a flight wait in a live flight waits for the vehicle's next
@@ -153,6 +158,8 @@ impl Runtime {
             deadline: None,
             suspend: false,
             clock: Arc::new(Instant::now),
+            divert: Vec::new(),
+            diverted: Vec::new(),
         };
         for e in effects {
             rt.apply(e);
@@ -260,6 +267,10 @@ impl Runtime {
         self.keyed = true;
         // The cursor's glyph step follows the map as it is drawn now.
         self.app.map_block = ui::map_block(&self.app, &self.theme, self.size);
+        if self.app.mode == crate::app::Mode::Normal && self.divert.contains(&key) {
+            self.diverted.push(key);
+            return;
+        }
         if let Some(a) = self.keymap.lookup(self.app.mode, key) {
             self.dispatch(a.into());
         }

@@ -54,6 +54,9 @@ pub struct Limits {
     pub fields: &'static [(&'static str, usize)],
 }
 
+/// The most steps a lesson may have.
+pub const LESSON_FIELDS: [(&str, usize); 1] = [("step", 200)];
+
 /// The largest value of each count of an events file (the README's
 /// "Limits" section lists the same; `mission::CORE_COUNT_MAXIMA` names them
 /// `events.hazard`, `events.forecast_h`).
@@ -86,6 +89,16 @@ impl Kind {
                 max_values: 100_000,
                 max_tokens: 1_000_000,
                 fields: &[],
+            },
+            // A lesson: at most 200 steps, each with a few claims and key
+            // items, its text at most 16 KiB a string.
+            Kind::Lesson => Limits {
+                max_items: 1_000,
+                max_depth: 8,
+                max_string: 16 << 10,
+                max_values: 100_000,
+                max_tokens: 1_000_000,
+                fields: &LESSON_FIELDS,
             },
             // A key script is lines: at most a million items (the most
             // `wait-*`, key and `screen` lines a run takes), each at most

@@ -26,6 +26,8 @@ pub const MAX_MISSION_BYTES: u64 = 4 << 20;
 pub const MAX_EVENTS_BYTES: u64 = 16 << 20;
 /// Largest console config (TOML) read: 1 MiB.
 pub const MAX_CONSOLE_CONFIG_BYTES: u64 = 1 << 20;
+/// Largest lesson file read: 1 MiB (steps of text, state and claims).
+pub const MAX_LESSON_BYTES: u64 = 1 << 20;
 /// Largest key script read: 4 MiB.
 pub const MAX_KEY_SCRIPT_BYTES: u64 = 4 << 20;
 /// Largest GRIB2 file read: 2 GiB (a whole 0.25 degree GFS file is about
@@ -40,6 +42,7 @@ pub enum Kind {
     Events,
     ConsoleConfig,
     KeyScript,
+    Lesson,
     Grib,
 }
 
@@ -51,6 +54,7 @@ impl Kind {
             Kind::Events => MAX_EVENTS_BYTES,
             Kind::ConsoleConfig => MAX_CONSOLE_CONFIG_BYTES,
             Kind::KeyScript => MAX_KEY_SCRIPT_BYTES,
+            Kind::Lesson => MAX_LESSON_BYTES,
             Kind::Grib => MAX_GRIB_BYTES,
         }
     }
@@ -62,6 +66,7 @@ impl Kind {
             Kind::Events => "events file",
             Kind::ConsoleConfig => "console config",
             Kind::KeyScript => "key script",
+            Kind::Lesson => "lesson file",
             Kind::Grib => "GRIB file",
         }
     }
@@ -340,6 +345,7 @@ mod tests {
             Kind::Events,
             Kind::ConsoleConfig,
             Kind::KeyScript,
+            Kind::Lesson,
             Kind::Grib,
         ] {
             assert!(k.max_bytes() >= 1 << 20);

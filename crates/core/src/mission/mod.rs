@@ -478,7 +478,7 @@ impl Mission {
 
 /// Where and why TOML text could not be read: (line, column, one line
 /// naming the field, in plain words rather than the parser's).
-pub(crate) fn toml_failure(text: &str, e: &toml::de::Error) -> (usize, usize, String) {
+pub fn toml_failure(text: &str, e: &toml::de::Error) -> (usize, usize, String) {
     let span = e.span();
     let (line, col) = span.as_ref().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
     let raw = e.message().trim().replace('\n', " ");

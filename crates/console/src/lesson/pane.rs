@@ -1,0 +1,138 @@
+//! A lesson on the terminal: the console above, the lesson pane below it
+//! with the step's text and whether its claims held; `n` / `N` the next
+//! and previous step, the run paced for watching (the lesson's `rate`,
+//! `[` / `]` change it, `space` pauses).
+
+use std::cell::RefCell;
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::style::{Modifier, Style};
+use ratatui::text::Line;
+use ratatui::widgets::{Block, Borders, Paragraph, Widget, Wrap};
+
+use super::Lesson;
+use super::check::{console, reach};
+use super::claim::Before;
+use crate::app::config::Config;
+use crate::app::keys::Key;
+use crate::tui::{self, Runtime};
+use crate::ui::Theme;
+
+/// Where a watched lesson is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Progress {
+    pub step: usize,
+    pub before: Before,
+    /// Why the step's state could not be reached, if it could not.
+    pub problem: Option<String>,
+}
+
+/// What a claim line says as the run goes.
+pub fn claim_lines(lesson: &Lesson, p: &Progress, rt: &Runtime) -> Vec<String> {
+    let step = &lesson.steps[p.step];
+    if let Some(m) = &p.problem {
+        return vec![format!("step not reached: {m}")];
+    }
+    let app = &rt.app;
+    let waiting = step.iteration.filter(|&n| app.running() && app.run.iteration < n);
+    step.claims
+        .iter()
+        .map(|c| match waiting {
+            Some(n) => format!(
+                "... {}: at iteration {n} (now {}{})",
+                c.describe(),
+                app.run.iteration,
+                if app.paused { ", paused: space runs" } else { "" }
+            ),
+            None => {
+                let v = c.check(app, &p.before);
+                format!(
+                    "{} {}: {}",
+                    if v.held { "held:" } else { "does not hold:" },
+                    c.describe(),
+                    v.text
+                )
+            }
+        })
+        .collect()
+}
+
+/// The lesson pane's rows for a screen of `height` rows.
+pub fn pane_height(height: u16) -> u16 {
+    (height / 3).clamp(6, 14).min(height.saturating_sub(4))
+}
+
+/// Draws the lesson pane in `area`.
+pub fn draw_pane(lesson: &Lesson, p: &Progress, rt: &Runtime, area: Rect, buf: &mut Buffer) {
+    let step = &lesson.steps[p.step];
+    let title = format!(
+        " lesson: {} | step {} of {}: {} ",
+        lesson.title,
+        p.step + 1,
+        lesson.steps.len(),
+        step.name
+    );
+    let mut lines: Vec<Line> = step.text.lines().map(|l| Line::from(l.to_string())).collect();
+    for c in claim_lines(lesson, p, rt) {
+        lines.push(Line::styled(c, Style::default().add_modifier(Modifier::BOLD)));
+    }
+    lines.push(Line::from(format!(
+        "n next step, N previous, [ slower, ] faster ({}), space pause",
+        match rt.app.rate_cap() {
+            Some(r) => format!("{r} iterations/s"),
+            None => "no cap".into(),
+        }
+    )));
+    Paragraph::new(lines)
+        .wrap(Wrap { trim: false })
+        .block(Block::default().borders(Borders::TOP).title(title))
+        .render(area, buf);
+}
+
+/// Enters step `i`: its state, and what its claims compare with.
+fn enter(rt: &mut Runtime, lesson: &Lesson, i: usize) -> Progress {
+    let before = Before::of(&rt.app);
+    let mut screens = String::new();
+    let problem = reach(rt, &lesson.steps[i], false, &mut screens).err();
+    Progress {
+        step: i,
+        before,
+        problem,
+    }
+}
+
+/// `wxplan lesson FILE`: the lesson on the terminal.
+pub fn run(lesson: &Lesson, mut config: Config, theme: Theme) -> anyhow::Result<()> {
+    // Paced for watching: the lesson's rate, from iteration 0, paused.
+    config.settings.start_rate = Some(lesson.rate);
+    let settings = config.settings.clone();
+    let mut rt = console(lesson, config, theme, false)?;
+    rt.theme.ascii |= crate::ui::theme::ascii_from_env();
+    rt.divert = vec![Key::char('n'), Key::char('N')];
+    let progress = RefCell::new(enter(&mut rt, lesson, 0));
+    tui::interactive_with(
+        &mut rt,
+        &settings,
+        |rt| {
+            for k in std::mem::take(&mut rt.diverted) {
+                let cur = progress.borrow().step;
+                let next = if k == Key::char('n') {
+                    (cur + 1).min(lesson.steps.len() - 1)
+                } else {
+                    cur.saturating_sub(1)
+                };
+                if next != cur {
+                    *progress.borrow_mut() = enter(rt, lesson, next);
+                }
+            }
+        },
+        |rt, area, buf| {
+            let h = pane_height(area.height);
+            let top = Rect::new(area.x, area.y, area.width, area.height - h);
+            let bottom = Rect::new(area.x, area.y + area.height - h, area.width, h);
+            crate::ui::draw(&rt.app, &rt.keymap, &rt.theme, top, buf);
+            draw_pane(lesson, &progress.borrow(), rt, bottom, buf);
+        },
+    )
+}
