@@ -166,6 +166,7 @@ fn reached(rt: &Runtime, step: &Step) -> String {
         0 => format!("iteration {}", app.run.iteration),
         t => format!("iteration {} of {t}", app.run.iteration),
     }];
+    parts.push(format!("{} m", app.altitude_m));
     parts.push(format!("layer {}", layer_name(app.layer)));
     if let Some((r, c)) = step.cursor {
         parts.push(format!("cursor r{r} c{c}"));

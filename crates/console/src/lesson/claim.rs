@@ -19,8 +19,11 @@
 //!   cells more often, on average, than the other cells they passed.
 //! - `gap-at-most` (`pct = P`): the best path is within P % of the exact
 //!   optimum's flight time.
-//! - `flight-avoids` (`cell`): in fly mode, the cells the UAV has flown do
-//!   not include the cell.
+//! - `steers-by-field`: in fly mode, the UAV has left its plan and steers
+//!   by the potential field of formulas (25)-(27) (a hazard sensed within
+//!   its radius); the verdict gives the forces' bearings.
+//! - `flight-avoids` (`cell`): in fly mode, neither the cells the UAV has
+//!   flown nor the rest of its current plan include the cell.
 //!
 //! Path, soil and grid facts are the core's (`grid::facts`); this module
 //! reads them off the app's state and words the verdict.
@@ -44,6 +47,7 @@ pub enum Claim {
     DropsConcentrate,
     GapAtMost { pct: f64 },
     FlightAvoids { cell: [usize; 2] },
+    SteersByField,
 }
 
 /// Whether a claim held, and the facts that say so.
@@ -103,6 +107,7 @@ impl Claim {
             Claim::Converges { max_paths } => format!("the drops take at most {max_paths} distinct paths"),
             Claim::DropsConcentrate => "the drops gather on the best path".into(),
             Claim::GapAtMost { pct } => format!("within {pct} % of the optimum"),
+            Claim::SteersByField => "the UAV steers by the potential field".into(),
             Claim::FlightAvoids { cell } => format!("the UAV does not fly through {}", rc(*cell)),
         }
     }
@@ -230,22 +235,43 @@ impl Claim {
                 Some(g) => verdict(g <= *pct, format!("the gap to the optimum is {g:.1} %")),
                 None => no("no gap yet (a best path and the optimum)".into()),
             },
+            Claim::SteersByField => {
+                let Some(s) = app.flight() else {
+                    return no("no flight (a step with `fly` first)".into());
+                };
+                let (r, c) = s.grid.rc(s.cell);
+                match (&s.mode, &s.forces) {
+                    (wxplan_core::flight::Mode::Avoid, Some(f)) => {
+                        use wxplan_core::geo::plane::bearing_deg;
+                        verdict(
+                            true,
+                            format!(
+                                "at r{r} c{c} after {:.2} h: attraction {:03.0} deg, repulsion {:03.0} deg, resultant {:03.0} deg",
+                                s.t_h,
+                                bearing_deg(f.attraction),
+                                bearing_deg(f.repulsion),
+                                bearing_deg(f.resultant)
+                            ),
+                        )
+                    }
+                    _ => no(format!("at r{r} c{c} after {:.2} h the UAV follows its plan", s.t_h)),
+                }
+            }
             Claim::FlightAvoids { cell } => {
                 let (Some(i), Some(s)) = (index(*cell), app.flight()) else {
                     return no("no flight (a step with `fly` first)".into());
                 };
-                let entered = s.cells.contains(&i);
+                let entered = facts::passes(&s.cells, i);
+                let planned = facts::passes(&s.remaining, i);
+                let flown = if entered { "flew through" } else { "has not flown through" };
+                let plan = if planned { ", and its plan goes through it" } else { " nor plans to" };
                 verdict(
-                    !entered,
+                    !entered && !planned,
                     format!(
-                        "after {} steps ({:.2} h) the UAV {} {}",
+                        "after {} steps ({:.2} h, {} replans) the UAV {flown} {}{plan}",
                         s.steps,
                         s.t_h,
-                        if entered {
-                            "flew through"
-                        } else {
-                            "has not flown through"
-                        },
+                        s.report.replans.len(),
                         rc(*cell)
                     ),
                 )
