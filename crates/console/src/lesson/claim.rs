@@ -6,8 +6,8 @@
 //!   at its start (a hazard, a forecast, a level makes the drops replan).
 //! - `passes`, `avoids` (`cell = [row, col]`): the best path goes through
 //!   the cell, or does not.
-//! - `blocked` (`cell`): the cell is no-fly on the grid planned on
-//!   (icing, convection, a hazard), and why.
+//! - `blocked` (`cell`): the cell is no-fly on the grid the map shows (the
+//!   one planned on, or the later product `t` shows), and why.
 //! - `soil-falls` (`cell`): the cell's outgoing soil (the least soil on an
 //!   edge leaving it, as the inspector shows it) is lower at the end of the
 //!   step than at its start (the initial soil when the run had none yet).
@@ -17,6 +17,9 @@
 //!   arrived took at most K distinct paths (and at least one arrived).
 //! - `drops-concentrate`: this iteration's drops passed the best path's
 //!   cells more often, on average, than the other cells they passed.
+//! - `detours`: the best path is not the exact optimum of the take-off
+//!   product held frozen (the grid planned on, with its hazards): on
+//!   evolving weather (4D) the drops go another way than the static plan.
 //! - `gap-at-most` (`pct = P`): the best path is within P % of the exact
 //!   optimum's flight time.
 //! - `steers-by-field`: in fly mode, the UAV has left its plan and steers
@@ -45,6 +48,7 @@ pub enum Claim {
     Jet { min_ms: f64 },
     Converges { max_paths: usize },
     DropsConcentrate,
+    Detours,
     GapAtMost { pct: f64 },
     FlightAvoids { cell: [usize; 2] },
     SteersByField,
@@ -106,6 +110,7 @@ impl Claim {
             Claim::Jet { min_ms } => format!("a wind of at least {min_ms} m/s on the path"),
             Claim::Converges { max_paths } => format!("the drops take at most {max_paths} distinct paths"),
             Claim::DropsConcentrate => "the drops gather on the best path".into(),
+            Claim::Detours => "the path is not the frozen take-off plan".into(),
             Claim::GapAtMost { pct } => format!("within {pct} % of the optimum"),
             Claim::SteersByField => "the UAV steers by the potential field".into(),
             Claim::FlightAvoids { cell } => format!("the UAV does not fly through {}", rc(*cell)),
@@ -164,7 +169,9 @@ impl Claim {
                 )
             }
             Claim::Blocked { cell } => {
-                let (Some(i), Some(g)) = (index(*cell), grid) else {
+                // The grid the map shows: a later product's with `t`.
+                let shown = app.time_view.as_ref().and_then(|v| v.grid.as_deref()).or(grid);
+                let (Some(i), Some(g)) = (index(*cell), shown) else {
                     return no(format!("{} is not on the grid", rc(*cell)));
                 };
                 match g.cells[i].blocked {
@@ -229,6 +236,26 @@ impl Claim {
                 verdict(
                     on > off,
                     format!("{on:.1} drops a cell on the best path, {off:.1} on the other cells passed"),
+                )
+            }
+            Claim::Detours => {
+                let (Some(g), Some(b)) = (grid, best) else {
+                    return no("there is no best path".into());
+                };
+                use wxplan_core::planner::{Planner, RunCtl, optimal::Optimal};
+                let frozen = Optimal::new(app.mission.optimal.clone()).plan(g, 0, &mut RunCtl::default());
+                let Some(f) = frozen.best else {
+                    return verdict(true, "the take-off product held frozen has no path at all".into());
+                };
+                let new = facts::cells_not_shared(&b.path, &f.path);
+                verdict(
+                    new > 0,
+                    format!(
+                        "{new} of the path's {} cells are off the frozen plan ({:.2} h on the take-off product; this path {:.2} h)",
+                        b.path.len(),
+                        f.eval.metrics.flight_time_h,
+                        b.eval.metrics.flight_time_h
+                    ),
                 )
             }
             Claim::GapAtMost { pct } => match app.gap_pct() {
