@@ -233,43 +233,8 @@ fn the_drops_layer_shows_where_the_iterations_drops_went() {
     }
 }
 
-/// The key scripts of docs/classroom.md, in order.
-fn lesson_scripts() -> Vec<String> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/classroom.md");
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut out = Vec::new();
-    let mut cur: Option<String> = None;
-    for line in text.lines() {
-        match (&mut cur, line.trim()) {
-            (None, "```keys") => cur = Some(String::new()),
-            (Some(s), "```") => {
-                out.push(std::mem::take(s));
-                cur = None;
-            }
-            (Some(s), l) => {
-                s.push_str(l);
-                s.push('\n');
-            }
-            _ => {}
-        }
-    }
-    out
-}
-
-#[test]
-fn the_classroom_walkthrough_replays() {
-    let scripts = lesson_scripts();
-    assert_eq!(scripts.len(), 5, "docs/classroom.md has five key scripts");
-    // One console for the whole lesson, as in the classroom.
-    let mut rt = classroom_runtime((120, 40), false);
-    for (i, s) in scripts.iter().enumerate() {
-        // run_script fails on any warning: every wait is met.
-        let text = run_script(&mut rt, s);
-        assert!(text.contains("classroom"), "script {}:\n{text}", i + 1);
-    }
-    assert!(!rt.app.hazards.is_empty(), "part 4 placed a hazard");
-    assert!(!rt.app.flying(), "part 5 went back to planning");
-}
+// docs/classroom.md is lessons/classroom.toml and its `--check` output:
+// tests/lessons.rs replays and compares it.
 
 /// `mouse = true`: a left click on the map puts the cursor on the cell
 /// drawn there (every cell of the scaled-up classroom at 120x40, and at

@@ -86,7 +86,10 @@ fn the_command_exits_non_zero_naming_the_step() {
     let file = dir.join("false.toml");
     let text = falsified().replace(
         "mission = \"../missions/classroom.toml\"",
-        &format!("mission = {:?}", root().join("missions/classroom.toml").display().to_string()),
+        &format!(
+            "mission = {:?}",
+            root().join("missions/classroom.toml").display().to_string()
+        ),
     );
     std::fs::write(&file, text).expect("written");
     let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
@@ -164,12 +167,20 @@ fn docs_classroom_is_the_classroom_lesson_and_its_check_output() {
         lesson.steps.len()
     );
     for (i, ((s, e), w)) in blocks.iter().zip(&want).enumerate() {
-        assert_eq!(&doc[*s..*e], w.as_str(), "block {i} of docs/classroom.md differs from --check");
+        assert_eq!(
+            &doc[*s..*e],
+            w.as_str(),
+            "block {i} of docs/classroom.md differs from --check"
+        );
     }
     // The doc's prose is the lesson's: every step's text, as the pane shows it.
     let prose = doc.split_whitespace().collect::<Vec<_>>().join(" ");
     for s in &lesson.steps {
         let text = s.text.split_whitespace().collect::<Vec<_>>().join(" ");
-        assert!(prose.contains(&text), "step `{}`'s text is not in docs/classroom.md", s.name);
+        assert!(
+            prose.contains(&text),
+            "step `{}`'s text is not in docs/classroom.md",
+            s.name
+        );
     }
 }

@@ -290,8 +290,16 @@ impl Claim {
                 };
                 let entered = facts::passes(&s.cells, i);
                 let planned = facts::passes(&s.remaining, i);
-                let flown = if entered { "flew through" } else { "has not flown through" };
-                let plan = if planned { ", and its plan goes through it" } else { " nor plans to" };
+                let flown = if entered {
+                    "flew through"
+                } else {
+                    "has not flown through"
+                };
+                let plan = if planned {
+                    ", and its plan goes through it"
+                } else {
+                    " nor plans to"
+                };
                 verdict(
                     !entered && !planned,
                     format!(
