@@ -184,3 +184,81 @@ fn docs_classroom_is_the_classroom_lesson_and_its_check_output() {
         );
     }
 }
+
+/// The lesson pane: the step's text, a line per claim (waiting for the
+/// step's iteration, then its verdict) and the keys, drawn from the state.
+#[test]
+fn the_lesson_pane_shows_the_step_and_whether_its_claim_held() {
+    use ratatui::buffer::Buffer;
+    use ratatui::layout::Rect;
+    use wxplan::lesson::claim::Before;
+    use wxplan::lesson::pane::{Progress, draw_pane};
+    let lesson = Lesson::load(&root().join("lessons/classroom.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let theme = wxplan::ui::Theme::new(false, false);
+    let config = wxplan::app::config::Config::default();
+    let mut rt = check::console(&lesson, config, theme, true).unwrap_or_else(|e| panic!("{e}"));
+    assert!(rt.settle());
+    let step = &lesson.steps[1];
+    let before = Before::of(&rt.app);
+    // Entered as on the terminal: the state, not the iteration.
+    let mut screens = String::new();
+    check::reach(&mut rt, &step_without_iteration(step), true, &mut screens).expect("reached");
+    let p = Progress {
+        step: 1,
+        before,
+        problem: None,
+    };
+    let area = Rect::new(0, 0, 100, 12);
+    let text = |rt: &wxplan::tui::Runtime| {
+        let mut buf = Buffer::empty(area);
+        draw_pane(&lesson, &p, rt, area, &mut buf);
+        wxplan::ui::buffer_text(&buf)
+    };
+    let waiting = text(&rt);
+    assert!(waiting.contains("step 2 of 6: the soil erodes"), "{waiting}");
+    assert!(waiting.contains("IIWD sends drops from the start"), "{waiting}");
+    assert!(
+        waiting.contains("... the soil at r2 c12 falls: at iteration 5 (now 0)"),
+        "{waiting}"
+    );
+    assert!(waiting.contains("n next step, N previous"), "{waiting}");
+    // The run gets there: the verdict.
+    let (_, problem) = wxplan::tui::script::run_item(&mut rt, &wxplan::tui::script::Item::WaitIter(5));
+    assert!(problem.is_none(), "{problem:?}");
+    let held = text(&rt);
+    assert!(
+        held.contains("held: the soil at r2 c12 falls: the soil out of r2 c12 went"),
+        "{held}"
+    );
+    rt.shutdown();
+}
+
+fn step_without_iteration(s: &wxplan::lesson::Step) -> wxplan::lesson::Step {
+    let mut s = s.clone();
+    s.iteration = None;
+    s
+}
+
+/// On the terminal `n` / `N` are the lesson's (next, previous step), not
+/// the console's one iteration: the runtime hands them over, and the other
+/// keys still reach the console.
+#[test]
+fn a_lesson_takes_n_and_shift_n_from_the_console() {
+    use wxplan::app::keys::Key;
+    let lesson = Lesson::load(&root().join("lessons/classroom.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let theme = wxplan::ui::Theme::new(false, false);
+    let mut rt =
+        check::console(&lesson, wxplan::app::config::Config::default(), theme, true).unwrap_or_else(|e| panic!("{e}"));
+    assert!(rt.settle());
+    rt.divert = vec![Key::char('n'), Key::char('N')];
+    let layer = rt.app.layer;
+    rt.key(Key::char(' '));
+    assert!(rt.app.paused, "space still pauses");
+    rt.key(Key::char('n'));
+    rt.key(Key::char('N'));
+    assert!(rt.settle());
+    assert_eq!(rt.diverted, vec![Key::char('n'), Key::char('N')]);
+    assert_eq!(rt.app.run.iteration, 0, "n did not step the paused run");
+    assert_eq!(rt.app.layer, layer);
+    rt.shutdown();
+}

@@ -110,6 +110,15 @@ pub fn run(lesson: &Lesson, mut config: Config, theme: Theme) -> anyhow::Result<
     let mut rt = console(lesson, config, theme, false)?;
     rt.theme.ascii |= crate::ui::theme::ascii_from_env();
     rt.divert = vec![Key::char('n'), Key::char('N')];
+    rt.app.message = Some("paused at iteration 0: space starts the run; n next step, N previous".into());
+    // The first step's cursor and hazard need the grid: wait for it (a
+    // grid that fails shows its error on the map instead).
+    let started = std::time::Instant::now();
+    while rt.app.grid.is_none()
+        && rt.app.running()
+        && started.elapsed() < std::time::Duration::from_secs(60)
+        && rt.recv_timeout(std::time::Duration::from_millis(100)) != tui::Recv::Closed
+    {}
     let progress = RefCell::new(enter(&mut rt, lesson, 0));
     tui::interactive_with(
         &mut rt,
