@@ -262,3 +262,31 @@ fn a_lesson_takes_n_and_shift_n_from_the_console() {
     assert_eq!(rt.app.layer, layer);
     rt.shutdown();
 }
+
+/// Each claim can fail: on the classroom at iteration 20 the drops take
+/// far more than one path, the wind is far from a jet, r10 c0 (the start)
+/// is clear, and no flight steers by the field. Each failure names its step.
+#[test]
+fn claims_that_do_not_hold_fail_with_their_facts() {
+    let mission = root().join("missions/classroom.toml").display().to_string();
+    for (claim, want) in [
+        (
+            "kind = \"converges\"\nmax_paths = 1",
+            "the drops take at most 1 distinct paths",
+        ),
+        ("kind = \"jet\"\nmin_ms = 50", "the strongest wind on the path is"),
+        ("kind = \"blocked\"\ncell = [10, 0]", "r10 c0 may be flown through"),
+        ("kind = \"steers-by-field\"", "no flight"),
+        ("kind = \"path-changes\"", "0 of the path's"),
+    ] {
+        let text = format!(
+            "title = \"t\"\nmission = {mission:?}\n[[step]]\nname = \"one\"\ntext = \"\"\niteration = 20\n\
+             [[step]]\nname = \"two\"\ntext = \"\"\niteration = 20\n[[step.claim]]\n{claim}\n"
+        );
+        let lesson = Lesson::parse(&text, "f.toml", root()).unwrap_or_else(|e| panic!("{e}"));
+        let (out, r) = run_check(&lesson, "f.toml");
+        let e = r.expect_err(claim).to_string();
+        assert!(e.starts_with("f.toml: step 2 (two): the claim `"), "{e}");
+        assert!(e.contains(want), "{claim}: {e}\n{out}");
+    }
+}
