@@ -207,6 +207,7 @@ fn the_lesson_pane_shows_the_step_and_whether_its_claim_held() {
         step: 1,
         before,
         problem: None,
+        acted: false,
     };
     let area = Rect::new(0, 0, 100, 12);
     let text = |rt: &wxplan::tui::Runtime| {

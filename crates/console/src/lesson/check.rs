@@ -47,19 +47,28 @@ pub fn console(lesson: &Lesson, config: Config, theme: Theme, scripted: bool) ->
     Ok(tui::runtime(&p, engine, lesson.size, scripted))
 }
 
-/// Puts the console in a step's state: its layer, cursor and hazard, then
-/// (scripted) its iteration and its `do` items, whose screens go to
-/// `screens`. Interactive, the run gets to the iteration at its own pace
-/// and a `do` item that waits is left out. An error says what could not
-/// be reached.
+/// Puts the console in a step's state: [`reach_state`], then (scripted)
+/// its iteration, then [`act`].
 pub fn reach(rt: &mut Runtime, step: &Step, scripted: bool, screens: &mut String) -> Result<(), String> {
-    let settle = |rt: &mut Runtime| -> Result<(), String> {
-        if scripted && !rt.settle() {
-            return Err(format!("timed out at iteration {}", rt.app.run.iteration));
-        }
-        Ok(())
-    };
-    settle(rt)?;
+    reach_state(rt, step, scripted)?;
+    if let (Some(n), true) = (step.iteration, scripted) {
+        let (_, problem) = script::run_item(rt, &script::Item::WaitIter(n));
+        problem_to(problem)?;
+    }
+    act(rt, step, scripted, screens)
+}
+
+fn settle(rt: &mut Runtime, scripted: bool) -> Result<(), String> {
+    if scripted && !rt.settle() {
+        return Err(format!("timed out at iteration {}", rt.app.run.iteration));
+    }
+    Ok(())
+}
+
+/// A step's layer, cursor and hazard. An error says what could not be
+/// reached.
+pub fn reach_state(rt: &mut Runtime, step: &Step, scripted: bool) -> Result<(), String> {
+    settle(rt, scripted)?;
     if let Some(l) = step.layer {
         for _ in 0..crate::app::Layer::ALL.len() {
             if rt.app.layer == l {
@@ -98,17 +107,20 @@ pub fn reach(rt: &mut Runtime, step: &Step, scripted: bool, screens: &mut String
                 rt.app.message.clone().unwrap_or_default()
             ));
         }
-        settle(rt)?;
+        settle(rt, scripted)?;
     }
-    if let (Some(n), true) = (step.iteration, scripted) {
-        let (_, problem) = script::run_item(rt, &script::Item::WaitIter(n));
-        problem_to(problem)?;
-    }
+    Ok(())
+}
+
+/// A step's `do` items, whose screens go to `screens`. Scripted, each item
+/// runs as in a key script; on the terminal the commands and keys run and
+/// the waits are left out (the run and the flight go at their own pace).
+pub fn act(rt: &mut Runtime, step: &Step, scripted: bool, screens: &mut String) -> Result<(), String> {
     for d in &step.actions {
         match d {
             Do::Command(c) => {
                 rt.dispatch(Action::Command(*c));
-                settle(rt)?;
+                settle(rt, scripted)?;
             }
             Do::Script(item) if scripted => {
                 let (screen, problem) = script::run_item(rt, item);
@@ -122,7 +134,7 @@ pub fn reach(rt: &mut Runtime, step: &Step, scripted: bool, screens: &mut String
             Do::Script(_) => {}
         }
     }
-    settle(rt)
+    settle(rt, scripted)
 }
 
 fn problem_to(p: Option<Problem>) -> Result<(), String> {
