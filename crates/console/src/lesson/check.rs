@@ -35,7 +35,8 @@ pub struct StepFailed {
 
 /// The console a lesson runs on: its mission, planner seed and screen size.
 pub fn console(lesson: &Lesson, config: Config, theme: Theme, scripted: bool) -> anyhow::Result<Runtime> {
-    let mission = Mission::load(&lesson.mission)?;
+    // One line, naming the lesson's field: `lesson mission: file: why`.
+    let mission = Mission::load(&lesson.mission).map_err(|e| anyhow::anyhow!("lesson mission: {e}"))?;
     let engine = Engine::for_mission(&mission)?;
     let p = Prepared {
         mission,
