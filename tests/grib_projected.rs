@@ -12,6 +12,10 @@
 //! python; without it the tests say they skipped (local runs), and when
 //! WXPLAN_PY is set but the python is missing they fail.
 
+mod cli;
+
+use cli::{scratch, wxplan};
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -71,13 +75,6 @@ fn python(py: &Path, args: &[&str]) -> Value {
     } else {
         serde_json::from_slice(&out.stdout).expect("JSON from python")
     }
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("wxplan-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
 }
 
 fn num(v: &Value) -> Option<f64> {
@@ -226,17 +223,9 @@ fn twenty_places_agree_with_eccodes_on_every_projected_grid() {
 }
 
 fn wxplan_json(args: &[&str]) -> Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_wxplan"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run wxplan");
-    assert!(
-        out.status.success(),
-        "wxplan {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON")
+    let (code, out, err) = wxplan(args);
+    assert_eq!(code, 0, "wxplan {args:?}: {err}");
+    serde_json::from_str(&out).expect("JSON")
 }
 
 #[test]

@@ -48,6 +48,7 @@ const LINK: Layers = &[(
         "mission",
         "modes",
         "preflight",
+        "signing",
         "task",
         "telemetry",
         "transfer",
