@@ -170,7 +170,11 @@ fn prepared(ascii: bool) -> Prepared {
         mission: Mission::parse(common::FIXTURE_MISSION, "bench.toml").unwrap_or_default(),
         settings: config.settings.clone(),
         config,
-        theme: Theme { ascii, color: true },
+        theme: Theme {
+            ascii,
+            color: true,
+            light: false,
+        },
         seed: 1,
     }
 }

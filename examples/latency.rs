@@ -81,6 +81,7 @@ fn main() -> anyhow::Result<()> {
         theme: Theme {
             ascii: false,
             color: true,
+            light: false,
         },
         seed: 1,
     };

@@ -511,6 +511,7 @@ fn the_mono_theme_draws_no_colour_and_marks_with_bold_and_reverse() {
     rt.theme = wxplan::ui::Theme {
         ascii: false,
         color: false,
+        light: false,
     };
     run_script(&mut rt, "wait-iter 8\n");
     let buf = rt.render(80, 24);
@@ -530,6 +531,7 @@ fn the_mono_theme_draws_no_colour_and_marks_with_bold_and_reverse() {
     rt.theme = wxplan::ui::Theme {
         ascii: false,
         color: true,
+        light: false,
     };
     let buf = rt.render(80, 24);
     let (x, y) = geom.screen_pos(grid.rc(path[3]).0, grid.rc(path[3]).1);
@@ -570,6 +572,7 @@ fn start_rate_in_the_config_caps_the_first_run() {
             theme: wxplan::ui::Theme {
                 ascii: false,
                 color: true,
+                light: false,
             },
             seed: 7,
         };

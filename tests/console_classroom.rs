@@ -52,7 +52,11 @@ fn classroom_runtime(size: (u16, u16), ascii: bool) -> Runtime {
         mission,
         settings: config.settings.clone(),
         config,
-        theme: Theme { ascii, color: true },
+        theme: Theme {
+            ascii,
+            color: true,
+            light: false,
+        },
         seed: 1,
     };
     tui::runtime(&p, engine, size, true)

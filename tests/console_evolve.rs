@@ -11,7 +11,7 @@ use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use wxplan::mission::Mission;
 use wxplan::tui::Runtime;
-use wxplan::ui::{self, theme::ARRIVAL_COLORS};
+use wxplan::ui::{self, palette::ARRIVAL_BANDS, palette::DARK, palette::Role};
 
 /// About 940 km at 120 km/h airspeed, taking off on a product: 5-6 h over
 /// the synthetic products of 00, 03 and 06Z.
@@ -67,8 +67,13 @@ fn assert_arrival_colours(rt: &Runtime, w: u16, h: u16) -> Vec<usize> {
         let (x, y) = geom.screen_pos(p.cell / grid.cols, p.cell % grid.cols);
         let fg = buf[(x, y)].fg;
         assert_eq!(
-            fg,
-            ARRIVAL_COLORS[band % ARRIVAL_COLORS.len()],
+            Some(fg),
+            DARK.look(Role::Arrival {
+                band: (band % usize::from(ARRIVAL_BANDS)) as u8,
+                shown: false
+            })
+            .style()
+            .fg,
             "point {p:?} at ({x},{y}) arrives in band {band}"
         );
         bands.push(band);

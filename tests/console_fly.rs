@@ -46,7 +46,11 @@ fn console(mission: Mission, events: Option<&str>, size: (u16, u16), ascii: bool
         mission,
         settings: config.settings.clone(),
         config,
-        theme: Theme { ascii, color: true },
+        theme: Theme {
+            ascii,
+            color: true,
+            light: false,
+        },
         seed: 1,
     };
     let mut rt = tui::runtime(&p, engine, size, true);

@@ -31,6 +31,7 @@ fn runtime_of(mission: Mission, dir: &Path) -> Runtime {
         theme: Theme {
             ascii: false,
             color: true,
+            light: false,
         },
         seed: 1,
     };

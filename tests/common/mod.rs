@@ -337,6 +337,7 @@ pub fn mission_runtime(mission: Mission, size: (u16, u16)) -> Runtime {
         theme: Theme {
             ascii: false,
             color: true,
+            light: false,
         },
         seed: 1,
     };
@@ -365,7 +366,11 @@ pub fn fixture_runtime_with(
         mission,
         settings: config.settings.clone(),
         config,
-        theme: Theme { ascii, color: true },
+        theme: Theme {
+            ascii,
+            color: true,
+            light: false,
+        },
         seed: 7,
     };
     let engine = Engine {

@@ -9,6 +9,7 @@
 //! max_fps = 10
 //! ascii = false
 //! color = true
+//! theme = "dark"
 //! level_step_m = 1000
 //! export_dir = "."
 //! start_rate = 0
@@ -28,6 +29,7 @@ use toml::de::{DeTable, DeValue};
 use super::bindings::{BindingError, Command, Keymap, default_bindings};
 use super::keys::{Key, KeyError};
 use super::text::{escape, excerpt};
+use super::theme_name::ThemeName;
 
 /// Why a config cannot be used: one line naming the file and the field.
 #[derive(Debug, thiserror::Error)]
@@ -78,8 +80,13 @@ pub struct Settings {
     pub max_fps: f64,
     /// ASCII glyphs only. Default false.
     pub ascii: bool,
-    /// Colours (NO_COLOR in the environment turns them off). Default true.
+    /// Colours (NO_COLOR in the environment turns them off). Default true;
+    /// false is the mono theme.
     pub color: bool,
+    /// `theme = "dark" | "light" | "mono"`: wins over `color`, NO_COLOR
+    /// and TERM (`--theme` wins over it). Default none: dark, or mono as
+    /// the environment asks.
+    pub theme: Option<ThemeName>,
     /// Step of `+` / `-` (m). Default 1000, the paper's spacing of levels.
     pub level_step_m: f64,
     /// Where `e` writes screen exports. Default the current folder.
@@ -99,6 +106,7 @@ impl Default for Settings {
             max_fps: 10.0,
             ascii: false,
             color: true,
+            theme: None,
             level_step_m: 1000.0,
             export_dir: PathBuf::from("."),
             start_rate: None,
@@ -130,10 +138,11 @@ pub struct Config {
 }
 
 /// The top-level keys, in the order the errors list them.
-const FIELDS: [&str; 8] = [
+const FIELDS: [&str; 9] = [
     "max_fps",
     "ascii",
     "color",
+    "theme",
     "mouse",
     "level_step_m",
     "export_dir",
@@ -284,6 +293,20 @@ impl Config {
                 }
                 "ascii" => settings.ascii = src.boolean(&name, v)?,
                 "color" => settings.color = src.boolean(&name, v)?,
+                "theme" => {
+                    let parsed = match v.get_ref() {
+                        DeValue::String(t) => t.parse::<ThemeName>().ok(),
+                        _ => None,
+                    };
+                    let Some(t) = parsed else {
+                        return Err(src.field(
+                            v.span(),
+                            &name,
+                            format!("expected \"dark\", \"light\" or \"mono\", {}", got(text, v)),
+                        ));
+                    };
+                    settings.theme = Some(t);
+                }
                 "mouse" => settings.mouse = src.boolean(&name, v)?,
                 "level_step_m" => {
                     settings.level_step_m =
@@ -436,7 +459,7 @@ mod tests {
     #[test]
     fn every_field_reads_in_snake_case() {
         let c = Config::parse(
-            "max_fps = 20\nascii = true\ncolor = false\nlevel_step_m = 500\nexport_dir = \"out\"\nstart_rate = 5.0\nmouse = true\n",
+            "max_fps = 20\nascii = true\ncolor = false\ntheme = \"light\"\nlevel_step_m = 500\nexport_dir = \"out\"\nstart_rate = 5.0\nmouse = true\n",
             "c.toml",
         )
         .expect("valid");
@@ -446,6 +469,7 @@ mod tests {
                 max_fps: 20.0,
                 ascii: true,
                 color: false,
+                theme: Some(ThemeName::Light),
                 level_step_m: 500.0,
                 export_dir: PathBuf::from("out"),
                 start_rate: Some(5.0),
@@ -531,6 +555,10 @@ mod tests {
                 "c.toml:2: keys.pause: expected a key name or a list of key names, such as \"p\" or [\"p\", \"g\"], got 4 in the list",
             ),
             ("ascii = 3\n", "c.toml:1: ascii: expected true or false, got 3"),
+            (
+                "theme = \"solarized\"\n",
+                "c.toml:1: theme: expected \"dark\", \"light\" or \"mono\", got the string \"solarized\"",
+            ),
             (
                 "color = \"yes\"\n",
                 "c.toml:1: color: expected true or false, got the string \"yes\"",

@@ -21,6 +21,7 @@ pub mod soil;
 #[cfg(test)]
 mod tests;
 pub mod text;
+pub mod theme_name;
 mod timeview;
 pub mod write_plan;
 

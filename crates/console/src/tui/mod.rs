@@ -40,6 +40,7 @@ pub use wxplan_core::world::{Engine, MissionWorld, PlannerFactory, World};
 
 use crate::app::App;
 use crate::app::config::{Config, Settings};
+use crate::app::theme_name::ThemeName;
 use crate::ui::{self, Theme};
 use wxplan_core::flight::Events;
 use wxplan_core::mission::Mission;
@@ -75,6 +76,15 @@ pub struct TuiArgs {
     /// ASCII glyphs only.
     #[arg(long)]
     pub ascii: bool,
+    /// Colours: dark, light or mono (bold, reverse, underline only)
+    /// [default: the config's `theme`, else mono where NO_COLOR is set or
+    /// TERM shows no colour (dumb, vt100, ...), else dark].
+    #[arg(long, value_name = "NAME")]
+    pub theme: Option<ThemeName>,
+    /// Where `e` and `w` write their files [default: the config's
+    /// `export_dir`, else the current folder].
+    #[arg(long, value_name = "DIR")]
+    pub export_dir: Option<PathBuf>,
     /// Console config (TOML): frame rate, glyphs, colour, key bindings.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
@@ -183,8 +193,21 @@ pub fn prepare(args: &TuiArgs) -> anyhow::Result<Prepared> {
             "the built-in default mission (missions/kmg-dlc.toml)",
         )?,
     };
-    let settings = config.settings.clone();
-    let theme = Theme::new(args.ascii || settings.ascii, settings.color);
+    let mut settings = config.settings.clone();
+    if let Some(dir) = &args.export_dir {
+        settings.export_dir = dir.clone();
+    }
+    // TERM is the terminal's only on the terminal: key scripts print the
+    // same screens anywhere.
+    let term = std::env::var("TERM").ok().filter(|_| args.keys.is_none());
+    let name = ui::theme::pick_theme(
+        args.theme,
+        settings.theme,
+        settings.color,
+        ui::theme::no_color_from_env(),
+        term.as_deref(),
+    );
+    let theme = Theme::named(args.ascii || settings.ascii, name);
     Ok(Prepared {
         mission,
         settings,

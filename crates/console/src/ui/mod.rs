@@ -28,6 +28,7 @@ pub mod frame;
 pub mod link;
 pub mod map;
 pub mod metrics;
+pub mod palette;
 pub mod panels;
 pub mod profile;
 pub mod theme;
@@ -543,6 +544,7 @@ mod tests {
         let a = Theme {
             ascii: true,
             color: false,
+            light: false,
         };
         assert_eq!(bearing(7.0, &a), "007deg");
     }

@@ -1,12 +1,17 @@
 //! Glyphs and styles. Colour is never the only carrier of meaning: every
-//! class has its own glyph, in a Unicode set and an ASCII set. The colour
-//! theme uses the 16 named ANSI colours; the mono theme (NO_COLOR) uses no
-//! colour at all, only bold and reverse.
+//! class has its own glyph, in a Unicode set and an ASCII set. The styles
+//! come from one table per theme (`ui::palette`): dark and light in the
+//! xterm 256-colour palette, each colour with the RGB it is assumed to
+//! show as; mono (NO_COLOR, plain terminals) uses no colour at all, only
+//! bold, reverse and underline.
 
-use ratatui::style::{Color, Modifier, Style};
+use ratatui::style::Style;
 use ratatui::symbols::border;
 use ratatui::text::Span;
 use ratatui::widgets::Block;
+
+use super::palette;
+pub use super::palette::{Role, ThemeName};
 
 /// Box borders in ASCII.
 pub const ASCII_BORDER: border::Set = border::Set {
@@ -20,53 +25,14 @@ pub const ASCII_BORDER: border::Set = border::Set {
     horizontal_bottom: "-",
 };
 
-/// What a styled piece of the screen is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Role {
-    Clear,
-    Low,
-    Mid,
-    High,
-    Blocked,
-    NoData,
-    Hazard,
-    Path,
-    Optimum,
-    Endpoint,
-    Cursor,
-    Title,
-    Label,
-    Good,
-    Bad,
-    Dim,
-    Strong,
-    Status,
-    Warn,
-    /// The UAV in fly mode: on a background no shading uses.
-    Uav,
-    /// The repulsion arrows: not the cores' colour.
-    Repulsion,
-    /// A point of a 4D plan's path, by the product in force at its arrival
-    /// (`band`, from take-off's); `shown` when the map shows that product.
-    Arrival {
-        band: u8,
-        shown: bool,
-    },
-}
-
-/// The arrival bands' colours, from take-off on (repeating past the last).
-pub const ARRIVAL_COLORS: [Color; 5] = [
-    Color::LightCyan,
-    Color::LightBlue,
-    Color::White,
-    Color::Cyan,
-    Color::Blue,
-];
-
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Theme {
     pub ascii: bool,
+    /// Colours at all: false is the mono theme (bold, reverse, underline).
     pub color: bool,
+    /// With colour: the light table (dark text on a light background)
+    /// instead of the dark one.
+    pub light: bool,
 }
 
 /// Map glyphs of one set.
@@ -146,14 +112,27 @@ impl Theme {
         if self.ascii { ("V", ",") } else { ("▲", "∙") }
     }
 
-    /// The theme for the flags and the environment (`NO_COLOR` set and not
-    /// empty turns colour off).
-    pub fn new(ascii: bool, color: bool) -> Theme {
-        let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
+    /// A theme by its name.
+    pub fn named(ascii: bool, name: ThemeName) -> Theme {
         Theme {
             ascii,
-            color: color && !no_color,
+            color: name != ThemeName::Mono,
+            light: name == ThemeName::Light,
         }
+    }
+
+    /// This theme's name.
+    pub fn name(&self) -> ThemeName {
+        match (self.color, self.light) {
+            (false, _) => ThemeName::Mono,
+            (true, true) => ThemeName::Light,
+            (true, false) => ThemeName::Dark,
+        }
+    }
+
+    /// The table this theme draws with.
+    pub fn table(&self) -> &'static palette::Table {
+        palette::table(self.name())
     }
 
     pub fn glyphs(&self) -> &'static Glyphs {
@@ -184,49 +163,9 @@ impl Theme {
         if self.ascii { b.border_set(ASCII_BORDER) } else { b }
     }
 
+    /// The style of a role: the theme's table made into a ratatui style.
     pub fn style(&self, role: Role) -> Style {
-        let s = Style::new();
-        if !self.color {
-            return match role {
-                Role::Path | Role::Endpoint | Role::Title | Role::Strong | Role::Bad | Role::Warn => {
-                    s.add_modifier(Modifier::BOLD)
-                }
-                Role::Cursor | Role::Status => s.add_modifier(Modifier::REVERSED),
-                Role::Uav => s.add_modifier(Modifier::BOLD | Modifier::UNDERLINED),
-                Role::Arrival { shown: true, .. } => s.add_modifier(Modifier::BOLD | Modifier::UNDERLINED),
-                Role::Arrival { .. } => s.add_modifier(Modifier::BOLD),
-                _ => s,
-            };
-        }
-        match role {
-            Role::Clear => s.fg(Color::DarkGray),
-            Role::Low => s.fg(Color::Yellow),
-            Role::Mid => s.fg(Color::LightRed),
-            Role::High => s.fg(Color::Magenta),
-            Role::Blocked => s.fg(Color::Red),
-            Role::NoData => s.fg(Color::DarkGray),
-            Role::Hazard => s.fg(Color::LightMagenta).add_modifier(Modifier::BOLD),
-            Role::Path => s.fg(Color::LightCyan).add_modifier(Modifier::BOLD),
-            Role::Optimum => s.fg(Color::LightGreen),
-            Role::Endpoint => s.fg(Color::White).add_modifier(Modifier::BOLD),
-            Role::Cursor => s.add_modifier(Modifier::REVERSED),
-            Role::Title => s.fg(Color::Cyan).add_modifier(Modifier::BOLD),
-            Role::Label => s.fg(Color::Gray),
-            Role::Good => s.fg(Color::Green),
-            Role::Bad => s.fg(Color::Red).add_modifier(Modifier::BOLD),
-            Role::Dim => s.fg(Color::DarkGray),
-            Role::Strong => s.fg(Color::White).add_modifier(Modifier::BOLD),
-            Role::Status => s.fg(Color::Black).bg(Color::Cyan),
-            Role::Warn => s.fg(Color::Yellow).add_modifier(Modifier::BOLD),
-            Role::Uav => s.fg(Color::White).bg(Color::Blue).add_modifier(Modifier::BOLD),
-            Role::Repulsion => s.fg(Color::LightBlue).add_modifier(Modifier::BOLD),
-            Role::Arrival { band, shown } => {
-                let s = s
-                    .fg(ARRIVAL_COLORS[usize::from(band) % ARRIVAL_COLORS.len()])
-                    .add_modifier(Modifier::BOLD);
-                if shown { s.add_modifier(Modifier::UNDERLINED) } else { s }
-            }
-        }
+        self.table().look(role).style()
     }
 }
 
@@ -267,6 +206,53 @@ pub fn ascii_for_env(lc_all: Option<&str>, lc_ctype: Option<&str>, lang: Option<
     !utf8 || plain_term
 }
 
+/// Whether `TERM` names a terminal that shows no colour (no terminfo is
+/// read: a short list of the usual names, with their `-variant`s).
+pub fn colorless_term(term: Option<&str>) -> bool {
+    const PLAIN: [&str; 10] = [
+        "dumb",
+        "unknown",
+        "vt52",
+        "vt100",
+        "vt102",
+        "vt220",
+        "vt320",
+        "vt420",
+        "ansi-mono",
+        "xterm-mono",
+    ];
+    let Some(t) = term.map(str::trim) else {
+        return false;
+    };
+    PLAIN
+        .iter()
+        .any(|p| t == *p || t.strip_prefix(p).is_some_and(|rest| rest.starts_with('-')))
+}
+
+/// The theme in force: `--theme`, else the config's `theme`, else mono
+/// where the config says `color = false`, `NO_COLOR` is set (and not
+/// empty) or `TERM` shows no colour ([`colorless_term`]), else dark. An
+/// explicit choice wins over the environment, as no-color.org asks.
+pub fn pick_theme(
+    flag: Option<ThemeName>,
+    config: Option<ThemeName>,
+    color: bool,
+    no_color: bool,
+    term: Option<&str>,
+) -> ThemeName {
+    flag.or(config)
+        .unwrap_or(if !color || no_color || colorless_term(term) {
+            ThemeName::Mono
+        } else {
+            ThemeName::Dark
+        })
+}
+
+/// Whether `NO_COLOR` is set and not empty in this process's environment.
+pub fn no_color_from_env() -> bool {
+    std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty())
+}
+
 /// [`ascii_for_env`] on this process's environment (a variable that is not
 /// valid Unicode counts as not UTF-8).
 pub fn ascii_from_env() -> bool {
@@ -277,10 +263,7 @@ pub fn ascii_from_env() -> bool {
 
 impl Default for Theme {
     fn default() -> Self {
-        Theme {
-            ascii: false,
-            color: true,
-        }
+        Theme::named(false, ThemeName::Dark)
     }
 }
 
