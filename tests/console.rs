@@ -66,12 +66,12 @@ fn help_keeps_every_group_whole_under_its_heading_and_cuts_nothing() {
             })
         };
         for group in [Group::Run, Group::Map, Group::Scenario, Group::Flight, Group::Console] {
-            let descs: Vec<&str> = rt
+            let descs: Vec<String> = rt
                 .keymap
-                .bindings()
-                .iter()
-                .filter(|b| b.group == group)
-                .map(|b| b.description)
+                .help_rows()
+                .into_iter()
+                .filter(|(g, _, _)| *g == group)
+                .map(|(_, _, what)| what)
                 .collect();
             // Where the heading stands: alone at the start of a column.
             let title = group.title();
@@ -162,12 +162,12 @@ fn layer_snapshots() {
         let mut rt = fixture_runtime(20, 30, (w, h), false);
         run_script(&mut rt, "wait-iter 12\n");
         for layer in [Layer::Icing, Layer::Dor, Layer::Wind, Layer::Soil, Layer::Drops] {
-            let text = run_script(&mut rt, "l\n");
+            let text = run_script(&mut rt, "m\n");
             assert_eq!(rt.app.layer, layer);
             let name = format!("{layer:?}").to_lowercase();
             insta::assert_snapshot!(format!("fixture_layer_{name}_{w}x{h}"), text);
         }
-        run_script(&mut rt, "l\n");
+        run_script(&mut rt, "m\n");
         assert_eq!(rt.app.layer, Layer::Risk);
     }
 }
@@ -305,7 +305,7 @@ fn hazard_on_the_path_makes_the_replan_avoid_it() {
 
 #[test]
 fn same_script_same_output() {
-    let script = "wait-iter 4\nspace\nn\nn\nscreen\nspace\nl\nwait-iter 9\nf\nwait-iter 11\nscreen\nr\nwait-done\n";
+    let script = "wait-iter 4\nspace\nn\nn\nscreen\nspace\nm\nwait-iter 9\nf\nwait-iter 11\nscreen\nr\nwait-done\n";
     let a = run_script(&mut fixture_runtime(20, 30, (100, 30), false), script);
     let b = run_script(&mut fixture_runtime(20, 30, (100, 30), false), script);
     assert_eq!(a, b);
@@ -626,7 +626,7 @@ fn a_key_is_drawn_at_once_not_at_the_frame_caps_next_slot() {
             frames += 1;
             match frames {
                 1 => {
-                    let _ = tx.send(Msg::Key(Key::char('l')));
+                    let _ = tx.send(Msg::Key(Key::char('m')));
                 }
                 2 => {
                     layer_drawn = Some(rt.app.layer);

@@ -142,7 +142,7 @@ fn classroom_scaled_up_at_120x40() {
 
 #[test]
 fn classroom_is_the_same_for_the_same_seed() {
-    let script = "wait-iter 10\nl\nwait-iter 20\n";
+    let script = "wait-iter 10\nm\nwait-iter 20\n";
     let a = run_script(&mut classroom_runtime((100, 30), false), script);
     let b = run_script(&mut classroom_runtime((100, 30), false), script);
     assert_eq!(a, b);
@@ -151,7 +151,7 @@ fn classroom_is_the_same_for_the_same_seed() {
 #[test]
 fn the_soil_layer_grades_the_real_run_in_every_shade() {
     let mut rt = classroom_runtime((120, 40), false);
-    let text = run_script(&mut rt, "wait-iter 20\nl\nl\nl\nl\n");
+    let text = run_script(&mut rt, "wait-iter 20\nm\nm\nm\nm\n");
     assert_eq!(rt.app.layer, wxplan::app::Layer::Soil);
     let g = rt.theme.glyphs();
     let geom = wxplan::ui::draw(
@@ -189,7 +189,7 @@ fn the_soil_layer_grades_the_real_run_in_every_shade() {
 fn the_drops_layer_shows_where_the_iterations_drops_went() {
     for (w, h) in [(80, 24), (160, 48)] {
         let mut rt = classroom_runtime((w, h), false);
-        let text = run_script(&mut rt, "wait-iter 20\nspace\nl\nl\nl\nl\nl\n");
+        let text = run_script(&mut rt, "wait-iter 20\nspace\nm\nm\nm\nm\nm\n");
         assert_eq!(rt.app.layer, wxplan::app::Layer::Drops);
         assert!(text.starts_with(" drops "), "{text}");
         // Its legend, whole: in full where the map pane has room, else short.

@@ -38,7 +38,7 @@ fn a_key_script_prints_the_final_screen_at_the_size_asked() {
     let d = temp_dir("ok");
     let (m, k) = (d.join("tiny.toml"), d.join("demo.keys"));
     std::fs::write(&m, MISSION).expect("write");
-    std::fs::write(&k, "# demo\nwait-iter 3\nl\nscreen\ni\nwait-done\n").expect("write");
+    std::fs::write(&k, "# demo\nwait-iter 3\nm\nscreen\ni\nwait-done\n").expect("write");
     let out = wxplan(&[
         "tui",
         m.to_str().expect("utf-8"),

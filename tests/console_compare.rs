@@ -43,7 +43,7 @@ fn the_table_is_kept_for_its_grid_and_recomputed_on_another() {
         panic!("not done");
     };
     // Other keys do nothing while the table is open; `c` closes it.
-    run_script(&mut rt, "a\nl\n");
+    run_script(&mut rt, "a\nm\n");
     assert_eq!(rt.app.algorithm, Algorithm::Iiwd);
     assert_eq!(rt.app.mode, Mode::Compare);
     run_script(&mut rt, "c\n");

@@ -137,7 +137,7 @@ fn every_cell_drawn_in_each_theme_reads_at_4_5_to_1() {
         let t = rt.theme.table();
         run_script(&mut rt, "wait-iter 8\n");
         let mut total = 0;
-        for (keys, what) in [("", "main"), ("i\n", "inspector"), ("i\nl\n", "layer"), ("?\n", "help")] {
+        for (keys, what) in [("", "main"), ("i\n", "inspector"), ("i\nm\n", "layer"), ("?\n", "help")] {
             run_script(&mut rt, keys);
             total += check_screen(t, &rt.render(120, 40), what);
             total += check_screen(t, &rt.render(80, 24), what);

@@ -54,12 +54,17 @@ commands! {
     CycleAlgorithm = "cycle_algorithm", ["a"], Run, "next algorithm", Some("algo");
     // Off the status line (it is full at 80 columns); `?` lists it.
     Compare = "compare", ["c"], Run, "compare the algorithms", None;
-    CycleLayer = "cycle_layer", ["l"], Map, "next map layer", Some("layer");
+    // `m`, not `l`: `l` moves east, as in vi (`h j k l`).
+    CycleLayer = "cycle_layer", ["m"], Map, "next map layer", Some("layer");
     ToggleOptimum = "toggle_optimum", ["o"], Map, "optimum's path on/off", Some("optimum");
     CursorLeft = "cursor_left", ["left", "h"], Map, "cursor west", None;
     CursorDown = "cursor_down", ["down", "j"], Map, "cursor south", None;
     CursorUp = "cursor_up", ["up", "k"], Map, "cursor north", None;
-    CursorRight = "cursor_right", ["right"], Map, "cursor east", None;
+    CursorRight = "cursor_right", ["right", "l"], Map, "cursor east", None;
+    CursorNorthEdge = "cursor_north_edge", ["pageup"], Map, "cursor to the north edge", None;
+    CursorSouthEdge = "cursor_south_edge", ["pagedown"], Map, "cursor to the south edge", None;
+    CursorWestEdge = "cursor_west_edge", ["home"], Map, "cursor to the west edge", None;
+    CursorEastEdge = "cursor_east_edge", ["end"], Map, "cursor to the east edge", None;
     CursorStep = "cursor_step", ["tab"], Map, "cursor step cell/glyph/x10", None;
     Inspector = "inspector", ["i", "enter"], Map, "inspector on/off", Some("inspect");
     TimeForward = "time_forward", ["t"], Map, "map: next product (4D plan)", None;
@@ -296,6 +301,37 @@ impl Keymap {
             .find(|b| b.command == cmd)
             .map(|b| b.keys.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(" "))
             .unwrap_or_default()
+    }
+
+    /// The help overlay's rows, in table order: (group, keys, what they
+    /// do). The cursor's moves share rows two by two (`left h right l
+    /// cursor west / east`), so the Map group keeps the height it fits in
+    /// at 80x24.
+    pub fn help_rows(&self) -> Vec<(Group, String, String)> {
+        const PAIRS: [(Command, Command, &str); 4] = [
+            (Command::CursorLeft, Command::CursorRight, "cursor west / east"),
+            (Command::CursorDown, Command::CursorUp, "cursor south / north"),
+            (
+                Command::CursorNorthEdge,
+                Command::CursorSouthEdge,
+                "cursor to N / S edge",
+            ),
+            (Command::CursorWestEdge, Command::CursorEastEdge, "cursor to W / E edge"),
+        ];
+        let mut rows = Vec::new();
+        for b in &self.bindings {
+            if PAIRS.iter().any(|(_, second, _)| *second == b.command) {
+                continue;
+            }
+            match PAIRS.iter().find(|(first, _, _)| *first == b.command) {
+                Some((first, second, what)) => {
+                    let keys = format!("{} {}", self.keys_label(*first), self.keys_label(*second));
+                    rows.push((b.group, keys.trim().to_string(), (*what).to_string()));
+                }
+                None => rows.push((b.group, self.keys_label(b.command), b.description.to_string())),
+            }
+        }
+        rows
     }
 
     /// The first key of a command, for hints.

@@ -352,6 +352,20 @@ impl App {
         self.cursor = Some((r, c));
     }
 
+    /// PageUp / PageDown / Home / End: the cursor to the map's north,
+    /// south, west or east edge, keeping the other coordinate.
+    fn cursor_to_edge(&mut self, cmd: Command) {
+        let (Some((rows, cols)), Some((r, c))) = (self.grid_dims(), self.cursor) else {
+            return;
+        };
+        self.cursor = Some(match cmd {
+            Command::CursorNorthEdge => (rows - 1, c),
+            Command::CursorSouthEdge => (0, c),
+            Command::CursorWestEdge => (r, 0),
+            _ => (r, cols - 1),
+        });
+    }
+
     fn command(&mut self, cmd: Command) -> Vec<Effect> {
         if let Some(fx) = self.fly_command(cmd) {
             return fx;
@@ -391,6 +405,10 @@ impl App {
             }
             Command::CursorDown => {
                 self.move_cursor(-1, 0);
+                vec![]
+            }
+            Command::CursorNorthEdge | Command::CursorSouthEdge | Command::CursorWestEdge | Command::CursorEastEdge => {
+                self.cursor_to_edge(cmd);
                 vec![]
             }
             Command::Inspector => {

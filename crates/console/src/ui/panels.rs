@@ -506,18 +506,17 @@ pub fn render_help(keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buffer)
 /// title, then a row per binding (its keys in `key_w` columns).
 fn help_groups(keymap: &Keymap, theme: &Theme, key_w: usize) -> Vec<(Group, Vec<Line<'static>>)> {
     let mut groups: Vec<(Group, Vec<Line<'static>>)> = Vec::new();
-    for b in keymap.bindings() {
-        let keys = keymap.keys_label(b.command);
+    for (group, keys, what) in keymap.help_rows() {
         let row = Line::from(vec![
             Span::styled(format!(" {keys:<key_w$} "), theme.style(Role::Strong)),
-            Span::styled(b.description.to_string(), theme.style(Role::Label)),
+            Span::styled(what, theme.style(Role::Label)),
         ]);
-        match groups.iter_mut().find(|(gr, _)| *gr == b.group) {
+        match groups.iter_mut().find(|(gr, _)| *gr == group) {
             Some((_, rows)) => rows.push(row),
             None => groups.push((
-                b.group,
+                group,
                 vec![
-                    Line::from(Span::styled(b.group.title().to_string(), theme.style(Role::Title))),
+                    Line::from(Span::styled(group.title().to_string(), theme.style(Role::Title))),
                     row,
                 ],
             )),

@@ -399,7 +399,7 @@ fn keys_that_change_the_plan_wait_for_the_end_of_fly_mode() {
     assert!(a.hazards.is_empty());
     // Map keys still work.
     let c = a.cursor;
-    press(&mut a, "right l i");
+    press(&mut a, "right m i");
     assert_ne!(a.cursor, c);
     assert_eq!(a.layer, Layer::Icing);
     assert!(a.inspector);

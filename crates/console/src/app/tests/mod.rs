@@ -156,7 +156,7 @@ fn layer_optimum_inspector_and_help_toggle() {
     let mut a = ready();
     let mut seen = vec![a.layer];
     for _ in 0..6 {
-        press(&mut a, "l");
+        press(&mut a, "m");
         seen.push(a.layer);
     }
     assert_eq!(
