@@ -45,3 +45,53 @@ fn pageup_pagedown_home_and_end_take_the_cursor_to_the_map_s_edges() {
     run_script(&mut rt, "home\n");
     assert_eq!(rt.app.cursor, Some((0, 0)), "west edge");
 }
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("wxplan-edges-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+#[test]
+fn e_names_its_files_by_the_session_s_count_and_overwrites_only_when_told() {
+    use wxplan::app::Mode;
+    let dir = temp_dir("export");
+    let names = |d: &std::path::Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .expect("dir")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let mut rt = fixture_runtime(20, 30, (80, 24), false);
+    rt.set_export_dir(&dir);
+    run_script(&mut rt, "wait-iter 2\ne\ne\n");
+    assert_eq!(names(&dir), ["wxplan-fixture-001.txt", "wxplan-fixture-002.txt"]);
+    std::fs::write(dir.join("wxplan-fixture-001.txt"), "mine").expect("write");
+    // A second run in the same folder: the same names, so it asks.
+    let mut rt = fixture_runtime(20, 30, (80, 24), false);
+    rt.set_export_dir(&dir);
+    let text = run_script(&mut rt, "wait-iter 2\ne\n");
+    assert_eq!(rt.app.mode, Mode::Ask);
+    assert!(text.contains("wxplan-fixture-001.txt exists: overwrite it?"), "{text}");
+    run_script(&mut rt, "n\n");
+    assert_eq!(rt.app.mode, Mode::Normal);
+    let kept = std::fs::read_to_string(dir.join("wxplan-fixture-001.txt")).expect("read");
+    assert_eq!(kept, "mine", "no answer yes, no overwrite");
+    run_script(&mut rt, "e\ny\n");
+    let over = std::fs::read_to_string(dir.join("wxplan-fixture-001.txt")).expect("read");
+    assert!(over.contains("fixture"), "{over}");
+    // The next export goes on from 002, and asks for it too.
+    run_script(&mut rt, "e\n");
+    assert!(
+        rt.app
+            .message
+            .as_deref()
+            .is_some_and(|m| m.contains("wxplan-fixture-002.txt exists"))
+    );
+    run_script(&mut rt, "y\n");
+    assert_eq!(names(&dir), ["wxplan-fixture-001.txt", "wxplan-fixture-002.txt"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

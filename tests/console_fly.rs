@@ -379,7 +379,7 @@ fn flight_waits_say_why_they_cannot_be_met() {
     let (_, warn) = run_item(&mut rt, &Item::WaitFlightHours(end + 10.0));
     assert!(matches!(warn, Some(Problem::Warn(w)) if w.contains("ended first")));
     // P leaves fly mode: the planner's view comes back.
-    let text = run_script(&mut rt, "P\n");
+    let text = run_script(&mut rt, "P\ny\n");
     assert!(!rt.app.flying());
     assert!(
         text.contains("metrics") && !text.contains("replans and hazards"),

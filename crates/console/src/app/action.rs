@@ -66,8 +66,11 @@ pub enum Effect {
         grid: Arc<PlanningGrid>,
         runs: usize,
     },
-    /// Write the current screen as text to a file.
+    /// Write the current screen as text to a file (`e`): the session's
+    /// next name, refused as [`ExportError::Exists`] where that file is there.
     Export,
+    /// Write the screen over this file (`y` to the overwrite question).
+    ExportOver(PathBuf),
     /// Write the plan in force in every export format (`w`).
     WritePlan,
     /// Cancel the current flight (if any) and start this one.
@@ -95,6 +98,9 @@ pub enum ExportError {
     Write { path: PathBuf, message: String },
     #[error("{}: too many exports already", dir.display())]
     Full { dir: PathBuf },
+    /// The file is there already: the app asks before overwriting it.
+    #[error("{} exists", .0.display())]
+    Exists(PathBuf),
 }
 
 /// Everything that can happen to the app.
@@ -106,6 +112,8 @@ pub enum Action {
     QuitNow,
     /// "No" to the quit question.
     StayOpen,
+    /// The answer to the open question (`app::ask`).
+    Answer(bool),
     /// A click on the map (`mouse = true`): the cursor to grid cell (row, col).
     CursorTo {
         row: usize,
@@ -186,6 +194,7 @@ impl From<KeyAction> for Action {
             KeyAction::Confirm(yes) => Action::Link(link::LinkAction::Confirm(yes)),
             KeyAction::QuitNow => Action::QuitNow,
             KeyAction::StayOpen => Action::StayOpen,
+            KeyAction::Answer(yes) => Action::Answer(yes),
         }
     }
 }

@@ -184,6 +184,9 @@ pub enum Mode {
     /// `q` asked to confirm (a flight is in the air): `y` or `q` quits,
     /// any other key goes on.
     ConfirmQuit,
+    /// A question (`app::ask`): `y` or `enter` answers yes, any other key
+    /// no, `ctrl+c` quits.
+    Ask,
 }
 
 /// What a key press asks of the app in a mode.
@@ -198,6 +201,8 @@ pub enum KeyAction {
     QuitNow,
     /// Answers "no" to the quit question.
     StayOpen,
+    /// Answers the open question.
+    Answer(bool),
 }
 
 /// Keys to commands, built from a binding table.
@@ -270,6 +275,9 @@ impl Keymap {
             Mode::Normal => cmd.map(KeyAction::Command),
             Mode::Confirm if key == Key::ctrl('c') => Some(KeyAction::Command(Command::Quit)),
             Mode::Confirm => Some(KeyAction::Confirm(
+                key == Key::char('y') || key == Key::char('Y') || key.code == KeyCode::Enter,
+            )),
+            Mode::Ask => Some(KeyAction::Answer(
                 key == Key::char('y') || key == Key::char('Y') || key.code == KeyCode::Enter,
             )),
             Mode::ConfirmQuit => Some(

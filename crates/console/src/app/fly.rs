@@ -423,8 +423,22 @@ impl App {
     }
 
     fn leave_fly(&mut self) -> Vec<Effect> {
+        match &self.fly {
+            None => {
+                self.message = Some("not flying: p starts a flight".into());
+                vec![]
+            }
+            Some(f) if !f.ended() => {
+                self.ask(super::ask::Ask::LeaveFlight);
+                vec![]
+            }
+            Some(_) => self.leave_fly_now(),
+        }
+    }
+
+    /// Leaves fly mode, discarding the flight.
+    pub(super) fn leave_fly_now(&mut self) -> Vec<Effect> {
         if self.fly.take().is_none() {
-            self.message = Some("not flying: p starts a flight".into());
             return vec![];
         }
         self.message = Some(if self.running() && self.paused {

@@ -8,6 +8,7 @@
 //! that was replaced are dropped.
 
 mod action;
+pub mod ask;
 pub mod bindings;
 mod command;
 pub mod compare;
@@ -148,6 +149,8 @@ pub struct App {
     pub map_block: usize,
     pub show_optimum: bool,
     pub mode: Mode,
+    /// The question open in [`Mode::Ask`].
+    pub asking: Option<ask::Ask>,
     pub inspector: bool,
     pub paused: bool,
     /// Index into [`RATES`]; `None` is no cap.
@@ -204,6 +207,7 @@ impl App {
             map_block: 1,
             show_optimum: true,
             mode: Mode::Normal,
+            asking: None,
             inspector: false,
             paused: false,
             rate: None,
@@ -501,6 +505,7 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             }
             vec![]
         }
+        Action::Answer(yes) => app.answer(yes),
         Action::StayOpen => {
             app.mode = Mode::Normal;
             app.message = Some("not quitting".into());
@@ -541,6 +546,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
         }
         a @ (Action::CompareProgress { .. } | Action::CompareDone { .. } | Action::CompareFailed { .. }) => {
             compare::on_action(app, a);
+            vec![]
+        }
+        Action::Exported(Err(ExportError::Exists(p))) => {
+            app.ask(ask::Ask::OverwriteExport(p));
             vec![]
         }
         Action::Exported(r) => {

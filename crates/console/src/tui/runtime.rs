@@ -82,6 +82,8 @@ pub struct Runtime {
     profile: Option<Job<()>>,
     scripted: bool,
     export_dir: PathBuf,
+    /// Screens `e` has written this session (names count from 001).
+    exports: usize,
     /// The screen size exports are rendered at.
     pub size: (u16, u16),
     dirty: bool,
@@ -145,6 +147,7 @@ impl Runtime {
             profile: None,
             scripted,
             export_dir: export_dir.to_path_buf(),
+            exports: 0,
             size,
             dirty: true,
             keyed: false,
@@ -315,7 +318,11 @@ impl Runtime {
                 self.profile = Some(worker::spawn_profile(keys, &self.engine, self.tx.clone()));
             }
             Effect::Export => {
-                let r = self.export();
+                let r = self.export(None);
+                self.dispatch(Action::Exported(r));
+            }
+            Effect::ExportOver(path) => {
+                let r = self.export(Some(path));
                 self.dispatch(Action::Exported(r));
             }
             Effect::WritePlan => {
@@ -380,7 +387,10 @@ impl Runtime {
         ui::buffer_text(&self.render(self.size.0, self.size.1))
     }
 
-    fn export(&self) -> Result<PathBuf, ExportError> {
+    /// The file the session's next `e` writes: `wxplan-<mission>-NNN.txt`
+    /// in the export folder, NNN counting this session's exports from 001
+    /// (so a script's names do not depend on earlier runs).
+    pub fn next_export_path(&self) -> PathBuf {
         let stem: String = self
             .app
             .mission
@@ -394,32 +404,44 @@ impl Runtime {
                 }
             })
             .collect();
-        let text = self.screen_text();
-        for n in 1..10000 {
-            let path = self.export_dir.join(format!("wxplan-{stem}-{n:03}.txt"));
-            match std::fs::OpenOptions::new().write(true).create_new(true).open(&path) {
-                Ok(mut f) => {
-                    use std::io::Write;
-                    return f
-                        .write_all(text.as_bytes())
-                        .map(|_| path.clone())
-                        .map_err(|e| ExportError::Write {
-                            path: path.clone(),
-                            message: e.to_string(),
-                        });
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
-                Err(e) => {
-                    return Err(ExportError::Write {
-                        path,
-                        message: e.to_string(),
-                    });
-                }
-            }
+        self.export_dir
+            .join(format!("wxplan-{stem}-{:03}.txt", self.exports + 1))
+    }
+
+    /// Writes the screen to the session's next name (`over`: that file,
+    /// over what is there); a file already there is [`ExportError::Exists`]
+    /// without `over`.
+    fn export(&mut self, over: Option<PathBuf>) -> Result<PathBuf, ExportError> {
+        let overwrite = over.is_some();
+        let path = over.unwrap_or_else(|| self.next_export_path());
+        if self.exports >= 999 {
+            return Err(ExportError::Full {
+                dir: self.export_dir.clone(),
+            });
         }
-        Err(ExportError::Full {
-            dir: self.export_dir.clone(),
-        })
+        let text = self.screen_text();
+        let mut opts = std::fs::OpenOptions::new();
+        opts.write(true);
+        if overwrite {
+            opts.create(true).truncate(true);
+        } else {
+            opts.create_new(true);
+        }
+        let written = opts.open(&path).and_then(|mut f| {
+            use std::io::Write;
+            f.write_all(text.as_bytes())
+        });
+        match written {
+            Ok(()) => {
+                self.exports += 1;
+                Ok(path)
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(ExportError::Exists(path)),
+            Err(e) => Err(ExportError::Write {
+                path,
+                message: e.to_string(),
+            }),
+        }
     }
 
     /// Scripted runs: lets the current run complete `limit` iterations in

@@ -22,6 +22,7 @@
 //! [`MIN_SIZE`] the screen says so and recovers on resize. The comparison
 //! table (`c`) covers the panes, the help overlay the whole screen.
 
+pub mod ask;
 pub mod compare;
 pub mod fly;
 pub mod frame;
@@ -403,6 +404,7 @@ pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buf
         Mode::Compare => compare::render_compare(app, theme, p.main, buf),
         Mode::Confirm => link::render_prompt(app, theme, p.main, buf),
         Mode::ConfirmQuit => panels::render_confirm_quit(app, theme, p.main, buf),
+        Mode::Ask => ask::render_ask(app, theme, p.main, buf),
         Mode::Normal => {}
     }
     geom

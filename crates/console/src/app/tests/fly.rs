@@ -166,7 +166,7 @@ fn stale_and_foreign_flight_snapshots_are_dropped() {
     let mut a = ready();
     press(&mut a, "p");
     let first = flight_id(&a);
-    press(&mut a, "P");
+    press(&mut a, "P y");
     // After leaving fly mode nothing lands.
     update(&mut a, Action::FlightProgress(snap(first, 1.0, 18, None)));
     assert!(a.fly.is_none());
@@ -207,7 +207,15 @@ fn p_capital_leaves_fly_mode() {
     assert!(fx.is_empty());
     assert_eq!(a.message.as_deref(), Some("not flying: p starts a flight"));
     press(&mut a, "p");
+    // A flight in the air: P asks first, and any key but y keeps it.
     let fx = press(&mut a, "P");
+    assert!(fx.is_empty(), "{fx:?}");
+    assert!(a.flying() && a.mode == Mode::Ask);
+    assert!(a.message.as_deref().is_some_and(|m| m.contains("discard the flight")));
+    let fx = press(&mut a, "n");
+    assert!(fx.is_empty() && a.flying() && a.mode == Mode::Normal, "{fx:?}");
+    assert_eq!(a.message.as_deref(), Some("still flying"));
+    let fx = press(&mut a, "P y");
     assert!(matches!(fx.as_slice(), [Effect::StopFlight]), "{fx:?}");
     assert!(!a.flying());
     assert!(a.message.as_deref().is_some_and(|m| m.contains("space resumes")));
@@ -416,7 +424,7 @@ fn the_map_shows_the_flights_grid_in_fly_mode() {
     let flown = s.grid.clone();
     update(&mut a, Action::FlightProgress(s));
     assert!(a.map_grid().is_some_and(|g| Arc::ptr_eq(g, &flown)));
-    press(&mut a, "P");
+    press(&mut a, "P enter");
     assert!(a.map_grid().is_some_and(|g| Arc::ptr_eq(g, &planning)));
 }
 
