@@ -95,3 +95,27 @@ fn e_names_its_files_by_the_session_s_count_and_overwrites_only_when_told() {
     assert_eq!(names(&dir), ["wxplan-fixture-001.txt", "wxplan-fixture-002.txt"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// At 120x40 the default mission's map is 3x3 cells a glyph: KMG, at
+/// 25.00N, must sit on the row of the `25N-` tick (it was drawn a row
+/// above it: the tick took each block's northernmost cell for the block).
+#[test]
+fn the_latitude_tick_is_on_the_row_of_the_cells_at_that_latitude() {
+    let mission =
+        wxplan::mission::Mission::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/kmg-dlc.toml"))
+            .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(mission.route.start.lat, 25.0);
+    let mut rt = common::mission_runtime(mission, (120, 40));
+    let text = run_script(&mut rt, "wait-iter 1\n");
+    let lines: Vec<&str> = text.lines().collect();
+    let tick = lines
+        .iter()
+        .position(|l| l.trim_start().starts_with("25N-"))
+        .unwrap_or_else(|| panic!("no 25N- tick\n{text}"));
+    // The start's glyph, on the map (left of the right column).
+    let s_row = lines
+        .iter()
+        .position(|l| l.chars().take(70).collect::<String>().contains('S'))
+        .unwrap_or_else(|| panic!("no S\n{text}"));
+    assert_eq!(s_row, tick, "S at 25.00N is not on the 25N- row\n{text}");
+}

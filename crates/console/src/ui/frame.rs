@@ -88,6 +88,12 @@ fn ticks(values: &[f64], step: f64) -> Vec<(usize, f64)> {
     out
 }
 
+/// The mean of some values (`None` for none).
+fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
+    let (n, sum) = values.fold((0usize, 0.0), |(n, s), v| (n + 1, s + v));
+    (n > 0).then(|| sum / n as f64)
+}
+
 /// The latitude labels' width for a grid (the widest label and a space).
 pub fn gutter_for(grid: &PlanningGrid) -> u16 {
     let w = |lat: f64| lat_label(lat, 0.5).chars().count();
@@ -114,9 +120,10 @@ pub fn frame(grid: &PlanningGrid, area: Rect) -> Option<Frame> {
 pub fn draw(grid: &PlanningGrid, geom: &MapGeom, theme: &Theme, buf: &mut Buffer) {
     let style = theme.style(Role::Dim);
     let (dlat, dlon) = spacing(grid);
-    // Latitude: one value a block row, north first.
+    // Latitude: one value a block row (the middle of its cells, where a
+    // block's glyph stands for all of them), north first.
     let lats: Vec<f64> = (0..geom.disp_rows)
-        .filter_map(|by| geom.cells_of(0, by).next().map(|(r, _)| grid.lat[r]))
+        .filter_map(|by| mean(geom.cells_of(0, by).map(|(r, _)| grid.lat[r])))
         .collect();
     let rows_per_deg = f64::from(geom.height()) / (dlat * grid.rows as f64).max(1e-9);
     let step = step_for(rows_per_deg, 3.0);
@@ -157,7 +164,7 @@ pub fn draw(grid: &PlanningGrid, geom: &MapGeom, theme: &Theme, buf: &mut Buffer
     // Longitude: one value a block column, west first; labels left of the
     // bar, a space apart, each starting at its block.
     let lons: Vec<f64> = (0..geom.disp_cols)
-        .filter_map(|bx| geom.cells_of(bx, 0).next().map(|(_, c)| grid.lon[c]))
+        .filter_map(|bx| mean(geom.cells_of(bx, 0).map(|(_, c)| grid.lon[c])))
         .collect();
     let cols_per_deg = f64::from(geom.width()) / (dlon * grid.cols as f64).max(1e-9);
     let step = step_for(cols_per_deg, 6.0);
