@@ -119,3 +119,23 @@ fn the_latitude_tick_is_on_the_row_of_the_cells_at_that_latitude() {
         .unwrap_or_else(|| panic!("no S\n{text}"));
     assert_eq!(s_row, tick, "S at 25.00N is not on the 25N- row\n{text}");
 }
+
+/// `f` in flight releases the next product early: the status line then
+/// names its reference time (03:00Z) at once, not at the 3 h schedule (it
+/// kept 00:00Z: the early product was the one issued by now, the old one).
+#[test]
+fn after_f_releases_a_forecast_early_the_status_line_names_the_new_product() {
+    let mission =
+        wxplan::mission::Mission::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/kmg-dlc.toml"))
+            .unwrap_or_else(|e| panic!("{e}"));
+    let mut rt = common::mission_runtime(mission, (200, 50));
+    let status = |text: &str| text.lines().nth(48).unwrap_or_default().to_string();
+    let text = run_script(&mut rt, "p\nwait-flight-h 1\n");
+    assert!(status(&text).contains("ref 2020-05-26 00:00Z"), "{}", status(&text));
+    let snap = rt.app.flight().expect("flying").clone();
+    assert!(snap.t_h < 2.0, "{}", snap.t_h);
+    let text = run_script(&mut rt, &format!("f\nwait-steps {}\np\n", snap.steps + 1));
+    let s = rt.app.flight().expect("flying");
+    assert!(s.t_h < 3.0, "still before the 3 h product: {}", s.t_h);
+    assert!(status(&text).contains("ref 2020-05-26 03:00Z"), "{}", status(&text));
+}

@@ -72,8 +72,9 @@ fn ticks(values: &[f64], step: f64) -> Vec<(usize, f64)> {
         0.5
     };
     let mut out = Vec::new();
-    let mut t = (lo / step).ceil() * step;
-    while t <= hi + 1e-9 {
+    // Each value stands for its block, half a block either side of it.
+    let mut t = ((lo - half) / step - 1e-9).ceil() * step;
+    while t <= hi + half + 1e-9 {
         let best = values
             .iter()
             .enumerate()

@@ -5,21 +5,22 @@ use super::*;
 
 /// Where forecasts come from during the flight.
 pub trait Forecasts {
-    /// The grid of the newest product issued by `t_h` hours after take-off,
-    /// valid at that time. Its endpoints are the mission's; they are not
-    /// checked (the flight moves the start).
-    fn grid(&self, t_h: f64) -> Result<PlanningGrid, FlightError>;
+    /// The grid valid `t_h` hours after take-off of the product issued
+    /// `issue_h` hours after take-off (the newest issued by then, or one
+    /// released early: `issue_h` may be later than `t_h`). Its endpoints
+    /// are the mission's; they are not checked (the flight moves the start).
+    fn grid(&self, t_h: f64, issue_h: f64) -> Result<PlanningGrid, FlightError>;
 
-    /// The reference (issue) time of the product [`Forecasts::grid`] gives
-    /// at `t_h`, when known (the console's status line shows it).
-    fn reference_time(&self, _t_h: f64) -> Option<DateTime<Utc>> {
+    /// The reference (issue) time of the product issued `issue_h` hours
+    /// after take-off, when known (the console's status line shows it).
+    fn reference_time(&self, _issue_h: f64) -> Option<DateTime<Utc>> {
         None
     }
 
-    /// The whole source as issued by `t_h` (every valid time of its own
-    /// evolution), for planning on the evolving weather; `None` when the
-    /// forecasts are single grids only.
-    fn issued(&self, _t_h: f64) -> Option<Arc<dyn WeatherSource>> {
+    /// The whole source as issued `issue_h` hours after take-off (every
+    /// valid time of its own evolution), for planning on the evolving
+    /// weather; `None` when the forecasts are single grids only.
+    fn issued(&self, _issue_h: f64) -> Option<Arc<dyn WeatherSource>> {
         None
     }
 }
@@ -76,26 +77,27 @@ fn after_hours(t0: DateTime<Utc>, t_h: f64) -> DateTime<Utc> {
 }
 
 impl SourceForecasts {
-    /// The source as issued by `t_h` hours after take-off.
-    fn issued_by(&self, t_h: f64) -> Arc<dyn WeatherSource> {
+    /// The source of the product issued `issue_h` hours after take-off
+    /// (the last issue at or before it).
+    fn issued_by(&self, issue_h: f64) -> Arc<dyn WeatherSource> {
         let every = self.forecast_every_h;
-        let issue = after_hours(self.takeoff, (t_h / every).floor() * every);
+        let issue = after_hours(self.takeoff, (issue_h / every + 1e-9).floor() * every);
         weather::reissue(&self.source, issue)
     }
 }
 
 impl Forecasts for SourceForecasts {
-    fn reference_time(&self, t_h: f64) -> Option<DateTime<Utc>> {
-        self.issued_by(t_h).info().reference_time
+    fn reference_time(&self, issue_h: f64) -> Option<DateTime<Utc>> {
+        self.issued_by(issue_h).info().reference_time
     }
 
-    fn issued(&self, t_h: f64) -> Option<Arc<dyn WeatherSource>> {
-        Some(self.issued_by(t_h))
+    fn issued(&self, issue_h: f64) -> Option<Arc<dyn WeatherSource>> {
+        Some(self.issued_by(issue_h))
     }
 
-    fn grid(&self, t_h: f64) -> Result<PlanningGrid, FlightError> {
+    fn grid(&self, t_h: f64, issue_h: f64) -> Result<PlanningGrid, FlightError> {
         let t = after_hours(self.takeoff, t_h);
-        let src = self.issued_by(t_h);
+        let src = self.issued_by(issue_h);
         PlanningGrid::build(
             &self.layout,
             self.params.clone(),

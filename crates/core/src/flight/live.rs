@@ -91,9 +91,10 @@ impl Flight<'_> {
         }
         let mut made = None;
         if self.forecast_due() {
-            match self.forecasts.grid(self.t_h) {
+            match self.forecasts.grid(self.t_h, self.issue_h) {
                 Ok(g) => {
                     self.grid = g;
+                    self.reference_time = self.forecasts.reference_time(self.issue_h);
                     if self.mode == Mode::Plan {
                         self.live_replan(Reason::Forecast, &mut made);
                     }
@@ -184,17 +185,23 @@ impl Flight<'_> {
     }
 
     /// Whether a new forecast product is due now (regular, or released
-    /// early); consumes it. As in [`Flight::step`].
-    fn forecast_due(&mut self) -> bool {
+    /// early); consumes it and sets the issue in force: a regular product
+    /// is the one issued by now, one released early the next one due (so
+    /// its reference time is the new product's). For [`Flight::step`] and
+    /// the live flight alike.
+    pub(super) fn forecast_due(&mut self) -> bool {
+        let every = self.params.forecast_every_h;
         let early = self.extra_forecasts.first().is_some_and(|&t| self.t_h >= t);
         if early {
             self.extra_forecasts.remove(0);
+            self.issue_h += every;
             return true;
         }
         if self.t_h >= self.next_forecast_h - TIME_EPS_H {
             while self.next_forecast_h <= self.t_h + TIME_EPS_H {
-                self.next_forecast_h += self.params.forecast_every_h;
+                self.next_forecast_h += every;
             }
+            self.issue_h = self.issue_h.max(((self.t_h + TIME_EPS_H) / every).floor() * every);
             return true;
         }
         false

@@ -150,6 +150,9 @@ pub struct Flight<'a> {
     plan: Vec<usize>,
     plan_pos: usize,
     next_forecast_h: f64,
+    /// When the product in force was issued, hours after take-off (a
+    /// product released early is the next one, issued before its time).
+    issue_h: f64,
     dodging: bool,
     avoid_best_km: f64,
     avoid_since_best: usize,
@@ -235,7 +238,7 @@ impl<'a> Flight<'a> {
         events: &Events,
         seed: u64,
     ) -> Result<Self, FlightError> {
-        let grid = forecasts.grid(0.0)?;
+        let grid = forecasts.grid(0.0, 0.0)?;
         start_clear(mission, &grid, events)?;
         let mut iiwd_params = mission.iiwd.clone();
         if mission.flight.replan_i_max > 0 {
@@ -261,6 +264,7 @@ impl<'a> Flight<'a> {
             cell: grid.start,
             grid,
             reference_time: forecasts.reference_time(0.0),
+            issue_h: 0.0,
             t_h: 0.0,
             prev_move: None,
             mode: Mode::Plan,
@@ -477,7 +481,7 @@ impl<'a> Flight<'a> {
     /// feasible path: the frozen plan is tried then.
     fn plan_evolving(&self, g: &PlanningGrid, seed: u64) -> Option<PlanFound> {
         let m = self.evolving.as_ref()?;
-        let source = self.forecasts.issued(self.t_h)?;
+        let source = self.forecasts.issued(self.issue_h)?;
         let grids = crate::evolve::build::Grids::new(Arc::new(world::MissionWorld::new(m.clone(), source)));
         let products = crate::evolve::build::products(m, &grids.valid_times()).ok()?;
         let graph = crate::evolve::build::graph(&grids, g, &products, self.t_h).ok()?;
@@ -704,19 +708,11 @@ impl<'a> Flight<'a> {
         }
 
         // A new forecast product (regular, or released early).
-        let early = self.extra_forecasts.first().is_some_and(|&t| self.t_h >= t);
-        if early || self.t_h >= self.next_forecast_h - TIME_EPS_H {
-            if early {
-                self.extra_forecasts.remove(0);
-            } else {
-                while self.next_forecast_h <= self.t_h + TIME_EPS_H {
-                    self.next_forecast_h += self.params.forecast_every_h;
-                }
-            }
-            match self.forecasts.grid(self.t_h) {
+        if self.forecast_due() {
+            match self.forecasts.grid(self.t_h, self.issue_h) {
                 Ok(g) => {
                     self.grid = g;
-                    self.reference_time = self.forecasts.reference_time(self.t_h);
+                    self.reference_time = self.forecasts.reference_time(self.issue_h);
                     if self.mode == Mode::Plan {
                         self.replan(Reason::Forecast);
                     }
