@@ -139,3 +139,28 @@ fn after_f_releases_a_forecast_early_the_status_line_names_the_new_product() {
     assert!(s.t_h < 3.0, "still before the 3 h product: {}", s.t_h);
     assert!(status(&text).contains("ref 2020-05-26 03:00Z"), "{}", status(&text));
 }
+
+/// In fly mode the legend says which glyphs mean something else than on
+/// the planning map (`●` flown, not the best path; `○` the plan, not the
+/// optimum); the planning legend has no such mark, nor ASCII (whose glyphs
+/// keep one meaning over both modes).
+#[test]
+fn the_fly_legend_marks_the_glyphs_whose_meaning_changed() {
+    let legend = |text: &str, h: usize| text.lines().nth(h - 3).unwrap_or_default().to_string();
+    let mission =
+        wxplan::mission::Mission::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/kmg-dlc.toml"))
+            .unwrap_or_else(|e| panic!("{e}"));
+    let mut rt = common::mission_runtime(mission, (160, 48));
+    let text = run_script(&mut rt, "wait-iter 1\n");
+    let plan = legend(&text, 48);
+    assert!(plan.contains("●best") && !plan.contains('*'), "{plan}");
+    let text = run_script(&mut rt, "p\nwait-steps 1\np\n");
+    let fly = legend(&text, 48);
+    assert!(
+        fly.contains("●flown*") && fly.contains("○plan*") && fly.contains("*not as planning"),
+        "{fly}"
+    );
+    rt.theme.ascii = true;
+    let fly = legend(&rt.screen_text(), 48);
+    assert!(!fly.contains("not as planning"), "{fly}");
+}

@@ -346,7 +346,30 @@ pub fn legend(app: &App, theme: &Theme) -> Vec<(String, Role)> {
     // operator's hazards are flown as cores, X).
     let planning = map::legend(app, theme);
     v.extend(planning.into_iter().skip(4));
+    mark_changed_meanings(&mut v, theme);
     v
+}
+
+/// Marks with `*` the fly legend's glyphs that mean something else on the
+/// planning map (in Unicode `●` is the flown track, not the best path, `○`
+/// the plan, not the optimum), and adds `*not as planning` saying so. In
+/// ASCII every glyph has one meaning over both modes: nothing is marked.
+fn mark_changed_meanings(items: &mut Vec<(String, Role)>, theme: &Theme) {
+    let p = theme.glyphs();
+    let planning = [(p.path, "best"), (p.optimum, "opt"), (p.both, "both")];
+    let mut any = false;
+    for (text, _) in items.iter_mut() {
+        let changed = planning
+            .iter()
+            .any(|(glyph, meaning)| text.starts_with(glyph) && !text[glyph.len()..].starts_with(meaning));
+        if changed {
+            text.push('*');
+            any = true;
+        }
+    }
+    if any {
+        items.push(("*not as planning".to_string(), Role::Dim));
+    }
 }
 
 const LABEL_W: usize = 12;
