@@ -154,7 +154,7 @@ fn key_script(d: &Path, name: &str, keys: &str, extra: &[&str]) -> Run {
 #[test]
 fn a_million_keys_end_at_the_timeout_with_one_line() {
     let d = temp_dir("keys");
-    // `l` toggles the legend: every key redraws, none ends the console.
+    // `l` moves the cursor east: every key redraws, none ends the console.
     let r = key_script(&d, "many.keys", &"l\n".repeat(1_000_000), &["--timeout", "2"]);
     let line = one_line(&r);
     assert!(line.contains("timed out: the script ran"), "{line}");

@@ -46,7 +46,11 @@ fn console(mission: Mission, events: Option<&str>, size: (u16, u16), ascii: bool
         mission,
         settings: config.settings.clone(),
         config,
-        theme: Theme { ascii, color: true },
+        theme: Theme {
+            ascii,
+            color: true,
+            light: false,
+        },
         seed: 1,
     };
     let mut rt = tui::runtime(&p, engine, size, true);
@@ -375,7 +379,7 @@ fn flight_waits_say_why_they_cannot_be_met() {
     let (_, warn) = run_item(&mut rt, &Item::WaitFlightHours(end + 10.0));
     assert!(matches!(warn, Some(Problem::Warn(w)) if w.contains("ended first")));
     // P leaves fly mode: the planner's view comes back.
-    let text = run_script(&mut rt, "P\n");
+    let text = run_script(&mut rt, "P\ny\n");
     assert!(!rt.app.flying());
     assert!(
         text.contains("metrics") && !text.contains("replans and hazards"),

@@ -194,7 +194,7 @@ fn the_lesson_pane_shows_the_step_and_whether_its_claim_held() {
     use wxplan::lesson::claim::Before;
     use wxplan::lesson::pane::{Progress, draw_pane};
     let lesson = Lesson::load(&root().join("lessons/classroom.toml")).unwrap_or_else(|e| panic!("{e}"));
-    let theme = wxplan::ui::Theme::new(false, false);
+    let theme = wxplan::ui::Theme::named(false, wxplan::ui::theme::ThemeName::Mono);
     let config = wxplan::app::config::Config::default();
     let mut rt = check::console(&lesson, config, theme, true).unwrap_or_else(|e| panic!("{e}"));
     assert!(rt.settle());
@@ -247,7 +247,7 @@ fn step_without_iteration(s: &wxplan::lesson::Step) -> wxplan::lesson::Step {
 fn a_lesson_takes_n_and_shift_n_from_the_console() {
     use wxplan::app::keys::Key;
     let lesson = Lesson::load(&root().join("lessons/classroom.toml")).unwrap_or_else(|e| panic!("{e}"));
-    let theme = wxplan::ui::Theme::new(false, false);
+    let theme = wxplan::ui::Theme::named(false, wxplan::ui::theme::ThemeName::Mono);
     let mut rt =
         check::console(&lesson, wxplan::app::config::Config::default(), theme, true).unwrap_or_else(|e| panic!("{e}"));
     assert!(rt.settle());

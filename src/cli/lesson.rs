@@ -55,7 +55,16 @@ pub fn run_lesson(args: &LessonArgs) -> anyhow::Result<()> {
         Some(p) => crate::app::config::Config::load(p)?,
         None => crate::app::config::Config::default(),
     };
-    let theme = crate::ui::Theme::new(args.ascii || config.settings.ascii, config.settings.color);
+    // As the console picks it (the config's theme, NO_COLOR, TERM).
+    let term = std::env::var("TERM").ok();
+    let name = crate::ui::theme::pick_theme(
+        None,
+        config.settings.theme,
+        config.settings.color,
+        crate::ui::theme::no_color_from_env(),
+        term.as_deref(),
+    );
+    let theme = crate::ui::Theme::named(args.ascii || config.settings.ascii, name);
     crate::lesson::pane::run(&lesson, config, theme)
 }
 

@@ -8,6 +8,7 @@
 //! that was replaced are dropped.
 
 mod action;
+pub mod ask;
 pub mod bindings;
 mod command;
 pub mod compare;
@@ -21,6 +22,7 @@ pub mod soil;
 #[cfg(test)]
 mod tests;
 pub mod text;
+pub mod theme_name;
 mod timeview;
 pub mod write_plan;
 
@@ -147,6 +149,8 @@ pub struct App {
     pub map_block: usize,
     pub show_optimum: bool,
     pub mode: Mode,
+    /// The question open in [`Mode::Ask`].
+    pub asking: Option<ask::Ask>,
     pub inspector: bool,
     pub paused: bool,
     /// Index into [`RATES`]; `None` is no cap.
@@ -203,6 +207,7 @@ impl App {
             map_block: 1,
             show_optimum: true,
             mode: Mode::Normal,
+            asking: None,
             inspector: false,
             paused: false,
             rate: None,
@@ -351,6 +356,20 @@ impl App {
         self.cursor = Some((r, c));
     }
 
+    /// PageUp / PageDown / Home / End: the cursor to the map's north,
+    /// south, west or east edge, keeping the other coordinate.
+    fn cursor_to_edge(&mut self, cmd: Command) {
+        let (Some((rows, cols)), Some((r, c))) = (self.grid_dims(), self.cursor) else {
+            return;
+        };
+        self.cursor = Some(match cmd {
+            Command::CursorNorthEdge => (rows - 1, c),
+            Command::CursorSouthEdge => (0, c),
+            Command::CursorWestEdge => (r, 0),
+            _ => (r, cols - 1),
+        });
+    }
+
     fn command(&mut self, cmd: Command) -> Vec<Effect> {
         if let Some(fx) = self.fly_command(cmd) {
             return fx;
@@ -390,6 +409,10 @@ impl App {
             }
             Command::CursorDown => {
                 self.move_cursor(-1, 0);
+                vec![]
+            }
+            Command::CursorNorthEdge | Command::CursorSouthEdge | Command::CursorWestEdge | Command::CursorEastEdge => {
+                self.cursor_to_edge(cmd);
                 vec![]
             }
             Command::Inspector => {
@@ -482,6 +505,7 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
             }
             vec![]
         }
+        Action::Answer(yes) => app.answer(yes),
         Action::StayOpen => {
             app.mode = Mode::Normal;
             app.message = Some("not quitting".into());
@@ -522,6 +546,10 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
         }
         a @ (Action::CompareProgress { .. } | Action::CompareDone { .. } | Action::CompareFailed { .. }) => {
             compare::on_action(app, a);
+            vec![]
+        }
+        Action::Exported(Err(ExportError::Exists(p))) => {
+            app.ask(ask::Ask::OverwriteExport(p));
             vec![]
         }
         Action::Exported(r) => {

@@ -22,12 +22,14 @@
 //! [`MIN_SIZE`] the screen says so and recovers on resize. The comparison
 //! table (`c`) covers the panes, the help overlay the whole screen.
 
+pub mod ask;
 pub mod compare;
 pub mod fly;
 pub mod frame;
 pub mod link;
 pub mod map;
 pub mod metrics;
+pub mod palette;
 pub mod panels;
 pub mod profile;
 pub mod theme;
@@ -402,6 +404,7 @@ pub fn draw(app: &App, keymap: &Keymap, theme: &Theme, area: Rect, buf: &mut Buf
         Mode::Compare => compare::render_compare(app, theme, p.main, buf),
         Mode::Confirm => link::render_prompt(app, theme, p.main, buf),
         Mode::ConfirmQuit => panels::render_confirm_quit(app, theme, p.main, buf),
+        Mode::Ask => ask::render_ask(app, theme, p.main, buf),
         Mode::Normal => {}
     }
     geom
@@ -543,6 +546,7 @@ mod tests {
         let a = Theme {
             ascii: true,
             color: false,
+            light: false,
         };
         assert_eq!(bearing(7.0, &a), "007deg");
     }
