@@ -226,7 +226,12 @@ fn header(lesson: &Lesson, rt: &Runtime) -> String {
 /// claim did not hold is the error (every step still prints, up to a step
 /// that could not be reached). `origin` names the lesson.
 pub fn check(lesson: &Lesson, origin: &str, timeout: Duration, out: &mut String) -> anyhow::Result<()> {
-    let mut rt = console(lesson, Config::default(), Theme::named(false, crate::ui::theme::ThemeName::Dark), true)?;
+    let mut rt = console(
+        lesson,
+        Config::default(),
+        Theme::named(false, crate::ui::theme::ThemeName::Dark),
+        true,
+    )?;
     rt.set_deadline(Instant::now().checked_add(timeout));
     let failed = |number: usize, step: &Step, message: String| StepFailed {
         origin: origin.to_string(),
