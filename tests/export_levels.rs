@@ -274,6 +274,7 @@ fn the_frozen_3d_optimum_exports_where_the_missions_own_altitude_is_blocked() {
         seed: 1,
         optimum: false,
         fence: false,
+        route: true,
         deadline: wxplan::deadline::Deadline::none(),
     };
     let planned = wxplan::engine::plan(&setup, &req).expect("plan");

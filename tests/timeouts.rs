@@ -42,6 +42,7 @@ fn the_pipeline_ends_timed_out_not_with_a_plan() {
             seed: 1,
             optimum: true,
             fence: false,
+            route: true,
             deadline: Deadline::after(std::time::Duration::ZERO),
         };
         let err = match engine::plan(&setup, &req) {

@@ -59,6 +59,7 @@ pub fn run_export(args: &ExportArgs) -> anyhow::Result<bool> {
         seed: args.seed,
         optimum: false,
         fence: args.fence,
+        route: true,
         deadline: crate::deadline::Deadline::none(),
     };
     let planned = engine::plan(&setup, &req)?;

@@ -57,6 +57,7 @@ pub fn run_plan(args: &PlanArgs) -> anyhow::Result<bool> {
         seed: args.seed,
         optimum: true,
         fence: false,
+        route: true,
         deadline,
     };
     let planned = engine::plan(&setup, &req)?;

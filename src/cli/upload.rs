@@ -94,14 +94,11 @@ impl Identity {
         let key = match &self.signing_key {
             None => None,
             Some(path) => {
-                use std::io::Read as _;
-                let mut bytes = Vec::new();
-                std::fs::File::open(path)
-                    .and_then(|f| {
-                        f.take(crate::link::signing::MAX_KEY_FILE_BYTES as u64 + 1)
-                            .read_to_end(&mut bytes)
-                    })
-                    .map_err(|e| anyhow::anyhow!("{}: cannot read the signing key: {e}", path.display()))?;
+                let bytes = crate::files::read::bytes_limited(
+                    path,
+                    "signing key",
+                    crate::link::signing::MAX_KEY_FILE_BYTES as u64,
+                )?;
                 Some(
                     crate::link::signing::key_from_file(&bytes)
                         .map_err(|e| anyhow::anyhow!("{}: --signing-key: {e}", path.display()))?,
@@ -190,6 +187,7 @@ pub fn run_upload(args: &UploadArgs) -> anyhow::Result<bool> {
         seed: args.seed,
         optimum: false,
         fence: args.fence,
+        route: true,
         deadline: crate::deadline::Deadline::none(),
     };
     let planned = engine::plan(&setup, &req)?;

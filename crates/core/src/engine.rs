@@ -56,6 +56,9 @@ pub struct Request {
     pub optimum: bool,
     /// Add the blocked regions near the route to the export.
     pub fence: bool,
+    /// Build the flown route and its waypoints ([`Planned::flight`]); a
+    /// caller that reads only the plan's numbers (a sweep) leaves it off.
+    pub route: bool,
     /// A wall-clock limit (`--timeout`): past it the planners stop and
     /// [`plan`] ends [`TimedOut`].
     pub deadline: Deadline,
@@ -201,7 +204,7 @@ fn plan_frozen(setup: &Setup, req: &Request) -> Planned {
     });
     let path = outcome.best.as_ref().map(|f| f.path.as_slice()).unwrap_or(&[]);
     let smoothed = smooth::smooth(&setup.grid, path, m.smoothing.samples_per_segment);
-    let flight = (!path.is_empty()).then(|| {
+    let flight = (req.route && !path.is_empty()).then(|| {
         let route = route::build(&setup.grid, path);
         let export = export::from_setup_with_route(setup, path, route.clone(), outcome.algorithm, req.seed, req.fence);
         Flight { route, export }
@@ -283,24 +286,28 @@ fn plan_timed(setup: &Setup, req: &Request) -> anyhow::Result<Planned> {
     });
     let path = outcome.best.as_ref().map(|f| f.path.as_slice()).unwrap_or(&[]);
     let smoothed = smooth::smooth(base, path, m.smoothing.samples_per_segment);
-    let flight = outcome.best.as_ref().filter(|f| !f.path.is_empty()).map(|f| {
-        let (la, lo) = base.latlon(f.path[0]);
-        let ground = setup.source.column(setup.product, la, lo).surface_m;
-        let grid_at = |k: usize, z: f64| grids.grid(k, z);
-        flight_of(&FlightOf {
-            mission: m,
-            grid_at: &grid_at,
-            valid_times: &grids.valid_times(),
-            base,
-            path: &f.path,
-            timing: f.timing.as_deref(),
-            algorithm: outcome.algorithm,
-            seed: req.seed,
-            departure: m.route.takeoff,
-            ground_m: ground,
-            fence: req.fence,
-        })
-    });
+    let flight = outcome
+        .best
+        .as_ref()
+        .filter(|f| req.route && !f.path.is_empty())
+        .map(|f| {
+            let (la, lo) = base.latlon(f.path[0]);
+            let ground = setup.source.column(setup.product, la, lo).surface_m;
+            let grid_at = |k: usize, z: f64| grids.grid(k, z);
+            flight_of(&FlightOf {
+                mission: m,
+                grid_at: &grid_at,
+                valid_times: &grids.valid_times(),
+                base,
+                path: &f.path,
+                timing: f.timing.as_deref(),
+                algorithm: outcome.algorithm,
+                seed: req.seed,
+                departure: m.route.takeoff,
+                ground_m: ground,
+                fence: req.fence,
+            })
+        });
     let timed = Timed {
         products: products_used(&graph, plan.as_ref()),
         plan,

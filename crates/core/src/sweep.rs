@@ -161,6 +161,7 @@ fn plan_one(mission: &Mission, alt: f64, day: NaiveDate, opts: &SweepOptions) ->
         seed: opts.seed,
         optimum: true,
         fence: false,
+        route: false,
         deadline: opts.deadline,
     };
     let planned = match engine::prepare(&mut setup, opts.algorithm, None).and_then(|()| engine::plan(&setup, &req)) {
