@@ -234,6 +234,36 @@ fn the_lesson_pane_shows_the_step_and_whether_its_claim_held() {
     rt.shutdown();
 }
 
+/// On the terminal a step begins when the teacher presses `n`, wherever
+/// the run is: a step entered after the soil has already fallen still says
+/// the soil fell (against the soil the run started from). Before, the
+/// claim compared with the step's start and said "does not hold".
+#[test]
+fn soil_falls_holds_when_the_step_begins_late_in_the_run() {
+    use wxplan::lesson::claim::{Before, Claim};
+    let lesson = Lesson::load(&root().join("lessons/classroom.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let theme = wxplan::ui::Theme::named(false, wxplan::ui::theme::ThemeName::Mono);
+    let config = wxplan::app::config::Config::default();
+    let mut rt = check::console(&lesson, config, theme, true).unwrap_or_else(|e| panic!("{e}"));
+    assert!(rt.settle());
+    let mut screens = String::new();
+    check::reach(&mut rt, &step_without_iteration(&lesson.steps[1]), true, &mut screens).expect("reached");
+    let (_, problem) = wxplan::tui::script::run_item(&mut rt, &wxplan::tui::script::Item::WaitIter(20));
+    assert!(problem.is_none(), "{problem:?}");
+    // The step begins now, late.
+    let before = Before::of(&rt.app);
+    let (_, problem) = wxplan::tui::script::run_item(&mut rt, &wxplan::tui::script::Item::WaitIter(21));
+    assert!(problem.is_none(), "{problem:?}");
+    let v = Claim::SoilFalls { cell: [2, 12] }.check(&rt.app, &before);
+    assert!(v.held, "{}", v.text);
+    assert!(
+        v.text.starts_with("the soil out of r2 c12 went 1000.000 -> "),
+        "{}",
+        v.text
+    );
+    rt.shutdown();
+}
+
 fn step_without_iteration(s: &wxplan::lesson::Step) -> wxplan::lesson::Step {
     let mut s = s.clone();
     s.iteration = None;

@@ -66,8 +66,6 @@ pub struct Verdict {
 pub struct Before {
     pub path: Option<Vec<usize>>,
     pub time_h: Option<f64>,
-    /// Outgoing soil per cell.
-    pub soil: Option<Vec<f32>>,
 }
 
 impl Before {
@@ -75,7 +73,6 @@ impl Before {
         Before {
             path: app.run.best.as_ref().map(|b| b.path.clone()),
             time_h: app.run.best.as_ref().map(|b| b.eval.metrics.flight_time_h),
-            soil: app.run.soil.as_ref().map(|s| s.outgoing.clone()),
         }
     }
 }
@@ -187,8 +184,10 @@ impl Claim {
                 let (Some(i), Some(soil)) = (index(*cell), app.run.soil.as_ref()) else {
                     return no(format!("no soil at {} (an IIWD run on the grid)", rc(*cell)));
                 };
-                let init = app.mission.iiwd.soil_init as f32;
-                let was = before.soil.as_ref().and_then(|s| s.get(i).copied()).unwrap_or(init);
+                // Against the soil the run started from, not the step's
+                // start: a teacher who presses `n` late, after the soil has
+                // already fallen, still sees the erosion the step shows.
+                let was = app.mission.iiwd.soil_init as f32;
                 let now = soil.outgoing.get(i).copied().unwrap_or(f32::NAN);
                 verdict(
                     now < was,
